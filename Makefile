@@ -1,0 +1,55 @@
+# coatimpact: every target sets up its own venv from a clean clone.
+SHELL := /bin/bash
+VENV  := .venv
+PY    := $(VENV)/bin/python
+STAMP := $(VENV)/.stamp-installed
+export OMP_NUM_THREADS := 1
+export OPENBLAS_NUM_THREADS := 1
+export MPLBACKEND := Agg
+
+# A Python >= 3.12 interpreter: the first candidate that really runs (pyenv shims may not).
+PYTHON ?= $(shell for p in python3.13 python3.12 python3 /root/.pyenv/versions/3.1[2-9]*/bin/python3; do \
+  if $$p -c 'import sys; sys.exit(0 if sys.version_info >= (3, 12) else 1)' >/dev/null 2>&1; then echo $$p; break; fi; done)
+
+QUICK ?= 0
+
+.PHONY: help venv test test-full figures-analytic calibrate-gamma verify-fig4 bench clean
+
+help:
+	@echo "make test              analytic suite + coarse FEM checks (what CI runs)"
+	@echo "make test-full         full-resolution FEM verification checks"
+	@echo "make figures-analytic  analytic figures, data and claim tables -> results/analytic/"
+	@echo "make calibrate-gamma   static FEM sweep, gamma refit, Fig. 2 / A3, report (QUICK=1: coarse)"
+	@echo "make verify-fig4       Fig. 4 cases: HAM, ODE, FEM, report (QUICK=1: coarse)"
+	@echo "make bench             speed tables (bench/)"
+
+venv: $(STAMP)
+
+$(STAMP): pyproject.toml
+	@test -n "$(PYTHON)" || { echo "error: no Python >= 3.12 found; set PYTHON=/path/to/python3.12"; exit 1; }
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[fem,test]'
+	touch $@
+
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+test-full: $(STAMP)
+	$(PY) -m pytest -q -m full
+
+figures-analytic: $(STAMP)
+	$(PY) -m verification.figures_analytic --out results/analytic
+
+calibrate-gamma: $(STAMP)
+	$(PY) -m calibration.run --out results/calibration $(if $(filter 1,$(QUICK)),--quick,)
+
+verify-fig4: $(STAMP)
+	$(PY) -m verification.fig4 --out results/fig4 $(if $(filter 1,$(QUICK)),--quick,)
+
+bench: $(STAMP)
+	$(PY) bench/bench_analytic.py
+	$(PY) bench/bench_static.py
+
+clean:
+	rm -rf $(VENV) results/analytic results/fig4 build *.egg-info

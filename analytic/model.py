@@ -1,0 +1,46 @@
+"""The model's answer for one physical case, deep (Eq. 2 / Eq. 15) and shallow (Hertz / Eq. 10)."""
+from __future__ import annotations
+
+from .case import CoatedPlateCase
+from .contact import contact_gamma, deep_stiffness, hertz_stiffness
+from .critical import critical_depth, critical_velocity_eq61
+from .fits import (contact_duration_eq36, max_depth_eq23, restitution_eq55, shallow_contact_duration,
+                   shallow_max_depth, shallow_restitution)
+from .ode import DEEP, SHALLOW, solve_reference
+from .plate import (bending_stiffness, dissipation_factor, shallow_dissipation_factor, shallow_time_scale,
+                    time_scale, zener_alpha_eq7)
+from .waves import minimum_plate_radii
+
+
+def predict(case: CoatedPlateCase) -> dict:
+    """lambda, T, regime, and d_m, F_m, t_t, e, r_R of both models, in SI units.
+
+    'fit' values use the closed fits (Eqs. 23, 36, 55 and Table 1); 'ode' values
+    the adaptive solution of the dimensionless ODE.
+    """
+    v0 = case.require_velocity()
+    g = contact_gamma(case)
+    out = dict(gamma=g, alpha=zener_alpha_eq7(case), bending_stiffness=bending_stiffness(case),
+               critical_depth=critical_depth(case), critical_velocity=critical_velocity_eq61(case))
+    out["regime"] = "deep" if v0 > out["critical_velocity"] else "shallow"
+    models = {
+        "deep": dict(lam=dissipation_factor(case), T=time_scale(case), n=DEEP, k=deep_stiffness(case),
+                     fit_dm=max_depth_eq23, fit_tt=contact_duration_eq36, fit_e=restitution_eq55),
+        "shallow": dict(lam=shallow_dissipation_factor(case), T=shallow_time_scale(case), n=SHALLOW,
+                        k=hertz_stiffness(case), fit_dm=shallow_max_depth, fit_tt=shallow_contact_duration,
+                        fit_e=shallow_restitution),
+    }
+    for name, m in models.items():
+        lam, T = m["lam"], m["T"]
+        sol = solve_reference(lam, m["n"])
+        dm_fit = float(m["fit_dm"](lam)) * T * v0
+        tt_fit = float(m["fit_tt"](lam)) * T
+        out[name] = dict(
+            lam=lam, T=T,
+            max_depth_fit=dm_fit, max_depth_ode=sol.max_depth * T * v0,
+            max_force_fit=m["k"] * dm_fit ** m["n"], max_force_ode=m["k"] * (sol.max_depth * T * v0) ** m["n"],
+            contact_duration_fit=tt_fit, contact_duration_ode=sol.contact_duration * T,
+            restitution_fit=float(m["fit_e"](lam)), restitution_ode=sol.restitution,
+            rayleigh_radius=minimum_plate_radii(case, sol.contact_duration * T)["r_R"],
+        )
+    return out

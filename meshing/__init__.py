@@ -1,0 +1,1 @@
+"""Gmsh meshes of the axisymmetric (r, z) coated plate."""

@@ -1,0 +1,136 @@
+"""The paper's claims that need no FEM, measured against our independent solutions.
+
+Each entry: (claim, where, the paper's number, ours, verdict). Used by the
+analytic report; the tests in tests/ assert the same numbers independently.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from analytic import fits
+from analytic.case import table_a1_case
+from analytic.critical import critical_velocity_eq61, critical_velocity_numerical
+from analytic.ham import HAMSolution
+from analytic.ode import SHALLOW, solve_reference
+from analytic.plate import bending_stiffness, bending_stiffness_exact, dissipation_factor, dissipation_factor_eq19
+from analytic.table_a2 import TABLE_A2, table_a2_check
+
+LAMBDAS = np.linspace(0.0, 1.3, 53)
+
+
+def max_rel(a, b):
+    return float(np.max(np.abs(np.asarray(a) / np.asarray(b) - 1.0)))
+
+
+def ham_scalars(lam, order, ref):
+    h = HAMSolution(lam, order, 1.4 * ref.contact_duration)
+    tc, dm = h.max_depth()
+    tt = h.contact_duration()
+    t = np.linspace(0, tt, 4001) if np.isfinite(tt) else np.linspace(0, h.t_end, 4001)
+    impulse = np.trapezoid(np.maximum(h.depth(t), 0) ** 2, t)
+    return dict(max_depth=dm, compression_duration=tc, contact_duration=tt, total_impulse=impulse)
+
+
+def sweep(lams=LAMBDAS):
+    """Reference ODE, fits and HAM scalars over lambda (the data of Figs. 3, 5, 7, 10, A6, A7)."""
+    refs = [solve_reference(l) for l in lams]
+    out = {"lam": np.asarray(lams)}
+    for key in ("max_depth", "max_force", "contact_duration", "compression_duration", "recovery_duration",
+                "asymmetry", "total_impulse", "restitution", "energy_loss"):
+        out[f"ode_{key}"] = np.array([getattr(r, key) for r in refs])
+    for n in (0, 1, 2):
+        hs = [ham_scalars(l, n, r) for l, r in zip(lams, refs)]
+        for key in hs[0]:
+            out[f"ham{n}_{key}"] = np.array([h[key] for h in hs])
+    out["fit_max_depth"] = fits.max_depth_eq23(lams)
+    out["fit_max_force"] = fits.max_force_eq35(lams)
+    out["fit_contact_duration"] = fits.contact_duration_eq36(lams)
+    out["fit_compression_duration"] = fits.compression_duration_eq37(lams)
+    out["fit_total_impulse"] = fits.total_impulse_eq43(lams)
+    out["fit_energy_loss"] = fits.energy_loss_eq54(lams)
+    out["fit_restitution"] = fits.restitution_eq55(lams)
+    return out
+
+
+def verdict(ok):
+    if ok is None:
+        return "measured (no number claimed)"
+    return "holds" if ok else "FAILS"
+
+
+def claims(data=None) -> list[dict]:
+    d = sweep() if data is None else data
+    lam = d["lam"]
+    rows = []
+
+    def add(claim, where, paper, ours, ok):
+        rows.append(dict(claim=claim, where=where, paper=paper, ours=ours, verdict=verdict(ok)))
+
+    e23 = max_rel(d["fit_max_depth"], d["ode_max_depth"])
+    add("Eq. 23 approximates d_m within 1 % for lambda in [0, 1.3]", "Sec. 2.3, Fig. 3", "< 1 %",
+        f"max {100 * e23:.2f} %", e23 < 0.01)
+    for n, bound in ((0, 0.039), (1, 0.033), (2, 0.009)):
+        err = max_rel(d[f"ham{n}_max_depth"], d["ode_max_depth"])
+        add(f"HAM order {n}: d_m error below {100 * bound:.1f} % for lambda in [0, 1.3]", "Sec. 3.1, Fig. 5",
+            f"< {100 * bound:.1f} %", f"max {100 * err:.2f} %", err < bound)
+    add("Conclusion (1) ordering: order 0 < 3.3 %, order 1 < 3.9 %", "Sec. 4",
+        "3.3 % / 3.9 %", f"{100 * max_rel(d['ham0_max_depth'], d['ode_max_depth']):.2f} % / "
+        f"{100 * max_rel(d['ham1_max_depth'], d['ode_max_depth']):.2f} %",
+        max_rel(d["ham0_max_depth"], d["ode_max_depth"]) < 0.033 and max_rel(d["ham1_max_depth"], d["ode_max_depth"]) < 0.039)
+    s0 = solve_reference(0.0)
+    add("lambda = 0: F_m = 1.310, symmetric force, I_t = 2, e = 1", "App. A4, Sec. 3.2",
+        "1.310, 2, 1", f"{s0.max_force:.4f}, {s0.total_impulse:.6f}, {s0.restitution:.6f}",
+        round(s0.max_force, 3) == 1.310 and abs(s0.total_impulse - 2) < 1e-6)
+    add("lambda = 0: t_t = 3.210, t_c = 1.605 (Eqs. 36, 37 at 0)", "App. A4",
+        "3.210, 1.605", f"{s0.contact_duration:.4f}, {s0.compression_duration:.4f}",
+        round(s0.contact_duration, 3) == 3.210 and round(s0.compression_duration, 3) == 1.605)
+    for key, eq in (("max_force", "35"), ("contact_duration", "36"), ("compression_duration", "37"),
+                    ("total_impulse", "43"), ("restitution", "55")):
+        err = max_rel(d[f"fit_{key}"], d[f"ode_{key}"])
+        add(f"Eq. {eq} ({key}) against the ODE, lambda in [0, 1.3]", "App. A4 / Sec. 3.2-3.3",
+            "'agrees well' (no number)", f"max {100 * err:.2f} %", None)
+    m = lam > 0.2
+    err = max_rel(d["fit_restitution"][m], d["ode_restitution"][m])
+    add("e of Eq. 55 within 5 % for lambda > 0.2 (paper: against FEM; here against the ODE)", "Sec. 3.3, Fig. 10",
+        "< 5 %", f"max {100 * err:.2f} %", err < 0.05)
+    e12 = solve_reference(1.2).restitution
+    add("lambda > 1.2: rebound below V0/10, > 99 % of kinetic energy dissipated", "Sec. 3.2, Fig. 8a",
+        "e < 0.1, xi > 0.99", f"ODE e(1.2) = {e12:.3f}, xi = {1 - e12**2:.3f}; Eq. 55: e = {fits.restitution_eq55(1.2):.3f}",
+        e12 < 0.1)
+    lam_rebound = None
+    from scipy.optimize import brentq
+    lam_rebound = brentq(lambda l: solve_reference(l).restitution - 0.1, 1.0, 3.0, xtol=1e-6)
+    rows[-1]["ours"] += f"; e = 0.1 is reached only at lambda = {lam_rebound:.3f}"
+    e56 = abs(fits.energy_loss_eq56(0.028) / fits.energy_loss_eq54(0.028) - 1)
+    add("Eq. 56 within 5 % of Eq. 54 for lambda <= 0.028", "Sec. 3.3", "< 5 %", f"{100 * e56:.2f} % at 0.028", e56 < 0.05)
+    k57 = 3.460 * math.pi / (8 * 3 ** (1 / 6))
+    add("Eq. 57 prefactor = 3.460 pi/(8 3^(1/6))", "Sec. 3.3", "1.131", f"{k57:.4f}", round(k57, 3) == 1.131)
+    cases = [table_a1_case(h2 * 1e-3, v0) for _, h2, v0 in TABLE_A2]
+    eD = max(abs(bending_stiffness(c) / bending_stiffness_exact(c) - 1) for c in cases)
+    add("Eq. 6 within 2.6 % of the exact two-layer D (Table A2 plates)", "Sec. 2.2", "< 2.6 %",
+        f"max {100 * eD:.2f} %", eD < 0.026)
+    e19 = max(abs(dissipation_factor_eq19(c) / dissipation_factor(c) - 1) for c in cases)
+    add("Eq. 19 = alpha m_s / T (Eqs. 7, 14, 17)", "Sec. 2.2", "identity", f"max diff {e19:.1e}", e19 < 1e-12)
+    eV = max(abs(critical_velocity_eq61(c) / critical_velocity_numerical(c) - 1) for c in cases)
+    add("Eq. 61 solves Eq. 60", "Sec. 3.5", "identity", f"max diff {eV:.1e}", eV < 1e-9)
+    t2 = table_a2_check()
+    bad = [r for r in t2 if r["flagged"]]
+    add("Table A2: each (h2, V0) gives the printed lambda (Eq. 19)", "App. A1, Table A2", "24 rows",
+        f"{24 - len(bad)} rows within 0.2 %; flagged: " + ", ".join(
+            f"lambda={r['printed_lambda']:.2f} -> {r['recomputed_lambda']:.3f}" for r in bad), not bad)
+    for lam_s in (0.2, 0.5, 1.0):
+        s = solve_reference(lam_s, SHALLOW)
+        add(f"Table 1 shallow fits reproduce the shallow ODE (Eq. 10 / T*), lambda* = {lam_s}", "Table 1",
+            "fits of Peng et al. 2021b", f"d_m {100 * (fits.shallow_max_depth(lam_s) / s.max_depth - 1):+.1f} %, "
+            f"t_t {100 * (fits.shallow_contact_duration(lam_s) / s.contact_duration - 1):+.1f} %, "
+            f"e {100 * (fits.shallow_restitution(lam_s) / s.restitution - 1):+.1f} %",
+            abs(fits.shallow_restitution(lam_s) / s.restitution - 1) < 0.05)
+    return rows
+
+
+def markdown_table(rows) -> str:
+    lines = ["| claim | where | paper | ours | verdict |", "|---|---|---|---|---|"]
+    lines += [f"| {r['claim']} | {r['where']} | {r['paper']} | {r['ours']} | {r['verdict']} |" for r in rows]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,176 @@
+"""`make figures-analytic`: the paper's analytic figures, their data (HDF5) and claim tables.
+
+Fig. 3 (a, b), Fig. 5, Fig. A4, Fig. A5 (analytic curves), Fig. A6, Fig. A7, Fig. 7,
+Fig. 10 (analytic and fit curves); claims.md and table_a2.md.
+"""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from analytic.ham import HAMSolution, power_series_coefficients, small_parameter_expansion  # noqa: E402
+from analytic.ode import solve_reference, solve_rk4  # noqa: E402
+from analytic.table_a2 import table_a2_check  # noqa: E402
+from verification.claims import claims, markdown_table, sweep  # noqa: E402
+from verification.store import write_group  # noqa: E402
+
+ORDERS = ((0, "HAM 0th", ":"), (1, "HAM 1st", "--"), (2, "HAM 2nd", "-."))
+
+
+def save(fig, out, name):
+    fig.tight_layout()
+    fig.savefig(out / f"{name}.png", dpi=130)
+    plt.close(fig)
+
+
+def fig3(d, out):
+    fig, ax = plt.subplots(1, 2, figsize=(9, 3.6))
+    ax[0].plot(d["lam"], d["ode_max_depth"], "k-", label="numerical (DOP853)")
+    ax[0].plot(d["lam"], d["fit_max_depth"], "r--", label="Eq. (23)")
+    ax[0].set(xlabel=r"$\lambda$", ylabel=r"$\bar\delta_m$", title="(a)")
+    ax[0].legend()
+    ax[1].plot(d["lam"], 100 * (d["fit_max_depth"] / d["ode_max_depth"] - 1), "r-")
+    ax[1].set(xlabel=r"$\lambda$", ylabel="relative error of Eq. (23) [%]", title="(b)")
+    save(fig, out, "fig3")
+
+
+def fig5(d, out):
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    for n, label, ls in ORDERS:
+        ax.plot(d["lam"], 100 * (d[f"ham{n}_max_depth"] / d["ode_max_depth"] - 1), ls, label=label)
+    ax.axhline(0, color="0.6", lw=0.5)
+    ax.set(xlabel=r"$\lambda$", ylabel=r"relative error of $\bar\delta_m$ [%]")
+    ax.legend()
+    save(fig, out, "fig5")
+
+
+def figA4(out, lam=0.6):
+    ref = solve_reference(lam)
+    t = np.linspace(0, ref.contact_duration, 600)
+    r = solve_reference(lam, t_eval=t)
+    ps = np.polynomial.Polynomial(power_series_coefficients(lam, 100))
+    sp = small_parameter_expansion(lam, 50)
+    fig, ax = plt.subplots(figsize=(5.5, 3.8))
+    ax.plot(t, r.depth, "k-", lw=2, label="numerical")
+    ax.plot(t, ps(t), label="power series, 100th order")
+    ax.plot(t, sp(t), label="small parameter, 50th order")
+    for n, label, ls in ORDERS:
+        ax.plot(t, HAMSolution(lam, n, t[-1]).depth(t), ls, label=label)
+    ax.set(ylim=(-0.2, 1.2), xlabel=r"$\bar t$", ylabel=r"$\bar\delta$", title=rf"Fig. A4, $\lambda$ = {lam}")
+    ax.legend(fontsize=7)
+    save(fig, out, "figA4")
+    return dict(t=t, numerical=r.depth, power_series=ps(t), small_parameter=sp(t))
+
+
+def figA5(out, lams=(0.0, 0.3, 0.6, 1.2)):
+    fig, axes = plt.subplots(2, 2, figsize=(9, 6.5))
+    data = {}
+    for ax, lam, tag in zip(axes.flat, lams, "abcd"):
+        ref = solve_reference(lam)
+        t = np.linspace(0, ref.contact_duration, 500)
+        r = solve_reference(lam, t_eval=t)
+        rk = solve_rk4(lam, dt=0.01)
+        ax.plot(t, r.force, "k-", lw=2, label="numerical (DOP853)")
+        ax.plot(rk.t[::20], rk.force[::20], "o", ms=3, mfc="none", label="RK4, dt = 0.01")
+        for n, label, ls in ORDERS:
+            ax.plot(t, np.maximum(HAMSolution(lam, n, t[-1]).depth(t), 0) ** 2, ls, label=label)
+        ax.set(xlabel=r"$\bar t$", ylabel=r"$\bar F$", title=rf"({tag}) $\lambda$ = {lam}")
+        data[f"lam{lam}"] = dict(t=t, force=r.force)
+    axes[0, 0].legend(fontsize=7)
+    save(fig, out, "figA5")
+    return data
+
+
+def figA6_A7_7_10(d, out):
+    lam = d["lam"]
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    ax.plot(lam, d["ode_max_force"], "k-", lw=2, label="numerical")
+    ax.plot(lam, d["fit_max_force"], "r--", label="Eq. (35)")
+    for n, label, ls in ORDERS:
+        ax.plot(lam, d[f"ham{n}_max_depth"] ** 2, ls, label=label)
+    ax.set(xlabel=r"$\lambda$", ylabel=r"$\bar F_m$", title="Fig. A6")
+    ax.legend()
+    save(fig, out, "figA6")
+
+    fig, axes = plt.subplots(2, 2, figsize=(9, 6.5))
+    panels = (("contact_duration", r"$\bar t_t$", "Eq. (36)"), ("compression_duration", r"$\bar t_c$", "Eq. (37)"),
+              ("recovery_duration", r"$\bar t_r$", None), ("asymmetry", r"$\eta$", None))
+    for ax, (key, ylabel, fitlabel), tag in zip(axes.flat, panels, "abcd"):
+        ax.plot(lam, d[f"ode_{key}"], "k-", lw=2, label="numerical")
+        if fitlabel:
+            ax.plot(lam, d[f"fit_{key}"], "r--", label=fitlabel)
+        elif key == "recovery_duration":
+            ax.plot(lam, d["fit_contact_duration"] - d["fit_compression_duration"], "r--", label="Eq. (36) - Eq. (37)")
+        else:
+            ax.plot(lam, d["fit_contact_duration"] / d["fit_compression_duration"] - 1, "r--", label="from Eqs. (36), (37)")
+        ax.set(xlabel=r"$\lambda$", ylabel=ylabel, title=f"({tag})")
+        ax.legend(fontsize=7)
+    save(fig, out, "figA7")
+
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    ax.plot(lam, d["ode_total_impulse"], "k-", lw=2, label="numerical")
+    ax.plot(lam, d["fit_total_impulse"], "r--", label="Eq. (43)")
+    for n, label, ls in ORDERS:
+        ax.plot(lam, d[f"ham{n}_total_impulse"], ls, label=label)
+    ax.set(xlabel=r"$\lambda$", ylabel=r"$\bar I_t$", title="Fig. 7 (FEM points: make verify-fig4)")
+    ax.legend()
+    save(fig, out, "fig7")
+
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
+    axes[0].plot(lam, d["ode_energy_loss"], "k-", lw=2, label="numerical")
+    axes[0].plot(lam, d["fit_energy_loss"], "r--", label="Eq. (54)")
+    axes[0].plot(lam[lam < 0.2], 3.460 * lam[lam < 0.2], "b:", label="Eq. (56)")
+    axes[0].set(xlabel=r"$\lambda$", ylabel=r"$\xi$", title="(a)")
+    axes[0].legend()
+    axes[1].plot(lam, d["ode_restitution"], "k-", lw=2, label="numerical")
+    axes[1].plot(lam, d["fit_restitution"], "r--", label="Eq. (55)")
+    axes[1].set(xlabel=r"$\lambda$", ylabel="e", title="(b)")
+    axes[1].legend()
+    save(fig, out, "fig10")
+
+
+def table_a2_markdown():
+    lines = ["| printed lambda | h2 [mm] | V0 [m/s] | gamma | lambda, Eq. 19 | difference | flag |",
+             "|---|---|---|---|---|---|---|"]
+    for r in table_a2_check():
+        lines.append(f"| {r['printed_lambda']:.2f} | {r['h2_mm']} | {r['V0']} | {r['gamma']:.4f} | "
+                     f"{r['recomputed_lambda']:.4f} | {100 * r['relative_difference']:+.2f} % | "
+                     f"{'OFF BY > 1 %' if r['flagged'] else ''} |")
+    return ("# Table A2 recomputed (Table A1 materials, R = 0.9 mm, 2h1 = 0.1 mm)\n\n"
+            "gamma = gamma1(18, 9) gamma2(0.21, 0.21) of Eq. (63). The uniform -0.13 % is gamma^(1/3): the "
+            "printed lambdas were evidently computed with gamma = 1.\n\n" + "\n".join(lines) + "\n")
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("--out", default="results/analytic")
+    out = Path(p.parse_args(argv).out)
+    out.mkdir(parents=True, exist_ok=True)
+    d = sweep()
+    fig3(d, out)
+    fig5(d, out)
+    a4 = figA4(out)
+    a5 = figA5(out)
+    figA6_A7_7_10(d, out)
+    h5 = out / "analytic.h5"
+    write_group(h5, "lambda_sweep", d, {"description": "reference ODE, fits and HAM scalars vs lambda",
+                                        "ode": "DOP853 rtol=1e-12", "ham": "Clenshaw-Curtis, 192 nodes"}, mode="w")
+    write_group(h5, "figA4", a4, {"lam": 0.6})
+    for k, v in a5.items():
+        write_group(h5, f"figA5/{k}", v, {})
+    rows = claims(d)
+    (out / "claims.md").write_text("# The paper's FEM-free claims, measured\n\n"
+                                   "Reference: adaptive DOP853 solution of Eq. (15) (rtol 1e-12) with event detection.\n\n"
+                                   + markdown_table(rows))
+    (out / "table_a2.md").write_text(table_a2_markdown())
+    print(markdown_table(rows))
+    print(f"wrote figures, {h5}, claims.md and table_a2.md to {out}/")
+
+
+if __name__ == "__main__":
+    main()
