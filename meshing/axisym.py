@@ -139,7 +139,8 @@ def quality_summary(mesh) -> dict:
     """Element count, smallest/largest edge length and worst aspect ratio (longest edge / inradius-based)."""
     x = mesh.geometry.x[:, :2]
     # geometry dofs coincide with vertices for a P1 geometry
-    gd = mesh.geometry.dofmap.reshape(-1, mesh.geometry.dofmap.shape[1])[:, :3]
+    dm = mesh.geometry.dofmaps[0]
+    gd = dm.reshape(-1, dm.shape[1])[:, :3]
     p = x[gd]
     e = np.stack([np.linalg.norm(p[:, 1] - p[:, 0], axis=1), np.linalg.norm(p[:, 2] - p[:, 1], axis=1),
                   np.linalg.norm(p[:, 0] - p[:, 2], axis=1)], axis=1)

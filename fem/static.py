@@ -1,0 +1,242 @@
+"""Static indentation of the coated plate by a rigid sphere (Appendix A1, A2; Fig. 2).
+
+Axisymmetric, frictionless penalty contact, displacement control of the sphere
+depth delta up to `max_depth_ratio` * 2h1 (0.4 in Appendix A2) in load steps, Newton
+(PETSc SNES) with the converged reason checked and the step halved on failure.
+Bottom fixed, axis u_r = 0, outer edge traction free.
+
+The contact force is computed two ways: the contact integral
+F = int k <p> dp/d(delta) 2 pi r ds and the reaction at the fixed bottom (sum of the
+elastic residual over the bottom u_z DOFs). gamma(delta) = F / (pi E1' R delta^2/(2h1)),
+the ratio of Eq. (2) to Eq. (1).
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, asdict, field
+
+import numpy as np
+
+from analytic.case import CoatedPlateCase
+from analytic.contact import conway_force
+from meshing.axisym import AXIS, BOTTOM, FILM, PLATE, TOP, MeshSettings, create_mesh, quality_summary
+from .axisym import GAPS, KINEMATICS, TWO_PI, energy_density, lame, penetration, positive_part
+
+
+@dataclass(frozen=True)
+class StaticSettings:
+    """Model and solver settings of one static indentation run (all recorded with the results)."""
+    kinematics: str = "small"          # "small", "neo-hookean", "hencky"
+    gap: str = "paraboloid"            # "paraboloid" (vertical gap) or "sphere" (exact distance)
+    degree: int = 2                    # Lagrange degree of the displacement
+    max_depth_ratio: float = 0.4       # delta_max / (2h1)
+    load_steps: int = 8
+    outer_radius: float = 6e-3         # Appendix A1: 6 mm
+    contact_size: float | None = None  # element size in the contact zone; None: 2h1/10 (the paper's 0.01 mm)
+    contact_zone_factor: float = 1.5   # fine zone radius / a_max, a_max = sqrt(2 R delta_max)
+    far_size_factor: float = 0.2       # far element size / (plate thickness + film thickness)
+    growth: float = 0.3
+    penalty_factor: float = 100.0      # k = penalty_factor * E1' / contact_size  [Pa/m]
+    quadrature_degree: int = 4
+    contact_quadrature_degree: int = 6
+    snes_rtol: float = 1e-9
+    max_newton: int = 30
+    max_bisections: int = 6
+
+    def __post_init__(self):
+        if self.kinematics not in KINEMATICS:
+            raise ValueError(f"kinematics must be one of {KINEMATICS}, got {self.kinematics!r}")
+        if self.gap not in GAPS:
+            raise ValueError(f"gap must be one of {GAPS}, got {self.gap!r}")
+        if self.degree not in (1, 2, 3):
+            raise ValueError(f"degree must be 1, 2 or 3, got {self.degree}")
+        if not 0 < self.max_depth_ratio <= 0.8:
+            raise ValueError(f"max_depth_ratio must lie in (0, 0.8], got {self.max_depth_ratio}")
+        if self.load_steps < 1:
+            raise ValueError(f"load_steps must be >= 1, got {self.load_steps}")
+        if not self.penalty_factor > 0:
+            raise ValueError(f"penalty_factor must be > 0, got {self.penalty_factor}")
+
+    def mesh_settings(self, case: CoatedPlateCase) -> MeshSettings:
+        h = self.contact_size or case.film_thickness / 10
+        dmax = self.max_depth_ratio * case.film_thickness
+        a_max = math.sqrt(2 * case.sphere_radius * dmax)
+        far = max(h, self.far_size_factor * (case.plate_thickness + case.film_thickness))
+        return MeshSettings(contact_size=h, contact_radius=self.contact_zone_factor * a_max, far_size=far,
+                            growth=self.growth)
+
+    def as_dict(self):
+        return asdict(self)
+
+
+class ConvergenceError(RuntimeError):
+    """A load step did not converge even after bisection (message carries the diagnostics)."""
+
+
+@dataclass
+class IndentationResult:
+    case: CoatedPlateCase
+    settings: StaticSettings
+    depth: np.ndarray            # delta [m]
+    force_contact: np.ndarray    # contact integral [N]
+    force_reaction: np.ndarray   # bottom reaction [N]
+    contact_radius: np.ndarray   # [m]
+    newton_iterations: np.ndarray
+    mesh_info: dict
+    timings: dict = field(default_factory=dict)
+    dofs: int = 0
+
+    @property
+    def gamma(self) -> np.ndarray:
+        """gamma(delta) = F / F_conway (Eq. 2 over Eq. 1)."""
+        return self.force_contact / conway_force(self.case, self.depth)
+
+    @property
+    def gamma_final(self) -> float:
+        return float(self.gamma[-1])
+
+
+def material_fields(V0, cell_tags, case: CoatedPlateCase):
+    """DG0 fields (lambda, mu) for the film and the plate."""
+    from dolfinx import fem
+    lam_f, mu_f = fem.Function(V0), fem.Function(V0)
+    for tag, (E, nu) in ((FILM, (case.film_youngs_modulus, case.film_poisson_ratio)),
+                         (PLATE, (case.plate_youngs_modulus, case.plate_poisson_ratio))):
+        cells = cell_tags.find(tag)
+        lam, mu = lame(E, nu)
+        lam_f.x.array[cells] = lam
+        mu_f.x.array[cells] = mu
+    return lam_f, mu_f
+
+
+def solve_indentation(case: CoatedPlateCase, settings: StaticSettings = StaticSettings(),
+                      progress=None) -> IndentationResult:
+    """Static F-delta curve of the sphere pressed into the coated plate (Appendix A1/A2)."""
+    import ufl
+    from dolfinx import fem, mesh as dmesh
+    from dolfinx.fem.petsc import NonlinearProblem
+    from mpi4py import MPI
+    from petsc4py import PETSc
+
+    t0 = time.perf_counter()
+    ms = settings.mesh_settings(case)
+    md = create_mesh(case.film_thickness, case.plate_thickness, settings.outer_radius, ms, comm=MPI.COMM_SELF)
+    msh, cell_tags, facet_tags = md.mesh, md.cell_tags, md.facet_tags
+    dmax = settings.max_depth_ratio * case.film_thickness
+    a_max = math.sqrt(2 * case.sphere_radius * dmax)
+    if ms.contact_size > a_max / 4:
+        raise ValueError(f"mesh too coarse for the contact: contact_size {ms.contact_size:.3g} m > a_max/4 "
+                         f"= {a_max / 4:.3g} m (a_max = sqrt(2 R delta_max)); reduce StaticSettings.contact_size")
+    t_mesh = time.perf_counter() - t0
+
+    V = fem.functionspace(msh, ("Lagrange", settings.degree, (2,)))
+    lam_f, mu_f = material_fields(fem.functionspace(msh, ("DG", 0)), cell_tags, case)
+    u, v, du = fem.Function(V), ufl.TestFunction(V), ufl.TrialFunction(V)
+    x = ufl.SpatialCoordinate(msh)
+    r = x[0]
+    depth = fem.Constant(msh, 0.0)
+    k_pen = settings.penalty_factor * case.film_effective_modulus / ms.contact_size
+    kc = fem.Constant(msh, k_pen)
+    dx = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": settings.quadrature_degree})
+    ds = ufl.Measure("ds", domain=msh, subdomain_data=facet_tags,
+                     metadata={"quadrature_degree": settings.contact_quadrature_degree})
+    W = energy_density(u, r, lam_f, mu_f, settings.kinematics)
+    p, dp_ddepth = penetration(u, r, depth, case.sphere_radius, settings.gap, settings.kinematics)
+    pp = positive_part(p)
+    Pi_el = TWO_PI * W * r * dx
+    Pi_c = TWO_PI * 0.5 * kc * pp**2 * r * ds(TOP)
+    R_el = ufl.derivative(Pi_el, u, v)
+    R = R_el + ufl.derivative(Pi_c, u, v)
+    J = ufl.derivative(R, u, du)
+
+    fdim = msh.topology.dim - 1
+    bottom = facet_tags.find(BOTTOM)
+    axis = facet_tags.find(AXIS)
+    top = facet_tags.find(TOP)
+    bc_bottom = fem.dirichletbc(np.zeros(2, dtype=PETSc.ScalarType), fem.locate_dofs_topological(V, fdim, bottom), V)
+    bc_axis = fem.dirichletbc(PETSc.ScalarType(0), fem.locate_dofs_topological(V.sub(0), fdim, axis), V.sub(0))
+    bottom_z = fem.locate_dofs_topological(V.sub(1), fdim, bottom)
+    top_z = fem.locate_dofs_topological(V.sub(1), fdim, top)
+    coords = V.tabulate_dof_coordinates()
+    top_nodes = np.unique(top_z // 2)
+    top_nodes = top_nodes[np.argsort(coords[top_nodes, 0])]
+
+    f_scale = float(conway_force(case, dmax))
+    opts = {"snes_type": "newtonls", "snes_linesearch_type": "basic", "snes_rtol": settings.snes_rtol,
+            "snes_atol": 1e-9 * f_scale, "snes_stol": 0.0, "snes_max_it": settings.max_newton,
+            "ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}
+    problem = NonlinearProblem(R, u, petsc_options_prefix="coatimpact_static_", bcs=[bc_bottom, bc_axis], J=J,
+                               petsc_options=opts)
+    contact_force = fem.form(TWO_PI * kc * pp * dp_ddepth * r * ds(TOP))
+    reaction_form = fem.form(R_el)
+    snes = problem.solver
+
+    def penetration_at_top_nodes():
+        ur = u.x.array[2 * top_nodes]
+        uz = u.x.array[2 * top_nodes + 1]
+        rr = coords[top_nodes, 0] + (0 if settings.kinematics == "small" else ur)
+        d = depth.value
+        if settings.gap == "paraboloid":
+            return coords[top_nodes, 0], uz + d - rr**2 / (2 * case.sphere_radius)
+        return coords[top_nodes, 0], case.sphere_radius - np.hypot(rr, uz - (case.sphere_radius - d))
+
+    targets = dmax * np.arange(1, settings.load_steps + 1) / settings.load_steps
+    out = {k: [] for k in ("depth", "fc", "fr", "a", "its")}
+    u_prev = u.x.array.copy()
+    u_prev2, d_prev2 = None, None
+    d_prev = 0.0
+    t_solve = 0.0
+    i = 0
+    while i < len(targets):
+        d_target = targets[i]
+        for attempt in range(settings.max_bisections + 1):
+            # linear predictor from the last two converged states
+            if u_prev2 is not None:
+                s = (d_target - d_prev) / (d_prev - d_prev2)
+                u.x.array[:] = u_prev + s * (u_prev - u_prev2)
+            else:
+                u.x.array[:] = u_prev
+            depth.value = d_target
+            ts = time.perf_counter()
+            problem.solve()
+            t_solve += time.perf_counter() - ts
+            reason = snes.getConvergedReason()
+            bad = reason <= 0 or not np.all(np.isfinite(u.x.array))
+            if not bad:
+                break
+            # halve the increment
+            d_target = 0.5 * (d_prev + d_target)
+        else:
+            raise ConvergenceError(
+                f"static indentation did not converge: case {case}, settings {settings}, at depth "
+                f"{depth.value:.4e} m after {settings.max_bisections} bisections (SNES reason {reason}, "
+                f"{snes.getIterationNumber()} iterations, residual {snes.getFunctionNorm():.3e})")
+        if d_target < targets[i]:
+            targets = np.insert(targets, i, d_target)
+        fc = float(fem.assemble_scalar(contact_force))
+        fr_vec = fem.assemble_vector(reaction_form)
+        fr = float(np.sum(fr_vec.array[bottom_z]))
+        rr, pen = penetration_at_top_nodes()
+        inside = np.nonzero(pen > 0)[0]
+        a = float(rr[inside.max()]) if inside.size else 0.0
+        if inside.size and inside.max() + 1 < len(rr):  # interpolate to the zero of p
+            j = inside.max()
+            a = float(rr[j] + (rr[j + 1] - rr[j]) * pen[j] / (pen[j] - pen[j + 1]))
+        for k, val in zip(("depth", "fc", "fr", "a", "its"), (d_target, fc, fr, a, snes.getIterationNumber())):
+            out[k].append(val)
+        if progress:
+            progress(d_target, fc)
+        u_prev2, d_prev2 = u_prev.copy(), d_prev
+        u_prev, d_prev = u.x.array.copy(), d_target
+        i += 1
+    if out["a"][-1] > ms.contact_radius:
+        raise ValueError(f"contact radius {out['a'][-1]:.3g} m left the fine mesh zone ({ms.contact_radius:.3g} m); "
+                         "increase contact_zone_factor")
+    info = quality_summary(msh)
+    info.update(ms.as_dict())
+    info["penalty_stiffness"] = k_pen
+    return IndentationResult(case, settings, np.array(out["depth"]), np.array(out["fc"]), np.array(out["fr"]),
+                             np.array(out["a"]), np.array(out["its"]), info,
+                             dict(mesh=t_mesh, solve=t_solve, total=time.perf_counter() - t0),
+                             dofs=V.dofmap.index_map.size_local * 2)

@@ -1,0 +1,104 @@
+"""Static indentation FEM against independent references (issue 3).
+
+Coarse presets run in CI; the `full` marked ones (make test-full) use finer meshes.
+"""
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("dolfinx_solver")
+
+from analytic.case import table_a1_case  # noqa: E402
+from analytic.contact import constrained_modulus_factor, gamma1, hertz_force  # noqa: E402
+from fem.static import StaticSettings, solve_indentation  # noqa: E402
+
+pytestmark = pytest.mark.fem
+
+
+def hertz_block(block_size, contact_size):
+    """Homogeneous block (film = plate material), R = 1 mm, delta = 0.01 mm, block L x L."""
+    case = table_a1_case(block_size / 2).with_(plate_youngs_modulus=4e9, sphere_radius=1e-3)
+    s = StaticSettings(max_depth_ratio=0.1, load_steps=1, outer_radius=block_size, contact_size=contact_size)
+    r = solve_indentation(case, s)
+    return float(r.force_contact[-1] / hertz_force(case, r.depth[-1])) - 1.0, r
+
+
+def test_hertz_on_a_block_extrapolated_in_block_size():
+    # Truncation error of a finite block ~ c/L (measured +0.37 % at L = 20 mm, +0.18 % at 40 mm):
+    # extrapolate F(L) = F_inf + c/L from L = 20 and 40 mm and compare with Hertz (0.3 %).
+    e20, _ = hertz_block(20e-3, 5e-6)
+    e40, r40 = hertz_block(40e-3, 5e-6)
+    assert abs(e40) < 0.003
+    assert abs(2 * e40 - e20) < 0.003
+    assert e20 > e40 > 0  # truncation stiffens: the error decreases with L as expected
+    # contact radius a = sqrt(R delta) (Hertz) within one contact element
+    assert r40.contact_radius[-1] == pytest.approx(math.sqrt(1e-3 * r40.depth[-1]), abs=5e-6)
+
+
+def test_contact_force_equals_bottom_reaction():
+    case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
+    r = solve_indentation(case, StaticSettings(load_steps=4, contact_size=2e-5))
+    assert np.allclose(r.force_reaction, r.force_contact, rtol=1e-7)
+
+
+def test_thin_layer_on_rigid_base_tends_to_constrained_modulus():
+    # R/2h1 = 300, delta/2h1 = 0.05, E2/E1 = 1e4: gamma -> (1-nu1)^2/(1-2nu1) = 1.076 (thin-layer limit).
+    case = table_a1_case(0.5e-3).with_(plate_youngs_modulus=4e13, sphere_radius=300 * 1e-4)
+    r = solve_indentation(case, StaticSettings(max_depth_ratio=0.05, load_steps=2))
+    assert r.gamma_final == pytest.approx(constrained_modulus_factor(0.21), rel=0.01)
+
+
+def test_mesh_and_penalty_convergence_at_18_9():
+    # gamma at delta/2h1 = 0.4, (E2/E1, R/2h1) = (18, 9): halving the contact element size and
+    # raising the penalty tenfold change gamma by less than 0.5 % (coarse CI pair).
+    case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
+    base = StaticSettings(contact_size=2e-5, load_steps=4)
+    g_coarse = solve_indentation(case, base).gamma_final
+    g_fine = solve_indentation(case, base.__class__(**{**base.as_dict(), "contact_size": 1e-5})).gamma_final
+    g_stiff = solve_indentation(case, base.__class__(**{**base.as_dict(), "penalty_factor": 1000.0})).gamma_final
+    assert abs(g_fine / g_coarse - 1) < 0.005
+    assert abs(g_stiff / g_coarse - 1) < 0.005
+    # and the small-strain gamma disagrees with the paper's fit (0.996) by more than 5 %: a finding
+    assert g_fine < 0.95 * gamma1(18, 9)
+
+
+def test_finite_strain_models_reduce_to_small_strain_at_small_depth():
+    # The finite-strain models differ from small strain by terms of the order of the contact strain
+    # a/R ~ sqrt(delta/R): the difference must vanish like sqrt(delta) (measured: Hencky +1.34 % at
+    # delta/2h1 = 0.01, +0.53 % at 0.0025; neo-Hookean +0.73 %, +0.29 %).
+    case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
+
+    def diffs(ratio):
+        g = {k: solve_indentation(case, StaticSettings(kinematics=k, max_depth_ratio=ratio, load_steps=1,
+                                                       contact_size=5e-6)).gamma_final
+             for k in ("small", "neo-hookean", "hencky")}
+        return np.array([g["neo-hookean"] / g["small"] - 1, g["hencky"] / g["small"] - 1])
+
+    d_small, d_large = diffs(0.0025), diffs(0.01)
+    assert np.all(np.abs(d_small) < 0.01)
+    assert np.all(np.abs(d_small) < 0.6 * np.abs(d_large))  # sqrt(1/4) = 0.5
+
+
+def test_bad_input_is_rejected_with_the_cause():
+    case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
+    with pytest.raises(ValueError, match="too coarse"):
+        solve_indentation(case, StaticSettings(contact_size=1e-4))
+    with pytest.raises(ValueError, match="kinematics"):
+        StaticSettings(kinematics="plastic")
+    with pytest.raises(ValueError, match="max_depth_ratio"):
+        StaticSettings(max_depth_ratio=1.5)
+
+
+@pytest.mark.full
+def test_hertz_full_resolution():
+    e40, _ = hertz_block(40e-3, 2.5e-6)
+    e60, _ = hertz_block(60e-3, 2.5e-6)
+    assert abs(3 * e60 - 2 * e40) < 0.001  # 1/L-extrapolated Hertz error below 0.1 %
+
+
+@pytest.mark.full
+def test_mesh_convergence_full():
+    case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
+    g = [solve_indentation(case, StaticSettings(contact_size=h, load_steps=8)).gamma_final for h in (1e-5, 5e-6)]
+    assert abs(g[1] / g[0] - 1) < 0.002
