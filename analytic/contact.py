@@ -140,7 +140,8 @@ def gamma2(nu1, nu2, coefficients: dict | None = None, path=None):
         if np.any(np.asarray(value) < lo) or np.any(np.asarray(value) > hi):
             warnings.warn(f"{name} = {value} outside the calibrated range [{lo}, {hi}] of Eq. (64); "
                           "extrapolating", stacklevel=2)
-    value = gamma2_formula(nu1, nu2, data["g"])
+    # normalised so that gamma2(0.21, 0.21) = 1 exactly, as Appendix A2 defines it
+    value = gamma2_formula(nu1, nu2, data["g"]) / gamma2_formula(REFERENCE_POISSON, REFERENCE_POISSON, data["g"])
     return float(value) if np.ndim(value) == 0 else value
 
 
