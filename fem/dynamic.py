@@ -1,0 +1,510 @@
+"""Implicit dynamic FEM of a rigid sphere impacting the coated plate (Appendix A1, Fig. 4).
+
+Axisymmetric film + plate (plate bottom free, outer edge fixed as in the paper, axis
+u_r = 0), rigid sphere of mass m_s with initial velocity V0 (downward displacement s),
+frictionless nodal penalty contact (`fem.contact_nodal`). Time integration: HHT-alpha
+(alpha = 0 is Newmark average acceleration, which conserves energy; the default
+alpha = -0.05 damps the step-to-step chatter of the penalty force while changing the
+impact scalars by < 0.01 %). The sphere and the solid are solved monolithically: each
+Newton step eliminates the sphere unknown by a Schur complement.
+
+Two solvers give the same discrete solution:
+- "schur" (small strain + paraboloid gap): the solid is linear, so
+  A = M/(beta dt^2) + (1 + alpha) K is factorised once per run and only the
+  contact-zone DOFs and the sphere are solved each step (dense, semismooth Newton);
+- "newton" (any kinematics and gap): full Newton with the tangent re-factorised.
+
+The paper's "contact depth" has several FEM counterparts; all are recorded:
+- depth_plate: sphere displacement minus the plate-midplane deflection at the axis
+  (delta = x_s - U of Zener's Eq. 4, the theory's definition; used for comparison),
+- film_compression: u_z(interface) - u_z(top) at the axis,
+- depth_from_force: sqrt(F/k), k of Eq. (11).
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from analytic.case import CoatedPlateCase
+from analytic.contact import deep_stiffness
+from analytic.fits import contact_duration_eq36
+from analytic.plate import time_scale
+from analytic.waves import minimum_plate_radii
+from meshing.axisym import AXIS, BOTTOM, FILM, OUTER, PLATE, TOP, MeshSettings, create_mesh, quality_summary
+from .axisym import GAPS, KINEMATICS, TWO_PI, energy_density, lame
+from .contact_nodal import NodalContact
+from .static import ConvergenceError
+
+
+@dataclass(frozen=True)
+class DynamicSettings:
+    """Model, mesh and time-integration settings of one impact run (recorded with the results)."""
+    kinematics: str = "small"
+    gap: str = "paraboloid"
+    degree: int = 2
+    solver: str = "auto"                 # "auto" (schur when possible), "schur", "newton"
+    contact_size: float | None = None    # None: 2h1/10 (the paper's 0.01 mm)
+    contact_zone_factor: float = 1.6     # fine zone radius / a_max (a_max from the theory's d_m)
+    plate_layers: int = 4                # elements through the plate thickness (far field)
+    growth: float = 0.3
+    radius_safety: float = 2.0           # outer radius = radius_safety * r_R (Eq. 38, theory's t_t)
+    outer_radius: float | None = None    # explicit outer radius [m] (overrides radius_safety)
+    steps_per_contact: int = 400         # dt = t_t(theory) / steps_per_contact
+    tail_factor: float = 0.25            # run until separation + tail_factor * t_t
+    alpha: float = -0.05                 # HHT-alpha in [-1/3, 0]; 0 = Newmark average acceleration
+    penalty_factor: float = 100.0        # k = penalty_factor * E1' / contact_size
+    quadrature_degree: int = 4
+    newton_tol: float = 1e-10            # relative residual tolerance
+    max_newton: int = 40
+    fixed_bottom: bool = False           # clamp the plate bottom (rigid-base limit, lambda -> 0)
+    probe_radii: tuple = ()              # plate-midplane deflection probes [m] (Fig. 9)
+    max_time_factor: float = 3.0         # abort if no separation before max_time_factor * t_t
+    time_step: float | None = None       # explicit dt [s] (overrides steps_per_contact)
+    contact_zone_radius: float | None = None  # explicit fine-zone radius [m] (overrides contact_zone_factor)
+    time_scale: float | None = None      # explicit contact-duration scale [s] replacing the theory's t_t
+                                         # (for cases outside the deep theory, e.g. Hertz on a block)
+
+    def __post_init__(self):
+        if self.kinematics not in KINEMATICS:
+            raise ValueError(f"kinematics must be one of {KINEMATICS}, got {self.kinematics!r}")
+        if self.gap not in GAPS:
+            raise ValueError(f"gap must be one of {GAPS}, got {self.gap!r}")
+        if self.solver not in ("auto", "schur", "newton"):
+            raise ValueError(f"solver must be 'auto', 'schur' or 'newton', got {self.solver!r}")
+        if self.solver == "schur" and (self.kinematics, self.gap) != ("small", "paraboloid"):
+            raise ValueError("solver 'schur' needs kinematics='small' and gap='paraboloid' (a linear solid)")
+        if not -1.0 / 3.0 <= self.alpha <= 0.0:
+            raise ValueError(f"alpha (HHT) must lie in [-1/3, 0], got {self.alpha}")
+        if self.steps_per_contact < 20:
+            raise ValueError(f"steps_per_contact must be >= 20 to resolve the contact, got {self.steps_per_contact}")
+        if self.plate_layers < 1:
+            raise ValueError(f"plate_layers must be >= 1, got {self.plate_layers}")
+
+    @property
+    def use_schur(self) -> bool:
+        return self.solver == "schur" or (self.solver == "auto" and (self.kinematics, self.gap) == ("small", "paraboloid"))
+
+    def as_dict(self):
+        return asdict(self)
+
+
+@dataclass
+class ImpactRun:
+    """Time histories (SI) and scalars of one FEM impact run."""
+    case: CoatedPlateCase
+    settings: DynamicSettings
+    history: dict
+    scalars: dict
+    info: dict = field(default_factory=dict)
+    complete: bool = True
+
+
+def theory_scales(case: CoatedPlateCase, gamma: float | None = None) -> dict:
+    """T (Eq. 14), the theory's t_t (Eq. 36) and d_m (Eq. 23) and r_R (Eq. 38): the run's time and length scales."""
+    from analytic.fits import max_depth_eq23
+    from analytic.plate import dissipation_factor
+    lam = dissipation_factor(case, gamma)
+    T = time_scale(case, gamma)
+    tt = float(contact_duration_eq36(lam)) * T
+    dm = float(max_depth_eq23(lam)) * T * case.require_velocity()
+    return dict(lam=lam, T=T, tt=tt, dm=dm, r_R=minimum_plate_radii(case, tt)["r_R"])
+
+
+def solve_impact(case: CoatedPlateCase, settings: DynamicSettings = DynamicSettings(), progress=None,
+                 on_partial=None) -> ImpactRun:
+    """Run one impact. On a diverged step the partial history is passed to `on_partial(run)` (marked
+    incomplete) before ConvergenceError is raised."""
+    import ufl
+    from dolfinx import fem, geometry
+    from dolfinx.fem import petsc as fpetsc
+    from mpi4py import MPI
+    from petsc4py import PETSc
+
+    t_start = time.perf_counter()
+    v0 = case.require_velocity()
+    sc = theory_scales(case)
+    if settings.time_scale is not None:
+        sc["tt"] = settings.time_scale
+    dm_est = min(sc["dm"], 0.8 * case.film_thickness)
+    a_max = math.sqrt(2 * case.sphere_radius * dm_est)
+    zone = settings.contact_zone_radius or settings.contact_zone_factor * a_max
+    h = settings.contact_size or case.film_thickness / 10
+    if h > zone / 6:
+        raise ValueError(f"mesh too coarse for the contact: contact_size {h:.3g} m > (fine-zone radius {zone:.3g} m)/6")
+    outer = settings.outer_radius or settings.radius_safety * sc["r_R"]
+    outer = max(outer, 3 * zone)
+    far = max(h, case.plate_thickness / settings.plate_layers)
+    ms = MeshSettings(contact_size=h, contact_radius=zone, far_size=far, growth=settings.growth)
+    md = create_mesh(case.film_thickness, case.plate_thickness, outer, ms, comm=MPI.COMM_SELF)
+    msh, cell_tags, facet_tags = md.mesh, md.cell_tags, md.facet_tags
+    t_mesh = time.perf_counter() - t_start
+
+    dt = settings.time_step or sc["tt"] / settings.steps_per_contact
+    if dt > sc["tt"] / 20:
+        raise ValueError(f"time step {dt:.3g} s too coarse for the contact duration {sc['tt']:.3g} s")
+    alpha = settings.alpha
+    beta, gam = (1 - alpha) ** 2 / 4, (1 - 2 * alpha) / 2
+
+    V = fem.functionspace(msh, ("Lagrange", settings.degree, (2,)))
+    Q = fem.functionspace(msh, ("DG", 0))
+    lam_f, mu_f, rho_f = fem.Function(Q), fem.Function(Q), fem.Function(Q)
+    for tag, (E, nu, rho) in ((FILM, (case.film_youngs_modulus, case.film_poisson_ratio, case.film_density)),
+                              (PLATE, (case.plate_youngs_modulus, case.plate_poisson_ratio, case.plate_density))):
+        cells = cell_tags.find(tag)
+        lam_f.x.array[cells], mu_f.x.array[cells] = lame(E, nu)
+        rho_f.x.array[cells] = rho
+    u = fem.Function(V)
+    v_, du = ufl.TestFunction(V), ufl.TrialFunction(V)
+    r = ufl.SpatialCoordinate(msh)[0]
+    dx = ufl.Measure("dx", domain=msh, metadata={"quadrature_degree": settings.quadrature_degree})
+    ds = ufl.Measure("ds", domain=msh, subdomain_data=facet_tags, metadata={"quadrature_degree": 4})
+    Pi_el = TWO_PI * energy_density(u, r, lam_f, mu_f, settings.kinematics) * r * dx
+    R_el = ufl.derivative(Pi_el, u, v_)
+    K_form = fem.form(ufl.derivative(R_el, u, du))
+    R_form = fem.form(R_el)
+    E_form = fem.form(Pi_el)
+    M_form = fem.form(TWO_PI * rho_f * ufl.inner(du, v_) * r * dx)
+
+    fdim = msh.topology.dim - 1
+    bcs = [fem.dirichletbc(PETSc.ScalarType(0), fem.locate_dofs_topological(V.sub(0), fdim, facet_tags.find(AXIS)),
+                           V.sub(0)),
+           fem.dirichletbc(np.zeros(2), fem.locate_dofs_topological(V, fdim, facet_tags.find(OUTER)), V)]
+    if settings.fixed_bottom:
+        bcs.append(fem.dirichletbc(np.zeros(2), fem.locate_dofs_topological(V, fdim, facet_tags.find(BOTTOM)), V))
+    bc_dofs = np.unique(np.concatenate([b.dof_indices()[0] for b in bcs]))
+
+    # top-surface nodes and their weights w_i = int phi_i 2 pi r ds
+    wvec = fem.assemble_vector(fem.form(TWO_PI * v_[1] * r * ds(TOP))).array
+    top_z = fem.locate_dofs_topological(V.sub(1), fdim, facet_tags.find(TOP))
+    coords = V.tabulate_dof_coordinates()
+    top_z = top_z[coords[top_z // 2, 0] <= ms.contact_radius]          # candidate contact zone
+    top_z = top_z[np.argsort(coords[top_z // 2, 0])]
+    top_r_dofs = top_z - 1
+    k_pen = settings.penalty_factor * case.film_effective_modulus / h
+    contact = NodalContact(coords[top_z // 2, 0].copy(), wvec[top_z].copy(), case.sphere_radius, k_pen,
+                           settings.gap, settings.kinematics != "small")
+
+    # probes: axis top, interface, plate midplane; plate midplane at probe radii
+    z_int, z_mid = -case.film_thickness, -case.film_thickness - case.h2
+    probe_pts = np.array([[0, 0, 0], [0, z_int, 0], [0, z_mid, 0]] + [[rp, z_mid, 0] for rp in settings.probe_radii],
+                         dtype=float)
+    tree = geometry.bb_tree(msh, msh.topology.dim)
+    coll = geometry.compute_colliding_cells(msh, geometry.compute_collisions_points(tree, probe_pts), probe_pts)
+    probe_cells = []
+    for i in range(len(probe_pts)):
+        links = coll.links(i)
+        if len(links) == 0:
+            raise ValueError(f"probe point {probe_pts[i, :2]} lies outside the mesh (outer radius {outer:.3g} m)")
+        probe_cells.append(links[0])
+    probe_cells = np.array(probe_cells, dtype=np.int32)
+
+    M = fpetsc.assemble_matrix(M_form, bcs=bcs, diag=0.0)
+    M.assemble()
+    m_s = case.sphere_mass
+    ndof = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
+
+    def petsc_vec(arr):
+        x = M.createVecRight()
+        x.array[:] = arr
+        return x
+
+    def mult(A, arr):
+        y = A.createVecLeft()
+        A.mult(petsc_vec(arr), y)
+        return y.array.copy()
+
+    def make_ksp(A):
+        ksp = PETSc.KSP().create(MPI.COMM_SELF)
+        ksp.setOperators(A)
+        ksp.setType("preonly")
+        ksp.getPC().setType("lu")
+        ksp.getPC().setFactorSolverType("mumps")
+        ksp.setFromOptions()
+        ksp.setUp()
+        return ksp
+
+    def solve(ksp, rhs):
+        x = M.createVecRight()
+        ksp.solve(petsc_vec(rhs), x)
+        if ksp.getConvergedReason() < 0:
+            raise ConvergenceError(f"linear solve failed (KSP reason {ksp.getConvergedReason()})")
+        return x.array.copy()
+
+    def internal_force(uarr):
+        u.x.array[:] = uarr
+        b = fpetsc.assemble_vector(R_form)
+        b.ghostUpdate(addv=PETSc.InsertMode.ADD, mode=PETSc.ScatterMode.REVERSE)
+        out = b.array.copy()
+        out[bc_dofs] = 0.0
+        return out
+
+    # state
+    U = np.zeros(ndof)
+    Vv = np.zeros(ndof)
+    A_ = np.zeros(ndof)
+    s, sv, sa = 0.0, v0, 0.0
+    fint_n = np.zeros(ndof)
+    c_n = contact.forces(U[top_r_dofs], U[top_z], s)
+    dof_info = dict(dofs=ndof, contact_dofs=len(top_z))
+    t_factor = 0.0
+    newton_counts = []
+
+    schur = settings.use_schur
+    if schur:
+        tf = time.perf_counter()
+        K = fpetsc.assemble_matrix(K_form, bcs=bcs)
+        K.assemble()
+        Aeff = K.copy()
+        Aeff.scale(1 + alpha)
+        Aeff.axpy(1.0 / (beta * dt**2), M)
+        ksp = make_ksp(Aeff)
+        nC = len(top_z)
+        S = np.zeros((nC, nC))
+        Pcols = np.zeros((ndof, nC))
+        for j, dof in enumerate(top_z):
+            e = np.zeros(ndof)
+            e[dof] = 1.0
+            col = solve(ksp, e)
+            Pcols[:, j] = col
+            S[:, j] = col[top_z]
+        t_factor = time.perf_counter() - tf
+        Ku = lambda arr: mult(K, arr)  # noqa: E731
+
+    hist = {k: [] for k in ("t", "sphere_displacement", "sphere_velocity", "contact_force", "contact_radius",
+                            "top_displacement_axis", "interface_displacement_axis", "midplane_displacement_axis",
+                            "energy_sphere", "energy_kinetic_solid", "energy_strain", "energy_penalty",
+                            "newton_iterations")}
+    hist["midplane_displacement_probes"] = []
+
+    def record(t, c, its):
+        u.x.array[:] = U
+        vals = u.eval(probe_pts, probe_cells)
+        hist["t"].append(t)
+        hist["sphere_displacement"].append(s)
+        hist["sphere_velocity"].append(sv)
+        hist["contact_force"].append(c["F"])
+        hist["contact_radius"].append(contact.contact_radius(U[top_r_dofs], U[top_z], s))
+        hist["top_displacement_axis"].append(vals[0, 1])
+        hist["interface_displacement_axis"].append(vals[1, 1])
+        hist["midplane_displacement_axis"].append(vals[2, 1])
+        hist["midplane_displacement_probes"].append(vals[3:, 1].copy())
+        hist["energy_sphere"].append(0.5 * m_s * sv**2)
+        hist["energy_kinetic_solid"].append(0.5 * float(np.dot(Vv, mult(M, Vv))))
+        hist["energy_strain"].append(float(fem.assemble_scalar(E_form)))
+        hist["energy_penalty"].append(c["energy"])
+        hist["newton_iterations"].append(its)
+
+    def make_run(complete):
+        h_arr = {k: np.array(v) for k, v in hist.items()}
+        scal = impact_scalars(h_arr, case) if complete else {}
+        info = dict(mesh=quality_summary(msh) | ms.as_dict(), outer_radius=outer, dt=dt, beta=beta, gamma_newmark=gam,
+                    penalty_stiffness=k_pen, theory=sc, solver="schur" if schur else "newton",
+                    timings=dict(mesh=t_mesh, factor=t_factor, total=time.perf_counter() - t_start), **dof_info)
+        return ImpactRun(case, settings, h_arr, scal, info, complete)
+
+    record(0.0, c_n, 0)
+    t, step, t_sep = 0.0, 0, None
+    in_contact = False
+    t_max = settings.max_time_factor * sc["tt"]
+    while True:
+        step += 1
+        t = step * dt
+        U_pred = U + dt * Vv + dt**2 * (0.5 - beta) * A_
+        s_pred = s + dt * sv + dt**2 * (0.5 - beta) * sa
+        try:
+            if schur:
+                b0 = mult(M, U_pred) / (beta * dt**2) + alpha * (Ku(U) + assemble_contact(c_n, ndof, top_r_dofs, top_z))
+                b0[bc_dofs] = 0.0
+                y = solve(ksp, b0)
+                Unew, snew, c_new, its = schur_step(y, S, Pcols, top_z, top_r_dofs, contact, s, s_pred, m_s, beta, dt,
+                                                    alpha, c_n["F"], settings)
+            else:
+                Unew, snew, c_new, its, fint_new = newton_step(
+                    U, U_pred, s, s_pred, m_s, beta, dt, alpha, fint_n, c_n, contact, top_r_dofs, top_z, internal_force,
+                    lambda uarr: assemble_tangent(u, uarr, K_form, M, bcs, beta, dt, alpha, fpetsc), make_ksp, solve,
+                    mult, M, bc_dofs, settings)
+        except ConvergenceError as exc:
+            run = make_run(False)
+            if on_partial:
+                on_partial(run)
+            raise ConvergenceError(f"impact step {step} (t = {t:.4e} s) diverged for case {case}: {exc}") from exc
+        Anew = (Unew - U_pred) / (beta * dt**2)
+        Vv = Vv + dt * ((1 - gam) * A_ + gam * Anew)
+        sanew = (snew - s_pred) / (beta * dt**2)
+        sv = sv + dt * ((1 - gam) * sa + gam * sanew)
+        U, A_, s, sa = Unew, Anew, snew, sanew
+        if not schur:
+            fint_n = fint_new
+        c_n = c_new
+        if c_n["active"][-1]:
+            raise ValueError(f"the contact reached the edge of the fine zone ({zone:.3g} m) at t = {t:.3e} s; "
+                             "increase contact_zone_factor or contact_zone_radius")
+        newton_counts.append(its)
+        record(t, c_n, its)
+        if progress and step % 50 == 0:
+            progress(t, c_n["F"])
+        if c_n["F"] > 0:
+            in_contact = True
+        elif in_contact and t_sep is None and sv < 0:
+            t_sep = t
+        if t_sep is not None and t >= t_sep + settings.tail_factor * sc["tt"]:
+            break
+        if t > t_max:
+            run = make_run(False)
+            if on_partial:
+                on_partial(run)
+            raise ConvergenceError(f"no separation before t = {t_max:.3e} s ({settings.max_time_factor} x theory t_t) "
+                                   f"for case {case}")
+    return make_run(True)
+
+
+def assemble_contact(c, ndof, r_dofs, z_dofs):
+    out = np.zeros(ndof)
+    out[r_dofs] += c["fr"]
+    out[z_dofs] += c["fz"]
+    return out
+
+
+def schur_step(y, S, Pcols, top_z, top_r_dofs, contact, s_old, s_pred, m_s, beta, dt, alpha, F_old, settings):
+    """Solve u_C = y_C - (1+a) S f(u_C, s), m_s (s - s_pred)/(beta dt^2) + (1+a) F - a F_old = 0 by semismooth Newton."""
+    nC = len(top_z)
+    uC = y[top_z].copy()
+    s = s_old
+    zeros = np.zeros(nC)
+    a1 = 1 + alpha
+    ms_b = m_s / (beta * dt**2)
+    scale = max(abs(ms_b * (s_pred - s_old)), 1e-30)
+    for its in range(1, settings.max_newton + 1):
+        c = contact.forces(zeros, uC, s)
+        g1 = uC - y[top_z] + a1 * S @ c["fz"]
+        g2 = ms_b * (s - s_pred) + a1 * c["F"] - alpha * F_old
+        d = c["kzz"]
+        J = np.empty((nC + 1, nC + 1))
+        J[:nC, :nC] = np.eye(nC) + a1 * S * d[None, :]
+        J[:nC, nC] = a1 * S @ d
+        J[nC, :nC] = a1 * d
+        J[nC, nC] = ms_b + a1 * d.sum()
+        delta = np.linalg.solve(J, -np.concatenate([g1, [g2]]))
+        uC += delta[:nC]
+        s += delta[nC]
+        if (np.linalg.norm(delta[:nC]) <= settings.newton_tol * max(np.linalg.norm(uC), 1e-300) + 1e-300
+                and abs(delta[nC]) <= settings.newton_tol * max(abs(s), 1e-300)
+                and abs(g2) <= 1e-8 * scale + 1e-300):
+            break
+    else:
+        raise ConvergenceError(f"contact Newton (schur) did not converge in {settings.max_newton} iterations "
+                               f"(|dg| = {np.linalg.norm(delta):.3e})")
+    c = contact.forces(zeros, uC, s)
+    U = y - a1 * Pcols @ c["fz"]
+    return U, s, contact.forces(U[top_r_dofs], U[top_z], s), its
+
+
+def assemble_tangent(u, uarr, K_form, M, bcs, beta, dt, alpha, fpetsc):
+    u.x.array[:] = uarr
+    K = fpetsc.assemble_matrix(K_form, bcs=bcs)
+    K.assemble()
+    K.scale(1 + alpha)
+    K.axpy(1.0 / (beta * dt**2), M)
+    return K
+
+
+def newton_step(U_old, U_pred, s_old, s_pred, m_s, beta, dt, alpha, fint_old, c_old, contact, r_dofs, z_dofs,
+                internal_force, tangent, make_ksp, solve, mult, M, bc_dofs, settings):
+    """Monolithic Newton for (u, s): the sphere unknown is eliminated by a Schur complement each iteration;
+    an update whose residual is not finite (an inverted element) is halved, up to 12 times."""
+    from petsc4py import PETSc
+    a1 = 1 + alpha
+    ms_b = m_s / (beta * dt**2)
+    ndof = len(U_pred)
+    fc_old = assemble_contact(c_old, ndof, r_dofs, z_dofs)
+    bc_set = set(int(x) for x in bc_dofs)
+
+    def residual(U, s):
+        fint = internal_force(U)
+        c = contact.forces(U[r_dofs], U[z_dofs], s)
+        Ru = mult(M, U - U_pred) / (beta * dt**2) + a1 * (fint + assemble_contact(c, ndof, r_dofs, z_dofs)) \
+            - alpha * (fint_old + fc_old)
+        Ru[bc_dofs] = 0.0
+        Rs = ms_b * (s - s_pred) + a1 * c["F"] - alpha * c_old["F"]
+        return Ru, Rs, c, fint
+
+    # start from the previous state shifted by the predicted rigid sphere motion in the contact zone
+    U, s = U_old.copy(), s_old
+    Ru, Rs, c, fint = residual(U, s)
+    r0 = max(math.hypot(np.linalg.norm(Ru), Rs), 1e-300)
+    norm = r0
+    for its in range(1, settings.max_newton + 1):
+        J = tangent(U)
+        for i in np.nonzero(c["p"] > 0)[0]:
+            rows = [int(r_dofs[i]), int(z_dofs[i])]
+            blk = a1 * np.array([[c["krr"][i], c["krz"][i]], [c["krz"][i], c["kzz"][i]]])
+            if rows[0] in bc_set:
+                blk[0, :] = 0
+                blk[:, 0] = 0
+            J.setValues(rows, rows, blk.ravel(), addv=PETSc.InsertMode.ADD_VALUES)
+        J.assemble()
+        ksp = make_ksp(J)
+        Jus = np.zeros(ndof)
+        Jus[r_dofs] = a1 * c["krz"]
+        Jus[z_dofs] = a1 * c["kzz"]
+        Jus[bc_dofs] = 0.0
+        Jss = ms_b + a1 * float(np.sum(c["kzz"]))
+        x1 = solve(ksp, -Ru)
+        x2 = solve(ksp, Jus)
+        ksp.destroy()
+        J.destroy()
+        dsph = (-Rs - Jus @ x1) / (Jss - Jus @ x2)
+        dU = x1 - x2 * dsph
+        tau = 1.0
+        for _ in range(12):
+            Ru_t, Rs_t, c_t, fint_t = residual(U + tau * dU, s + tau * dsph)
+            if np.all(np.isfinite(Ru_t)) and np.isfinite(Rs_t):
+                break
+            tau *= 0.5
+        else:
+            raise ConvergenceError("Newton update gives a non-finite residual even when halved 12 times")
+        U, s = U + tau * dU, s + tau * dsph
+        Ru, Rs, c, fint = Ru_t, Rs_t, c_t, fint_t
+        norm = math.hypot(np.linalg.norm(Ru), Rs)
+        if norm <= settings.newton_tol * r0 + 1e-14 * max(abs(c["F"]), 1.0) and tau == 1.0:
+            return U, s, c, its, fint
+    raise ConvergenceError(f"Newton did not converge in {settings.max_newton} iterations (residual {norm:.3e}, "
+                           f"initial {r0:.3e})")
+
+
+def impact_scalars(h: dict, case: CoatedPlateCase) -> dict:
+    """delta_m, F_m, t_c, t_t, e, I_t from the histories; the depth candidates side by side."""
+    t, F = h["t"], h["contact_force"]
+    k = deep_stiffness(case)
+    depth_plate = h["sphere_displacement"] + h["midplane_displacement_axis"]   # s - (downward midplane deflection)
+    film_comp = h["interface_displacement_axis"] - h["top_displacement_axis"]
+    out = {}
+    for name, d in (("depth_plate", depth_plate), ("film_compression", film_comp),
+                    ("depth_from_force", np.sqrt(np.maximum(F, 0) / k))):
+        j = int(np.argmax(d))
+        out[f"max_{name}"] = float(d[j])
+        out[f"time_max_{name}"] = float(t[j])
+    inside = np.nonzero(F > 0)[0]
+    j_end = inside.max()
+    # separation: zero of depth_plate after the peak (linear interpolation between steps)
+    jp = int(np.argmax(depth_plate))
+    after = np.nonzero(depth_plate[jp:] <= 0)[0]
+    if after.size:
+        j1 = jp + after[0]
+        t_sep = float(t[j1 - 1] + (t[j1] - t[j1 - 1]) * depth_plate[j1 - 1] / (depth_plate[j1 - 1] - depth_plate[j1]))
+    else:
+        t_sep = float(t[j_end + 1]) if j_end + 1 < len(t) else float(t[-1])
+    out["contact_duration"] = t_sep
+    out["contact_duration_force"] = float(t[min(j_end + 1, len(t) - 1)])
+    out["max_force"] = float(F.max())
+    out["time_max_force"] = float(t[int(np.argmax(F))])
+    out["total_impulse"] = float(np.trapezoid(F, t))
+    out["restitution"] = float(-h["sphere_velocity"][-1] / h["sphere_velocity"][0])
+    e_tot = h["energy_sphere"] + h["energy_kinetic_solid"] + h["energy_strain"] + h["energy_penalty"]
+    out["energy_drift"] = float(np.max(np.abs(e_tot / e_tot[0] - 1)))
+    out["max_contact_radius"] = float(h["contact_radius"].max())
+    out["max_film_strain"] = float(film_comp.max() / case.film_thickness)
+    return out

@@ -1,0 +1,106 @@
+"""Dynamic impact FEM against independent references (issue 4). Coarse presets (CI)."""
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("dolfinx_solver")
+
+from analytic.case import CoatedPlateCase, table_a1_case  # noqa: E402
+from analytic.contact import hertz_stiffness  # noqa: E402
+from analytic.table_a2 import table_a2_case  # noqa: E402
+from fem.dynamic import DynamicSettings, solve_impact  # noqa: E402
+from fem.static import ConvergenceError, StaticSettings, solve_indentation  # noqa: E402
+
+pytestmark = pytest.mark.fem
+COARSE = dict(contact_size=4e-5, steps_per_contact=100)
+
+
+def test_rigid_base_limit_matches_the_conservative_ode_with_the_static_law():
+    # Film on a (nearly) rigid, fixed base (lambda -> 0): the impact must follow m_s d'' = -F_static(d),
+    # F_static from the static FEM of the same case; e -> 1.
+    from scipy.integrate import solve_ivp
+    from scipy.interpolate import PchipInterpolator
+    case = table_a1_case(0.1e-3, 10.0).with_(plate_youngs_modulus=4e13)
+    st = solve_indentation(case, StaticSettings(max_depth_ratio=0.35, load_steps=14, contact_size=2e-5))
+    F = PchipInterpolator(np.r_[0, st.depth], np.r_[0, st.force_contact])
+    m = case.sphere_mass
+
+    def separation(t, y):
+        return y[0] if t > 1e-9 else 1.0
+    separation.terminal, separation.direction = True, -1
+    ode = solve_ivp(lambda t, y: [y[1], -F(max(y[0], 0.0)) / m], (0, 1e-4), [0, 10.0], rtol=1e-10, atol=1e-14,
+                    max_step=1e-8, events=[lambda t, y: y[1], separation])
+    dm, tt = ode.y_events[0][0][0], ode.t_events[1][0]
+    run = solve_impact(case, DynamicSettings(contact_size=2e-5, steps_per_contact=100, fixed_bottom=True,
+                                             outer_radius=3e-3, alpha=0.0))
+    s = run.scalars
+    assert s["max_depth_plate"] == pytest.approx(dm, rel=0.005)
+    assert s["contact_duration"] == pytest.approx(tt, rel=0.005)
+    assert s["restitution"] == pytest.approx(1.0, abs=0.005)
+
+
+def test_hertz_impact_on_a_thick_block():
+    # Low-speed impact on a homogeneous block: quasi-static Hertz impact d_m = (5 m V0^2/(4 k_H))^(2/5),
+    # t_t = 2.94 d_m / V0 (Hertz/Conway table, 3.2145 T*); within 2 %.
+    R, V0 = 1e-3, 1.0
+    case = CoatedPlateCase(sphere_radius=R, sphere_density=7800.0, film_thickness=1e-4, film_youngs_modulus=4e9,
+                           film_poisson_ratio=0.21, film_density=1200.0, plate_thickness=30e-3,
+                           plate_youngs_modulus=4e9, plate_poisson_ratio=0.21, plate_density=1200.0,
+                           impact_velocity=V0, gamma=1.0)
+    dm = (5 * case.sphere_mass * V0**2 / (4 * hertz_stiffness(case))) ** 0.4
+    tt = 3.2145 * dm / (1.0934 * V0)
+    run = solve_impact(case, DynamicSettings(contact_size=8e-6, contact_zone_radius=1.6 * math.sqrt(R * dm),
+                                             outer_radius=30e-3, fixed_bottom=True, time_scale=tt,
+                                             steps_per_contact=100, plate_layers=6))
+    assert run.scalars["max_depth_plate"] == pytest.approx(dm, rel=0.02)
+    assert run.scalars["contact_duration"] == pytest.approx(tt, rel=0.02)
+
+
+def test_energy_and_momentum_balance_with_newmark():
+    run = solve_impact(table_a2_case(0.6), DynamicSettings(alpha=0.0, **COARSE))
+    h = run.history
+    total = h["energy_sphere"] + h["energy_kinetic_solid"] + h["energy_strain"] + h["energy_penalty"]
+    assert np.max(np.abs(total / total[0] - 1)) < 0.002
+    # sphere momentum: m_s (V0 - V_end) = int F dt (trapezoid, exact for Newmark average acceleration)
+    m = run.case.sphere_mass
+    assert m * (h["sphere_velocity"][0] - h["sphere_velocity"][-1]) == pytest.approx(
+        np.trapezoid(h["contact_force"], h["t"]), rel=1e-9)
+
+
+def test_time_step_and_mesh_convergence_pair():
+    case = table_a2_case(0.6)
+    coarse = solve_impact(case, DynamicSettings(**COARSE)).scalars
+    fine = solve_impact(case, DynamicSettings(contact_size=2e-5, steps_per_contact=200)).scalars
+    for key in ("max_depth_plate", "contact_duration", "restitution", "max_force"):
+        assert fine[key] == pytest.approx(coarse[key], rel=0.005), key
+
+
+def test_schur_and_newton_solvers_agree():
+    case = table_a2_case(0.6)
+    s = dict(contact_size=4e-5, steps_per_contact=40)
+    a = solve_impact(case, DynamicSettings(solver="schur", **s)).scalars
+    b = solve_impact(case, DynamicSettings(solver="newton", **s)).scalars
+    for key in ("max_depth_plate", "contact_duration", "restitution"):
+        assert a[key] == pytest.approx(b[key], rel=1e-9)
+
+
+def test_larger_outer_radius_does_not_change_the_impact():
+    case = table_a2_case(0.6)
+    a = solve_impact(case, DynamicSettings(radius_safety=1.2, **COARSE)).scalars
+    b = solve_impact(case, DynamicSettings(radius_safety=3.0, **COARSE)).scalars
+    for key in ("max_depth_plate", "contact_duration", "restitution"):
+        assert a[key] == pytest.approx(b[key], rel=1e-3), key
+
+
+def test_bad_input_and_divergence_keep_the_partial_history():
+    case = table_a2_case(0.6)
+    with pytest.raises(ValueError, match="steps_per_contact"):
+        DynamicSettings(steps_per_contact=5)
+    with pytest.raises(ValueError, match="too coarse"):
+        solve_impact(case, DynamicSettings(contact_size=1e-4))
+    kept = []
+    with pytest.raises(ConvergenceError, match="diverged"):
+        solve_impact(case, DynamicSettings(solver="newton", max_newton=1, contact_size=4e-5, steps_per_contact=40),
+                     on_partial=kept.append)
+    assert kept and not kept[0].complete and len(kept[0].history["t"]) >= 1
