@@ -50,6 +50,7 @@ verify-fig4: $(STAMP)
 bench: $(STAMP)
 	$(PY) bench/bench_analytic.py
 	$(PY) bench/bench_static.py
+	$(PY) bench/bench_dynamic.py
 
 clean:
 	rm -rf $(VENV) results/analytic results/fig4 build *.egg-info

@@ -15,7 +15,7 @@ import numpy as np
 from analytic.contact import PAPER_G, gamma1, gamma1_formula, gamma2_formula, hertz_force, conway_force
 from calibration.cases import DEPTH_RATIO, FIG2_PAIRS, gamma1_grid, gamma2_grid, static_case
 from calibration.fit import fit_gamma1, fit_gamma2
-from calibration.sweep import SweepPoint, run_sweep
+from verification.sweep import SweepPoint, run_sweep
 from fem.static import StaticSettings
 from verification.store import provenance
 

@@ -166,3 +166,15 @@ def test_cli_predict_runs(capsys):
                "--plate-thickness", "6e-4", "--plate-youngs-modulus", "72e9", "--plate-poisson-ratio", "0.21",
                "--plate-density", "2500", "--impact-velocity", "54.398"])
     assert rc == 2 and "film_poisson_ratio" in capsys.readouterr().err
+
+
+def test_gamma2_from_a_coefficient_file(tmp_path):
+    import json
+    g = [1.0, 0.5, 0.1, 0, 0, 0, 0, 0, 0, 0]   # gamma2 = (1 + 0.5 nu1 + 0.1 nu2), normalised at (0.21, 0.21)
+    p = tmp_path / "c.json"
+    p.write_text(json.dumps({"g": g}))
+    assert gamma2(0.21, 0.21, path=p) == pytest.approx(1.0)
+    assert gamma2(0.4, 0.3, path=p) == pytest.approx((1 + 0.2 + 0.03) / (1 + 0.105 + 0.021))
+    p.write_text(json.dumps({"g": [1.0, 2.0]}))
+    with pytest.raises(ValueError, match="g1..g10"):
+        gamma2(0.3, 0.3, path=p)

@@ -1,0 +1,309 @@
+"""`make verify-fig4`: the Fig. 4 cases (lambda = 0.1, 0.3, 0.6, 1.2) by HAM (0th/1st/2nd order),
+the adaptive ODE reference, RK4 and the dynamic FEM, with the force histories (Fig. A5
+layout), the plate responses (Figs. 8, 9) and the impulse/restitution points (Figs. 7, 10).
+
+Each FEM case runs at two resolutions (contact element size and time step halved together)
+for the convergence evidence; the comparison uses the finer one. `--quick` halves both.
+"""
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from analytic.case import table_a1_case  # noqa: E402
+from analytic.contact import contact_gamma, deep_stiffness  # noqa: E402
+from analytic.deflection import deflection_convolution, deflection_dimensionless  # noqa: E402
+from analytic.fits import contact_duration_eq36, restitution_eq55, total_impulse_eq43  # noqa: E402
+from analytic.ham import HAMSolution  # noqa: E402
+from analytic.ode import solve_reference, solve_rk4  # noqa: E402
+from analytic.plate import (bending_stiffness, dissipation_factor_eq19, time_scale,  # noqa: E402
+                            velocity_for_dissipation_factor, zener_alpha_eq7)
+from analytic.table_a2 import TABLE_A2  # noqa: E402
+from fem.dynamic import DynamicSettings  # noqa: E402
+from verification.store import write_group  # noqa: E402
+from verification.sweep import SweepPoint, run_sweep  # noqa: E402
+
+FIG4_LAMBDAS = (0.1, 0.3, 0.6, 1.2)
+PROBE_RADII = (1e-3, 2e-3, 4e-3)
+ORDERS = ((0, "HAM 0th", ":"), (1, "HAM 1st", "--"), (2, "HAM 2nd", "-."))
+DEPTHS = (("depth_plate", "s - U (sphere minus plate midplane)"), ("film_compression", "film compression at axis"),
+          ("depth_from_force", "sqrt(F/k)"))
+
+
+def fig4_case(lam: float):
+    """The Table A2 row labelled lam; if its (h2, V0) do not give lam by Eq. 19 within 1 %, V0 is recomputed
+    for the printed h2 (Eq. 19: lambda ~ V0^(1/3)). Returns (case, note)."""
+    row = next(r for r in TABLE_A2 if abs(r[0] - lam) < 1e-9)
+    case = table_a1_case(row[1] * 1e-3, row[2])
+    got = dissipation_factor_eq19(case)
+    if abs(got / lam - 1) <= 0.01:
+        return case, f"Table A2 row: h2 = {row[1]} mm, V0 = {row[2]} m/s (Eq. 19 gives {got:.4f})"
+    v0 = velocity_for_dissipation_factor(case, lam)
+    new = case.with_(impact_velocity=v0)
+    return new, (f"Table A2 row h2 = {row[1]} mm, V0 = {row[2]} m/s gives lambda = {got:.3f} by Eq. 19, not {lam}; "
+                 f"V0 recomputed to {v0:.3f} m/s (Eq. 19 gives {dissipation_factor_eq19(new):.4f})")
+
+
+def resolutions(quick: bool):
+    return ((4e-5, 100), (2e-5, 200)) if quick else ((2e-5, 200), (1e-5, 400))
+
+
+def theory(lam: float):
+    ref = solve_reference(lam)
+    t = np.linspace(0, 1.25 * ref.contact_duration, 800)
+    out = dict(t=t, ref=solve_reference(lam, t_eval=t), ref_scalars=ref.scalars(), rk4=solve_rk4(lam, dt=0.01))
+    for n, _, _ in ORDERS:
+        h = HAMSolution(lam, n, t[-1])
+        tc, dm = h.max_depth()
+        out[f"ham{n}"] = h.depth(t)
+        out[f"ham{n}_scalars"] = dict(max_depth=dm, compression_duration=tc, contact_duration=h.contact_duration())
+    return out
+
+
+def fem_dimensionless(res, case):
+    T, v0 = time_scale(case), case.impact_velocity
+    h = res
+    depth = {"depth_plate": h["sphere_displacement"] + h["midplane_displacement_axis"],
+             "film_compression": h["interface_displacement_axis"] - h["top_displacement_axis"],
+             "depth_from_force": np.sqrt(np.maximum(h["contact_force"], 0) / deep_stiffness(case))}
+    return h["t"] / T, {k: v / (T * v0) for k, v in depth.items()}
+
+
+def rel(a, b):
+    return 100.0 * (a / b - 1.0)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--out", default="results/fig4")
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--workers", type=int, default=2)
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    res_pair = resolutions(args.quick)
+
+    cases, notes = {}, {}
+    for lam in FIG4_LAMBDAS:
+        cases[lam], notes[lam] = fig4_case(lam)
+    rigid = table_a1_case(0.3e-3, 20.0).with_(plate_youngs_modulus=4e13)   # lambda -> 0: film on a rigid base
+    points = []
+    for lam in FIG4_LAMBDAS:
+        for h, n in res_pair:
+            points.append(SweepPoint(cases[lam], DynamicSettings(contact_size=h, steps_per_contact=n,
+                                                                 probe_radii=PROBE_RADII), f"lambda={lam} h={h} n={n}"))
+    h, n = res_pair[1]
+    points.append(SweepPoint(rigid, DynamicSettings(contact_size=h, steps_per_contact=n, fixed_bottom=True,
+                                                    outer_radius=4e-3), "rigid base (lambda -> 0)"))
+    h, n = res_pair[0]
+    points.append(SweepPoint(cases[0.6], DynamicSettings(contact_size=h, steps_per_contact=n, radius_safety=4.0,
+                                                         probe_radii=PROBE_RADII), "lambda=0.6 outer radius x2"))
+    results = run_sweep(points, out / f"runs_{'quick' if args.quick else 'default'}", args.workers)
+    by_label = {p.label: r for p, r in zip(points, results)}
+    missing = [p.label for p, r in zip(points, results) if r is None]
+
+    th = {lam: theory(lam) for lam in FIG4_LAMBDAS}
+    th0 = theory(0.0)
+    h5 = out / "fig4.h5"
+    lines = [f"# Fig. 4 verification ({'QUICK, coarse' if args.quick else 'default resolution'})", ""]
+    if missing:
+        lines += ["**FEM runs that failed (see the log): " + ", ".join(missing) + "**", ""]
+
+    # --- Fig. 4 and Fig. A5 -------------------------------------------------------------
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7.5))
+    figF, axesF = plt.subplots(2, 2, figsize=(10, 7.5))
+    table_rows, conv_rows, ham_rows, depth_rows = [], [], [], []
+    fem_scalars = {}
+    for k, (lam, ax, axF, tag) in enumerate(zip(FIG4_LAMBDAS, axes.flat, list(axesF.flat)[1:] + [None], "abcd")):
+        case, T = cases[lam], th[lam]
+        ax.plot(T["t"], T["ref"].depth, "k-", lw=2.2, label="numerical (DOP853)")
+        ax.plot(T["rk4"].t[::25], T["rk4"].depth[::25], "s", ms=3, mfc="none", color="0.4", label="RK4 (dt = 0.01)")
+        for n, label, ls in ORDERS:
+            ax.plot(T["t"], T[f"ham{n}"], ls, label=label)
+        coarse = by_label.get(f"lambda={lam} h={res_pair[0][0]} n={res_pair[0][1]}")
+        fine = by_label.get(f"lambda={lam} h={res_pair[1][0]} n={res_pair[1][1]}")
+        if fine is not None:
+            tb, dd = fem_dimensionless(fine, case)
+            ax.plot(tb, dd["depth_plate"], "r-", lw=1.4, label="FEM: s - U (compared)")
+            ax.plot(tb, dd["film_compression"], "r:", lw=0.9, label="FEM: film compression")
+            ax.plot(tb, dd["depth_from_force"], "m:", lw=0.9, label="FEM: sqrt(F/k)")
+            fem_scalars[lam] = fine["scalars"]
+        ax.set(xlim=(0, T["t"][-1]), ylim=(-0.05, 1.15), xlabel=r"$\bar t = t/T$", ylabel=r"$\bar\delta = \delta/(TV_0)$",
+               title=rf"({tag}) $\lambda$ = {lam}")
+        if k == 0:
+            ax.legend(fontsize=6.5)
+        if axF is not None:
+            axF.plot(T["t"], np.maximum(T["ref"].depth, 0) ** 2, "k-", lw=2, label="numerical")
+            for n, label, ls in ORDERS:
+                axF.plot(T["t"], np.maximum(T[f"ham{n}"], 0) ** 2, ls, label=label)
+            if fine is not None:
+                kf = deep_stiffness(case) ** (1 / 3) * case.sphere_mass ** (2 / 3) * case.impact_velocity ** (4 / 3)
+                axF.plot(fine["t"] / time_scale(case), fine["contact_force"] / kf, "r-", lw=1.2, label="FEM")
+            axF.set(xlim=(0, T["t"][-1]), xlabel=r"$\bar t$", ylabel=r"$\bar F$", title=rf"$\lambda$ = {lam}")
+        # tables
+        R = T["ref_scalars"]
+        row = [("numerical (DOP853)", R["max_depth"], R["contact_duration"], R["compression_duration"], R["restitution"]),
+               ("RK4 dt = 0.01", T["rk4"].max_depth, T["rk4"].contact_duration, T["rk4"].compression_duration,
+                T["rk4"].restitution)]
+        for n, label, _ in ORDERS:
+            S = T[f"ham{n}_scalars"]
+            row.append((label, S["max_depth"], S["contact_duration"], S["compression_duration"], float("nan")))
+            bound = (0.039, 0.033, 0.009)[n]
+            err = abs(S["max_depth"] / R["max_depth"] - 1)
+            ham_rows.append((f"{lam}", label, f"{100 * err:.2f} %", f"{100 * bound:.1f} %",
+                             "holds" if err < bound else "FAILS"))
+        Tt, v0 = time_scale(case), case.impact_velocity
+        for name, res in (("FEM (coarse)", coarse), ("FEM (fine)", fine)):
+            if res is not None:
+                s = res["scalars"]
+                row.append((name, s["max_depth_plate"] / (Tt * v0), s["contact_duration"] / Tt,
+                             s["time_max_depth_plate"] / Tt, s["restitution"]))
+        for name, dm, tt, tc, e in row:
+            table_rows.append((f"{lam}", name, f"{dm:.4f} ({rel(dm, R['max_depth']):+.2f} %)",
+                               f"{tt:.4f} ({rel(tt, R['contact_duration']):+.2f} %)",
+                               f"{tc:.4f} ({rel(tc, R['compression_duration']):+.2f} %)",
+                               "-" if np.isnan(e) else f"{e:.4f} ({rel(e, R['restitution']):+.2f} %)"))
+        if coarse is not None and fine is not None:
+            for key in ("max_depth_plate", "contact_duration", "restitution", "max_force"):
+                a, b = coarse["scalars"][key], fine["scalars"][key]
+                conv_rows.append((f"{lam}", key, f"{a:.5g}", f"{b:.5g}", f"{100 * (b / a - 1):+.3f} %",
+                                  f"{b + (b - a) / 3:.5g}"))
+            s = fine["scalars"]
+            depth_rows.append((f"{lam}", *(f"{s['max_' + k] / (Tt * v0):.4f}" for k, _ in DEPTHS),
+                               f"{R['max_depth']:.4f}", f"{100 * s['max_film_strain']:.0f} %"))
+        write_group(h5, f"lambda_{lam}/theory", dict(t=T["t"], depth_ode=T["ref"].depth, force_ode=T["ref"].force,
+                                                   **{f"depth_ham{n}": T[f"ham{n}"] for n, _, _ in ORDERS}),
+                    dict(lam=lam, case=case.as_dict(), note=notes[lam], gamma=contact_gamma(case)),
+                    mode="w" if k == 0 else "a")
+        if fine is not None:
+            write_group(h5, f"lambda_{lam}/fem", {kk: fine[kk] for kk in fine if isinstance(fine[kk], np.ndarray)},
+                        dict(settings=fine["settings"], info=fine["info"], scalars=fine["scalars"]))
+    # A5(a): lambda -> 0 (rigid base) against the conservative ODE
+    axF = axesF.flat[0]
+    axF.plot(th0["t"], np.maximum(th0["ref"].depth, 0) ** 2, "k-", lw=2, label="numerical, lambda = 0")
+    for n, label, ls in ORDERS:
+        axF.plot(th0["t"], np.maximum(th0[f"ham{n}"], 0) ** 2, ls, label=label)
+    rb = by_label.get("rigid base (lambda -> 0)")
+    if rb is not None:
+        kf = deep_stiffness(rigid) ** (1 / 3) * rigid.sphere_mass ** (2 / 3) * rigid.impact_velocity ** (4 / 3)
+        axF.plot(rb["t"] / time_scale(rigid), rb["contact_force"] / kf, "r-", lw=1.2, label="FEM, film on rigid base")
+    axF.set(xlim=(0, th0["t"][-1]), xlabel=r"$\bar t$", ylabel=r"$\bar F$", title=r"(a) $\lambda$ = 0")
+    axF.legend(fontsize=6.5)
+    fig.suptitle(f"Fig. 4: contact depth; FEM h = {res_pair[1][0] * 1e3:g} mm, dt = t_t/{res_pair[1][1]}, "
+                 f"penalty 100 E1'/h, HHT alpha = -0.05, small strain", fontsize=9)
+    figF.suptitle("Fig. A5 layout: contact force (same runs)", fontsize=9)
+    for f_, name in ((fig, "fig4"), (figF, "figA5_fem")):
+        f_.tight_layout()
+        f_.savefig(out / f"{name}.png", dpi=130)
+        plt.close(f_)
+
+    # --- Figs. 7, 8, 9, 10 points ---------------------------------------------------------
+    fig, ax = plt.subplots(1, 3, figsize=(13, 3.8))
+    lamg = np.linspace(0, 1.3, 60)
+    ode_e = [solve_reference(l).restitution for l in lamg]
+    ax[0].plot(lamg, [1 + e for e in ode_e], "k-", label="numerical")
+    ax[0].plot(lamg, total_impulse_eq43(lamg), "r--", label="Eq. (43)")
+    ax[1].plot(lamg, ode_e, "k-", label="numerical")
+    ax[1].plot(lamg, restitution_eq55(lamg), "r--", label="Eq. (55)")
+    for lam, s in fem_scalars.items():
+        case = cases[lam]
+        ax[0].plot(lam, s["total_impulse"] / (case.sphere_mass * case.impact_velocity), "bo")
+        ax[1].plot(lam, s["restitution"], "bo")
+    ax[0].set(xlabel=r"$\lambda$", ylabel=r"$\bar I_t$", title="Fig. 7 (dots: FEM)")
+    ax[1].set(xlabel=r"$\lambda$", ylabel="e", title="Fig. 10(b) (dots: FEM)")
+    ax[0].legend()
+    # Fig. 8(b): plate-centre deflection U/(alpha m_s V0) against I(t) (Eq. 47)
+    for lam in FIG4_LAMBDAS:
+        fine = by_label.get(f"lambda={lam} h={res_pair[1][0]} n={res_pair[1][1]}")
+        if fine is None:
+            continue
+        case = cases[lam]
+        a, Tt = zener_alpha_eq7(case), time_scale(case)
+        ln = ax[2].plot(fine["t"] / Tt, -fine["midplane_displacement_axis"] / (a * case.sphere_mass * case.impact_velocity),
+                        "-", lw=1, label=f"FEM lambda={lam}")
+        ref = solve_reference(lam, t_eval=np.clip(fine["t"] / Tt, 0, None))
+        ax[2].plot(fine["t"] / Tt, np.where(fine["t"] / Tt <= th[lam]["ref_scalars"]["contact_duration"], ref.impulse,
+                                            th[lam]["ref_scalars"]["total_impulse"]), "--", color=ln[0].get_color())
+    ax[2].set(xlabel=r"$\bar t$", ylabel=r"$\bar U$", title="Fig. 8(b): FEM (solid) vs Eq. 47 (dashed)")
+    ax[2].legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(out / "fig7_8_10_fem.png", dpi=130)
+    plt.close(fig)
+
+    fine = by_label.get(f"lambda=0.6 h={res_pair[1][0]} n={res_pair[1][1]}")
+    if fine is not None:
+        case = cases[0.6]
+        a, D, Tt = zener_alpha_eq7(case), bending_stiffness(case), time_scale(case)
+        s = fine["scalars"]
+        It = s["total_impulse"] / (case.sphere_mass * case.impact_velocity)
+        fig, ax = plt.subplots(figsize=(6, 4))
+        tb = fine["t"] / Tt
+        for j, rp in enumerate(PROBE_RADII):
+            ln = ax.plot(tb, -fine["midplane_displacement_probes"][:, j] / (a * case.sphere_mass * case.impact_velocity),
+                         "-", label=f"FEM r = {rp * 1e3:g} mm")
+            ax.plot(tb, deflection_dimensionless(rp, tb, a, D, Tt, It, s["contact_duration"] / Tt), "--",
+                    color=ln[0].get_color(), label=f"Eq. (50) r = {rp * 1e3:g} mm")
+            conv = deflection_convolution(rp, fine["t"][::4], fine["t"], fine["contact_force"], a, D)
+            ax.plot(tb[::4], conv / (a * case.sphere_mass * case.impact_velocity), ":", color=ln[0].get_color(),
+                    label=f"Eq. (48), FEM force, r = {rp * 1e3:g} mm")
+        ax.set(xlabel=r"$\bar t$", ylabel=r"$\bar\omega$", title="Fig. 9: V0 = 54.398 m/s, h1 = 0.05 mm, h2 = 0.3 mm")
+        ax.legend(fontsize=6)
+        fig.tight_layout()
+        fig.savefig(out / "fig9.png", dpi=130)
+        plt.close(fig)
+
+    def table(rows, header):
+        return "\n".join(["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] +
+                         ["| " + " | ".join(r) + " |" for r in rows])
+
+    h_c, n_c = res_pair[0]
+    h_f, n_f = res_pair[1]
+    lines += ["## Cases", ""] + [f"- lambda = {lam}: {notes[lam]}; gamma = {contact_gamma(cases[lam]):.4f} "
+                                  f"(Eq. 63 at (18, 9)), T = {time_scale(cases[lam]) * 1e6:.4f} us" for lam in FIG4_LAMBDAS]
+    lines += ["", "## FEM settings", "",
+              f"dolfinx, axisymmetric, P2, small strain, film bonded to the plate, plate bottom free, outer edge fixed, "
+              f"outer radius 2 r_R (Eq. 38, theory t_t), frictionless nodal penalty k = 100 E1'/h, HHT alpha = -0.05. "
+              f"Resolutions: coarse h = {h_c * 1e3:g} mm with dt = t_t/{n_c}; fine h = {h_f * 1e3:g} mm with "
+              f"dt = t_t/{n_f} (t_t of Eq. 36). Wall time {time.perf_counter() - t0:.0f} s.", "",
+              "## Depth, durations and restitution per method (dimensionless; in brackets: vs the numerical reference)",
+              "", table(table_rows, ["lambda", "method", "d_m", "t_t", "t_c", "e"]), "",
+              "## The paper's HAM error claims on these cases (Sec. 3.1)", "",
+              table(ham_rows, ["lambda", "order", "d_m error", "claimed bound", "verdict"]), "",
+              "## FEM convergence (coarse -> fine; Richardson estimate assuming 2nd order)", "",
+              table(conv_rows, ["lambda", "quantity", "coarse", "fine", "change", "Richardson"]), "",
+              "## Which FEM depth is the theory's delta", "",
+              "The theory's delta is the indentation in F = k delta^2 and, in Zener's Eq. (4), delta = x_s - U with U the "
+              "plate (midplane) deflection at the impact centre. The FEM quantity with that definition is the sphere "
+              "displacement minus the plate-midplane deflection at the axis (`depth_plate`); it is the one compared. "
+              "The others (film compression at the axis; sqrt(F/k) with the paper's k) are listed for reference:", "",
+              table(depth_rows, ["lambda", *(label for _, label in DEPTHS), "ODE d_m", "peak film strain"]), ""]
+    rr = by_label.get("lambda=0.6 outer radius x2")
+    cc = by_label.get(f"lambda=0.6 h={h_c} n={n_c}")
+    if rr is not None and cc is not None:
+        lines += ["## Outer radius", "",
+                  f"lambda = 0.6, coarse: outer radius {cc['info']['outer_radius'] * 1e3:.1f} mm -> "
+                  f"{rr['info']['outer_radius'] * 1e3:.1f} mm changes d_m by "
+                  f"{rel(rr['scalars']['max_depth_plate'], cc['scalars']['max_depth_plate']):+.4f} %, t_t by "
+                  f"{rel(rr['scalars']['contact_duration'], cc['scalars']['contact_duration']):+.4f} %, e by "
+                  f"{rel(rr['scalars']['restitution'], cc['scalars']['restitution']):+.4f} % "
+                  f"(the paper used 150 mm).", ""]
+    if rb is not None:
+        s = rb["scalars"]
+        lines += ["## lambda -> 0 (film on a rigid, fixed base)", "",
+                  f"e = {s['restitution']:.5f}; energy drift {100 * s['energy_drift']:.3f} %; peak film strain "
+                  f"{100 * s['max_film_strain']:.0f} %.", ""]
+    lines += ["## Outputs", "", "fig4.png, figA5_fem.png, fig7_8_10_fem.png, fig9.png, fig4.h5 (theory curves, FEM "
+              "histories, settings, provenance); FEM runs cached per case in runs_*/ (resumable).", ""]
+    (out / "report.md").write_text("\n".join(lines))
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
