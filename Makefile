@@ -20,7 +20,7 @@ help:
 	@echo "make test-full         full-resolution FEM verification checks"
 	@echo "make figures-analytic  analytic figures, data and claim tables -> results/analytic/"
 	@echo "make calibrate-gamma   static FEM sweep, gamma refit, Fig. 2 / A3, report (QUICK=1: coarse)"
-	@echo "make verify-fig4       Fig. 4 cases: HAM, ODE, FEM, report (QUICK=1: coarse)"
+	@echo "make verify-fig4       Fig. 4 cases: HAM, ODE, FEM, report (QUICK=1: coarse; KINEMATICS=neo-hookean GAP=sphere: finite strain)"
 	@echo "make bench             speed tables (bench/)"
 
 venv: $(STAMP)
@@ -44,8 +44,12 @@ figures-analytic: $(STAMP)
 calibrate-gamma: $(STAMP)
 	$(PY) -m calibration.run --out results/calibration $(if $(filter 1,$(QUICK)),--quick,)
 
+KINEMATICS ?= small
+GAP ?= paraboloid
+FIG4_OUT = results/fig4$(if $(filter 1,$(QUICK)),-quick,)$(if $(filter-out small,$(KINEMATICS)),-$(KINEMATICS)-$(GAP),)
+
 verify-fig4: $(STAMP)
-	$(PY) -m verification.fig4 --out results/fig4 $(if $(filter 1,$(QUICK)),--quick,)
+	$(PY) -m verification.fig4 --out $(FIG4_OUT) --kinematics $(KINEMATICS) --gap $(GAP) $(if $(filter 1,$(QUICK)),--quick,)
 
 bench: $(STAMP)
 	$(PY) bench/bench_analytic.py
@@ -53,4 +57,4 @@ bench: $(STAMP)
 	$(PY) bench/bench_dynamic.py
 
 clean:
-	rm -rf $(VENV) results/analytic results/fig4 build *.egg-info
+	rm -rf $(VENV) results/analytic results/fig4* build *.egg-info

@@ -172,7 +172,7 @@ def main(argv=None):
     chosen = fits[COMMITTED]
     coeffs = {
         "description": "gamma1 (Eq. 63) and gamma2 (Eq. 64) refitted to our static FEM (make calibrate-gamma)",
-        "model": {"kinematics": COMMITTED[0], "gap": COMMITTED[1], **base_settings(args.quick).as_dict(),
+        "model": {**base_settings(args.quick, *COMMITTED).as_dict(),
                   "plate_thickness": "3 a_max", "depth_ratio": DEPTH_RATIO},
         "G": chosen["G"], "gamma1_cod": chosen["cod"], "g": fit2["g"], "gamma2_cod": fit2["cod"],
         "nu1_range": [0.0, 0.49], "nu2_range": [0.1, 0.45], "quick": args.quick, "provenance": provenance(),
@@ -193,6 +193,11 @@ def main(argv=None):
     g1_chosen = [(*ratios(p), r["gamma_final"]) for p, r in zip(*[v[:n_grid] for v in g1[COMMITTED]]) if r is not None]
     figureA3(out, g1_chosen, chosen["G"], g2_data, fit2["g"])
 
+    from meshing.axisym import create_mesh, quality_summary, write_xdmf
+    c0, s0 = pts_s[0].case, pts_s[0].settings
+    md = create_mesh(c0.film_thickness, c0.plate_thickness, s0.outer_radius, s0.mesh_settings(c0))
+    write_xdmf(md, out / "mesh_18_9.xdmf")
+    mesh_q = quality_summary(md.mesh)
     base_g = res_s[0]["gamma_final"] if res_s[0] is not None else float("nan")
     sens_rows = [(p.label, f"{r['gamma_final']:.4f}" if r else "failed",
                   f"{100 * (r['gamma_final'] / base_g - 1):+.2f} %" if r else "", str(r["dofs"]) if r else "")
@@ -204,6 +209,9 @@ def main(argv=None):
              f"bottom fixed, outer edge free. Mesh: contact element size {base_settings(args.quick).contact_size * 1e3:.3g} mm "
              f"(P2), penalty k = 100 E1'/h, {base_settings(args.quick).load_steps} load steps. Wall time "
              f"{time.perf_counter() - t0:.0f} s.", "",
+             f"Baseline mesh at (18, 9) (`mesh_18_9.xdmf`, opens in ParaView): {mesh_q['cells']} triangles, "
+             f"edges {mesh_q['min_edge'] * 1e3:.4f}-{mesh_q['max_edge'] * 1e3:.3f} mm, worst aspect "
+             f"{mesh_q['worst_aspect']:.2f} (1 = equilateral).", "",
              "## gamma1 fits (Eq. 63)", "",
              table([(f"{k[0]}/{k[1]}", str(v["points"]), ", ".join(f"{c:.5g}" for c in v["G"]), f"{v['cod']:.4f}",
                      f"{v['rms']:.4f}", f"{v['paper_fit_cod']:.3f}", f"{v['paper_fit_mean_ratio']:.3f}")

@@ -113,18 +113,9 @@ def theory_scales(case: CoatedPlateCase, gamma: float | None = None) -> dict:
     return dict(lam=lam, T=T, tt=tt, dm=dm, r_R=minimum_plate_radii(case, tt)["r_R"])
 
 
-def solve_impact(case: CoatedPlateCase, settings: DynamicSettings = DynamicSettings(), progress=None,
-                 on_partial=None) -> ImpactRun:
-    """Run one impact. On a diverged step the partial history is passed to `on_partial(run)` (marked
-    incomplete) before ConvergenceError is raised."""
-    import ufl
-    from dolfinx import fem, geometry
-    from dolfinx.fem import petsc as fpetsc
-    from mpi4py import MPI
-    from petsc4py import PETSc
-
-    t_start = time.perf_counter()
-    v0 = case.require_velocity()
+def impact_mesh_settings(case: CoatedPlateCase, settings: DynamicSettings):
+    """(MeshSettings, outer radius, theory scales) of an impact run: the fine zone from the theory's d_m
+    (Eq. 23), the outer radius from r_R (Eq. 38) times the safety factor."""
     sc = theory_scales(case)
     if settings.time_scale is not None:
         sc["tt"] = settings.time_scale
@@ -137,7 +128,23 @@ def solve_impact(case: CoatedPlateCase, settings: DynamicSettings = DynamicSetti
     outer = settings.outer_radius or settings.radius_safety * sc["r_R"]
     outer = max(outer, 3 * zone)
     far = max(h, case.plate_thickness / settings.plate_layers)
-    ms = MeshSettings(contact_size=h, contact_radius=zone, far_size=far, growth=settings.growth)
+    return MeshSettings(contact_size=h, contact_radius=zone, far_size=far, growth=settings.growth), outer, sc
+
+
+def solve_impact(case: CoatedPlateCase, settings: DynamicSettings = DynamicSettings(), progress=None,
+                 on_partial=None) -> ImpactRun:
+    """Run one impact. On a diverged step the partial history is passed to `on_partial(run)` (marked
+    incomplete) before ConvergenceError is raised."""
+    import ufl
+    from dolfinx import fem, geometry
+    from dolfinx.fem import petsc as fpetsc
+    from mpi4py import MPI
+    from petsc4py import PETSc
+
+    t_start = time.perf_counter()
+    v0 = case.require_velocity()
+    ms, outer, sc = impact_mesh_settings(case, settings)
+    zone, h = ms.contact_radius, ms.contact_size
     md = create_mesh(case.film_thickness, case.plate_thickness, outer, ms, comm=MPI.COMM_SELF)
     msh, cell_tags, facet_tags = md.mesh, md.cell_tags, md.facet_tags
     t_mesh = time.perf_counter() - t_start

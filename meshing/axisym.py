@@ -150,3 +150,14 @@ def quality_summary(mesh) -> dict:
     aspect = e.max(axis=1) / (2 * np.sqrt(3) * inradius)  # 1 for an equilateral triangle
     return dict(cells=int(len(gd)), vertices=int(x.shape[0]), min_edge=float(e.min()), max_edge=float(e.max()),
                 worst_aspect=float(aspect.max()), mean_aspect=float(aspect.mean()))
+
+
+def write_xdmf(mesh_data, path) -> None:
+    """Write the mesh with its cell and facet tags to XDMF (opens in ParaView)."""
+    from dolfinx.io import XDMFFile
+    msh = mesh_data.mesh
+    msh.topology.create_connectivity(msh.topology.dim - 1, msh.topology.dim)
+    with XDMFFile(msh.comm, str(path), "w") as f:
+        f.write_mesh(msh)
+        f.write_meshtags(mesh_data.cell_tags, msh.geometry)
+        f.write_meshtags(mesh_data.facet_tags, msh.geometry)

@@ -84,7 +84,10 @@ def main(argv=None):
     ap.add_argument("--out", default="results/fig4")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--kinematics", default="small", help="small (default), neo-hookean or hencky")
+    ap.add_argument("--gap", default="paraboloid", help="paraboloid (default) or sphere")
     args = ap.parse_args(argv)
+    model = dict(kinematics=args.kinematics, gap=args.gap)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
@@ -98,14 +101,15 @@ def main(argv=None):
     for lam in FIG4_LAMBDAS:
         for h, n in res_pair:
             points.append(SweepPoint(cases[lam], DynamicSettings(contact_size=h, steps_per_contact=n,
-                                                                 probe_radii=PROBE_RADII), f"lambda={lam} h={h} n={n}"))
+                                                                 probe_radii=PROBE_RADII, **model),
+                                     f"lambda={lam} h={h} n={n}"))
     h, n = res_pair[1]
     points.append(SweepPoint(rigid, DynamicSettings(contact_size=h, steps_per_contact=n, fixed_bottom=True,
-                                                    outer_radius=4e-3), "rigid base (lambda -> 0)"))
+                                                    outer_radius=4e-3, **model), "rigid base (lambda -> 0)"))
     h, n = res_pair[0]
     points.append(SweepPoint(cases[0.6], DynamicSettings(contact_size=h, steps_per_contact=n, radius_safety=4.0,
-                                                         probe_radii=PROBE_RADII), "lambda=0.6 outer radius x2"))
-    results = run_sweep(points, out / f"runs_{'quick' if args.quick else 'default'}", args.workers)
+                                                         probe_radii=PROBE_RADII, **model), "lambda=0.6 outer radius x2"))
+    results = run_sweep(points, out / "runs", args.workers)
     by_label = {p.label: r for p, r in zip(points, results)}
     missing = [p.label for p, r in zip(points, results) if r is None]
 
@@ -197,7 +201,7 @@ def main(argv=None):
     axF.set(xlim=(0, th0["t"][-1]), xlabel=r"$\bar t$", ylabel=r"$\bar F$", title=r"(a) $\lambda$ = 0")
     axF.legend(fontsize=6.5)
     fig.suptitle(f"Fig. 4: contact depth; FEM h = {res_pair[1][0] * 1e3:g} mm, dt = t_t/{res_pair[1][1]}, "
-                 f"penalty 100 E1'/h, HHT alpha = -0.05, small strain", fontsize=9)
+                 f"penalty 100 E1'/h, HHT alpha = -0.05, {args.kinematics}/{args.gap}", fontsize=9)
     figF.suptitle("Fig. A5 layout: contact force (same runs)", fontsize=9)
     for f_, name in ((fig, "fig4"), (figF, "figA5_fem")):
         f_.tight_layout()
@@ -259,6 +263,13 @@ def main(argv=None):
         fig.savefig(out / "fig9.png", dpi=130)
         plt.close(fig)
 
+    from fem.dynamic import impact_mesh_settings
+    from meshing.axisym import create_mesh, quality_summary, write_xdmf
+    ms06, outer06, _ = impact_mesh_settings(cases[0.6], DynamicSettings(contact_size=res_pair[1][0]))
+    md = create_mesh(cases[0.6].film_thickness, cases[0.6].plate_thickness, outer06, ms06)
+    write_xdmf(md, out / "mesh_lambda0.6.xdmf")
+    mq = quality_summary(md.mesh)
+
     def table(rows, header):
         return "\n".join(["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] +
                          ["| " + " | ".join(r) + " |" for r in rows])
@@ -268,10 +279,13 @@ def main(argv=None):
     lines += ["## Cases", ""] + [f"- lambda = {lam}: {notes[lam]}; gamma = {contact_gamma(cases[lam]):.4f} "
                                   f"(Eq. 63 at (18, 9)), T = {time_scale(cases[lam]) * 1e6:.4f} us" for lam in FIG4_LAMBDAS]
     lines += ["", "## FEM settings", "",
-              f"dolfinx, axisymmetric, P2, small strain, film bonded to the plate, plate bottom free, outer edge fixed, "
+              f"dolfinx, axisymmetric, P2, kinematics {args.kinematics}, gap {args.gap}, film bonded to the plate, plate bottom free, outer edge fixed, "
               f"outer radius 2 r_R (Eq. 38, theory t_t), frictionless nodal penalty k = 100 E1'/h, HHT alpha = -0.05. "
               f"Resolutions: coarse h = {h_c * 1e3:g} mm with dt = t_t/{n_c}; fine h = {h_f * 1e3:g} mm with "
               f"dt = t_t/{n_f} (t_t of Eq. 36). Wall time {time.perf_counter() - t0:.0f} s.", "",
+              f"Fine mesh at lambda = 0.6 (`mesh_lambda0.6.xdmf`, opens in ParaView): {mq['cells']} triangles, edges "
+              f"{mq['min_edge'] * 1e3:.4f}-{mq['max_edge'] * 1e3:.3f} mm, worst aspect {mq['worst_aspect']:.2f}, "
+              f"outer radius {outer06 * 1e3:.1f} mm.", "",
               "## Depth, durations and restitution per method (dimensionless; in brackets: vs the numerical reference)",
               "", table(table_rows, ["lambda", "method", "d_m", "t_t", "t_c", "e"]), "",
               "## The paper's HAM error claims on these cases (Sec. 3.1)", "",
