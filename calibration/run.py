@@ -104,13 +104,18 @@ def figureA3(out, g1_data, G, g2_data, g):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig = plt.figure(figsize=(11, 4.5))
-    ax = fig.add_subplot(1, 2, 1, projection="3d")
+    fig = plt.figure(figsize=(12, 4.8))
+    ax = fig.add_subplot(1, 2, 1)
     x, y, z = (np.array(v) for v in zip(*g1_data))
-    X, Y = np.meshgrid(np.geomspace(6, 100, 30), np.geomspace(2, 100, 30))
-    ax.plot_surface(np.log10(X), np.log10(Y), gamma1_formula(X, Y, G), alpha=0.4, cmap="viridis")
-    ax.scatter(np.log10(x), np.log10(y), z, c="r", s=12, label="FEM")
-    ax.set(xlabel="log10 E2/E1", ylabel="log10 R/2h1", zlabel="gamma1", title="(a) gamma1, our fit and FEM")
+    yy = np.geomspace(2, 100, 60)
+    for m in np.unique(x):
+        sel = x == m
+        ln = ax.plot(y[sel], z[sel], "o", ms=4, label=f"E2/E1 = {m:.3g}")
+        ax.plot(yy, gamma1_formula(m, yy, G), "-", color=ln[0].get_color(), lw=1)
+        ax.plot(yy, gamma1_formula(m, yy, PAPER_G), "--", color=ln[0].get_color(), lw=0.8)
+    ax.set_xscale("log")
+    ax.set(xlabel="R/(2h1)", ylabel="gamma1", title="(a) gamma1: FEM (dots), our Eq. 63 fit (solid), paper's (dashed)")
+    ax.legend(fontsize=6)
     ax2 = fig.add_subplot(1, 2, 2)
     n1, n2, v = (np.array(w) for w in zip(*g2_data))
     for nu2 in np.unique(n2):

@@ -178,3 +178,13 @@ def test_gamma2_from_a_coefficient_file(tmp_path):
     p.write_text(json.dumps({"g": [1.0, 2.0]}))
     with pytest.raises(ValueError, match="g1..g10"):
         gamma2(0.3, 0.3, path=p)
+
+
+def test_paper_gamma1_fit_is_discontinuous_at_its_clipping_rule_and_not_tending_to_one():
+    # App. A2: "when both ratios are greater than 100, take gamma1 = 1" and "gamma1 tends to 1 with the
+    # increase of E2/E1 and R/(2h1)". With the printed G1..G6, Eq. 63 gives 1.0605 at (100, 100): a 6 % jump
+    # to 1 just beyond, and gamma1 falls with R/(2h1) at E2/E1 = 6 (0.314 at 100).
+    from analytic.contact import PAPER_G, gamma1_formula
+    assert float(gamma1_formula(100, 100, PAPER_G)) == pytest.approx(1.0605, abs=5e-4)
+    assert gamma1(101, 101) == 1.0
+    assert gamma1(6, 100) < 0.35 < gamma1(6, 2)

@@ -115,6 +115,15 @@ def claims(data=None) -> list[dict]:
     add("Eq. 19 = alpha m_s / T (Eqs. 7, 14, 17)", "Sec. 2.2", "identity", f"max diff {e19:.1e}", e19 < 1e-12)
     eV = max(abs(critical_velocity_eq61(c) / critical_velocity_numerical(c) - 1) for c in cases)
     add("Eq. 61 solves Eq. 60", "Sec. 3.5", "identity", f"max diff {eV:.1e}", eV < 1e-9)
+    from analytic.contact import PAPER_G, gamma1, gamma1_formula
+    g_edge = float(gamma1_formula(100, 100, PAPER_G))
+    add("gamma1 is continuous at the clipping rule (both ratios > 100 -> gamma1 = 1)", "App. A2",
+        "gamma1 = 1 beyond 100", f"Eq. 63 at (100, 100) = {g_edge:.4f}: a {100 * (g_edge - 1):.1f} % jump at the limit",
+        abs(g_edge - 1) < 0.01)
+    g_low = float(gamma1(6, 100))
+    add("gamma1 tends to 1 as E2/E1 and R/(2h1) increase", "App. A2, Fig. A3a", "tends to 1",
+        f"Eq. 63 itself decreases with R/(2h1): gamma1(6, 2) = {gamma1(6, 2):.3f}, gamma1(6, 100) = {g_low:.3f}",
+        False)
     t2 = table_a2_check()
     bad = [r for r in t2 if r["flagged"]]
     add("Table A2: each (h2, V0) gives the printed lambda (Eq. 19)", "App. A1, Table A2", "24 rows",

@@ -276,6 +276,26 @@ def main(argv=None):
 
     h_c, n_c = res_pair[0]
     h_f, n_f = res_pair[1]
+    verdict, dm_errs = [], []
+    for key, label, ref_key in (("max_depth_plate", "d_m", "max_depth"), ("contact_duration", "t_t", "contact_duration"),
+                                ("restitution", "e", "restitution")):
+        errs = []
+        for lam, sfem in fem_scalars.items():
+            scale = time_scale(cases[lam]) * (cases[lam].impact_velocity if key == "max_depth_plate" else 1.0)
+            val = sfem[key] / (scale if key != "restitution" else 1.0)
+            errs.append((lam, rel(val, th[lam]["ref_scalars"][ref_key])))
+            if key == "max_depth_plate":
+                dm_errs.append(errs[-1][1])
+        verdict.append(f"- {label}: FEM vs the ODE (Eq. 15 with the paper's gamma) "
+                       + ", ".join(f"{e:+.2f} % at lambda = {lam}" for lam, e in errs))
+    lines += ["## Verdict", "",
+              "The FEM (fine resolution; its own convergence change is below 0.4 %, see below) against the paper's "
+              "theory:", ""] + verdict + [
+              "", f"The maximum depth of the FEM differs from the theory by {min(dm_errs, default=float('nan')):+.1f} to "
+              f"{max(dm_errs, default=float('nan')):+.1f} %. Peak film strains in these runs: "
+              + ", ".join(f"{100 * sf['max_film_strain']:.0f} % (lambda = {lam})" for lam, sf in fem_scalars.items())
+              + f" ({args.kinematics} kinematics). The static FEM of `make calibrate-gamma` measures how much the "
+              "contact law's gamma depends on the film's large-strain model at such strains.", ""]
     lines += ["## Cases", ""] + [f"- lambda = {lam}: {notes[lam]}; gamma = {contact_gamma(cases[lam]):.4f} "
                                   f"(Eq. 63 at (18, 9)), T = {time_scale(cases[lam]) * 1e6:.4f} us" for lam in FIG4_LAMBDAS]
     lines += ["", "## FEM settings", "",
