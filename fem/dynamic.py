@@ -36,6 +36,7 @@ from analytic.waves import minimum_plate_radii
 from meshing.axisym import AXIS, BOTTOM, FILM, OUTER, PLATE, TOP, MeshSettings, create_mesh, quality_summary
 from .axisym import GAPS, KINEMATICS, TWO_PI, energy_density, lame
 from .contact_nodal import NodalContact
+from .linalg import mumps_lu
 from .static import ConvergenceError
 
 
@@ -223,15 +224,7 @@ def solve_impact(case: CoatedPlateCase, settings: DynamicSettings = DynamicSetti
         A.mult(petsc_vec(arr), y)
         return y.array.copy()
 
-    def make_ksp(A):
-        ksp = PETSc.KSP().create(MPI.COMM_SELF)
-        ksp.setOperators(A)
-        ksp.setType("preonly")
-        ksp.getPC().setType("lu")
-        ksp.getPC().setFactorSolverType("mumps")
-        ksp.setFromOptions()
-        ksp.setUp()
-        return ksp
+    make_ksp = mumps_lu
 
     def solve(ksp, rhs):
         x = M.createVecRight()

@@ -9,6 +9,14 @@ The contact force is computed two ways: the contact integral
 F = int k <p> dp/d(delta) 2 pi r ds and the reaction at the fixed bottom (sum of the
 elastic residual over the bottom u_z DOFs). gamma(delta) = F / (pi E1' R delta^2/(2h1)),
 the ratio of Eq. (2) to Eq. (1).
+
+Two step solvers give the same discrete solution (same UFL forms):
+- "snes": PETSc Newton on the whole problem (any kinematics and gap);
+- "schur" (small strain + paraboloid gap, the default there): the solid is linear and the
+  load comes only from the contact, so u = -K^-1 P f_c(u_C) with u_C the top-surface u_z
+  DOFs of the fine zone. K is factorised once, the compliance S = (K^-1)_CC is formed by
+  one multi-right-hand-side solve, and each load step is a small dense semismooth Newton
+  on u_C + S f_c(u_C) = 0, followed by one back-substitution for the full field.
 """
 from __future__ import annotations
 
@@ -21,6 +29,7 @@ import numpy as np
 from analytic.case import CoatedPlateCase
 from analytic.contact import conway_force
 from meshing.axisym import AXIS, BOTTOM, FILM, PLATE, TOP, MeshSettings, create_mesh, quality_summary
+from .linalg import mumps_lu
 from .axisym import GAPS, KINEMATICS, TWO_PI, energy_density, lame, penetration, positive_part
 
 
@@ -43,6 +52,7 @@ class StaticSettings:
     snes_rtol: float = 1e-9
     max_newton: int = 30
     max_bisections: int = 6
+    solver: str = "auto"               # "snes" (any model), "schur" (small strain + paraboloid), "auto"
 
     def __post_init__(self):
         if self.kinematics not in KINEMATICS:
@@ -57,6 +67,14 @@ class StaticSettings:
             raise ValueError(f"load_steps must be >= 1, got {self.load_steps}")
         if not self.penalty_factor > 0:
             raise ValueError(f"penalty_factor must be > 0, got {self.penalty_factor}")
+        if self.solver not in ("auto", "snes", "schur"):
+            raise ValueError(f"solver must be 'auto', 'snes' or 'schur', got {self.solver!r}")
+        if self.solver == "schur" and (self.kinematics, self.gap) != ("small", "paraboloid"):
+            raise ValueError("solver 'schur' needs kinematics='small' and gap='paraboloid' (a linear solid)")
+
+    @property
+    def use_schur(self) -> bool:
+        return self.solver == "schur" or (self.solver == "auto" and (self.kinematics, self.gap) == ("small", "paraboloid"))
 
     def mesh_settings(self, case: CoatedPlateCase) -> MeshSettings:
         h = self.contact_size or case.film_thickness / 10
@@ -114,7 +132,7 @@ def solve_indentation(case: CoatedPlateCase, settings: StaticSettings = StaticSe
                       progress=None) -> IndentationResult:
     """Static F-delta curve of the sphere pressed into the coated plate (Appendix A1/A2)."""
     import ufl
-    from dolfinx import fem, mesh as dmesh
+    from dolfinx import fem
     from dolfinx.fem.petsc import NonlinearProblem
     from mpi4py import MPI
     from petsc4py import PETSc
@@ -166,11 +184,15 @@ def solve_indentation(case: CoatedPlateCase, settings: StaticSettings = StaticSe
     opts = {"snes_type": "newtonls", "snes_linesearch_type": "basic", "snes_rtol": settings.snes_rtol,
             "snes_atol": 1e-9 * f_scale, "snes_stol": 0.0, "snes_max_it": settings.max_newton,
             "ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}
-    problem = NonlinearProblem(R, u, petsc_options_prefix="coatimpact_static_", bcs=[bc_bottom, bc_axis], J=J,
-                               petsc_options=opts)
     contact_force = fem.form(TWO_PI * kc * pp * dp_ddepth * r * ds(TOP))
     reaction_form = fem.form(R_el)
-    snes = problem.solver
+    if settings.use_schur:
+        step_solver = SchurContact(V, u, R_el, ufl.derivative(Pi_c, u, v), du, [bc_bottom, bc_axis], top_z, coords,
+                                   ms.contact_radius, settings)
+    else:
+        problem = NonlinearProblem(R, u, petsc_options_prefix="coatimpact_static_", bcs=[bc_bottom, bc_axis], J=J,
+                                   petsc_options=opts)
+        step_solver = SnesStep(problem)
 
     def penetration_at_top_nodes():
         ur = u.x.array[2 * top_nodes]
@@ -199,9 +221,8 @@ def solve_indentation(case: CoatedPlateCase, settings: StaticSettings = StaticSe
                 u.x.array[:] = u_prev
             depth.value = d_target
             ts = time.perf_counter()
-            problem.solve()
+            reason, its, fnorm = step_solver.solve()
             t_solve += time.perf_counter() - ts
-            reason = snes.getConvergedReason()
             bad = reason <= 0 or not np.all(np.isfinite(u.x.array))
             if not bad:
                 break
@@ -210,8 +231,8 @@ def solve_indentation(case: CoatedPlateCase, settings: StaticSettings = StaticSe
         else:
             raise ConvergenceError(
                 f"static indentation did not converge: case {case}, settings {settings}, at depth "
-                f"{depth.value:.4e} m after {settings.max_bisections} bisections (SNES reason {reason}, "
-                f"{snes.getIterationNumber()} iterations, residual {snes.getFunctionNorm():.3e})")
+                f"{depth.value:.4e} m after {settings.max_bisections} bisections (reason {reason}, "
+                f"{its} iterations, residual {fnorm:.3e})")
         if d_target < targets[i]:
             targets = np.insert(targets, i, d_target)
         fc = float(fem.assemble_scalar(contact_force))
@@ -223,7 +244,7 @@ def solve_indentation(case: CoatedPlateCase, settings: StaticSettings = StaticSe
         if inside.size and inside.max() + 1 < len(rr):  # interpolate to the zero of p
             j = inside.max()
             a = float(rr[j] + (rr[j + 1] - rr[j]) * pen[j] / (pen[j] - pen[j + 1]))
-        for k, val in zip(("depth", "fc", "fr", "a", "its"), (d_target, fc, fr, a, snes.getIterationNumber())):
+        for k, val in zip(("depth", "fc", "fr", "a", "its"), (d_target, fc, fr, a, its)):
             out[k].append(val)
         if progress:
             progress(d_target, fc)
@@ -236,7 +257,98 @@ def solve_indentation(case: CoatedPlateCase, settings: StaticSettings = StaticSe
     info = quality_summary(msh)
     info.update(ms.as_dict())
     info["penalty_stiffness"] = k_pen
+    info["solver"] = "schur" if settings.use_schur else "snes"
+    if settings.use_schur:
+        info["contact_dofs"] = len(step_solver.C)
+        t_solve += step_solver.setup_time
     return IndentationResult(case, settings, np.array(out["depth"]), np.array(out["fc"]), np.array(out["fr"]),
                              np.array(out["a"]), np.array(out["its"]), info,
                              dict(mesh=t_mesh, solve=t_solve, total=time.perf_counter() - t0),
                              dofs=V.dofmap.index_map.size_local * 2)
+
+
+class SnesStep:
+    """One load step by PETSc SNES; returns (converged reason, iterations, residual norm)."""
+
+    def __init__(self, problem):
+        self.problem = problem
+
+    def solve(self):
+        self.problem.solve()
+        snes = self.problem.solver
+        return snes.getConvergedReason(), snes.getIterationNumber(), snes.getFunctionNorm()
+
+
+class SchurContact:
+    """One load step of the linear solid by semismooth Newton on the contact DOFs only (see module doc)."""
+
+    def __init__(self, V, u, R_el, R_c, du, bcs, top_z, coords, zone_radius, settings):
+        import ufl
+        from dolfinx import fem
+        from dolfinx.fem import petsc as fpetsc
+        from mpi4py import MPI
+        from petsc4py import PETSc
+        t0 = time.perf_counter()
+        self.u, self.settings = u, settings
+        self.fem, self.fpetsc = fem, fpetsc
+        K = fpetsc.assemble_matrix(fem.form(ufl.derivative(R_el, u, du)), bcs=bcs)
+        K.assemble()
+        self.ksp = mumps_lu(K)
+        self.K = K
+        self.C = np.sort(top_z[coords[top_z // 2, 0] <= zone_radius]).astype(np.int32)
+        self.outside = np.setdiff1d(top_z, self.C)
+        n, nC = K.getSize()[0], len(self.C)
+        B = PETSc.Mat().createDense((n, nC), comm=MPI.COMM_SELF)
+        B.setUp()
+        B.zeroEntries()
+        for j, dof in enumerate(self.C):
+            B.setValue(int(dof), j, 1.0)
+        B.assemble()
+        X = B.duplicate()
+        self.ksp.matSolve(B, X)
+        self.S = X.getDenseArray()[self.C, :].copy()
+        B.destroy()
+        X.destroy()
+        self.Rc_form = fem.form(R_c)
+        self.Jc_form = fem.form(ufl.derivative(R_c, u, du))
+        self.Jc = fpetsc.create_matrix(self.Jc_form)
+        self.setup_time = time.perf_counter() - t0
+
+    def contact(self):
+        b = self.fpetsc.assemble_vector(self.Rc_form)
+        f = b.array.copy()
+        b.destroy()
+        self.Jc.zeroEntries()
+        self.fpetsc.assemble_matrix(self.Jc, self.Jc_form)
+        self.Jc.assemble()
+        return f, self.Jc.getValues(self.C, self.C)
+
+    def solve(self):
+        s, C = self.settings, self.C
+        uC = self.u.x.array[C].copy()       # the caller's predictor
+        arr = self.u.x.array
+        g_norm = np.inf
+        for its in range(1, s.max_newton + 1):
+            arr[:] = 0.0
+            arr[C] = uC
+            f, Jcc = self.contact()
+            if np.any(f[self.outside] != 0.0):
+                raise ValueError("the contact reached the edge of the fine zone; increase contact_zone_factor")
+            g = uC + self.S @ f[C]
+            g_norm = np.linalg.norm(g)
+            step = np.linalg.solve(np.eye(len(C)) + self.S @ Jcc, -g)
+            uC = uC + step
+            if np.linalg.norm(step) <= s.snes_rtol * max(np.linalg.norm(uC), 1e-300):
+                break
+        else:
+            return -1, its, g_norm
+        arr[:] = 0.0
+        arr[C] = uC
+        f, _ = self.contact()
+        rhs = self.K.createVecRight()
+        rhs.array[:] = 0.0
+        rhs.array[C] = -f[C]
+        x = self.K.createVecRight()
+        self.ksp.solve(rhs, x)
+        arr[:] = x.array
+        return 1, its, g_norm

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from analytic.ode import (DEEP, SHALLOW, conservative_contact_duration, conservative_max_depth, solve_reference,
+from analytic.ode import (DEEP, SHALLOW, conservative_contact_duration, solve_reference,
                           solve_rk4)
 
 

@@ -1,6 +1,5 @@
 """Plate scaling (Eqs. 5-7, 14, 17, 19), contact laws, gamma, critical velocity, Table A2."""
 import math
-import warnings
 
 import numpy as np
 import pytest

@@ -102,3 +102,13 @@ def test_mesh_convergence_full():
     case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
     g = [solve_indentation(case, StaticSettings(contact_size=h, load_steps=8)).gamma_final for h in (1e-5, 5e-6)]
     assert abs(g[1] / g[0] - 1) < 0.002
+
+
+def test_schur_and_snes_solvers_agree():
+    # The Schur (contact-DOF) solver and the full SNES Newton solve the same discrete equations.
+    case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
+    g = {sv: solve_indentation(case, StaticSettings(solver=sv, contact_size=2e-5, load_steps=4)).gamma
+         for sv in ("schur", "snes")}
+    assert np.allclose(g["schur"], g["snes"], rtol=1e-8)
+    with pytest.raises(ValueError, match="schur"):
+        StaticSettings(solver="schur", kinematics="hencky")

@@ -19,7 +19,7 @@ import numpy as np  # noqa: E402
 from analytic.case import table_a1_case  # noqa: E402
 from analytic.contact import contact_gamma, deep_stiffness  # noqa: E402
 from analytic.deflection import deflection_convolution, deflection_dimensionless  # noqa: E402
-from analytic.fits import contact_duration_eq36, restitution_eq55, total_impulse_eq43  # noqa: E402
+from analytic.fits import restitution_eq55, total_impulse_eq43  # noqa: E402
 from analytic.ham import HAMSolution  # noqa: E402
 from analytic.ode import solve_reference, solve_rk4  # noqa: E402
 from analytic.plate import (bending_stiffness, dissipation_factor_eq19, time_scale,  # noqa: E402
