@@ -12,8 +12,8 @@ exactly, so no numerical differentiation is needed.
 Two independent evaluations:
 - `HAMSolution`: cumulative quadrature of Eq. (29) by Clenshaw-Curtis (Chebyshev
   interpolation on [0, t_end] and exact integration of the interpolant), any order;
-- `ExpPoly` / `ham_closed_form`: exact symbolic terms c t^m exp(p t), giving the
-  closed form of the 1st-order solution (the content of Eq. 32) and of higher orders.
+- `ExpPoly` / `ham_closed_form`: exact symbolic terms c t^m exp(p t), any order;
+- `first_order_eq32`: the paper's printed closed form of the 1st-order solution (Eq. 32).
 """
 from __future__ import annotations
 
@@ -122,6 +122,33 @@ class HAMSolution:
             return float("nan")
         j = idx[0] + 1
         return brentq(lambda x: float(self.depth(np.array([x]))[0]), t[j], t[j + 1], xtol=1e-14)
+
+
+def first_order_eq32(lam: float, t):
+    """The closed-form 1st-order solution d_1st = d_0 + d_1 as printed in Eq. (32), with chi_1..chi_10.
+
+    A = (lam - 0.125) d_m with d_m from Eq. (23); beta, omega from Eqs. (25), (26)."""
+    _, _, be, w = ham_parameters(lam)
+    dm = max_depth_eq23(lam)
+    A = (lam - A_SHIFT) * dm
+    t = np.asarray(t, dtype=float)
+    S, Cc, E, Ei = np.sin(w * t), np.cos(w * t), np.exp(-be * t), np.exp(be * t)
+    chi1 = be**4 + 10 * w**2 * be**2 + 9 * w**4
+    chi2 = np.sin(2 * w * t) / (4 * w)
+    chi5, chi6, chi7, chi8 = S**2, Cc**3, Cc**2, S**3
+    chi9, chi10 = be**2 + 9 * w**2, be**2 + w**2
+    chi3 = (2 * w**2 * be * chi6 - 2 * w**2 * be * Ei - 3 * w**3 * chi8 - be**2 * w * chi8 + be**3 * Cc * chi5
+            + 3 * be * w**2 * Cc * chi5 + 2 * be**2 * w * chi7 * S)
+    chi4 = (3 * w / (4 * chi9) - 3 * w / (4 * chi10)
+            + E / 4 * ((3 * be * S + 3 * w * Cc) / chi10 - (be * np.sin(3 * w * t) + 3 * w * np.cos(3 * w * t)) / chi9))
+    sin_bracket = (1 / w + A * (0.5 * t + chi2) / w + E * chi3 / (w**3 * chi1) + B_COEF * dm * chi5 / (2 * w**3)
+                   - A * be * chi5 / (2 * w**3) - 2 * lam * be * E * chi3 / (chi1 * w**3)
+                   + 2 * lam * E / (w**2 * chi1) * (-3 * w**3 * Ei - w * be**2 * Ei - 2 * w * be**2 * Cc
+                                                     + 2 * w**2 * be * S + 3 * w**3 * chi6 + 3 * w * be**2 * chi6
+                                                     + be**3 * chi7 * S + w**2 * be * chi7 * S))
+    cos_bracket = (chi4 / w**3 + B_COEF * dm * (0.5 * t - chi2) / w**2 - 2 * lam * be * chi4 / w**3
+                   + A * chi5 / (2 * w**2) - A * be * (0.5 * t - chi2) / w**2 + 2 * lam * E * chi3 / (w**2 * chi1))
+    return E * (S * sin_bracket - Cc * cos_bracket)
 
 
 # --- exact exponential-polynomial terms -------------------------------------------

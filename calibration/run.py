@@ -231,6 +231,13 @@ def main(argv=None):
                    ["nu1", "nu2", "gamma2 FEM", "gamma2 fit"]), "",
              "## Sensitivity at (E2/E1, R/2h1) = (18, 9) (paper's fit: gamma1 = 0.996)", "",
              table(sens_rows, ["variant", "gamma", "vs baseline", "DOFs"]), "",
+             "## Verdict on the paper's gamma1 fit", "",
+             "; ".join(f"{k[0]}/{k[1]}: FEM/paper = {v['paper_fit_mean_ratio']:.3f} on average, the paper's fit has "
+                       f"COD {v['paper_fit_cod']:.3f} on our points (ours: {v['cod']:.4f})" for k, v in fits.items())
+             + ". " + (f"At (18, 9) the paper's 0.996 lies between small strain ({res_s[0]['gamma_final']:.3f}) and the "
+                       "finite-strain models of the sensitivity table; no single setting reproduces the paper's surface, "
+                       "and the choice of large-strain model moves gamma by more than the paper's fitting error."
+                       if res_s[0] is not None else ""), "",
              f"## Committed coefficients: {'/'.join(COMMITTED)}", "",
              "The committed file uses the neo-Hookean film and plate with the exact sphere gap: at delta/(2h1) = 0.4 "
              "the film is compressed by ~40 %, where small strain is not a valid model, and the exact gap is the "

@@ -469,7 +469,11 @@ def newton_step(U_old, U_pred, s_old, s_pred, m_s, beta, dt, alpha, fint_old, c_
         U, s = U + tau * dU, s + tau * dsph
         Ru, Rs, c, fint = Ru_t, Rs_t, c_t, fint_t
         norm = math.hypot(np.linalg.norm(Ru), Rs)
-        if norm <= settings.newton_tol * r0 + 1e-14 * max(abs(c["F"]), 1.0) and tau == 1.0:
+        small_update = (np.linalg.norm(tau * dU) <= settings.newton_tol * max(np.linalg.norm(U), 1e-300)
+                        and abs(tau * dsph) <= settings.newton_tol * max(abs(s), 1e-300))
+        # converged on the residual, or on the update once the residual is at its round-off floor
+        if tau == 1.0 and (norm <= settings.newton_tol * r0 + 1e-14 * max(abs(c["F"]), 1.0)
+                           or (small_update and norm <= 1e-6 * r0)):
             return U, s, c, its, fint
     raise ConvergenceError(f"Newton did not converge in {settings.max_newton} iterations (residual {norm:.3e}, "
                            f"initial {r0:.3e})")

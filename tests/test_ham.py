@@ -80,3 +80,11 @@ def test_series_expansions_are_accurate_near_zero_and_diverge_near_the_peak():
 def test_bad_order_is_rejected():
     with pytest.raises(ValueError, match="order"):
         HAMSolution(0.3, -1, 5.0)
+
+
+@pytest.mark.parametrize("lam", [0.0, 0.1, 0.6, 1.3])
+def test_printed_eq32_equals_the_first_order_quadrature(lam):
+    # Eq. (32), transcribed term by term, against the cumulative quadrature of Eq. (29) at order 1.
+    from analytic.ham import first_order_eq32
+    t = np.linspace(0, 6.0, 500)
+    assert np.max(np.abs(first_order_eq32(lam, t) - HAMSolution(lam, 1, 6.0).depth(t))) < 1e-11

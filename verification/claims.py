@@ -79,6 +79,12 @@ def claims(data=None) -> list[dict]:
         "3.3 % / 3.9 %", f"{100 * max_rel(d['ham0_max_depth'], d['ode_max_depth']):.2f} % / "
         f"{100 * max_rel(d['ham1_max_depth'], d['ode_max_depth']):.2f} %",
         max_rel(d["ham0_max_depth"], d["ode_max_depth"]) < 0.033 and max_rel(d["ham1_max_depth"], d["ode_max_depth"]) < 0.039)
+    from analytic.ham import first_order_eq32
+    tt_grid = np.linspace(0, 6.0, 400)
+    e32 = max(float(np.max(np.abs(first_order_eq32(l, tt_grid) - HAMSolution(l, 1, 6.0).depth(tt_grid))))
+              for l in (0.0, 0.3, 0.6, 1.2))
+    add("Eq. 32 (printed closed form) is the 1st-order HAM solution of Eqs. 27-30", "Sec. 2.4", "identity",
+        f"max |difference| {e32:.1e} (lambda = 0, 0.3, 0.6, 1.2)", e32 < 1e-10)
     s0 = solve_reference(0.0)
     add("lambda = 0: F_m = 1.310, symmetric force, I_t = 2, e = 1", "App. A4, Sec. 3.2",
         "1.310, 2, 1", f"{s0.max_force:.4f}, {s0.total_impulse:.6f}, {s0.restitution:.6f}",

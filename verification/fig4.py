@@ -289,8 +289,9 @@ def main(argv=None):
         verdict.append(f"- {label}: FEM vs the ODE (Eq. 15 with the paper's gamma) "
                        + ", ".join(f"{e:+.2f} % at lambda = {lam}" for lam, e in errs))
     lines += ["## Verdict", "",
-              "The FEM (fine resolution; its own convergence change is below 0.4 %, see below) against the paper's "
-              "theory:", ""] + verdict + [
+              "The FEM (fine resolution; its largest coarse-to-fine change is "
+              + (f"{max(abs(float(r[4].split()[0])) for r in conv_rows):.2f} %" if conv_rows else "not available")
+              + ", see below) against the paper's theory:", ""] + verdict + [
               "", f"The maximum depth of the FEM differs from the theory by {min(dm_errs, default=float('nan')):+.1f} to "
               f"{max(dm_errs, default=float('nan')):+.1f} %. Peak film strains in these runs: "
               + ", ".join(f"{100 * sf['max_film_strain']:.0f} % (lambda = {lam})" for lam, sf in fem_scalars.items())
