@@ -104,3 +104,28 @@ def test_bad_input_and_divergence_keep_the_partial_history():
         solve_impact(case, DynamicSettings(solver="newton", max_newton=1, contact_size=4e-5, steps_per_contact=40),
                      on_partial=kept.append)
     assert kept and not kept[0].complete and len(kept[0].history["t"]) >= 1
+
+
+@pytest.mark.full
+def test_convergence_pair_at_default_resolution():
+    case = table_a2_case(1.2)
+    a = solve_impact(case, DynamicSettings(contact_size=2e-5, steps_per_contact=200)).scalars
+    b = solve_impact(case, DynamicSettings(contact_size=1e-5, steps_per_contact=400)).scalars
+    for key in ("max_depth_plate", "contact_duration", "restitution", "max_force"):
+        assert b[key] == pytest.approx(a[key], rel=0.004), key
+
+
+@pytest.mark.full
+def test_hertz_impact_full():
+    R, V0 = 1e-3, 1.0
+    case = CoatedPlateCase(sphere_radius=R, sphere_density=7800.0, film_thickness=1e-4, film_youngs_modulus=4e9,
+                           film_poisson_ratio=0.21, film_density=1200.0, plate_thickness=30e-3,
+                           plate_youngs_modulus=4e9, plate_poisson_ratio=0.21, plate_density=1200.0,
+                           impact_velocity=V0, gamma=1.0)
+    dm = (5 * case.sphere_mass * V0**2 / (4 * hertz_stiffness(case))) ** 0.4
+    tt = 3.2145 * dm / (1.0934 * V0)
+    run = solve_impact(case, DynamicSettings(contact_size=4e-6, contact_zone_radius=1.6 * math.sqrt(R * dm),
+                                             outer_radius=30e-3, fixed_bottom=True, time_scale=tt,
+                                             steps_per_contact=300, plate_layers=6))
+    assert run.scalars["max_depth_plate"] == pytest.approx(dm, rel=0.01)
+    assert run.scalars["contact_duration"] == pytest.approx(tt, rel=0.01)

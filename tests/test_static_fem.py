@@ -112,3 +112,10 @@ def test_schur_and_snes_solvers_agree():
     assert np.allclose(g["schur"], g["snes"], rtol=1e-8)
     with pytest.raises(ValueError, match="schur"):
         StaticSettings(solver="schur", kinematics="hencky")
+
+
+@pytest.mark.full
+def test_thin_layer_limit_full():
+    case = table_a1_case(0.5e-3).with_(plate_youngs_modulus=4e13, sphere_radius=1000 * 1e-4)
+    r = solve_indentation(case, StaticSettings(max_depth_ratio=0.05, load_steps=2))
+    assert r.gamma_final == pytest.approx(constrained_modulus_factor(0.21), rel=0.003)
