@@ -62,6 +62,11 @@ def sensitivity_points(quick):
     variants.append(("outer radius 12 mm", static_case(18, 9), StaticSettings(**{**d, "outer_radius": 12e-3})))
     variants.append(("P1 elements", static_case(18, 9), StaticSettings(**{**d, "degree": 1})))
     variants.append(("load steps x 2", static_case(18, 9), StaticSettings(**{**d, "load_steps": 2 * d["load_steps"]})))
+    # volumetric locking check for gamma2 near incompressibility (committed model, P2 vs P3)
+    nh = {**d, "kinematics": COMMITTED[0], "gap": COMMITTED[1]}
+    for deg in (2, 3):
+        variants.append((f"nu1 = 0.49, {COMMITTED[0]}/{COMMITTED[1]}, P{deg} (locking check)",
+                         static_case(18, 9, nu1=0.49), StaticSettings(**{**nh, "degree": deg})))
     return [SweepPoint(c, s, label) for label, c, s in variants]
 
 

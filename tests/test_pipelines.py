@@ -1,0 +1,32 @@
+"""End-to-end smoke runs of the two main jobs in their QUICK presets (outputs in a temporary folder)."""
+import json
+
+import h5py
+import pytest
+
+pytest.importorskip("dolfinx_solver")
+
+pytestmark = pytest.mark.fem
+
+
+def test_verify_fig4_quick(tmp_path):
+    from verification.fig4 import main
+    main(["--quick", "--out", str(tmp_path)])
+    report = (tmp_path / "report.md").read_text()
+    for section in ("## Verdict", "## FEM convergence", "## Which FEM depth", "## Outer radius"):
+        assert section in report
+    assert "FEM runs that failed" not in report
+    for png in ("fig4.png", "figA5_fem.png", "fig7_8_10_fem.png", "fig9.png"):
+        assert (tmp_path / png).stat().st_size > 10_000
+    with h5py.File(tmp_path / "fig4.h5") as f:
+        assert "lambda_0.6/fem" in f and "code_revision" in f["lambda_0.6/fem"].attrs
+
+
+def test_calibrate_gamma_quick(tmp_path):
+    from calibration.run import main
+    main(["--quick", "--out", str(tmp_path)])
+    report = (tmp_path / "report_quick.md").read_text()
+    assert "## gamma1 fits" in report and "## Sensitivity" in report and "locking check" in report
+    coeffs = json.loads((tmp_path / "gamma_coefficients_quick.json").read_text())
+    assert len(coeffs["G"]) == 6 and len(coeffs["g"]) == 10 and coeffs["quick"] is True
+    assert (tmp_path / "fig2.png").exists() and (tmp_path / "figA3.png").exists()
