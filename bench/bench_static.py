@@ -23,5 +23,6 @@ for name, case, s in rows:
     total = time.perf_counter() - t0
     print(f"{name:52s}{r.dofs:8d}{len(r.depth):6d}{int(np.sum(r.newton_iterations)):7d}{r.timings['mesh']:8.2f}"
           f"{r.timings['solve']:9.2f}{total:9.2f}{r.gamma_final:8.4f}")
-print("target (issue 3): <= 10 s per small-strain point at a converged mesh; 'solve' includes assembly and "
-      "factorisation (SNES, one LU per Newton iteration)")
+print("target (issue 3): <= 10 s per small-strain point at a converged mesh. 'solve' includes assembly, "
+      "factorisation and the contact iterations: Schur contact-DOF solver for small strain (one LU per run), "
+      "SNES (one LU per Newton iteration) for finite strain")

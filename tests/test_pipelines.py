@@ -30,3 +30,13 @@ def test_calibrate_gamma_quick(tmp_path):
     coeffs = json.loads((tmp_path / "gamma_coefficients_quick.json").read_text())
     assert len(coeffs["G"]) == 6 and len(coeffs["g"]) == 10 and coeffs["quick"] is True
     assert (tmp_path / "fig2.png").exists() and (tmp_path / "figA3.png").exists()
+
+
+def test_fem_check_cli(capsys):
+    from verification.cli import main
+    rc = main(["fem-check", "--sphere-radius", "0.9e-3", "--sphere-density", "2500", "--film-thickness", "1e-4",
+               "--film-youngs-modulus", "4e9", "--film-poisson-ratio", "0.21", "--film-density", "1200",
+               "--plate-thickness", "6e-4", "--plate-youngs-modulus", "72e9", "--plate-poisson-ratio", "0.21",
+               "--plate-density", "2500", "--impact-velocity", "54.398"])
+    out = capsys.readouterr().out
+    assert rc == 0 and "regime: deep" in out and "e [-]" in out and "peak film strain" in out
