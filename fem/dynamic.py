@@ -125,7 +125,9 @@ def impact_mesh_settings(case: CoatedPlateCase, settings: DynamicSettings):
     zone = settings.contact_zone_radius or settings.contact_zone_factor * a_max
     h = settings.contact_size or case.film_thickness / 10
     if h > zone / 6:
-        raise ValueError(f"mesh too coarse for the contact: contact_size {h:.3g} m > (fine-zone radius {zone:.3g} m)/6")
+        raise ValueError(f"mesh too coarse for the contact: contact_size {h:.3g} m > (fine-zone radius {zone:.3g} m)/6 "
+                         f"for the case R = {case.sphere_radius:.3g} m, 2h1 = {case.film_thickness:.3g} m, "
+                         f"2h2 = {case.plate_thickness:.3g} m, V0 = {case.impact_velocity:.3g} m/s; reduce contact_size")
     outer = settings.outer_radius or settings.radius_safety * sc["r_R"]
     outer = max(outer, 3 * zone)
     far = max(h, case.plate_thickness / settings.plate_layers)
@@ -152,7 +154,8 @@ def solve_impact(case: CoatedPlateCase, settings: DynamicSettings = DynamicSetti
 
     dt = settings.time_step or sc["tt"] / settings.steps_per_contact
     if dt > sc["tt"] / 20:
-        raise ValueError(f"time step {dt:.3g} s too coarse for the contact duration {sc['tt']:.3g} s")
+        raise ValueError(f"time step {dt:.3g} s too coarse for the contact duration {sc['tt']:.3g} s of the case "
+                         f"V0 = {case.impact_velocity:.3g} m/s, 2h2 = {case.plate_thickness:.3g} m (need <= t_t/20)")
     alpha = settings.alpha
     beta, gam = (1 - alpha) ** 2 / 4, (1 - 2 * alpha) / 2
 

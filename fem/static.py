@@ -145,7 +145,9 @@ def solve_indentation(case: CoatedPlateCase, settings: StaticSettings = StaticSe
     a_max = math.sqrt(2 * case.sphere_radius * dmax)
     if ms.contact_size > a_max / 4:
         raise ValueError(f"mesh too coarse for the contact: contact_size {ms.contact_size:.3g} m > a_max/4 "
-                         f"= {a_max / 4:.3g} m (a_max = sqrt(2 R delta_max)); reduce StaticSettings.contact_size")
+                         f"= {a_max / 4:.3g} m (a_max = sqrt(2 R delta_max)) for the case R = {case.sphere_radius:.3g} m, "
+                         f"2h1 = {case.film_thickness:.3g} m, E2/E1 = {case.modulus_ratio:.3g}; reduce "
+                         "StaticSettings.contact_size")
     t_mesh = time.perf_counter() - t0
 
     V = fem.functionspace(msh, ("Lagrange", settings.degree, (2,)))

@@ -55,6 +55,7 @@ def test_hertz_impact_on_a_thick_block():
                                              steps_per_contact=100, plate_layers=6))
     assert run.scalars["max_depth_plate"] == pytest.approx(dm, rel=0.02)
     assert run.scalars["contact_duration"] == pytest.approx(tt, rel=0.02)
+    assert run.scalars["time_max_depth_plate"] == pytest.approx(tt / 2, rel=0.02)  # compression time t_c
 
 
 def test_energy_and_momentum_balance_with_newmark():
@@ -99,6 +100,8 @@ def test_bad_input_and_divergence_keep_the_partial_history():
         DynamicSettings(steps_per_contact=5)
     with pytest.raises(ValueError, match="too coarse"):
         solve_impact(case, DynamicSettings(contact_size=1e-4))
+    with pytest.raises(ValueError, match="time step"):
+        solve_impact(case, DynamicSettings(contact_size=4e-5, time_step=1e-6))
     kept = []
     with pytest.raises(ConvergenceError, match="diverged"):
         solve_impact(case, DynamicSettings(solver="newton", max_newton=1, contact_size=4e-5, steps_per_contact=40),
