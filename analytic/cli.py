@@ -49,13 +49,19 @@ def print_prediction(case, r):
         print(f"{label:28s}{r['deep'][key]:16.4e}{r['shallow'][key]:18.4e}")
 
 
-def main(argv=None):
-    args = build_parser().parse_args(argv)
+def predict_from_args(args):
+    """(case, prediction), or (None, None) after printing the error for bad input."""
     try:
         case = case_from_args(args)
-        r = predict(case)
+        return case, predict(case)
     except ValueError as exc:
         print(f"coatimpact: error: {exc}", file=sys.stderr)
+        return None, None
+
+
+def main(argv=None):
+    case, r = predict_from_args(build_parser().parse_args(argv))
+    if case is None:
         return 2
     print_prediction(case, r)
     return 0

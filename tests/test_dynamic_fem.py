@@ -40,9 +40,8 @@ def test_rigid_base_limit_matches_the_conservative_ode_with_the_static_law():
     assert s["restitution"] == pytest.approx(1.0, abs=0.005)
 
 
-def test_hertz_impact_on_a_thick_block():
-    # Low-speed impact on a homogeneous block: quasi-static Hertz impact d_m = (5 m V0^2/(4 k_H))^(2/5),
-    # t_t = 2.94 d_m / V0 (Hertz/Conway table, 3.2145 T*); within 2 %.
+def hertz_impact(contact_size, steps):
+    """Low-speed impact on a homogeneous block; returns (run, quasi-static Hertz d_m, t_t)."""
     R, V0 = 1e-3, 1.0
     case = CoatedPlateCase(sphere_radius=R, sphere_density=7800.0, film_thickness=1e-4, film_youngs_modulus=4e9,
                            film_poisson_ratio=0.21, film_density=1200.0, plate_thickness=30e-3,
@@ -50,9 +49,15 @@ def test_hertz_impact_on_a_thick_block():
                            impact_velocity=V0, gamma=1.0)
     dm = (5 * case.sphere_mass * V0**2 / (4 * hertz_stiffness(case))) ** 0.4
     tt = 3.2145 * dm / (1.0934 * V0)
-    run = solve_impact(case, DynamicSettings(contact_size=8e-6, contact_zone_radius=1.6 * math.sqrt(R * dm),
+    run = solve_impact(case, DynamicSettings(contact_size=contact_size, contact_zone_radius=1.6 * math.sqrt(R * dm),
                                              outer_radius=30e-3, fixed_bottom=True, time_scale=tt,
-                                             steps_per_contact=100, plate_layers=6))
+                                             steps_per_contact=steps, plate_layers=6))
+    return run, dm, tt
+
+
+def test_hertz_impact_on_a_thick_block():
+    # Quasi-static Hertz impact d_m = (5 m V0^2/(4 k_H))^(2/5), t_t = 2.94 d_m / V0 (3.2145 T*); within 2 %.
+    run, dm, tt = hertz_impact(8e-6, 100)
     assert run.scalars["max_depth_plate"] == pytest.approx(dm, rel=0.02)
     assert run.scalars["contact_duration"] == pytest.approx(tt, rel=0.02)
     assert run.scalars["time_max_depth_plate"] == pytest.approx(tt / 2, rel=0.02)  # compression time t_c
@@ -120,15 +125,6 @@ def test_convergence_pair_at_default_resolution():
 
 @pytest.mark.full
 def test_hertz_impact_full():
-    R, V0 = 1e-3, 1.0
-    case = CoatedPlateCase(sphere_radius=R, sphere_density=7800.0, film_thickness=1e-4, film_youngs_modulus=4e9,
-                           film_poisson_ratio=0.21, film_density=1200.0, plate_thickness=30e-3,
-                           plate_youngs_modulus=4e9, plate_poisson_ratio=0.21, plate_density=1200.0,
-                           impact_velocity=V0, gamma=1.0)
-    dm = (5 * case.sphere_mass * V0**2 / (4 * hertz_stiffness(case))) ** 0.4
-    tt = 3.2145 * dm / (1.0934 * V0)
-    run = solve_impact(case, DynamicSettings(contact_size=4e-6, contact_zone_radius=1.6 * math.sqrt(R * dm),
-                                             outer_radius=30e-3, fixed_bottom=True, time_scale=tt,
-                                             steps_per_contact=300, plate_layers=6))
+    run, dm, tt = hertz_impact(4e-6, 300)
     assert run.scalars["max_depth_plate"] == pytest.approx(dm, rel=0.01)
     assert run.scalars["contact_duration"] == pytest.approx(tt, rel=0.01)

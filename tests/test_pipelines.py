@@ -3,6 +3,7 @@ import json
 
 import h5py
 import pytest
+from conftest import LAMBDA06_OPTIONS
 
 pytest.importorskip("dolfinx_solver")
 
@@ -34,9 +35,6 @@ def test_calibrate_gamma_quick(tmp_path):
 
 def test_fem_check_cli(capsys):
     from verification.cli import main
-    rc = main(["fem-check", "--sphere-radius", "0.9e-3", "--sphere-density", "2500", "--film-thickness", "1e-4",
-               "--film-youngs-modulus", "4e9", "--film-poisson-ratio", "0.21", "--film-density", "1200",
-               "--plate-thickness", "6e-4", "--plate-youngs-modulus", "72e9", "--plate-poisson-ratio", "0.21",
-               "--plate-density", "2500", "--impact-velocity", "54.398"])
+    rc = main(["fem-check", *LAMBDA06_OPTIONS])
     out = capsys.readouterr().out
     assert rc == 0 and "regime: deep" in out and "e [-]" in out and "peak film strain" in out

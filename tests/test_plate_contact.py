@@ -3,6 +3,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import LAMBDA06_OPTIONS
 
 from analytic.case import CoatedPlateCase, table_a1_case
 from analytic.contact import (conway_force, constrained_modulus_factor, corrected_force, gamma1, gamma2,
@@ -154,16 +155,12 @@ def test_velocity_is_required_for_impact_quantities():
 
 def test_cli_predict_runs(capsys):
     from analytic.cli import main
-    rc = main(["predict", "--sphere-radius", "0.9e-3", "--sphere-density", "2500", "--film-thickness", "1e-4",
-               "--film-youngs-modulus", "4e9", "--film-poisson-ratio", "0.21", "--film-density", "1200",
-               "--plate-thickness", "6e-4", "--plate-youngs-modulus", "72e9", "--plate-poisson-ratio", "0.21",
-               "--plate-density", "2500", "--impact-velocity", "54.398"])
+    rc = main(["predict", *LAMBDA06_OPTIONS])
     out = capsys.readouterr().out
     assert rc == 0 and "regime: deep" in out and "5.99" in out  # Table A2: lambda = 0.60
-    rc = main(["predict", "--sphere-radius", "0.9e-3", "--sphere-density", "2500", "--film-thickness", "1e-4",
-               "--film-youngs-modulus", "4e9", "--film-poisson-ratio", "0.7", "--film-density", "1200",
-               "--plate-thickness", "6e-4", "--plate-youngs-modulus", "72e9", "--plate-poisson-ratio", "0.21",
-               "--plate-density", "2500", "--impact-velocity", "54.398"])
+    bad = list(LAMBDA06_OPTIONS)
+    bad[bad.index("--film-poisson-ratio") + 1] = "0.7"
+    rc = main(["predict", *bad])
     assert rc == 2 and "film_poisson_ratio" in capsys.readouterr().err
 
 

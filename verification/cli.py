@@ -4,8 +4,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from analytic.cli import add_case_arguments, case_from_args, print_prediction
-from analytic.model import predict
+from analytic.cli import add_case_arguments, predict_from_args, print_prediction
 
 
 def build_parser():
@@ -34,11 +33,8 @@ def fem_check(case, resolution: str, kinematics: str, gap: str) -> list[dict]:
 
 def main(argv=None):
     args = build_parser().parse_args(argv)
-    try:
-        case = case_from_args(args)
-        r = predict(case)
-    except ValueError as exc:
-        print(f"coatimpact: error: {exc}", file=sys.stderr)
+    case, r = predict_from_args(args)
+    if case is None:
         return 2
     print_prediction(case, r)
     if args.command == "fem-check":

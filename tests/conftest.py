@@ -1,0 +1,7 @@
+"""Shared test data."""
+
+#: `coatimpact` options of Table A2's lambda = 0.6 case (Table A1 materials, h2 = 0.3 mm, V0 = 54.398 m/s).
+LAMBDA06_OPTIONS = ["--sphere-radius", "0.9e-3", "--sphere-density", "2500", "--film-thickness", "1e-4",
+                    "--film-youngs-modulus", "4e9", "--film-poisson-ratio", "0.21", "--film-density", "1200",
+                    "--plate-thickness", "6e-4", "--plate-youngs-modulus", "72e9", "--plate-poisson-ratio", "0.21",
+                    "--plate-density", "2500", "--impact-velocity", "54.398"]
