@@ -125,7 +125,9 @@ def main(argv=None):
     figF, axesF = plt.subplots(2, 2, figsize=(10, 7.5))
     table_rows, conv_rows, ham_rows, depth_rows = [], [], [], []
     fem_scalars = {}
-    for k, (lam, ax, axF, tag) in enumerate(zip(FIG4_LAMBDAS, axes.flat, list(axesF.flat)[1:] + [None], "abcd")):
+    a5_panels = {0.3: (axesF.flat[1], "b"), 0.6: (axesF.flat[2], "c"), 1.2: (axesF.flat[3], "d")}  # paper's A5 layout
+    for k, (lam, ax, tag) in enumerate(zip(FIG4_LAMBDAS, axes.flat, "abcd")):
+        axF, tagF = a5_panels.get(lam, (None, ""))
         case, T = cases[lam], th[lam]
         ax.plot(T["t"], T["ref"].depth, "k-", lw=2.2, label="numerical (DOP853)")
         ax.plot(T["rk4"].t[::25], T["rk4"].depth[::25], "s", ms=3, mfc="none", color="0.4", label="RK4 (dt = 0.01)")
@@ -150,7 +152,7 @@ def main(argv=None):
             if fine is not None:
                 kf = deep_stiffness(case) ** (1 / 3) * case.sphere_mass ** (2 / 3) * case.impact_velocity ** (4 / 3)
                 axF.plot(fine["t"] / time_scale(case), fine["contact_force"] / kf, "r-", lw=1.2, label="FEM")
-            axF.set(xlim=(0, T["t"][-1]), xlabel=r"$\bar t$", ylabel=r"$\bar F$", title=rf"$\lambda$ = {lam}")
+            axF.set(xlim=(0, T["t"][-1]), xlabel=r"$\bar t$", ylabel=r"$\bar F$", title=rf"({tagF}) $\lambda$ = {lam}")
         # tables
         R = T["ref_scalars"]
         row = [("numerical (DOP853)", R["max_depth"], R["contact_duration"], R["compression_duration"], R["restitution"]),
@@ -241,6 +243,7 @@ def main(argv=None):
     fig.savefig(out / "fig7_8_10_fem.png", dpi=130)
     plt.close(fig)
 
+    fig9_rows = []
     fine = by_label.get(f"lambda=0.6 h={res_pair[1][0]} n={res_pair[1][1]}")
     if fine is not None:
         case = cases[0.6]
@@ -249,14 +252,17 @@ def main(argv=None):
         It = s["total_impulse"] / (case.sphere_mass * case.impact_velocity)
         fig, ax = plt.subplots(figsize=(6, 4))
         tb = fine["t"] / Tt
+        scale = a * case.sphere_mass * case.impact_velocity
         for j, rp in enumerate(PROBE_RADII):
-            ln = ax.plot(tb, -fine["midplane_displacement_probes"][:, j] / (a * case.sphere_mass * case.impact_velocity),
-                         "-", label=f"FEM r = {rp * 1e3:g} mm")
-            ax.plot(tb, deflection_dimensionless(rp, tb, a, D, Tt, It, s["contact_duration"] / Tt), "--",
-                    color=ln[0].get_color(), label=f"Eq. (50) r = {rp * 1e3:g} mm")
-            conv = deflection_convolution(rp, fine["t"][::4], fine["t"], fine["contact_force"], a, D)
-            ax.plot(tb[::4], conv / (a * case.sphere_mass * case.impact_velocity), ":", color=ln[0].get_color(),
-                    label=f"Eq. (48), FEM force, r = {rp * 1e3:g} mm")
+            w_fem = -fine["midplane_displacement_probes"][:, j] / scale
+            w50 = deflection_dimensionless(rp, tb, a, D, Tt, It, s["contact_duration"] / Tt)
+            w48 = deflection_convolution(rp, fine["t"][::4], fine["t"], fine["contact_force"], a, D) / scale
+            ln = ax.plot(tb, w_fem, "-", label=f"FEM r = {rp * 1e3:g} mm")
+            ax.plot(tb, w50, "--", color=ln[0].get_color(), label=f"Eq. (50) r = {rp * 1e3:g} mm")
+            ax.plot(tb[::4], w48, ":", color=ln[0].get_color(), label=f"Eq. (48), FEM force, r = {rp * 1e3:g} mm")
+            peak = np.max(np.abs(w_fem))
+            fig9_rows.append((f"{rp * 1e3:g}", f"{peak:.3f}", f"{100 * np.max(np.abs(w50 - w_fem)) / peak:.1f} %",
+                              f"{100 * np.max(np.abs(w48 - w_fem[::4])) / peak:.1f} %"))
         ax.set(xlabel=r"$\bar t$", ylabel=r"$\bar\omega$", title="Fig. 9: V0 = 54.398 m/s, h1 = 0.05 mm, h2 = 0.3 mm")
         ax.legend(fontsize=6)
         fig.tight_layout()
@@ -319,6 +325,12 @@ def main(argv=None):
               "displacement minus the plate-midplane deflection at the axis (`depth_plate`); it is the one compared. "
               "The others (film compression at the axis; sqrt(F/k) with the paper's k) are listed for reference:", "",
               table(depth_rows, ["lambda", *(label for _, label in DEPTHS), "ODE d_m", "peak film strain"]), ""]
+    if fig9_rows:
+        lines += ["## Plate deflection away from the centre (Fig. 9, lambda = 0.6)", "",
+                  "Plate-midplane deflection of the FEM against Eq. (50) (constant force I_t/t_t during the contact) "
+                  "and Eq. (48) (Sneddon's convolution with the FEM's own force history), over the run "
+                  "(max difference relative to the FEM peak):", "",
+                  table(fig9_rows, ["r [mm]", "FEM peak (dimensionless)", "Eq. (50)", "Eq. (48) with FEM force"]), ""]
     rr = by_label.get("lambda=0.6 outer radius x2")
     cc = by_label.get(f"lambda=0.6 h={h_c} n={n_c}")
     if rr is not None and cc is not None:
