@@ -36,7 +36,7 @@ from analytic.waves import minimum_plate_radii
 from meshing.axisym import AXIS, BOTTOM, FILM, OUTER, PLATE, TOP, MeshSettings, create_mesh, quality_summary
 from .axisym import GAPS, KINEMATICS, TWO_PI, energy_density, lame
 from .contact_nodal import NodalContact
-from .linalg import mumps_lu
+from .linalg import compliance, mumps_lu
 from .static import ConvergenceError
 
 
@@ -253,7 +253,6 @@ def solve_impact(case: CoatedPlateCase, settings: DynamicSettings = DynamicSetti
     c_n = contact.forces(U[top_r_dofs], U[top_z], s)
     dof_info = dict(dofs=ndof, contact_dofs=len(top_z))
     t_factor = 0.0
-    newton_counts = []
 
     schur = settings.use_schur
     if schur:
@@ -264,15 +263,7 @@ def solve_impact(case: CoatedPlateCase, settings: DynamicSettings = DynamicSetti
         Aeff.scale(1 + alpha)
         Aeff.axpy(1.0 / (beta * dt**2), M)
         ksp = make_ksp(Aeff)
-        nC = len(top_z)
-        S = np.zeros((nC, nC))
-        Pcols = np.zeros((ndof, nC))
-        for j, dof in enumerate(top_z):
-            e = np.zeros(ndof)
-            e[dof] = 1.0
-            col = solve(ksp, e)
-            Pcols[:, j] = col
-            S[:, j] = col[top_z]
+        S = compliance(ksp, ndof, top_z)
         t_factor = time.perf_counter() - tf
         Ku = lambda arr: mult(K, arr)  # noqa: E731
 
@@ -322,8 +313,8 @@ def solve_impact(case: CoatedPlateCase, settings: DynamicSettings = DynamicSetti
                 b0 = mult(M, U_pred) / (beta * dt**2) + alpha * (Ku(U) + assemble_contact(c_n, ndof, top_r_dofs, top_z))
                 b0[bc_dofs] = 0.0
                 y = solve(ksp, b0)
-                Unew, snew, c_new, its = schur_step(y, S, Pcols, top_z, top_r_dofs, contact, s, s_pred, m_s, beta, dt,
-                                                    alpha, c_n["F"], settings)
+                Unew, snew, c_new, its = schur_step(y, S, lambda rhs: solve(ksp, rhs), top_z, top_r_dofs, contact, s,
+                                                    s_pred, m_s, beta, dt, alpha, c_n["F"], settings)
             else:
                 Unew, snew, c_new, its, fint_new = newton_step(
                     U, U_pred, s, s_pred, m_s, beta, dt, alpha, fint_n, c_n, contact, top_r_dofs, top_z, internal_force,
@@ -345,7 +336,6 @@ def solve_impact(case: CoatedPlateCase, settings: DynamicSettings = DynamicSetti
         if c_n["active"][-1]:
             raise ValueError(f"the contact reached the edge of the fine zone ({zone:.3g} m) at t = {t:.3e} s; "
                              "increase contact_zone_factor or contact_zone_radius")
-        newton_counts.append(its)
         record(t, c_n, its)
         if progress and step % 50 == 0:
             progress(t, c_n["F"])
@@ -371,7 +361,7 @@ def assemble_contact(c, ndof, r_dofs, z_dofs):
     return out
 
 
-def schur_step(y, S, Pcols, top_z, top_r_dofs, contact, s_old, s_pred, m_s, beta, dt, alpha, F_old, settings):
+def schur_step(y, S, solve, top_z, top_r_dofs, contact, s_old, s_pred, m_s, beta, dt, alpha, F_old, settings):
     """Solve u_C = y_C - (1+a) S f(u_C, s), m_s (s - s_pred)/(beta dt^2) + (1+a) F - a F_old = 0 by semismooth Newton."""
     nC = len(top_z)
     uC = y[top_z].copy()
@@ -401,7 +391,9 @@ def schur_step(y, S, Pcols, top_z, top_r_dofs, contact, s_old, s_pred, m_s, beta
         raise ConvergenceError(f"contact Newton (schur) did not converge in {settings.max_newton} iterations "
                                f"(|dg| = {np.linalg.norm(delta):.3e})")
     c = contact.forces(zeros, uC, s)
-    U = y - a1 * Pcols @ c["fz"]
+    rhs = np.zeros_like(y)
+    rhs[top_z] = c["fz"]
+    U = y - a1 * solve(rhs)
     return U, s, contact.forces(U[top_r_dofs], U[top_z], s), its
 
 

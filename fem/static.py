@@ -29,7 +29,7 @@ import numpy as np
 from analytic.case import CoatedPlateCase
 from analytic.contact import conway_force
 from meshing.axisym import AXIS, BOTTOM, FILM, PLATE, TOP, MeshSettings, create_mesh, quality_summary
-from .linalg import mumps_lu
+from .linalg import compliance, mumps_lu
 from .axisym import GAPS, KINEMATICS, TWO_PI, energy_density, lame, penetration, positive_part
 
 
@@ -288,8 +288,6 @@ class SchurContact:
         import ufl
         from dolfinx import fem
         from dolfinx.fem import petsc as fpetsc
-        from mpi4py import MPI
-        from petsc4py import PETSc
         t0 = time.perf_counter()
         self.u, self.settings = u, settings
         self.fem, self.fpetsc = fem, fpetsc
@@ -299,18 +297,7 @@ class SchurContact:
         self.K = K
         self.C = np.sort(top_z[coords[top_z // 2, 0] <= zone_radius]).astype(np.int32)
         self.outside = np.setdiff1d(top_z, self.C)
-        n, nC = K.getSize()[0], len(self.C)
-        B = PETSc.Mat().createDense((n, nC), comm=MPI.COMM_SELF)
-        B.setUp()
-        B.zeroEntries()
-        for j, dof in enumerate(self.C):
-            B.setValue(int(dof), j, 1.0)
-        B.assemble()
-        X = B.duplicate()
-        self.ksp.matSolve(B, X)
-        self.S = X.getDenseArray()[self.C, :].copy()
-        B.destroy()
-        X.destroy()
+        self.S = compliance(self.ksp, K.getSize()[0], self.C)
         self.Rc_form = fem.form(R_c)
         self.Jc_form = fem.form(ufl.derivative(R_c, u, du))
         self.Jc = fpetsc.create_matrix(self.Jc_form)
