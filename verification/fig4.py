@@ -87,7 +87,9 @@ def main(argv=None):
     ap.add_argument("--kinematics", default="small", help="small (default), neo-hookean or hencky")
     ap.add_argument("--gap", default="paraboloid", help="paraboloid (default) or sphere")
     args = ap.parse_args(argv)
-    model = dict(kinematics=args.kinematics, gap=args.gap)
+    # a tail of one contact duration after separation shows the plate response (Fig. 9); the outer radius
+    # 2 r_R keeps edge reflections out until about 2 t_t (checked against 4 r_R below)
+    model = dict(kinematics=args.kinematics, gap=args.gap, tail_factor=1.0)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
@@ -340,7 +342,11 @@ def main(argv=None):
                   f"{rel(rr['scalars']['max_depth_plate'], cc['scalars']['max_depth_plate']):+.4f} %, t_t by "
                   f"{rel(rr['scalars']['contact_duration'], cc['scalars']['contact_duration']):+.4f} %, e by "
                   f"{rel(rr['scalars']['restitution'], cc['scalars']['restitution']):+.4f} % "
-                  f"(the paper used 150 mm).", ""]
+                  f"(the paper used 150 mm); the plate-midplane deflection at r = "
+                  + ", ".join(f"{rp * 1e3:g} mm by {100 * np.max(np.abs(rr['midplane_displacement_probes'][:n, j] - cc['midplane_displacement_probes'][:n, j])) / np.max(np.abs(cc['midplane_displacement_probes'][:n, j])):.2f} %"
+                            for j, rp in enumerate(PROBE_RADII)
+                            for n in [min(len(rr['t']), len(cc['t']))])
+                  + " of its peak over the whole run.", ""]
     if rb is not None:
         s = rb["scalars"]
         lines += ["## lambda -> 0 (film on a rigid, fixed base)", "",
