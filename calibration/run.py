@@ -81,7 +81,7 @@ def table(rows, header):
     return "\n".join(out)
 
 
-def figure2(out, curves, fit_G):
+def figure2(out, curves, fit_G, caption=""):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -100,12 +100,13 @@ def figure2(out, curves, fit_G):
         ax.plot(d / case.film_thickness, hertz_force(case, d), "g:", label="Hertz")
         ax.set(xlabel=r"$\delta/(2h_1)$", ylabel="F [N]", title=f"({tag}) R/2h1 = {r_ratio}, E2/E1 = {m_ratio}")
         ax.legend(fontsize=6)
+    fig.suptitle(caption, fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "fig2.png", dpi=130)
     plt.close(fig)
 
 
-def figureA3(out, g1_data, G, g2_data, g):
+def figureA3(out, g1_data, G, g2_data, g, caption=""):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -130,6 +131,7 @@ def figureA3(out, g1_data, G, g2_data, g):
         ax2.plot(nn, gamma2_formula(nn, nu2, g), "-", color=ax2.lines[-1].get_color())
     ax2.set(xlabel="nu1", ylabel="gamma2", title="(b) gamma2 at (18, 9): FEM and Eq. (64) refit")
     ax2.legend(fontsize=7)
+    fig.suptitle(caption, fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "figA3.png", dpi=130)
     plt.close(fig)
@@ -199,9 +201,6 @@ def main(argv=None):
             for p, r in zip(pts[n_grid:], res[n_grid:]):
                 if abs(p.case.radius_ratio - r_ratio) < 1e-9 and abs(p.case.modulus_ratio - m_ratio) < 1e-9:
                     curves[(r_ratio, m_ratio)][key] = r
-    figure2(out, curves, chosen["G"])
-    g1_chosen = [(*ratios(p), r["gamma_final"]) for p, r in zip(*[v[:n_grid] for v in g1[COMMITTED]]) if r is not None]
-    figureA3(out, g1_chosen, chosen["G"], g2_data, fit2["g"])
 
     from meshing.axisym import create_mesh, quality_summary, write_xdmf
     c0, s0 = pts_s[0].case, pts_s[0].settings
@@ -209,6 +208,16 @@ def main(argv=None):
     write_xdmf(md, out / "mesh_18_9.xdmf")
     mesh_q = quality_summary(md.mesh)
     base_g = res_s[0]["gamma_final"] if res_s[0] is not None else float("nan")
+    by_label = {p.label: r for p, r in zip(pts_s, res_s)}
+    conv = [abs(by_label[k]["gamma_final"] / base_g - 1) for k in ("contact element size / 2", "penalty x 10")
+            if by_label.get(k) is not None]
+    bs = base_settings(args.quick)
+    caption = (f"FEM: P2, contact element {bs.contact_size * 1e3:g} mm, penalty {bs.penalty_factor:g} E1'/h, "
+               f"{bs.load_steps} load steps, plate 3 a_max, R_out 6 mm; at (18, 9) halving h / penalty x 10 change "
+               f"gamma by " + " / ".join(f"{100 * c:.2f} %" for c in conv))
+    figure2(out, curves, chosen["G"], caption)
+    g1_chosen = [(*ratios(p), r["gamma_final"]) for p, r in zip(*[v[:n_grid] for v in g1[COMMITTED]]) if r is not None]
+    figureA3(out, g1_chosen, chosen["G"], g2_data, fit2["g"], caption + f"; setting {'/'.join(COMMITTED)}")
     sens_rows = [(p.label, f"{r['gamma_final']:.4f}" if r else "failed",
                   f"{100 * (r['gamma_final'] / base_g - 1):+.2f} %" if r else "", str(r["dofs"]) if r else "")
                  for p, r in zip(pts_s, res_s)]
