@@ -22,6 +22,8 @@ from verification.store import provenance
 #: The setting whose coefficients are committed (see the report for why).
 COMMITTED = ("neo-hookean", "sphere")
 SETTINGS_COMPARED = (("small", "paraboloid"), ("neo-hookean", "sphere"))
+#: A third gamma1 sweep in full runs only: Hencky (log strain), the closest to a linear-elastic material under NLGEOM.
+SETTINGS_FULL_ONLY = (("hencky", "sphere"),)
 COEFFICIENT_FILE = Path(__file__).resolve().parents[1] / "results" / "calibration" / "gamma_coefficients.json"
 
 
@@ -152,7 +154,7 @@ def main(argv=None):
     t0 = time.perf_counter()
 
     g1 = {}
-    for kin, gap in SETTINGS_COMPARED:
+    for kin, gap in SETTINGS_COMPARED + (() if args.quick else SETTINGS_FULL_ONLY):
         pts = gamma1_points(args.quick, kin, gap)
         g1[(kin, gap)] = (pts, run_sweep(pts, out / f"sweep_{tag}_gamma1_{kin}_{gap}", args.workers))
     pts2 = gamma2_points(args.quick, *COMMITTED)
@@ -252,6 +254,9 @@ def main(argv=None):
                        "finite-strain models of the sensitivity table; no single setting reproduces the paper's surface, "
                        "and the choice of large-strain model moves gamma by more than the paper's fitting error."
                        if res_s[0] is not None else ""), "",
+             "Closest to the paper's surface on average: " + min(
+                 fits, key=lambda k: abs(np.log(fits[k]["paper_fit_mean_ratio"])))[0] + "/" + min(
+                 fits, key=lambda k: abs(np.log(fits[k]["paper_fit_mean_ratio"])))[1] + ".", "",
              f"## Committed coefficients: {'/'.join(COMMITTED)}", "",
              "The committed file uses the neo-Hookean film and plate with the exact sphere gap: at delta/(2h1) = 0.4 "
              "the film is compressed by ~40 %, where small strain is not a valid model, and the exact gap is the "
