@@ -204,9 +204,10 @@ def main(argv=None):
         axF.plot(rb["t"] / time_scale(rigid), rb["contact_force"] / kf, "r-", lw=1.2, label="FEM, film on rigid base")
     axF.set(xlim=(0, th0["t"][-1]), xlabel=r"$\bar t$", ylabel=r"$\bar F$", title=r"(a) $\lambda$ = 0")
     axF.legend(fontsize=6.5)
-    fig.suptitle(f"Fig. 4: contact depth; FEM h = {res_pair[1][0] * 1e3:g} mm, dt = t_t/{res_pair[1][1]}, "
-                 f"penalty 100 E1'/h, HHT alpha = -0.05, {args.kinematics}/{args.gap}", fontsize=9)
-    figF.suptitle("Fig. A5 layout: contact force (same runs)", fontsize=9)
+    evidence = (f"FEM h = {res_pair[1][0] * 1e3:g} mm, dt = t_t/{res_pair[1][1]}, penalty 100 E1'/h, HHT alpha = -0.05, "
+                f"{args.kinematics}/{args.gap};\nconvergence pair and Richardson estimates in report.md")
+    fig.suptitle("Fig. 4: contact depth; " + evidence, fontsize=8)
+    figF.suptitle("Fig. A5 layout: contact force; " + evidence, fontsize=8)
     for f_, name in ((fig, "fig4"), (figF, "figA5_fem")):
         f_.tight_layout()
         f_.savefig(out / f"{name}.png", dpi=130)
@@ -241,6 +242,7 @@ def main(argv=None):
                                             th[lam]["ref_scalars"]["total_impulse"]), "--", color=ln[0].get_color())
     ax[2].set(xlabel=r"$\bar t$", ylabel=r"$\bar U$", title="Fig. 8(b): FEM (solid) vs Eq. 47 (dashed)")
     ax[2].legend(fontsize=6)
+    fig.suptitle(evidence, fontsize=8)
     fig.tight_layout()
     fig.savefig(out / "fig7_8_10_fem.png", dpi=130)
     plt.close(fig)
@@ -252,7 +254,7 @@ def main(argv=None):
         a, D, Tt = zener_alpha_eq7(case), bending_stiffness(case), time_scale(case)
         s = fine["scalars"]
         It = s["total_impulse"] / (case.sphere_mass * case.impact_velocity)
-        fig, ax = plt.subplots(figsize=(6, 4))
+        fig, ax = plt.subplots(figsize=(7.5, 5))
         tb = fine["t"] / Tt
         scale = a * case.sphere_mass * case.impact_velocity
         for j, rp in enumerate(PROBE_RADII):
@@ -267,6 +269,7 @@ def main(argv=None):
                               f"{100 * np.max(np.abs(w48 - w_fem[::4])) / peak:.1f} %"))
         ax.set(xlabel=r"$\bar t$", ylabel=r"$\bar\omega$", title="Fig. 9: V0 = 54.398 m/s, h1 = 0.05 mm, h2 = 0.3 mm")
         ax.legend(fontsize=6)
+        fig.suptitle(evidence, fontsize=7)
         fig.tight_layout()
         fig.savefig(out / "fig9.png", dpi=130)
         plt.close(fig)
