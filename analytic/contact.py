@@ -125,8 +125,9 @@ def gamma2(nu1, nu2, coefficients: dict | None = None, path=None):
     nu1 = nu2 = 0.21 is defined (gamma2 = 1 by construction, Appendix A2); any
     other value raises unless the caller passes gamma explicitly.
     """
-    check_poisson("film_poisson_ratio (nu1)", float(np.max(nu1)))
-    check_poisson("plate_poisson_ratio (nu2)", float(np.max(nu2)))
+    for name, nu in (("film_poisson_ratio (nu1)", nu1), ("plate_poisson_ratio (nu2)", nu2)):
+        for extreme in (float(np.min(nu)), float(np.max(nu))):
+            check_poisson(name, extreme)
     data = coefficients if coefficients is not None else load_coefficients(path)
     if data is None:
         if np.allclose(nu1, REFERENCE_POISSON) and np.allclose(nu2, REFERENCE_POISSON):

@@ -26,8 +26,10 @@ def check_lambda(lam: float) -> None:
         raise ValueError(f"dissipation factor lambda must be finite and >= 0, got {lam!r}")
 
 
-def rhs(lam: float, exponent: float):
-    """Right-hand side of y = (d, d', I) for Eq. (15) / dimensionless Eq. (10)."""
+def rhs(lam, exponent: float):
+    """Right-hand side f(t, y) of y = (d, d', I) for Eq. (15) / dimensionless Eq. (10).
+
+    `lam` and the rows of y may be arrays (many lambda at once, `solve_many`)."""
     n = exponent
     # For an integer exponent (deep law, n = 2) the force is continued smoothly past
     # d = 0, so the step that crosses separation keeps the integrator's order;
@@ -35,7 +37,7 @@ def rhs(lam: float, exponent: float):
     smooth = float(n).is_integer()
 
     def f(t, y):
-        d = y[0] if smooth else max(y[0], 0.0)
+        d = y[0] if smooth else np.maximum(y[0], 0.0)
         force = d**n
         return np.array([y[1], -lam * n * d ** (n - 1.0) * y[1] - force, force])
     return f
@@ -213,13 +215,10 @@ def solve_many(lams, exponent: float = DEEP, dt: float = 2e-3, t_max: float = 60
     lam = np.asarray(lams, dtype=float)
     for v in np.atleast_1d(lam):
         check_lambda(float(v))
-    n = exponent
-    smooth = float(n).is_integer()
+    rhs_t = rhs(lam, exponent)
 
     def f(y):
-        d = y[0] if smooth else np.maximum(y[0], 0.0)
-        force = d**n
-        return np.array([y[1], -lam * n * d ** (n - 1.0) * y[1] - force, force])
+        return rhs_t(0.0, y)
 
     y = np.zeros((3, lam.size))
     y[1] = 1.0

@@ -474,15 +474,20 @@ def newton_step(U_old, U_pred, s_old, s_pred, m_s, beta, dt, alpha, fint_old, c_
                            f"initial {r0:.3e})")
 
 
+def depth_candidates(h: dict, case: CoatedPlateCase) -> dict:
+    """The FEM counterparts of the paper's delta [m] (see the module docstring)."""
+    return {"depth_plate": h["sphere_displacement"] + h["midplane_displacement_axis"],  # s - downward U
+            "film_compression": h["interface_displacement_axis"] - h["top_displacement_axis"],
+            "depth_from_force": np.sqrt(np.maximum(h["contact_force"], 0) / deep_stiffness(case))}
+
+
 def impact_scalars(h: dict, case: CoatedPlateCase) -> dict:
     """delta_m, F_m, t_c, t_t, e, I_t from the histories; the depth candidates side by side."""
     t, F = h["t"], h["contact_force"]
-    k = deep_stiffness(case)
-    depth_plate = h["sphere_displacement"] + h["midplane_displacement_axis"]   # s - (downward midplane deflection)
-    film_comp = h["interface_displacement_axis"] - h["top_displacement_axis"]
+    depths = depth_candidates(h, case)
+    depth_plate, film_comp = depths["depth_plate"], depths["film_compression"]
     out = {}
-    for name, d in (("depth_plate", depth_plate), ("film_compression", film_comp),
-                    ("depth_from_force", np.sqrt(np.maximum(F, 0) / k))):
+    for name, d in depths.items():
         j = int(np.argmax(d))
         out[f"max_{name}"] = float(d[j])
         out[f"time_max_{name}"] = float(t[j])

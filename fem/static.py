@@ -30,6 +30,7 @@ from analytic.case import CoatedPlateCase
 from analytic.contact import conway_force
 from meshing.axisym import AXIS, BOTTOM, FILM, PLATE, TOP, MeshSettings, create_mesh, quality_summary
 from .linalg import compliance, mumps_lu
+from .contact_nodal import NodalContact
 from .axisym import GAPS, KINEMATICS, TWO_PI, energy_density, lame, penetration, positive_part
 
 
@@ -196,14 +197,9 @@ def solve_indentation(case: CoatedPlateCase, settings: StaticSettings = StaticSe
                                    petsc_options=opts)
         step_solver = SnesStep(problem)
 
-    def penetration_at_top_nodes():
-        ur = u.x.array[2 * top_nodes]
-        uz = u.x.array[2 * top_nodes + 1]
-        rr = coords[top_nodes, 0] + (0 if settings.kinematics == "small" else ur)
-        d = depth.value
-        if settings.gap == "paraboloid":
-            return coords[top_nodes, 0], uz + d - rr**2 / (2 * case.sphere_radius)
-        return coords[top_nodes, 0], case.sphere_radius - np.hypot(rr, uz - (case.sphere_radius - d))
+    # the gap at the top nodes (for the contact radius): same formulas as the dynamic nodal contact
+    nodes = NodalContact(coords[top_nodes, 0].copy(), np.zeros(len(top_nodes)), case.sphere_radius, k_pen,
+                         settings.gap, settings.kinematics != "small")
 
     targets = dmax * np.arange(1, settings.load_steps + 1) / settings.load_steps
     out = {k: [] for k in ("depth", "fc", "fr", "a", "its")}
@@ -240,12 +236,7 @@ def solve_indentation(case: CoatedPlateCase, settings: StaticSettings = StaticSe
         fc = float(fem.assemble_scalar(contact_force))
         fr_vec = fem.assemble_vector(reaction_form)
         fr = float(np.sum(fr_vec.array[bottom_z]))
-        rr, pen = penetration_at_top_nodes()
-        inside = np.nonzero(pen > 0)[0]
-        a = float(rr[inside.max()]) if inside.size else 0.0
-        if inside.size and inside.max() + 1 < len(rr):  # interpolate to the zero of p
-            j = inside.max()
-            a = float(rr[j] + (rr[j + 1] - rr[j]) * pen[j] / (pen[j] - pen[j + 1]))
+        a = nodes.contact_radius(u.x.array[2 * top_nodes], u.x.array[2 * top_nodes + 1], depth.value)
         for k, val in zip(("depth", "fc", "fr", "a", "its"), (d_target, fc, fr, a, its)):
             out[k].append(val)
         if progress:

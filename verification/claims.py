@@ -105,7 +105,6 @@ def claims(data=None) -> list[dict]:
     add("lambda > 1.2: rebound below V0/10, > 99 % of kinetic energy dissipated", "Sec. 3.2, Fig. 8a",
         "e < 0.1, xi > 0.99", f"ODE e(1.2) = {e12:.3f}, xi = {1 - e12**2:.3f}; Eq. 55: e = {fits.restitution_eq55(1.2):.3f}",
         e12 < 0.1)
-    lam_rebound = None
     from scipy.optimize import brentq
     lam_rebound = brentq(lambda l: solve_reference(l).restitution - 0.1, 1.0, 3.0, xtol=1e-6)
     rows[-1]["ours"] += f"; e = 0.1 is reached only at lambda = {lam_rebound:.3f}"

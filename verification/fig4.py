@@ -25,7 +25,7 @@ from analytic.ode import solve_reference, solve_rk4  # noqa: E402
 from analytic.plate import (bending_stiffness, dissipation_factor_eq19, time_scale,  # noqa: E402
                             velocity_for_dissipation_factor, zener_alpha_eq7)
 from analytic.table_a2 import TABLE_A2  # noqa: E402
-from fem.dynamic import DynamicSettings  # noqa: E402
+from fem.dynamic import DynamicSettings, depth_candidates  # noqa: E402
 from verification.store import write_group  # noqa: E402
 from verification.sweep import SweepPoint, run_sweep  # noqa: E402
 
@@ -68,11 +68,7 @@ def theory(lam: float):
 
 def fem_dimensionless(res, case):
     T, v0 = time_scale(case), case.impact_velocity
-    h = res
-    depth = {"depth_plate": h["sphere_displacement"] + h["midplane_displacement_axis"],
-             "film_compression": h["interface_displacement_axis"] - h["top_displacement_axis"],
-             "depth_from_force": np.sqrt(np.maximum(h["contact_force"], 0) / deep_stiffness(case))}
-    return h["t"] / T, {k: v / (T * v0) for k, v in depth.items()}
+    return res["t"] / T, {k: v / (T * v0) for k, v in depth_candidates(res, case).items()}
 
 
 def rel(a, b):
