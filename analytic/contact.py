@@ -25,8 +25,8 @@ RADIUS_RATIO_RANGE = (2.0, 100.0)
 #: The Poisson's ratio that defines gamma2 = 1 (Appendix A2).
 REFERENCE_POISSON = 0.21
 
-#: Committed output of `make calibrate-gamma` (read for gamma2; optional for gamma1).
-DEFAULT_COEFFICIENTS = Path(__file__).resolve().parents[1] / "results" / "calibration" / "gamma_coefficients.json"
+#: The committed output of `make calibrate-gamma --promote`, shipped as package data (read for gamma2).
+DEFAULT_COEFFICIENTS = Path(__file__).resolve().parent / "data" / "gamma_coefficients.json"
 
 
 def hertz_stiffness(case: CoatedPlateCase) -> float:
@@ -105,7 +105,7 @@ def load_coefficients(path: str | os.PathLike | None = None) -> dict | None:
     """The calibration's coefficient file (JSON), or None if it does not exist.
 
     Looked up at `path`, else $COATIMPACT_GAMMA_COEFFICIENTS, else
-    results/calibration/gamma_coefficients.json of this repository.
+    analytic/data/gamma_coefficients.json (package data).
     """
     p = Path(path or os.environ.get("COATIMPACT_GAMMA_COEFFICIENTS", DEFAULT_COEFFICIENTS))
     if not p.exists():

@@ -1,4 +1,8 @@
-"""Shared test data."""
+"""Shared test data.
+
+The FEM tests import the FEM stack directly: if dolfinx/gmsh fail to import, collection fails and
+`make test` (and CI) exit non-zero. Nothing is skipped for a missing stack.
+"""
 
 #: `coatimpact` options of Table A2's lambda = 0.6 case (Table A1 materials, h2 = 0.3 mm, V0 = 54.398 m/s).
 LAMBDA06_OPTIONS = ["--sphere-radius", "0.9e-3", "--sphere-density", "2500", "--film-thickness", "1e-4",

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-pytest.importorskip("dolfinx_solver")
+import dolfinx_solver  # noqa: E402,F401  (a missing FEM stack fails the run; it never skips)
 
 from analytic.case import table_a1_case  # noqa: E402
 from analytic.contact import constrained_modulus_factor, gamma1, hertz_force  # noqa: E402

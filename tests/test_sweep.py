@@ -1,7 +1,7 @@
 """Resumable sweeps: finished cases are skipped, a corrupt case file is detected and redone."""
 import pytest
 
-pytest.importorskip("dolfinx_solver")
+import dolfinx_solver  # noqa: E402,F401  (a missing FEM stack fails the run; it never skips)
 
 from calibration.cases import static_case  # noqa: E402
 from fem.static import StaticSettings  # noqa: E402
