@@ -115,6 +115,13 @@ class IndentationResult:
     def gamma_final(self) -> float:
         return float(self.gamma[-1])
 
+    def record(self) -> dict:
+        """The run as plain arrays and attributes (what the run store writes to HDF5)."""
+        return dict(arrays=dict(depth=self.depth, force_contact=self.force_contact, force_reaction=self.force_reaction,
+                                contact_radius=self.contact_radius, gamma=self.gamma,
+                                newton_iterations=self.newton_iterations),
+                    attrs=dict(mesh=self.mesh_info, timings=self.timings, dofs=self.dofs, gamma_final=self.gamma_final))
+
 
 def material_fields(V0, cell_tags, case: CoatedPlateCase):
     """DG0 fields (lambda, mu) for the film and the plate."""

@@ -79,10 +79,7 @@ def solve_point(point: SweepPoint, partial_path: str | None = None) -> dict:
             if partial_path:
                 write_point(Path(partial_path), point, dynamic_record(run), complete=False)
         return dynamic_record(solve_impact(point.case, point.settings, on_partial=keep))
-    r = solve_indentation(point.case, point.settings)
-    return dict(arrays=dict(depth=r.depth, force_contact=r.force_contact, force_reaction=r.force_reaction,
-                            contact_radius=r.contact_radius, gamma=r.gamma, newton_iterations=r.newton_iterations),
-                attrs=dict(mesh=r.mesh_info, timings=r.timings, dofs=r.dofs, gamma_final=float(r.gamma[-1])))
+    return solve_indentation(point.case, point.settings).record()
 
 
 def dynamic_record(run) -> dict:
