@@ -25,13 +25,32 @@ def table_a2_case(printed_lambda: float):
     raise ValueError(f"no Table A2 row with lambda = {printed_lambda}; rows: {[r[0] for r in TABLE_A2]}")
 
 
-def table_a2_check(tolerance: float = 0.01) -> list[dict]:
-    """lambda of Eq. (19) recomputed for each row next to the printed one (flag if off by > tolerance)."""
+def table_a2_check() -> list[dict]:
+    """lambda of Eq. (19) recomputed for each row next to the printed one.
+
+    Two recomputations per row: with the package's gamma = gamma1 gamma2 (Eqs. 3, 63, 64) and with gamma = 1.
+    A row is flagged when neither, rounded to the table's two printed decimals, gives the printed lambda.
+    """
     rows = []
     for lam, h2_mm, v0 in TABLE_A2:
         case = table_a1_case(h2_mm * 1e-3, v0)
         ours = dissipation_factor_eq19(case)
-        rel = ours / lam - 1.0
+        unit = dissipation_factor_eq19(case.with_(gamma=1.0))
         rows.append(dict(printed_lambda=lam, h2_mm=h2_mm, V0=v0, gamma=contact_gamma(case),
-                         recomputed_lambda=ours, relative_difference=rel, flagged=abs(rel) > tolerance))
+                         recomputed_lambda=ours, relative_difference=ours / lam - 1.0,
+                         recomputed_lambda_gamma1=unit, relative_difference_gamma1=unit / lam - 1.0,
+                         flagged=round(ours, 2) != lam and round(unit, 2) != lam))
     return rows
+
+
+def table_a2_summary(rows=None) -> dict:
+    """Computed statements about Table A2: which rows are off, and which gamma the others were computed with."""
+    rows = table_a2_check() if rows is None else rows
+    good = [r for r in rows if not r["flagged"]]
+    ours = [abs(r["relative_difference"]) for r in good]
+    unit = [abs(r["relative_difference_gamma1"]) for r in good]
+    g = good[0]["gamma"] if good else float("nan")
+    return dict(rows=len(rows), flagged=[r for r in rows if r["flagged"]], reproduced=len(good),
+                max_dev_our_gamma=max(ours, default=float("nan")), max_dev_gamma_one=max(unit, default=float("nan")),
+                gamma=g, gamma_cube_root_shift=g ** (1 / 3) - 1,
+                used_gamma_one=bool(good) and max(unit) < min(ours))

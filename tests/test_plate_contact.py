@@ -7,13 +7,13 @@ from conftest import LAMBDA06_OPTIONS
 
 from analytic.case import CoatedPlateCase, table_a1_case
 from analytic.contact import (conway_force, constrained_modulus_factor, corrected_force, gamma1, gamma2,
-                              hertz_force)
+                              gamma1_formula, hertz_force)
 from analytic.critical import critical_depth, critical_velocity_eq61, critical_velocity_numerical
 from analytic.deflection import H, deflection_constant_force, deflection_convolution, impulse_response
 from analytic.plate import (bending_stiffness, bending_stiffness_exact, dissipation_factor, dissipation_factor_eq19,
                             shallow_dissipation_factor, shallow_dissipation_factor_table1, time_scale, zener_alpha,
                             zener_alpha_eq7)
-from analytic.table_a2 import TABLE_A2, table_a2_check
+from analytic.table_a2 import TABLE_A2, table_a2_check, table_a2_summary
 
 
 def random_cases(n, seed=1):
@@ -96,12 +96,25 @@ def test_critical_depth_equates_the_work_of_both_laws():
 
 def test_table_a2_recomputed():
     rows = {r["printed_lambda"]: r for r in table_a2_check()}
-    # every row but lambda = 0.30 agrees within 0.2 % (the printed values use gamma = 1: (0.996)^(1/3) = -0.13 %)
+    # every row but lambda = 0.30 reproduces the printed two decimals; with gamma = 1 exactly (to 5e-5, the
+    # rounding of the printed V0), with gamma = 0.996 shifted by gamma^(1/3) - 1 = -0.13 %
     for lam, r in rows.items():
         if lam != 0.30:
-            assert abs(r["relative_difference"]) < 0.002, r
+            assert not r["flagged"] and abs(r["relative_difference_gamma1"]) < 5e-5, r
+            assert r["relative_difference"] == pytest.approx(0.9961**(1 / 3) - 1, abs=5e-5)
     # the printed row lambda = 0.30 (h2 = 0.3 mm, V0 = 36.773 m/s) gives lambda = 0.526: flagged
     assert rows[0.30]["flagged"] and rows[0.30]["recomputed_lambda"] == pytest.approx(0.526, abs=1e-3)
+    summary = table_a2_summary()
+    assert summary["reproduced"] == 23 and summary["used_gamma_one"]
+
+
+def test_claim_verdicts_are_computed():
+    # the "gamma1 tends to 1" verdict follows the numbers: Eq. 63 moves away from 1 along R/(2h1) at E2/E1 = 6
+    from verification.claims import approach_to_one
+    m, r = np.array([6.0, 100.0]), np.array([2.0, 100.0])
+    towards = approach_to_one(m, r, np.array([[1.5, 1.2], [1.2, 1.0]]))
+    away = approach_to_one(m, r, gamma1_formula(m[:, None], r[None, :]))
+    assert towards["holds"] and not away["holds"] and away["steps_away_radius"] >= 1
 
 
 def brute_force_deflection(r, t, force, alpha, D, n=400001):

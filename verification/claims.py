@@ -15,9 +15,38 @@ from analytic.critical import critical_velocity_eq61, critical_velocity_numerica
 from analytic.ham import HAMSolution
 from analytic.ode import SHALLOW, solve_reference
 from analytic.plate import bending_stiffness, bending_stiffness_exact, dissipation_factor, dissipation_factor_eq19
-from analytic.table_a2 import TABLE_A2, table_a2_check
+from analytic.table_a2 import TABLE_A2, table_a2_summary
 
 LAMBDAS = np.linspace(0.0, 1.3, 53)
+#: The ranges of Eq. (63) (Appendix A1), sampled log-uniformly for the trend claims.
+MODULUS_GRID = np.geomspace(6, 100, 7)
+RADIUS_GRID = np.geomspace(2, 100, 7)
+
+
+def force_symmetry_error(sol) -> float:
+    """max |F(t) - F(t_t - t)| / F_m of a solution of Eq. (15) (0 for a conservative impact)."""
+    t = np.linspace(0.0, sol.contact_duration, 401)
+    r = solve_reference(sol.lam, t_eval=t)
+    return float(np.max(np.abs(r.force - r.force[::-1])) / sol.max_force)
+
+
+def approach_to_one(modulus_ratios, radius_ratios, values) -> dict:
+    """Does |gamma1 - 1| decrease as E2/E1 and as R/(2h1) increase (Appendix A2's "gamma1 tends to 1")?
+
+    `values[i, j]` is gamma1 at (modulus_ratios[i], radius_ratios[j]). Counts the grid steps along each axis
+    in which |gamma1 - 1| grows; the claim holds when there are none.
+    """
+    dev = np.abs(np.asarray(values, float) - 1.0)
+    up_m = int(np.sum(np.diff(dev, axis=0) > 1e-12))
+    up_r = int(np.sum(np.diff(dev, axis=1) > 1e-12))
+    n_m, n_r = dev.shape[1] * (dev.shape[0] - 1), dev.shape[0] * (dev.shape[1] - 1)
+    v = np.asarray(values, float)
+    text = (f"|gamma1 - 1| grows in {up_m} of {n_m} steps up in E2/E1 and {up_r} of {n_r} steps up in R/(2h1); "
+            f"gamma1({modulus_ratios[0]:.3g}, {radius_ratios[0]:.3g}) = {v[0, 0]:.3f}, "
+            f"({modulus_ratios[0]:.3g}, {radius_ratios[-1]:.3g}) = {v[0, -1]:.3f}, "
+            f"({modulus_ratios[-1]:.3g}, {radius_ratios[0]:.3g}) = {v[-1, 0]:.3f}, "
+            f"({modulus_ratios[-1]:.3g}, {radius_ratios[-1]:.3g}) = {v[-1, -1]:.3f}")
+    return dict(holds=up_m == 0 and up_r == 0, steps_away_modulus=up_m, steps_away_radius=up_r, text=text)
 
 
 def max_rel(a, b):
@@ -86,9 +115,12 @@ def claims(data=None) -> list[dict]:
     add("Eq. 32 (printed closed form) is the 1st-order HAM solution of Eqs. 27-30", "Sec. 2.4", "identity",
         f"max |difference| {e32:.1e} (lambda = 0, 0.3, 0.6, 1.2)", e32 < 1e-10)
     s0 = solve_reference(0.0)
+    sym = force_symmetry_error(s0)
     add("lambda = 0: F_m = 1.310, symmetric force, I_t = 2, e = 1", "App. A4, Sec. 3.2",
-        "1.310, 2, 1", f"{s0.max_force:.4f}, {s0.total_impulse:.6f}, {s0.restitution:.6f}",
-        round(s0.max_force, 3) == 1.310 and abs(s0.total_impulse - 2) < 1e-6)
+        "1.310, symmetric, 2, 1", f"F_m = {s0.max_force:.4f}, max |F(t) - F(t_t - t)|/F_m = {sym:.1e}, "
+        f"I_t = {s0.total_impulse:.6f}, e = {s0.restitution:.6f}",
+        round(s0.max_force, 3) == 1.310 and sym < 1e-6 and abs(s0.total_impulse - 2) < 1e-6
+        and abs(s0.restitution - 1) < 1e-6)
     add("lambda = 0: t_t = 3.210, t_c = 1.605 (Eqs. 36, 37 at 0)", "App. A4",
         "3.210, 1.605", f"{s0.contact_duration:.4f}, {s0.compression_duration:.4f}",
         round(s0.contact_duration, 3) == 3.210 and round(s0.compression_duration, 3) == 1.605)
@@ -120,20 +152,22 @@ def claims(data=None) -> list[dict]:
     add("Eq. 19 = alpha m_s / T (Eqs. 7, 14, 17)", "Sec. 2.2", "identity", f"max diff {e19:.1e}", e19 < 1e-12)
     eV = max(abs(critical_velocity_eq61(c) / critical_velocity_numerical(c) - 1) for c in cases)
     add("Eq. 61 solves Eq. 60", "Sec. 3.5", "identity", f"max diff {eV:.1e}", eV < 1e-9)
-    from analytic.contact import PAPER_G, gamma1, gamma1_formula
+    from analytic.contact import PAPER_G, gamma1_formula
     g_edge = float(gamma1_formula(100, 100, PAPER_G))
     add("gamma1 is continuous at the clipping rule (both ratios > 100 -> gamma1 = 1)", "App. A2",
         "gamma1 = 1 beyond 100", f"Eq. 63 at (100, 100) = {g_edge:.4f}: a {100 * (g_edge - 1):.1f} % jump at the limit",
         abs(g_edge - 1) < 0.01)
-    g_low = float(gamma1(6, 100))
-    add("gamma1 tends to 1 as E2/E1 and R/(2h1) increase", "App. A2, Fig. A3a", "tends to 1",
-        f"Eq. 63 itself decreases with R/(2h1): gamma1(6, 2) = {gamma1(6, 2):.3f}, gamma1(6, 100) = {g_low:.3f}",
-        False)
-    t2 = table_a2_check()
-    bad = [r for r in t2 if r["flagged"]]
-    add("Table A2: each (h2, V0) gives the printed lambda (Eq. 19)", "App. A1, Table A2", "24 rows",
-        f"{24 - len(bad)} rows within 0.2 %; flagged: " + ", ".join(
-            f"lambda={r['printed_lambda']:.2f} -> {r['recomputed_lambda']:.3f}" for r in bad), not bad)
+    trend = approach_to_one(MODULUS_GRID, RADIUS_GRID, gamma1_formula(MODULUS_GRID[:, None], RADIUS_GRID[None, :], PAPER_G))
+    add("gamma1 tends to 1 as E2/E1 and R/(2h1) increase (Eq. 63 as printed)", "App. A2, Fig. A3a", "tends to 1",
+        trend["text"], trend["holds"])
+    t2 = table_a2_summary()
+    add("Table A2: each (h2, V0) gives the printed lambda (Eq. 19, to the 2 printed decimals)", "App. A1, Table A2",
+        f"{t2['rows']} rows", f"{t2['reproduced']} rows reproduced; flagged: " + (", ".join(
+            f"lambda = {r['printed_lambda']:.2f} -> {r['recomputed_lambda']:.3f}" for r in t2["flagged"]) or "none")
+        + f". The others differ by at most {100 * t2['max_dev_our_gamma']:.3f} % with gamma = {t2['gamma']:.4f} "
+        f"and {100 * t2['max_dev_gamma_one']:.4f} % with gamma = 1 (gamma^(1/3) - 1 = "
+        f"{100 * t2['gamma_cube_root_shift']:.3f} %): the printed lambdas were computed with gamma = "
+        + ("1" if t2["used_gamma_one"] else f"{t2['gamma']:.4f}"), not t2["flagged"])
     for lam_s in (0.2, 0.5, 1.0):
         s = solve_reference(lam_s, SHALLOW)
         add(f"Table 1 shallow fits reproduce the shallow ODE (Eq. 10 / T*), lambda* = {lam_s}", "Table 1",

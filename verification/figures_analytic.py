@@ -15,7 +15,7 @@ import numpy as np  # noqa: E402
 
 from analytic.ham import HAMSolution, power_series_coefficients, small_parameter_expansion  # noqa: E402
 from analytic.ode import solve_reference, solve_rk4  # noqa: E402
-from analytic.table_a2 import table_a2_check  # noqa: E402
+from analytic.table_a2 import table_a2_check, table_a2_summary  # noqa: E402
 from verification.claims import claims, markdown_table, sweep  # noqa: E402
 from verification.store import write_group  # noqa: E402
 
@@ -135,15 +135,23 @@ def figA6_A7_7_10(d, out):
 
 
 def table_a2_markdown():
-    lines = ["| printed lambda | h2 [mm] | V0 [m/s] | gamma | lambda, Eq. 19 | difference | flag |",
-             "|---|---|---|---|---|---|---|"]
-    for r in table_a2_check():
+    rows = table_a2_check()
+    t2 = table_a2_summary(rows)
+    lines = ["| printed lambda | h2 [mm] | V0 [m/s] | gamma | lambda, Eq. 19 | difference | lambda, Eq. 19 with gamma = 1 "
+             "| difference | flag |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
         lines.append(f"| {r['printed_lambda']:.2f} | {r['h2_mm']} | {r['V0']} | {r['gamma']:.4f} | "
-                     f"{r['recomputed_lambda']:.4f} | {100 * r['relative_difference']:+.2f} % | "
-                     f"{'OFF BY > 1 %' if r['flagged'] else ''} |")
+                     f"{r['recomputed_lambda']:.4f} | {100 * r['relative_difference']:+.3f} % | "
+                     f"{r['recomputed_lambda_gamma1']:.4f} | {100 * r['relative_difference_gamma1']:+.4f} % | "
+                     f"{'NOT REPRODUCED' if r['flagged'] else ''} |")
+    which = ("the printed lambdas were computed with gamma = 1, not with Eq. (63)'s gamma"
+             if t2["used_gamma_one"] else "the printed lambdas are consistent with Eq. (63)'s gamma")
     return ("# Table A2 recomputed (Table A1 materials, R = 0.9 mm, 2h1 = 0.1 mm)\n\n"
-            "gamma = gamma1(18, 9) gamma2(0.21, 0.21) of Eq. (63). The uniform -0.13 % is gamma^(1/3): the "
-            "printed lambdas were evidently computed with gamma = 1.\n\n" + "\n".join(lines) + "\n")
+            f"gamma = gamma1(18, 9) gamma2(0.21, 0.21) = {t2['gamma']:.4f} (Eqs. 63, 64). A row is flagged when neither "
+            "recomputation, rounded to the table's two decimals, gives the printed lambda. Of the "
+            f"{t2['reproduced']} reproduced rows, the largest difference is {100 * t2['max_dev_our_gamma']:.3f} % with "
+            f"Eq. (63)'s gamma (gamma^(1/3) - 1 = {100 * t2['gamma_cube_root_shift']:.3f} %) and "
+            f"{100 * t2['max_dev_gamma_one']:.4f} % with gamma = 1: {which}.\n\n" + "\n".join(lines) + "\n")
 
 
 def main(argv=None):
