@@ -19,7 +19,7 @@ help:
 	@echo "make test              analytic suite + coarse FEM checks (what CI runs)"
 	@echo "make test-full         full-resolution FEM verification checks"
 	@echo "make figures-analytic  analytic figures, data and claim tables -> results/analytic/"
-	@echo "make calibrate-gamma   static FEM sweep, gamma refit, Fig. 2 / A3, report (QUICK=1: coarse)"
+	@echo "make calibrate-gamma   static FEM sweep, gamma refit, Fig. 2 / A3, report (QUICK=1: coarse; PROMOTE=1: commit the new coefficients to analytic/data)"
 	@echo "make verify-fig4       Fig. 4 cases: HAM, ODE, FEM, report (QUICK=1: coarse; KINEMATICS=neo-hookean GAP=sphere: finite strain)"
 	@echo "make bench             speed tables (bench/)"
 
@@ -42,7 +42,7 @@ figures-analytic: $(STAMP)
 	$(PY) -m verification.figures_analytic --out results/analytic
 
 calibrate-gamma: $(STAMP)
-	$(PY) -m calibration.run --out results/calibration $(if $(filter 1,$(QUICK)),--quick,)
+	$(PY) -m calibration.run --out results/calibration $(if $(filter 1,$(QUICK)),--quick,) $(if $(filter 1,$(PROMOTE)),--promote,)
 
 KINEMATICS ?= small
 GAP ?= paraboloid

@@ -1,4 +1,11 @@
-"""Nonlinear least-squares refits of Eq. (63) (G1..G6) and Eq. (64) (g1..g10)."""
+"""Nonlinear least-squares refits of Eq. (63) (G1..G6) and Eq. (64) (g1..g10), with their conditioning.
+
+Eq. (63) is ill-conditioned: its terms G2 x^G5 and G4 x^G5 y^G6 are thousands in size and cancel to about 1
+(G6 is close to 0, so y^G6 is close to 1). The fits therefore report, next to the coefficients (kept at full
+double precision), the condition number of the Jacobian, the coefficients' standard errors, the standard error of
+the fitted gamma1 at each point (delta method), and how far gamma1 moves when the coefficients are rounded to
+the five significant figures a report prints.
+"""
 from __future__ import annotations
 
 import numpy as np
@@ -13,27 +20,63 @@ def coefficient_of_determination(y, y_fit) -> float:
     return float(1 - np.sum((y - y_fit) ** 2) / np.sum((y - y.mean()) ** 2))
 
 
+def round_significant(values, digits: int):
+    """Each value rounded to `digits` significant figures."""
+    return [float(f"{v:.{digits - 1}e}") for v in values]
+
+
+def fit_statistics(sol, model, data) -> dict:
+    """Conditioning and uncertainty of a least-squares solution `sol` of model(c) ~ data.
+
+    cond: 2-norm condition number of the Jacobian d model / d c at the solution; the covariance is
+    s^2 (J^T J)^-1 with s^2 = SS_res / (n - p), by SVD (pseudo-inverse) so that it exists when J is
+    near rank-deficient; point_std is the standard error of the fitted value at each data point.
+    """
+    J = np.asarray(sol.jac, float)
+    n, p = J.shape
+    res = model(sol.x) - data
+    dof = max(n - p, 1)
+    s2 = float(np.sum(res**2) / dof)
+    U, sv, Vt = np.linalg.svd(J, full_matrices=False)
+    keep = sv > sv[0] * 1e-15
+    cov = (Vt[keep].T / sv[keep] ** 2) @ Vt[keep] * s2
+    point_var = np.einsum("ij,jk,ik->i", J, cov, J)
+    return dict(cond=float(sv[0] / sv[-1]) if sv[-1] > 0 else float("inf"),
+                coefficient_std=np.sqrt(np.maximum(np.diag(cov), 0)).tolist(),
+                point_std=np.sqrt(np.maximum(point_var, 0)).tolist(), residual_std=float(np.sqrt(s2)))
+
+
 def fit_gamma1(modulus_ratio, radius_ratio, gamma, start=PAPER_G) -> dict:
     """G1..G6 of Eq. (63) by least squares from the paper's values (and a neutral start); the better wins."""
     x, y, g = map(np.asarray, (modulus_ratio, radius_ratio, gamma))
+    if x.size < 6:
+        raise ValueError(f"fit_gamma1 needs at least 6 points for the 6 coefficients of Eq. (63), got {x.size}")
+    model = lambda c: gamma1_formula(x, y, c)  # noqa: E731
     best = None
     for x0 in (np.asarray(start, float), np.array([1.0, -1.0, -1.0, 1.0, -0.5, -0.5])):
-        sol = least_squares(lambda c: gamma1_formula(x, y, c) - g, x0, method="lm", max_nfev=20000)
+        sol = least_squares(lambda c: model(c) - g, x0, method="lm", max_nfev=20000, xtol=1e-15, ftol=1e-15,
+                            gtol=1e-15)
         if best is None or sol.cost < best.cost:
             best = sol
-    fit = gamma1_formula(x, y, best.x)
+    fit = model(best.x)
+    printed = model(np.array(round_significant(best.x, 5)))
     return dict(G=best.x.tolist(), cod=coefficient_of_determination(g, fit), rms=float(np.sqrt(np.mean((fit - g) ** 2))),
-                max_abs_residual=float(np.max(np.abs(fit - g))), success=bool(best.success))
+                max_abs_residual=float(np.max(np.abs(fit - g))), success=bool(best.success),
+                rounding_5_significant=float(np.max(np.abs(printed / fit - 1))),
+                **fit_statistics(best, model, g))
 
 
 def fit_gamma2(nu1, nu2, gamma2) -> dict:
     """g1..g10 of Eq. (64) by least squares from the constant start g1 = 1, others 0."""
     n1, n2, g = map(np.asarray, (nu1, nu2, gamma2))
+    if n1.size < 10:
+        raise ValueError(f"fit_gamma2 needs at least 10 points for the 10 coefficients of Eq. (64), got {n1.size}")
+    model = lambda c: gamma2_formula(n1, n2, c)  # noqa: E731
     x0 = np.zeros(10)
     x0[0] = 1.0
-    sol = least_squares(lambda c: gamma2_formula(n1, n2, c) - g, x0, method="trf", max_nfev=50000,
-                        x_scale="jac")
-    fit = gamma2_formula(n1, n2, sol.x)
+    sol = least_squares(lambda c: model(c) - g, x0, method="trf", max_nfev=50000, x_scale="jac",
+                        xtol=1e-15, ftol=1e-15, gtol=1e-15)
+    fit = model(sol.x)
     return dict(g=sol.x.tolist(), cod=coefficient_of_determination(g, fit), rms=float(np.sqrt(np.mean((fit - g) ** 2))),
                 max_abs_residual=float(np.max(np.abs(fit - g))), success=bool(sol.success),
-                value_at_reference=float(gamma2_formula(0.21, 0.21, sol.x)))
+                value_at_reference=float(gamma2_formula(0.21, 0.21, sol.x)), **fit_statistics(sol, model, g))

@@ -1,20 +1,29 @@
 """`make calibrate-gamma`: static FEM sweeps, refit of gamma1 (Eq. 63) and gamma2 (Eq. 64),
 Fig. 2, Fig. A3, the sensitivity table and a markdown report (Appendix A1, A2).
 
-`--quick` runs a coarse version (3 x 3 gamma1 grid, coarse mesh) in a few minutes.
+`--quick` runs a coarse version (3 x 3 gamma1 grid, coarse mesh) in about a minute. The new coefficients are
+written to `<out>/gamma_coefficients.json`; they replace the committed package data
+(analytic/data/gamma_coefficients.json) only with `--promote` (full runs only). The exit code is non-zero when
+any FEM case failed (the report and the figures are still written from the cases that succeeded).
 """
 from __future__ import annotations
 
 import argparse
 import json
+import shutil
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from analytic.contact import PAPER_G, gamma1, gamma1_formula, gamma2_formula, hertz_force, conway_force
-from calibration.cases import DEPTH_RATIO, FIG2_PAIRS, gamma1_grid, gamma2_grid, static_case
+from analytic.contact import (DEFAULT_COEFFICIENTS, PAPER_G, gamma1, gamma1_formula, gamma2_formula, hertz_force,
+                              conway_force)
+from calibration.cases import (DEPTH_RATIO, FIG2_PAIRS, FILM_MODULUS, FILM_THICKNESS, PLATE_DEPTH_FACTOR, gamma1_grid,
+                               gamma2_grid, static_case)
 from calibration.fit import fit_gamma1, fit_gamma2
+from verification.claims import approach_to_one
+from verification.convergence import observed_order
 from verification.sweep import SweepPoint, run_sweep
 from fem.static import StaticSettings
 from verification.store import provenance
@@ -24,7 +33,8 @@ COMMITTED = ("neo-hookean", "sphere")
 SETTINGS_COMPARED = (("small", "paraboloid"), ("neo-hookean", "sphere"))
 #: A third gamma1 sweep in full runs only: Hencky (log strain), the closest to a linear-elastic material under NLGEOM.
 SETTINGS_FULL_ONLY = (("hencky", "sphere"),)
-COEFFICIENT_FILE = Path(__file__).resolve().parents[1] / "results" / "calibration" / "gamma_coefficients.json"
+#: The committed coefficients (package data), replaced only by --promote.
+COMMITTED_FILE = DEFAULT_COEFFICIENTS
 
 
 def base_settings(quick: bool, kinematics="small", gap="paraboloid", **kw) -> StaticSettings:
@@ -46,11 +56,23 @@ def gamma2_points(quick, kinematics, gap):
             for a, b in gamma2_grid(quick)]
 
 
+def describe(settings: StaticSettings) -> str:
+    """The model and mesh of a static run, read from its settings."""
+    return (f"{settings.kinematics}/{settings.gap}, P{settings.degree}, contact element {settings.contact_size * 1e3:g} mm, "
+            f"penalty {settings.penalty_factor:g} E1'/h, {settings.load_steps} load steps, outer radius "
+            f"{settings.outer_radius * 1e3:g} mm")
+
+
 def sensitivity_points(quick):
-    """One-at-a-time variations around (E2/E1, R/2h1) = (18, 9), small strain, paraboloid gap."""
+    """One-at-a-time variations around (E2/E1, R/2h1) = (18, 9), small strain, paraboloid gap; the first three
+    points are the mesh-convergence triple (contact element size 2h, h, h/2, the penalty k = factor E1'/h with it)."""
     base = base_settings(quick)
     d = base.as_dict()
-    variants = [("baseline (small strain, paraboloid, P2, plate 3 a_max, R_out 6 mm)", static_case(18, 9), base)]
+    variants = [(f"baseline ({describe(base)}, plate {PLATE_DEPTH_FACTOR:g} a_max)", static_case(18, 9), base),
+                ("contact element size x 2", static_case(18, 9),
+                 StaticSettings(**{**d, "contact_size": d["contact_size"] * 2})),
+                ("contact element size / 2", static_case(18, 9),
+                 StaticSettings(**{**d, "contact_size": d["contact_size"] / 2}))]
     for kin in ("small", "neo-hookean", "hencky"):
         for gap in ("paraboloid", "sphere"):
             if (kin, gap) != ("small", "paraboloid"):
@@ -58,10 +80,10 @@ def sensitivity_points(quick):
                                  StaticSettings(**{**d, "kinematics": kin, "gap": gap})))
     for f in (2.0, 4.0, 8.0):
         variants.append((f"plate thickness {f:g} a_max", static_case(18, 9, plate_depth_factor=f), base))
-    variants.append(("contact element size / 2", static_case(18, 9),
-                     StaticSettings(**{**d, "contact_size": d["contact_size"] / 2})))
-    variants.append(("penalty x 10", static_case(18, 9), StaticSettings(**{**d, "penalty_factor": 1000.0})))
-    variants.append(("outer radius 12 mm", static_case(18, 9), StaticSettings(**{**d, "outer_radius": 12e-3})))
+    variants.append(("penalty x 10", static_case(18, 9),
+                     StaticSettings(**{**d, "penalty_factor": 10 * d["penalty_factor"]})))
+    variants.append((f"outer radius x 2", static_case(18, 9),
+                     StaticSettings(**{**d, "outer_radius": 2 * d["outer_radius"]})))
     variants.append(("P1 elements", static_case(18, 9), StaticSettings(**{**d, "degree": 1})))
     variants.append(("load steps x 2", static_case(18, 9), StaticSettings(**{**d, "load_steps": 2 * d["load_steps"]})))
     # volumetric locking check for gamma2 near incompressibility (committed model, P2 vs P3)
@@ -75,12 +97,6 @@ def sensitivity_points(quick):
 def ratios(point: SweepPoint):
     c = point.case
     return c.modulus_ratio, c.radius_ratio
-
-
-def table(rows, header):
-    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    out += ["| " + " | ".join(rows_i) + " |" for rows_i in rows]
-    return "\n".join(out)
 
 
 def figure2(out, curves, fit_G, caption=""):
@@ -139,138 +155,261 @@ def figureA3(out, g1_data, G, g2_data, g, caption=""):
     plt.close(fig)
 
 
+def run_sweeps(quick: bool, out: Path, workers: int) -> dict:
+    """All static sweeps of the calibration: {name: (points, outcome)} (resumable, one HDF5 file per case)."""
+    tag = "quick" if quick else "full"
+    sweeps = {}
+    for kin, gap in SETTINGS_COMPARED + (() if quick else SETTINGS_FULL_ONLY):
+        pts = gamma1_points(quick, kin, gap)
+        sweeps[("gamma1", kin, gap)] = (pts, run_sweep(pts, out / f"sweep_{tag}_gamma1_{kin}_{gap}", workers))
+    pts = gamma2_points(quick, *COMMITTED)
+    sweeps[("gamma2",) + COMMITTED] = (pts, run_sweep(pts, out / f"sweep_{tag}_gamma2_{COMMITTED[0]}_{COMMITTED[1]}",
+                                                        workers))
+    pts = sensitivity_points(quick)
+    sweeps[("sensitivity",)] = (pts, run_sweep(pts, out / f"sweep_{tag}_sensitivity", workers))
+    return sweeps
+
+
+def grid_size(quick: bool) -> int:
+    return len(gamma1_grid(3, 3) if quick else gamma1_grid(7, 7))
+
+
+def fit_gamma1_sweeps(sweeps: dict, quick: bool) -> dict:
+    """Eq. (63) refitted per setting, with the paper's fit scored on the same points."""
+    n_grid = grid_size(quick)
+    fits = {}
+    for key, (pts, res) in sweeps.items():
+        if key[0] != "gamma1":
+            continue
+        data = [(*ratios(p), r["gamma_final"]) for p, r in zip(pts[:n_grid], res[:n_grid]) if r is not None]
+        if len(data) < 6:
+            raise RuntimeError(f"gamma1 sweep {key[1]}/{key[2]}: only {len(data)} of {n_grid} points succeeded; "
+                               "Eq. (63) has 6 coefficients")
+        x, y, gam = (np.array(v) for v in zip(*data))
+        paper = gamma1_formula(x, y, PAPER_G)
+        f = fit_gamma1(x, y, gam) | {"points": len(data), "failed": n_grid - len(data), "data": data}
+        f["paper_fit_cod"] = float(1 - np.sum((paper - gam) ** 2) / np.sum((gam - gam.mean()) ** 2))
+        f["paper_fit_mean_ratio"] = float(np.mean(gam / paper))
+        f["paper_fit_max_dev"] = float(np.max(np.abs(gam / paper - 1)))
+        f["paper_fit_rms"] = float(np.sqrt(np.mean((gam - paper) ** 2)))
+        # the paper's own fitting error, from its COD on its own surface: rms = sqrt((1 - COD) var(gamma1))
+        f["paper_own_rms"] = float(np.sqrt((1 - 0.9965) * np.var(paper)))
+        f["reproduces_paper"] = f["paper_fit_rms"] <= f["paper_own_rms"]
+        if len(data) == n_grid:
+            side = int(round(np.sqrt(n_grid)))
+            f["trend"] = approach_to_one(np.unique(x), np.unique(y), gam.reshape(side, side))
+        fits[key[1:]] = f
+    return fits
+
+
+def fit_gamma2_sweep(sweeps: dict) -> tuple[list, dict]:
+    pts, res = sweeps[("gamma2",) + COMMITTED]
+    ref = next((r["gamma_final"] for p, r in zip(pts, res)
+                if r is not None and p.case.film_poisson_ratio == 0.21 and p.case.plate_poisson_ratio == 0.21), None)
+    if ref is None:
+        raise RuntimeError("gamma2 sweep: the reference point nu1 = nu2 = 0.21 failed; cannot normalise gamma2")
+    data = [(p.case.film_poisson_ratio, p.case.plate_poisson_ratio, r["gamma_final"] / ref)
+            for p, r in zip(pts, res) if r is not None]
+    n1, n2, g2v = (np.array(v) for v in zip(*data))
+    return data, fit_gamma2(n1, n2, g2v)
+
+
+def coefficient_record(quick: bool, fits: dict, g2_data: list, fit2: dict, sweeps: dict) -> dict:
+    """The coefficient file: G and g at full precision, their conditioning and uncertainty, and every FEM gamma
+    they were fitted to (so that a rerun can be compared point by point)."""
+    chosen = fits[COMMITTED]
+    pts, res = sweeps[("gamma2",) + COMMITTED]
+    return {
+        "description": "gamma1 (Eq. 63) and gamma2 (Eq. 64) refitted to our static FEM (make calibrate-gamma)",
+        "model": {**base_settings(quick, *COMMITTED).as_dict(), "plate_thickness_over_a_max": PLATE_DEPTH_FACTOR,
+                  "depth_ratio": DEPTH_RATIO, "film_thickness": FILM_THICKNESS, "film_youngs_modulus": FILM_MODULUS},
+        "G": chosen["G"], "G_std": chosen["coefficient_std"], "gamma1_cod": chosen["cod"],
+        "gamma1_jacobian_condition": chosen["cond"], "gamma1_rms": chosen["rms"],
+        "gamma1_points": [dict(modulus_ratio=a, radius_ratio=b, gamma1_fem=c, gamma1_fit_std=sd)
+                          for (a, b, c), sd in zip(chosen["data"], chosen["point_std"])],
+        "g": fit2["g"], "g_std": fit2["coefficient_std"], "gamma2_cod": fit2["cod"],
+        "gamma2_jacobian_condition": fit2["cond"],
+        "gamma2_points": [dict(nu1=a, nu2=b, gamma2_fem=c) for a, b, c in g2_data],
+        "gamma_reference_point": next(r["gamma_final"] for p, r in zip(pts, res) if r is not None
+                                      and p.case.film_poisson_ratio == 0.21 and p.case.plate_poisson_ratio == 0.21),
+        "nu1_range": [0.0, 0.49], "nu2_range": [0.1, 0.45], "quick": quick, "provenance": provenance(),
+    }
+
+
+def table(rows, header):
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(rows_i) + " |" for rows_i in rows]
+    return "\n".join(out)
+
+
+def failure_lines(sweeps: dict) -> list[str]:
+    out = []
+    for (pts, res) in sweeps.values():
+        out += [f"- {label}: {reason}" for label, reason in getattr(res, "failures", [])]
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--out", default="results/calibration")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--write-coefficients", default=None,
-                    help="where to write the coefficient JSON (default: results/calibration/gamma_coefficients.json "
-                         "for a full run; <out>/gamma_coefficients_quick.json with --quick)")
+    ap.add_argument("--promote", action="store_true",
+                    help=f"replace the committed coefficients ({COMMITTED_FILE}) with this run's (full runs only)")
     args = ap.parse_args(argv)
+    if args.promote and args.quick:
+        ap.error("--promote needs a full run (the quick preset is too coarse to be committed)")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    tag = "quick" if args.quick else "full"
     t0 = time.perf_counter()
 
-    g1 = {}
-    for kin, gap in SETTINGS_COMPARED + (() if args.quick else SETTINGS_FULL_ONLY):
-        pts = gamma1_points(args.quick, kin, gap)
-        g1[(kin, gap)] = (pts, run_sweep(pts, out / f"sweep_{tag}_gamma1_{kin}_{gap}", args.workers))
-    pts2 = gamma2_points(args.quick, *COMMITTED)
-    res2 = run_sweep(pts2, out / f"sweep_{tag}_gamma2_{COMMITTED[0]}_{COMMITTED[1]}", args.workers)
-    pts_s = sensitivity_points(args.quick)
-    res_s = run_sweep(pts_s, out / f"sweep_{tag}_sensitivity", args.workers)
-
-    n_grid = 9 if args.quick else 49
-    fits, residual_rows = {}, {}
-    for key, (pts, res) in g1.items():
-        data = [(*ratios(p), r["gamma_final"]) for p, r in zip(pts[:n_grid], res[:n_grid]) if r is not None]
-        x, y, gam = (np.array(v) for v in zip(*data))
-        fits[key] = fit_gamma1(x, y, gam) | {"points": len(data), "failed": n_grid - len(data)}
-        fits[key]["paper_fit_cod"] = float(1 - np.sum((gamma1_formula(x, y, PAPER_G) - gam) ** 2)
-                                           / np.sum((gam - gam.mean()) ** 2))
-        fits[key]["paper_fit_mean_ratio"] = float(np.mean(gam / gamma1_formula(x, y, PAPER_G)))
-        residual_rows[key] = [(f"{a:.3g}", f"{b:.3g}", f"{c:.4f}", f"{float(gamma1_formula(a, b, fits[key]['G'])):.4f}",
-                               f"{float(gamma1_formula(a, b, PAPER_G)):.4f}",
-                               f"{100 * (c / float(gamma1_formula(a, b, PAPER_G)) - 1):+.1f} %") for a, b, c in data]
-    ref = next((r["gamma_final"] for p, r in zip(pts2, res2)
-                if r is not None and p.case.film_poisson_ratio == 0.21 and p.case.plate_poisson_ratio == 0.21), None)
-    if ref is None:
-        raise RuntimeError("gamma2 sweep: the reference point nu1 = nu2 = 0.21 failed; cannot normalise gamma2")
-    g2_data = [(p.case.film_poisson_ratio, p.case.plate_poisson_ratio, r["gamma_final"] / ref)
-               for p, r in zip(pts2, res2) if r is not None]
-    n1, n2, g2v = (np.array(v) for v in zip(*g2_data))
-    fit2 = fit_gamma2(n1, n2, g2v)
-
-    chosen = fits[COMMITTED]
-    coeffs = {
-        "description": "gamma1 (Eq. 63) and gamma2 (Eq. 64) refitted to our static FEM (make calibrate-gamma)",
-        "model": {**base_settings(args.quick, *COMMITTED).as_dict(),
-                  "plate_thickness": "3 a_max", "depth_ratio": DEPTH_RATIO},
-        "G": chosen["G"], "gamma1_cod": chosen["cod"], "g": fit2["g"], "gamma2_cod": fit2["cod"],
-        "nu1_range": [0.0, 0.49], "nu2_range": [0.1, 0.45], "quick": args.quick, "provenance": provenance(),
-    }
-    coef_path = Path(args.write_coefficients) if args.write_coefficients else (
-        out / "gamma_coefficients_quick.json" if args.quick else COEFFICIENT_FILE)
-    coef_path.parent.mkdir(parents=True, exist_ok=True)
+    sweeps = run_sweeps(args.quick, out, args.workers)
+    fits = fit_gamma1_sweeps(sweeps, args.quick)
+    g2_data, fit2 = fit_gamma2_sweep(sweeps)
+    coeffs = coefficient_record(args.quick, fits, g2_data, fit2, sweeps)
+    coef_path = out / f"gamma_coefficients{'_quick' if args.quick else ''}.json"
     coef_path.write_text(json.dumps(coeffs, indent=2, default=str) + "\n")
+    failures = failure_lines(sweeps)
+    lines = report(args.quick, out, sweeps, fits, g2_data, fit2, coef_path, time.perf_counter() - t0)
+    if failures:
+        lines[2:2] = ["**FEM cases that failed (the fits use the others):**", ""] + failures + [""]
+    (out / f"report{'_quick' if args.quick else ''}.md").write_text("\n".join(lines))
+    print("\n".join(lines[:40]))
+    print(f"wrote {out}/fig2.png, figA3.png, report, {coef_path}")
+    if failures:
+        print(f"calibrate-gamma: {len(failures)} FEM case(s) failed:\n" + "\n".join(failures), file=sys.stderr)
+        if args.promote:
+            print("calibrate-gamma: not promoting coefficients from an incomplete run", file=sys.stderr)
+        return 1
+    if args.promote:
+        if "+dirty" in coeffs["provenance"]["code_revision"]:
+            print("calibrate-gamma: refusing to promote coefficients computed from a modified tree "
+                  f"({coeffs['provenance']['code_revision']}); commit first", file=sys.stderr)
+            return 1
+        shutil.copyfile(coef_path, COMMITTED_FILE)
+        print(f"promoted {coef_path} -> {COMMITTED_FILE}")
+    return 0
+
+
+def report(quick, out, sweeps, fits, g2_data, fit2, coef_path, wall_time) -> list[str]:
+    """Figures 2 and A3 and the report lines; every statement is computed from the runs."""
+    n_grid = grid_size(quick)
+    chosen = fits[COMMITTED]
+    pts_s, res_s = sweeps[("sensitivity",)]
+    by_label = {p.label: r for p, r in zip(pts_s, res_s)}
+    base = base_settings(quick)
+    base_g = res_s[0]["gamma_final"] if res_s[0] is not None else float("nan")
 
     curves = {}
     for r_ratio, m_ratio in FIG2_PAIRS:
         curves[(r_ratio, m_ratio)] = {}
-        for key, (pts, res) in g1.items():
+        for key, (pts, res) in sweeps.items():
+            if key[0] != "gamma1":
+                continue
             for p, r in zip(pts[n_grid:], res[n_grid:]):
                 if abs(p.case.radius_ratio - r_ratio) < 1e-9 and abs(p.case.modulus_ratio - m_ratio) < 1e-9:
-                    curves[(r_ratio, m_ratio)][key] = r
+                    curves[(r_ratio, m_ratio)][key[1:]] = r
 
     from meshing.axisym import create_mesh, quality_summary, write_xdmf
     c0, s0 = pts_s[0].case, pts_s[0].settings
     md = create_mesh(c0.film_thickness, c0.plate_thickness, s0.outer_radius, s0.mesh_settings(c0))
     write_xdmf(md, out / "mesh_18_9.xdmf")
     mesh_q = quality_summary(md.mesh)
-    base_g = res_s[0]["gamma_final"] if res_s[0] is not None else float("nan")
-    by_label = {p.label: r for p, r in zip(pts_s, res_s)}
-    conv = [abs(by_label[k]["gamma_final"] / base_g - 1) for k in ("contact element size / 2", "penalty x 10")
-            if by_label.get(k) is not None]
-    bs = base_settings(args.quick)
-    caption = (f"FEM: P2, contact element {bs.contact_size * 1e3:g} mm, penalty {bs.penalty_factor:g} E1'/h, "
-               f"{bs.load_steps} load steps, plate 3 a_max, R_out 6 mm; at (18, 9) halving h / penalty x 10 change "
-               f"gamma by " + " / ".join(f"{100 * c:.2f} %" for c in conv))
+    triple = [by_label.get(k) for k in ("contact element size x 2", pts_s[0].label, "contact element size / 2")]
+    conv = (observed_order(*(r["gamma_final"] for r in triple)) if all(r is not None for r in triple)
+            else dict(order=None, extrapolated=None, change=float("nan")))
+    pen = by_label.get("penalty x 10")
+    pen_change = pen["gamma_final"] / base_g - 1 if pen is not None else float("nan")
+    order_text = "not monotone" if conv["order"] is None else f"observed order {conv['order']:.2f}"
+    caption = (f"FEM: {describe(base)}, plate {PLATE_DEPTH_FACTOR:g} a_max; convergence at (18, 9): contact element "
+               f"{2 * base.contact_size * 1e3:g} / {base.contact_size * 1e3:g} / {base.contact_size / 2 * 1e3:g} mm, "
+               f"last change {100 * conv['change']:+.3f} %, {order_text}; penalty x 10: {100 * pen_change:+.3f} %")
     figure2(out, curves, chosen["G"], caption)
-    g1_chosen = [(*ratios(p), r["gamma_final"]) for p, r in zip(*[v[:n_grid] for v in g1[COMMITTED]]) if r is not None]
-    figureA3(out, g1_chosen, chosen["G"], g2_data, fit2["g"], caption + f"; setting {'/'.join(COMMITTED)}")
+    figureA3(out, chosen["data"], chosen["G"], g2_data, fit2["g"], caption + f"; setting {'/'.join(COMMITTED)}")
     sens_rows = [(p.label, f"{r['gamma_final']:.4f}" if r else "failed",
-                  f"{100 * (r['gamma_final'] / base_g - 1):+.2f} %" if r else "", str(r["dofs"]) if r else "")
+                  f"{100 * (r['gamma_final'] / base_g - 1):+.2f} %" if r else "", str(r["dofs"]) if r else "",
+                  f"{100 * r['max_film_strain']:.1f} %" if r is not None and "max_film_strain" in r else "n/a")
                  for p, r in zip(pts_s, res_s)]
 
-    lines = [f"# gamma recalibration ({'QUICK, coarse' if args.quick else 'full resolution'})", "",
+    # statements about the paper's gamma1(18, 9) = 0.996 and the large-strain models, from the sensitivity runs
+    paper_18_9 = float(gamma1(18, 9))
+    kin_runs = {p.label: r["gamma_final"] for p, r in zip(pts_s, res_s) if r is not None
+                and (p.label == pts_s[0].label or p.label.startswith("kinematics "))}
+    lo, hi = min(kin_runs.values()), max(kin_runs.values())
+    nearest = min(kin_runs, key=lambda k: abs(kin_runs[k] / paper_18_9 - 1))
+    committed_label = f"kinematics {COMMITTED[0]}, gap {COMMITTED[1]}"
+    strain = by_label.get(committed_label, {}) or {}
+    strain_text = (f"at delta/(2h1) = {DEPTH_RATIO} the film at the axis is compressed by "
+                   f"{100 * strain['max_film_strain']:.0f} % ({committed_label}, static FEM)"
+                   if "max_film_strain" in strain else "the static runs record no film strain")
+    reproducing = [f"{k[0]}/{k[1]}" for k, v in fits.items() if v["reproduces_paper"]]
+    spread = {f"{k[0]}/{k[1]}": v["paper_fit_mean_ratio"] for k, v in fits.items()}
+    verdict = (f"At (18, 9) the paper's gamma1 = {paper_18_9:.3f} lies "
+               + ("between" if lo <= paper_18_9 <= hi else "outside")
+               + f" the film models of the sensitivity table ({lo:.3f} to {hi:.3f}); the nearest is {nearest} "
+               f"({kin_runs[nearest]:.3f}, {100 * (kin_runs[nearest] / paper_18_9 - 1):+.1f} %). Over the grid, the "
+               "paper's fit reproduces our FEM within its own fitting error (rms residual of COD 0.9965, estimated as "
+               f"{chosen['paper_own_rms']:.4f}) for: " + (", ".join(reproducing) if reproducing else "no setting")
+               + ". Mean FEM/paper ratio per setting: " + ", ".join(f"{k} {v:.3f}" for k, v in spread.items())
+               + f"; the spread between the film models ({100 * (max(spread.values()) / min(spread.values()) - 1):.0f} %)"
+               + (" exceeds" if max(spread.values()) / min(spread.values()) - 1 > chosen["paper_own_rms"] else
+                  " is within") + " the paper's fitting error.")
+    closest = min(fits, key=lambda k: abs(np.log(fits[k]["paper_fit_mean_ratio"])))
+    trend = chosen.get("trend")
+    g_fmt = ", ".join(repr(c) for c in chosen["G"])
+    lines = [f"# gamma recalibration ({'QUICK, coarse' if quick else 'full resolution'})", "",
              f"Static FEM (dolfinx, axisymmetric, frictionless penalty contact), gamma = F/(pi E1' R delta^2/(2h1)) "
-             f"at delta/(2h1) = {DEPTH_RATIO}; 2h1 = 0.1 mm, E1 = 4 GPa, plate thickness 3 a_max, outer radius 6 mm, "
-             f"bottom fixed, outer edge free. Mesh: contact element size {base_settings(args.quick).contact_size * 1e3:.3g} mm "
-             f"(P2), penalty k = 100 E1'/h, {base_settings(args.quick).load_steps} load steps. Wall time "
-             f"{time.perf_counter() - t0:.0f} s.", "",
+             f"at delta/(2h1) = {DEPTH_RATIO}; 2h1 = {FILM_THICKNESS * 1e3:g} mm, E1 = {FILM_MODULUS / 1e9:g} GPa, plate "
+             f"thickness {PLATE_DEPTH_FACTOR:g} a_max, bottom fixed, outer edge free. Baseline: {describe(base)}. "
+             f"Wall time {wall_time:.0f} s.", "",
              f"Baseline mesh at (18, 9) (`mesh_18_9.xdmf`, opens in ParaView): {mesh_q['cells']} triangles, "
              f"edges {mesh_q['min_edge'] * 1e3:.4f}-{mesh_q['max_edge'] * 1e3:.3f} mm, worst aspect "
              f"{mesh_q['worst_aspect']:.2f} (1 = equilateral).", "",
+             "Mesh convergence at (18, 9) (contact element 2h, h, h/2; penalty k = factor E1'/h follows h): gamma = "
+             + " / ".join(f"{r['gamma_final']:.6f}" if r else "failed" for r in triple)
+             + (f", observed order {conv['order']:.2f}, Richardson estimate {conv['extrapolated']:.6f}"
+                if conv["order"] is not None else ", changes not monotone (no observed order)") + ".", "",
              "## gamma1 fits (Eq. 63)", "",
-             table([(f"{k[0]}/{k[1]}", str(v["points"]), ", ".join(f"{c:.5g}" for c in v["G"]), f"{v['cod']:.4f}",
-                     f"{v['rms']:.4f}", f"{v['paper_fit_cod']:.3f}", f"{v['paper_fit_mean_ratio']:.3f}")
+             table([(f"{k[0]}/{k[1]}", str(v["points"]), f"{v['cod']:.4f}", f"{v['rms']:.4f}", f"{v['cond']:.2e}",
+                     f"{max(v['point_std']):.2e}", f"{100 * v['rounding_5_significant']:.2f} %",
+                     f"{v['paper_fit_cod']:.3f}", f"{v['paper_fit_mean_ratio']:.3f}", f"{100 * v['paper_fit_max_dev']:.1f} %")
                     for k, v in fits.items()],
-                   ["setting", "points", "G1..G6 (ours)", "COD (ours)", "rms", "COD of the paper's fit on our points",
-                    "mean FEM / paper's gamma1"]), "",
-             f"Paper: COD = 0.9965 with G = {PAPER_G}.", "",
+                   ["setting", "points", "COD (ours)", "rms", "cond(J)", "max std of fitted gamma1 at the points",
+                    "gamma1 change if G is rounded to 5 digits", "COD of the paper's fit on our points",
+                    "mean FEM / paper's gamma1", "max |FEM/paper - 1|"]), "",
+             f"Committed setting {'/'.join(COMMITTED)}: G1..G6 = {g_fmt} (full precision; standard errors "
+             + ", ".join(f"{c:.3g}" for c in chosen["coefficient_std"]) + "). The terms of Eq. (63) cancel: "
+             "coefficients printed to 5 significant figures move gamma1 by up to "
+             f"{100 * chosen['rounding_5_significant']:.2f} %, so use the JSON file's values.", "",
+             f"Paper (App. A2): COD = 0.9965 with G = {PAPER_G}.", "",
+             ("Trend (App. A2: 'gamma1 tends to 1 as E2/E1 and R/(2h1) increase'), on our FEM points: "
+              + trend["text"] + (": holds." if trend["holds"] else ": does not hold.")) if trend else "", "",
              "## gamma2 fit (Eq. 64), at (E2/E1, R/2h1) = (18, 9), setting " + "/".join(COMMITTED), "",
-             f"g1..g10 = {', '.join(f'{c:.5g}' for c in fit2['g'])}; COD = {fit2['cod']:.5f} (paper: 0.9999); "
-             f"gamma2(0.21, 0.21) = {fit2['value_at_reference']:.4f}; max |residual| = {fit2['max_abs_residual']:.4f}.", "",
+             f"g1..g10 = {', '.join(repr(c) for c in fit2['g'])}; COD = {fit2['cod']:.5f} (paper: 0.9999); "
+             f"cond(J) = {fit2['cond']:.2e}; gamma2(0.21, 0.21) = {fit2['value_at_reference']:.4f}; "
+             f"max |residual| = {fit2['max_abs_residual']:.4f}.", "",
              table([(f"{a}", f"{b}", f"{c:.4f}", f"{float(gamma2_formula(a, b, fit2['g'])):.4f}") for a, b, c in g2_data],
                    ["nu1", "nu2", "gamma2 FEM", "gamma2 fit"]), "",
-             "## Sensitivity at (E2/E1, R/2h1) = (18, 9) (paper's fit: gamma1 = 0.996)", "",
-             table(sens_rows, ["variant", "gamma", "vs baseline", "DOFs"]), "",
-             "## Verdict on the paper's gamma1 fit", "",
-             "; ".join(f"{k[0]}/{k[1]}: FEM/paper = {v['paper_fit_mean_ratio']:.3f} on average, the paper's fit has "
-                       f"COD {v['paper_fit_cod']:.3f} on our points (ours: {v['cod']:.4f})" for k, v in fits.items())
-             + ". " + (f"At (18, 9) the paper's 0.996 lies between small strain ({res_s[0]['gamma_final']:.3f}) and the "
-                       "finite-strain models of the sensitivity table; no single setting reproduces the paper's surface, "
-                       "and the choice of large-strain model moves gamma by more than the paper's fitting error."
-                       if res_s[0] is not None else ""), "",
-             "Closest to the paper's surface on average: " + min(
-                 fits, key=lambda k: abs(np.log(fits[k]["paper_fit_mean_ratio"])))[0] + "/" + min(
-                 fits, key=lambda k: abs(np.log(fits[k]["paper_fit_mean_ratio"])))[1] + ".", "",
+             f"## Sensitivity at (E2/E1, R/2h1) = (18, 9) (paper's fit: gamma1 = {paper_18_9:.3f})", "",
+             table(sens_rows, ["variant", "gamma", "vs baseline", "DOFs", "film compression at the axis"]), "",
+             "## Verdict on the paper's gamma1 fit", "", verdict, "",
+             f"Closest to the paper's surface on average: {closest[0]}/{closest[1]}.", "",
              f"## Committed coefficients: {'/'.join(COMMITTED)}", "",
-             "The committed file uses the neo-Hookean film and plate with the exact sphere gap: at delta/(2h1) = 0.4 "
-             "the film is compressed by ~40 %, where small strain is not a valid model, and the exact gap is the "
-             "geometry a commercial code's analytic rigid sphere uses. Hencky (log strain, closest to a linear-elastic "
-             "material under NLGEOM) is in the sensitivity table; which hyperelastic law the paper's Abaqus material "
-             "amounts to is not stated, and the spread between the laws is itself a result.", "",
-             f"Written to `{coef_path}`.", ""]
-    for key, rows in residual_rows.items():
+             f"The committed file uses the {COMMITTED[0]} film and plate with the {COMMITTED[1]} gap: {strain_text}, "
+             "beyond the range of small strain, and the exact gap is the geometry a commercial code's analytic rigid "
+             "sphere uses. Which hyperelastic law the paper's Abaqus material amounts to is not stated; the spread "
+             "between the laws is itself a result.", "",
+             f"Written to `{coef_path}`; the package reads `{COMMITTED_FILE}` (replaced only by `--promote`).", ""]
+    for key, v in fits.items():
+        rows = [(f"{a:.3g}", f"{b:.3g}", f"{c:.6f}", f"{float(gamma1_formula(a, b, v['G'])):.6f}", f"{sd:.1e}",
+                 f"{float(gamma1_formula(a, b, PAPER_G)):.4f}",
+                 f"{100 * (c / float(gamma1_formula(a, b, PAPER_G)) - 1):+.1f} %")
+                for (a, b, c), sd in zip(v["data"], v["point_std"])]
         lines += [f"## Residuals, {key[0]}/{key[1]}", "",
-                  table(rows, ["E2/E1", "R/2h1", "gamma1 FEM", "our fit", "paper's fit", "FEM vs paper"]), ""]
-    (out / f"report{'_quick' if args.quick else ''}.md").write_text("\n".join(lines))
-    print("\n".join(lines[:40]))
-    print(f"wrote {out}/fig2.png, figA3.png, report, {coef_path}")
+                  table(rows, ["E2/E1", "R/2h1", "gamma1 FEM", "our fit", "std of our fit", "paper's fit",
+                               "FEM vs paper"]), ""]
+    return lines
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

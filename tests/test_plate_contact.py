@@ -197,3 +197,12 @@ def test_paper_gamma1_fit_is_discontinuous_at_its_clipping_rule_and_not_tending_
     assert float(gamma1_formula(100, 100, PAPER_G)) == pytest.approx(1.0605, abs=5e-4)
     assert gamma1(101, 101) == 1.0
     assert gamma1(6, 100) < 0.35 < gamma1(6, 2)
+
+
+def test_observed_order_recovers_a_known_power_law():
+    # f(h) = 1 + 0.3 h^1.7 sampled at h = 4, 2, 1: p = 1.7 exactly and the extrapolation is f(0) = 1
+    from verification.convergence import observed_order
+    f = [1 + 0.3 * h**1.7 for h in (4.0, 2.0, 1.0)]
+    c = observed_order(*f)
+    assert c["order"] == pytest.approx(1.7, rel=1e-12) and c["extrapolated"] == pytest.approx(1.0, rel=1e-12)
+    assert observed_order(1.0, 1.1, 1.05)["order"] is None     # oscillating: no order claimed
