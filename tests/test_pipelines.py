@@ -12,7 +12,7 @@ pytestmark = pytest.mark.fem
 
 def test_verify_fig4_quick(tmp_path):
     from verification.fig4 import main
-    main(["--quick", "--out", str(tmp_path)])
+    assert main(["--quick", "--out", str(tmp_path)]) == 0
     report = (tmp_path / "report.md").read_text()
     for section in ("## Verdict", "## FEM convergence", "## Which FEM depth", "## Outer radius"):
         assert section in report
@@ -25,7 +25,7 @@ def test_verify_fig4_quick(tmp_path):
 
 def test_calibrate_gamma_quick(tmp_path):
     from calibration.run import main
-    main(["--quick", "--out", str(tmp_path)])
+    assert main(["--quick", "--out", str(tmp_path)]) == 0
     report = (tmp_path / "report_quick.md").read_text()
     assert "## gamma1 fits" in report and "## Sensitivity" in report and "locking check" in report
     coeffs = json.loads((tmp_path / "gamma_coefficients_quick.json").read_text())

@@ -206,3 +206,4 @@ def test_observed_order_recovers_a_known_power_law():
     c = observed_order(*f)
     assert c["order"] == pytest.approx(1.7, rel=1e-12) and c["extrapolated"] == pytest.approx(1.0, rel=1e-12)
     assert observed_order(1.0, 1.1, 1.05)["order"] is None     # oscillating: no order claimed
+    assert observed_order(1.0, 1.01, 1.03)["extrapolated"] is None   # growing changes: no extrapolation

@@ -1,56 +1,128 @@
-"""`coatimpact`: the model's answer for one coated plate (`predict`) and an FEM check of it (`fem-check`)."""
+"""`coatimpact`: the model's answer for one coated plate (`predict`) and an FEM check of it (`fem-check`).
+
+Exit codes: 0 success (validity warnings printed on stderr as `warning: ...`); 2 bad input, an
+impossible prediction, (--strict) a validity warning, or an FEM setup error (e.g. a mesh too coarse
+for the contact); 1 an FEM step that did not converge. Errors are one line `coatimpact: error: ...`
+on stderr (--debug re-raises them with the traceback).
+"""
 from __future__ import annotations
 
 import argparse
 import sys
 
-from analytic.cli import add_case_arguments, predict_from_args, print_prediction
+from analytic.cli import Parser, add_case_arguments, error, parse, predict_from_args, print_prediction
+
+
+class FemChoices:
+    """The valid values of an fem.axisym tuple (KINEMATICS, GAPS), imported only when argparse checks them,
+    so that `coatimpact predict` does not need the FEM stack."""
+
+    def __init__(self, name: str):
+        self.name = name
+
+    def _values(self):
+        try:
+            import fem.axisym
+        except ImportError as exc:
+            raise FemStackMissing(f"fem-check needs the FEM stack (pip install 'coatimpact[fem]'): {exc}") from exc
+        return getattr(fem.axisym, self.name)
+
+    def __contains__(self, value):
+        return value in self._values()
+
+    def __iter__(self):
+        return iter(self._values())
+
+
+class FemStackMissing(RuntimeError):
+    pass
 
 
 def build_parser():
-    p = argparse.ArgumentParser(prog="coatimpact", description=__doc__)
+    p = Parser(prog="coatimpact", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
     add_case_arguments(sub.add_parser("predict", help="lambda, T, regime, d_m, F_m, t_t, e, r_R of both models"))
     q = sub.add_parser("fem-check", help="the prediction plus a dynamic FEM run at two resolutions (convergence pair)")
-    add_case_arguments(q)
+    # the FEM mesh and time step are sized from the deep model's d_m and t_t (fem.dynamic.theory_scales)
+    add_case_arguments(q, default_model="deep")
     q.add_argument("--resolution", choices=("quick", "default"), default="quick",
                    help="quick: h = 2h1/2.5 and 2h1/5 with t_t/100, t_t/200; default: 2h1/5, 2h1/10 with t_t/200, t_t/400")
-    q.add_argument("--kinematics", default="small", help="small, neo-hookean or hencky")
-    q.add_argument("--gap", default="paraboloid", help="paraboloid or sphere")
+    q.add_argument("--kinematics", choices=FemChoices("KINEMATICS"), default="small", metavar="{small,neo-hookean,hencky}",
+                   help="fem.axisym.KINEMATICS")
+    q.add_argument("--gap", choices=FemChoices("GAPS"), default="paraboloid", metavar="{paraboloid,sphere}",
+                   help="fem.axisym.GAPS")
+    q.add_argument("--debug", action="store_true", help="re-raise FEM errors with the traceback")
     return p
 
 
-def fem_check(case, resolution: str, kinematics: str, gap: str) -> list[dict]:
-    from fem.dynamic import DynamicSettings, solve_impact
+def fem_settings(case, resolution: str, kinematics: str, gap: str) -> list:
+    """The DynamicSettings of the convergence pair (coarse, fine)."""
+    from fem.dynamic import DynamicSettings
     t1 = case.film_thickness
     pairs = ((t1 / 2.5, 100), (t1 / 5, 200)) if resolution == "quick" else ((t1 / 5, 200), (t1 / 10, 400))
+    return [DynamicSettings(contact_size=h, steps_per_contact=n, kinematics=kinematics, gap=gap) for h, n in pairs]
+
+
+def fem_check(case, resolution: str, kinematics: str, gap: str) -> list[dict]:
+    """Run the pair; each run's scalars with h, n (steps per contact), its DynamicSettings, DOFs and outer radius."""
+    from fem.dynamic import solve_impact
     runs = []
-    for h, n in pairs:
-        run = solve_impact(case, DynamicSettings(contact_size=h, steps_per_contact=n, kinematics=kinematics, gap=gap))
-        runs.append(dict(h=h, n=n, **run.scalars, dofs=run.info["dofs"], outer_radius=run.info["outer_radius"]))
+    for s in fem_settings(case, resolution, kinematics, gap):
+        run = solve_impact(case, s)
+        runs.append(dict(h=s.contact_size, n=s.steps_per_contact, settings=run.settings, **run.scalars,
+                         dofs=run.info["dofs"], outer_radius=run.info["outer_radius"]))
     return runs
 
 
+def settings_text(s) -> str:
+    """The solver settings of a DynamicSettings as printed ('P2, penalty 100 E1'/h, HHT alpha = -0.05')."""
+    solver = "Schur" if s.use_schur else "Newton"
+    return (f"{s.kinematics} strain, {s.gap} gap, P{s.degree}, penalty {s.penalty_factor:g} E1'/h, "
+            f"HHT alpha = {s.alpha:g}, {solver} solver")
+
+
+def print_fem(r, runs):
+    s = runs[-1]["settings"]
+    print(f"\nFEM ({settings_text(s)}, outer radius {runs[0]['outer_radius'] * 1e3:.2f} mm); depth = sphere "
+          f"displacement - plate midplane deflection at the axis")
+    print(f"{'quantity':22s}" + "".join(f"{'h=%.3g mm, t_t/%d' % (x['h'] * 1e3, x['n']):>24s}" for x in runs)
+          + f"{'change':>10s}{'deep ODE':>14s}{'shallow ODE':>14s}")
+    for label, key, ode in (("d_m [m]", "max_depth_plate", "max_depth_ode"), ("F_m [N]", "max_force", "max_force_ode"),
+                            ("t_t [s]", "contact_duration", "contact_duration_ode"),
+                            ("e [-]", "restitution", "restitution_ode")):
+        a, b = runs[0][key], runs[1][key]
+        print(f"{label:22s}{a:24.4e}{b:24.4e}{100 * (b / a - 1):+9.2f}%{r['deep'][ode]:14.4e}{r['shallow'][ode]:14.4e}")
+    print(f"peak film strain {100 * runs[1]['max_film_strain']:.0f} %, energy drift "
+          f"{100 * runs[1]['energy_drift']:.3f} %, DOFs {runs[1]['dofs']}")
+
+
 def main(argv=None):
-    args = build_parser().parse_args(argv)
+    try:
+        args, code = parse(build_parser(), argv)
+    except FemStackMissing as exc:
+        error(exc)
+        return 2
+    if args is None:
+        return code
     case, r = predict_from_args(args)
     if case is None:
         return 2
     print_prediction(case, r)
     if args.command == "fem-check":
-        runs = fem_check(case, args.resolution, args.kinematics, args.gap)
-        print(f"\nFEM ({args.kinematics} strain, {args.gap} gap, P2, penalty 100 E1'/h, HHT alpha = -0.05, "
-              f"outer radius {runs[0]['outer_radius'] * 1e3:.2f} mm); depth = sphere displacement - plate midplane "
-              f"deflection at the axis")
-        print(f"{'quantity':22s}" + "".join(f"{'h=%.3g mm, t_t/%d' % (x['h'] * 1e3, x['n']):>24s}" for x in runs)
-              + f"{'change':>10s}{'deep ODE':>14s}{'shallow ODE':>14s}")
-        for label, key, ode in (("d_m [m]", "max_depth_plate", "max_depth_ode"), ("F_m [N]", "max_force", "max_force_ode"),
-                                ("t_t [s]", "contact_duration", "contact_duration_ode"),
-                                ("e [-]", "restitution", "restitution_ode")):
-            a, b = runs[0][key], runs[1][key]
-            print(f"{label:22s}{a:24.4e}{b:24.4e}{100 * (b / a - 1):+9.2f}%{r['deep'][ode]:14.4e}{r['shallow'][ode]:14.4e}")
-        print(f"peak film strain {100 * runs[1]['max_film_strain']:.0f} %, energy drift "
-              f"{100 * runs[1]['energy_drift']:.3f} %, DOFs {runs[1]['dofs']}")
+        from fem.static import ConvergenceError
+        try:
+            runs = fem_check(case, args.resolution, args.kinematics, args.gap)
+        except ConvergenceError as exc:
+            if args.debug:
+                raise
+            error(f"FEM did not converge: {exc}")
+            return 1
+        except ValueError as exc:
+            if args.debug:
+                raise
+            error(f"FEM setup: {exc}")
+            return 2
+        print_fem(r, runs)
     return 0
 
 

@@ -2,12 +2,15 @@
 the adaptive ODE reference, RK4 and the dynamic FEM, with the force histories (Fig. A5
 layout), the plate responses (Figs. 8, 9) and the impulse/restitution points (Figs. 7, 10).
 
-Each FEM case runs at two resolutions (contact element size and time step halved together)
-for the convergence evidence; the comparison uses the finer one. `--quick` halves both.
+Each FEM case runs at three resolutions (contact element size h, time step and penalty k = factor E1'/h
+refined together by 2) for the convergence evidence, reported with the observed order per quantity; the
+comparison uses the finest. `--quick` uses fewer time steps. The exit code is non-zero when any FEM run failed
+(the report is written from the runs that succeeded and lists the failed ones with their reasons).
 """
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from pathlib import Path
 
@@ -25,8 +28,11 @@ from analytic.ode import solve_reference, solve_rk4  # noqa: E402
 from analytic.plate import (bending_stiffness, dissipation_factor_eq19, time_scale,  # noqa: E402
                             velocity_for_dissipation_factor, zener_alpha_eq7)
 from analytic.table_a2 import TABLE_A2  # noqa: E402
+from fem.axisym import GAPS, KINEMATICS  # noqa: E402
 from fem.dynamic import DynamicSettings, depth_candidates  # noqa: E402
 from verification.store import write_group  # noqa: E402
+from verification.convergence import observed_order  # noqa: E402
+from verification.findings import write_findings  # noqa: E402
 from verification.sweep import SweepPoint, run_sweep  # noqa: E402
 
 FIG4_LAMBDAS = (0.1, 0.3, 0.6, 1.2)
@@ -50,8 +56,21 @@ def fig4_case(lam: float):
                  f"V0 recomputed to {v0:.3f} m/s (Eq. 19 gives {dissipation_factor_eq19(new):.4f})")
 
 
+#: Refinement ratio between the three resolutions (h, dt and the penalty all change by it).
+REFINEMENT = 2.0
+
+
 def resolutions(quick: bool):
-    return ((4e-5, 100), (2e-5, 200)) if quick else ((2e-5, 200), (1e-5, 400))
+    """(contact element size [m], time steps per theory t_t), coarse to fine."""
+    return ((4e-5, 50), (2e-5, 100), (1e-5, 200)) if quick else ((4e-5, 100), (2e-5, 200), (1e-5, 400))
+
+
+def describe(settings: DynamicSettings) -> str:
+    """The FEM model and discretisation of a run, read from its settings."""
+    outer = (f"outer radius {settings.outer_radius * 1e3:g} mm" if settings.outer_radius else
+             f"outer radius {settings.radius_safety:g} r_R (Eq. 38)")
+    return (f"{settings.kinematics}/{settings.gap}, P{settings.degree}, nodal penalty {settings.penalty_factor:g} E1'/h, "
+            f"HHT alpha = {settings.alpha:g}, {outer}")
 
 
 def theory(lam: float):
@@ -80,8 +99,8 @@ def main(argv=None):
     ap.add_argument("--out", default="results/fig4")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--kinematics", default="small", help="small (default), neo-hookean or hencky")
-    ap.add_argument("--gap", default="paraboloid", help="paraboloid (default) or sphere")
+    ap.add_argument("--kinematics", default="small", choices=KINEMATICS, help="film and plate kinematics")
+    ap.add_argument("--gap", default="paraboloid", choices=GAPS, help="sphere gap: paraboloid or exact sphere")
     args = ap.parse_args(argv)
     # a tail of one contact duration after separation shows the plate response (Fig. 9); the outer radius
     # 2 r_R keeps edge reflections out until about 2 t_t (checked against 4 r_R below)
@@ -101,7 +120,7 @@ def main(argv=None):
             points.append(SweepPoint(cases[lam], DynamicSettings(contact_size=h, steps_per_contact=n,
                                                                  probe_radii=PROBE_RADII, **model),
                                      f"lambda={lam} h={h} n={n}"))
-    h, n = res_pair[1]
+    h, n = res_pair[-1]
     points.append(SweepPoint(rigid, DynamicSettings(contact_size=h, steps_per_contact=n, fixed_bottom=True,
                                                     outer_radius=4e-3, **model), "rigid base (lambda -> 0)"))
     h, n = res_pair[0]
@@ -109,19 +128,20 @@ def main(argv=None):
                                                          probe_radii=PROBE_RADII, **model), "lambda=0.6 outer radius x2"))
     results = run_sweep(points, out / "runs", args.workers)
     by_label = {p.label: r for p, r in zip(points, results)}
-    missing = [p.label for p, r in zip(points, results) if r is None]
+    failures = list(getattr(results, "failures", [(p.label, "failed") for p, r in zip(points, results) if r is None]))
+    settings_fine = next(p.settings for p in points if p.label.startswith(f"lambda={FIG4_LAMBDAS[0]} "))
 
     th = {lam: theory(lam) for lam in FIG4_LAMBDAS}
     th0 = theory(0.0)
     h5 = out / "fig4.h5"
     lines = [f"# Fig. 4 verification ({'QUICK, coarse' if args.quick else 'default resolution'})", ""]
-    if missing:
-        lines += ["**FEM runs that failed (see the log): " + ", ".join(missing) + "**", ""]
+    if failures:
+        lines += ["**FEM runs that failed:**", ""] + [f"- {label}: {reason}" for label, reason in failures] + [""]
 
     # --- Fig. 4 and Fig. A5 -------------------------------------------------------------
     fig, axes = plt.subplots(2, 2, figsize=(10, 7.5))
     figF, axesF = plt.subplots(2, 2, figsize=(10, 7.5))
-    table_rows, conv_rows, ham_rows, depth_rows = [], [], [], []
+    table_rows, conv_rows, ham_rows, depth_rows, conv_changes = [], [], [], [], []
     fem_scalars = {}
     a5_panels = {0.3: (axesF.flat[1], "b"), 0.6: (axesF.flat[2], "c"), 1.2: (axesF.flat[3], "d")}  # paper's A5 layout
     for k, (lam, ax, tag) in enumerate(zip(FIG4_LAMBDAS, axes.flat, "abcd")):
@@ -131,8 +151,8 @@ def main(argv=None):
         ax.plot(T["rk4"].t[::25], T["rk4"].depth[::25], "s", ms=3, mfc="none", color="0.4", label="RK4 (dt = 0.01)")
         for n, label, ls in ORDERS:
             ax.plot(T["t"], T[f"ham{n}"], ls, label=label)
-        coarse = by_label.get(f"lambda={lam} h={res_pair[0][0]} n={res_pair[0][1]}")
-        fine = by_label.get(f"lambda={lam} h={res_pair[1][0]} n={res_pair[1][1]}")
+        levels = [by_label.get(f"lambda={lam} h={h_} n={n_}") for h_, n_ in res_pair]
+        fine = levels[-1]
         if fine is not None:
             tb, dd = fem_dimensionless(fine, case)
             ax.plot(tb, dd["depth_plate"], "r-", lw=1.4, label="FEM: s - U (compared)")
@@ -164,7 +184,8 @@ def main(argv=None):
             ham_rows.append((f"{lam}", label, f"{100 * err:.2f} %", f"{100 * bound:.1f} %",
                              "holds" if err < bound else "FAILS"))
         Tt, v0 = time_scale(case), case.impact_velocity
-        for name, res in (("FEM (coarse)", coarse), ("FEM (fine)", fine)):
+        for (h_, n_), res in zip(res_pair, levels):
+            name = f"FEM h = {h_ * 1e3:g} mm, t_t/{n_}"
             if res is not None:
                 s = res["scalars"]
                 row.append((name, s["max_depth_plate"] / (Tt * v0), s["contact_duration"] / Tt,
@@ -174,11 +195,14 @@ def main(argv=None):
                                f"{tt:.4f} ({rel(tt, R['contact_duration']):+.2f} %)",
                                f"{tc:.4f} ({rel(tc, R['compression_duration']):+.2f} %)",
                                "-" if np.isnan(e) else f"{e:.4f} ({rel(e, R['restitution']):+.2f} %)"))
-        if coarse is not None and fine is not None:
+        if all(res is not None for res in levels):
             for key in ("max_depth_plate", "contact_duration", "restitution", "max_force"):
-                a, b = coarse["scalars"][key], fine["scalars"][key]
-                conv_rows.append((f"{lam}", key, f"{a:.5g}", f"{b:.5g}", f"{100 * (b / a - 1):+.3f} %",
-                                  f"{b + (b - a) / 3:.5g}"))
+                vals = [res["scalars"][key] for res in levels]
+                c = observed_order(*vals, ratio=REFINEMENT)
+                conv_changes.append(abs(c["change"]))
+                conv_rows.append((f"{lam}", key, *(f"{v:.6g}" for v in vals), f"{100 * c['change']:+.3f} %",
+                                  "not monotone" if c["order"] is None else f"{c['order']:.2f}",
+                                  "-" if c["extrapolated"] is None else f"{c['extrapolated']:.6g}"))
             s = fine["scalars"]
             depth_rows.append((f"{lam}", *(f"{s['max_' + k] / (Tt * v0):.4f}" for k, _ in DEPTHS),
                                f"{R['max_depth']:.4f}", f"{100 * s['max_film_strain']:.0f} %"))
@@ -200,8 +224,9 @@ def main(argv=None):
         axF.plot(rb["t"] / time_scale(rigid), rb["contact_force"] / kf, "r-", lw=1.2, label="FEM, film on rigid base")
     axF.set(xlim=(0, th0["t"][-1]), xlabel=r"$\bar t$", ylabel=r"$\bar F$", title=r"(a) $\lambda$ = 0")
     axF.legend(fontsize=6.5)
-    evidence = (f"FEM h = {res_pair[1][0] * 1e3:g} mm, dt = t_t/{res_pair[1][1]}, penalty 100 E1'/h, HHT alpha = -0.05, "
-                f"{args.kinematics}/{args.gap};\nconvergence pair and Richardson estimates in report.md")
+    evidence = (f"FEM h = {res_pair[-1][0] * 1e3:g} mm, dt = t_t/{res_pair[-1][1]}, {describe(settings_fine)};\n"
+                f"convergence over h = " + " / ".join(f"{h_ * 1e3:g}" for h_, _ in res_pair)
+                + " mm (observed orders in report.md)")
     fig.suptitle("Fig. 4: contact depth; " + evidence, fontsize=8)
     figF.suptitle("Fig. A5 layout: contact force; " + evidence, fontsize=8)
     for f_, name in ((fig, "fig4"), (figF, "figA5_fem")):
@@ -226,7 +251,7 @@ def main(argv=None):
     ax[0].legend()
     # Fig. 8(b): plate-centre deflection U/(alpha m_s V0) against I(t) (Eq. 47)
     for lam in FIG4_LAMBDAS:
-        fine = by_label.get(f"lambda={lam} h={res_pair[1][0]} n={res_pair[1][1]}")
+        fine = by_label.get(f"lambda={lam} h={res_pair[-1][0]} n={res_pair[-1][1]}")
         if fine is None:
             continue
         case = cases[lam]
@@ -244,7 +269,7 @@ def main(argv=None):
     plt.close(fig)
 
     fig9_rows = []
-    fine = by_label.get(f"lambda=0.6 h={res_pair[1][0]} n={res_pair[1][1]}")
+    fine = by_label.get(f"lambda=0.6 h={res_pair[-1][0]} n={res_pair[-1][1]}")
     if fine is not None:
         case = cases[0.6]
         a, D, Tt = zener_alpha_eq7(case), bending_stiffness(case), time_scale(case)
@@ -272,7 +297,7 @@ def main(argv=None):
 
     from fem.dynamic import impact_mesh_settings
     from meshing.axisym import create_mesh, quality_summary, write_xdmf
-    ms06, outer06, _ = impact_mesh_settings(cases[0.6], DynamicSettings(contact_size=res_pair[1][0]))
+    ms06, outer06, _ = impact_mesh_settings(cases[0.6], DynamicSettings(contact_size=res_pair[-1][0]))
     md = create_mesh(cases[0.6].film_thickness, cases[0.6].plate_thickness, outer06, ms06)
     write_xdmf(md, out / "mesh_lambda0.6.xdmf")
     mq = quality_summary(md.mesh)
@@ -282,7 +307,6 @@ def main(argv=None):
                          ["| " + " | ".join(r) + " |" for r in rows])
 
     h_c, n_c = res_pair[0]
-    h_f, n_f = res_pair[1]
     verdict, dm_errs = [], []
     for key, label, ref_key in (("max_depth_plate", "d_m", "max_depth"), ("contact_duration", "t_t", "contact_duration"),
                                 ("restitution", "e", "restitution")):
@@ -296,8 +320,8 @@ def main(argv=None):
         verdict.append(f"- {label}: FEM vs the ODE (Eq. 15 with the paper's gamma) "
                        + ", ".join(f"{e:+.2f} % at lambda = {lam}" for lam, e in errs))
     lines += ["## Verdict", "",
-              "The FEM (fine resolution; its largest coarse-to-fine change is "
-              + (f"{max(abs(float(r[4].split()[0])) for r in conv_rows):.2f} %" if conv_rows else "not available")
+              "The FEM (finest resolution; its largest change from the middle resolution is "
+              + (f"{100 * max(conv_changes):.2f} %" if conv_changes else "not available")
               + ", see below) against the paper's theory:", ""] + verdict + [
               "", f"The maximum depth of the FEM differs from the theory by {min(dm_errs, default=float('nan')):+.1f} to "
               f"{max(dm_errs, default=float('nan')):+.1f} %. Peak film strains in these runs: "
@@ -307,10 +331,12 @@ def main(argv=None):
     lines += ["## Cases", ""] + [f"- lambda = {lam}: {notes[lam]}; gamma = {contact_gamma(cases[lam]):.4f} "
                                   f"(Eq. 63 at (18, 9)), T = {time_scale(cases[lam]) * 1e6:.4f} us" for lam in FIG4_LAMBDAS]
     lines += ["", "## FEM settings", "",
-              f"dolfinx, axisymmetric, P2, kinematics {args.kinematics}, gap {args.gap}, film bonded to the plate, plate bottom free, outer edge fixed, "
-              f"outer radius 2 r_R (Eq. 38, theory t_t), frictionless nodal penalty k = 100 E1'/h, HHT alpha = -0.05. "
-              f"Resolutions: coarse h = {h_c * 1e3:g} mm with dt = t_t/{n_c}; fine h = {h_f * 1e3:g} mm with "
-              f"dt = t_t/{n_f} (t_t of Eq. 36). Wall time {time.perf_counter() - t0:.0f} s.", "",
+              f"dolfinx, axisymmetric, {describe(settings_fine)} (theory t_t), film bonded to the plate, plate bottom "
+              f"free, outer edge fixed, frictionless contact. Resolutions: "
+              + "; ".join(f"h = {h_ * 1e3:g} mm with dt = t_t/{n_}" for h_, n_ in res_pair)
+              + f" (t_t of Eq. 36; penalty k = {settings_fine.penalty_factor:g} E1'/h follows h). "
+              f"Scalars (d_m, t_t, t_c, e, I_t) are read at the first separation. Wall time "
+              f"{time.perf_counter() - t0:.0f} s.", "", run_provenance(points, results), "",
               f"Fine mesh at lambda = 0.6 (`mesh_lambda0.6.xdmf`, opens in ParaView): {mq['cells']} triangles, edges "
               f"{mq['min_edge'] * 1e3:.4f}-{mq['max_edge'] * 1e3:.3f} mm, worst aspect {mq['worst_aspect']:.2f}, "
               f"outer radius {outer06 * 1e3:.1f} mm.", "",
@@ -318,8 +344,11 @@ def main(argv=None):
               "", table(table_rows, ["lambda", "method", "d_m", "t_t", "t_c", "e"]), "",
               "## The paper's HAM error claims on these cases (Sec. 3.1)", "",
               table(ham_rows, ["lambda", "order", "d_m error", "claimed bound", "verdict"]), "",
-              "## FEM convergence (coarse -> fine; Richardson estimate assuming 2nd order)", "",
-              table(conv_rows, ["lambda", "quantity", "coarse", "fine", "change", "Richardson"]), "",
+              f"## FEM convergence (three resolutions refined by {REFINEMENT:g}; observed order p = "
+              "log(|f1 - f2| / |f2 - f3|) / log 2; Richardson extrapolation with the observed p)", "",
+              table(conv_rows, ["lambda", "quantity", *(f"h = {h_ * 1e3:g} mm, t_t/{n_}" for h_, n_ in res_pair),
+                                "last change", "observed order", "Richardson"]), "",
+              "## Re-contact after the first separation", "", recontact_text(points, results), "",
               "## Which FEM depth is the theory's delta", "",
               "The theory's delta is the indentation in F = k delta^2 and, in Zener's Eq. (4), delta = x_s - U with U the "
               "plate (midplane) deflection at the impact centre. The FEM quantity with that definition is the sphere "
@@ -352,10 +381,47 @@ def main(argv=None):
                   f"e = {s['restitution']:.5f}; energy drift {100 * s['energy_drift']:.3f} %; peak film strain "
                   f"{100 * s['max_film_strain']:.0f} %.", ""]
     lines += ["## Outputs", "", "fig4.png, figA5_fem.png, fig7_8_10_fem.png, fig9.png, fig4.h5 (theory curves, FEM "
-              "histories, settings, provenance); FEM runs cached per case in runs_*/ (resumable).", ""]
+              "histories, settings, provenance); FEM runs cached per case in runs/ (resumable).", ""]
     (out / "report.md").write_text("\n".join(lines))
+    if not args.quick and args.kinematics == "small":
+        write_findings(out, f"Fig. 4 verification, {args.kinematics}/{args.gap} (results/fig4/report.md)",
+                       "make verify-fig4", [v[2:] for v in verdict] + [recontact_text(points, results)])
     print("\n".join(lines))
+    if failures:
+        print(f"verify-fig4: {len(failures)} FEM run(s) failed:\n"
+              + "\n".join(f"- {label}: {reason}" for label, reason in failures), file=sys.stderr)
+        return 1
+    return 0
+
+
+def run_provenance(points, results) -> str:
+    """Which runs were computed now and which were reused from the store, with their code revisions."""
+    reused = set(getattr(results, "reused", []))
+    revisions = getattr(results, "revisions", {})
+    computed = [p.label for p, r in zip(points, results) if r is not None and p.label not in reused]
+    text = f"Runs: {len(computed)} computed in this invocation"
+    if reused:
+        by_rev = {}
+        for label in reused:
+            by_rev.setdefault(revisions.get(label, "unknown"), []).append(label)
+        text += ", " + "; ".join(f"{len(v)} reused from the store (revision {k})" for k, v in by_rev.items())
+    return text + "."
+
+
+def recontact_text(points, results) -> str:
+    """The runs in which the sphere touched the plate again after the first separation (flagged by the FEM)."""
+    rows = [(p.label, r["scalars"]) for p, r in zip(points, results) if r is not None]
+    hit = [(label, s) for label, s in rows if s.get("recontact")]
+    if not any("recontact" in s for _, s in rows):
+        return "Not recorded by these runs."
+    if not hit:
+        return f"None of the {len(rows)} runs touches again after the first separation (within its tail)."
+    return (f"{len(hit)} of {len(rows)} runs touch again after the first separation (their scalars are read at the "
+            "first separation): " + "; ".join(
+                f"{label} at t = {s.get('time_recontact', float('nan')):.3e} s (e at separation "
+                f"{s['restitution']:.4f}, at the end of the run {s.get('restitution_end', float('nan')):.4f})"
+                for label, s in hit))
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -17,6 +17,7 @@ from analytic.ham import HAMSolution, power_series_coefficients, small_parameter
 from analytic.ode import solve_reference, solve_rk4  # noqa: E402
 from analytic.table_a2 import table_a2_check, table_a2_summary  # noqa: E402
 from verification.claims import claims, markdown_table, sweep  # noqa: E402
+from verification.findings import write_findings  # noqa: E402
 from verification.store import write_group  # noqa: E402
 
 ORDERS = ((0, "HAM 0th", ":"), (1, "HAM 1st", "--"), (2, "HAM 2nd", "-."))
@@ -154,6 +155,12 @@ def table_a2_markdown():
             f"{100 * t2['max_dev_gamma_one']:.4f} % with gamma = 1: {which}.\n\n" + "\n".join(lines) + "\n")
 
 
+def analytic_findings(rows) -> list[str]:
+    """One statement per claim with a verdict (the measured-only rows stay in claims.md)."""
+    return [f"{r['claim']} ({r['where']}; paper: {r['paper']}): ours {r['ours']} -> **{r['verdict']}**"
+            for r in rows if r["verdict"] in ("holds", "FAILS")]
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--out", default="results/analytic")
@@ -176,6 +183,7 @@ def main(argv=None):
                                    "Reference: adaptive DOP853 solution of Eq. (15) (rtol 1e-12) with event detection.\n\n"
                                    + markdown_table(rows))
     (out / "table_a2.md").write_text(table_a2_markdown())
+    write_findings(out, "Analytic claims (results/analytic/claims.md)", "make figures-analytic", analytic_findings(rows))
     print(markdown_table(rows))
     print(f"wrote figures, {h5}, claims.md and table_a2.md to {out}/")
 

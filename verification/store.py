@@ -1,8 +1,22 @@
-"""HDF5 results with provenance (inputs, settings, code revision, library versions, date)."""
+"""HDF5 results with provenance (inputs, settings, code revision and source hash, library versions, date).
+
+Besides `write_group` (one group of a shared results file), this module holds the run store used by the
+resumable sweeps (verification.sweep), usable by any sweep, static or dynamic:
+
+- `source_hash()`: sha256 of the solver sources (every .py file under analytic/, meshing/, fem/), the code
+  identity that goes into a run's cache key and into its provenance;
+- `write_record(path, arrays, attrs)`: one record per file, written to `<path stem>.tmp`, fsynced, then
+  renamed, with a content checksum attribute;
+- `read_record(path, expect)`: the record, or None and the reason (missing, unreadable, truncated, checksum
+  mismatch, incomplete, other inputs or other code).
+"""
 from __future__ import annotations
 
 import datetime as _dt
+import functools
+import hashlib
 import json
+import os
 import platform
 import subprocess
 from pathlib import Path
@@ -11,6 +25,10 @@ import h5py
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
+#: The packages whose source text identifies the solver code (the cache key of a run includes it).
+SOURCE_PACKAGES = ("analytic", "meshing", "fem")
+#: Attribute holding the content checksum of a record (see `content_checksum`).
+CHECKSUM_ATTR = "content_sha256"
 
 
 def code_revision() -> str:
@@ -22,6 +40,21 @@ def code_revision() -> str:
         return rev + ("+dirty" if dirty else "")
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
+
+
+@functools.cache
+def source_hash() -> str:
+    """sha256 (hex) over the path and text of every .py file under analytic/, meshing/ and fem/ of this
+    repository, in sorted path order. Computed once per process: any change to the solver code changes it."""
+    files = sorted(p.relative_to(REPO).as_posix() for pkg in SOURCE_PACKAGES for p in (REPO / pkg).rglob("*.py"))
+    if not files:
+        raise RuntimeError(f"no solver sources (*.py under {', '.join(SOURCE_PACKAGES)}) found in {REPO}")
+    h = hashlib.sha256()
+    for rel in files:
+        data = (REPO / rel).read_bytes()
+        h.update(f"{rel}\0{len(data)}\0".encode())
+        h.update(data)
+    return h.hexdigest()
 
 
 def library_versions() -> dict:
@@ -41,7 +74,8 @@ def library_versions() -> dict:
 
 
 def provenance(**extra) -> dict:
-    out = {"code_revision": code_revision(), "date": _dt.datetime.now(_dt.timezone.utc).isoformat(),
+    out = {"code_revision": code_revision(), "code_source_hash": source_hash(),
+           "date": _dt.datetime.now(_dt.timezone.utc).isoformat(),
            "host": platform.node(), **{f"version_{k}": v for k, v in library_versions().items()}}
     out.update(extra)
     return out
@@ -69,3 +103,146 @@ def write_group(path: str | Path, name: str, arrays: dict, attrs: dict, mode: st
             g.create_dataset(k, data=np.asarray(v))
         write_attrs(g, {**attrs, **provenance()})
         g.attrs["complete"] = True
+
+
+# --- the run store: one checksummed record per file -------------------------------------------------------
+
+def temporary_path(path: str | Path) -> Path:
+    """Where `write_record` writes before the rename (`case_x.h5` -> `case_x.tmp`); never read as a record."""
+    return Path(path).with_suffix(".tmp")
+
+
+def _canonical(v):
+    """A JSON-able, type-preserving form of an HDF5 attribute value (for the checksum)."""
+    if isinstance(v, np.ndarray):
+        return {"array": v.dtype.str, "shape": list(v.shape), "data": _canonical(v.ravel().tolist())}
+    if isinstance(v, np.generic):
+        return {"scalar": v.dtype.str, "value": _canonical(v.item())}
+    if isinstance(v, (list, tuple)):
+        return [_canonical(x) for x in v]
+    if isinstance(v, (bytes, bytearray)):
+        return {"bytes": bytes(v).hex()}
+    if isinstance(v, complex):
+        return {"complex": [v.real, v.imag]}
+    if v is None or isinstance(v, (str, bool, int, float)):
+        return v
+    return {"repr": repr(v)}
+
+
+def _checked_size(obj, what: str, max_bytes: int | None) -> None:
+    """Refuse to read an object whose declared size cannot fit in the file (a corrupt dataspace would
+    otherwise make h5py allocate it)."""
+    if max_bytes is None:
+        return
+    n = int(np.prod(obj.shape, dtype=np.float64)) * obj.dtype.itemsize if obj.shape is not None else 0
+    chunked = isinstance(obj, h5py.Dataset) and obj.chunks is not None
+    if n > (1000 * max_bytes if chunked else max_bytes):
+        raise ValueError(f"{what} declares {n} bytes in a file of {max_bytes} bytes")
+
+
+def _attrs_json(obj, max_bytes: int | None, skip: str | None = None) -> str:
+    out = {}
+    for k in sorted(obj.attrs.keys()):
+        if k == skip:
+            continue
+        _checked_size(obj.attrs.get_id(k), f"attribute {k!r}", max_bytes)
+        out[k] = _canonical(obj.attrs[k])
+    return json.dumps(out, sort_keys=True)
+
+
+def _members(obj) -> list[str]:
+    names: list[str] = []
+    obj.visit(names.append)
+    return sorted(names)
+
+
+def content_checksum(obj, max_bytes: int | None = None) -> str:
+    """sha256 (hex) over the names, dtypes, shapes and bytes of every dataset under `obj` (an open h5py File or
+    Group) and the JSON of every attribute except CHECKSUM_ATTR. `max_bytes` (the file size) bounds what is read."""
+    h = hashlib.sha256()
+
+    def add(tag: str, payload: bytes) -> None:
+        h.update(f"{tag}\0{len(payload)}\0".encode())
+        h.update(payload)
+
+    add("attrs", _attrs_json(obj, max_bytes, skip=CHECKSUM_ATTR).encode())
+    for name in _members(obj):
+        member = obj[name]
+        if isinstance(member, h5py.Dataset):
+            _checked_size(member, f"dataset {name!r}", max_bytes)
+            arr = np.asarray(member[()])
+            add("dataset", name.encode())
+            add("dtype", repr(arr.dtype.descr).encode())
+            add("shape", repr(arr.shape).encode())
+            add("data", json.dumps(_canonical(arr)).encode() if arr.dtype.kind == "O"
+                else np.ascontiguousarray(arr).tobytes())
+        else:
+            add("group", name.encode())
+        add("member attrs", _attrs_json(member, max_bytes).encode())
+    return h.hexdigest()
+
+
+def write_record(path: str | Path, arrays: dict, attrs: dict, complete: bool = True) -> Path:
+    """Write one record (datasets `arrays`, attributes `attrs` as by write_attrs, `complete`, and the content
+    checksum) to `temporary_path(path)`, fsync it and rename it to `path`. An interrupted write leaves at most the
+    temporary file (removed here on an exception), never a `path` that read_record would accept."""
+    path = Path(path)
+    tmp = temporary_path(path)
+    try:
+        with h5py.File(tmp, "w") as f:
+            for k, v in arrays.items():
+                f.create_dataset(k, data=np.asarray(v))
+            write_attrs(f, attrs)
+            f.attrs["complete"] = bool(complete)
+            f.attrs[CHECKSUM_ATTR] = content_checksum(f)
+        fd = os.open(tmp, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return path
+
+
+def _decoded(v):
+    if isinstance(v, str) and v[:1] in "{[":
+        try:
+            return json.loads(v)
+        except json.JSONDecodeError:
+            pass
+    return v
+
+
+def read_record(path: str | Path, expect: dict | None = None) -> tuple[dict | None, str]:
+    """(record, "ok") or (None, reason). The record maps dataset names to arrays and attribute names to values
+    (JSON attributes decoded). Refused: a missing, unreadable or truncated file, a missing or wrong checksum, an
+    incomplete record (complete = False) or one whose attributes differ from `expect` (e.g. key, source hash)."""
+    path = Path(path)
+    if not path.is_file():
+        return None, "no file"
+    try:
+        size = path.stat().st_size
+        with h5py.File(path, "r") as f:
+            stored = f.attrs.get(CHECKSUM_ATTR)
+            if stored is None:
+                return None, "no content checksum (written by older code, or damaged)"
+            if isinstance(stored, bytes):
+                stored = stored.decode("ascii", "replace")
+            if content_checksum(f, max_bytes=size) != stored:
+                return None, "content checksum mismatch (corrupt or modified file)"
+            if not bool(f.attrs.get("complete", False)):
+                return None, "incomplete record (complete = False)"
+            for k, want in (expect or {}).items():
+                got = f.attrs.get(k)
+                if got != want:
+                    return None, f"{k} differs (file {str(got)[:16]}..., expected {str(want)[:16]}...)"
+            out = {name: f[name][()] for name in _members(f) if isinstance(f[name], h5py.Dataset)}
+            for k in f.attrs.keys():
+                if k != CHECKSUM_ATTR:
+                    out[k] = _decoded(f.attrs[k])
+            return out, "ok"
+    except Exception as exc:  # any failure to read a damaged file means: redo it (the reason is reported)
+        return None, f"unreadable ({type(exc).__name__}: {str(exc).strip().splitlines()[0][:200] if str(exc).strip() else ''})"

@@ -1,0 +1,63 @@
+"""What the project found, as computed statements: each job writes `findings.json` beside its report, and the
+README's "What we found" section is rendered from those files (`make readme-findings`), never typed.
+
+A findings file holds the job's name, the command that made it, its provenance (code revision, date) and a
+list of one-line markdown statements built from the same numbers as the job's report.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from verification.store import provenance
+
+START, END = "<!-- findings:start -->", "<!-- findings:end -->"
+
+#: The jobs whose findings the README shows, in order: (folder under results/, make target).
+SOURCES = (("analytic", "make figures-analytic"), ("calibration", "make calibrate-gamma"), ("fig4", "make verify-fig4"))
+
+
+def write_findings(out: str | Path, job: str, command: str, statements: list[str]) -> Path:
+    """Write `<out>/findings.json` for one job."""
+    path = Path(out) / "findings.json"
+    prov = provenance()
+    path.write_text(json.dumps(dict(job=job, command=command, statements=list(statements),
+                                    code_revision=prov["code_revision"], date=prov["date"]), indent=1) + "\n")
+    return path
+
+
+def render(results: str | Path = "results") -> str:
+    """The README section: every available findings file, with where it came from."""
+    lines = [START, ""]
+    for folder, command in SOURCES:
+        path = Path(results) / folder / "findings.json"
+        if not path.exists():
+            lines += [f"*`{command}`: not run yet (no `{path}`).*", ""]
+            continue
+        f = json.loads(path.read_text())
+        lines += [f"**{f['job']}** (`{f['command']}`, revision {f['code_revision'][:12]}, {f['date'][:10]}):", ""]
+        lines += [f"- {s}" for s in f["statements"]] + [""]
+    return "\n".join(lines + [END])
+
+
+def replace_section(text: str, section: str) -> str:
+    if START not in text or END not in text:
+        raise ValueError(f"the README has no findings markers {START} ... {END}")
+    a, b = text.index(START), text.index(END) + len(END)
+    return text[:a] + section + text[b:]
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--results", default="results")
+    ap.add_argument("--readme", default="README.md")
+    args = ap.parse_args(argv)
+    readme = Path(args.readme)
+    readme.write_text(replace_section(readme.read_text(), render(args.results)))
+    print(f"updated the findings section of {readme} from {args.results}/*/findings.json")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
