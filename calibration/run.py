@@ -24,6 +24,7 @@ from calibration.cases import (DEPTH_RATIO, FIG2_PAIRS, FILM_MODULUS, FILM_THICK
 from calibration.fit import fit_gamma1, fit_gamma2
 from verification.claims import approach_to_one
 from verification.convergence import observed_order
+from verification.findings import write_findings
 from verification.sweep import SweepPoint, run_sweep
 from fem.static import StaticSettings
 from verification.store import provenance
@@ -274,6 +275,9 @@ def main(argv=None):
     if failures:
         lines[2:2] = ["**FEM cases that failed (the fits use the others):**", ""] + failures + [""]
     (out / f"report{'_quick' if args.quick else ''}.md").write_text("\n".join(lines))
+    if not args.quick:
+        write_findings(out, "gamma recalibration (results/calibration/report.md)", "make calibrate-gamma",
+                       calibration_findings(fits, fit2, sweeps))
     print("\n".join(lines[:40]))
     print(f"wrote {out}/fig2.png, figA3.png, report, {coef_path}")
     if failures:
@@ -289,6 +293,26 @@ def main(argv=None):
         shutil.copyfile(coef_path, COMMITTED_FILE)
         print(f"promoted {coef_path} -> {COMMITTED_FILE}")
     return 0
+
+
+def calibration_findings(fits, fit2, sweeps) -> list[str]:
+    """The calibration's headline numbers, from the runs."""
+    pts_s, res_s = sweeps[("sensitivity",)]
+    paper = float(gamma1(18, 9))
+    at = ", ".join(f"{r['gamma_final']:.3f} ({p.label.replace('kinematics ', '')})" for p, r in zip(pts_s, res_s)
+                   if r is not None and (p is pts_s[0] or p.label.startswith("kinematics ")))
+    out = [f"Static FEM gamma at (E2/E1, R/2h1) = (18, 9): {at}; the paper's Eq. (63): {paper:.3f}."]
+    for k, v in fits.items():
+        out.append(f"{k[0]}/{k[1]}: our gamma1 is on average {v['paper_fit_mean_ratio']:.3f} x the paper's fit "
+                   f"(max deviation {100 * v['paper_fit_max_dev']:.1f} %); the paper's fit scores COD "
+                   f"{v['paper_fit_cod']:.3f} on our {v['points']} points (its own: 0.9965), our refit {v['cod']:.4f}"
+                   + ("; within the paper's fitting error" if v["reproduces_paper"] else "; beyond the paper's fitting error")
+                   + ".")
+    c = fits[COMMITTED]
+    out.append(f"Eq. (63) is ill-conditioned: cond(J) = {c['cond']:.1e}, and G printed to 5 significant figures moves "
+               f"gamma1 by up to {100 * c['rounding_5_significant']:.1f} % ({COMMITTED[0]}/{COMMITTED[1]} fit).")
+    out.append(f"gamma2 (Eq. 64) refit: COD {fit2['cod']:.5f} (paper: 0.9999).")
+    return out
 
 
 def report(quick, out, sweeps, fits, g2_data, fit2, coef_path, wall_time) -> list[str]:
