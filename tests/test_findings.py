@@ -42,3 +42,15 @@ def test_readme_findings_section_has_no_hand_typed_lines():
     body = readme_section().split("\n")[1:-1]
     for line in filter(None, (x.strip() for x in body)):
         assert re.match(r"^(- |\*\*.+\*\* \(`make |\*`make )", line), line
+
+
+@pytest.mark.fem
+@pytest.mark.full
+def test_readme_fig4_findings_match_a_fresh_default_run(tmp_path):
+    # make test-full: rerun verify-fig4 at the default resolution; its statements must stand in the README
+    from verification.fig4 import main
+    assert main(["--out", str(tmp_path)]) == 0
+    statements = json.loads((tmp_path / "findings.json").read_text())["statements"]
+    section = readme_section()
+    missing = [s for s in statements if f"- {s}" not in section]
+    assert not missing, "README fig4 findings are stale (make verify-fig4 readme-findings): " + "; ".join(missing[:3])

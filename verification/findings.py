@@ -27,6 +27,11 @@ def write_findings(out: str | Path, job: str, command: str, statements: list[str
     return path
 
 
+def short_revision(revision: str) -> str:
+    """The first 12 hex digits of a revision, keeping a '+dirty' mark."""
+    return revision[:12] + ("+dirty" if revision.endswith("+dirty") else "")
+
+
 def render(results: str | Path = "results") -> str:
     """The README section: every available findings file, with where it came from."""
     lines = [START, ""]
@@ -36,7 +41,7 @@ def render(results: str | Path = "results") -> str:
             lines += [f"*`{command}`: not run yet (no `{path}`).*", ""]
             continue
         f = json.loads(path.read_text())
-        lines += [f"**{f['job']}** (`{f['command']}`, revision {f['code_revision'][:12]}, {f['date'][:10]}):", ""]
+        lines += [f"**{f['job']}** (`{f['command']}`, revision {short_revision(f['code_revision'])}, {f['date'][:10]}):", ""]
         lines += [f"- {s}" for s in f["statements"]] + [""]
     return "\n".join(lines + [END])
 
