@@ -1,11 +1,18 @@
-"""`coatimpact predict`: the model's answer for one coated plate (SI units)."""
+"""`coatimpact predict`: the model's answer for one coated plate (SI units).
+
+Exit codes: 0 success (validity warnings printed on stderr as `warning: ...`), 2 bad input,
+an impossible prediction, or (with --strict) any validity warning: one line
+`coatimpact: error: ...` on stderr.
+"""
 from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 
-from .case import CoatedPlateCase
+from .case import CoatedPlateCase, check_poisson, check_positive
 from .model import predict
+from .validity import MODELS
 
 
 CASE_ARGUMENTS = (
@@ -17,11 +24,42 @@ CASE_ARGUMENTS = (
 )
 
 
-def add_case_arguments(parser):
-    """The CoatedPlateCase fields as required SI-unit options (plus an optional gamma override)."""
+class Parser(argparse.ArgumentParser):
+    """argparse with a one-line error: `coatimpact: error: <message> (see `<prog> --help`)`, exit 2."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog.split()[0]}: error: {message} (see `{self.prog} --help`)\n")
+
+
+def _option_type(field: str, check):
+    """An argparse type: float(text), then the CoatedPlateCase check of `field` (case.check_positive/check_poisson)."""
+    def parse(text):
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{field} must be a number, got {text!r}") from None
+        try:
+            check(field, value)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+        return value
+    parse.__name__ = field
+    return parse
+
+
+def add_case_arguments(parser, default_model: str = "auto"):
+    """The CoatedPlateCase fields as required SI-unit options, the gamma override, --strict and --model."""
     for flag, text in CASE_ARGUMENTS:
-        parser.add_argument(flag, type=float, required=True, help=text)
-    parser.add_argument("--gamma", type=float, default=None, help="override gamma of Eq. (2)")
+        field = flag[2:].replace("-", "_")
+        check = check_poisson if field.endswith("poisson_ratio") else check_positive
+        parser.add_argument(flag, type=_option_type(field, check), required=True, help=text)
+    parser.add_argument("--gamma", type=_option_type("gamma", check_positive), default=None,
+                        help="override gamma of Eq. (2) (then Eqs. 63, 64 are not used)")
+    parser.add_argument("--strict", action="store_true",
+                        help="treat a validity warning (outside the model's validity domain) as an error (exit 2)")
+    parser.add_argument("--model", choices=("auto", *MODELS), default=default_model,
+                        help="the model whose numbers are used, for the validity checks: auto = the one that applies "
+                             f"(V0 against V_cr, Eq. 61) (default: {default_model})")
 
 
 def case_from_args(args) -> CoatedPlateCase:
@@ -30,7 +68,7 @@ def case_from_args(args) -> CoatedPlateCase:
 
 
 def build_parser():
-    p = argparse.ArgumentParser(prog="coatimpact", description=__doc__)
+    p = Parser(prog="coatimpact", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
     add_case_arguments(sub.add_parser("predict", help="lambda, T, regime, d_m, F_m, t_t, e, r_R of both models"))
     return p
@@ -38,9 +76,15 @@ def build_parser():
 
 def print_prediction(case, r):
     print(f"gamma = {r['gamma']:.4f}   alpha = {r['alpha']:.4e} s/kg   D = {r['bending_stiffness']:.4e} N m")
+    print(f"gamma source: {r['gamma_source']['text']}")
     print(f"critical depth delta_cr = {r['critical_depth']:.4e} m   critical velocity V_cr = {r['critical_velocity']:.4e} m/s")
-    print(f"regime: {r['regime']} (V0 = {case.impact_velocity:g} m/s)")
-    print(f"{'quantity':28s}{'deep (Eq. 2)':>16s}{'shallow (Hertz)':>18s}")
+    other = "shallow" if r["regime"] == "deep" else "deep"
+    sign = ">" if r["regime"] == "deep" else "<="
+    print(f"regime: {r['regime']} (V0 = {case.impact_velocity:g} m/s {sign} V_cr): the {r['regime']} column applies, "
+          f"the {other} column (*) is outside its regime")
+    heads = {"deep": "deep (Eq. 2)", "shallow": "shallow (Hertz)"}
+    heads[other] += " *"
+    print(f"{'quantity':28s}{heads['deep']:>16s}{heads['shallow']:>18s}")
     rows = [("lambda [-]", "lam"), ("T [s]", "T"), ("d_m fit [m]", "max_depth_fit"), ("d_m ODE [m]", "max_depth_ode"),
             ("F_m fit [N]", "max_force_fit"), ("F_m ODE [N]", "max_force_ode"),
             ("t_t fit [s]", "contact_duration_fit"), ("t_t ODE [s]", "contact_duration_ode"),
@@ -49,18 +93,48 @@ def print_prediction(case, r):
         print(f"{label:28s}{r['deep'][key]:16.4e}{r['shallow'][key]:18.4e}")
 
 
+def one_line(text) -> str:
+    return " ".join(str(text).split())
+
+
+def error(message) -> None:
+    """The CLI's error line on stderr."""
+    print(f"coatimpact: error: {one_line(message)}", file=sys.stderr)
+
+
 def predict_from_args(args):
-    """(case, prediction), or (None, None) after printing the error for bad input."""
+    """(case, prediction), or (None, None) after printing the error for bad input, an impossible
+    prediction or (--strict) a validity warning. Warnings are printed one line each on stderr."""
     try:
         case = case_from_args(args)
-        return case, predict(case)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            r = predict(case, strict=getattr(args, "strict", False), model=getattr(args, "model", "auto"))
     except ValueError as exc:
-        print(f"coatimpact: error: {exc}", file=sys.stderr)
+        error(exc)
         return None, None
+    seen = set()
+    for w in caught:
+        text = one_line(w.message)
+        if text not in seen:
+            seen.add(text)
+            print(f"warning: {text}", file=sys.stderr)
+    return case, r
+
+
+def parse(parser, argv):
+    """parser.parse_args(argv), or the exit code of argparse's own exit (bad option: 2, --help: 0)."""
+    try:
+        return parser.parse_args(argv), None
+    except SystemExit as exc:
+        return None, exc.code if isinstance(exc.code, int) else 2
 
 
 def main(argv=None):
-    case, r = predict_from_args(build_parser().parse_args(argv))
+    args, code = parse(build_parser(), argv)
+    if args is None:
+        return code
+    case, r = predict_from_args(args)
     if case is None:
         return 2
     print_prediction(case, r)

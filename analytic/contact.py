@@ -22,6 +22,9 @@ PAPER_G = (5.9798, -283.54876, -4.60697, 283.17337, -0.41051, -0.00146)
 #: Fitted range of Eq. (63) (Appendix A1): E2/E1 in [6, 100], R/(2h1) in [2, 100].
 MODULUS_RATIO_RANGE = (6.0, 100.0)
 RADIUS_RATIO_RANGE = (2.0, 100.0)
+#: Calibrated Poisson's ratio ranges of gamma2 (Eq. 64) when the coefficient file does not state them.
+DEFAULT_NU1_RANGE = (0.0, 0.49)
+DEFAULT_NU2_RANGE = (0.1, 0.45)
 #: The Poisson's ratio that defines gamma2 = 1 (Appendix A2).
 REFERENCE_POISSON = 0.21
 
@@ -72,18 +75,19 @@ def gamma1(modulus_ratio, radius_ratio, coefficients=PAPER_G, warn=True):
     - both ratios > 100: gamma1 = 1;
     - one ratio > 100: that ratio is taken as 100.
     Below the fitted range (E2/E1 < 6 or R/(2h1) < 2) the formula is extrapolated
-    and a warning names the parameter and the range.
+    and (warn=True) a ValidityWarning names the parameter and the range. `contact_gamma`
+    passes warn=False: `analytic.validity.check_case` reports the ranges of a case once.
     """
     x = np.asarray(modulus_ratio, dtype=float)
     y = np.asarray(radius_ratio, dtype=float)
     if np.any(x <= 0) or np.any(y <= 0):
         raise ValueError("modulus_ratio E2/E1 and radius_ratio R/(2h1) must be > 0")
-    if warn and np.any(x < MODULUS_RATIO_RANGE[0]):
-        warnings.warn(f"E2/E1 = {np.min(x):g} is below the fitted range [6, 100] of Eq. (63); extrapolating",
-                      stacklevel=2)
-    if warn and np.any(y < RADIUS_RATIO_RANGE[0]):
-        warnings.warn(f"R/(2h1) = {np.min(y):g} is below the fitted range [2, 100] of Eq. (63); extrapolating",
-                      stacklevel=2)
+    if warn:
+        from .validity import ValidityWarning
+        for name, v, rng in (("E2/E1", x, MODULUS_RATIO_RANGE), ("R/(2h1)", y, RADIUS_RATIO_RANGE)):
+            if np.any(v < rng[0]):
+                warnings.warn(ValidityWarning(name, np.min(v), rng, "deep", "fitted range of gamma1, Eq. (63)",
+                                              "Eq. (63) extrapolated"), stacklevel=2)
     both = (x > 100.0) & (y > 100.0)
     value = gamma1_formula(np.minimum(x, 100.0), np.minimum(y, 100.0), coefficients)
     value = np.where(both, 1.0, value)
@@ -101,13 +105,23 @@ def gamma2_formula(nu1, nu2, g):
     return num / den
 
 
+def coefficients_path(path: str | os.PathLike | None = None) -> Path:
+    """Where the coefficient file is looked up: `path`, else $COATIMPACT_GAMMA_COEFFICIENTS, else the package data."""
+    return Path(path or os.environ.get("COATIMPACT_GAMMA_COEFFICIENTS", DEFAULT_COEFFICIENTS))
+
+
+def gamma2_ranges(data: dict) -> tuple[tuple[float, float], tuple[float, float]]:
+    """(nu1_range, nu2_range) on which g1..g10 of Eq. (64) were calibrated (from the coefficient file)."""
+    return tuple(data.get("nu1_range", DEFAULT_NU1_RANGE)), tuple(data.get("nu2_range", DEFAULT_NU2_RANGE))
+
+
 def load_coefficients(path: str | os.PathLike | None = None) -> dict | None:
     """The calibration's coefficient file (JSON), or None if it does not exist.
 
     Looked up at `path`, else $COATIMPACT_GAMMA_COEFFICIENTS, else
     analytic/data/gamma_coefficients.json (package data).
     """
-    p = Path(path or os.environ.get("COATIMPACT_GAMMA_COEFFICIENTS", DEFAULT_COEFFICIENTS))
+    p = coefficients_path(path)
     if not p.exists():
         return None
     with open(p) as fh:
@@ -117,7 +131,7 @@ def load_coefficients(path: str | os.PathLike | None = None) -> dict | None:
     return data
 
 
-def gamma2(nu1, nu2, coefficients: dict | None = None, path=None):
+def gamma2(nu1, nu2, coefficients: dict | None = None, path=None, warn=True):
     """gamma2(nu1, nu2), Eq. (64).
 
     g1..g10 are missing from the paper's text (ERRATA): they come from the
@@ -136,11 +150,13 @@ def gamma2(nu1, nu2, coefficients: dict | None = None, path=None):
             f"gamma2 at nu1={nu1}, nu2={nu2} needs g1..g10 of Eq. (64), which the paper does not print and "
             "no calibration file exists yet (run `make calibrate-gamma`); only nu1 = nu2 = 0.21 is defined, "
             "or pass gamma explicitly (CoatedPlateCase(gamma=...))")
-    for name, value, (lo, hi) in (("nu1", nu1, data.get("nu1_range", (0.0, 0.49))),
-                                  ("nu2", nu2, data.get("nu2_range", (0.1, 0.45)))):
-        if np.any(np.asarray(value) < lo) or np.any(np.asarray(value) > hi):
-            warnings.warn(f"{name} = {value} outside the calibrated range [{lo}, {hi}] of Eq. (64); "
-                          "extrapolating", stacklevel=2)
+    for name, value, (lo, hi) in zip(("nu1", "nu2"), (nu1, nu2), gamma2_ranges(data)):
+        v = np.asarray(value, dtype=float)
+        if warn and (np.any(v < lo) or np.any(v > hi)):
+            from .validity import ValidityWarning
+            worst = float(np.min(v)) if np.any(v < lo) else float(np.max(v))
+            warnings.warn(ValidityWarning(name, worst, (lo, hi), "deep", "calibrated range of gamma2, Eq. (64)",
+                                          "Eq. (64) extrapolated"), stacklevel=2)
     # normalised so that gamma2(0.21, 0.21) = 1 exactly, as Appendix A2 defines it
     value = gamma2_formula(nu1, nu2, data["g"]) / gamma2_formula(REFERENCE_POISSON, REFERENCE_POISSON, data["g"])
     return float(value) if np.ndim(value) == 0 else value
@@ -150,7 +166,37 @@ def contact_gamma(case: CoatedPlateCase) -> float:
     """gamma = gamma1 gamma2 (Eq. 3), or the case's explicit gamma."""
     if case.gamma is not None:
         return case.gamma
-    return gamma1(case.modulus_ratio, case.radius_ratio) * gamma2(case.film_poisson_ratio, case.plate_poisson_ratio)
+    return (gamma1(case.modulus_ratio, case.radius_ratio, warn=False)
+            * gamma2(case.film_poisson_ratio, case.plate_poisson_ratio, warn=False))
+
+
+def gamma_source(case: CoatedPlateCase) -> dict:
+    """Where gamma = gamma1 gamma2 (Eq. 3) of `contact_gamma(case)` comes from.
+
+    Keys: gamma, override (bool), gamma1 and gamma2 (dicts with value, source and, for a
+    coefficient file, path and code_revision; None when gamma is given explicitly), text (one line).
+    gamma1 is always Eq. (63) with the paper's G1..G6 (PAPER_G, Appendix A2); the refitted G of
+    the coefficient file is not used for it. gamma2 (Eq. 64) comes from the coefficient file, or is
+    1 by definition at nu1 = nu2 = 0.21 when there is none.
+    """
+    if case.gamma is not None:
+        return dict(gamma=case.gamma, override=True, gamma1=None, gamma2=None,
+                    text=f"gamma = {case.gamma:.4f} given explicitly (--gamma); Eqs. (63), (64) not used")
+    g1 = gamma1(case.modulus_ratio, case.radius_ratio, warn=False)
+    g2 = gamma2(case.film_poisson_ratio, case.plate_poisson_ratio, warn=False)
+    s1 = dict(value=g1, source="paper", equation="Eq. (63)", coefficients=PAPER_G,
+              text=f"gamma1 = {g1:.4f} from Eq. (63) with the paper's G1..G6 (Appendix A2)")
+    path = coefficients_path()
+    data = load_coefficients()
+    if data is None:
+        s2 = dict(value=g2, source="definition", path=None, code_revision=None,
+                  text=f"gamma2 = {g2:.4f} by definition at nu1 = nu2 = {REFERENCE_POISSON} (Appendix A2; "
+                       f"no coefficient file at {path})")
+    else:
+        rev = data.get("provenance", {}).get("code_revision")
+        s2 = dict(value=g2, source="calibration file", path=str(path.resolve()), code_revision=rev,
+                  text=f"gamma2 = {g2:.4f} from Eq. (64) with g1..g10 of {path.resolve()} (code_revision {rev})")
+    return dict(gamma=g1 * g2, override=False, gamma1=s1, gamma2=s2, text=f"{s1['text']}; {s2['text']}")
 
 
 def constrained_modulus_factor(nu1: float) -> float:

@@ -2,23 +2,32 @@
 from __future__ import annotations
 
 from .case import CoatedPlateCase
-from .contact import contact_gamma, deep_stiffness, hertz_stiffness
+from .contact import contact_gamma, deep_stiffness, gamma_source, hertz_stiffness
 from .critical import critical_depth, critical_velocity_eq61
 from .fits import (contact_duration_eq36, max_depth_eq23, restitution_eq55, shallow_contact_duration,
                    shallow_max_depth, shallow_restitution)
 from .ode import DEEP, SHALLOW, solve_reference
 from .plate import (bending_stiffness, dissipation_factor, shallow_dissipation_factor, shallow_time_scale,
                     time_scale, zener_alpha_eq7)
+from .validity import check_prediction, issue, resolve_model
 from .waves import minimum_plate_radii
 
 
-def predict(case: CoatedPlateCase) -> dict:
+def predict(case: CoatedPlateCase, strict: bool = False, model: str = "auto") -> dict:
     """lambda, T, regime, and d_m, F_m, t_t, e, r_R of both models, in SI units.
 
     'fit' values use the closed fits (Eqs. 23, 36, 55 and Table 1); 'ode' values
-    the adaptive solution of the dimensionless ODE.
+    the adaptive solution of the dimensionless ODE (Eq. 15 deep, Eq. 10 shallow).
+    r['regime'] is the model that applies (V0 against V_cr, Eq. 61); both are kept.
+
+    Validity (analytic.validity): r['validity'] lists the ValidityWarning findings for the
+    model whose numbers are used (`model`: 'auto' = the one that applies, 'deep', 'shallow');
+    each is issued with warnings.warn, or with strict=True the first raises ValidityError
+    (a ValueError). A deep d_m >= 2h1 always raises ValidityError. r['gamma_source'] says
+    where gamma1 and gamma2 came from (analytic.contact.gamma_source).
     """
     v0 = case.require_velocity()
+    resolve_model(model, "deep")  # validates `model` before any work
     g = contact_gamma(case)
     out = dict(gamma=g, alpha=zener_alpha_eq7(case), bending_stiffness=bending_stiffness(case),
                critical_depth=critical_depth(case), critical_velocity=critical_velocity_eq61(case))
@@ -32,7 +41,8 @@ def predict(case: CoatedPlateCase) -> dict:
     }
     for name, m in models.items():
         lam, T = m["lam"], m["T"]
-        sol = solve_reference(lam, m["n"])
+        # t_t grows like lambda^1.2 for large lambda (t_t = 162 at lambda = 15.8): room to separate
+        sol = solve_reference(lam, m["n"], t_max=200.0 * max(1.0, lam) ** 1.5)
         dm_fit = float(m["fit_dm"](lam)) * T * v0
         tt_fit = float(m["fit_tt"](lam)) * T
         out[name] = dict(
@@ -43,4 +53,8 @@ def predict(case: CoatedPlateCase) -> dict:
             restitution_fit=float(m["fit_e"](lam)), restitution_ode=sol.restitution,
             rayleigh_radius=minimum_plate_radii(case, sol.contact_duration * T)["r_R"],
         )
+    out["gamma_source"] = gamma_source(case)
+    out["validity_model"] = resolve_model(model, out["regime"])
+    out["validity"] = check_prediction(case, out, model)
+    issue(out["validity"], strict=strict, stacklevel=2)
     return out

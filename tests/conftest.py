@@ -9,3 +9,13 @@ LAMBDA06_OPTIONS = ["--sphere-radius", "0.9e-3", "--sphere-density", "2500", "--
                     "--film-youngs-modulus", "4e9", "--film-poisson-ratio", "0.21", "--film-density", "1200",
                     "--plate-thickness", "6e-4", "--plate-youngs-modulus", "72e9", "--plate-poisson-ratio", "0.21",
                     "--plate-density", "2500", "--impact-velocity", "54.398"]
+
+
+#: Examples tried by the property tests (tests/test_properties.py), printed at the end of the run.
+HYPOTHESIS_COUNTS = {"valid": 0, "invalid": 0}
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    if any(HYPOTHESIS_COUNTS.values()):
+        terminalreporter.write_line(f"hypothesis: {HYPOTHESIS_COUNTS['valid']} valid cases, "
+                                    f"{HYPOTHESIS_COUNTS['invalid']} invalid inputs tried")

@@ -109,7 +109,11 @@ def main(argv=None):
         return 2
     print_prediction(case, r)
     if args.command == "fem-check":
-        from fem.static import ConvergenceError
+        try:
+            from fem.static import ConvergenceError
+        except ImportError as exc:
+            error(f"fem-check needs the FEM stack (pip install 'coatimpact[fem]'): {exc}")
+            return 2
         try:
             runs = fem_check(case, args.resolution, args.kinematics, args.gap)
         except ConvergenceError as exc:

@@ -1,0 +1,234 @@
+"""The model's validity domain: the checks `analytic.model.predict` runs on every prediction.
+
+Each check names the quantity, its value and the range in which the paper's model (or its fits)
+was derived or calibrated. Outside that range the prediction is an extrapolation: a
+`ValidityWarning`. A prediction that is physically impossible (the sphere deeper than the
+film is thick) is a `ValidityError` (a ValueError), whatever `strict` says.
+
+Limits and where they come from (h1, h2 are HALF thicknesses; film 2h1, plate 2h2):
+
+- d_m < 2h1 (error): the deep contact law F = gamma pi E1' R delta^2/(2h1) (Eq. 2) describes a
+  sphere pressing INTO the film; at delta = 2h1 it touches the plate (Eq. 23 gives d_m).
+- d_m/(2h1) <= 0.4: gamma (Eqs. 2, 3, 63, 64) is calibrated at delta/(2h1) = 0.4 (Appendix A2).
+- lambda in [0, 1.3]: the deep fits Eqs. (23), (35)-(37), (43), (54), (55) were fitted and
+  checked on lambda from 0 to 1.3 (Section 3.1, Fig. 5; Figs. 3, 10, A6; Appendix A4).
+- lambda* in [0, 1.0]: Table 1's shallow fits (from Peng et al. 2021b) state no range; 1.0 is the
+  largest lambda* at which this project checks them (verification/claims.py uses 0.2, 0.5, 1.0,
+  tests/test_ode.py already finds e* 37 % off the shallow ODE there).
+- E2/E1 in [6, 100], R/(2h1) in [2, 100]: the fitted range of gamma1, Eq. (63) (Appendix A1).
+- nu1, nu2 in the calibrated ranges of gamma2, Eq. (64) (nu1_range, nu2_range of the
+  coefficient file analytic/data/gamma_coefficients.json).
+- 2h2 >= 2 a_m, a_m = sqrt(2 R d_m): Appendix A1 builds its FEM (the basis of gamma and of
+  the Fig. 4 comparison) with "the plate thickness greater than twice the maximum contact
+  radius"; Zener's plate (Eqs. 4-7) treats the contact force as a point force on the plate.
+- regime (Section 3.5, Eqs. 59-61): the deep model applies for V0 > V_cr (delta_m > delta_cr),
+  the shallow (Hertz/Zener) model for V0 <= V_cr.
+"""
+from __future__ import annotations
+
+import math
+import warnings
+
+from .case import CoatedPlateCase
+from .contact import (MODULUS_RATIO_RANGE, RADIUS_RATIO_RANGE, gamma2_ranges, load_coefficients)
+
+#: Appendix A2: gamma is taken where delta/(2h1) = 0.4.
+GAMMA_DEPTH_RATIO = 0.4
+#: Range of lambda on which the deep fits (Eqs. 23, 35-37, 43, 54, 55) were fitted (Section 3.1, Fig. 5).
+LAMBDA_RANGE = (0.0, 1.3)
+#: Range of lambda* for the shallow fits of Table 1 (no range printed; the project's checked range).
+SHALLOW_LAMBDA_RANGE = (0.0, 1.0)
+#: Appendix A1: plate thickness 2h2 >= PLATE_CONTACT_RATIO * a_m (twice the maximum contact radius).
+PLATE_CONTACT_RATIO = 2.0
+
+MODELS = ("deep", "shallow")
+
+
+def _fmt(x) -> str:
+    return "inf" if x == math.inf else f"{x:.4g}"
+
+
+def range_text(valid_range) -> str:
+    """'[lo, hi]' of a (lo, hi) tuple (a bound of +-inf prints as inf)."""
+    lo, hi = valid_range
+    return f"[{_fmt(lo)}, {_fmt(hi)}]"
+
+
+class _Finding:
+    """Fields shared by ValidityWarning and ValidityError."""
+
+    def _init(self, quantity: str, value: float, valid_range: tuple, model: str | None = None,
+              source: str = "", note: str = "", range_label: str | None = None):
+        self.quantity = quantity
+        self.value = float(value)
+        self.valid_range = (float(valid_range[0]), float(valid_range[1]))
+        self.model = model
+        self.source = source
+        self.note = note
+        self.range_label = range_label or range_text(self.valid_range)
+
+    @property
+    def message(self) -> str:
+        who = f"{self.model} model: " if self.model else ""
+        text = f"{who}{self.quantity} = {_fmt(self.value)} is outside the valid range {self.range_label}"
+        if self.source:
+            text += f" ({self.source})"
+        if self.note:
+            text += f"; {self.note}"
+        return text
+
+    def as_dict(self) -> dict:
+        return dict(quantity=self.quantity, value=self.value, valid_range=self.valid_range, model=self.model,
+                    source=self.source, note=self.note, message=self.message)
+
+    def __str__(self):
+        return self.message
+
+
+class ValidityWarning(_Finding, UserWarning):
+    """A prediction outside the range where the paper's model or fit was derived/calibrated.
+
+    Fields: quantity, value, valid_range (lo, hi), model ('deep', 'shallow' or None for both),
+    source (equation/section of the limit), note.
+    """
+
+    def __init__(self, quantity, value, valid_range, model=None, source="", note="", range_label=None):
+        self._init(quantity, value, valid_range, model, source, note, range_label)
+        UserWarning.__init__(self, self.message)
+
+
+class ValidityError(_Finding, ValueError):
+    """A prediction that is impossible (or, with strict=True, outside the validity domain).
+
+    Same fields as ValidityWarning; `findings` lists every ValidityWarning of the prediction
+    when it was raised by strict=True.
+    """
+
+    def __init__(self, quantity, value, valid_range, model=None, source="", note="", range_label=None,
+                 findings=()):
+        self._init(quantity, value, valid_range, model, source, note, range_label)
+        self.findings = list(findings)
+        msg = self.message
+        if len(self.findings) > 1:
+            msg += f" (and {len(self.findings) - 1} more finding(s): " \
+                   + "; ".join(f.quantity for f in self.findings[1:]) + ")"
+        ValueError.__init__(self, msg)
+
+    def __str__(self):
+        return self.args[0]
+
+    @classmethod
+    def from_warning(cls, w: ValidityWarning, findings=()) -> "ValidityError":
+        return cls(w.quantity, w.value, w.valid_range, w.model, w.source, w.note, w.range_label, findings)
+
+
+def _outside(value, valid_range) -> bool:
+    lo, hi = valid_range
+    return not (lo <= value <= hi)
+
+
+def check_case(case: CoatedPlateCase) -> list[ValidityWarning]:
+    """The input ranges of gamma = gamma1 gamma2 (Eqs. 3, 63, 64); none if the case gives gamma explicitly.
+
+    gamma sets the deep contact law (Eq. 2) and, through delta_cr and V_cr (Eqs. 58, 61), the regime.
+    """
+    if case.gamma is not None:
+        return []
+    out = []
+    for quantity, value, rng in (("E2/E1", case.modulus_ratio, MODULUS_RATIO_RANGE),
+                                 ("R/(2h1)", case.radius_ratio, RADIUS_RATIO_RANGE)):
+        if _outside(value, rng):
+            note = ("Eq. (63) extrapolated" if value < rng[0] else
+                    "Appendix A2's rule takes the ratio as 100 (gamma1 = 1 if both ratios exceed 100)")
+            out.append(ValidityWarning(quantity, value, rng, "deep", "fitted range of gamma1, Eq. (63), Appendix A1",
+                                       note))
+    data = load_coefficients()
+    if data is not None:
+        for quantity, value, rng in zip(("nu1", "nu2"), (case.film_poisson_ratio, case.plate_poisson_ratio),
+                                        gamma2_ranges(data)):
+            if _outside(value, rng):
+                out.append(ValidityWarning(quantity, value, rng, "deep",
+                                           "calibrated range of gamma2, Eq. (64)", "Eq. (64) extrapolated"))
+    return out
+
+
+def _require_finite(r: dict) -> None:
+    """No silent NaN: every number of the prediction must be finite."""
+    def walk(prefix, obj):
+        for key, val in obj.items():
+            if isinstance(val, dict):
+                walk(f"{prefix}{key}.", val)
+            elif isinstance(val, float) and not math.isfinite(val):
+                raise ValidityError(f"{prefix}{key}", val, (-math.inf, math.inf), None, "prediction",
+                                    "the model gave a non-finite number", range_label="finite")
+    walk("", {k: v for k, v in r.items() if k in ("gamma", "alpha", "bending_stiffness", "critical_depth",
+                                                   "critical_velocity", *MODELS)})
+
+
+def resolve_model(model: str, regime: str) -> str:
+    """'auto' -> the regime's model; else the model named (validated)."""
+    if model == "auto":
+        return regime
+    if model not in MODELS:
+        raise ValueError(f"model must be 'auto', 'deep' or 'shallow', got {model!r}")
+    return model
+
+
+def check_prediction(case: CoatedPlateCase, r: dict, model: str = "auto") -> list[ValidityWarning]:
+    """The validity findings of one prediction `r` of `analytic.model.predict`.
+
+    `model` is the model whose numbers are used: 'auto' (the one that applies, r['regime']),
+    'deep' or 'shallow'. The input ranges of gamma are always checked; the depth, lambda and
+    plate-thickness ranges are checked for the model used, and a model used outside its regime
+    (V0 against V_cr, Eq. 61) is a finding. Raises ValidityError if the deep model's d_m (or the
+    d_m of the model used) reaches the film thickness 2h1 or a number is not finite.
+    """
+    _require_finite(r)
+    used = resolve_model(model, r["regime"])
+    film = case.film_thickness
+    for name in sorted({"deep", used}):
+        dm = r[name]["max_depth_ode"]
+        if dm >= film:
+            raise ValidityError(
+                "maximum depth d_m", dm, (0.0, film), name, "the sphere would pass through the film",
+                f"d_m/(2h1) = {dm / film:.3g} >= 1 is impossible for a film 2h1 = {film:.4g} m thick",
+                range_label=f"[0, 2h1 = {film:.4g} m)")
+    out = check_case(case)
+    m = r[used]
+    ratio = m["max_depth_ode"] / film
+    if used == "deep" and ratio > GAMMA_DEPTH_RATIO:
+        out.append(ValidityWarning("d_m/(2h1)", ratio, (0.0, GAMMA_DEPTH_RATIO), used,
+                                   "gamma is calibrated at delta/(2h1) = 0.4, Appendix A2",
+                                   "Eq. (2) with that gamma is extrapolated to this depth"))
+    rng, eqs = ((LAMBDA_RANGE, "range of the deep fits Eqs. (23), (35)-(37), (43), (54), (55), Section 3.1")
+                if used == "deep" else
+                (SHALLOW_LAMBDA_RANGE, "range of Table 1's shallow fits checked by this project"))
+    if _outside(m["lam"], rng):
+        out.append(ValidityWarning("lambda" if used == "deep" else "lambda*", m["lam"], rng, used, eqs,
+                                   "the 'fit' values are extrapolated; the 'ODE' values solve Eq. (15)/(10) exactly"
+                                   if used == "deep" else
+                                   "the 'fit' values are extrapolated; the 'ODE' values solve Eq. (10) exactly"))
+    a_m = math.sqrt(2.0 * case.sphere_radius * m["max_depth_ode"])
+    limit = case.plate_thickness / PLATE_CONTACT_RATIO
+    if a_m > limit:
+        out.append(ValidityWarning(
+            "contact radius a_m = sqrt(2 R d_m) [m]", a_m, (0.0, limit), used,
+            "Appendix A1: plate thickness greater than twice the maximum contact radius",
+            f"2h2 = {case.plate_thickness:.4g} m < 2 a_m = {2 * a_m:.4g} m: the contact is not small against the "
+            "plate (Zener's point force, Eqs. 4-7)", range_label=f"[0, 2h2/2 = {limit:.4g} m]"))
+    vcr, v0 = r["critical_velocity"], case.require_velocity()
+    if used != r["regime"]:
+        rng = (vcr, math.inf) if used == "deep" else (0.0, vcr)
+        out.append(ValidityWarning(
+            "V0 [m/s]", v0, rng, used, "Section 3.5, V_cr of Eq. (61)",
+            f"V_cr = {vcr:.4g} m/s: the {r['regime']} model applies here",
+            range_label=(f"(V_cr = {vcr:.4g}, inf)" if used == "deep" else f"(0, V_cr = {vcr:.4g}]")))
+    return out
+
+
+def issue(findings, strict: bool = False, stacklevel: int = 2) -> None:
+    """warnings.warn each finding, or with strict=True raise ValidityError for the first (listing all)."""
+    if strict and findings:
+        raise ValidityError.from_warning(findings[0], findings)
+    for f in findings:
+        warnings.warn(f, stacklevel=stacklevel + 1)

@@ -1,0 +1,67 @@
+"""`pip install .` (not editable) into a fresh venv, then the console script from another folder.
+
+The fresh venv gets the project venv's third-party packages (numpy, scipy, h5py, matplotlib,
+setuptools, pip) through a path line in a .pth file: a path line only appends that folder to
+sys.path, it does not run the .pth files inside it, so the project venv's editable-install finder
+(which maps `analytic` to the working tree) stays out. The project itself is installed from a copy
+of the working tree with --no-deps --no-build-isolation (offline, no build in the repository).
+"""
+import os
+import re
+import shutil
+import subprocess
+import sys
+import sysconfig
+from pathlib import Path
+
+from conftest import LAMBDA06_OPTIONS
+
+REPO = Path(__file__).resolve().parents[1]
+PACKAGES = ("analytic", "meshing", "fem", "calibration", "verification")   # pyproject [tool.setuptools] packages
+
+
+def run(cmd, cwd, env, timeout=300):
+    p = subprocess.run([str(c) for c in cmd], cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
+    assert p.returncode == 0, f"{cmd} -> {p.returncode}\nstdout:\n{p.stdout}\nstderr:\n{p.stderr}"
+    return p
+
+
+def test_installed_package_runs_from_another_folder(tmp_path):
+    src = tmp_path / "src"
+    src.mkdir()
+    for f in ("pyproject.toml", "README.md"):
+        shutil.copy2(REPO / f, src / f)
+    for pkg in PACKAGES:
+        shutil.copytree(REPO / pkg, src / pkg, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True, timeout=120)
+    py = venv / "bin" / "python"
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV",
+                                                             "COATIMPACT_GAMMA_COEFFICIENTS")}
+    env.update(OMP_NUM_THREADS="1", PIP_NO_INDEX="1", PIP_DISABLE_PIP_VERSION_CHECK="1", PIP_NO_CACHE_DIR="1")
+    site = Path(run([py, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], tmp_path, env)
+                .stdout.strip())
+    (site / "project_venv.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+
+    # before the install: `analytic` must not be importable (the editable finder did not leak in)
+    probe = subprocess.run([py, "-c", "import analytic"], cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert probe.returncode != 0 and "ModuleNotFoundError" in probe.stderr
+
+    run([py, "-m", "pip", "install", "--no-deps", "--no-build-isolation", "--quiet", str(src)], tmp_path, env)
+    shutil.rmtree(src)   # the installed copy must not depend on the source folder
+
+    where = run([py, "-c", "import analytic, analytic.contact as c; print(analytic.__file__); "
+                           "print(c.DEFAULT_COEFFICIENTS)"], tmp_path, env).stdout.split()
+    assert Path(where[0]).is_relative_to(site) and Path(where[1]).is_relative_to(site)
+    assert Path(where[1]).is_file()                                  # the package data was installed
+
+    opts = list(LAMBDA06_OPTIONS)
+    opts[opts.index("--film-poisson-ratio") + 1] = "0.3"
+    script = venv / "bin" / "coatimpact"
+    p = run([script, "predict", *opts], tmp_path, env)
+    line = [ln for ln in p.stdout.splitlines() if ln.startswith("gamma source:")]
+    assert len(line) == 1 and str(site) in line[0]
+    gamma2 = float(re.search(r"gamma2 = ([0-9.]+)", line[0]).group(1))
+    assert abs(gamma2 - 1.0) > 1e-3          # Eq. (64) at nu1 = 0.3 from the installed coefficients
+    assert "regime: deep" in p.stdout
