@@ -247,10 +247,11 @@ def test_fem_check_prints_the_settings_it_used(capsys, monkeypatch):
     s = DynamicSettings(kinematics="hencky", gap="sphere", degree=1, penalty_factor=37.0, alpha=-0.125)
     run = dict(h=4e-5, n=100, settings=s, max_depth_plate=1e-5, max_force=1.0, contact_duration=1e-6,
                restitution=0.5, max_film_strain=0.1, energy_drift=1e-4, dofs=10, outer_radius=5e-3)
-    monkeypatch.setattr(cli, "fem_check", lambda *a: [run, run])
+    monkeypatch.setattr(cli, "fem_check", lambda *a: [run, run, run])
     assert cli.main(["fem-check", *options(6e-4, 16.118)]) == 0
     line = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("FEM (")][0]
     assert "hencky strain, sphere gap, P1, penalty 37 E1'/h, HHT alpha = -0.125" in line
-    # the pair the CLI builds: its settings are DynamicSettings defaults apart from h, n, kinematics, gap
-    pair = cli.fem_settings(table_a1_case(0.3e-3, 16.118), "quick", "small", "paraboloid")
-    assert [(p.contact_size, p.steps_per_contact) for p in pair] == [(0.1e-3 / 2.5, 100), (0.1e-3 / 5, 200)]
+    # the three resolutions the CLI builds: DynamicSettings defaults apart from h, n, kinematics, gap
+    levels = cli.fem_settings(table_a1_case(0.3e-3, 16.118), "quick", "small", "paraboloid")
+    assert [(p.contact_size, p.steps_per_contact) for p in levels] == [(0.1e-3 / 2.5, 50), (0.1e-3 / 5, 100),
+                                                                       (0.1e-3 / 10, 200)]

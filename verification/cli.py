@@ -11,6 +11,7 @@ import argparse
 import sys
 
 from analytic.cli import Parser, add_case_arguments, error, parse, predict_from_args, print_prediction
+from verification.convergence import observed_order
 
 
 class FemChoices:
@@ -42,11 +43,12 @@ def build_parser():
     p = Parser(prog="coatimpact", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
     add_case_arguments(sub.add_parser("predict", help="lambda, T, regime, d_m, F_m, t_t, e, r_R of both models"))
-    q = sub.add_parser("fem-check", help="the prediction plus a dynamic FEM run at two resolutions (convergence pair)")
+    q = sub.add_parser("fem-check", help="the prediction plus dynamic FEM runs at three resolutions (observed order)")
     # the FEM mesh and time step are sized from the deep model's d_m and t_t (fem.dynamic.theory_scales)
     add_case_arguments(q, default_model="deep")
     q.add_argument("--resolution", choices=("quick", "default"), default="quick",
-                   help="quick: h = 2h1/2.5 and 2h1/5 with t_t/100, t_t/200; default: 2h1/5, 2h1/10 with t_t/200, t_t/400")
+                   help="contact element h = 2h1/2.5, 2h1/5, 2h1/10 with dt = t_t/50, t_t/100, t_t/200 (quick) or "
+                        "t_t/100, t_t/200, t_t/400 (default)")
     q.add_argument("--kinematics", choices=FemChoices("KINEMATICS"), default="small", metavar="{small,neo-hookean,hencky}",
                    help="fem.axisym.KINEMATICS")
     q.add_argument("--gap", choices=FemChoices("GAPS"), default="paraboloid", metavar="{paraboloid,sphere}",
@@ -56,15 +58,16 @@ def build_parser():
 
 
 def fem_settings(case, resolution: str, kinematics: str, gap: str) -> list:
-    """The DynamicSettings of the convergence pair (coarse, fine)."""
+    """The DynamicSettings of the three resolutions (coarse to fine, h and dt refined by 2 together)."""
     from fem.dynamic import DynamicSettings
     t1 = case.film_thickness
-    pairs = ((t1 / 2.5, 100), (t1 / 5, 200)) if resolution == "quick" else ((t1 / 5, 200), (t1 / 10, 400))
-    return [DynamicSettings(contact_size=h, steps_per_contact=n, kinematics=kinematics, gap=gap) for h, n in pairs]
+    steps = (50, 100, 200) if resolution == "quick" else (100, 200, 400)
+    return [DynamicSettings(contact_size=t1 / f, steps_per_contact=n, kinematics=kinematics, gap=gap)
+            for f, n in zip((2.5, 5.0, 10.0), steps)]
 
 
 def fem_check(case, resolution: str, kinematics: str, gap: str) -> list[dict]:
-    """Run the pair; each run's scalars with h, n (steps per contact), its DynamicSettings, DOFs and outer radius."""
+    """Run the three resolutions; each run's scalars with h, n (steps per contact), its DynamicSettings, DOFs and outer radius."""
     from fem.dynamic import solve_impact
     runs = []
     for s in fem_settings(case, resolution, kinematics, gap):
@@ -86,14 +89,20 @@ def print_fem(r, runs):
     print(f"\nFEM ({settings_text(s)}, outer radius {runs[0]['outer_radius'] * 1e3:.2f} mm); depth = sphere "
           f"displacement - plate midplane deflection at the axis")
     print(f"{'quantity':22s}" + "".join(f"{'h=%.3g mm, t_t/%d' % (x['h'] * 1e3, x['n']):>24s}" for x in runs)
-          + f"{'change':>10s}{'deep ODE':>14s}{'shallow ODE':>14s}")
+          + f"{'last change':>12s}{'order':>8s}{'deep ODE':>14s}{'shallow ODE':>14s}")
     for label, key, ode in (("d_m [m]", "max_depth_plate", "max_depth_ode"), ("F_m [N]", "max_force", "max_force_ode"),
                             ("t_t [s]", "contact_duration", "contact_duration_ode"),
                             ("e [-]", "restitution", "restitution_ode")):
-        a, b = runs[0][key], runs[1][key]
-        print(f"{label:22s}{a:24.4e}{b:24.4e}{100 * (b / a - 1):+9.2f}%{r['deep'][ode]:14.4e}{r['shallow'][ode]:14.4e}")
-    print(f"peak film strain {100 * runs[1]['max_film_strain']:.0f} %, energy drift "
-          f"{100 * runs[1]['energy_drift']:.3f} %, DOFs {runs[1]['dofs']}")
+        vals = [x[key] for x in runs]
+        c = observed_order(*vals)
+        order = "-" if c["order"] is None else f"{c['order']:.2f}"
+        print(f"{label:22s}" + "".join(f"{v:24.4e}" for v in vals)
+              + f"{100 * c['change']:+11.3f}%{order:>8s}{r['deep'][ode]:14.4e}{r['shallow'][ode]:14.4e}")
+    fine = runs[-1]
+    print(f"peak film strain {100 * fine['max_film_strain']:.0f} %, energy drift "
+          f"{100 * fine['energy_drift']:.3f} %, DOFs {fine['dofs']}"
+          + (f"; re-contact at t = {fine['time_recontact']:.3e} s after the first separation"
+             if fine.get("recontact") else ""))
 
 
 def main(argv=None):
