@@ -19,6 +19,33 @@ The paper's "contact depth" has several FEM counterparts; all are recorded:
   (delta = x_s - U of Zener's Eq. 4, the theory's definition; used for comparison),
 - film_compression: u_z(interface) - u_z(top) at the axis,
 - depth_from_force: sqrt(F/k), k of Eq. (11).
+
+First separation and re-contact (`impact_scalars`). The contact ends, as in the theory
+(delta = x_s - U = 0, Eqs. 4 and 36), at the first zero of depth_plate after its peak,
+interpolated linearly between the two steps that bracket it: t_sep = contact_duration (t_t).
+The discrete contact force drops to zero within a step or two of t_sep (the force follows
+the top-surface penetration, depth_plate the plate midplane; the step at which the force
+vanishes is `contact_duration_force`, the interpolated zero of the largest nodal penetration
+`time_separation_force`). The scalars of the paper's Figs. 4, 7, 10 are read at this first
+separation: e = -v_s(t_sep)/V0 (Eq. 53's restitution, v_s interpolated linearly), I_t = the
+integral of F up to t_sep (Eq. 43), t_c and the maxima over the first contact only. A later
+force above round-off (> 1e-9 F_max), e.g. the plate springing back after the edge
+reflection, is a re-contact: flagged (`recontact`, `time_recontact`, `max_force_recontact`),
+never merged into the first impact; the end-of-run values are kept beside
+(`restitution_end`, `total_impulse_run`). The run itself stops tail_factor * t_t after the
+first step with the force gone and depth_plate <= 0 (the same separation).
+
+Newton acceptance (both solvers, every step): the residual of the monolithic step
+equations in force units, R = (R_u, R_s) with R_u = M (u - u_pred)/(beta dt^2) +
+(1 + alpha)(f_int + f_c)(u) - alpha (f_int + f_c)(u_n) (bc rows removed) and R_s the sphere's
+m_s (s - s_pred)/(beta dt^2) + (1 + alpha) F - alpha F_n, must satisfy
+    ||R||_2 <= newton_tol * m_s V0 / dt + newton_atol_factor * F_c(delta = 0.4 * 2h1)
+(F_c: Conway's force, Eq. 1). m_s V0/dt is the force that stops the sphere in one step, so
+newton_tol bounds the error of the step's sphere displacement increment relative to V0 dt
+(delta s ~ beta dt^2 ||R|| / m_s). The "schur" path evaluates R exactly for the field that
+it returns (u = y - (1 + alpha) A^-1 f_c(u_C) has u_C' = u_C - g, so R_u = (1 + alpha)
+(f_c(u_C - g) - f_c(u_C)) on the contact DOFs and 0 elsewhere); the "newton" path assembles R.
+A step that does not meet it in max_newton iterations raises ConvergenceError.
 """
 from __future__ import annotations
 
@@ -29,7 +56,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from analytic.case import CoatedPlateCase
-from analytic.contact import deep_stiffness
+from analytic.contact import conway_force, deep_stiffness
 from analytic.fits import contact_duration_eq36
 from analytic.plate import time_scale
 from analytic.waves import minimum_plate_radii
@@ -40,9 +67,20 @@ from .linalg import compliance, mumps_lu
 from .static import ConvergenceError
 
 
+#: A contact force below this fraction of the run's peak force is round-off (an axis node's weight is ~0).
+FORCE_ROUNDOFF_RTOL = 1e-9
+
+
 @dataclass(frozen=True)
 class DynamicSettings:
-    """Model, mesh and time-integration settings of one impact run (recorded with the results)."""
+    """Model, mesh and time-integration settings of one impact run (recorded with the results).
+
+    Newton acceptance (see the module docstring): a step is accepted when the residual of the step
+    equations (force units, sphere and solid together) satisfies
+    ||R||_2 <= newton_tol * m_s V0 / dt + newton_atol_factor * F_c(0.4 * 2h1); otherwise the Newton
+    iteration continues, up to max_newton updates, then ConvergenceError. The final ||R|| [N] and the
+    number of updates of every step are in the history (`newton_residual`, `newton_iterations`).
+    """
     kinematics: str = "small"
     gap: str = "paraboloid"
     degree: int = 2
@@ -58,7 +96,8 @@ class DynamicSettings:
     alpha: float = -0.05                 # HHT-alpha in [-1/3, 0]; 0 = Newmark average acceleration
     penalty_factor: float = 100.0        # k = penalty_factor * E1' / contact_size
     quadrature_degree: int = 4
-    newton_tol: float = 1e-10            # relative residual tolerance
+    newton_tol: float = 1e-10            # residual tolerance relative to m_s V0 / dt (class docstring)
+    newton_atol_factor: float = 1e-12    # absolute residual tolerance / F_c(delta = 0.4 * 2h1), Eq. (1)
     max_newton: int = 40
     fixed_bottom: bool = False           # clamp the plate bottom (rigid-base limit, lambda -> 0)
     probe_radii: tuple = ()              # plate-midplane deflection probes [m] (Fig. 9)
@@ -83,6 +122,9 @@ class DynamicSettings:
             raise ValueError(f"steps_per_contact must be >= 20 to resolve the contact, got {self.steps_per_contact}")
         if self.plate_layers < 1:
             raise ValueError(f"plate_layers must be >= 1, got {self.plate_layers}")
+        if not (self.newton_tol > 0 and self.newton_atol_factor >= 0 and self.max_newton >= 1):
+            raise ValueError(f"need newton_tol > 0, newton_atol_factor >= 0, max_newton >= 1; got {self.newton_tol}, "
+                             f"{self.newton_atol_factor}, {self.max_newton}")
 
     @property
     def use_schur(self) -> bool:
@@ -94,7 +136,13 @@ class DynamicSettings:
 
 @dataclass
 class ImpactRun:
-    """Time histories (SI) and scalars of one FEM impact run."""
+    """Time histories (SI) and scalars of one FEM impact run.
+
+    history: per step t, sphere displacement/velocity, contact force and radius, axis probes (top,
+    interface, midplane), midplane probes, energies, max_penetration (largest penetration of the
+    force-carrying top nodes [m]: the force is > 0 iff it is > 0), newton_iterations (updates) and
+    newton_residual (||R|| of the accepted state [N]). scalars: `impact_scalars`. info: mesh, dt,
+    newton_residual_reference (m_s V0/dt [N]) and newton_residual_tolerance [N], timings, ..."""
     case: CoatedPlateCase
     settings: DynamicSettings
     history: dict
@@ -197,6 +245,8 @@ def solve_impact(case: CoatedPlateCase, settings: DynamicSettings = DynamicSetti
     k_pen = settings.penalty_factor * case.film_effective_modulus / h
     contact = NodalContact(coords[top_z // 2, 0].copy(), wvec[top_z].copy(), case.sphere_radius, k_pen,
                            settings.gap, settings.kinematics != "small")
+    # the nodes that carry force (the axis node's weight int phi 2 pi r ds is 0): F > 0 iff one of them penetrates
+    loaded = wvec[top_z] > 1e-9 * wvec[top_z].max()
 
     # probes: axis top, interface, plate midplane; plate midplane at probe radii
     z_int, z_mid = -case.film_thickness, -case.film_thickness - case.h2
@@ -215,6 +265,10 @@ def solve_impact(case: CoatedPlateCase, settings: DynamicSettings = DynamicSetti
     M = fpetsc.assemble_matrix(M_form, bcs=bcs, diag=0.0)
     M.assemble()
     m_s = case.sphere_mass
+    # Newton acceptance: ||R|| <= newton_tol * m_s V0/dt + newton_atol_factor * F_c(0.4 * 2h1)  [N]
+    residual_ref = m_s * v0 / dt
+    residual_tol = (settings.newton_tol * residual_ref
+                    + settings.newton_atol_factor * float(conway_force(case, 0.4 * case.film_thickness)))
     ndof = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
 
     def petsc_vec(arr):
@@ -270,10 +324,10 @@ def solve_impact(case: CoatedPlateCase, settings: DynamicSettings = DynamicSetti
     hist = {k: [] for k in ("t", "sphere_displacement", "sphere_velocity", "contact_force", "contact_radius",
                             "top_displacement_axis", "interface_displacement_axis", "midplane_displacement_axis",
                             "energy_sphere", "energy_kinetic_solid", "energy_strain", "energy_penalty",
-                            "newton_iterations")}
+                            "max_penetration", "newton_iterations", "newton_residual")}
     hist["midplane_displacement_probes"] = []
 
-    def record(t, c, its):
+    def record(t, c, its, res):
         u.x.array[:] = U
         vals = u.eval(probe_pts, probe_cells)
         hist["t"].append(t)
@@ -289,19 +343,22 @@ def solve_impact(case: CoatedPlateCase, settings: DynamicSettings = DynamicSetti
         hist["energy_kinetic_solid"].append(0.5 * float(np.dot(Vv, mult(M, Vv))))
         hist["energy_strain"].append(float(fem.assemble_scalar(E_form)))
         hist["energy_penalty"].append(c["energy"])
+        hist["max_penetration"].append(float(np.max(c["p"][loaded])))
         hist["newton_iterations"].append(its)
+        hist["newton_residual"].append(res)
 
     def make_run(complete):
         h_arr = {k: np.array(v) for k, v in hist.items()}
         scal = impact_scalars(h_arr, case) if complete else {}
         info = dict(mesh=quality_summary(msh) | ms.as_dict(), outer_radius=outer, dt=dt, beta=beta, gamma_newmark=gam,
                     penalty_stiffness=k_pen, theory=sc, solver="schur" if schur else "newton",
+                    newton_residual_reference=residual_ref, newton_residual_tolerance=residual_tol,
                     timings=dict(mesh=t_mesh, factor=t_factor, total=time.perf_counter() - t_start), **dof_info)
         return ImpactRun(case, settings, h_arr, scal, info, complete)
 
-    record(0.0, c_n, 0)
+    record(0.0, c_n, 0, 0.0)
     t, step, t_sep = 0.0, 0, None
-    in_contact = False
+    in_contact, f_peak = False, 0.0
     t_max = settings.max_time_factor * sc["tt"]
     while True:
         step += 1
@@ -313,13 +370,14 @@ def solve_impact(case: CoatedPlateCase, settings: DynamicSettings = DynamicSetti
                 b0 = mult(M, U_pred) / (beta * dt**2) + alpha * (Ku(U) + assemble_contact(c_n, ndof, top_r_dofs, top_z))
                 b0[bc_dofs] = 0.0
                 y = solve(ksp, b0)
-                Unew, snew, c_new, its = schur_step(y, S, lambda rhs: solve(ksp, rhs), top_z, top_r_dofs, contact, s,
-                                                    s_pred, m_s, beta, dt, alpha, c_n["F"], settings)
+                Unew, snew, c_new, its, res = schur_step(y, S, lambda rhs: solve(ksp, rhs), top_z, top_r_dofs,
+                                                         contact, s, s_pred, m_s, beta, dt, alpha, c_n["F"],
+                                                         residual_tol, settings.max_newton)
             else:
-                Unew, snew, c_new, its, fint_new = newton_step(
+                Unew, snew, c_new, its, fint_new, res = newton_step(
                     U, U_pred, s, s_pred, m_s, beta, dt, alpha, fint_n, c_n, contact, top_r_dofs, top_z, internal_force,
                     lambda uarr: assemble_tangent(u, uarr, K_form, M, bcs, beta, dt, alpha, fpetsc), make_ksp, solve,
-                    mult, M, bc_dofs, settings)
+                    mult, M, bc_dofs, residual_tol, settings.max_newton)
         except ConvergenceError as exc:
             run = make_run(False)
             if on_partial:
@@ -336,16 +394,18 @@ def solve_impact(case: CoatedPlateCase, settings: DynamicSettings = DynamicSetti
         if c_n["active"][-1]:
             raise ValueError(f"the contact reached the edge of the fine zone ({zone:.3g} m) at t = {t:.3e} s; "
                              "increase contact_zone_factor or contact_zone_radius")
-        record(t, c_n, its)
+        record(t, c_n, its, res)
         if progress and step % 50 == 0:
             progress(t, c_n["F"])
-        if c_n["F"] > 0:
+        # separation as in `impact_scalars`: the force is gone (round-off aside) and depth_plate = s - U <= 0
+        f_peak = max(f_peak, c_n["F"])
+        if c_n["F"] > FORCE_ROUNDOFF_RTOL * f_peak:
             in_contact = True
-        elif in_contact and t_sep is None and sv < 0:
+        elif in_contact and t_sep is None and sv < 0 and s + hist["midplane_displacement_axis"][-1] <= 0:
             t_sep = t
         if t_sep is not None and t >= t_sep + settings.tail_factor * sc["tt"]:
             break
-        if t > t_max:
+        if t_sep is None and t > t_max:
             run = make_run(False)
             if on_partial:
                 on_partial(run)
@@ -361,18 +421,34 @@ def assemble_contact(c, ndof, r_dofs, z_dofs):
     return out
 
 
-def schur_step(y, S, solve, top_z, top_r_dofs, contact, s_old, s_pred, m_s, beta, dt, alpha, F_old, settings):
-    """Solve u_C = y_C - (1+a) S f(u_C, s), m_s (s - s_pred)/(beta dt^2) + (1+a) F - a F_old = 0 by semismooth Newton."""
+def schur_step(y, S, solve, top_z, top_r_dofs, contact, s_old, s_pred, m_s, beta, dt, alpha, F_old, tol, max_newton):
+    """Solve u_C = y_C - (1+a) S f(u_C, s), m_s (s - s_pred)/(beta dt^2) + (1+a) F - a F_old = 0 by semismooth Newton.
+
+    Acceptance on the residual of the returned state (module docstring): the field
+    U = y - (1+a) A^-1 f(u_C) has U_C = u_C - g1, so its step residual is
+    R_u = (1+a) (f(u_C - g1) - f(u_C)) on the contact DOFs (0 elsewhere) and
+    R_s = m_s (s - s_pred)/(beta dt^2) + (1+a) F(u_C - g1) - a F_old; accepted when
+    ||(R_u, R_s)|| <= tol [N]. Returns (U, s, contact forces at U, Newton updates, ||R||)."""
     nC = len(top_z)
     uC = y[top_z].copy()
     s = s_old
     zeros = np.zeros(nC)
     a1 = 1 + alpha
     ms_b = m_s / (beta * dt**2)
-    scale = max(abs(ms_b * (s_pred - s_old)), 1e-30)
-    for its in range(1, settings.max_newton + 1):
+    history = []
+    for its in range(max_newton + 1):
         c = contact.forces(zeros, uC, s)
         g1 = uC - y[top_z] + a1 * S @ c["fz"]
+        cb = contact.forces(zeros, uC - g1, s)           # the contact of the back-substituted field
+        norm = math.hypot(np.linalg.norm(a1 * (cb["fz"] - c["fz"])), ms_b * (s - s_pred) + a1 * cb["F"] - alpha * F_old)
+        history.append(norm)
+        if norm <= tol:
+            break
+        if its == max_newton:
+            raise ConvergenceError(f"contact Newton (schur) did not reach ||R|| <= {tol:.3e} N in {max_newton} "
+                                   f"iterations: residuals {', '.join(f'{x:.3e}' for x in history[-6:])} N "
+                                   f"(last update |du_C| = {np.linalg.norm(delta[:nC]):.3e} m, |ds| = "
+                                   f"{abs(delta[nC]):.3e} m)")
         g2 = ms_b * (s - s_pred) + a1 * c["F"] - alpha * F_old
         d = c["kzz"]
         J = np.empty((nC + 1, nC + 1))
@@ -383,18 +459,10 @@ def schur_step(y, S, solve, top_z, top_r_dofs, contact, s_old, s_pred, m_s, beta
         delta = np.linalg.solve(J, -np.concatenate([g1, [g2]]))
         uC += delta[:nC]
         s += delta[nC]
-        if (np.linalg.norm(delta[:nC]) <= settings.newton_tol * max(np.linalg.norm(uC), 1e-300) + 1e-300
-                and abs(delta[nC]) <= settings.newton_tol * max(abs(s), 1e-300)
-                and abs(g2) <= 1e-8 * scale + 1e-300):
-            break
-    else:
-        raise ConvergenceError(f"contact Newton (schur) did not converge in {settings.max_newton} iterations "
-                               f"(|dg| = {np.linalg.norm(delta):.3e})")
-    c = contact.forces(zeros, uC, s)
     rhs = np.zeros_like(y)
     rhs[top_z] = c["fz"]
     U = y - a1 * solve(rhs)
-    return U, s, contact.forces(U[top_r_dofs], U[top_z], s), its
+    return U, s, contact.forces(U[top_r_dofs], U[top_z], s), its, norm
 
 
 def assemble_tangent(u, uarr, K_form, M, bcs, beta, dt, alpha, fpetsc):
@@ -407,9 +475,12 @@ def assemble_tangent(u, uarr, K_form, M, bcs, beta, dt, alpha, fpetsc):
 
 
 def newton_step(U_old, U_pred, s_old, s_pred, m_s, beta, dt, alpha, fint_old, c_old, contact, r_dofs, z_dofs,
-                internal_force, tangent, make_ksp, solve, mult, M, bc_dofs, settings):
+                internal_force, tangent, make_ksp, solve, mult, M, bc_dofs, tol, max_newton):
     """Monolithic Newton for (u, s): the sphere unknown is eliminated by a Schur complement each iteration;
-    an update whose residual is not finite (an inverted element) is halved, up to 12 times."""
+    an update whose residual is not finite (an inverted element) is halved, up to 12 times.
+
+    Accepted when the assembled step residual satisfies ||(R_u, R_s)|| <= tol [N] (module docstring).
+    Returns (U, s, contact forces, Newton updates, internal force, ||R||)."""
     from petsc4py import PETSc
     a1 = 1 + alpha
     ms_b = m_s / (beta * dt**2)
@@ -426,12 +497,17 @@ def newton_step(U_old, U_pred, s_old, s_pred, m_s, beta, dt, alpha, fint_old, c_
         Rs = ms_b * (s - s_pred) + a1 * c["F"] - alpha * c_old["F"]
         return Ru, Rs, c, fint
 
-    # start from the previous state shifted by the predicted rigid sphere motion in the contact zone
+    # start from the previous state
     U, s = U_old.copy(), s_old
     Ru, Rs, c, fint = residual(U, s)
-    r0 = max(math.hypot(np.linalg.norm(Ru), Rs), 1e-300)
-    norm = r0
-    for its in range(1, settings.max_newton + 1):
+    norm = math.hypot(np.linalg.norm(Ru), Rs)
+    history = [norm]
+    tau, dU, dsph = 1.0, np.zeros(ndof), 0.0
+    for its in range(max_newton + 1):
+        if norm <= tol:
+            return U, s, c, its, fint, norm
+        if its == max_newton:
+            break
         J = tangent(U)
         for i in np.nonzero(c["p"] > 0)[0]:
             rows = [int(r_dofs[i]), int(z_dofs[i])]
@@ -464,14 +540,11 @@ def newton_step(U_old, U_pred, s_old, s_pred, m_s, beta, dt, alpha, fint_old, c_
         U, s = U + tau * dU, s + tau * dsph
         Ru, Rs, c, fint = Ru_t, Rs_t, c_t, fint_t
         norm = math.hypot(np.linalg.norm(Ru), Rs)
-        small_update = (np.linalg.norm(tau * dU) <= settings.newton_tol * max(np.linalg.norm(U), 1e-300)
-                        and abs(tau * dsph) <= settings.newton_tol * max(abs(s), 1e-300))
-        # converged on the residual, or on the update once the residual is at its round-off floor
-        if tau == 1.0 and (norm <= settings.newton_tol * r0 + 1e-14 * max(abs(c["F"]), 1.0)
-                           or (small_update and norm <= 1e-6 * r0)):
-            return U, s, c, its, fint
-    raise ConvergenceError(f"Newton did not converge in {settings.max_newton} iterations (residual {norm:.3e}, "
-                           f"initial {r0:.3e})")
+        history.append(norm)
+    raise ConvergenceError(f"Newton did not reach ||R|| <= {tol:.3e} N in {max_newton} iterations: residuals "
+                           f"{', '.join(f'{x:.3e}' for x in history[:2] + history[-4:])} N (first, ..., last; "
+                           f"last update |du| = {np.linalg.norm(tau * dU):.3e} m, |ds| = {abs(tau * dsph):.3e} m, "
+                           f"step length {tau:g})")
 
 
 def depth_candidates(h: dict, case: CoatedPlateCase) -> dict:
@@ -481,34 +554,69 @@ def depth_candidates(h: dict, case: CoatedPlateCase) -> dict:
             "depth_from_force": np.sqrt(np.maximum(h["contact_force"], 0) / deep_stiffness(case))}
 
 
+def _zero_crossing(t, y, j):
+    """Time at which y changes sign between samples j-1 and j (linear interpolation)."""
+    if y[j - 1] == y[j]:
+        return float(t[j])
+    return float(t[j - 1] + (t[j] - t[j - 1]) * y[j - 1] / (y[j - 1] - y[j]))
+
+
 def impact_scalars(h: dict, case: CoatedPlateCase) -> dict:
-    """delta_m, F_m, t_c, t_t, e, I_t from the histories; the depth candidates side by side."""
+    """delta_m, F_m, t_c, t_t, e, I_t of the FIRST contact, the re-contact flag, the depth candidates side by side.
+
+    First separation t_sep = contact_duration: the first zero of depth_plate (delta = x_s - U, Eq. 4)
+    after it has become positive (so after the first contact's peak), interpolated. The first contact runs from t = 0 to the first step at or after
+    t_sep at which the force is round-off (<= 1e-9 F_max; `contact_duration_force`, the zero of the
+    largest nodal penetration interpolated: `time_separation_force`); maxima (delta_m, F_m) and their
+    times (t_c = time_max_depth_plate, Eq. 37) are taken over it. At t_sep (linear interpolation):
+    restitution e = -v_s(t_sep)/V0, total_impulse = int_0^t_sep F dt (trapezoid). A force above
+    round-off after the first contact is a re-contact: recontact = True, time_recontact (None if
+    none), max_force_recontact. End-of-run values: restitution_end, total_impulse_run."""
     t, F = h["t"], h["contact_force"]
+    v = h["sphere_velocity"]
     depths = depth_candidates(h, case)
     depth_plate, film_comp = depths["depth_plate"], depths["film_compression"]
+    f_tol = FORCE_ROUNDOFF_RTOL * float(F.max())
+    positive = np.nonzero(depth_plate > 0)[0]
+    if positive.size == 0:
+        raise ValueError("no contact in the history: depth_plate never positive")
+    after = np.nonzero(depth_plate[positive[0]:] <= 0)[0]
+    if after.size == 0:
+        raise ValueError(f"no separation in the history (depth_plate > 0 up to t = {t[-1]:.4e} s)")
+    j1 = positive[0] + after[0]                      # first sample after the first separation
+    t_sep = _zero_crossing(t, depth_plate, j1)
+    gone = np.nonzero(F[j1:] <= f_tol)[0]
+    jF = j1 + gone[0] if gone.size else len(t) - 1   # first sample with the force gone
+    first = slice(0, jF + 1)
     out = {}
     for name, d in depths.items():
-        j = int(np.argmax(d))
+        j = int(np.argmax(d[first]))
         out[f"max_{name}"] = float(d[j])
         out[f"time_max_{name}"] = float(t[j])
-    inside = np.nonzero(F > 0)[0]
-    j_end = inside.max()
-    # separation: zero of depth_plate after the peak (linear interpolation between steps)
-    jp = int(np.argmax(depth_plate))
-    after = np.nonzero(depth_plate[jp:] <= 0)[0]
-    if after.size:
-        j1 = jp + after[0]
-        t_sep = float(t[j1 - 1] + (t[j1] - t[j1 - 1]) * depth_plate[j1 - 1] / (depth_plate[j1 - 1] - depth_plate[j1]))
-    else:
-        t_sep = float(t[j_end + 1]) if j_end + 1 < len(t) else float(t[-1])
     out["contact_duration"] = t_sep
-    out["contact_duration_force"] = float(t[min(j_end + 1, len(t) - 1)])
-    out["max_force"] = float(F.max())
-    out["time_max_force"] = float(t[int(np.argmax(F))])
-    out["total_impulse"] = float(np.trapezoid(F, t))
-    out["restitution"] = float(-h["sphere_velocity"][-1] / h["sphere_velocity"][0])
+    out["contact_duration_force"] = float(t[jF])
+    pen = h.get("max_penetration")
+    crossing = pen is not None and jF > 0 and pen[jF - 1] > 0 >= pen[jF]
+    out["time_separation_force"] = _zero_crossing(t, pen, jF) if crossing else float(t[jF])
+    out["max_force"] = float(F[first].max())
+    out["time_max_force"] = float(t[int(np.argmax(F[first]))])
+    ts = np.r_[t[:j1], t_sep]
+    out["total_impulse"] = float(np.trapezoid(np.r_[F[:j1], np.interp(t_sep, t, F)], ts))
+    out["total_impulse_run"] = float(np.trapezoid(F, t))
+    out["restitution"] = float(-np.interp(t_sep, t, v) / v[0])
+    out["restitution_end"] = float(-v[-1] / v[0])
+    again = np.nonzero(F[jF + 1:] > f_tol)[0]
+    out["recontact"] = bool(again.size)
+    if again.size:
+        jr = jF + 1 + again[0]
+        out["time_recontact"] = (_zero_crossing(t, pen, jr) if pen is not None and pen[jr - 1] <= 0 < pen[jr]
+                                 else float(t[jr]))
+        out["max_force_recontact"] = float(F[jr:].max())
+    else:
+        out["time_recontact"] = None
+        out["max_force_recontact"] = 0.0
     e_tot = h["energy_sphere"] + h["energy_kinetic_solid"] + h["energy_strain"] + h["energy_penalty"]
     out["energy_drift"] = float(np.max(np.abs(e_tot / e_tot[0] - 1)))
-    out["max_contact_radius"] = float(h["contact_radius"].max())
-    out["max_film_strain"] = float(film_comp.max() / case.film_thickness)
+    out["max_contact_radius"] = float(h["contact_radius"][first].max())
+    out["max_film_strain"] = float(film_comp[first].max() / case.film_thickness)
     return out

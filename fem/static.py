@@ -17,6 +17,27 @@ Two step solvers give the same discrete solution (same UFL forms):
   DOFs of the fine zone. K is factorised once, the compliance S = (K^-1)_CC is formed by
   one multi-right-hand-side solve, and each load step is a small dense semismooth Newton
   on u_C + S f_c(u_C) = 0, followed by one back-substitution for the full field.
+
+Acceptance of a load step (R = R_el + R_c, the residual of the discrete equilibrium in
+force units [N], Dirichlet rows removed; F_c = Conway's force, Eq. 1):
+- "snes": PETSc's test ||R|| <= max(snes_rtol ||R_0||, residual_atol_factor F_c(delta_max)),
+  R_0 the residual of the step's predicted state; snes_stol = 0, so a small update alone
+  never counts; the converged reason is checked (reason <= 0, e.g. DIVERGED_MAX_IT or
+  DIVERGED_LINE_SEARCH, halves the load increment);
+- "schur": ||R|| <= schur_rtol F_c(delta) + residual_atol_factor F_c(delta_max), evaluated
+  for the field it returns: u = -K^-1 P f_c(u_C) has top DOFs u_C - g, g = u_C + S f_c(u_C),
+  so R = f_c(u_C - g) - f_c(u_C) exactly (zero off the contact DOFs; checked against the
+  assembled K u + f_c(u) in the tests). A residual in force units rather than g in metres: the
+  penalty turns a displacement error g_i into a force error k w_i g_i (k w_i ~ 1e8 N/m per node
+  at the default mesh), so only a force tolerance bounds the error of gamma = F/F_c. Not met
+  in max_newton iterations: the load increment is halved, as for SNES.
+Either way a step that fails after max_bisections halvings raises ConvergenceError with the
+residual, the tolerance and the iterations; the final residual of every accepted step is
+recorded (`IndentationResult.newton_residual`).
+
+The film strain at the axis is recorded per step: film_compression_ratio =
+(u_z(interface) - u_z(top)) / (2h1) at r = 0 (on a rigid base it equals delta/(2h1) up to
+the penalty penetration, Eq. 1's assumption of a film compressed by the whole depth).
 """
 from __future__ import annotations
 
@@ -36,7 +57,13 @@ from .axisym import GAPS, KINEMATICS, TWO_PI, energy_density, lame, penetration,
 
 @dataclass(frozen=True)
 class StaticSettings:
-    """Model and solver settings of one static indentation run (all recorded with the results)."""
+    """Model and solver settings of one static indentation run (all recorded with the results).
+
+    A load step is accepted on the residual R of the discrete equilibrium in force units (module
+    docstring): SNES ||R|| <= max(snes_rtol ||R_0||, residual_atol_factor F_c(delta_max)); Schur
+    ||R|| <= schur_rtol F_c(delta) + residual_atol_factor F_c(delta_max); F_c of Eq. (1). Not met in
+    max_newton iterations: the increment is halved (max_bisections times), then ConvergenceError.
+    """
     kinematics: str = "small"          # "small", "neo-hookean", "hencky"
     gap: str = "paraboloid"            # "paraboloid" (vertical gap) or "sphere" (exact distance)
     degree: int = 2                    # Lagrange degree of the displacement
@@ -50,7 +77,9 @@ class StaticSettings:
     penalty_factor: float = 100.0      # k = penalty_factor * E1' / contact_size  [Pa/m]
     quadrature_degree: int = 4
     contact_quadrature_degree: int = 6
-    snes_rtol: float = 1e-9
+    snes_rtol: float = 1e-9            # SNES: ||R|| <= snes_rtol ||R_0|| (R_0: the step's predicted state) ...
+    residual_atol_factor: float = 1e-9 # ... or ||R|| <= residual_atol_factor * F_c(delta_max) [N] (both solvers)
+    schur_rtol: float = 1e-10          # Schur: ||R|| <= schur_rtol * F_c(delta) + the absolute tolerance above
     max_newton: int = 30
     max_bisections: int = 6
     solver: str = "auto"               # "snes" (any model), "schur" (small strain + paraboloid), "auto"
@@ -72,6 +101,9 @@ class StaticSettings:
             raise ValueError(f"solver must be 'auto', 'snes' or 'schur', got {self.solver!r}")
         if self.solver == "schur" and (self.kinematics, self.gap) != ("small", "paraboloid"):
             raise ValueError("solver 'schur' needs kinematics='small' and gap='paraboloid' (a linear solid)")
+        if not (self.snes_rtol > 0 and self.schur_rtol > 0 and self.residual_atol_factor >= 0):
+            raise ValueError(f"need snes_rtol > 0, schur_rtol > 0, residual_atol_factor >= 0; got {self.snes_rtol}, "
+                             f"{self.schur_rtol}, {self.residual_atol_factor}")
 
     @property
     def use_schur(self) -> bool:
@@ -105,6 +137,13 @@ class IndentationResult:
     mesh_info: dict
     timings: dict = field(default_factory=dict)
     dofs: int = 0
+    film_compression_ratio: np.ndarray | None = None  # (u_z(interface) - u_z(top)) / (2h1) at r = 0 [-]
+    newton_residual: np.ndarray | None = None         # ||R|| of the accepted state of each step [N]
+
+    @property
+    def max_film_strain(self) -> float:
+        """Largest film compression at the axis over the steps, a fraction of 2h1."""
+        return float(np.max(self.film_compression_ratio)) if self.film_compression_ratio is not None else float("nan")
 
     @property
     def gamma(self) -> np.ndarray:
@@ -117,10 +156,15 @@ class IndentationResult:
 
     def record(self) -> dict:
         """The run as plain arrays and attributes (what the run store writes to HDF5)."""
-        return dict(arrays=dict(depth=self.depth, force_contact=self.force_contact, force_reaction=self.force_reaction,
-                                contact_radius=self.contact_radius, gamma=self.gamma,
-                                newton_iterations=self.newton_iterations),
-                    attrs=dict(mesh=self.mesh_info, timings=self.timings, dofs=self.dofs, gamma_final=self.gamma_final))
+        arrays = dict(depth=self.depth, force_contact=self.force_contact, force_reaction=self.force_reaction,
+                      contact_radius=self.contact_radius, gamma=self.gamma, newton_iterations=self.newton_iterations)
+        attrs = dict(mesh=self.mesh_info, timings=self.timings, dofs=self.dofs, gamma_final=self.gamma_final)
+        if self.film_compression_ratio is not None:
+            arrays["film_compression_ratio"] = self.film_compression_ratio
+            attrs["max_film_strain"] = self.max_film_strain
+        if self.newton_residual is not None:
+            arrays["newton_residual"] = self.newton_residual
+        return dict(arrays=arrays, attrs=attrs)
 
 
 def material_fields(V0, cell_tags, case: CoatedPlateCase):
@@ -140,7 +184,7 @@ def solve_indentation(case: CoatedPlateCase, settings: StaticSettings = StaticSe
                       progress=None) -> IndentationResult:
     """Static F-delta curve of the sphere pressed into the coated plate (Appendix A1/A2)."""
     import ufl
-    from dolfinx import fem
+    from dolfinx import fem, geometry
     from dolfinx.fem.petsc import NonlinearProblem
     from mpi4py import MPI
     from petsc4py import PETSc
@@ -190,9 +234,16 @@ def solve_indentation(case: CoatedPlateCase, settings: StaticSettings = StaticSe
     top_nodes = np.unique(top_z // 2)
     top_nodes = top_nodes[np.argsort(coords[top_nodes, 0])]
 
+    # probes for the film compression at the axis: top (0, 0) and film/plate interface (0, -2h1)
+    probe_pts = np.array([[0.0, 0.0, 0.0], [0.0, -case.film_thickness, 0.0]])
+    tree = geometry.bb_tree(msh, msh.topology.dim)
+    coll = geometry.compute_colliding_cells(msh, geometry.compute_collisions_points(tree, probe_pts), probe_pts)
+    probe_cells = np.array([coll.links(i)[0] for i in range(len(probe_pts))], dtype=np.int32)
+
     f_scale = float(conway_force(case, dmax))
+    atol = settings.residual_atol_factor * f_scale
     opts = {"snes_type": "newtonls", "snes_linesearch_type": "basic", "snes_rtol": settings.snes_rtol,
-            "snes_atol": 1e-9 * f_scale, "snes_stol": 0.0, "snes_max_it": settings.max_newton,
+            "snes_atol": atol, "snes_stol": 0.0, "snes_max_it": settings.max_newton,
             "ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}
     contact_force = fem.form(TWO_PI * kc * pp * dp_ddepth * r * ds(TOP))
     reaction_form = fem.form(R_el)
@@ -209,7 +260,7 @@ def solve_indentation(case: CoatedPlateCase, settings: StaticSettings = StaticSe
                          settings.gap, settings.kinematics != "small")
 
     targets = dmax * np.arange(1, settings.load_steps + 1) / settings.load_steps
-    out = {k: [] for k in ("depth", "fc", "fr", "a", "its")}
+    out = {k: [] for k in ("depth", "fc", "fr", "a", "its", "film", "res")}
     u_prev = u.x.array.copy()
     u_prev2, d_prev2 = None, None
     d_prev = 0.0
@@ -225,8 +276,9 @@ def solve_indentation(case: CoatedPlateCase, settings: StaticSettings = StaticSe
             else:
                 u.x.array[:] = u_prev
             depth.value = d_target
+            tol = settings.schur_rtol * float(conway_force(case, d_target)) + atol  # (Schur; SNES has its own test)
             ts = time.perf_counter()
-            reason, its, fnorm = step_solver.solve()
+            reason, its, fnorm = step_solver.solve(tol)
             t_solve += time.perf_counter() - ts
             bad = reason <= 0 or not np.all(np.isfinite(u.x.array))
             if not bad:
@@ -237,14 +289,18 @@ def solve_indentation(case: CoatedPlateCase, settings: StaticSettings = StaticSe
             raise ConvergenceError(
                 f"static indentation did not converge: case {case}, settings {settings}, at depth "
                 f"{depth.value:.4e} m after {settings.max_bisections} bisections (reason {reason}, "
-                f"{its} iterations, residual {fnorm:.3e})")
+                f"{its} iterations, residual {fnorm:.3e} N; tolerance "
+                + (f"{tol:.3e} N)" if settings.use_schur else
+                   f"max({settings.snes_rtol:g} x initial residual, {atol:.3e} N))"))
         if d_target < targets[i]:
             targets = np.insert(targets, i, d_target)
         fc = float(fem.assemble_scalar(contact_force))
         fr_vec = fem.assemble_vector(reaction_form)
         fr = float(np.sum(fr_vec.array[bottom_z]))
         a = nodes.contact_radius(u.x.array[2 * top_nodes], u.x.array[2 * top_nodes + 1], depth.value)
-        for k, val in zip(("depth", "fc", "fr", "a", "its"), (d_target, fc, fr, a, its)):
+        uz_top, uz_interface = u.eval(probe_pts, probe_cells)[:, 1]
+        film = (uz_interface - uz_top) / case.film_thickness
+        for k, val in zip(("depth", "fc", "fr", "a", "its", "film", "res"), (d_target, fc, fr, a, its, film, fnorm)):
             out[k].append(val)
         if progress:
             progress(d_target, fc)
@@ -264,16 +320,20 @@ def solve_indentation(case: CoatedPlateCase, settings: StaticSettings = StaticSe
     return IndentationResult(case, settings, np.array(out["depth"]), np.array(out["fc"]), np.array(out["fr"]),
                              np.array(out["a"]), np.array(out["its"]), info,
                              dict(mesh=t_mesh, solve=t_solve, total=time.perf_counter() - t0),
-                             dofs=V.dofmap.index_map.size_local * 2)
+                             dofs=V.dofmap.index_map.size_local * 2, film_compression_ratio=np.array(out["film"]),
+                             newton_residual=np.array(out["res"]))
 
 
 class SnesStep:
-    """One load step by PETSc SNES; returns (converged reason, iterations, residual norm)."""
+    """One load step by PETSc SNES; returns (converged reason, iterations, residual norm [N]).
+
+    Convergence is PETSc's (snes_rtol relative to the initial residual, snes_atol, snes_stol = 0);
+    the caller rejects reason <= 0. The `tol` of the Schur solver is not used."""
 
     def __init__(self, problem):
         self.problem = problem
 
-    def solve(self):
+    def solve(self, tol=None):
         self.problem.solve()
         snes = self.problem.solver
         return snes.getConvergedReason(), snes.getIterationNumber(), snes.getFunctionNorm()
@@ -301,41 +361,42 @@ class SchurContact:
         self.Jc = fpetsc.create_matrix(self.Jc_form)
         self.setup_time = time.perf_counter() - t0
 
-    def contact(self):
+    def contact(self, uC, matrix=True):
+        """The contact residual vector (and its C x C Jacobian) of the field that is u_C on the contact DOFs and 0
+        elsewhere (the contact term depends on the top-surface u_z only)."""
+        arr = self.u.x.array
+        arr[:] = 0.0
+        arr[self.C] = uC
         b = self.fpetsc.assemble_vector(self.Rc_form)
         f = b.array.copy()
         b.destroy()
+        if not matrix:
+            return f
         self.Jc.zeroEntries()
         self.fpetsc.assemble_matrix(self.Jc, self.Jc_form)
         self.Jc.assemble()
         return f, self.Jc.getValues(self.C, self.C)
 
-    def solve(self):
+    def solve(self, tol):
+        """Semismooth Newton on g(u_C) = u_C + S f_c(u_C) = 0, accepted when the residual of the back-substituted
+        field, ||f_c(u_C - g) - f_c(u_C)|| [N], is <= tol; returns (reason 1 or -1, Newton updates, residual)."""
         s, C = self.settings, self.C
         uC = self.u.x.array[C].copy()       # the caller's predictor
-        arr = self.u.x.array
-        g_norm = np.inf
-        for its in range(1, s.max_newton + 1):
-            arr[:] = 0.0
-            arr[C] = uC
-            f, Jcc = self.contact()
+        for its in range(s.max_newton + 1):
+            f, Jcc = self.contact(uC)
             if np.any(f[self.outside] != 0.0):
                 raise ValueError("the contact reached the edge of the fine zone; increase contact_zone_factor")
             g = uC + self.S @ f[C]
-            g_norm = np.linalg.norm(g)
-            step = np.linalg.solve(np.eye(len(C)) + self.S @ Jcc, -g)
-            uC = uC + step
-            if np.linalg.norm(step) <= s.snes_rtol * max(np.linalg.norm(uC), 1e-300):
+            res = np.linalg.norm(self.contact(uC - g, matrix=False)[C] - f[C])
+            if res <= tol:
                 break
-        else:
-            return -1, its, g_norm
-        arr[:] = 0.0
-        arr[C] = uC
-        f, _ = self.contact()
+            if its == s.max_newton:
+                return -1, its, res
+            uC = uC + np.linalg.solve(np.eye(len(C)) + self.S @ Jcc, -g)
         rhs = self.K.createVecRight()
         rhs.array[:] = 0.0
         rhs.array[C] = -f[C]
         x = self.K.createVecRight()
         self.ksp.solve(rhs, x)
-        arr[:] = x.array
-        return 1, its, g_norm
+        self.u.x.array[:] = x.array
+        return 1, its, res

@@ -16,6 +16,14 @@ pytestmark = pytest.mark.fem
 COARSE = dict(contact_size=4e-5, steps_per_contact=100)
 
 
+def restitution_from_energy(run):
+    """sqrt(1 - E_solid(t_sep)/E_0): the rebound speed that energy conservation leaves to the sphere at the
+    first separation, from the recorded energies (independent of the velocity history)."""
+    h, t_sep = run.history, run.scalars["contact_duration"]
+    solid = h["energy_kinetic_solid"] + h["energy_strain"] + h["energy_penalty"]
+    return math.sqrt(1 - np.interp(t_sep, h["t"], solid) / h["energy_sphere"][0])
+
+
 def test_rigid_base_limit_matches_the_conservative_ode_with_the_static_law():
     # Film on a (nearly) rigid, fixed base (lambda -> 0): the impact must follow m_s d'' = -F_static(d),
     # F_static from the static FEM of the same case; e -> 1.
@@ -38,6 +46,7 @@ def test_rigid_base_limit_matches_the_conservative_ode_with_the_static_law():
     assert s["max_depth_plate"] == pytest.approx(dm, rel=0.005)
     assert s["contact_duration"] == pytest.approx(tt, rel=0.005)
     assert s["restitution"] == pytest.approx(1.0, abs=0.005)
+    assert not s["recontact"]
 
 
 def hertz_impact(contact_size, steps):
@@ -72,6 +81,41 @@ def test_energy_and_momentum_balance_with_newmark():
     m = run.case.sphere_mass
     assert m * (h["sphere_velocity"][0] - h["sphere_velocity"][-1]) == pytest.approx(
         np.trapezoid(h["contact_force"], h["t"]), rel=1e-9)
+    # the scalars at the first separation: e^2 = 1 - E_solid(t_sep)/E_0 up to the energy error (< 0.002 E_0,
+    # above), and the impulse up to t_sep balances the sphere's momentum change (both interpolated in the
+    # last step: an O(dt) mismatch, measured 2e-6)
+    s = run.scalars
+    assert not s["recontact"] and s["time_recontact"] is None
+    assert s["restitution"] ** 2 == pytest.approx(restitution_from_energy(run) ** 2, abs=0.002)
+    assert m * v0(run) * (1 + s["restitution"]) == pytest.approx(s["total_impulse"], rel=1e-4)
+    assert s["total_impulse_run"] == pytest.approx(np.trapezoid(h["contact_force"], h["t"]), rel=1e-12)
+
+
+def v0(run):
+    return run.history["sphere_velocity"][0]
+
+
+def test_recontact_is_flagged_and_the_scalars_are_those_of_the_first_separation():
+    # A small plate (outer radius 4.5 mm, ~0.5 r_R) springs back within the tail and hits the slow
+    # rebounding sphere again (lambda = 1.2, e ~ 0.18): the scalars must be those of the first contact.
+    run = solve_impact(table_a2_case(1.2), DynamicSettings(outer_radius=4.5e-3, tail_factor=2.0, alpha=0.0, **COARSE))
+    s, h = run.scalars, run.history
+    t_sep = s["contact_duration"]
+    assert s["recontact"] and t_sep < s["time_recontact"] < h["t"][-1]
+    assert s["max_force_recontact"] > 0.1 * s["max_force"]
+    # the second hit kicks the sphere: the end-of-run e is a different number
+    assert s["restitution_end"] > s["restitution"] + 0.1
+    assert s["total_impulse_run"] > s["total_impulse"] * 1.1
+    # e at the first separation agrees with the energy balance at t_sep; the end-of-run value does not
+    e_energy = restitution_from_energy(run)
+    assert s["restitution"] ** 2 == pytest.approx(e_energy ** 2, abs=0.002)
+    assert abs(s["restitution_end"] ** 2 - e_energy ** 2) > 0.1
+    m = run.case.sphere_mass
+    assert m * v0(run) * (1 + s["restitution"]) == pytest.approx(s["total_impulse"], rel=1e-4)
+    # the first contact's maxima come before the first separation, and the force is gone within 2 steps of it
+    assert s["time_max_depth_plate"] < t_sep and s["time_max_force"] < t_sep
+    dt = run.info["dt"]
+    assert abs(s["time_separation_force"] - t_sep) < 2 * dt and 0 <= s["contact_duration_force"] - t_sep < 2 * dt
 
 
 def test_time_step_and_mesh_convergence_pair():
@@ -80,6 +124,11 @@ def test_time_step_and_mesh_convergence_pair():
     fine = solve_impact(case, DynamicSettings(contact_size=2e-5, steps_per_contact=200)).scalars
     for key in ("max_depth_plate", "contact_duration", "restitution", "max_force"):
         assert fine[key] == pytest.approx(coarse[key], rel=0.005), key
+    # the default setting (outer radius 2 r_R, short tail): no re-contact, so the sphere flies freely after the
+    # first separation and e there equals the end-of-run e (up to the force of the separation step, ~1e-5)
+    for s in (coarse, fine):
+        assert not s["recontact"] and s["time_recontact"] is None and s["max_force_recontact"] == 0.0
+        assert s["restitution"] == pytest.approx(s["restitution_end"], rel=1e-4)
 
 
 def test_schur_and_newton_solvers_agree():
@@ -89,6 +138,36 @@ def test_schur_and_newton_solvers_agree():
     b = solve_impact(case, DynamicSettings(solver="newton", **s)).scalars
     for key in ("max_depth_plate", "contact_duration", "restitution"):
         assert a[key] == pytest.approx(b[key], rel=1e-9)
+
+
+def tolerance_pair(case, **settings):
+    """Scalars and histories at the default Newton tolerance and at 100x tighter ones."""
+    a = solve_impact(case, DynamicSettings(**settings))
+    b = solve_impact(case, DynamicSettings(newton_tol=1e-12, newton_atol_factor=1e-14, **settings))
+    return a, b
+
+
+def check_tolerance_pair(a, b):
+    for key in ("max_depth_plate", "contact_duration", "restitution", "max_force"):
+        assert b.scalars[key] == pytest.approx(a.scalars[key], rel=1e-6), key
+    # every step met its criterion; the tighter one really is 100x tighter and was reached (above round-off)
+    ta, tb = a.info["newton_residual_tolerance"], b.info["newton_residual_tolerance"]
+    assert tb == pytest.approx(1e-2 * ta, rel=1e-12)
+    assert np.max(a.history["newton_residual"]) <= ta and np.max(b.history["newton_residual"]) <= tb
+    assert a.info["newton_residual_reference"] == pytest.approx(a.case.sphere_mass * v0(a) / a.info["dt"])
+
+
+def test_tighter_newton_tolerance_does_not_change_the_impact_schur():
+    check_tolerance_pair(*tolerance_pair(table_a2_case(0.6), **COARSE))
+
+
+def test_tighter_newton_tolerance_does_not_change_the_impact_newton_finite_strain():
+    # the full Newton path (neo-Hookean, exact sphere gap), coarsest mesh and time step that run, short tail
+    a, b = tolerance_pair(table_a2_case(0.6), kinematics="neo-hookean", gap="sphere", contact_size=6e-5,
+                          steps_per_contact=30, radius_safety=1.0, tail_factor=0.05)
+    assert a.info["solver"] == "newton"
+    check_tolerance_pair(a, b)
+    assert np.mean(b.history["newton_iterations"][1:]) > np.mean(a.history["newton_iterations"][1:])
 
 
 def test_larger_outer_radius_does_not_change_the_impact():
@@ -112,6 +191,11 @@ def test_bad_input_and_divergence_keep_the_partial_history():
         solve_impact(case, DynamicSettings(solver="newton", max_newton=1, contact_size=4e-5, steps_per_contact=40),
                      on_partial=kept.append)
     assert kept and not kept[0].complete and len(kept[0].history["t"]) >= 1
+    # an unreachable residual tolerance (below the ~1e-9 N round-off floor) fails with the residuals in the message
+    with pytest.raises(ConvergenceError, match=r"schur.*did not reach \|\|R\|\| <= .* N in 6 iterations: residuals"):
+        solve_impact(case, DynamicSettings(newton_tol=1e-16, newton_atol_factor=0.0, max_newton=6, **COARSE))
+    with pytest.raises(ValueError, match="newton_tol"):
+        DynamicSettings(newton_tol=0.0)
 
 
 @pytest.mark.full

@@ -11,7 +11,8 @@ import dolfinx_solver  # noqa: E402,F401  (a missing FEM stack fails the run; it
 
 from analytic.case import table_a1_case  # noqa: E402
 from analytic.contact import constrained_modulus_factor, gamma1, hertz_force  # noqa: E402
-from fem.static import StaticSettings, solve_indentation  # noqa: E402
+from fem.static import ConvergenceError, SchurContact, StaticSettings, solve_indentation  # noqa: E402
+from analytic.contact import conway_force  # noqa: E402
 
 pytestmark = pytest.mark.fem
 
@@ -40,13 +41,31 @@ def test_contact_force_equals_bottom_reaction():
     case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
     r = solve_indentation(case, StaticSettings(load_steps=4, contact_size=2e-5))
     assert np.allclose(r.force_reaction, r.force_contact, rtol=1e-7)
+    # film compression at the axis on a compliant plate: positive, growing with the depth, and below
+    # delta/(2h1) (the plate takes part of the depth); recorded for the run store
+    ratio = r.film_compression_ratio
+    assert len(ratio) == len(r.depth)
+    assert np.all(ratio > 0) and np.all(np.diff(ratio) > 0)
+    assert np.all(ratio < r.depth / case.film_thickness)
+    rec = r.record()
+    assert np.array_equal(rec["arrays"]["film_compression_ratio"], ratio)
+    assert rec["attrs"]["max_film_strain"] == pytest.approx(ratio.max(), rel=1e-12) and ratio.max() < 0.4
 
 
 def test_thin_layer_on_rigid_base_tends_to_constrained_modulus():
     # R/2h1 = 300, delta/2h1 = 0.05, E2/E1 = 1e4: gamma -> (1-nu1)^2/(1-2nu1) = 1.076 (thin-layer limit).
     case = table_a1_case(0.5e-3).with_(plate_youngs_modulus=4e13, sphere_radius=300 * 1e-4)
-    r = solve_indentation(case, StaticSettings(max_depth_ratio=0.05, load_steps=2))
+    s = StaticSettings(max_depth_ratio=0.05, load_steps=2)
+    r = solve_indentation(case, s)
     assert r.gamma_final == pytest.approx(constrained_modulus_factor(0.21), rel=0.01)
+    # On the rigid base the film takes the whole depth (Eq. 1's assumption): at the axis the compression is
+    # delta minus the penalty penetration p0 = q0/k, q0 = gamma E1' delta/(2h1) (thin layer), k = penalty E1'/h,
+    # i.e. p0/delta = gamma h/(penalty 2h1) = 0.11 %, and minus the base's own indentation (~F/(2 E2' a) = 0.05 %
+    # of delta at E2/E1 = 1e4): 0 < (1 - p0/delta) - compression/delta < 0.1 %.
+    h = case.film_thickness / 10
+    expected = 1 - r.gamma * h / (s.penalty_factor * case.film_thickness)
+    deficit = expected - r.film_compression_ratio * case.film_thickness / r.depth
+    assert np.all(deficit > 0) and np.all(deficit < 1e-3), deficit
 
 
 def test_mesh_and_penalty_convergence_at_18_9():
@@ -119,3 +138,50 @@ def test_thin_layer_limit_full():
     case = table_a1_case(0.5e-3).with_(plate_youngs_modulus=4e13, sphere_radius=1000 * 1e-4)
     r = solve_indentation(case, StaticSettings(max_depth_ratio=0.05, load_steps=2))
     assert r.gamma_final == pytest.approx(constrained_modulus_factor(0.21), rel=0.003)
+
+
+def test_tighter_residual_tolerances_do_not_change_gamma():
+    # Newton acceptance is on the force residual R of the discrete equilibrium. Both solvers, 100x tighter
+    # tolerances (still above the ~1e-10 N round-off floor): gamma changes by < 1e-6. The Schur solver's
+    # residual (evaluated by formula, R = f_c(u_C - g) - f_c(u_C)) must be the true ||K u + f_c(u)|| of the
+    # field it returns, and below its tolerance.
+    case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
+    base = dict(contact_size=2e-5, load_steps=4)
+    true_res = []
+    solve = SchurContact.solve
+
+    def checked(self, tol):
+        out = solve(self, tol)
+        x = self.K.createVecRight()
+        x.array[:] = self.u.x.array
+        y = self.K.createVecLeft()
+        self.K.mult(x, y)
+        b = self.fpetsc.assemble_vector(self.Rc_form)
+        true_res.append((np.linalg.norm(y.array + b.array), out[2], tol))
+        return out
+
+    SchurContact.solve = checked
+    try:
+        r = solve_indentation(case, StaticSettings(**base))
+        tight = solve_indentation(case, StaticSettings(schur_rtol=1e-12, residual_atol_factor=1e-11, **base))
+    finally:
+        SchurContact.solve = solve
+    assert tight.gamma_final == pytest.approx(r.gamma_final, rel=1e-6)
+    res = np.array(true_res)
+    assert len(res) == 8 and np.all(res[:, 0] <= res[:, 2]) and np.all(res[:, 1] <= res[:, 2])
+    assert np.allclose(res[:, 0], res[:, 1], rtol=0.05)            # the formula is the true residual
+    tol_default = 1e-10 * conway_force(case, r.depth) + 1e-9 * conway_force(case, 0.4 * case.film_thickness)
+    assert np.all(r.newton_residual <= tol_default)
+    assert np.all(tight.newton_residual <= 1e-2 * tol_default)     # the tighter level was reached, not skipped
+    snes = {k: solve_indentation(case, StaticSettings(solver="snes", **base, **kw)).gamma_final
+            for k, kw in (("default", {}), ("tight", dict(snes_rtol=1e-11, residual_atol_factor=1e-11)))}
+    assert snes["tight"] == pytest.approx(snes["default"], rel=1e-6)
+
+
+def test_unreachable_residual_tolerance_raises_with_diagnostics():
+    case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
+    with pytest.raises(ConvergenceError, match=r"residual .* N; tolerance .* N"):
+        solve_indentation(case, StaticSettings(contact_size=2e-5, load_steps=1, max_depth_ratio=0.1, schur_rtol=1e-16,
+                                               residual_atol_factor=0.0, max_newton=8, max_bisections=1))
+    with pytest.raises(ValueError, match="schur_rtol"):
+        StaticSettings(schur_rtol=0.0)
