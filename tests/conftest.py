@@ -16,6 +16,11 @@ HYPOTHESIS_COUNTS = {"valid": 0, "invalid": 0}
 
 
 def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    import sys
+    store = sys.modules.get("test_store")
+    if store is not None and getattr(store, "CORRUPTIONS_TRIED", 0):
+        terminalreporter.write_line(f"hypothesis: {store.CORRUPTIONS_TRIED} corrupted case files tried, "
+                                    f"{store.CORRUPTIONS_REJECTED} refused, the rest loaded identical")
     if any(HYPOTHESIS_COUNTS.values()):
         terminalreporter.write_line(f"hypothesis: {HYPOTHESIS_COUNTS['valid']} valid cases, "
                                     f"{HYPOTHESIS_COUNTS['invalid']} invalid inputs tried")

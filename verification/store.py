@@ -6,9 +6,13 @@ resumable sweeps (verification.sweep), usable by any sweep, static or dynamic:
 - `source_hash()`: sha256 of the solver sources (every .py file under analytic/, meshing/, fem/), the code
   identity that goes into a run's cache key and into its provenance;
 - `write_record(path, arrays, attrs)`: one record per file, written to `<path stem>.tmp`, fsynced, then
-  renamed, with a content checksum attribute;
-- `read_record(path, expect)`: the record, or None and the reason (missing, unreadable, truncated, checksum
-  mismatch, incomplete, other inputs or other code).
+  renamed, with two checksums: a content checksum attribute (datasets and attributes) and, in the HDF5 user
+  block (the file's first 512 bytes, which HDF5 ignores), the sha256 of the file's remaining bytes;
+- `read_record(path, expect)`: the record, or None and the reason (missing, truncated, checksum mismatch,
+  unreadable, incomplete, other inputs or other code).
+
+The file checksum is verified before HDF5 parses the file: libhdf5 can crash (SIGSEGV) on a corrupt file,
+which would take a sweep down on every rerun instead of redoing the case.
 """
 from __future__ import annotations
 
@@ -29,6 +33,9 @@ REPO = Path(__file__).resolve().parents[1]
 SOURCE_PACKAGES = ("analytic", "meshing", "fem")
 #: Attribute holding the content checksum of a record (see `content_checksum`).
 CHECKSUM_ATTR = "content_sha256"
+#: Size of the HDF5 user block holding the file checksum; its first line is FILE_MAGIC + hex digest.
+USERBLOCK_SIZE = 512
+FILE_MAGIC = b"coatimpact-record v1 sha256="
 
 
 def code_revision() -> str:
@@ -189,22 +196,38 @@ def write_record(path: str | Path, arrays: dict, attrs: dict, complete: bool = T
     path = Path(path)
     tmp = temporary_path(path)
     try:
-        with h5py.File(tmp, "w") as f:
+        with h5py.File(tmp, "w", userblock_size=USERBLOCK_SIZE) as f:
             for k, v in arrays.items():
                 f.create_dataset(k, data=np.asarray(v))
             write_attrs(f, attrs)
             f.attrs["complete"] = bool(complete)
             f.attrs[CHECKSUM_ATTR] = content_checksum(f)
-        fd = os.open(tmp, os.O_RDONLY)
-        try:
-            os.fsync(fd)
-        finally:
-            os.close(fd)
+        with open(tmp, "r+b") as fh:
+            fh.seek(USERBLOCK_SIZE)
+            digest = hashlib.file_digest(fh, "sha256").hexdigest()
+            fh.seek(0)
+            fh.write((FILE_MAGIC + digest.encode() + b"\n").ljust(USERBLOCK_SIZE, b"\0"))
+            fh.flush()
+            os.fsync(fh.fileno())
         os.replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
     return path
+
+
+def file_checksum_ok(path: str | Path) -> tuple[bool, str]:
+    """Check the sha256 in the user block against the file's bytes, without parsing the HDF5 structure."""
+    with open(path, "rb") as fh:
+        head = fh.read(USERBLOCK_SIZE)
+        if len(head) < USERBLOCK_SIZE:
+            return False, f"truncated file ({len(head)} bytes)"
+        if not head.startswith(FILE_MAGIC):
+            return False, "no file checksum (not written by write_record, or damaged)"
+        stored = head[len(FILE_MAGIC):].split(b"\n", 1)[0]
+        if hashlib.file_digest(fh, "sha256").hexdigest().encode() != stored:
+            return False, "file checksum mismatch (truncated or corrupt file)"
+    return True, "ok"
 
 
 def _decoded(v):
@@ -216,14 +239,20 @@ def _decoded(v):
     return v
 
 
-def read_record(path: str | Path, expect: dict | None = None) -> tuple[dict | None, str]:
+def read_record(path: str | Path, expect: dict | None = None,
+                allow_incomplete: bool = False) -> tuple[dict | None, str]:
     """(record, "ok") or (None, reason). The record maps dataset names to arrays and attribute names to values
-    (JSON attributes decoded). Refused: a missing, unreadable or truncated file, a missing or wrong checksum, an
-    incomplete record (complete = False) or one whose attributes differ from `expect` (e.g. key, source hash)."""
+    (JSON attributes decoded). Refused: a missing, unreadable or truncated file, a missing or wrong checksum (the
+    file's, checked before HDF5 reads it, then the content attribute), an incomplete record (complete = False;
+    accepted with `allow_incomplete`, e.g. a diverged run's partial history) or one whose attributes differ from
+    `expect` (e.g. key, source hash)."""
     path = Path(path)
     if not path.is_file():
         return None, "no file"
     try:
+        ok, why = file_checksum_ok(path)
+        if not ok:
+            return None, why
         size = path.stat().st_size
         with h5py.File(path, "r") as f:
             stored = f.attrs.get(CHECKSUM_ATTR)
@@ -233,7 +262,7 @@ def read_record(path: str | Path, expect: dict | None = None) -> tuple[dict | No
                 stored = stored.decode("ascii", "replace")
             if content_checksum(f, max_bytes=size) != stored:
                 return None, "content checksum mismatch (corrupt or modified file)"
-            if not bool(f.attrs.get("complete", False)):
+            if not allow_incomplete and not bool(f.attrs.get("complete", False)):
                 return None, "incomplete record (complete = False)"
             for k, want in (expect or {}).items():
                 got = f.attrs.get(k)
@@ -245,4 +274,5 @@ def read_record(path: str | Path, expect: dict | None = None) -> tuple[dict | No
                     out[k] = _decoded(f.attrs[k])
             return out, "ok"
     except Exception as exc:  # any failure to read a damaged file means: redo it (the reason is reported)
-        return None, f"unreadable ({type(exc).__name__}: {str(exc).strip().splitlines()[0][:200] if str(exc).strip() else ''})"
+        text = str(exc).strip()
+        return None, f"unreadable ({type(exc).__name__}: {text.splitlines()[0][:200] if text else ''})"

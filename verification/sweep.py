@@ -10,8 +10,8 @@ an ETA.
 
 Workers die with the parent, even on SIGKILL (Linux PR_SET_PDEATHSIG, plus a thread that watches the parent
 pid). SIGINT / SIGTERM during a sweep: the finished results are kept, pending cases are cancelled, the workers
-are killed, temporary files are removed, one line is logged, and SweepInterrupted (a KeyboardInterrupt: exit as
-by SIGINT, shell status 130) or SweepTerminated (SystemExit(143)) is raised. A rerun resumes.
+are killed, temporary files are removed, one line is logged, and KeyboardInterrupt (uncaught: Python ends as
+killed by SIGINT, shell status 130) or SweepTerminated (a SystemExit(143)) is raised. A rerun resumes.
 
 `run_sweep` returns a SweepOutcome: the list of results in point order (None = failed) plus which cases were
 reused, computed or failed (with the reason) and a one-line summary.
@@ -80,11 +80,6 @@ class SweepError(RuntimeError):
 
 class SweepBusy(RuntimeError):
     """Another process is running a sweep in the same folder."""
-
-
-class SweepInterrupted(KeyboardInterrupt):
-    """SIGINT during a sweep (finished cases are stored; a rerun resumes). Uncaught, Python exits as killed by
-    SIGINT (shell status 130)."""
 
 
 class SweepTerminated(SystemExit):
@@ -167,12 +162,19 @@ class SweepOutcome(Sequence):
     def all_failed(self) -> bool:
         return bool(self.points) and all(s == "failed" for s in self.status)
 
-    def summary(self) -> str:
+    def summary(self, max_reasons: int = 3, reason_chars: int = 200) -> str:
+        """One line. Failed cases are grouped by reason; at most `max_reasons` groups are spelled out (reasons
+        cut at `reason_chars`), the rest counted (all of them are in `failures` and in the log)."""
         name, n = self.directory.name, len(self.points)
         by_reason: dict[str, list[str]] = {}
         for label, reason in self.failures:
             by_reason.setdefault(reason, []).append(label)
-        details = "; ".join(f"{', '.join(labels)}: {reason}" for reason, labels in by_reason.items())
+        groups = list(by_reason.items())
+        def cut(reason):
+            return reason if len(reason) <= reason_chars else reason[:reason_chars - 3] + "..."
+        details = "; ".join(f"{', '.join(labels)}: {cut(reason)}" for reason, labels in groups[:max_reasons])
+        if len(groups) > max_reasons:
+            details += f"; and {sum(len(labels) for _, labels in groups[max_reasons:])} more (see the log)"
         if self.all_failed:
             return f"sweep {name}: all {n} cases FAILED: {details}"
         revs = sorted({_short_revision(self.revisions[label]) for label in self.reused})
@@ -209,6 +211,12 @@ def load_point(path: Path, point: SweepPoint | None = None) -> dict | None:
     return check_point(path, point)[0]
 
 
+def load_partial(directory: Path, point: SweepPoint) -> dict | None:
+    """The partial history a diverged impact of `point` left (`case_<key>.partial.h5`, complete = False), if any."""
+    expect = {"key": point.key(), "code_source_hash": store.source_hash()}
+    return read_record(partial_file(directory, point), expect, allow_incomplete=True)[0]
+
+
 def write_point(path: Path, point: SweepPoint, result: dict, complete: bool = True) -> None:
     """Write a result ({"arrays": ..., "attrs": ...}) with the point's inputs and provenance, atomically."""
     write_record(path, result["arrays"],
@@ -216,12 +224,16 @@ def write_point(path: Path, point: SweepPoint, result: dict, complete: bool = Tr
                   "settings": point.settings.as_dict(), **result["attrs"], **provenance()}, complete)
 
 
-def solve_point(point: SweepPoint, partial_path: str | None = None) -> dict:
-    """Worker: one FEM run -> plain dict of arrays and metadata (picklable), with the worker's source hash."""
+def solve_point(point: SweepPoint, partial_path: str | None = None, code: str | None = None) -> dict:
+    """Worker: one FEM run -> plain dict of arrays and metadata (picklable). `code`: the source hash the parent
+    keyed the point with; a worker that imported other sources refuses to run (its result would be mislabelled)."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     from fem.dynamic import DynamicSettings, solve_impact
     from fem.static import solve_indentation
-    code = store.source_hash()   # the sources as this worker imported them
+    mine = store.source_hash()   # the sources as this worker imported them
+    if code is not None and mine != code:
+        raise SweepError(f"the solver sources changed after the sweep's process hashed them (worker {mine[:12]}, "
+                         f"sweep {code[:12]}); rerun in a new process")
     if isinstance(point.settings, DynamicSettings):
         def keep(run):
             if partial_path:
@@ -229,7 +241,7 @@ def solve_point(point: SweepPoint, partial_path: str | None = None) -> dict:
         out = dynamic_record(solve_impact(point.case, point.settings, on_partial=keep))
     else:
         out = solve_indentation(point.case, point.settings).record()
-    return {**out, "code_source_hash": code}
+    return out
 
 
 def dynamic_record(run) -> dict:
@@ -315,23 +327,35 @@ def _folder_lock(directory: Path):
             fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
 
 
-@contextlib.contextmanager
-def _stop_signals():
-    """Within: SIGINT/SIGTERM only record the signal (in the returned list); the previous handlers come back
-    after. An inherited SIG_IGN is respected. Outside the main thread nothing is installed."""
-    received: list[int] = []
-    previous = {}
-    if threading.current_thread() is threading.main_thread():
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            old = signal.getsignal(sig)
-            if old is not signal.SIG_IGN:
-                previous[sig] = old
-                signal.signal(sig, lambda signum, frame: received.append(signum))
-    try:
-        yield received
-    finally:
-        for sig, old in previous.items():
+class _StopSignals:
+    """Within: SIGINT/SIGTERM only record the signal (in `received`); the previous handlers come back after.
+    An inherited SIG_IGN is respected; outside the main thread nothing is installed. `reassert()` installs the
+    handlers again (PETSc, initialised when the FEM stack is first imported, installs its own SIGTERM handler)."""
+
+    def __init__(self):
+        self.received: list[int] = []
+        self.previous: dict = {}
+
+    def _handler(self, signum, frame):
+        self.received.append(signum)
+
+    def reassert(self) -> None:
+        for sig in self.previous:
+            signal.signal(sig, self._handler)
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                old = signal.getsignal(sig)
+                if old is not signal.SIG_IGN:
+                    self.previous[sig] = old
+            self.reassert()
+        return self
+
+    def __exit__(self, *exc):
+        for sig, old in self.previous.items():
             signal.signal(sig, old if old is not None else signal.SIG_DFL)
+        return False
 
 
 # --- the sweep ---------------------------------------------------------------------------------------------
@@ -340,8 +364,8 @@ def run_sweep(points: list[SweepPoint], directory: str | Path, workers: int = 2,
     """Run (or resume) a sweep into `directory`; returns a SweepOutcome (the stored results in the order of
     `points`, None = failed, plus reused / computed / failures and a summary line, which is also logged).
 
-    Raises SweepInterrupted (SIGINT) or SweepTerminated (SIGTERM) after a clean stop, SweepBusy if another sweep
-    runs in the same folder."""
+    Raises KeyboardInterrupt (SIGINT) or SweepTerminated (SIGTERM, exit status 143) after a clean stop, and
+    SweepBusy if another sweep runs in the same folder."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     tag = f"[sweep {directory.name}]"
@@ -389,8 +413,6 @@ def _run_pool(points, directory, runs, workers, log, tag, results, status, reaso
         eta = elapsed / done * (n_runs - done)
         try:
             res = fut.result()
-            if res.get("code_source_hash") != parent_code:
-                raise SweepError("the solver sources changed during the sweep (worker and parent differ); rerun")
         except Exception as exc:  # reported; retried on the next run
             fail(idx, one_line(exc))
             log(f"{tag} {done}/{n_runs} FAILED {p.name}: {reasons[idx[0]]}")
@@ -411,7 +433,9 @@ def _run_pool(points, directory, runs, workers, log, tag, results, status, reaso
             f"({attrs.get('timings', {}).get('total', float('nan')):.1f} s, {attrs.get('dofs', '?')} dofs)  "
             f"elapsed {elapsed:.0f} s, ETA {eta:.0f} s")
 
-    with _stop_signals() as received:
+    store.library_versions()     # import (and so initialise) the FEM stack before installing the handlers
+    with _StopSignals() as stop:
+        received = stop.received
         pool = ProcessPoolExecutor(max_workers=max(1, min(workers, n_runs)), mp_context=get_context("spawn"),
                                    initializer=_worker_init, initargs=(os.getpid(),))
         try:
@@ -419,12 +443,18 @@ def _run_pool(points, directory, runs, workers, log, tag, results, status, reaso
             for idx in runs.values():
                 if received:
                     break
-                futures[pool.submit(solve_point, points[idx[0]], str(partial_file(directory, points[idx[0]])))] = idx
+                p = points[idx[0]]
+                futures[pool.submit(solve_point, p, str(partial_file(directory, p)), parent_code)] = idx
             pending = set(futures)
             while pending and not received:
                 finished, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
-                for fut in finished:       # finished work is stored even if a signal came meanwhile
+                for fut in finished:
+                    # finished work is stored even if a signal came meanwhile; a worker that died with the
+                    # signal (Ctrl-C reaches the whole process group) is not a failed case
+                    if received and (fut.cancelled() or fut.exception() is not None):
+                        continue
                     finish(fut, futures[fut])
+                stop.reassert()
         except BaseException:
             _kill_pool(pool)
             _remove_temporaries(directory, points)
@@ -442,5 +472,6 @@ def _run_pool(points, directory, runs, workers, log, tag, results, status, reaso
                    f"{len(points) - stored} not stored; rerun the same command to resume")
         log(message)
     if signum == signal.SIGINT:
-        raise SweepInterrupted(message)
+        # exactly KeyboardInterrupt (not a subclass): uncaught, Python then ends as killed by SIGINT (status 130)
+        raise KeyboardInterrupt(message)
     raise SweepTerminated(message)
