@@ -83,7 +83,7 @@ def sensitivity_points(quick):
         variants.append((f"plate thickness {f:g} a_max", static_case(18, 9, plate_depth_factor=f), base))
     variants.append(("penalty x 10", static_case(18, 9),
                      StaticSettings(**{**d, "penalty_factor": 10 * d["penalty_factor"]})))
-    variants.append((f"outer radius x 2", static_case(18, 9),
+    variants.append(("outer radius x 2", static_case(18, 9),
                      StaticSettings(**{**d, "outer_radius": 2 * d["outer_radius"]})))
     variants.append(("P1 elements", static_case(18, 9), StaticSettings(**{**d, "degree": 1})))
     variants.append(("load steps x 2", static_case(18, 9), StaticSettings(**{**d, "load_steps": 2 * d["load_steps"]})))

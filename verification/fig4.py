@@ -94,22 +94,13 @@ def rel(a, b):
     return 100.0 * (a / b - 1.0)
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--out", default="results/fig4")
-    ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--kinematics", default="small", choices=KINEMATICS, help="film and plate kinematics")
-    ap.add_argument("--gap", default="paraboloid", choices=GAPS, help="sphere gap: paraboloid or exact sphere")
-    args = ap.parse_args(argv)
+def fig4_points(quick: bool, kinematics: str = "small", gap: str = "paraboloid"):
+    """The FEM runs of verify-fig4: each Fig. 4 case at three resolutions, the rigid-base limit and an
+    outer-radius check. Returns (points, cases, notes, rigid case)."""
     # a tail of one contact duration after separation shows the plate response (Fig. 9); the outer radius
     # 2 r_R keeps edge reflections out until about 2 t_t (checked against 4 r_R below)
-    model = dict(kinematics=args.kinematics, gap=args.gap, tail_factor=1.0)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    t0 = time.perf_counter()
-    res_pair = resolutions(args.quick)
-
+    model = dict(kinematics=kinematics, gap=gap, tail_factor=1.0)
+    res_pair = resolutions(quick)
     cases, notes = {}, {}
     for lam in FIG4_LAMBDAS:
         cases[lam], notes[lam] = fig4_case(lam)
@@ -126,18 +117,16 @@ def main(argv=None):
     h, n = res_pair[0]
     points.append(SweepPoint(cases[0.6], DynamicSettings(contact_size=h, steps_per_contact=n, radius_safety=4.0,
                                                          probe_radii=PROBE_RADII, **model), "lambda=0.6 outer radius x2"))
-    results = run_sweep(points, out / "runs", args.workers)
-    by_label = {p.label: r for p, r in zip(points, results)}
-    failures = list(getattr(results, "failures", [(p.label, "failed") for p, r in zip(points, results) if r is None]))
-    settings_fine = next(p.settings for p in points if p.label.startswith(f"lambda={FIG4_LAMBDAS[0]} "))
+    return points, cases, notes, rigid
 
-    th = {lam: theory(lam) for lam in FIG4_LAMBDAS}
-    th0 = theory(0.0)
-    h5 = out / "fig4.h5"
-    lines = [f"# Fig. 4 verification ({'QUICK, coarse' if args.quick else 'default resolution'})", ""]
-    if failures:
-        lines += ["**FEM runs that failed:**", ""] + [f"- {label}: {reason}" for label, reason in failures] + [""]
 
+def table(rows, header):
+    return "\n".join(["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] +
+                     ["| " + " | ".join(r) + " |" for r in rows])
+
+
+def plot_depth_and_force(out, cases, notes, rigid, th, th0, by_label, res_pair, evidence, h5) -> dict:
+    """Fig. 4 (depth histories) and Fig. A5 (force histories), the per-method tables and fig4.h5."""
     # --- Fig. 4 and Fig. A5 -------------------------------------------------------------
     fig, axes = plt.subplots(2, 2, figsize=(10, 7.5))
     figF, axesF = plt.subplots(2, 2, figsize=(10, 7.5))
@@ -224,9 +213,6 @@ def main(argv=None):
         axF.plot(rb["t"] / time_scale(rigid), rb["contact_force"] / kf, "r-", lw=1.2, label="FEM, film on rigid base")
     axF.set(xlim=(0, th0["t"][-1]), xlabel=r"$\bar t$", ylabel=r"$\bar F$", title=r"(a) $\lambda$ = 0")
     axF.legend(fontsize=6.5)
-    evidence = (f"FEM h = {res_pair[-1][0] * 1e3:g} mm, dt = t_t/{res_pair[-1][1]}, {describe(settings_fine)};\n"
-                f"convergence over h = " + " / ".join(f"{h_ * 1e3:g}" for h_, _ in res_pair)
-                + " mm (observed orders in report.md)")
     fig.suptitle("Fig. 4: contact depth; " + evidence, fontsize=8)
     figF.suptitle("Fig. A5 layout: contact force; " + evidence, fontsize=8)
     for f_, name in ((fig, "fig4"), (figF, "figA5_fem")):
@@ -234,7 +220,12 @@ def main(argv=None):
         f_.savefig(out / f"{name}.png", dpi=130)
         plt.close(f_)
 
-    # --- Figs. 7, 8, 9, 10 points ---------------------------------------------------------
+    return dict(fem_scalars=fem_scalars, table_rows=table_rows, conv_rows=conv_rows, ham_rows=ham_rows,
+                depth_rows=depth_rows, conv_changes=conv_changes, rigid_run=rb)
+
+
+def plot_fig7_8_10(out, cases, th, by_label, res_pair, fem_scalars, evidence) -> None:
+    """FEM points on Fig. 7 (I_t), Fig. 10b (e) and the plate-centre deflection of Fig. 8b (Eq. 47)."""
     fig, ax = plt.subplots(1, 3, figsize=(13, 3.8))
     lamg = np.linspace(0, 1.3, 60)
     ode_e = [solve_reference(l).restitution for l in lamg]
@@ -268,10 +259,12 @@ def main(argv=None):
     fig.savefig(out / "fig7_8_10_fem.png", dpi=130)
     plt.close(fig)
 
+
+
+def plot_fig9(out, case, fine, evidence) -> list:
+    """Fig. 9: plate-midplane deflection at the probe radii, FEM vs Eq. (50) and Eq. (48) with the FEM force."""
     fig9_rows = []
-    fine = by_label.get(f"lambda=0.6 h={res_pair[-1][0]} n={res_pair[-1][1]}")
     if fine is not None:
-        case = cases[0.6]
         a, D, Tt = zener_alpha_eq7(case), bending_stiffness(case), time_scale(case)
         s = fine["scalars"]
         It = s["total_impulse"] / (case.sphere_mass * case.impact_velocity)
@@ -288,23 +281,33 @@ def main(argv=None):
             peak = np.max(np.abs(w_fem))
             fig9_rows.append((f"{rp * 1e3:g}", f"{peak:.3f}", f"{100 * np.max(np.abs(w50 - w_fem)) / peak:.1f} %",
                               f"{100 * np.max(np.abs(w48 - w_fem[::4])) / peak:.1f} %"))
-        ax.set(xlabel=r"$\bar t$", ylabel=r"$\bar\omega$", title="Fig. 9: V0 = 54.398 m/s, h1 = 0.05 mm, h2 = 0.3 mm")
+        ax.set(xlabel=r"$\bar t$", ylabel=r"$\bar\omega$", title=f"Fig. 9: V0 = {case.impact_velocity:g} m/s, "
+               f"h1 = {case.h1 * 1e3:g} mm, h2 = {case.h2 * 1e3:g} mm")
         ax.legend(fontsize=6)
         fig.suptitle(evidence, fontsize=7)
         fig.tight_layout()
         fig.savefig(out / "fig9.png", dpi=130)
         plt.close(fig)
 
+    return fig9_rows
+
+
+def report(args, t0, out, points, results, cases, notes, th, res_pair, tables, fig9_rows, failures) -> list[str]:
+    """report.md: verdicts, cases, settings, convergence, depth definitions, Fig. 9, outer radius, rigid base."""
+    by_label = {p.label: r for p, r in zip(points, results)}
+    settings_model = points[0].settings
+    fem_scalars, conv_changes, rb = tables["fem_scalars"], tables["conv_changes"], tables["rigid_run"]
+    table_rows, conv_rows, ham_rows, depth_rows = (tables[k] for k in ("table_rows", "conv_rows", "ham_rows",
+                                                                        "depth_rows"))
+    lines = [f"# Fig. 4 verification ({'QUICK, coarse' if args.quick else 'default resolution'})", ""]
+    if failures:
+        lines += ["**FEM runs that failed:**", ""] + [f"- {label}: {reason}" for label, reason in failures] + [""]
     from fem.dynamic import impact_mesh_settings
     from meshing.axisym import create_mesh, quality_summary, write_xdmf
     ms06, outer06, _ = impact_mesh_settings(cases[0.6], DynamicSettings(contact_size=res_pair[-1][0]))
     md = create_mesh(cases[0.6].film_thickness, cases[0.6].plate_thickness, outer06, ms06)
     write_xdmf(md, out / "mesh_lambda0.6.xdmf")
     mq = quality_summary(md.mesh)
-
-    def table(rows, header):
-        return "\n".join(["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] +
-                         ["| " + " | ".join(r) + " |" for r in rows])
 
     h_c, n_c = res_pair[0]
     verdict, dm_errs = [], []
@@ -331,10 +334,10 @@ def main(argv=None):
     lines += ["## Cases", ""] + [f"- lambda = {lam}: {notes[lam]}; gamma = {contact_gamma(cases[lam]):.4f} "
                                   f"(Eq. 63 at (18, 9)), T = {time_scale(cases[lam]) * 1e6:.4f} us" for lam in FIG4_LAMBDAS]
     lines += ["", "## FEM settings", "",
-              f"dolfinx, axisymmetric, {describe(settings_fine)} (theory t_t), film bonded to the plate, plate bottom "
+              f"dolfinx, axisymmetric, {describe(settings_model)} (theory t_t), film bonded to the plate, plate bottom "
               f"free, outer edge fixed, frictionless contact. Resolutions: "
               + "; ".join(f"h = {h_ * 1e3:g} mm with dt = t_t/{n_}" for h_, n_ in res_pair)
-              + f" (t_t of Eq. 36; penalty k = {settings_fine.penalty_factor:g} E1'/h follows h). "
+              + f" (t_t of Eq. 36; penalty k = {settings_model.penalty_factor:g} E1'/h follows h). "
               f"Scalars (d_m, t_t, t_c, e, I_t) are read at the first separation. Wall time "
               f"{time.perf_counter() - t0:.0f} s.", "", run_provenance(points, results), "",
               f"Fine mesh at lambda = 0.6 (`mesh_lambda0.6.xdmf`, opens in ParaView): {mq['cells']} triangles, edges "
@@ -382,6 +385,36 @@ def main(argv=None):
                   f"{100 * s['max_film_strain']:.0f} %.", ""]
     lines += ["## Outputs", "", "fig4.png, figA5_fem.png, fig7_8_10_fem.png, fig9.png, fig4.h5 (theory curves, FEM "
               "histories, settings, provenance); FEM runs cached per case in runs/ (resumable).", ""]
+    return lines, verdict
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--out", default="results/fig4")
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--kinematics", default="small", choices=KINEMATICS, help="film and plate kinematics")
+    ap.add_argument("--gap", default="paraboloid", choices=GAPS, help="sphere gap: paraboloid or exact sphere")
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    res_pair = resolutions(args.quick)
+    points, cases, notes, rigid = fig4_points(args.quick, args.kinematics, args.gap)
+    results = run_sweep(points, out / "runs", args.workers)
+    by_label = {p.label: r for p, r in zip(points, results)}
+    failures = list(getattr(results, "failures", [(p.label, "failed") for p, r in zip(points, results) if r is None]))
+
+    th = {lam: theory(lam) for lam in FIG4_LAMBDAS}
+    evidence = (f"FEM h = {res_pair[-1][0] * 1e3:g} mm, dt = t_t/{res_pair[-1][1]}, {describe(points[0].settings)};\n"
+                f"convergence over h = " + " / ".join(f"{h_ * 1e3:g}" for h_, _ in res_pair)
+                + " mm (observed orders in report.md)")
+    tables = plot_depth_and_force(out, cases, notes, rigid, th, theory(0.0), by_label, res_pair, evidence,
+                                  out / "fig4.h5")
+    plot_fig7_8_10(out, cases, th, by_label, res_pair, tables["fem_scalars"], evidence)
+    fig9_rows = plot_fig9(out, cases[0.6], by_label.get(f"lambda=0.6 h={res_pair[-1][0]} n={res_pair[-1][1]}"),
+                          evidence)
+    lines, verdict = report(args, t0, out, points, results, cases, notes, th, res_pair, tables, fig9_rows, failures)
     (out / "report.md").write_text("\n".join(lines))
     if not args.quick and args.kinematics == "small":
         write_findings(out, f"Fig. 4 verification, {args.kinematics}/{args.gap} (results/fig4/report.md)",
