@@ -69,6 +69,20 @@ def gamma1_formula(modulus_ratio, radius_ratio, coefficients=PAPER_G):
     return G1 + G2 * x**G5 + G3 * y**G6 + G4 * x**G5 * y**G6
 
 
+def gamma1_wellposed(modulus_ratio, radius_ratio, coefficients):
+    """A well-posed form of Eq. (63): gamma1 = A + B x^p + (C + D x^p) ln y, x = E2/E1, y = R/(2h1).
+
+    Eq. (63) with G6 -> 0 is, to first order in G6 ln y, exactly this form (A = G1 + G3, B = G2 + G4,
+    C = G3 G6, D = G4 G6, p = G5): the same surfaces, but with O(1) coefficients instead of terms of
+    several thousand that cancel to about 1. `coefficients` = (A, B, C, D, p).
+    """
+    A, B, C, D, p = coefficients
+    x = np.asarray(modulus_ratio, dtype=float)
+    ly = np.log(np.asarray(radius_ratio, dtype=float))
+    xp = x**p
+    return A + B * xp + (C + D * xp) * ly
+
+
 def gamma1(modulus_ratio, radius_ratio, coefficients=PAPER_G, warn=True):
     """gamma1(E2/E1, R/(2h1)), Eq. (63) with the clipping rules of Appendix A2.
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import least_squares
 
-from analytic.contact import PAPER_G, gamma1_formula, gamma2_formula
+from analytic.contact import PAPER_G, gamma1_formula, gamma1_wellposed, gamma2_formula
 
 
 def coefficient_of_determination(y, y_fit) -> float:
@@ -64,6 +64,50 @@ def fit_gamma1(modulus_ratio, radius_ratio, gamma, start=PAPER_G) -> dict:
                 max_abs_residual=float(np.max(np.abs(fit - g))), success=bool(best.success),
                 rounding_5_significant=float(np.max(np.abs(printed / fit - 1))),
                 **fit_statistics(best, model, g))
+
+
+def fit_gamma1_wellposed(modulus_ratio, radius_ratio, gamma) -> dict:
+    """(A, B, C, D, p) of `analytic.contact.gamma1_wellposed` by variable projection: for each exponent p the
+    model is linear in A..D (ordinary least squares); p minimises the residual (bounded scalar search), then a
+    joint least-squares polish gives the Jacobian for the statistics."""
+    from scipy.optimize import minimize_scalar
+    x, y, g = map(np.asarray, (modulus_ratio, radius_ratio, gamma))
+    if x.size < 5:
+        raise ValueError(f"fit_gamma1_wellposed needs at least 5 points, got {x.size}")
+    ly = np.log(y)
+
+    def linear(p):
+        X = np.c_[np.ones_like(x), x**p, ly, x**p * ly]
+        c, *_ = np.linalg.lstsq(X, g, rcond=None)
+        return c, float(np.sum((X @ c - g) ** 2))
+
+    p = minimize_scalar(lambda q: linear(q)[1], bounds=(-3.0, 3.0), method="bounded",
+                        options={"xatol": 1e-12}).x
+    c0 = np.r_[linear(p)[0], p]
+    model = lambda c: gamma1_wellposed(x, y, c)  # noqa: E731
+    sol = least_squares(lambda c: model(c) - g, c0, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
+    fit = model(sol.x)
+    return dict(coefficients=sol.x.tolist(), cod=coefficient_of_determination(g, fit),
+                rms=float(np.sqrt(np.mean((fit - g) ** 2))), max_abs_residual=float(np.max(np.abs(fit - g))),
+                **fit_statistics(sol, model, g))
+
+
+def bootstrap_gamma1(modulus_ratio, radius_ratio, gamma, at, n: int = 200, seed: int = 0) -> dict:
+    """Bootstrap over the FEM points (resample with replacement, refit): the standard deviation of the fitted
+    gamma1 at the points `at` = (x, y) arrays, for Eq. (63) and for the well-posed form."""
+    x, y, g = map(np.asarray, (modulus_ratio, radius_ratio, gamma))
+    ax, ay = map(np.atleast_1d, at)
+    rng = np.random.default_rng(seed)
+    base63 = fit_gamma1(x, y, g)["G"]
+    vals = {"eq63": [], "wellposed": []}
+    for _ in range(n):
+        i = rng.integers(0, x.size, x.size)
+        if np.unique(np.c_[x[i], y[i]], axis=0).shape[0] < 6:
+            continue
+        sol = least_squares(lambda c: gamma1_formula(x[i], y[i], c) - g[i], base63, method="lm", max_nfev=20000)
+        vals["eq63"].append(gamma1_formula(ax, ay, sol.x))
+        vals["wellposed"].append(gamma1_wellposed(ax, ay, fit_gamma1_wellposed(x[i], y[i], g[i])["coefficients"]))
+    return {k: dict(std=np.std(np.array(v), axis=0, ddof=1).tolist(), samples=len(v)) for k, v in vals.items()}
 
 
 def fit_gamma2(nu1, nu2, gamma2) -> dict:

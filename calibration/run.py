@@ -17,15 +17,16 @@ from pathlib import Path
 
 import numpy as np
 
-from analytic.contact import (DEFAULT_COEFFICIENTS, PAPER_G, gamma1, gamma1_formula, gamma2_formula, hertz_force,
-                              conway_force)
+from analytic.case import table_a1_case
+from analytic.contact import (DEFAULT_COEFFICIENTS, PAPER_G, gamma1, gamma1_formula, gamma2_formula,
+                              gamma_source, hertz_force, conway_force)
 from calibration.cases import (DEPTH_RATIO, FIG2_PAIRS, FILM_MODULUS, FILM_THICKNESS, PLATE_DEPTH_FACTOR, gamma1_grid,
                                gamma2_grid, static_case)
-from calibration.fit import fit_gamma1, fit_gamma2
+from calibration.fit import bootstrap_gamma1, fit_gamma1, fit_gamma1_wellposed, fit_gamma2
 from verification.claims import approach_to_one
 from verification.convergence import observed_order
 from verification.findings import write_findings
-from verification.sweep import SweepPoint, run_sweep
+from verification.sweep import SweepError, SweepPoint, run_sweep
 from fem.static import StaticSettings
 from verification.store import provenance
 
@@ -34,6 +35,8 @@ COMMITTED = ("neo-hookean", "sphere")
 SETTINGS_COMPARED = (("small", "paraboloid"), ("neo-hookean", "sphere"))
 #: A third gamma1 sweep in full runs only: Hencky (log strain), the closest to a linear-elastic material under NLGEOM.
 SETTINGS_FULL_ONLY = (("hencky", "sphere"),)
+#: (E2/E1, R/2h1) of the Fig. 4 cases (Table A1: E2/E1 = 72/4, R/2h1 = 0.9/0.1).
+FIG4_RATIOS = (18.0, 9.0)
 #: The committed coefficients (package data), replaced only by --promote.
 COMMITTED_FILE = DEFAULT_COEFFICIENTS
 
@@ -196,6 +199,10 @@ def fit_gamma1_sweeps(sweeps: dict, quick: bool) -> dict:
         # the paper's own fitting error, from its COD on its own surface: rms = sqrt((1 - COD) var(gamma1))
         f["paper_own_rms"] = float(np.sqrt((1 - 0.9965) * np.var(paper)))
         f["reproduces_paper"] = f["paper_fit_rms"] <= f["paper_own_rms"]
+        f["wellposed"] = fit_gamma1_wellposed(x, y, gam)
+        # bootstrap over the points: the fitted gamma1's spread at the points and at the Fig. 4 case (18, 9)
+        f["bootstrap"] = bootstrap_gamma1(x, y, gam, (np.r_[x, FIG4_RATIOS[0]], np.r_[y, FIG4_RATIOS[1]]),
+                                          n=40 if quick else 200)
         if len(data) == n_grid:
             side = int(round(np.sqrt(n_grid)))
             f["trend"] = approach_to_one(np.unique(x), np.unique(y), gam.reshape(side, side))
@@ -215,19 +222,51 @@ def fit_gamma2_sweep(sweeps: dict) -> tuple[list, dict]:
     return data, fit_gamma2(n1, n2, g2v)
 
 
+def mesh_error(sweeps: dict) -> float:
+    """Relative discretisation error of gamma at (18, 9): |gamma(h/2) - Richardson| / gamma from the 2h, h, h/2
+    triple of the sensitivity sweep (the last change when the changes are not monotone; NaN if a run failed)."""
+    pts, res = sweeps[("sensitivity",)]
+    by = {p.label: r for p, r in zip(pts, res)}
+    triple = [by.get(k) for k in ("contact element size x 2", pts[0].label, "contact element size / 2")]
+    if any(r is None for r in triple):
+        return float("nan")
+    vals = [r["gamma_final"] for r in triple]
+    c = observed_order(*vals)
+    return abs(c["extrapolated"] / vals[2] - 1) if c["extrapolated"] is not None else abs(c["change"])
+
+
+def uncertainty(fit: dict, mesh_rel: float) -> dict:
+    """Standard uncertainty of the fitted gamma1 (bootstrap over points, Eq. 63 form) combined with the mesh
+    error (taken as a relative systematic at every point), at the points and at the Fig. 4 case."""
+    boot = np.array(fit["bootstrap"]["eq63"]["std"])
+    values = np.r_[[d[2] for d in fit["data"]], float(gamma1_formula(*FIG4_RATIOS, fit["G"]))]
+    total = np.sqrt(boot**2 + (mesh_rel * values) ** 2)
+    return dict(bootstrap=boot.tolist(), total=total.tolist(), at_fig4_case=dict(
+        ratios=FIG4_RATIOS, gamma1=values[-1], bootstrap_std=boot[-1], mesh_rel=mesh_rel, total_std=total[-1]))
+
+
 def coefficient_record(quick: bool, fits: dict, g2_data: list, fit2: dict, sweeps: dict) -> dict:
     """The coefficient file: G and g at full precision, their conditioning and uncertainty, and every FEM gamma
     they were fitted to (so that a rerun can be compared point by point)."""
     chosen = fits[COMMITTED]
     pts, res = sweeps[("gamma2",) + COMMITTED]
+    unc = uncertainty(chosen, mesh_error(sweeps))
     return {
         "description": "gamma1 (Eq. 63) and gamma2 (Eq. 64) refitted to our static FEM (make calibrate-gamma)",
         "model": {**base_settings(quick, *COMMITTED).as_dict(), "plate_thickness_over_a_max": PLATE_DEPTH_FACTOR,
                   "depth_ratio": DEPTH_RATIO, "film_thickness": FILM_THICKNESS, "film_youngs_modulus": FILM_MODULUS},
         "G": chosen["G"], "G_std": chosen["coefficient_std"], "gamma1_cod": chosen["cod"],
         "gamma1_jacobian_condition": chosen["cond"], "gamma1_rms": chosen["rms"],
-        "gamma1_points": [dict(modulus_ratio=a, radius_ratio=b, gamma1_fem=c, gamma1_fit_std=sd)
-                          for (a, b, c), sd in zip(chosen["data"], chosen["point_std"])],
+        "gamma1_points": [dict(modulus_ratio=a, radius_ratio=b, gamma1_fem=c, gamma1_fit_std=sd, gamma1_bootstrap_std=bs,
+                               gamma1_total_std=tot)
+                          for (a, b, c), sd, bs, tot in zip(chosen["data"], chosen["point_std"], unc["bootstrap"],
+                                                            unc["total"])],
+        "gamma1_uncertainty_at_fig4_case": unc["at_fig4_case"],
+        "gamma1_wellposed": dict(form="A + B x^p + (C + D x^p) ln y (analytic.contact.gamma1_wellposed)",
+                                 coefficients=chosen["wellposed"]["coefficients"], cod=chosen["wellposed"]["cod"],
+                                 jacobian_condition=chosen["wellposed"]["cond"],
+                                 coefficient_std=chosen["wellposed"]["coefficient_std"]),
+        "used_by_the_package": gamma_source(table_a1_case(0.3e-3, 54.398))["gamma1"]["text"],
         "g": fit2["g"], "g_std": fit2["coefficient_std"], "gamma2_cod": fit2["cod"],
         "gamma2_jacobian_condition": fit2["cond"],
         "gamma2_points": [dict(nu1=a, nu2=b, gamma2_fem=c) for a, b, c in g2_data],
@@ -265,8 +304,16 @@ def main(argv=None):
     t0 = time.perf_counter()
 
     sweeps = run_sweeps(args.quick, out, args.workers)
-    fits = fit_gamma1_sweeps(sweeps, args.quick)
-    g2_data, fit2 = fit_gamma2_sweep(sweeps)
+    try:
+        for pts, outcome in sweeps.values():
+            outcome.raise_if_all_failed()
+        fits = fit_gamma1_sweeps(sweeps, args.quick)
+        g2_data, fit2 = fit_gamma2_sweep(sweeps)
+    except (SweepError, RuntimeError) as exc:
+        print(f"calibrate-gamma: {exc}", file=sys.stderr)
+        for line in failure_lines(sweeps):
+            print(line, file=sys.stderr)
+        return 1
     coeffs = coefficient_record(args.quick, fits, g2_data, fit2, sweeps)
     coef_path = out / f"gamma_coefficients{'_quick' if args.quick else ''}.json"
     coef_path.write_text(json.dumps(coeffs, indent=2, default=str) + "\n")
@@ -319,6 +366,7 @@ def report(quick, out, sweeps, fits, g2_data, fit2, coef_path, wall_time) -> lis
     """Figures 2 and A3 and the report lines; every statement is computed from the runs."""
     n_grid = grid_size(quick)
     chosen = fits[COMMITTED]
+    unc = uncertainty(chosen, mesh_error(sweeps))
     pts_s, res_s = sweeps[("sensitivity",)]
     by_label = {p.label: r for p, r in zip(pts_s, res_s)}
     base = base_settings(quick)
@@ -362,7 +410,7 @@ def report(quick, out, sweeps, fits, g2_data, fit2, coef_path, wall_time) -> lis
     lo, hi = min(kin_runs.values()), max(kin_runs.values())
     nearest = min(kin_runs, key=lambda k: abs(kin_runs[k] / paper_18_9 - 1))
     committed_label = f"kinematics {COMMITTED[0]}, gap {COMMITTED[1]}"
-    strain = by_label.get(committed_label, {}) or {}
+    strain = by_label.get(committed_label) or {}
     strain_text = (f"at delta/(2h1) = {DEPTH_RATIO} the film at the axis is compressed by "
                    f"{100 * strain['max_film_strain']:.0f} % ({committed_label}, static FEM)"
                    if "max_film_strain" in strain else "the static runs record no film strain")
@@ -386,6 +434,7 @@ def report(quick, out, sweeps, fits, g2_data, fit2, coef_path, wall_time) -> lis
              f"at delta/(2h1) = {DEPTH_RATIO}; 2h1 = {FILM_THICKNESS * 1e3:g} mm, E1 = {FILM_MODULUS / 1e9:g} GPa, plate "
              f"thickness {PLATE_DEPTH_FACTOR:g} a_max, bottom fixed, outer edge free. Baseline: {describe(base)}. "
              f"Wall time {wall_time:.0f} s.", "",
+             "Runs: " + "; ".join(f"{'/'.join(k)}: {res.summary()}" for k, (pts, res) in sweeps.items()), "",
              f"Baseline mesh at (18, 9) (`mesh_18_9.xdmf`, opens in ParaView): {mesh_q['cells']} triangles, "
              f"edges {mesh_q['min_edge'] * 1e3:.4f}-{mesh_q['max_edge'] * 1e3:.3f} mm, worst aspect "
              f"{mesh_q['worst_aspect']:.2f} (1 = equilateral).", "",
@@ -406,6 +455,21 @@ def report(quick, out, sweeps, fits, g2_data, fit2, coef_path, wall_time) -> lis
              "coefficients printed to 5 significant figures move gamma1 by up to "
              f"{100 * chosen['rounding_5_significant']:.2f} %, so use the JSON file's values.", "",
              f"Paper (App. A2): COD = 0.9965 with G = {PAPER_G}.", "",
+             "## gamma1: a well-posed form and the uncertainty", "",
+             "Eq. (63) is kept for comparison with the paper. The well-posed form gamma1 = A + B x^p + (C + D x^p) ln y "
+             "(x = E2/E1, y = R/2h1; Eq. 63 to first order in G6, with O(1) coefficients) fitted to the same points:", "",
+             table([(f"{k[0]}/{k[1]}", ", ".join(repr(c) for c in v["wellposed"]["coefficients"]),
+                     f"{v['wellposed']['cod']:.4f}", f"{v['wellposed']['cond']:.2e}", f"{v['cod']:.4f}",
+                     f"{v['cond']:.2e}") for k, v in fits.items()],
+                   ["setting", "A, B, C, D, p", "COD", "cond(J)", "COD of Eq. (63)", "cond(J) of Eq. (63)"]), "",
+             f"Uncertainty of the fitted gamma1 ({COMMITTED[0]}/{COMMITTED[1]}): bootstrap over the points "
+             f"({chosen['bootstrap']['eq63']['samples']} resamples), combined with the mesh error at (18, 9) "
+             f"({100 * unc['at_fig4_case']['mesh_rel']:.3f} %, from the 2h/h/h/2 triple) as a relative systematic. "
+             f"At the Fig. 4 case (E2/E1, R/2h1) = {FIG4_RATIOS}: gamma1 = {unc['at_fig4_case']['gamma1']:.4f} +- "
+             f"{unc['at_fig4_case']['total_std']:.4f} (bootstrap {unc['at_fig4_case']['bootstrap_std']:.4f}); at the "
+             f"grid points the total standard uncertainty is {min(unc['total'][:-1]):.4f} to {max(unc['total'][:-1]):.4f} "
+             "(per point in the coefficient file).", "",
+             f"The package's predictions use: {gamma_source(table_a1_case(0.3e-3, 54.398))['gamma1']['text']}.", "",
              ("Trend (App. A2: 'gamma1 tends to 1 as E2/E1 and R/(2h1) increase'), on our FEM points: "
               + trend["text"] + (": holds." if trend["holds"] else ": does not hold.")) if trend else "", "",
              "## gamma2 fit (Eq. 64), at (E2/E1, R/2h1) = (18, 9), setting " + "/".join(COMMITTED), "",

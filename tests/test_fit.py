@@ -47,3 +47,31 @@ def test_gamma2_fit_recovers_a_rational_surface():
 def test_too_few_points_is_a_named_error():
     with pytest.raises(ValueError, match="at least 6 points"):
         fit_gamma1([6, 10], [2, 3], [1.0, 1.0])
+
+
+def test_wellposed_form_is_eq63_to_first_order_in_G6_and_refits_exactly():
+    from calibration.fit import fit_gamma1_wellposed
+    from analytic.contact import gamma1_wellposed
+    G1, G2, G3, G4, G5, G6 = PAPER_G
+    m, r = np.meshgrid(np.geomspace(6, 100, 7), np.geomspace(2, 100, 7), indexing="ij")
+    x, y = m.ravel(), r.ravel()
+    mapped = (G1 + G3, G2 + G4, G3 * G6, G4 * G6, G5)
+    # the neglected terms are (G3 + G4 x^G5)(G6 ln y)^2/2: with |G4| x^G5 <= 283 * 6^-0.41 = 135 and
+    # G6 ln 100 = -0.0067 that is at most 3.1e-3
+    assert np.max(np.abs(gamma1_wellposed(x, y, mapped) - gamma1_formula(x, y, PAPER_G))) < 3.1e-3
+    data = gamma1_wellposed(x, y, (1.2, -0.5, 0.03, -0.02, -0.4))
+    f = fit_gamma1_wellposed(x, y, data)
+    assert f["max_abs_residual"] < 1e-9 and f["cond"] < 1e4
+
+
+def test_bootstrap_spread_matches_the_noise_it_is_given():
+    # exact Eq. 63 data plus 0.5 % noise: the bootstrap std of the fitted gamma1 is of the order of the noise
+    # over sqrt(points per coefficient) and vanishes for noise-free data
+    from calibration.fit import bootstrap_gamma1
+    m, r = np.meshgrid(np.geomspace(6, 100, 7), np.geomspace(2, 100, 7), indexing="ij")
+    x, y = m.ravel(), r.ravel()
+    g = gamma1_formula(x, y, PAPER_G)
+    noisy = g * (1 + 0.005 * np.random.default_rng(3).standard_normal(g.size))
+    b = bootstrap_gamma1(x, y, noisy, (np.array([18.0]), np.array([9.0])), n=60)
+    assert 1e-4 < b["wellposed"]["std"][0] / 0.996 < 5e-3
+    assert bootstrap_gamma1(x, y, g, (np.array([18.0]), np.array([9.0])), n=20)["eq63"]["std"][0] < 1e-6
