@@ -159,11 +159,17 @@ def figureA3(out, g1_data, G, g2_data, g, caption=""):
     plt.close(fig)
 
 
-def run_sweeps(quick: bool, out: Path, workers: int) -> dict:
+def gamma1_settings(quick: bool, skip_extra: bool = False) -> tuple:
+    """The (kinematics, gap) of the gamma1 sweeps: SETTINGS_COMPARED, plus SETTINGS_FULL_ONLY in full runs unless
+    skipped (they are compared in the report; the committed coefficients do not depend on them)."""
+    return SETTINGS_COMPARED + (() if quick or skip_extra else SETTINGS_FULL_ONLY)
+
+
+def run_sweeps(quick: bool, out: Path, workers: int, skip_extra: bool = False) -> dict:
     """All static sweeps of the calibration: {name: (points, outcome)} (resumable, one HDF5 file per case)."""
     tag = "quick" if quick else "full"
     sweeps = {}
-    for kin, gap in SETTINGS_COMPARED + (() if quick else SETTINGS_FULL_ONLY):
+    for kin, gap in gamma1_settings(quick, skip_extra):
         pts = gamma1_points(quick, kin, gap)
         sweeps[("gamma1", kin, gap)] = (pts, run_sweep(pts, out / f"sweep_{tag}_gamma1_{kin}_{gap}", workers))
     pts = gamma2_points(quick, *COMMITTED)
@@ -294,6 +300,9 @@ def main(argv=None):
     ap.add_argument("--out", default="results/calibration")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--skip-extra-settings", action="store_true",
+                    help="full run without the extra gamma1 sweeps " + ", ".join("/".join(k) for k in SETTINGS_FULL_ONLY)
+                         + " (compared in the report only; the coefficients are the same)")
     ap.add_argument("--promote", action="store_true",
                     help=f"replace the committed coefficients ({COMMITTED_FILE}) with this run's (full runs only)")
     args = ap.parse_args(argv)
@@ -303,7 +312,7 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
 
-    sweeps = run_sweeps(args.quick, out, args.workers)
+    sweeps = run_sweeps(args.quick, out, args.workers, args.skip_extra_settings)
     try:
         for pts, outcome in sweeps.values():
             outcome.raise_if_all_failed()
