@@ -5,16 +5,42 @@ identified by a hash of both and of the solver sources (store.source_hash), so a
 the case. A sweep that is interrupted and restarted loads the finished files and runs only the rest; a file that
 is unreadable, truncated, fails its checksum, is incomplete or belongs to other inputs or code is redone. Points
 with the same inputs run once. A diverged impact keeps its partial history in `case_<key>.partial.h5`
-(attribute complete = False). Cases run in a process pool (spawn; default: both cores) with a progress line and
-an ETA.
-
-Workers die with the parent, even on SIGKILL (Linux PR_SET_PDEATHSIG, plus a thread that watches the parent
-pid). SIGINT / SIGTERM during a sweep: the finished results are kept, pending cases are cancelled, the workers
-are killed, temporary files are removed, one line is logged, and KeyboardInterrupt (uncaught: Python ends as
-killed by SIGINT, shell status 130) or SweepTerminated (a SystemExit(143)) is raised. A rerun resumes.
+(attribute complete = False). Cases run on a backend (below) with a progress line and an ETA.
 
 `run_sweep` returns a SweepOutcome: the list of results in point order (None = failed) plus which cases were
 reused, computed or failed (with the reason) and a one-line summary.
+
+Backends (`run_sweep(..., backend=)`, else the environment variable COATIMPACT_SWEEP_BACKEND, else "auto"):
+
+- "local" (the default): a process pool (spawn) on this machine, `workers` processes (default 2: both cores).
+  Workers die with the parent, even on SIGKILL (Linux PR_SET_PDEATHSIG, plus a thread that watches the parent
+  pid). SIGINT / SIGTERM during a sweep: the finished results are kept, pending cases are cancelled, the
+  workers are killed, temporary files are removed, one line is logged, and KeyboardInterrupt (uncaught: Python
+  ends as killed by SIGINT, shell status 130) or SweepTerminated (a SystemExit(143)) is raised. A rerun
+  resumes. Started inside an MPI job, the pool's workers are started without the launcher's variables (PMI_*,
+  ...), so each initialises MPI as a singleton instead of failing to join the job.
+- "mpi": the worker ranks of an mpi4py.futures job,
+
+      mpiexec -n N python -m mpi4py.futures -m calibration.run --workers W ...
+
+  Rank 0 runs the driver and the store (lock, resume, HDF5 writes, checksums: all as for "local"); ranks
+  1..N-1 solve cases, each one case at a time on MPI.COMM_SELF. `workers` caps the cases in flight (default,
+  or more than N-1: all N-1 worker ranks). A worker whose solver sources differ from the root's (another
+  checkout on a node) refuses its cases. A case that raises on a worker is a failed case, like a local one
+  (same reason text); a diverged impact's partial history is sent back and written by the root. Signals are
+  not handled here: mpiexec / srun forward SIGINT / SIGTERM (Ctrl-C, scancel, the time limit) to every rank
+  and tear the whole job down; the cases stored until then are complete files (written to a temporary name,
+  then renamed), a half-written temporary is removed by the next run, and rerunning the same command resumes.
+  A rank that crashes (SIGSEGV, out of memory) ends the job the same way.
+- "auto": "mpi" when this process is the root of `python -m mpi4py.futures` with at least one worker rank,
+  else "local". MPI processes started without mpi4py.futures (`mpiexec -n 4 python -m calibration.run`) would
+  each run the whole sweep: "auto" and "mpi" refuse that with SweepError (saying how to launch).
+
+PETSc under mpi4py.futures: PetscInitialize is collective over PETSC_COMM_WORLD (MPI.COMM_WORLD by default),
+but the root and the worker ranks are not in lockstep, so the first rank that imports PETSc would wait forever.
+Importing this module under `python -m mpi4py.futures` therefore initialises PETSc on MPI.COMM_SELF (each rank
+on its own); a script run that way must import verification.sweep (or call `use_petsc_comm_self()`) before
+it imports dolfinx or petsc4py.PETSc. The drivers (calibration.run, verification.fig4) do.
 """
 from __future__ import annotations
 
@@ -23,10 +49,12 @@ import ctypes
 import hashlib
 import json
 import os
+import platform
 import signal
 import sys
 import threading
 import time
+from collections import deque
 from collections.abc import Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
@@ -46,6 +74,15 @@ except ImportError:  # non-POSIX: no folder lock
 SIGTERM_EXIT_CODE = 128 + signal.SIGTERM
 #: How often (s) a worker's fallback watchdog checks that its parent is alive.
 PARENT_POLL_INTERVAL = 0.5
+#: Sweep backends (see the module docstring).
+BACKENDS = ("auto", "local", "mpi")
+#: Environment variable choosing the backend when run_sweep is not given one.
+BACKEND_ENV = "COATIMPACT_SWEEP_BACKEND"
+#: Local pool size when `workers` is not given (both cores of the reference machine).
+LOCAL_WORKERS = 2
+#: Prefixes of the variables an MPI launcher sets for its ranks (MPICH hydra, Slurm PMI/PMI2/PMIx, Open MPI).
+LAUNCHER_ENV_PREFIXES = ("PMI_", "PMI2_", "PMIX_", "HYDI_", "MPI_LOCALNRANKS", "MPI_LOCALRANKID",
+                         "OMPI_COMM_WORLD_", "OMPI_UNIVERSE_SIZE", "OMPI_FIRST_RANKS")
 
 
 @dataclass(frozen=True)
@@ -115,14 +152,16 @@ class SweepOutcome(Sequence):
     reused      labels of the points loaded from the store; computed: labels of the points run now
     revisions   label -> code_revision of the stored run (reused and computed points)
     all_failed  True if the sweep has points and every one failed
+    backend     "local" or "mpi": where the cases of this run were (or would have been) computed
     summary()   one line, e.g. "sweep runs: 12 cases, 8 reused (revision abc123), 3 computed, 1 FAILED: a: reason"
     """
 
     def __init__(self, directory: str | Path, points: list[SweepPoint], results: list[dict | None],
-                 status: list[str], reasons: dict[int, str]):
+                 status: list[str], reasons: dict[int, str], backend: str = "local"):
         if not (len(points) == len(results) == len(status)):
             raise ValueError("points, results and status must have the same length")
         self.directory = Path(directory)
+        self.backend = backend
         self.points = list(points)
         self.results = list(results)
         self.status = list(status)
@@ -224,9 +263,11 @@ def write_point(path: Path, point: SweepPoint, result: dict, complete: bool = Tr
                   "settings": point.settings.as_dict(), **result["attrs"], **provenance()}, complete)
 
 
-def solve_point(point: SweepPoint, partial_path: str | None = None, code: str | None = None) -> dict:
+def solve_point(point: SweepPoint, partial_path: str | None = None, code: str | None = None,
+                on_partial=None) -> dict:
     """Worker: one FEM run -> plain dict of arrays and metadata (picklable). `code`: the source hash the parent
-    keyed the point with; a worker that imported other sources refuses to run (its result would be mislabelled)."""
+    keyed the point with; a worker that imported other sources refuses to run (its result would be mislabelled).
+    A diverged impact's partial history (a record) is written to `partial_path` and/or passed to `on_partial`."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     from fem.dynamic import DynamicSettings, solve_impact
     from fem.static import solve_indentation
@@ -236,11 +277,50 @@ def solve_point(point: SweepPoint, partial_path: str | None = None, code: str | 
                          f"sweep {code[:12]}); rerun in a new process")
     if isinstance(point.settings, DynamicSettings):
         def keep(run):
+            record = dynamic_record(run)
             if partial_path:
-                write_point(Path(partial_path), point, dynamic_record(run), complete=False)
+                write_point(Path(partial_path), point, record, complete=False)
+            if on_partial is not None:
+                on_partial(record)
         out = dynamic_record(solve_impact(point.case, point.settings, on_partial=keep))
     else:
         out = solve_indentation(point.case, point.settings).record()
+    return out
+
+
+class RemoteCaseError(Exception):
+    """A case that failed on an MPI worker rank: `reason` is the one-line reason of the original exception
+    (the text a local failure gives), `partial` the record of a diverged impact's partial history (or None),
+    `where` the rank and host. Holds only plain data, so it always pickles back to the root."""
+
+    def __init__(self, reason: str, partial: dict | None = None, where: str = ""):
+        super().__init__(reason, partial, where)
+        self.reason, self.partial, self.where = reason, partial, where
+
+    def __str__(self) -> str:
+        return self.reason
+
+
+def _mpi_rank() -> int:
+    mpi = sys.modules.get("mpi4py.MPI")
+    return mpi.COMM_WORLD.Get_rank() if mpi is not None else 0
+
+
+def solve_point_mpi(point: SweepPoint, code: str) -> dict:
+    """MPI worker rank: solve_point on this rank alone (COMM_SELF), nothing written here. A failure comes back
+    as RemoteCaseError with its reason and any partial history; the result names the rank and host."""
+    use_petsc_comm_self()
+    where = f"rank {_mpi_rank()} on {platform.node()}"
+    mine = store.source_hash()
+    if mine != code:
+        raise RemoteCaseError(f"SweepError: {where} has other solver sources than the sweep's root (worker "
+                              f"{mine[:12]}, root {code[:12]}): every rank must run the same checkout", None, where)
+    partial: list[dict] = []
+    try:
+        out = solve_point(point, None, code, on_partial=partial.append)
+    except Exception as exc:  # noqa: BLE001  (any failure of the case is reported, like a local one)
+        raise RemoteCaseError(one_line(exc), partial[-1] if partial else None, where) from None
+    out["attrs"]["worker"] = where
     return out
 
 
@@ -358,14 +438,111 @@ class _StopSignals:
         return False
 
 
+# --- backends -------------------------------------------------------------------------------------------
+
+def _launched_by_mpi() -> bool:
+    return any(k.startswith(LAUNCHER_ENV_PREFIXES) for k in os.environ)
+
+
+def under_mpi4py_futures() -> bool:
+    """True in every rank of `python -m mpi4py.futures ...` (its shared worker pool is set up)."""
+    core = sys.modules.get("mpi4py.futures._core")
+    return core is not None and getattr(core, "SharedPool", None) is not None
+
+
+def mpi_world_size() -> int:
+    """Processes in MPI.COMM_WORLD; 1 without MPI (mpi4py is imported only if a launcher started us or it
+    already is)."""
+    if "mpi4py.MPI" not in sys.modules and not _launched_by_mpi():
+        return 1
+    try:
+        from mpi4py import MPI
+    except ImportError:
+        return 1
+    return MPI.COMM_WORLD.Get_size()
+
+
+def mpi_worker_ranks() -> int:
+    """Worker ranks of the mpi4py.futures pool this process is the root of (COMM_WORLD size - 1), 0 when not
+    run under `python -m mpi4py.futures`."""
+    return mpi_world_size() - 1 if under_mpi4py_futures() else 0
+
+
+def use_petsc_comm_self() -> bool:
+    """Initialise PETSc on MPI.COMM_SELF, before anything imports petsc4py.PETSc (see the module docstring).
+    False if PETSc (or the FEM stack) is unavailable or was already initialised."""
+    if "petsc4py.PETSc" in sys.modules:
+        return False
+    try:
+        import dolfinx_solver  # noqa: F401  (orders mpi4py.MPI ahead of the bindings)
+        import petsc4py
+        from mpi4py import MPI
+    except ImportError:
+        return False
+    petsc4py.init(comm=MPI.COMM_SELF)
+    return True
+
+
+def resolve_backend(backend: str | None = None) -> str:
+    """"local" or "mpi": `backend`, else $COATIMPACT_SWEEP_BACKEND, else "auto" ("mpi" as the root of
+    `python -m mpi4py.futures` with worker ranks, else "local"). ValueError for an unknown name; SweepError for
+    "mpi" without worker ranks, and for "auto" / "mpi" in an MPI job started without mpi4py.futures."""
+    source = "backend" if backend is not None else f"${BACKEND_ENV}"
+    choice = (backend if backend is not None else os.environ.get(BACKEND_ENV, "")).strip().lower() or "auto"
+    if choice not in BACKENDS:
+        raise ValueError(f"unknown sweep backend {choice!r} ({source}); use one of {', '.join(BACKENDS)}")
+    if choice == "local":
+        return "local"
+    launch = "mpiexec -n N python -m mpi4py.futures -m <module> ... (or: ... -m mpi4py.futures <script.py> ...)"
+    if not under_mpi4py_futures() and (world := mpi_world_size()) > 1:
+        raise SweepError(f"this process is one of {world} MPI processes started without mpi4py.futures: each would "
+                         f"run the whole sweep; launch it as {launch}, or choose backend local")
+    ranks = mpi_worker_ranks()
+    if choice == "mpi" and ranks < 1:
+        raise SweepError(f"sweep backend mpi ({source}) needs mpi4py.futures worker ranks: launch as {launch} "
+                         f"with N >= 2" + (" (this job has one process)" if under_mpi4py_futures() else ""))
+    return "mpi" if ranks > 0 else "local"
+
+
+def pool_size(backend: str, workers: int | None, n_runs: int) -> tuple[int, str]:
+    """(cases run at once, how the log describes it)."""
+    if backend == "mpi":
+        ranks = mpi_worker_ranks()
+        n = max(1, min(ranks if workers is None else workers, ranks, n_runs))
+        note = f"; {workers} asked for" if workers is not None and workers > ranks else ""
+        return n, f"on MPI: {n} of {ranks} worker rank{'s' if ranks > 1 else ''}{note}"
+    n = max(1, min(LOCAL_WORKERS if workers is None else workers, n_runs))
+    return n, f"in a local pool of {n} worker{'s' if n > 1 else ''}"
+
+
+@contextlib.contextmanager
+def _without_launcher_env():
+    """Within: os.environ without the variables an MPI launcher gives its ranks (nothing changes outside an MPI
+    job). A local pool worker started meanwhile would otherwise join the launcher's job as a duplicate rank when
+    the FEM stack initialises MPI (MPICH: "PMI_Init returned -1", a broken pool); without them it is a singleton."""
+    saved = {k: os.environ.pop(k) for k in list(os.environ) if k.startswith(LAUNCHER_ENV_PREFIXES)}
+    try:
+        yield
+    finally:
+        os.environ.update(saved)
+
+
 # --- the sweep ---------------------------------------------------------------------------------------------
 
-def run_sweep(points: list[SweepPoint], directory: str | Path, workers: int = 2, log=print) -> SweepOutcome:
+def run_sweep(points: list[SweepPoint], directory: str | Path, workers: int | None = None, log=print,
+              backend: str | None = None) -> SweepOutcome:
     """Run (or resume) a sweep into `directory`; returns a SweepOutcome (the stored results in the order of
     `points`, None = failed, plus reused / computed / failures and a summary line, which is also logged).
 
-    Raises KeyboardInterrupt (SIGINT) or SweepTerminated (SIGTERM, exit status 143) after a clean stop, and
-    SweepBusy if another sweep runs in the same folder."""
+    `backend`: "local", "mpi" or "auto" (None: $COATIMPACT_SWEEP_BACKEND, else "auto"; see the module
+    docstring). `workers`: cases run at once (local: processes, default 2; mpi: default all worker ranks).
+
+    Local backend: raises KeyboardInterrupt (SIGINT) or SweepTerminated (SIGTERM, exit status 143) after a
+    clean stop. Raises SweepBusy if another sweep runs in the same folder, SweepError if the backend cannot run
+    here (see resolve_backend)."""
+    kind = resolve_backend(backend)
+    if kind == "mpi":
+        use_petsc_comm_self()    # before the store imports the FEM stack (library versions)
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     tag = f"[sweep {directory.name}]"
@@ -388,63 +565,104 @@ def run_sweep(points: list[SweepPoint], directory: str | Path, workers: int = 2,
         stale = sum(1 for f in directory.glob("case_*.h5") if not f.name.endswith(".partial.h5")
                     and f.stem[len("case_"):] not in keys)
         todo = sum(len(v) for v in runs.values())
+        size, where = pool_size(kind, workers, len(runs))
         log(f"{tag} {len(points)} cases, {len(points) - todo} already done, {todo} to run"
+            + (f" ({where})" if runs else "")
             + (f" ({stale} case files of other inputs or older solver code are ignored)" if stale else ""))
         if runs:
-            _run_pool(points, directory, runs, workers, log, tag, results, status, reasons)
-    outcome = SweepOutcome(directory, points, results, status, reasons)
+            rec = _Recorder(points, directory, runs, log, tag, results, status, reasons, kind)
+            (_run_mpi if kind == "mpi" else _run_local)(rec, size)
+    outcome = SweepOutcome(directory, points, results, status, reasons, backend=kind)
     log(outcome.summary())
     return outcome
 
 
-def _run_pool(points, directory, runs, workers, log, tag, results, status, reasons) -> None:
-    t0, done, n_runs = time.perf_counter(), 0, len(runs)
-    parent_code = store.source_hash()
+class _Recorder:
+    """Stores the finished cases of one sweep run (the root/parent side, whatever the backend)."""
 
-    def fail(idx, reason):
+    def __init__(self, points, directory, runs, log, tag, results, status, reasons, backend):
+        self.points, self.directory, self.runs, self.log, self.tag = points, directory, runs, log, tag
+        self.results, self.status, self.reasons, self.backend = results, status, reasons, backend
+        self.t0, self.done, self.n_runs = time.perf_counter(), 0, len(runs)
+        self.code = store.source_hash()
+
+    def fail(self, idx, reason) -> None:
         for i in idx:
-            status[i], reasons[i] = "failed", reason
+            self.status[i], self.reasons[i] = "failed", reason
+        self.log(f"{self.tag} {self.done}/{self.n_runs} FAILED {self.points[idx[0]].name}: {reason}")
 
-    def finish(fut, idx):
-        nonlocal done
-        p = points[idx[0]]
-        done += 1
-        elapsed = time.perf_counter() - t0
-        eta = elapsed / done * (n_runs - done)
+    def finish(self, fut, idx) -> None:
+        p = self.points[idx[0]]
+        self.done += 1
+        elapsed = time.perf_counter() - self.t0
+        eta = elapsed / self.done * (self.n_runs - self.done)
         try:
             res = fut.result()
-        except Exception as exc:  # reported; retried on the next run
-            fail(idx, one_line(exc))
-            log(f"{tag} {done}/{n_runs} FAILED {p.name}: {reasons[idx[0]]}")
+        except RemoteCaseError as exc:  # failed on an MPI rank; retried on the next run
+            if exc.partial is not None:
+                write_point(partial_file(self.directory, p), p, exc.partial, complete=False)
+            self.fail(idx, exc.reason)
             return
-        path = case_file(directory, p)
+        except Exception as exc:  # reported; retried on the next run
+            self.fail(idx, one_line(exc))
+            return
+        res["attrs"]["sweep_backend"] = self.backend
+        path = case_file(self.directory, p)
         write_point(path, p, res)
         stored, why = check_point(path, p)
         if stored is None:
-            fail(idx, f"the stored file does not verify: {why}")
-            log(f"{tag} {done}/{n_runs} FAILED {p.name}: {reasons[idx[0]]}")
+            self.fail(idx, f"the stored file does not verify: {why}")
             return
         for i in idx:
-            results[i], status[i] = stored, "computed"
+            self.results[i], self.status[i] = stored, "computed"
         attrs = res["attrs"]
         summary = (f"gamma = {attrs['gamma_final']:.4f}" if "gamma_final" in attrs
                    else f"e = {attrs.get('scalars', {}).get('restitution', float('nan')):.4f}")
-        log(f"{tag} {done}/{n_runs} {p.name}: {summary} "
-            f"({attrs.get('timings', {}).get('total', float('nan')):.1f} s, {attrs.get('dofs', '?')} dofs)  "
-            f"elapsed {elapsed:.0f} s, ETA {eta:.0f} s")
+        on = f", {attrs['worker']}" if "worker" in attrs else ""
+        self.log(f"{self.tag} {self.done}/{self.n_runs} {p.name}: {summary} "
+                 f"({attrs.get('timings', {}).get('total', float('nan')):.1f} s, {attrs.get('dofs', '?')} dofs{on})  "
+                 f"elapsed {elapsed:.0f} s, ETA {eta:.0f} s")
 
+
+def _run_mpi(rec: _Recorder, size: int) -> None:
+    """The cases on the mpi4py.futures worker ranks, at most `size` at once, in point order. No signal
+    handling: mpiexec / srun tear the job down (finished cases are stored; a rerun resumes)."""
+    from mpi4py.futures import MPIPoolExecutor
+    points, directory = rec.points, rec.directory
+    store.library_versions()     # import the FEM stack on the root once, before the first result arrives
+    queue = deque(rec.runs.values())
+    pool = MPIPoolExecutor()
+    try:
+        in_flight = {}
+        while queue or in_flight:
+            while queue and len(in_flight) < size:
+                idx = queue.popleft()
+                in_flight[pool.submit(solve_point_mpi, points[idx[0]], rec.code)] = idx
+            finished, _ = wait(in_flight, timeout=1.0, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                rec.finish(fut, in_flight.pop(fut))
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        _remove_temporaries(directory, points)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _run_local(rec: _Recorder, size: int) -> None:
+    points, directory, results, status = rec.points, rec.directory, rec.results, rec.status
     store.library_versions()     # import (and so initialise) the FEM stack before installing the handlers
     with _StopSignals() as stop:
         received = stop.received
-        pool = ProcessPoolExecutor(max_workers=max(1, min(workers, n_runs)), mp_context=get_context("spawn"),
+        pool = ProcessPoolExecutor(max_workers=size, mp_context=get_context("spawn"),
                                    initializer=_worker_init, initargs=(os.getpid(),))
         try:
             futures = {}
-            for idx in runs.values():
-                if received:
-                    break
-                p = points[idx[0]]
-                futures[pool.submit(solve_point, p, str(partial_file(directory, p)), parent_code)] = idx
+            with _without_launcher_env():       # the workers start during the submissions
+                for idx in rec.runs.values():
+                    if received:
+                        break
+                    p = points[idx[0]]
+                    futures[pool.submit(solve_point, p, str(partial_file(directory, p)), rec.code)] = idx
             pending = set(futures)
             while pending and not received:
                 finished, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
@@ -453,7 +671,7 @@ def _run_pool(points, directory, runs, workers, log, tag, results, status, reaso
                     # signal (Ctrl-C reaches the whole process group) is not a failed case
                     if received and (fut.cancelled() or fut.exception() is not None):
                         continue
-                    finish(fut, futures[fut])
+                    rec.finish(fut, futures[fut])
                 stop.reassert()
         except BaseException:
             _kill_pool(pool)
@@ -467,11 +685,15 @@ def _run_pool(points, directory, runs, workers, log, tag, results, status, reaso
         signum = received[0]
         name = signal.Signals(signum).name
         stored = sum(r is not None for r in results)
-        message = (f"{tag} interrupted by {name}: {stored}/{len(points)} cases stored "
+        message = (f"{rec.tag} interrupted by {name}: {stored}/{len(points)} cases stored "
                    f"({sum(s == 'computed' for s in status)} computed in this run), "
                    f"{len(points) - stored} not stored; rerun the same command to resume")
-        log(message)
+        rec.log(message)
     if signum == signal.SIGINT:
         # exactly KeyboardInterrupt (not a subclass): uncaught, Python then ends as killed by SIGINT (status 130)
         raise KeyboardInterrupt(message)
     raise SweepTerminated(message)
+
+
+if under_mpi4py_futures():   # every rank of `python -m mpi4py.futures`: PETSc on COMM_SELF (module docstring)
+    use_petsc_comm_self()
