@@ -299,7 +299,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--out", default="results/calibration")
     ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--workers", type=int, default=None, help="parallel cases (default: 2 locally, all worker ranks under MPI)")
     ap.add_argument("--skip-extra-settings", action="store_true",
                     help="full run without the extra gamma1 sweeps " + ", ".join("/".join(k) for k in SETTINGS_FULL_ONLY)
                          + " (compared in the report only; the coefficients are the same)")

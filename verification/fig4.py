@@ -392,7 +392,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--out", default="results/fig4")
     ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--workers", type=int, default=None, help="parallel cases (default: 2 locally, all worker ranks under MPI)")
     ap.add_argument("--kinematics", default="small", choices=KINEMATICS, help="film and plate kinematics")
     ap.add_argument("--gap", default="paraboloid", choices=GAPS, help="sphere gap: paraboloid or exact sphere")
     args = ap.parse_args(argv)
