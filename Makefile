@@ -13,7 +13,7 @@ PYTHON ?= $(shell for p in python3.13 python3.12 python3 /root/.pyenv/versions/3
 
 QUICK ?= 0
 
-.PHONY: help venv test test-full figures-analytic calibrate-gamma verify-fig4 readme-findings bench clean
+.PHONY: help venv test test-full figures-analytic calibrate-gamma verify-fig4 reproduce readme-findings bench clean
 
 help:
 	@echo "make test              analytic suite + coarse FEM checks (what CI runs)"
@@ -21,6 +21,7 @@ help:
 	@echo "make figures-analytic  analytic figures, data and claim tables -> results/analytic/"
 	@echo "make calibrate-gamma   static FEM sweep, gamma refit, Fig. 2 / A3, report (QUICK=1: coarse; PROMOTE=1: commit the new coefficients to analytic/data)"
 	@echo "make verify-fig4       Fig. 4 cases: HAM, ODE, FEM, report (QUICK=1: coarse; KINEMATICS=neo-hookean GAP=sphere: finite strain)"
+	@echo "make reproduce         every job + the issue-9 studies -> results/index.md, index.html (QUICK=1: quick presets)"
 	@echo "make readme-findings   rewrite README's 'What we found' from results/*/findings.json"
 	@echo "make bench             speed tables (bench/)"
 
@@ -52,6 +53,10 @@ FIG4_OUT = results/fig4$(if $(filter 1,$(QUICK)),-quick,)$(if $(filter-out small
 verify-fig4: $(STAMP)
 	$(PY) -m verification.fig4 --out $(FIG4_OUT) --kinematics $(KINEMATICS) --gap $(GAP) $(if $(filter 1,$(QUICK)),--quick,)
 
+REPRODUCE_WORKERS ?= 2
+reproduce: $(STAMP)
+	$(PY) -m verification.reproduce --results results --workers $(REPRODUCE_WORKERS) $(if $(filter 1,$(QUICK)),--quick,)
+
 readme-findings: $(STAMP)
 	$(PY) -m verification.findings --results results --readme README.md
 
@@ -59,6 +64,8 @@ bench: $(STAMP)
 	$(PY) bench/bench_analytic.py
 	$(PY) bench/bench_static.py
 	$(PY) bench/bench_dynamic.py
+	$(PY) bench/bench_cluster.py
 
 clean:
-	rm -rf $(VENV) results/analytic results/fig4* build *.egg-info
+	rm -rf $(VENV) results/analytic results/fig4* results/index.* results/table1.md results/logs results/fig6* results/fig8a* \
+	  results/lambda_sweep* results/fig11* results/fig12* results/conclusion2* results/fig13* build *.egg-info

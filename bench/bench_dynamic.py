@@ -1,28 +1,45 @@
-"""Wall time of impact runs (prints a table; targets of issue 4 shown, not asserted)."""
-import time
+"""Wall time of impact runs (prints a table; targets of issues 4 and 10 shown, not asserted).
 
+Each row runs the current code, then (unless --no-baseline) the same row with the code before issue 10
+(bench/timing.py) for the speed-up, measured on the same machine right after: x wall, x cpu.
+d e: the relative change of the restitution from the baseline (the solvers' tolerance: <= 1e-6).
+The baseline of the default neo-Hookean row takes several minutes.
+"""
 import numpy as np
 
-from analytic.table_a2 import table_a2_case
-from fem.dynamic import DynamicSettings, solve_impact
+from timing import RATIO_HEADER, ratio, run, run_baseline, wants_baseline
 
-case = table_a2_case(0.6)
-rows = [
-    ("small strain, Schur, h = 0.01 mm, t_t/400 (default)", DynamicSettings(contact_size=1e-5, steps_per_contact=400)),
-    ("small strain, Schur, h = 0.02 mm, t_t/200 (QUICK)", DynamicSettings(contact_size=2e-5, steps_per_contact=200)),
-    ("small strain, full Newton, h = 0.04 mm, t_t/100", DynamicSettings(contact_size=4e-5, steps_per_contact=100,
-                                                                         solver="newton")),
-    ("neo-Hookean + sphere gap, Newton, h = 0.02 mm, t_t/200",
-     DynamicSettings(kinematics="neo-hookean", gap="sphere", contact_size=2e-5, steps_per_contact=200)),
+NH = dict(kinematics="neo-hookean", gap="sphere")
+ROWS = [
+    ("small strain, Schur, h = 0.01 mm, t_t/400 (default)", ("table_a2", 0.6), dict(contact_size=1e-5), "<= 4 s (9.1 s)"),
+    ("small strain, Schur, h = 0.02 mm, t_t/200 (QUICK)", ("table_a2", 0.6),
+     dict(contact_size=2e-5, steps_per_contact=200), "-"),
+    ("small strain, full Newton, h = 0.04 mm, t_t/100", ("table_a2", 0.6),
+     dict(contact_size=4e-5, steps_per_contact=100, solver="newton"), "-"),
+    ("neo-Hookean + sphere, h = 0.02 mm, t_t/200", ("table_a2", 0.6),
+     dict(contact_size=2e-5, steps_per_contact=200, **NH), "<= 8 s (49 s)"),
+    ("neo-Hookean + sphere, full Newton, h = 0.02 mm, t_t/200", ("table_a2", 0.6),
+     dict(contact_size=2e-5, steps_per_contact=200, solver="newton", **NH), "-"),
+    ("neo-Hookean + sphere, h = 0.01 mm, t_t/400 (default)", ("table_a2", 0.6), dict(**NH), "<= 30 s (277 s)"),
+    ("Fig. 11 shallow (V0 = 0.2 m/s), default sizes, t_t/400", ("table_a1", 0.3e-3, 0.2), dict(), "runs (refused)"),
 ]
-print(f"{'impact run (lambda = 0.6)':56s}{'DOFs':>8s}{'steps':>7s}{'Newton/step':>12s}{'mesh s':>8s}"
-      f"{'factor s':>9s}{'total s':>9s}{'e':>8s}")
-for name, s in rows:
-    t0 = time.perf_counter()
-    run = solve_impact(case, s)
-    total = time.perf_counter() - t0
-    its = run.history["newton_iterations"][1:]
-    tm = run.info["timings"]
-    print(f"{name:56s}{run.info['dofs']:8d}{len(its):7d}{np.mean(its):12.2f}{tm['mesh']:8.2f}{tm['factor']:9.2f}"
-          f"{total:9.2f}{run.scalars['restitution']:8.4f}")
-print("targets (issue 4): small-strain run <= 20 s, finite-strain run <= 5 min, make verify-fig4 <= 3 min")
+NEW_ONLY = ("contact", "tangent_refresh_rate")
+
+baseline = wants_baseline()
+print(f"{'impact run (lambda = 0.6 unless said)':58s}{'DOFs':>7s}{'steps':>6s}{'Newton/step':>12s}{'LU':>5s}"
+      f"{'mesh s':>7s}{'factor s':>9s}{'total s':>8s}{'cpu s':>7s}{'e':>8s}" + RATIO_HEADER + f"{'d e':>9s}"
+      "   target (before)")
+for name, spec, s, target in ROWS:
+    out = run("dynamic", spec, s)
+    r = out["result"]
+    base = None
+    if baseline and not any(k in s for k in NEW_ONLY):
+        base = run_baseline("dynamic", spec, s)
+    de = f"{abs(base['value'] / out['value'] - 1):9.1e}" if base and "value" in base else f"{'-':>9s}"
+    its = r.history["newton_iterations"][1:]
+    tm = r.info["timings"]
+    print(f"{name:58s}{r.info['dofs']:7d}{len(its):6d}{np.mean(its):12.2f}{r.info.get('factorisations', 0):5d}"
+          f"{tm['mesh']:7.2f}{tm['factor']:9.2f}{out['wall']:8.2f}{out['cpu']:7.2f}{r.scalars['restitution']:8.4f}"
+          + ratio(base, out["wall"], out["cpu"]) + de + f"   {target}", flush=True)
+print("Newton/step: contact iterations (schur) or modified-Newton updates (condensed) or Newton iterations (newton); "
+      "LU: numeric factorisations; factor: factorisation, compliance and unit solves.")

@@ -391,7 +391,7 @@ def report(quick, out, sweeps, fits, g2_data, fit2, coef_path, wall_time) -> lis
                 if abs(p.case.radius_ratio - r_ratio) < 1e-9 and abs(p.case.modulus_ratio - m_ratio) < 1e-9:
                     curves[(r_ratio, m_ratio)][key[1:]] = r
 
-    from meshing.axisym import create_mesh, quality_summary, write_xdmf
+    from meshing.coated_plate import create_mesh, quality_summary, write_xdmf
     c0, s0 = pts_s[0].case, pts_s[0].settings
     md = create_mesh(c0.film_thickness, c0.plate_thickness, s0.outer_radius, s0.mesh_settings(c0))
     write_xdmf(md, out / "mesh_18_9.xdmf")

@@ -163,8 +163,9 @@ def test_tighter_newton_tolerance_does_not_change_the_impact_schur():
 
 def test_tighter_newton_tolerance_does_not_change_the_impact_newton_finite_strain():
     # the full Newton path (neo-Hookean, exact sphere gap), coarsest mesh and time step that run, short tail
+    # (solver 'newton' named: finite strain defaults to the condensed solver, tests/test_fem_core.py)
     a, b = tolerance_pair(table_a2_case(0.6), kinematics="neo-hookean", gap="sphere", contact_size=6e-5,
-                          steps_per_contact=30, radius_safety=1.0, tail_factor=0.05)
+                          steps_per_contact=30, radius_safety=1.0, tail_factor=0.05, solver="newton")
     assert a.info["solver"] == "newton"
     check_tolerance_pair(a, b)
     assert np.mean(b.history["newton_iterations"][1:]) > np.mean(a.history["newton_iterations"][1:])

@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 
 import dolfinx_solver  # noqa: E402,F401  (a missing FEM stack fails the run; it never skips)
+import dolfinx.fem  # noqa: E402
 
 from analytic.case import table_a1_case  # noqa: E402
 from analytic.contact import constrained_modulus_factor, gamma1, hertz_force  # noqa: E402
-from fem.static import ConvergenceError, SchurContact, StaticSettings, solve_indentation  # noqa: E402
+from fem.static import CondensedLoadStep, ConvergenceError, StaticSettings, solve_indentation  # noqa: E402
 from analytic.contact import conway_force  # noqa: E402
 
 pytestmark = pytest.mark.fem
@@ -148,24 +149,24 @@ def test_tighter_residual_tolerances_do_not_change_gamma():
     case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
     base = dict(contact_size=2e-5, load_steps=4)
     true_res = []
-    solve = SchurContact.solve
+    solve = CondensedLoadStep.solve
 
-    def checked(self, tol):
-        out = solve(self, tol)
-        x = self.K.createVecRight()
-        x.array[:] = self.u.x.array
-        y = self.K.createVecLeft()
-        self.K.mult(x, y)
-        b = self.fpetsc.assemble_vector(self.Rc_form)
-        true_res.append((np.linalg.norm(y.array + b.array), out[2], tol))
+    def checked(self, U, depth, tol):
+        out = solve(self, U, depth, tol)
+        p, contact = self.indentation.problem, self.indentation.contact
+        R = p.internal_force(out[3])                                   # K u, Dirichlet rows removed
+        p.u.x.array[:] = out[3]
+        Rc = dolfinx.fem.assemble_vector(contact.residual_form).array  # the Gauss contact of the whole field
+        Rc[p.bc_dofs] = 0.0
+        true_res.append((np.linalg.norm(R + Rc), out[2], tol))
         return out
 
-    SchurContact.solve = checked
+    CondensedLoadStep.solve = checked
     try:
         r = solve_indentation(case, StaticSettings(**base))
         tight = solve_indentation(case, StaticSettings(schur_rtol=1e-12, residual_atol_factor=1e-11, **base))
     finally:
-        SchurContact.solve = solve
+        CondensedLoadStep.solve = solve
     assert tight.gamma_final == pytest.approx(r.gamma_final, rel=1e-6)
     res = np.array(true_res)
     assert len(res) == 8 and np.all(res[:, 0] <= res[:, 2]) and np.all(res[:, 1] <= res[:, 2])

@@ -1,4 +1,5 @@
-"""`coatimpact`: the model's answer for one coated plate (`predict`) and an FEM check of it (`fem-check`).
+"""`coatimpact`: the model's answer for one coated plate (`predict`), an FEM check of it (`fem-check`) and the
+FEM model as a CalculiX/Abaqus input deck (`export`).
 
 Exit codes: 0 success (validity warnings printed on stderr as `warning: ...`); 2 bad input, an
 impossible prediction, (--strict) a validity warning, or an FEM setup error (e.g. a mesh too coarse
@@ -8,6 +9,7 @@ on stderr (--debug re-raises them with the traceback).
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from analytic.cli import Parser, add_case_arguments, error, parse, predict_from_args, print_prediction
@@ -54,7 +56,89 @@ def build_parser():
     q.add_argument("--gap", choices=FemChoices("GAPS"), default="paraboloid", metavar="{paraboloid,sphere}",
                    help="fem.axisym.GAPS")
     q.add_argument("--debug", action="store_true", help="re-raise FEM errors with the traceback")
+    add_export_arguments(sub.add_parser(
+        "export", help="write the static or impact model as a CalculiX/Abaqus .inp deck (meshing.abaqus_deck)"))
     return p
+
+
+def add_export_arguments(e):
+    """`coatimpact export`: the case, the dolfinx settings the deck mirrors, and how the deck is written."""
+    add_case_arguments(e)
+    e.add_argument("--kind", choices=("static", "impact"), default="static",
+                   help="static indentation (fem.static; bottom fixed) or impact (fem.dynamic; outer edge fixed)")
+    e.add_argument("--out", required=True, metavar="FILE.inp", help="the deck to write")
+    e.add_argument("--debug", action="store_true", help="re-raise errors with the traceback")
+    g = e.add_argument_group("FEM settings mirrored from fem.static.StaticSettings / fem.dynamic.DynamicSettings")
+    g.add_argument("--degree", type=int, choices=(1, 2), default=2, help="1: CAX3, 2: CAX6 (our P2)")
+    g.add_argument("--contact-size", type=float, default=None, help="contact element size [m] (default 2h1/10)")
+    g.add_argument("--penalty-factor", type=float, default=100.0, help="k = factor E1'/h [Pa/m]")
+    g.add_argument("--outer-radius", type=float, default=None,
+                   help="plate radius [m] (static default 6 mm; impact default radius_safety x r_R)")
+    g.add_argument("--max-depth-ratio", type=float, default=0.4, help="static: delta_max / 2h1")
+    g.add_argument("--load-steps", type=int, default=8, help="static: fixed increments to delta_max")
+    g.add_argument("--steps-per-contact", type=int, default=400, help="impact: dt = t_t(theory) / this")
+    g.add_argument("--alpha", type=float, default=-0.05, help="impact: HHT alpha")
+    g.add_argument("--fixed-bottom", action="store_true", help="impact: clamp the plate bottom too")
+    d = e.add_argument_group("deck (meshing.abaqus_deck.DeckOptions)")
+    d.add_argument("--dialect", choices=("ccx", "abaqus"), default="ccx",
+                   help="ccx: concentrated values per 2 degree sector (x 1/180), ROT NODE; abaqus: per full ring")
+    d.add_argument("--nlgeom", action="store_true", help="*STEP, NLGEOM (use with --material neo-hooke in ccx)")
+    d.add_argument("--material", choices=("elastic", "neo-hooke"), default="elastic",
+                   help="*ELASTIC or *HYPERELASTIC, NEO HOOKE (C10 = mu/2, D1 = 2/K)")
+    d.add_argument("--friction", type=float, default=0.0, help="Coulomb mu (App. A1: 0.01); 0 = frictionless")
+    d.add_argument("--contact", choices=("penalty", "hard"), default="penalty",
+                   help="penalty: pressure = k overclosure as in dolfinx; hard: the paper's")
+    d.add_argument("--contact-type", choices=("surface to surface", "node to surface"), default="surface to surface")
+    d.add_argument("--rigid-shape", choices=("sphere", "paraboloid"), default="sphere",
+                   help="the rigid surface: the sphere, or z = r^2/2R (dolfinx's default paraboloid gap)")
+    d.add_argument("--units", choices=("mm", "si"), default="mm", help="mm, N, MPa, t/mm^3, s (default) or SI")
+
+
+def export(args) -> int:
+    """Write the deck of `coatimpact export`; prints what was written."""
+    from analytic.cli import case_from_args
+    try:
+        from meshing.abaqus_deck import DeckOptions, impact_deck, static_deck
+        from fem.static import StaticSettings
+        from fem.dynamic import DynamicSettings
+    except ImportError as exc:
+        error(f"export needs the FEM stack (pip install 'coatimpact[fem]'): {exc}")
+        return 2
+    try:
+        case = case_from_args(args)
+        opts = DeckOptions(dialect=args.dialect, nlgeom=args.nlgeom, material=args.material, friction=args.friction,
+                           contact=args.contact, contact_type=args.contact_type, rigid_shape=args.rigid_shape,
+                           units=args.units)
+        if args.kind == "static":
+            s = StaticSettings(degree=args.degree, contact_size=args.contact_size, penalty_factor=args.penalty_factor,
+                               max_depth_ratio=args.max_depth_ratio, load_steps=args.load_steps,
+                               outer_radius=args.outer_radius or StaticSettings.outer_radius)
+            deck = static_deck(case, s, opts)
+        else:
+            s = DynamicSettings(degree=args.degree, contact_size=args.contact_size, penalty_factor=args.penalty_factor,
+                                steps_per_contact=args.steps_per_contact, alpha=args.alpha,
+                                fixed_bottom=args.fixed_bottom, outer_radius=args.outer_radius)
+            deck = impact_deck(case, s, opts)
+        path = deck.write(args.out)
+    except (ValueError, OSError) as exc:
+        if args.debug:
+            raise
+        error(f"export: {exc}")
+        return 2
+    c, m = deck.counts, deck.model
+    print(f"wrote {path}: {args.kind} deck ({opts.dialect}), units {opts.scale['text']}")
+    print(f"nodes {c['nodes']}, elements {c['elements']}, top faces {c['top_faces']}, node sets "
+          + ", ".join(f"{k} {v}" for k, v in c["nsets"].items()))
+    print(f"mesh {m['mesh_settings']}, outer radius {m['outer_radius']:.4g} m, penalty {m['penalty']:.4e} Pa/m")
+    if args.kind == "static":
+        print(f"reference node {deck.ref_node} pushed to delta = {m['depth']:.4g} m in {m['load_steps']} increments")
+    else:
+        print(f"dt = {m['time_step']:.4g} s, step {m['total_time']:.4g} s, sphere mass {m['sphere_mass']:.4g} kg "
+              f"(deck: {m['mass_in_deck']:.4g} kg = ring total / {m['sector_factor']:g}), V0 = {m['velocity']:g} m/s")
+    if opts.dialect == "ccx":
+        print("ccx: the total force is 180 x the printed one (2 degree sector); run: ccx -i "
+              + os.path.splitext(os.path.basename(path))[0])
+    return 0
 
 
 def fem_settings(case, resolution: str, kinematics: str, gap: str) -> list:
@@ -113,6 +197,8 @@ def main(argv=None):
         return 2
     if args is None:
         return code
+    if args.command == "export":
+        return export(args)
     case, r = predict_from_args(args)
     if case is None:
         return 2

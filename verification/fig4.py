@@ -28,7 +28,8 @@ from analytic.ode import solve_reference, solve_rk4  # noqa: E402
 from analytic.plate import (bending_stiffness, dissipation_factor_eq19, time_scale,  # noqa: E402
                             velocity_for_dissipation_factor, zener_alpha_eq7)
 from analytic.table_a2 import TABLE_A2  # noqa: E402
-from fem.axisym import GAPS, KINEMATICS  # noqa: E402
+from fem.contact import GAPS  # noqa: E402
+from fem.elasticity import KINEMATICS  # noqa: E402
 from fem.dynamic import DynamicSettings, depth_candidates  # noqa: E402
 from verification.store import write_group  # noqa: E402
 from verification.convergence import observed_order  # noqa: E402
@@ -303,7 +304,7 @@ def report(args, t0, out, points, results, cases, notes, th, res_pair, tables, f
     if failures:
         lines += ["**FEM runs that failed:**", ""] + [f"- {label}: {reason}" for label, reason in failures] + [""]
     from fem.dynamic import impact_mesh_settings
-    from meshing.axisym import create_mesh, quality_summary, write_xdmf
+    from meshing.coated_plate import create_mesh, quality_summary, write_xdmf
     ms06, outer06, _ = impact_mesh_settings(cases[0.6], DynamicSettings(contact_size=res_pair[-1][0]))
     md = create_mesh(cases[0.6].film_thickness, cases[0.6].plate_thickness, outer06, ms06)
     write_xdmf(md, out / "mesh_lambda0.6.xdmf")

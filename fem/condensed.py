@@ -1,0 +1,333 @@
+"""Newton with the contact condensed onto the contact DOFs: the step solver of both solvers.
+
+A static load step and an HHT time step (`fem.static`, `fem.dynamic`) both solve, in force units,
+    R_u(U, s) = G(U) + c P^T f(P U, s) = 0
+    R_s(U, s) = m_b (s - s_pred) + c F(P U, s) - alpha F_n = 0        (impact only)
+with G the bulk part (the elastic force, plus inertia and the HHT terms for the impact), f and F
+the contact forces on the contact DOFs C and on the sphere (`fem.contact`, P the restriction to
+C), c = 1 (static) or 1 + alpha (HHT), s the sphere depth (prescribed in the static problem).
+
+The bulk is linearised with a frozen tangent A0 ~ dG/dU (`FrozenTangent`, factorised once and
+refreshed only when the iteration slows down); the contact is solved exactly. For the bulk model
+G(U_k) + A0 (U - U_k) the equations reduce to the contact DOFs (a Schur complement),
+    u_C = y_C - c S f(u_C, s),   y = U_k - A0^-1 G(U_k),   S = (A0^-1)_CC,
+a small dense semismooth Newton problem (`solve_contact`), and then U = y - c A0^-1 P^T f(u_C, s).
+- Linear bulk (small strain; the "schur" solvers of issues 3 and 4): A0 is the exact tangent and
+  G(U) = A0 U - b, so one update solves the step and its residual is known by formula: the field
+  returned has contact DOFs u_C' = u_C - g, g = u_C - y_C + c S f(u_C), hence
+  R_u = c P^T (f(u_C') - f(u_C)) and R_s = m_b (s - s_pred) + c F(u_C') - alpha F_n.
+- Nonlinear bulk (finite strain; "condensed"): modified Newton in the bulk, exact Newton in the
+  contact; R is assembled at every outer iterate and the update repeated until ||R|| <= tol. When
+  ||R_k+1|| > refresh_rate ||R_k||, A0 is refactorised at the current state (an increase of the
+  residual rejects the update first). The contact's active set, which makes a full Newton chatter,
+  never costs a factorisation. Time steps (`equations.remainder_guess`) add to the first update the
+  bulk model's remainder over the previous step, c (f_int(U_n) - f_int(U_n-1)) - (A0 - M/(beta dt^2))
+  (U_n - U_n-1): the stale part of A0 times a step changes little from one step to the next, so the
+  first update lands about where a fresh tangent would (measured: residual 20x lower).
+A step that does not reach ||R|| <= tol in max_newton (outer or contact) iterations raises
+ConvergenceError with the residual history.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from .contact import ContactEval
+from .errors import ConvergenceError
+from .linalg import DirectSolver
+
+#: The contact solve inside the outer iteration of a nonlinear bulk stops at this share of the step's tolerance.
+CONTACT_TOL_SHARE = 0.5
+#: Sufficient decrease of the contact solve's line search.
+ARMIJO = 1e-4
+#: First estimate of (one column of a multi-right-hand-side solve) / (one solve), before it is measured.
+COLUMN_COST_GUESS = 0.15
+
+
+@dataclass(frozen=True)
+class SphereEquation:
+    """The sphere's HHT step equation m_b (s - s_pred) + c F - alpha F_n = 0 [N]."""
+    mass: float          # m_b = m_s / (beta dt^2) [kg/s^2]
+    s_pred: float        # [m]
+    c: float             # 1 + alpha
+    alpha_force: float   # alpha F_n [N]
+
+    def residual(self, s: float, F: float) -> float:
+        return self.mass * (s - self.s_pred) + self.c * F - self.alpha_force
+
+
+@dataclass(frozen=True)
+class ContactSolution:
+    w: np.ndarray        # contact DOFs u_C
+    s: float             # sphere depth
+    contact: ContactEval
+    iterations: int      # Newton updates
+    residual: float      # ||R|| of the back-substituted state (formula) [N]
+
+
+def solve_contact(yC, S, contact, c: float, w, s: float, tol: float, max_newton: int,
+                  sphere: SphereEquation | None = None, label: str = "schur", S_inverse=None) -> ContactSolution:
+    """Semismooth Newton on g = w - yC + c S f(w, s) = 0 (and the sphere equation, if given).
+
+    These are the stationarity conditions of the energy of the bulk model plus the contact,
+        Phi(w, s) = 1/2 (w - yC)^T S^-1 (w - yC) + c Pi_c(w, s) [+ m_b (s - s_pred)^2/2 - alpha F_n s],
+    whose Hessian times diag(S, 1) is the Newton matrix. An update that does not decrease Phi
+    (Armijo) is halved, which stops the cycling of the active set that a plain semismooth Newton can
+    fall into; where the curvature of the penetration makes the Newton direction an ascent, the
+    contact's convex part (Gauss-Newton) or the preconditioned gradient is used (S_inverse: S^-1;
+    without it, full Newton steps). Accepted when the residual of the back-substituted state (module
+    docstring) is <= tol [N]."""
+    w = np.array(w, dtype=float)
+    n = len(w)
+    history, delta = [], np.zeros(n + 1)
+    ev = contact.evaluate(w, s)
+    phi = merit(w, s, ev, yC, c, sphere, S_inverse)
+    for its in range(max_newton + 1):
+        g = w - yC + c * (S @ ev.f)
+        back = contact.evaluate(w - g, s, tangent=False)
+        norm = c * np.linalg.norm(back.f - ev.f)
+        q = sphere.residual(s, ev.F) if sphere is not None else 0.0
+        if sphere is not None:
+            norm = math.hypot(norm, sphere.residual(s, back.F))
+        history.append(norm)
+        if norm <= tol:
+            return ContactSolution(w, s, ev, its, norm)
+        if its == max_newton:
+            break
+        delta = newton_direction(ev, S, c, g, q, sphere)
+        slope = descent_slope(S_inverse, g, q, delta)
+        if slope >= 0 and getattr(contact, "convexified", None):
+            # far from the solution the curvature terms of the penetration can make the tangent indefinite:
+            # Gauss-Newton (the contact's convex part, <p> dp dp^T) gives a descent direction
+            delta = newton_direction(contact.convexified(ev), S, c, g, q, sphere)
+            slope = descent_slope(S_inverse, g, q, delta)
+        if slope >= 0:    # the preconditioned gradient -(g, q/m_b) always descends
+            delta = -np.r_[g, q / sphere.mass if sphere is not None else 0.0]
+            slope = descent_slope(S_inverse, g, q, delta)
+        tau = 1.0
+        while True:
+            w_t, s_t = w + tau * delta[:n], (s + tau * delta[n] if sphere is not None else s)
+            ev_t = contact.evaluate(w_t, s_t)
+            phi_t = merit(w_t, s_t, ev_t, yC, c, sphere, S_inverse)
+            if S_inverse is None or phi_t - phi <= ARMIJO * tau * slope + 1e-13 * abs(phi) or tau < 1e-8:
+                break
+            tau *= 0.5
+        w, s, ev, phi = w_t, s_t, ev_t, phi_t
+    raise ConvergenceError(f"contact Newton ({label}) did not reach ||R|| <= {tol:.3e} N in {max_newton} iterations: "
+                           f"residuals {', '.join(f'{x:.3e}' for x in history[-6:])} N (last update |du_C| = "
+                           f"{np.linalg.norm(delta[:n]):.3e} m, |ds| = {abs(delta[n]):.3e} m)", history[-1], max_newton)
+
+
+def newton_direction(ev, S, c, g, q, sphere) -> np.ndarray:
+    """-J^-1 (g, q), J = [[I + c S K, c S f_s], [c f_s^T, m_b + c F_s]] (the sphere row/column only with a sphere)."""
+    n = len(g)
+    SK = c * ev.K.right(S)
+    SK[np.diag_indices(n)] += 1.0
+    if sphere is None:
+        return np.r_[np.linalg.solve(SK, -g), 0.0]
+    J = np.empty((n + 1, n + 1))
+    J[:n, :n] = SK
+    J[:n, n] = c * (S @ ev.fs)
+    J[n, :n] = c * ev.fs
+    J[n, n] = sphere.mass + c * ev.Fs
+    return np.linalg.solve(J, -np.r_[g, q])
+
+
+def descent_slope(S_inverse, g, q, delta) -> float:
+    """grad Phi . delta (grad Phi = (S^-1 g, q)); -1 (descent assumed) without S_inverse."""
+    if S_inverse is None:
+        return -1.0
+    out = float((S_inverse @ g) @ delta[:len(g)]) + q * delta[-1]
+    return out if np.isfinite(out) else 1.0
+
+
+def merit(w, s, ev, yC, c, sphere, S_inverse) -> float:
+    """Phi of `solve_contact` [J] (0 without S_inverse)."""
+    if S_inverse is None:
+        return 0.0
+    d = w - yC
+    phi = 0.5 * float(d @ (S_inverse @ d)) + c * ev.energy
+    if sphere is not None:
+        phi += 0.5 * sphere.mass * (s - sphere.s_pred) ** 2 - sphere.alpha_force * s
+    return phi
+
+
+class FrozenTangent:
+    """A0 ~ dG/dU at a reference state, factorised, with S = (A0^-1)_CC; `refresh(U)` refactorises at U.
+
+    assemble(U, A) fills the PETSc matrix A (or creates it when A is None) with the bulk tangent at U.
+    Back-substitution A0^-1 P^T f_C (`back`), from the columns Z_j = A0^-1 e_j of the contact DOFs that carry
+    force (f_j != 0), or by a solve:
+    - "solve": always a solve;
+    - "all": all columns at once (a linear bulk, never refreshed: every update is a product);
+    - "auto": columns bought as in ski rental: solves until their time since the last refresh exceeds the
+      measured cost of the missing columns, then the columns (kept until the next refresh). Few updates per
+      factorisation (static load steps) stay with solves, many (time steps) move to products; never more than
+      twice the better of the two."""
+
+    BACK_SUBSTITUTIONS = ("solve", "auto", "all")
+
+    def __init__(self, assemble, dofs: np.ndarray, U: np.ndarray, factorisation: str = "cholesky",
+                 back_substitution: str = "auto"):
+        if back_substitution not in self.BACK_SUBSTITUTIONS:
+            raise ValueError(f"back_substitution must be one of {self.BACK_SUBSTITUTIONS}, got {back_substitution!r}")
+        t0 = time.perf_counter()
+        self.assemble, self.dofs, self.back_substitution = assemble, dofs, back_substitution
+        self.unit_solutions = back_substitution == "all"
+        self.A = assemble(U, None)
+        self.solver = DirectSolver(self.A, factorisation)
+        self.Z = np.zeros((self.A.getSize()[0], len(dofs) if back_substitution != "solve" else 0), order="F")
+        self._x, self._y = self.A.createVecs()
+        self.column_cost = None     # measured time of one unit solve in a batch [s]
+        self._compliance()
+        self.refreshes = 0
+        self.time = time.perf_counter() - t0
+
+    def _compliance(self):
+        self.have = np.zeros(len(self.dofs), dtype=bool)
+        self.rent = 0.0             # time of back-substitution solves since the last refresh [s]
+        if self.unit_solutions:
+            self._columns(np.arange(len(self.dofs)))
+            self.S = self.Z[self.dofs, :].copy()
+        else:
+            self.S = self.solver.compliance(self.dofs)
+        try:   # S^-1 for the contact solve's merit function (None: S not positive definite, no line search)
+            self.S_inverse = scipy.linalg.cho_solve(scipy.linalg.cho_factor(0.5 * (self.S + self.S.T)),
+                                                    np.eye(len(self.dofs)))
+        except np.linalg.LinAlgError:
+            self.S_inverse = None
+
+    def _columns(self, idx):
+        t0 = time.perf_counter()
+        self.Z[:, idx] = self.solver.solve_unit(self.dofs[idx])
+        self.have[idx] = True
+        self.column_cost = (time.perf_counter() - t0) / len(idx)
+
+    def refresh(self, U: np.ndarray) -> None:
+        t0 = time.perf_counter()
+        self.assemble(U, self.A)
+        self.solver.refactor()
+        self._compliance()
+        self.refreshes += 1
+        self.time += time.perf_counter() - t0
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """A0^-1 rhs."""
+        return self.solver.solve(rhs)
+
+    def back(self, fC: np.ndarray) -> np.ndarray:
+        """A0^-1 P^T fC."""
+        loaded = np.nonzero(fC)[0]
+        if len(loaded) == 0:
+            return np.zeros(self.Z.shape[0])
+        missing = loaded[~self.have[loaded]]
+        price = len(missing) * (self.column_cost or 0.0)
+        if self.back_substitution == "solve" or (len(missing) and (self.column_cost is None or self.rent < price)):
+            t0 = time.perf_counter()
+            rhs = np.zeros(self.A.getSize()[0])
+            rhs[self.dofs] = fC
+            out = self.solver.solve(rhs)
+            self.rent += time.perf_counter() - t0
+            if self.column_cost is None and self.back_substitution == "auto":
+                self.column_cost = COLUMN_COST_GUESS * (time.perf_counter() - t0)
+            return out
+        if len(missing):
+            t0 = time.perf_counter()
+            self._columns(missing)
+            self.time += time.perf_counter() - t0
+        k = loaded[-1] + 1        # the loaded DOFs are near the axis: a leading block of columns
+        return self.Z[:, :k] @ np.where(self.have[:k], fC[:k], 0.0)
+
+    def multiply(self, x: np.ndarray) -> np.ndarray:
+        """A0 x."""
+        self._x.array[:] = x
+        self.A.mult(self._x, self._y)
+        return self._y.array.copy()
+
+
+@dataclass(frozen=True)
+class StepSolution:
+    U: np.ndarray
+    s: float
+    iterations: int      # Newton updates (contact updates for a linear bulk, outer updates otherwise)
+    residual: float      # ||R|| of the returned state [N]
+
+
+class CondensedStep:
+    """One step of the condensed Newton (module docstring) for given step equations.
+
+    equations: object with attributes `c`, `sphere` (SphereEquation or None), `linear`, `start_from_bulk`
+    and methods `bulk_residual(U)` (G(U), Dirichlet rows 0) and, for a linear bulk, `bulk_load()` (b, or None
+    for b = 0)."""
+
+    def __init__(self, tangent: FrozenTangent, contact, max_newton: int, refresh_rate: float, label: str):
+        self.tangent, self.contact = tangent, contact
+        self.max_newton, self.refresh_rate, self.label = max_newton, refresh_rate, label
+        self.dofs = tangent.dofs
+
+    def residual(self, eqs, U, s, g):
+        """||(R_u, R_s)|| at (U, s) given G(U) = g [N]."""
+        ev = self.contact.evaluate(U[self.dofs], s, tangent=False)
+        R = g.copy()
+        R[self.dofs] += eqs.c * ev.f
+        norm = float(np.linalg.norm(R))
+        return math.hypot(norm, eqs.sphere.residual(s, ev.F)) if eqs.sphere is not None else norm
+
+    def contact_update(self, eqs, y, U, s, tol, first=True):
+        """The bulk-linearised step with the exact contact: U = y - c A0^-1 P^T f(u_C, s) (module docstring).
+
+        The contact Newton starts from y_C for the first update of an impact step (the inertial prediction),
+        else from the current u_C."""
+        C = self.dofs
+        start = y[C] if eqs.start_from_bulk and first else U[C]
+        sol = solve_contact(y[C], self.tangent.S, self.contact, eqs.c, start, s, tol, self.max_newton, eqs.sphere,
+                            self.label, self.tangent.S_inverse)
+        return y - eqs.c * self.tangent.back(sol.contact.f), sol
+
+    def solve(self, eqs, U: np.ndarray, s: float, tol) -> StepSolution:
+        """The step's state from the start (U, s) (s: the prescribed depth in a static step). tol [N]: a number, or
+        a function of the start's residual ||R_0|| (a relative test, as PETSc's SNES)."""
+        if eqs.linear:
+            load = eqs.bulk_load()
+            y = self.tangent.solve(load) if load is not None else np.zeros_like(U)
+            U, sol = self.contact_update(eqs, y, U, s, tol if not callable(tol) else tol(math.inf))
+            return StepSolution(U, sol.s, sol.iterations, sol.residual)
+        g = eqs.bulk_residual(U)
+        norm = self.residual(eqs, U, s, g)
+        tol = tol(norm) if callable(tol) else tol
+        guess = eqs.remainder_guess(self.tangent) if hasattr(eqs, "remainder_guess") else None
+        history, fresh = [norm], False        # fresh: A0 is the tangent at the current U
+        for its in range(self.max_newton + 1):
+            if norm <= tol:
+                return StepSolution(U, s, its, norm)
+            if its == self.max_newton:
+                break
+            # the first update with the bulk model's remainder predicted from the previous step, if known
+            y = U - self.tangent.solve(g + guess if its == 0 and guess is not None else g)
+            U_new, sol = self.contact_update(eqs, y, U, s, CONTACT_TOL_SHARE * tol, first=its == 0)
+            dU, ds = U_new - U, sol.s - s
+            for _ in range(12):   # an update into an inverted element gives a non-finite residual: halve it
+                g_new = eqs.bulk_residual(U + dU)
+                if np.all(np.isfinite(g_new)):
+                    break
+                dU, ds = 0.5 * dU, 0.5 * ds
+            else:
+                raise ConvergenceError(f"{self.label}: the update gives a non-finite residual even when halved 12 times")
+            norm_new = self.residual(eqs, U + dU, s + ds, g_new)
+            history.append(norm_new)
+            if norm_new > norm and not fresh:   # stale tangent: refactorise where we are and retry
+                self.tangent.refresh(U)
+                fresh = True
+                continue
+            U, s, g, rate, norm = U + dU, s + ds, g_new, norm_new / norm, norm_new
+            fresh = norm > tol and rate > self.refresh_rate
+            if fresh:
+                self.tangent.refresh(U)
+        raise ConvergenceError(f"{self.label} Newton did not reach ||R|| <= {tol:.3e} N in {self.max_newton} "
+                               f"iterations: residuals {', '.join(f'{x:.3e}' for x in history[:2] + history[-4:])} N "
+                               f"(first, ..., last; {self.tangent.refreshes} tangent refreshes)", history[-1],
+                               self.max_newton)

@@ -1,0 +1,182 @@
+"""The discrete coated plate, one set-up for the static and the dynamic solver (Appendix A1).
+
+The Gmsh mesh of `meshing.coated_plate` (film on plate, perfect bond), the vector Lagrange space
+P_k for u = (u_r, u_z), the DG0 material fields (lambda, mu, rho) of the film and the plate, and
+the forms of the elastic energy Pi_el = int W(u) 2 pi r dx (`fem.elasticity`): its residual
+R_el = dPi_el/du and tangent K = dR_el/du, the mass M = int rho u.v 2 pi r dx (impact only).
+Supports are Dirichlet conditions on named boundaries: "axis" (u_r = 0), "bottom" and "outer"
+(u = 0). The top-surface nodes carry their lumped weights w_i = int phi_i 2 pi r ds (the nodal
+contact, `fem.contact`). Everything else (contact, load or time stepping) belongs to the solvers.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from analytic.case import CoatedPlateCase
+from meshing.coated_plate import AXIS, BOTTOM, FILM, OUTER, PLATE, TOP, MeshSettings, create_mesh, quality_summary
+from .elasticity import TWO_PI, energy_density, lame
+
+SUPPORTS = {"axis": (AXIS, (0,)), "bottom": (BOTTOM, (0, 1)), "outer": (OUTER, (0, 1))}
+
+
+@dataclass(frozen=True)
+class TopSurface:
+    """Top-surface nodes sorted by radius: global (u_r, u_z) DOFs, reference radius [m], weight w_i [m^2]."""
+    node_dofs: np.ndarray
+    r: np.ndarray
+    weight: np.ndarray
+
+    def within(self, radius: float) -> "TopSurface":
+        keep = self.r <= radius
+        return TopSurface(self.node_dofs[keep], self.r[keep], self.weight[keep])
+
+
+class Probe:
+    """Point evaluation of the displacement at fixed reference points."""
+
+    def __init__(self, problem: "CoatedPlateProblem", points):
+        from dolfinx import geometry
+        msh = problem.mesh
+        self.problem = problem
+        self.points = np.array([[p[0], p[1], 0.0] for p in points], dtype=float)
+        tree = geometry.bb_tree(msh, msh.topology.dim)
+        coll = geometry.compute_colliding_cells(msh, geometry.compute_collisions_points(tree, self.points), self.points)
+        cells = []
+        for i in range(len(self.points)):
+            links = coll.links(i)
+            if len(links) == 0:
+                raise ValueError(f"probe point {self.points[i, :2]} lies outside the mesh "
+                                 f"(outer radius {problem.outer_radius:.3g} m)")
+            cells.append(links[0])
+        self.cells = np.array(cells, dtype=np.int32)
+
+    def __call__(self, U: np.ndarray) -> np.ndarray:
+        """(u_r, u_z) at the points, shape (n, 2)."""
+        self.problem.u.x.array[:] = U
+        return self.problem.u.eval(self.points, self.cells)
+
+
+class CoatedPlateProblem:
+    """Mesh, space, materials, elastic forms and supports of one case (module docstring)."""
+
+    def __init__(self, case: CoatedPlateCase, mesh_settings: MeshSettings, outer_radius: float, degree: int,
+                 kinematics: str, quadrature_degree: int, supports=("bottom", "axis"), mass: bool = False):
+        import ufl
+        from dolfinx import fem
+        from mpi4py import MPI
+        t0 = time.perf_counter()
+        self.case, self.mesh_settings, self.outer_radius = case, mesh_settings, outer_radius
+        self.kinematics, self.supports = kinematics, tuple(supports)
+        md = create_mesh(case.film_thickness, case.plate_thickness, outer_radius, mesh_settings, comm=MPI.COMM_SELF)
+        self.mesh, self.cell_tags, self.facet_tags = md.mesh, md.cell_tags, md.facet_tags
+        self.mesh_time = time.perf_counter() - t0
+
+        self.V = fem.functionspace(self.mesh, ("Lagrange", degree, (2,)))
+        self.lam, self.mu, self.rho = self.material_fields()
+        self.u, self.v, self.du = fem.Function(self.V), ufl.TestFunction(self.V), ufl.TrialFunction(self.V)
+        self.r = ufl.SpatialCoordinate(self.mesh)[0]
+        self.dx = ufl.Measure("dx", domain=self.mesh, metadata={"quadrature_degree": quadrature_degree})
+        self.energy = TWO_PI * energy_density(self.u, self.r, self.lam, self.mu, kinematics) * self.r * self.dx
+        self.residual = ufl.derivative(self.energy, self.u, self.v)
+        self.tangent = ufl.derivative(self.residual, self.u, self.du)
+        self.energy_form, self.residual_form = fem.form(self.energy), fem.form(self.residual)
+        self.tangent_form = fem.form(self.tangent)
+        self.mass_form = fem.form(TWO_PI * self.rho * ufl.inner(self.du, self.v) * self.r * self.dx) if mass else None
+
+        self.bcs = [self.dirichlet(name) for name in self.supports]
+        self.bc_dofs = np.unique(np.concatenate([b.dof_indices()[0] for b in self.bcs])).astype(np.int32)
+        self.ndof = self.V.dofmap.index_map.size_local * self.V.dofmap.index_map_bs
+        self.top = self.top_surface()
+
+    @property
+    def linear(self) -> bool:
+        """The elastic residual is linear in u (small strain)."""
+        return self.kinematics == "small"
+
+    def material_fields(self):
+        """DG0 fields (lambda, mu, rho) of the film and the plate."""
+        from dolfinx import fem
+        Q = fem.functionspace(self.mesh, ("DG", 0))
+        lam, mu, rho = fem.Function(Q), fem.Function(Q), fem.Function(Q)
+        c = self.case
+        for tag, (E, nu, density) in ((FILM, (c.film_youngs_modulus, c.film_poisson_ratio, c.film_density)),
+                                      (PLATE, (c.plate_youngs_modulus, c.plate_poisson_ratio, c.plate_density))):
+            cells = self.cell_tags.find(tag)
+            lam.x.array[cells], mu.x.array[cells] = lame(E, nu)
+            rho.x.array[cells] = density
+        return lam, mu, rho
+
+    def dirichlet(self, name: str):
+        from dolfinx import fem
+        tag, comps = SUPPORTS[name]
+        facets = self.facet_tags.find(tag)
+        if comps == (0, 1):
+            return fem.dirichletbc(np.zeros(2), fem.locate_dofs_topological(self.V, 1, facets), self.V)
+        return fem.dirichletbc(0.0, fem.locate_dofs_topological(self.V.sub(comps[0]), 1, facets), self.V.sub(comps[0]))
+
+    def facet_dofs(self, tag: int, component: int) -> np.ndarray:
+        from dolfinx import fem
+        return fem.locate_dofs_topological(self.V.sub(component), 1, self.facet_tags.find(tag))
+
+    def top_surface(self) -> TopSurface:
+        import ufl
+        from dolfinx import fem
+        ds = ufl.Measure("ds", domain=self.mesh, subdomain_data=self.facet_tags, metadata={"quadrature_degree": 4})
+        w = fem.assemble_vector(fem.form(TWO_PI * self.v[1] * self.r * ds(TOP))).array
+        z = self.facet_dofs(TOP, 1)
+        r = self.V.tabulate_dof_coordinates()[z // 2, 0]
+        order = np.argsort(r)
+        z, r = z[order], r[order]
+        return TopSurface(np.stack([z - 1, z], axis=1), r.copy(), w[z].copy())
+
+    # --- evaluations at a DOF vector U ---------------------------------------------------------------
+    def internal_force(self, U: np.ndarray, bc_rows_zero: bool = True) -> np.ndarray:
+        """f_int(U) = R_el(U) [N], the Dirichlet rows set to 0 (or kept: the support reactions)."""
+        from dolfinx import fem
+        self.u.x.array[:] = U
+        b = np.zeros(self.ndof)
+        fem.assemble_vector(b, self.residual_form)
+        if bc_rows_zero:
+            b[self.bc_dofs] = 0.0
+        return b
+
+    def strain_energy(self, U: np.ndarray) -> float:
+        from dolfinx import fem
+        self.u.x.array[:] = U
+        return float(fem.assemble_scalar(self.energy_form))
+
+    def assemble_tangent(self, U: np.ndarray, A=None):
+        """K(U) (Dirichlet rows and columns replaced by the identity), into A if given (same pattern)."""
+        from dolfinx.fem import petsc as fpetsc
+        self.u.x.array[:] = U
+        if A is None:
+            A = fpetsc.assemble_matrix(self.tangent_form, bcs=self.bcs)
+        else:
+            A.zeroEntries()
+            fpetsc.assemble_matrix(A, self.tangent_form, bcs=self.bcs)
+        A.assemble()
+        return A
+
+    def assemble_mass(self):
+        """M (Dirichlet rows and columns zero)."""
+        from dolfinx.fem import petsc as fpetsc
+        M = fpetsc.assemble_matrix(self.mass_form, bcs=self.bcs, diag=0.0)
+        M.assemble()
+        return M
+
+    def probe(self, points) -> Probe:
+        return Probe(self, points)
+
+    def info(self) -> dict:
+        """Mesh quality and settings (what the results record)."""
+        return quality_summary(self.mesh) | self.mesh_settings.as_dict()
+
+
+def to_scipy(A):
+    """A serial PETSc AIJ matrix as a scipy CSR matrix (for fast products in numpy)."""
+    import scipy.sparse as sp
+    ai, aj, av = A.getValuesCSR()
+    return sp.csr_matrix((av, aj, ai), shape=A.getSize())

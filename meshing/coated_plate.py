@@ -1,0 +1,163 @@
+"""Axisymmetric (r, z) mesh of a film bonded to a plate (Gmsh Python API).
+
+Geometry: film z in [-2h1, 0] on top of the plate z in [-2h1 - plate_thickness, -2h1],
+r in [0, outer_radius]. The film and the plate share the interface nodes (perfect
+bond, the paper's tie constraint). The rigid sphere is analytic (no mesh); its apex
+touches the top surface z = 0 at r = 0.
+
+Physical groups (cells): FILM, PLATE; (facets): TOP, AXIS, BOTTOM, OUTER, INTERFACE.
+Element size: `contact_size` within `contact_radius` of the axis near the top, growing
+linearly with the distance from the contact zone at rate `growth` up to `far_size`;
+in the film never more than film_thickness / film_layers (so the film is resolved
+everywhere).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, asdict
+
+import numpy as np
+
+FILM, PLATE = 1, 2
+TOP, AXIS, BOTTOM, OUTER, INTERFACE = 10, 11, 12, 13, 14
+
+
+@dataclass(frozen=True)
+class MeshSettings:
+    """Element sizes [m] and grading of the axisymmetric mesh."""
+    contact_size: float          # element size in the contact zone
+    contact_radius: float        # radius of the fine zone around the axis (about 1.5 a_max)
+    far_size: float              # largest element size
+    growth: float = 0.25         # size increase per unit distance from the fine zone
+    film_layers: int = 2         # minimum number of elements through the film away from the contact
+    order: int = 1               # geometric order of the Gmsh mesh (straight edges suffice here)
+
+    def __post_init__(self):
+        for name in ("contact_size", "contact_radius", "far_size", "growth"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v > 0):
+                raise ValueError(f"MeshSettings.{name} must be > 0, got {v!r}")
+        if self.far_size < self.contact_size:
+            raise ValueError(f"far_size ({self.far_size}) must be >= contact_size ({self.contact_size})")
+        if self.film_layers < 1:
+            raise ValueError(f"film_layers must be >= 1, got {self.film_layers}")
+
+    def as_dict(self):
+        return asdict(self)
+
+
+def build_gmsh_model(film_thickness: float, plate_thickness: float, outer_radius: float, settings: MeshSettings):
+    """Create the Gmsh model (gmsh must be initialised); returns the gmsh module."""
+    import gmsh
+    if outer_radius <= settings.contact_radius:
+        raise ValueError(f"outer_radius ({outer_radius}) must exceed the fine zone radius ({settings.contact_radius})")
+    gmsh.model.add("coated_plate")
+    occ = gmsh.model.occ
+    t1, t2 = film_thickness, plate_thickness
+    film = occ.addRectangle(0.0, -t1, 0.0, outer_radius, t1)
+    plate = occ.addRectangle(0.0, -t1 - t2, 0.0, outer_radius, t2)
+    occ.fragment([(2, film)], [(2, plate)])
+    occ.synchronize()
+
+    surfaces = gmsh.model.getEntities(2)
+    eps = 1e-9 * max(outer_radius, t1 + t2)
+    film_s = [s for _, s in surfaces if gmsh.model.occ.getCenterOfMass(2, s)[1] > -t1]
+    plate_s = [s for _, s in surfaces if gmsh.model.occ.getCenterOfMass(2, s)[1] < -t1]
+    gmsh.model.addPhysicalGroup(2, film_s, FILM, "film")
+    gmsh.model.addPhysicalGroup(2, plate_s, PLATE, "plate")
+    groups = {TOP: [], AXIS: [], BOTTOM: [], OUTER: [], INTERFACE: []}
+    for _, c in gmsh.model.getEntities(1):
+        ends = [gmsh.model.getValue(0, p, []) for _, p in gmsh.model.getBoundary([(1, c)], oriented=False)]
+        (x0, y0, _), (x1, y1, _) = ends
+        if abs(y0) < eps and abs(y1) < eps:
+            groups[TOP].append(c)
+        elif abs(y0 + t1) < eps and abs(y1 + t1) < eps:
+            groups[INTERFACE].append(c)
+        elif abs(y0 + t1 + t2) < eps and abs(y1 + t1 + t2) < eps:
+            groups[BOTTOM].append(c)
+        elif abs(x0) < eps and abs(x1) < eps:
+            groups[AXIS].append(c)
+        elif abs(x0 - outer_radius) < eps and abs(x1 - outer_radius) < eps:
+            groups[OUTER].append(c)
+    names = {TOP: "top", AXIS: "axis", BOTTOM: "bottom", OUTER: "outer", INTERFACE: "interface"}
+    for tag, curves in groups.items():
+        gmsh.model.addPhysicalGroup(1, curves, tag, names[tag])
+
+    s = settings
+    film_size = max(s.contact_size, t1 / s.film_layers)
+    field = gmsh.model.mesh.field
+    dist = field.add("MathEval")
+    # distance from the fine zone [0, contact_radius] x [-(t1 + contact_radius/2), 0]
+    zf = t1 + 0.5 * s.contact_radius
+    d_expr = f"Sqrt(Max(x - {s.contact_radius}, 0)^2 + Max(-{zf} - y, 0)^2)"
+    field.setString(dist, "F", f"Min({s.far_size}, {s.contact_size} + {s.growth}*{d_expr})")
+    film_field = field.add("Box")
+    field.setNumber(film_field, "VIn", film_size)
+    field.setNumber(film_field, "VOut", s.far_size)
+    field.setNumber(film_field, "XMin", -1.0)
+    field.setNumber(film_field, "XMax", outer_radius * 2)
+    field.setNumber(film_field, "YMin", -t1 - eps)
+    field.setNumber(film_field, "YMax", 1.0)
+    both = field.add("Min")
+    field.setNumbers(both, "FieldsList", [dist, film_field])
+    field.setAsBackgroundMesh(both)
+    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+    gmsh.option.setNumber("Mesh.Algorithm", 6)
+    gmsh.model.mesh.generate(2)
+    gmsh.model.mesh.setOrder(s.order)
+    return gmsh
+
+
+def create_mesh(film_thickness: float, plate_thickness: float, outer_radius: float, settings: MeshSettings,
+                comm=None, msh_file: str | None = None):
+    """dolfinx MeshData (mesh, cell_tags, facet_tags) of the coated plate; optionally also writes a .msh
+    file that ParaView/Gmsh can open."""
+    import gmsh
+    from mpi4py import MPI
+    import dolfinx_solver  # noqa: F401  (must precede dolfinx)
+    from dolfinx.io import gmsh as gmshio
+    comm = comm or MPI.COMM_SELF
+    initialised = gmsh.isInitialized()
+    if not initialised:
+        gmsh.initialize(["-noenv"])
+    gmsh.option.setNumber("General.Terminal", 0)
+    try:
+        gmsh.model.remove() if gmsh.model.list() else None
+        build_gmsh_model(film_thickness, plate_thickness, outer_radius, settings)
+        if msh_file:
+            gmsh.write(str(msh_file))
+        data = gmshio.model_to_mesh(gmsh.model, comm, 0, gdim=2)
+    finally:
+        gmsh.model.remove()
+        if not initialised:
+            gmsh.finalize()
+    return data
+
+
+def quality_summary(mesh) -> dict:
+    """Element count, smallest/largest edge length and worst aspect ratio (longest edge / inradius-based)."""
+    x = mesh.geometry.x[:, :2]
+    # geometry dofs coincide with vertices for a P1 geometry
+    dm = mesh.geometry.dofmaps[0]
+    gd = dm.reshape(-1, dm.shape[1])[:, :3]
+    p = x[gd]
+    e = np.stack([np.linalg.norm(p[:, 1] - p[:, 0], axis=1), np.linalg.norm(p[:, 2] - p[:, 1], axis=1),
+                  np.linalg.norm(p[:, 0] - p[:, 2], axis=1)], axis=1)
+    a, b = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+    area = 0.5 * np.abs(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
+    inradius = 2 * area / e.sum(axis=1)
+    aspect = e.max(axis=1) / (2 * np.sqrt(3) * inradius)  # 1 for an equilateral triangle
+    return dict(cells=int(len(gd)), vertices=int(x.shape[0]), min_edge=float(e.min()), max_edge=float(e.max()),
+                worst_aspect=float(aspect.max()), mean_aspect=float(aspect.mean()))
+
+
+def write_xdmf(mesh_data, path) -> None:
+    """Write the mesh with its cell and facet tags to XDMF (opens in ParaView)."""
+    from dolfinx.io import XDMFFile
+    msh = mesh_data.mesh
+    msh.topology.create_connectivity(msh.topology.dim - 1, msh.topology.dim)
+    with XDMFFile(msh.comm, str(path), "w") as f:
+        f.write_mesh(msh)
+        f.write_meshtags(mesh_data.cell_tags, msh.geometry)
+        f.write_meshtags(mesh_data.facet_tags, msh.geometry)

@@ -1,0 +1,273 @@
+"""The issue-9 studies at their coarse preset (verification/studies) and the `make reproduce` page.
+
+Each study runs once (session fixture, outputs in a temporary results folder laid out as reproduce lays it out);
+each test checks a PHYSICAL property of its runs against a stated reference, not only that files exist. The
+index test rebuilds results/index.md through verification.reproduce (the runs are reused from the store) and
+checks that every image and evidence link on the page exists. About 2-3 minutes of FEM in all.
+"""
+import json
+import re
+
+import numpy as np
+import pytest
+
+import dolfinx_solver  # noqa: F401,E402  (a missing FEM stack fails the run; it never skips)
+
+from verification.studies import STUDIES
+from verification.studies.common import out_folder
+
+pytestmark = pytest.mark.fem
+PRESET = "coarse"
+
+
+@pytest.fixture(scope="session")
+def results(tmp_path_factory):
+    return tmp_path_factory.mktemp("results")
+
+
+def run_study(name, results, *extra):
+    import importlib
+    mod = importlib.import_module(f"verification.studies.{name}")
+    out = out_folder(name, PRESET, results)
+    assert mod.main(["--preset", PRESET, "--out", str(out), *extra]) == 0, f"{name}: an FEM run failed"
+    summary = json.loads((out / "summary.json").read_text())
+    for f in summary["figures"]:
+        assert (out / f["file"]).stat().st_size > 10_000
+    return mod, out, summary
+
+
+@pytest.fixture(scope="session")
+def fig6(results):
+    mod, out, summary = run_study("fig6", results)
+    d = mod.compute(PRESET, out)            # all runs reused from the store
+    return d, mod.compare(d)
+
+
+@pytest.fixture(scope="session")
+def fig8a(results):
+    mod, out, _ = run_study("fig8a", results)
+    return mod.compute(PRESET, out, 1, None)
+
+
+@pytest.fixture(scope="session")
+def lambda_sweep(results):
+    mod, out, _ = run_study("lambda_sweep", results)
+    return mod.compute(PRESET, out, 1)
+
+
+@pytest.fixture(scope="session")
+def fig11(results):
+    mod, out, _ = run_study("fig11", results)
+    return mod.compute(PRESET, out, 1)
+
+
+@pytest.fixture(scope="session")
+def fig12(results):
+    mod, out, _ = run_study("fig12", results)
+    return mod.compute(PRESET, out, 1)
+
+
+@pytest.fixture(scope="session")
+def conclusion2(results):
+    mod, out, _ = run_study("conclusion2", results)
+    return mod.compute(PRESET, out, 1)
+
+
+# --- settings that follow the contact (no FEM run) --------------------------------------------------------------
+
+def test_contact_settings_resolve_the_predicted_contact_and_keep_verify_fig4_settings_for_deep_cases():
+    # Against fem.dynamic's own sizing rule (impact_mesh_settings refuses h > zone/6, dt > t_t/20): the low-speed
+    # cases of Figs. 11 and 12 are accepted at every level and get about a_m/12 per element at the default level;
+    # a Table A2 (deep) case gets exactly verify-fig4's settings (same store key).
+    from analytic.table_a2 import table_a2_case
+    from fem.dynamic import DynamicSettings, impact_mesh_settings
+    from verification.studies.common import contact_settings, predicted_contact
+    from verification.studies.fig11 import fig11_case
+    from verification.studies.fig12 import fig12_case, velocities
+    for case in [fig11_case(), *(fig12_case(float(v)) for v in velocities("default"))]:
+        pc = predicted_contact(case)
+        for m, n in ((4, 100), (2, 200), (1, 400)):
+            s = contact_settings(case, m, n)
+            ms, outer, sc = impact_mesh_settings(case, s)
+            assert ms.contact_size <= ms.contact_radius / 6
+            assert sc["tt"] / s.steps_per_contact <= sc["tt"] / 20
+            assert outer > 3 * ms.contact_radius
+        s1 = contact_settings(case, 1, 400)
+        assert s1.contact_size == pytest.approx(min(case.film_thickness / 10, pc["a_min"] / 12))
+        assert s1.contact_size <= pc["a_m"] / 10
+    deep = table_a2_case(0.6)
+    assert contact_settings(deep, 1, 400) == DynamicSettings(contact_size=1e-5, steps_per_contact=400)
+
+
+@pytest.mark.parametrize("preset", ["coarse", "quick", "default"])
+def test_every_study_point_passes_the_fem_sizing_check(preset, monkeypatch, tmp_path):
+    # Against fem.dynamic.impact_mesh_settings, the check that refuses a run ("mesh too coarse for the contact"):
+    # every point that a preset would run is accepted (the points are captured before any FEM run).
+    import importlib
+    from fem.dynamic import impact_mesh_settings
+
+    class Captured(Exception):
+        pass
+
+    calls = dict(fig6=lambda m: m.compute(preset, tmp_path), fig8a=lambda m: m.compute(preset, tmp_path, 1, None),
+                 lambda_sweep=lambda m: m.compute(preset, tmp_path, 1), fig11=lambda m: m.compute(preset, tmp_path, 1),
+                 fig12=lambda m: m.compute(preset, tmp_path, 1), conclusion2=lambda m: m.compute(preset, tmp_path, 1))
+    for name, call in calls.items():
+        mod = importlib.import_module(f"verification.studies.{name}")
+        got = []
+
+        def fake(points, folder, workers, seeds=()):
+            got.extend(points)
+            raise Captured
+
+        monkeypatch.setattr(mod, "run_points", fake)
+        with pytest.raises(Captured):
+            call(mod)
+        assert got, name
+        for p in got:
+            ms, outer, _ = impact_mesh_settings(p.case, p.settings)
+            assert ms.contact_size <= ms.contact_radius / 6, (name, p.label)
+
+
+# --- Fig. 6 ---------------------------------------------------------------------------------------------------
+
+def test_fig6_only_a_plate_smaller_than_r_R_changes_the_impact(fig6):
+    # Against the r0 = 1.5 r_P run (largest plate) and the echo times 2 r0/c of Eq. 38's wave speeds: the two
+    # runs with r_R <= r0 < r_P agree with it (P and S echoes return during the contact and change nothing), the
+    # r0 = 0.5 r_R run differs, and it departs only after its P-wave echo has returned.
+    d, c = fig6
+    rows = c["rows"]
+    assert [r["band"] for r in rows] == ["r0 < r_R", "r_R <= r0 < r_S", "r_S <= r0 < r_P", "r0 >= r_P"]
+    for r in rows[1:3]:
+        assert max(abs(r[k]) for k in ("d_m", "t_t", "e", "history")) < 0.005, r["band"]
+        assert r["echo"]["c_P"] < r["run"]["scalars"]["contact_duration"]     # the P echo came back in contact
+    small = rows[0]
+    assert abs(small["t_t"]) > 0.03 and small["history"] > 0.05
+    assert small["onset"] is not None and small["onset"] > small["echo"]["c_P"]
+
+
+# --- Fig. 8a --------------------------------------------------------------------------------------------------
+
+def test_fig8a_sphere_velocity_follows_the_impulse_of_the_force(fig8a):
+    # Against the ODE's V/V0 = 1 - I(t) (Eq. 45) and the FEM's own momentum balance: the FEM velocity stays
+    # within 0.06 V0 of the ODE's over the contact, the rebound is smaller for the larger lambda, and the sphere
+    # velocity at separation equals V0 - I_t/m_s of the FEM force.
+    per = fig8a["per"]
+    assert per[1.2]["e"]["FEM"] < per[0.1]["e"]["FEM"]
+    for lam, it in per.items():
+        assert it["err"]["ODE"] < 0.06, lam
+        case, s = it["case"], it["fine"]["scalars"]
+        assert 1 - s["total_impulse"] / (case.sphere_mass * case.impact_velocity) == pytest.approx(-s["restitution"],
+                                                                                                   abs=0.01)
+
+
+def test_fig8a_uses_verify_fig4_store_keys():
+    # Against verification.fig4.fig4_points (the points verify-fig4 runs): every fig8a point is one of them, so
+    # the runs are shared through the store.
+    from verification.fig4 import fig4_points
+    from verification.studies.fig8a import fig8_points
+    for preset, quick in (("default", False), ("quick", True), ("coarse", True)):
+        keys = {p.key() for p in fig4_points(quick)[0]}
+        mine = fig8_points(preset)
+        assert mine and all(p.key() in keys for p in mine), preset
+
+
+# --- lambda sweep ---------------------------------------------------------------------------------------------
+
+def test_lambda_sweep_fem_follows_the_ode_and_loses_more_energy_with_lambda(lambda_sweep):
+    # Against the ODE of Eq. 15 at each case's lambda (Eq. 17): FEM e within 7 % and I_t within 2 %; e falls
+    # monotonically with lambda; the plate-wave loss grows from lambda = 0.1 to 1.3.
+    rows = [r for r in lambda_sweep["rows"]]
+    assert all("fem" in r for r in rows)
+    for r in rows:
+        assert r["fem"]["restitution"] == pytest.approx(r["ode"]["restitution"], rel=0.07), r["printed"]
+        assert r["fem"]["total_impulse"] == pytest.approx(r["ode"]["total_impulse"], rel=0.02), r["printed"]
+    e = [r["fem"]["restitution"] for r in sorted(rows, key=lambda r: r["lam"])]
+    assert all(b < a for a, b in zip(e, e[1:]))
+    assert rows[-1]["lam"] == pytest.approx(1.30, abs=1e-3)
+
+
+# --- Fig. 11 --------------------------------------------------------------------------------------------------
+
+def test_fig11_low_speed_contact_is_hertzian_and_sneddon_reproduces_the_deflection(fig11):
+    # Against Hertz (the shallow model) and Sneddon's Eq. 48 with the FEM force: the FEM contact radius is
+    # sqrt(R d_m) of its own depth within 15 %, the FEM depth is nearer to the shallow (Hertz) prediction than to
+    # the deep one, and Eq. 48 gives the plate-midplane deflection at 1, 2, 4 mm within 3 % of its peak.
+    s = fig11["fine"]["scalars"]
+    R = fig11["case"].sphere_radius
+    assert s["max_contact_radius"] == pytest.approx(np.sqrt(R * s["max_depth_plate"]), rel=0.15)
+    p = fig11["pred"]
+    dm = s["max_depth_plate"]
+    assert abs(p["shallow"]["max_depth_fit"] / dm - 1) < abs(p["deep"]["max_depth_fit"] / dm - 1)
+    assert all(c["err48"] < 0.03 for c in fig11["curves"])
+    assert fig11["curves"][-1]["valley_fem"] >= fig11["curves"][0]["valley_fem"]
+
+
+# --- Fig. 12 --------------------------------------------------------------------------------------------------
+
+def test_fig12_shallow_model_wins_below_V_cr_and_deep_above(fig12):
+    # Against the deep and shallow models of Table 1: at V_cr/20 and V_cr/5 the FEM depth is nearer to Hertz's,
+    # at 5 and 20 V_cr nearer to the deep model's; at V_cr/20 the deep model is more than 20 % off (Sec. 3.5).
+    rows = fig12["rows"]
+    assert all("fem" in r for r in rows)
+    vcr = fig12["vcr"]
+    for r in rows:
+        shallow_better = abs(r["err_shallow"]) < abs(r["err_deep"])
+        assert shallow_better == (r["v0"] < vcr), r["v0"]
+    assert abs(rows[0]["err_deep"]) > 0.2
+    from verification.studies.fig12 import crossings
+    xs = crossings(rows)
+    assert len(xs) == 1 and vcr / 5 < xs[0] < 5 * vcr
+
+
+# --- Conclusion (2) -------------------------------------------------------------------------------------------
+
+def test_conclusion2_energy_loss_exponents_coated_one_third_bare_one_fifth(conclusion2):
+    # Against the claimed exponents 1/3 (coated, Eq. 57) and 1/5 (bare, Zener): the fitted log-log slopes of
+    # xi = 1 - e^2 over V0 = 2..20 m/s lie in [0.25, 0.40] (coated) and [0.15, 0.25] (bare) at the coarse preset.
+    D = conclusion2["data"]
+    assert D["coated"]["complete"] and D["bare"]["complete"]
+    assert 0.25 <= D["coated"]["b"] <= 0.40
+    assert 0.15 <= D["bare"]["b"] <= 0.25
+    assert D["coated"]["b"] > D["bare"]["b"]
+
+
+# --- Fig. 13 (analytic) ---------------------------------------------------------------------------------------
+
+def test_fig13_regime_map_bounds_are_consistent():
+    # Against Eqs. 58-61 themselves: at V_cr the deep model's d_m equals delta_cr (Eq. 59); V_cr lies below the
+    # calibrated depth bound for the Table A1 plate; a thinner film (larger R/2h1) has a lower V_cr
+    # (delta_cr ~ (2h1)^2/R); every Table A2 case is a deep impact and Fig. 11's is shallow.
+    from analytic.case import table_a1_case
+    from verification.studies.fig13 import bounds, compute, deep_depth
+    case = table_a1_case(0.3e-3, 1.0)
+    b = bounds(case)
+    assert deep_depth(case, b["vcr"]) == pytest.approx(b["dcr"], rel=1e-6)
+    assert b["vcr"] < b["v04"] < b["v_film"]
+    thick, thin = (bounds(table_a1_case(0.3e-3, 1.0, film_thickness=t)) for t in (0.2e-3, 0.05e-3))
+    assert thin["vcr"] < thick["vcr"]
+    d = compute()
+    assert all(p["v0"] > p["vcr"] for p in d["points"] if p["kind"] == "A2")
+    assert all(p["v0"] < p["vcr"] for p in d["points"] if p["kind"] == "fig11")
+
+
+# --- make reproduce ---------------------------------------------------------------------------------------------
+
+def test_reproduce_index_links_exist(results, fig6, fig8a, lambda_sweep, fig11, fig12, conclusion2):
+    # Against the files on disk: verification.reproduce (coarse preset, the studies' runs reused from the store)
+    # writes index.md and index.html with the same claims; every image and every link on the page exists.
+    from verification.reproduce import main
+    assert main(["--results", str(results), "--preset", PRESET, "--jobs", ",".join(STUDIES)]) == 0
+    md = (results / "index.md").read_text()
+    htm = (results / "index.html").read_text()
+    links = re.findall(r"\]\(([^)\s]+)\)", md)
+    images = re.findall(r"!\[[^\]]*\]\(([^)\s]+)\)", md)
+    assert len(images) >= len(STUDIES) and len(links) > len(images)
+    missing = [link for link in links if not (results / link).exists()]
+    assert not missing, missing
+    for src in re.findall(r'(?:src|href)="([^"]+)"', htm):
+        assert (results / src).exists(), src
+    assert md.count("| holds |") + md.count("| FAILS |") == htm.count("<b>holds</b>") + htm.count("<b>FAILS</b>")
+    assert "## Claims" in md and "## Run times" in md and "## Figures" in md
+    for name in STUDIES:
+        assert (out_folder(name, PRESET, results) / "findings.json").exists()

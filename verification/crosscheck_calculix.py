@@ -1,0 +1,470 @@
+"""`make crosscheck-calculix`: the static indentation in CalculiX (ccx) beside dolfinx, on the same mesh.
+
+For each gamma point (E2/E1, R/2h1) the deck of meshing.abaqus_deck (same Gmsh mesh, CAX6 = our P2, same
+penalty law and load steps as fem.static.solve_indentation) runs in ccx, and F(delta) is compared with
+dolfinx at every load step:
+
+- small strain (the required part): ccx's *ELASTIC without NLGEOM against dolfinx's "small" kinematics,
+  once with the rigid surface a sphere (dolfinx gap="sphere") and once the paraboloid z = r^2/2R
+  (dolfinx gap="paraboloid", the calibration's default);
+- finite strain (--finite): ccx NLGEOM with *HYPERELASTIC, NEO HOOKE (Abaqus's form) against dolfinx's
+  "neo-hookean" with the sphere gap. The two neo-Hookean laws share mu and K at small strain only, so the
+  difference is stated, not judged.
+- a Hertz deck (rigid sphere on a thick homogeneous block: film and plate of the film's material) against
+  Hertz's F = 4/3 E1' R^1/2 delta^3/2 (analytic.contact.hertz_force), to 1 %.
+
+How ccx's numbers are read (its .dat file): the deck is in mm, N, MPa; ccx expands axisymmetric elements
+into a 2 degree sector, so the total force is 180 x the printed one. The contact force is the total
+nodal force on the rigid band (ccx prints no reaction at a rigid body's reference node); the plate
+bottom's total reaction and the contact pair's own total force (CF) are checked against it.
+
+Verdicts are computed from the numbers (the tolerance is stated beside each).
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+#: tolerances of the verdicts
+SMALL_STRAIN_RTOL = 0.02      # ccx vs dolfinx, small strain, at every load step
+HERTZ_RTOL = 0.01             # ccx vs Hertz at the Hertz deck's final depth
+#: the gamma points: Fig. 2's four (R/2h1, E2/E1) pairs (calibration.cases.FIG2_PAIRS) and App. A2's (9, 18)
+EXTRA_PAIRS = ((9, 18),)
+
+CCX_THREADS_ENV = ("OMP_NUM_THREADS", "CCX_NPROC_EQUATION_SOLVER", "CCX_NPROC_STIFFNESS", "CCX_NPROC_RESULTS")
+
+
+class CcxError(RuntimeError):
+    """ccx failed (non-zero exit or an *ERROR line); the message carries the error lines."""
+
+
+def ccx_command() -> str | None:
+    """The ccx executable: $CCX, else `ccx` on the PATH (Debian: apt-get install calculix-ccx)."""
+    return os.environ.get("CCX") or shutil.which("ccx")
+
+
+def ccx_version(exe: str) -> str:
+    out = subprocess.run([exe, "-v"], capture_output=True, text=True, timeout=60).stdout
+    m = re.search(r"Version\s+(\S+)", out)
+    return m.group(1) if m else out.strip()
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# running ccx and reading its .dat
+
+
+_HEADER = re.compile(r"^\s*(?P<what>[a-z ]+?)\s*\((?P<comp>[^)]*)\)\s*for set (?P<set>\S+) and time\s+(?P<t>\S+)")
+_STATS = re.compile(r"^\s*statistics for slave set (?P<slave>\S+), master set (?P<master>\S+) and time\s+(?P<t>\S+)")
+_NUMBER = re.compile(r"^\s*[-+]?\d")
+
+
+def parse_dat(text: str) -> dict:
+    """ccx's .dat as {(quantity, set): {time: array of the rows}}; quantity is e.g. 'displacements', 'forces',
+    'total force', 'velocities'; the contact statistics as ('contact force', 'SLAVE/MASTER') with the total
+    surface force (fx, fy, fz). Node rows keep the node number as the first column."""
+    out: dict = {}
+    key, t, rows = None, None, []
+
+    def flush():
+        if key is not None and rows:
+            out.setdefault(key, {})[t] = np.array(rows)
+
+    lines = text.splitlines()
+    i = 0
+    while i < len(lines):
+        line = lines[i]
+        m, s = _HEADER.match(line), _STATS.match(line)
+        if m or s:
+            flush()
+            rows = []
+            if m:
+                key, t = (m["what"].strip(), m["set"]), float(m["t"])
+            else:
+                key, t = ("contact force", f"{s['slave']}/{s['master']}"), float(s["t"])
+                # the first numeric line after "total surface force ..." holds fx fy fz mx my mz
+                j = i + 1
+                while j < len(lines) and not _NUMBER.match(lines[j]):
+                    j += 1
+                if j < len(lines):
+                    rows = [[float(v) for v in lines[j].split()[:3]]]
+                flush()
+                key, rows, i = None, [], j + 1
+                continue
+        elif key is not None and _NUMBER.match(line):
+            rows.append([float(v) for v in line.split()])
+        i += 1
+    flush()
+    return out
+
+
+def series(dat: dict, quantity: str, name: str, column: int) -> tuple[np.ndarray, np.ndarray]:
+    """(times, values) of one column of a quantity/set in the parsed .dat (the sum over the set's rows)."""
+    block = dat.get((quantity, name), {})
+    times = np.array(sorted(block))
+    return times, np.array([block[t][:, column].sum() for t in times])
+
+
+@dataclass
+class CcxRun:
+    name: str
+    workdir: Path
+    seconds: float
+    dat: dict
+    increments: int
+    iterations: int
+
+
+def run_ccx(deck, workdir, name: str, exe: str | None = None, timeout: float | None = None,
+            reuse: bool = False) -> CcxRun:
+    """Write `deck` to workdir/name.inp, run ccx there (one thread) and parse name.dat. With reuse=True a previous
+    run of the identical deck (same text, recorded in name.run.json with its time and increments) is read instead."""
+    workdir = Path(workdir)
+    record = workdir / f"{name}.run.json"
+    digest = hashlib.sha256(deck.text.encode()).hexdigest()
+    if reuse and record.exists() and (workdir / f"{name}.dat").exists():
+        rec = json.loads(record.read_text())
+        if rec.get("sha256") == digest:
+            return CcxRun(name, workdir, rec["seconds"], parse_dat((workdir / f"{name}.dat").read_text()),
+                          rec["increments"], rec["iterations"])
+    exe = exe or ccx_command()
+    if exe is None:
+        raise CcxError("ccx not found: install it (apt-get install -y calculix-ccx) or set $CCX")
+    workdir.mkdir(parents=True, exist_ok=True)
+    record.unlink(missing_ok=True)
+    deck.write(workdir / f"{name}.inp")
+    env = dict(os.environ, **{k: "1" for k in CCX_THREADS_ENV})
+    t0 = time.perf_counter()
+    with open(workdir / f"{name}.log", "w") as log:
+        proc = subprocess.run([exe, "-i", name], cwd=workdir, stdout=log, stderr=subprocess.STDOUT, env=env,
+                              timeout=timeout)
+    seconds = time.perf_counter() - t0
+    log_text = (workdir / f"{name}.log").read_text(errors="replace")
+    errors = [ln.strip() for ln in log_text.splitlines() if "*ERROR" in ln]
+    if proc.returncode != 0 or errors:
+        raise CcxError(f"ccx {name}: exit {proc.returncode}; " + ("; ".join(errors[:5]) or log_text[-500:]))
+    incs, its = 0, 0
+    sta = workdir / f"{name}.sta"
+    if sta.exists():
+        for ln in sta.read_text().splitlines():
+            f = ln.split()
+            if len(f) >= 7 and f[0].isdigit():
+                incs, its = incs + 1, its + int(f[3])
+    (workdir / f"{name}.12d").unlink(missing_ok=True)      # ccx's expansion bookkeeping (large, not needed)
+    record.write_text(json.dumps(dict(sha256=digest, seconds=seconds, increments=incs, iterations=its)))
+    return CcxRun(name, workdir, seconds, parse_dat((workdir / f"{name}.dat").read_text()), incs, its)
+
+
+def static_curve(run: CcxRun, deck) -> dict:
+    """F(delta) of a static ccx run in SI: depth [m] from the reference node, the total force [N] on the rigid band,
+    and the plate bottom's and the contact pair's total forces (checks)."""
+    L, F = deck.model["scale"]["length"], deck.model["scale"]["force"]
+    k = deck.model["sector_factor"] / F
+    t, uy = series(run.dat, "displacements", "REFNODE", 2)
+    _, f_sphere = series(run.dat, "total force", "SPHERE_NODES", 1)
+    _, f_bottom = series(run.dat, "total force", "BOTTOM", 1)
+    _, f_cf = series(run.dat, "contact force", "TOP_SURFACE/SPHERE_SURFACE", 1)
+    return dict(time=t, depth=-uy / L, force=-k * f_sphere, force_bottom=k * f_bottom,
+                force_cf=-k * f_cf if len(f_cf) == len(t) else np.full(len(t), np.nan))
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# the comparisons
+
+
+def dolfinx_curve(case, settings) -> dict:
+    from fem.static import solve_indentation
+    t0 = time.perf_counter()
+    r = solve_indentation(case, settings)
+    return dict(depth=r.depth, force=r.force_contact, force_reaction=r.force_reaction, seconds=time.perf_counter() - t0,
+                cells=r.mesh_info["cells"], dofs=r.dofs, solver=r.mesh_info["solver"])
+
+
+def compare(case, settings, opts, workdir, name, reuse: bool = False) -> dict:
+    """One point: the ccx deck of (case, settings, opts) and dolfinx's solve_indentation(case, settings)."""
+    from meshing.abaqus_deck import static_deck
+    deck = static_deck(case, settings, opts)
+    run = run_ccx(deck, workdir, name, reuse=reuse)
+    c = static_curve(run, deck)
+    d = dolfinx_curve(case, settings)
+    # the deck's load steps; dolfinx may have inserted bisection steps between them
+    k = [int(np.argmin(np.abs(d["depth"] - x))) for x in c["depth"]]
+    if not np.allclose(d["depth"][k], c["depth"], rtol=1e-6, atol=0):
+        raise RuntimeError(f"{name}: the load steps differ (ccx {c['depth']}, dolfinx {d['depth']})")
+    f_dolfinx = d["force"][k]
+    diff = c["force"] / f_dolfinx - 1
+    return dict(name=name, case=case, settings=settings, options=opts, deck_counts=deck.counts, deck_model=deck.model,
+                depth=c["depth"], force_ccx=c["force"], force_dolfinx=f_dolfinx, difference=diff,
+                same_mesh=bool(deck.counts["elements"].get("CAX6", deck.counts["elements"].get("CAX3")) == d["cells"]),
+                ccx_self_check=float(np.nanmax(np.abs(np.r_[c["force_bottom"], c["force_cf"]] /
+                                                      np.r_[c["force"], c["force"]] - 1))),
+                ccx_seconds=run.seconds, ccx_increments=run.increments, ccx_iterations=run.iterations,
+                dolfinx_seconds=d["seconds"], dolfinx_cells=d["cells"], dolfinx_dofs=d["dofs"],
+                dolfinx_solver=d["solver"])
+
+
+def hertz_case(radius_ratio: float = 20.0, depth_ratio: float = 0.01, block_factor: float = 250.0):
+    """A rigid sphere on a thick homogeneous block: film and plate both E1 = 4 GPa, nu = 0.21; R = radius_ratio 2h1,
+    block thickness block_factor * a_max (a_max = sqrt(2 R delta_max)), outer radius 3x that. Returns
+    (case, StaticSettings). The block's finite thickness H stiffens Hertz by about 0.84 a/(sqrt2 H)
+    (Dimitriadis et al. 2002, bonded layer, nu = 0.21): 0.24 % at block_factor = 250."""
+    from calibration.cases import FILM_MODULUS, FILM_THICKNESS, static_case
+    from fem.static import StaticSettings
+    a_max = math.sqrt(2 * radius_ratio * FILM_THICKNESS * depth_ratio * FILM_THICKNESS)
+    base = static_case(1.0, radius_ratio)
+    case = base.with_(plate_thickness=block_factor * a_max - FILM_THICKNESS, plate_youngs_modulus=FILM_MODULUS)
+    s = StaticSettings(max_depth_ratio=depth_ratio, load_steps=4, contact_size=a_max / 16,
+                       outer_radius=3 * block_factor * a_max, gap="sphere")
+    return case, s
+
+
+def hertz_check(workdir, name="hertz", reuse: bool = False) -> dict:
+    from analytic.contact import hertz_force
+    from meshing.abaqus_deck import DeckOptions, static_deck
+    case, s = hertz_case()
+    deck = static_deck(case, s, DeckOptions(rigid_shape="sphere", field_output=False))
+    run = run_ccx(deck, workdir, name, reuse=reuse)
+    c = static_curve(run, deck)
+    d = dolfinx_curve(case, s)
+    fh = hertz_force(case, c["depth"])
+    return dict(case=case, settings=s, depth=c["depth"], force_ccx=c["force"], force_dolfinx=d["force"], hertz=fh,
+                diff_ccx=c["force"] / fh - 1, diff_dolfinx=d["force"] / fh - 1, ccx_seconds=run.seconds,
+                dolfinx_seconds=d["seconds"], deck_counts=deck.counts,
+                a_over_R=math.sqrt(2 * case.sphere_radius * c["depth"][-1]) / case.sphere_radius,
+                passed=bool(abs(c["force"][-1] / fh[-1] - 1) <= HERTZ_RTOL))
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# the report
+
+
+def _settings_line(s) -> str:
+    return (f"{s.kinematics} kinematics, {s.gap} gap, P{s.degree}, contact element {s.contact_size or 'None (2h1/10)'} m, "
+            f"penalty {s.penalty_factor:g} E1'/h, {s.load_steps} load steps to delta = {s.max_depth_ratio} 2h1, "
+            f"outer radius {s.outer_radius} m")
+
+
+def _table(rows, runs_label) -> list[str]:
+    out = [f"| point (R/2h1, E2/E1) | {runs_label} | delta/2h1 | F ccx [N] | F dolfinx [N] | difference |",
+           "|---|---|---|---|---|---|"]
+    for r in rows:
+        t1 = r["case"].film_thickness
+        for k in range(len(r["depth"])):
+            out.append(f"| ({r['case'].radius_ratio:g}, {r['case'].modulus_ratio:g}) | {r['label']} | "
+                       f"{r['depth'][k] / t1:.3f} | {r['force_ccx'][k]:.5g} | {r['force_dolfinx'][k]:.5g} | "
+                       f"{100 * r['difference'][k]:+.2f} % |")
+    return out
+
+
+def write_report(out: Path, small: list, finite: list, hertz: dict | None, meta: dict) -> Path:
+    L = ["# CalculiX beside dolfinx: static indentation", "",
+         f"ccx {meta['ccx_version']} ({meta['ccx']}), one thread; dolfinx (fem.static.solve_indentation). Written by "
+         "`make crosscheck-calculix` (verification/crosscheck_calculix.py); decks in `decks/`.", "",
+         "Both codes solve the same discrete model: the same Gmsh mesh (CAX6 = our P2 triangles; node and element "
+         "counts checked below), the same penalty law (pressure = k overclosure, k = 100 E1'/h: ccx *SURFACE "
+         "BEHAVIOR, PRESSURE-OVERCLOSURE=LINEAR), the same load steps (ccx: *STATIC, DIRECT, fixed increments), "
+         "bottom fixed, axis u_r = 0. ccx: surface-to-surface contact, slave the film top, master a rigid band "
+         "(*RIGID BODY) whose lower edge is the sphere (or the paraboloid z = r^2/2R); deck units mm, N, MPa; the "
+         "total force is 180 x ccx's printed (2 degree sector) force on the rigid band. F dolfinx is the contact "
+         "integral.", ""]
+    if small:
+        worst = max(float(np.max(np.abs(r["difference"]))) for r in small)
+        L += ["## Small strain", "",
+              f"ccx *ELASTIC without NLGEOM; dolfinx \"small\" kinematics. Tolerance {100 * SMALL_STRAIN_RTOL:g} % at "
+              "every load step.", ""]
+        L += _table(small, "rigid surface / dolfinx gap")
+        L += ["", "| point | surface | largest \\|difference\\| | verdict | ccx time [s] | ccx increments / iterations | "
+                  "dolfinx time [s] | triangles (ccx = dolfinx) | ccx self-check |", "|---|---|---|---|---|---|---|---|---|"]
+        for r in small:
+            m = float(np.max(np.abs(r["difference"])))
+            L.append(f"| ({r['case'].radius_ratio:g}, {r['case'].modulus_ratio:g}) | {r['label']} | {100 * m:.2f} % | "
+                     f"{'within' if m <= SMALL_STRAIN_RTOL else 'OUTSIDE'} {100 * SMALL_STRAIN_RTOL:g} % | "
+                     f"{r['ccx_seconds']:.0f} | {r['ccx_increments']} / {r['ccx_iterations']} | "
+                     f"{r['dolfinx_seconds']:.1f} | {r['dolfinx_cells']} ({'same' if r['same_mesh'] else 'DIFFERENT'}) | "
+                     f"{100 * r['ccx_self_check']:.1e} % |")
+        n_in = sum(float(np.max(np.abs(r["difference"]))) <= SMALL_STRAIN_RTOL for r in small)
+        L += ["", f"{n_in} of {len(small)} comparisons within {100 * SMALL_STRAIN_RTOL:g} %; the largest difference "
+                  f"is {100 * worst:.2f} %. The same mesh in both codes: "
+                  f"{'yes, at every point' if all(r['same_mesh'] for r in small) else 'NO (see the table)'}.", "",
+              "ccx self-check: the largest relative difference between the force on the rigid band, the plate "
+              "bottom's total reaction and the contact pair's total force (CF), over the steps.", "",
+              "Where the two models differ: ccx's contact search works on the deformed surface (x + u) and presses "
+              "along the rigid surface's normal, also without NLGEOM; dolfinx's small-strain contact takes the "
+              "reference radius and a vertical force (fem.axisym.penetration). That difference grows with a/R "
+              "(a the contact radius), given per point below; the finite-strain section compares the two codes "
+              "with the same contact kinematics.", ""]
+        L += ["| point | a/R at delta_max (sqrt(2 R delta)/R) |", "|---|---|"]
+        seen = set()
+        for r in small:
+            c = r["case"]
+            if (c.radius_ratio, c.modulus_ratio) in seen:
+                continue
+            seen.add((c.radius_ratio, c.modulus_ratio))
+            L.append(f"| ({c.radius_ratio:g}, {c.modulus_ratio:g}) | "
+                     f"{math.sqrt(2 * c.sphere_radius * r['depth'][-1]) / c.sphere_radius:.3f} |")
+    if finite:
+        L += ["", "## Finite strain (stated, not judged)", "",
+              "ccx NLGEOM with *HYPERELASTIC, NEO HOOKE (Abaqus's form, C10 = mu/2, D1 = 2/K); dolfinx "
+              "\"neo-hookean\" (mu/2 (I1 - 3) - mu ln J + lambda/2 (ln J)^2) with the sphere gap on the current "
+              "radius. The laws agree at small strain only; at small depth the difference is the codes', at "
+              "delta/2h1 = 0.4 mostly the laws'.", ""]
+        L += _table(finite, "ccx / dolfinx law")
+        pairs = [(f, next((r for r in small if r["case"] == f["case"] and r["options"].rigid_shape == "sphere"), None))
+                 for f in finite]
+        pairs = [(f, r) for f, r in pairs if r is not None]
+        if pairs:
+            L += ["", "The contact kinematics at the first load step (small material strain): small strain against "
+                      "finite strain, both codes with the sphere. At finite strain dolfinx also evaluates the gap at "
+                      "the current radius r + u_r with the force along the sphere's normal, as ccx does at both.", "",
+                  "| point | delta/2h1 | small strain: ccx/dolfinx - 1 | finite strain: ccx/dolfinx - 1 |",
+                  "|---|---|---|---|"]
+            for f, r in pairs:
+                L.append(f"| ({f['case'].radius_ratio:g}, {f['case'].modulus_ratio:g}) | "
+                         f"{f['depth'][0] / f['case'].film_thickness:.3f} | {100 * r['difference'][0]:+.2f} % | "
+                         f"{100 * f['difference'][0]:+.2f} % |")
+    if hertz:
+        c = hertz["case"]
+        L += ["", "## Hertz", "",
+              f"Rigid sphere R = {c.sphere_radius * 1e3:g} mm on a homogeneous block (film and plate E = "
+              f"{c.film_youngs_modulus / 1e9:g} GPa, nu = {c.film_poisson_ratio}), block thickness "
+              f"{(c.plate_thickness + c.film_thickness) * 1e3:.3g} mm, outer radius {hertz['settings'].outer_radius * 1e3:.3g} mm, "
+              f"contact element {hertz['settings'].contact_size * 1e6:.3g} um, a/R = {hertz['a_over_R']:.3f} at the "
+              f"last depth; {hertz['deck_counts']['elements'].get('CAX6', 0)} CAX6 elements. Hertz: "
+              "F = 4/3 E1' R^1/2 delta^3/2; the block's finite thickness alone adds about +0.24 % "
+              "(hertz_case).", "",
+              "| delta [um] | F ccx [N] | F dolfinx [N] | F Hertz [N] | ccx / Hertz - 1 | dolfinx / Hertz - 1 |",
+              "|---|---|---|---|---|---|"]
+        for k in range(len(hertz["depth"])):
+            L.append(f"| {hertz['depth'][k] * 1e6:.3f} | {hertz['force_ccx'][k]:.5g} | {hertz['force_dolfinx'][k]:.5g} | "
+                     f"{hertz['hertz'][k]:.5g} | {100 * hertz['diff_ccx'][k]:+.2f} % | {100 * hertz['diff_dolfinx'][k]:+.2f} % |")
+        L += ["", f"Verdict at the last depth: ccx {'matches' if hertz['passed'] else 'does NOT match'} Hertz within "
+                  f"{100 * HERTZ_RTOL:g} % ({100 * hertz['diff_ccx'][-1]:+.2f} %); ccx {hertz['ccx_seconds']:.0f} s."]
+    L += ["", "## Impact", "",
+          "Not cross-checked here. `coatimpact export --kind impact` writes the impact deck (*DYNAMIC, ALPHA, "
+          "DIRECT; *MASS on the reference node; *INITIAL CONDITIONS, TYPE=VELOCITY), and ccx 2.20 runs it, but "
+          "while the deck was written (not re-measured by this target) ccx did not decelerate the rigid sphere by "
+          "the contact force (its velocity stayed V0 while the printed contact force grew to hundreds of N), and "
+          "the nodal-surface workaround for the initial velocity stops ccx on the rigid body's MPC at the axis "
+          "node. The deck's comments say so.", ""]
+    L += ["## Settings", ""]
+    for r in small + finite:
+        L.append(f"- {r['name']}: dolfinx {_settings_line(r['settings'])}; ccx deck options "
+                 f"{ {k: v for k, v in r['options'].as_dict().items() if k in ('nlgeom', 'material', 'rigid_shape', 'contact', 'contact_type', 'friction')} }"
+                 f", deck {r['deck_counts']['nodes']} nodes, elements {r['deck_counts']['elements']}, "
+                 f"penalty {r['deck_model']['penalty']:.4e} Pa/m")
+    L += ["", f"Total time {meta['seconds']:.0f} s."]
+    path = out / "report.md"
+    path.write_text("\n".join(L) + "\n")
+    return path
+
+
+def _jsonable(x):
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if hasattr(x, "as_dict"):
+        return x.as_dict()
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, (np.floating, np.integer)):
+        return x.item()
+    return x
+
+
+def main(argv=None) -> int:
+    from calibration.cases import FIG2_PAIRS, static_case
+    from fem.static import StaticSettings
+    from meshing.abaqus_deck import DeckOptions
+    p = argparse.ArgumentParser(prog="crosscheck-calculix", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--out", default="results/crosscheck_calculix")
+    p.add_argument("--contact-size-factor", type=float, default=10.0,
+                   help="contact element h = 2h1 / factor (both codes; default 10, the paper's 0.01 mm)")
+    p.add_argument("--points", default=None,
+                   help="R/2h1:E2/E1 pairs, comma separated, run with the sphere (default: Fig. 2's four and 9:18)")
+    p.add_argument("--paraboloid-points", default="2:6,9:18",
+                   help="pairs also run with the paraboloid surface / dolfinx's default paraboloid gap ('' for none)")
+    p.add_argument("--finite-points", default="2:6,9:18",
+                   help="pairs also run at finite strain: ccx NLGEOM + NEO HOOKE, dolfinx neo-hookean ('' for none)")
+    p.add_argument("--no-hertz", action="store_true")
+    p.add_argument("--reuse", action="store_true",
+                   help="read the ccx results of identical decks from a previous run (dolfinx always runs)")
+    p.add_argument("--quick", action="store_true",
+                   help="coarse: contact element 2h1/5, the sphere runs only (no paraboloid, no finite strain)")
+    args = p.parse_args(argv)
+    if args.quick:
+        args.contact_size_factor, args.paraboloid_points, args.finite_points = 5.0, "", ""
+    exe = ccx_command()
+    if exe is None:
+        print("crosscheck-calculix: ccx not found (apt-get install -y calculix-ccx, or set $CCX)", file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    decks = out / "decks"
+    decks.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+
+    def pair_list(text):
+        return [tuple(float(v) for v in item.split(":")) for item in text.split(",") if item.strip()]
+
+    pairs = pair_list(args.points) if args.points else [tuple(map(float, p)) for p in tuple(FIG2_PAIRS) + EXTRA_PAIRS]
+    runs = [(pr, "sphere") for pr in pairs] + [(pr, "paraboloid") for pr in pair_list(args.paraboloid_points)]
+    runs += [(pr, "finite") for pr in pair_list(args.finite_points)]
+    small, finite, failures = [], [], []
+    for (rr, mr), what in runs:
+        case = static_case(mr, rr)
+        h = case.film_thickness / args.contact_size_factor
+        name = f"static_R{rr:g}_E{mr:g}_{what}"
+        if what == "finite":
+            s = StaticSettings(kinematics="neo-hookean", gap="sphere", contact_size=h)
+            opts = DeckOptions(rigid_shape="sphere", nlgeom=True, material="neo-hooke", field_output=False)
+        else:
+            s, opts = StaticSettings(gap=what, contact_size=h), DeckOptions(rigid_shape=what, field_output=False)
+        try:
+            r = compare(case, s, opts, decks, name, reuse=args.reuse)
+        except Exception as exc:  # a failed point is reported, the others still run
+            failures.append(f"{name}: {exc}")
+            print(f"FAILED {name}: {exc}", file=sys.stderr, flush=True)
+            continue
+        if what == "finite":
+            r["label"] = "NLGEOM NEO HOOKE / neo-hookean, sphere"
+            finite.append(r)
+        else:
+            r["label"] = f"{what} / {what}"
+            small.append(r)
+        print(f"{name}: ccx/dolfinx - 1 = {np.array2string(100 * r['difference'], precision=2)} % "
+              f"(ccx {r['ccx_seconds']:.0f} s, dolfinx {r['dolfinx_seconds']:.0f} s)", flush=True)
+    hertz = None
+    if not args.no_hertz:
+        try:
+            hertz = hertz_check(decks, reuse=args.reuse)
+            print(f"hertz: ccx/Hertz - 1 = {100 * hertz['diff_ccx'][-1]:+.2f} %, dolfinx/Hertz - 1 = "
+                  f"{100 * hertz['diff_dolfinx'][-1]:+.2f} %", flush=True)
+        except Exception as exc:
+            failures.append(f"hertz: {exc}")
+            print(f"FAILED hertz: {exc}", file=sys.stderr)
+    meta = dict(ccx=exe, ccx_version=ccx_version(exe), seconds=time.perf_counter() - t0, failures=failures)
+    path = write_report(out, small, finite, hertz, meta)
+    if failures:
+        with open(path, "a") as fh:
+            fh.write("\n## Failed runs\n\n" + "\n".join(f"- {f}" for f in failures) + "\n")
+    (out / "results.json").write_text(json.dumps(_jsonable(dict(small=small, finite=finite, hertz=hertz, meta=meta)),
+                                                 indent=1, default=str))
+    print(f"report: {path}")
+    # the exit code: failed runs or the Hertz check (a test); the small-strain verdicts are in the report
+    return 0 if (not failures and (hertz is None or hertz["passed"])) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

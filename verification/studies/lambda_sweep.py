@@ -1,0 +1,285 @@
+"""The lambda sweep: FEM points of Fig. 7 (I_t), Fig. 10 (xi, e), Fig. A6 (F_m) and Fig. A7 (t_t, t_c, t_r, eta).
+
+lambda is set as Table A2 does, through the plate half thickness h2 and V0 (Table A1 materials, R = 0.9 mm,
+2h1 = 0.1 mm): 15 of its rows (0.05 to 1.20; the lambda = 0.30 row, whose (h2, V0) gives 0.526 by Eq. 19, with V0
+recomputed for its h2 as verify-fig4 does, verification.fig4.fig4_case), two rows beyond the table at
+lambda = 1.25 and 1.30 (the h2 = 0.22 mm plate of its last rows, V0 from Eq. 19) for the claim about
+lambda > 1.2, and lambda -> 0 (the film on a fixed, rigid base, as verify-fig4). Each point is plotted at the
+lambda of Eq. 17 for its case (the package's gamma, not the printed value).
+
+The FEM settings are verify-fig4's (small strain, paraboloid gap, probes, one t_t of tail), so its runs of the
+four Fig. 4 cases are reused from the store (`--seed` folders). Every case runs at the preset's level; the
+lambda = 1.30 case also at the three levels of the convergence evidence.
+
+Verdicts against the FEM: Eq. 55's e within 5 % for lambda > 0.2 (Sec. 3.3, Fig. 10), and e < 0.1 (xi > 0.99)
+for lambda > 1.2 (Sec. 3.2); Fig. 7's ranking of the HAM orders; I_t = 2 at lambda = 0.
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from analytic import fits  # noqa: E402
+from analytic.case import table_a1_case  # noqa: E402
+from analytic.contact import deep_stiffness  # noqa: E402
+from analytic.ode import solve_reference  # noqa: E402
+from analytic.plate import dissipation_factor, time_scale, velocity_for_dissipation_factor  # noqa: E402
+from fem.dynamic import DynamicSettings, depth_candidates  # noqa: E402
+from verification.claims import ham_scalars  # noqa: E402
+from verification.fig4 import PROBE_RADII, fig4_case  # noqa: E402
+from verification.studies.common import (Summary, contact_settings, convergence_rows, md_table,  # noqa: E402
+                                         out_folder, parse, parser, pct, peak_time, preset_levels, run_points, save, settings_text, verdict,
+                                         wrap)
+from verification.sweep import SweepPoint  # noqa: E402
+
+NAME = "lambda_sweep"
+PRINTED = (0.05, 0.10, 0.15, 0.20, 0.25, 0.30, 0.40, 0.50, 0.60, 0.70, 0.80, 0.90, 1.00, 1.10, 1.20)
+BEYOND = (1.25, 1.30)          # h2 = 0.22 mm, V0 from Eq. 19
+COARSE = (0.10, 0.60, 1.20, 1.30)
+CONVERGENCE_LAMBDA = 1.30
+#: Sec. 3.3: "relative error less than 5 % when lambda > 0.2" (Fig. 10); Sec. 3.2: e < 0.1 for lambda > 1.2.
+E55_BOUND, E55_FROM = 0.05, 0.2
+REBOUND_BOUND, REBOUND_FROM = 0.1, 1.2
+H0 = 1e-5                       # verify-fig4's finest contact element (2h1/10)
+RIGID = "rigid base (lambda -> 0)"
+
+
+def refined_tc(run: dict) -> float:
+    """t_c [s]: the time of the largest depth, refined between the samples (common.peak_time)."""
+    from analytic.case import CoatedPlateCase
+    first = run["t"] <= run["scalars"]["contact_duration"]
+    depth = depth_candidates(run, CoatedPlateCase(**run["case"]))["depth_plate"]
+    return peak_time(run["t"][first], depth[first])
+
+
+QUANTITIES = (("restitution", "e"), ("total_impulse", "I_t [N s]"), ("max_force", "F_m [N]"),
+              ("contact_duration", "t_t [s]"), (refined_tc, "t_c [s] (between samples)"))
+
+
+def sweep_case(lam: float):
+    """(case, note) of a sweep point: a Table A2 row (verification.fig4.fig4_case), or beyond the table the
+    h2 = 0.22 mm plate with V0 from Eq. 19."""
+    if lam in PRINTED:
+        return fig4_case(lam)
+    base = table_a1_case(0.22e-3, 1.0)
+    v0 = velocity_for_dissipation_factor(base, lam)
+    return base.with_(impact_velocity=v0), f"beyond Table A2: h2 = 0.22 mm, V0 = {v0:.3f} m/s from Eq. 19"
+
+
+def settings_for(case, m: float, n: int, rigid: bool = False) -> DynamicSettings:
+    """verify-fig4's settings at level (m, n): contact element m * 0.01 mm, dt = t_t/n (verification.fig4.fig4_points:
+    probes at 1, 2, 4 mm, one t_t of tail; its rigid-base run has no probes, a fixed bottom and a 4 mm radius).
+    Built by common.contact_settings, which gives exactly these for the Table A2 cases and adds a wider fine zone
+    where fem.dynamic's own would be too small for a coarse level (lambda = 0.15: V0 = 4.6 m/s, a small contact)."""
+    model = dict(kinematics="small", gap="paraboloid", tail_factor=1.0)
+    if rigid:
+        return DynamicSettings(contact_size=m * H0, steps_per_contact=n, fixed_bottom=True, outer_radius=4e-3, **model)
+    return contact_settings(case, m, n, probe_radii=PROBE_RADII, **model)
+
+
+def dimensionless(case, run: dict) -> dict:
+    """The FEM scalars in the paper's units (Eqs. 14, 34, 41, 51, 93); t_c = the time of the largest depth
+    (delta = s - U), refined between the samples (common.peak_time)."""
+    s = run["scalars"]
+    T, v0, m = time_scale(case), case.impact_velocity, case.sphere_mass
+    k = deep_stiffness(case)
+    first = run["t"] <= s["contact_duration"]
+    depth = depth_candidates(run, case)["depth_plate"]
+    tt, tc = s["contact_duration"] / T, peak_time(run["t"][first], depth[first]) / T
+    e = s["restitution"]
+    return dict(total_impulse=s["total_impulse"] / (m * v0), restitution=e, energy_loss=1 - e**2,
+                max_force=s["max_force"] / (k ** (1 / 3) * m ** (2 / 3) * v0 ** (4 / 3)), contact_duration=tt,
+                compression_duration=tc, recovery_duration=tt - tc, asymmetry=(tt - tc) / tc,
+                max_depth=s["max_depth_plate"] / (T * v0))
+
+
+def compute(preset: str, out: Path, workers: int, seeds=()) -> dict:
+    levels, (m, n) = preset_levels(preset)
+    lams = COARSE if preset == "coarse" else PRINTED + BEYOND
+    cases = {lam: sweep_case(lam) for lam in lams}
+    points = [SweepPoint(cases[lam][0], settings_for(cases[lam][0], m, n), f"lambda={lam} {m}h0/{n}") for lam in lams]
+    conv_labels = []
+    if CONVERGENCE_LAMBDA in lams:
+        for mm, nn in levels:
+            conv_labels.append(f"lambda={CONVERGENCE_LAMBDA} {mm}h0/{nn}")
+            if (mm, nn) != (m, n):
+                points.append(SweepPoint(cases[CONVERGENCE_LAMBDA][0], settings_for(cases[CONVERGENCE_LAMBDA][0], mm, nn),
+                                         conv_labels[-1]))
+    rigid = table_a1_case(0.3e-3, 20.0).with_(plate_youngs_modulus=4e13)
+    if preset != "coarse":
+        points.append(SweepPoint(rigid, settings_for(rigid, m, n, rigid=True), RIGID))
+    seeds = list(seeds) or [out_folder("fig4", preset) / "runs", out_folder("fig8a", preset) / "runs"]
+    runs = run_points(points, out / "runs", workers, seeds=seeds)
+    rows = []
+    for lam in lams:
+        case, note = cases[lam]
+        r = runs[f"lambda={lam} {m}h0/{n}"]
+        lam_case = dissipation_factor(case)
+        ref = solve_reference(lam_case)
+        row = dict(printed=lam, lam=lam_case, case=case, note=note, run=r, ode=ref.scalars(),
+                   ham={k: ham_scalars(lam_case, k, ref) for k in (0, 1, 2)})
+        if r is not None:
+            row["fem"] = dimensionless(case, r)
+            row["recontact"] = bool(r["scalars"].get("recontact"))
+        rows.append(row)
+    rr = runs[RIGID] if preset != "coarse" else None
+    rigid_row = dict(fem=dimensionless(rigid, rr), run=rr) if rr is not None else None
+    return dict(points=points, runs=runs, rows=rows, rigid=rigid_row, levels=levels, main=(m, n),
+                conv_labels=conv_labels)
+
+
+def curves():
+    lam = np.linspace(0, 1.3, 53)
+    refs = [solve_reference(x) for x in lam]
+    out = {"lam": lam}
+    for k in ("total_impulse", "restitution", "energy_loss", "max_force", "contact_duration", "compression_duration",
+              "recovery_duration", "asymmetry"):
+        out[k] = np.array([getattr(r, k) for r in refs])
+    return out
+
+
+FITS = dict(total_impulse=(fits.total_impulse_eq43, "Eq. (43)"), restitution=(fits.restitution_eq55, "Eq. (55)"),
+            energy_loss=(fits.energy_loss_eq54, "Eq. (54)"), max_force=(fits.max_force_eq35, "Eq. (35)"),
+            contact_duration=(fits.contact_duration_eq36, "Eq. (36)"),
+            compression_duration=(fits.compression_duration_eq37, "Eq. (37)"),
+            recovery_duration=(lambda x: fits.contact_duration_eq36(x) - fits.compression_duration_eq37(x),
+                               "Eq. (36) - Eq. (37)"),
+            asymmetry=(lambda x: fits.contact_duration_eq36(x) / fits.compression_duration_eq37(x) - 1,
+                       "from Eqs. (36), (37)"))
+
+
+def plot(d: dict, out: Path, caption_settings: str) -> list[tuple[str, str]]:
+    c = curves()
+    pts = [r for r in d["rows"] if "fem" in r]
+    x = np.array([r["lam"] for r in pts])
+    rigid = d["rigid"]
+    figs = []
+
+    def panel(ax, key, ylabel, title):
+        ax.plot(c["lam"], c[key], "k-", lw=2, label="numerical (ODE)")
+        f, flabel = FITS[key]
+        ax.plot(c["lam"], f(c["lam"]), "r--", label=flabel)
+        ax.plot(x, [r["fem"][key] for r in pts], "bo", ms=4, label="FEM")
+        if rigid is not None:
+            ax.plot(0.0, rigid["fem"][key], "bs", mfc="none", ms=6, label="FEM, rigid base")
+        ax.set(xlabel=r"$\lambda$", ylabel=ylabel, title=title)
+
+    specs = (("fig7_fem", "Fig. 7: total impulse", ((("total_impulse", r"$\bar I_t$", "Fig. 7")),)),
+             ("fig10_fem", "Fig. 10: energy loss and restitution", (("energy_loss", r"$\xi$", "(a)"),
+                                                                     ("restitution", "e", "(b)"))),
+             ("figA6_fem", "Fig. A6: maximum contact force", (("max_force", r"$\bar F_m$", "Fig. A6"),)),
+             ("figA7_fem", "Fig. A7: durations", (("contact_duration", r"$\bar t_t$", "(a)"),
+                                                  ("compression_duration", r"$\bar t_c$", "(b)"),
+                                                  ("recovery_duration", r"$\bar t_r$", "(c)"),
+                                                  ("asymmetry", r"$\eta$", "(d)"))))
+    for name, title, panels in specs:
+        shape = {1: (1, 1), 2: (1, 2), 4: (2, 2)}[len(panels)]
+        fig, axes = plt.subplots(*shape, figsize=(5.2 * shape[1], 3.9 * shape[0]), squeeze=False)
+        for ax, (key, ylabel, tag) in zip(axes.flat, panels):
+            panel(ax, key, ylabel, tag)
+        if name == "fig7_fem":
+            lam = np.array([r["lam"] for r in d["rows"]])
+            for k, ls in ((0, ":"), (1, "--"), (2, "-.")):
+                axes.flat[0].plot(lam, [r["ham"][k]["total_impulse"] for r in d["rows"]], ls, lw=1,
+                                  label=f"HAM order {k} (at the FEM lambdas)")
+        if name == "fig10_fem":
+            axes.flat[1].axhline(REBOUND_BOUND, color="0.5", lw=0.6, ls=":")
+            axes.flat[1].axvline(REBOUND_FROM, color="0.5", lw=0.6, ls=":")
+        for ax in axes.flat:
+            ax.legend(fontsize=6.5)
+        caption = f"{title} with the FEM points of the lambda sweep ({len(pts)} cases). FEM {caption_settings}"
+        figs.append((save(fig, out, name, wrap(caption, 120)), caption))
+    return figs
+
+
+def report(d: dict, summary: Summary) -> list[str]:
+    rows = [r for r in d["rows"] if "fem" in r]
+    table = []
+    for r in rows:
+        f, o = r["fem"], r["ode"]
+        table.append((f"{r['printed']:.2f}", f"{r['lam']:.4f}", f"{r['case'].h2 * 1e3:g}", f"{r['case'].impact_velocity:.3f}",
+                      *(f"{f[k]:.4f} ({pct(f[k] / o[k] - 1, 1)})" for k in
+                        ("total_impulse", "restitution", "max_force", "contact_duration", "compression_duration")),
+                      f"{f['asymmetry']:.3f}", "yes" if r["recontact"] else "no"))
+    above = [r for r in rows if r["lam"] > E55_FROM]
+    e55 = [(r["lam"], float(fits.restitution_eq55(r["lam"])) / r["fem"]["restitution"] - 1) for r in above]
+    worst = max(e55, key=lambda x: abs(x[1])) if e55 else None
+    n_expected = len([r for r in d["rows"] if r["lam"] > E55_FROM])
+    summary.claim("e of Eq. 55 within 5 % of the FEM for lambda > 0.2", "Sec. 3.3, Fig. 10(b)", "< 5 %",
+                  (f"max |Eq. 55 / FEM - 1| = {100 * abs(worst[1]):.2f} % (lambda = {worst[0]:.3f}) over {len(e55)} "
+                   "FEM points") if worst else "runs failed",
+                  verdict(all(abs(x) < E55_BOUND for _, x in e55) if e55 and len(e55) == n_expected else None))
+    big = [r for r in rows if r["lam"] > REBOUND_FROM + 1e-9]
+    summary.claim("lambda > 1.2: rebound below V0/10, more than 99 % of the kinetic energy dissipated (FEM)",
+                  "Sec. 3.2, Fig. 8(a)", "e < 0.1, xi > 0.99",
+                  "; ".join(f"lambda = {r['lam']:.3f}: e = {r['fem']['restitution']:.4f}, xi = "
+                            f"{r['fem']['energy_loss']:.4f}" for r in big) or "no FEM point above 1.2",
+                  verdict(all(r["fem"]["restitution"] < REBOUND_BOUND for r in big) if big else None))
+    ham_err = {k: max(abs(r["ham"][k]["total_impulse"] / r["fem"]["total_impulse"] - 1) for r in rows) for k in (0, 1, 2)}
+    if rows:
+        summary.claim("Fig. 7: the 0th-order HAM has a relatively large I_t error; the 1st and 2nd orders agree well "
+                      "with the FEM (verdict: order 0 is the worst of the three)", "Sec. 3.2, Fig. 7",
+                      "order 0 worse than 1, 2", "max |I_t,HAM / I_t,FEM - 1|: " + ", ".join(
+                          f"order {k} {100 * v:.2f} %" for k, v in ham_err.items()),
+                      verdict(ham_err[0] > ham_err[1] and ham_err[0] > ham_err[2]))
+    rg = d["rigid"]
+    if rg is not None:
+        summary.claim("lambda = 0 (conservative): I_t = 2 (and e = 1)", "Sec. 3.2, Fig. 7", "I_t = 2",
+                      f"FEM, film on a fixed rigid base: I_t = {rg['fem']['total_impulse']:.4f}, e = "
+                      f"{rg['fem']['restitution']:.4f}", verdict(abs(rg["fem"]["total_impulse"] - 2) < 0.02))
+    for key, label in (("max_force", "Eq. 35 (F_m)"), ("contact_duration", "Eq. 36 (t_t)"),
+                       ("compression_duration", "Eq. 37 (t_c)"), ("total_impulse", "Eq. 43 (I_t)")):
+        if rows:
+            dev = max(rows, key=lambda r: abs(float(FITS[key][0](r["lam"])) / r["fem"][key] - 1))
+            span = f"[{min(r['lam'] for r in rows):.2f}, {max(r['lam'] for r in rows):.2f}]"
+            summary.claim(f"{label} against the FEM, lambda in {span}", "App. A4, Figs. A6, A7, 7",
+                          "'agrees well' (no number)",
+                          f"max {100 * abs(float(FITS[key][0](dev['lam'])) / dev['fem'][key] - 1):.2f} % at lambda = "
+                          f"{dev['lam']:.3f}", "measured (no number claimed)")
+    small = [r for r in rows if r["lam"] < 0.12]
+    if small:
+        summary.statements.append("xi near the origin (Eq. 56: xi = 3.460 lambda): " + ", ".join(
+            f"lambda = {r['lam']:.3f}: FEM xi / (3.46 lambda) = {r['fem']['energy_loss'] / (3.46 * r['lam']):.3f}"
+            for r in small))
+    conv = [d["runs"][label] for label in d["conv_labels"]]
+    conv_rows, worst_c = convergence_rows(f"{CONVERGENCE_LAMBDA}", conv, QUANTITIES, d["levels"]) if conv else ([], 0)
+    m, n = d["main"]
+    lines = [f"# lambda sweep: FEM points of Figs. 7, 10, A6, A7 -- {summary.preset} preset", "",
+             f"FEM: {settings_text(d['points'][0].settings)} (verify-fig4's settings; level {m:g} x 0.01 mm, "
+             f"t_t/{n}). Dimensionless as the paper: I/(m_s V0), F/(k^(1/3) m_s^(2/3) V0^(4/3)), t/T; lambda of "
+             "Eq. 17 for each case. Scalars at the first separation.", "",
+             "## Claims", ""] + summary.claim_lines() + ["",
+             "## FEM points (in brackets: vs the ODE at the same lambda)", "",
+             md_table(table, ["printed lambda", "lambda (Eq. 17)", "h2 [mm]", "V0 [m/s]", "I_t", "e", "F_m", "t_t",
+                              "t_c", "eta", "re-contact"]), "",
+             "Cases: " + "; ".join(f"{r['printed']:.2f}: {r['note']}" for r in d["rows"]
+                                   if "recomputed" in r["note"] or "beyond" in r["note"]) + ".", "",
+             f"## Convergence (lambda = {CONVERGENCE_LAMBDA}, three resolutions refined by 2; h0 = 0.01 mm)", "",
+             md_table(conv_rows, ["lambda", "quantity", *(f"{mm:g} h0, t_t/{nn}" for mm, nn in d["levels"]),
+                                  "last change", "observed order", "Richardson"]) if conv_rows else "(not run)", "",
+             "## Re-contact", "", d["runs"].recontact(), "", d["runs"].provenance(), ""]
+    return lines
+
+
+def main(argv=None) -> int:
+    ap = parser(__doc__, NAME)
+    ap.add_argument("--seed", type=Path, action="append", default=[],
+                    help="run folders to reuse stored runs from (default: results/fig4[-quick]/runs, fig8a)")
+    args = parse(ap, argv, NAME)
+    summary = Summary(NAME, "lambda sweep (Figs. 7, 10, A6, A7)", f"python -m verification.studies.{NAME}",
+                      args.preset, args.out)
+    d = compute(args.preset, args.out, args.workers, args.seed)
+    summary.failures = d["runs"].failures
+    summary.settings = settings_text(d["points"][0].settings)
+    for f, cap in plot(d, args.out, summary.settings):
+        summary.figure(f, cap)
+    return summary.write(report(d, summary))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
