@@ -4,7 +4,11 @@ Each row runs the current code, then (unless --no-baseline) the same row with th
 (bench/timing.py) for the speed-up, measured on the same machine right after: x wall, x cpu.
 d e: the relative change of the restitution from the baseline (the solvers' tolerance: <= 1e-6).
 The baseline of the default neo-Hookean row takes several minutes.
+
+    python bench/bench_dynamic.py [NAME-SUBSTRING ...] [--no-baseline]
 """
+import sys
+
 import numpy as np
 
 from timing import RATIO_HEADER, ratio, run, run_baseline, wants_baseline
@@ -21,15 +25,19 @@ ROWS = [
     ("neo-Hookean + sphere, full Newton, h = 0.02 mm, t_t/200", ("table_a2", 0.6),
      dict(contact_size=2e-5, steps_per_contact=200, solver="newton", **NH), "-"),
     ("neo-Hookean + sphere, h = 0.01 mm, t_t/400 (default)", ("table_a2", 0.6), dict(**NH), "<= 30 s (277 s)"),
-    ("Fig. 11 shallow (V0 = 0.2 m/s), default sizes, t_t/400", ("table_a1", 0.3e-3, 0.2), dict(), "runs (refused)"),
+    ("Fig. 11 shallow (V0 = 0.2 m/s), default sizes, t_t/400", ("table_a1", 0.3e-3, 0.2), dict(),
+     "runs; h = a_m/12 (before: 2h1/10, deep sizes)"),
 ]
 NEW_ONLY = ("contact", "tangent_refresh_rate")
 
 baseline = wants_baseline()
+chosen = [a for a in sys.argv[1:] if not a.startswith("--")]   # substrings of row names (default: all rows)
 print(f"{'impact run (lambda = 0.6 unless said)':58s}{'DOFs':>7s}{'steps':>6s}{'Newton/step':>12s}{'LU':>5s}"
       f"{'mesh s':>7s}{'factor s':>9s}{'total s':>8s}{'cpu s':>7s}{'e':>8s}" + RATIO_HEADER + f"{'d e':>9s}"
       "   target (before)")
 for name, spec, s, target in ROWS:
+    if chosen and not any(c in name for c in chosen):
+        continue
     out = run("dynamic", spec, s)
     r = out["result"]
     base = None

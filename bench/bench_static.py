@@ -3,7 +3,11 @@
 Each row runs the current code, then (unless --no-baseline) the same row with the code before issue 10
 (bench/timing.py) for the speed-up, measured on the same machine in the same minute: x wall, x cpu.
 d gamma: the relative change of gamma_final from the baseline (the solvers' tolerance: <= 1e-8).
+
+    python bench/bench_static.py [NAME-SUBSTRING ...] [--no-baseline]
 """
+import sys
+
 import numpy as np
 
 from timing import RATIO_HEADER, ratio, run, run_baseline, wants_baseline
@@ -23,9 +27,12 @@ ROWS = [
 NEW_ONLY = ("contact", "tangent_refresh_rate")   # settings the baseline code does not have
 
 baseline = wants_baseline()
+chosen = [a for a in sys.argv[1:] if not a.startswith("--")]   # substrings of row names (default: all rows)
 print(f"{'static gamma point':50s}{'DOFs':>7s}{'steps':>6s}{'Newton':>7s}{'LU':>4s}{'mesh s':>7s}{'solve s':>8s}"
       f"{'total s':>8s}{'cpu s':>7s}{'gamma':>9s}" + RATIO_HEADER + f"{'d gamma':>9s}   target (before)")
 for name, pair, s, target in ROWS:
+    if chosen and not any(c in name for c in chosen):
+        continue
     out = run("static", ("static", *pair), s)
     r = out["result"]
     base = None

@@ -226,7 +226,8 @@ class FrozenTangent:
             return np.zeros(self.Z.shape[0])
         missing = loaded[~self.have[loaded]]
         price = len(missing) * (self.column_cost or 0.0)
-        if self.back_substitution == "solve" or (len(missing) and (self.column_cost is None or self.rent < price)):
+        buy = len(missing) == 0 or (self.column_cost is not None and self.rent >= price)
+        if self.back_substitution == "solve" or not buy:
             t0 = time.perf_counter()
             rhs = np.zeros(self.A.getSize()[0])
             rhs[self.dofs] = fC

@@ -21,7 +21,7 @@ from analytic.plate import (dissipation_factor, shallow_dissipation_factor, shal
 from analytic.table_a2 import table_a2_case  # noqa: E402
 from calibration.cases import static_case  # noqa: E402
 from fem.contact import GAPS, NodalContact, penetration, ufl_penetration  # noqa: E402
-from fem.dynamic import DynamicSettings, impact_mesh_settings, solve_impact, theory_scales  # noqa: E402
+from fem.dynamic import DynamicSettings, impact_mesh_settings, solve_impact  # noqa: E402
 from fem.static import StaticSettings, solve_indentation  # noqa: E402
 
 pytestmark = pytest.mark.fem

@@ -217,7 +217,7 @@ def test_fem_check_strict_stops_before_the_fem(capsys, monkeypatch):
 
 @pytest.mark.fem
 def test_fem_check_setup_error_is_one_line_and_debug_reraises(capsys):
-    # V0 = 3 m/s: d_m (Eq. 23) = 7.5 um, a_m = 0.12 mm; quick h = 2h1/2.5 = 40 um > fine zone/6: "mesh too coarse"
+    # V0 = 3 m/s: d_m (Eq. 23) = 7.5 um, a_m = 0.12 mm; coarsest h = 4 min(2h1/10, a_m/12) = 40 um > fine zone/6
     from verification.cli import main
     args = ["fem-check", *options(6e-4, 3.0)]
     assert main(args) == 2
@@ -253,5 +253,4 @@ def test_fem_check_prints_the_settings_it_used(capsys, monkeypatch):
     assert "hencky strain, sphere gap, P1, penalty 37 E1'/h, HHT alpha = -0.125" in line
     # the three resolutions the CLI builds: DynamicSettings defaults apart from h, n, kinematics, gap
     levels = cli.fem_settings(table_a1_case(0.3e-3, 16.118), "quick", "small", "paraboloid")
-    assert [(p.contact_size, p.steps_per_contact) for p in levels] == [(0.1e-3 / 2.5, 50), (0.1e-3 / 5, 100),
-                                                                       (0.1e-3 / 10, 200)]
+    assert [(p.contact_size, p.steps_per_contact) for p in levels] == [(4e-5, 50), (2e-5, 100), (1e-5, 200)]

@@ -49,8 +49,8 @@ def build_parser():
     # the FEM mesh and time step are sized from the deep model's d_m and t_t (fem.dynamic.theory_scales)
     add_case_arguments(q, default_model="deep")
     q.add_argument("--resolution", choices=("quick", "default"), default="quick",
-                   help="contact element h = 2h1/2.5, 2h1/5, 2h1/10 with dt = t_t/50, t_t/100, t_t/200 (quick) or "
-                        "t_t/100, t_t/200, t_t/400 (default)")
+                   help="contact element h = 4 h0, 2 h0, h0 (h0 = min(2h1/10, a_m/12), a_m the predicted contact "
+                        "radius) with dt = t_t/50, t_t/100, t_t/200 (quick) or t_t/100, t_t/200, t_t/400 (default)")
     q.add_argument("--kinematics", choices=FemChoices("KINEMATICS"), default="small", metavar="{small,neo-hookean,hencky}",
                    help="fem.axisym.KINEMATICS")
     q.add_argument("--gap", choices=FemChoices("GAPS"), default="paraboloid", metavar="{paraboloid,sphere}",
@@ -143,11 +143,11 @@ def export(args) -> int:
 
 def fem_settings(case, resolution: str, kinematics: str, gap: str) -> list:
     """The DynamicSettings of the three resolutions (coarse to fine, h and dt refined by 2 together)."""
-    from fem.dynamic import DynamicSettings
-    t1 = case.film_thickness
+    from fem.dynamic import DynamicSettings, default_contact_size
+    h = default_contact_size(case)   # min(2h1/10, a_m/12): follows the predicted contact radius
     steps = (50, 100, 200) if resolution == "quick" else (100, 200, 400)
-    return [DynamicSettings(contact_size=t1 / f, steps_per_contact=n, kinematics=kinematics, gap=gap)
-            for f, n in zip((2.5, 5.0, 10.0), steps)]
+    return [DynamicSettings(contact_size=h * f, steps_per_contact=n, kinematics=kinematics, gap=gap)
+            for f, n in zip((4.0, 2.0, 1.0), steps)]
 
 
 def fem_check(case, resolution: str, kinematics: str, gap: str) -> list[dict]:
@@ -163,7 +163,8 @@ def fem_check(case, resolution: str, kinematics: str, gap: str) -> list[dict]:
 
 def settings_text(s) -> str:
     """The solver settings of a DynamicSettings as printed ('P2, penalty 100 E1'/h, HHT alpha = -0.05')."""
-    solver = "Schur" if s.use_schur else "Newton"
+    solver = {"schur": "Schur", "condensed": "condensed Newton", "newton": "Newton"}.get(
+        getattr(s, "step_solver", None), "Schur" if s.use_schur else "Newton")
     return (f"{s.kinematics} strain, {s.gap} gap, P{s.degree}, penalty {s.penalty_factor:g} E1'/h, "
             f"HHT alpha = {s.alpha:g}, {solver} solver")
 
