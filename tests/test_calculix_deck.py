@@ -8,7 +8,7 @@ the dolfinx P2 space on the same Gmsh mesh), the materials, the penalty, the loa
 import numpy as np
 import pytest
 
-pytest.importorskip("gmsh")
+import gmsh  # noqa: E402,F401  (a missing FEM stack fails the run; it never skips)
 
 from calibration.cases import static_case  # noqa: E402
 from meshing.abaqus_deck import (AXIS, BOTTOM, CCX_SECTOR_FACTOR, FILM, PLATE, TOP, DeckOptions,  # noqa: E402
