@@ -13,7 +13,7 @@ PYTHON ?= $(shell for p in python3.13 python3.12 python3 /root/.pyenv/versions/3
 
 QUICK ?= 0
 
-.PHONY: help venv test test-full figures-analytic calibrate-gamma verify-fig4 reproduce readme-findings bench clean
+.PHONY: help venv test test-full figures-analytic calibrate-gamma verify-fig4 reproduce crosscheck-calculix readme-findings bench clean
 
 help:
 	@echo "make test              analytic suite + coarse FEM checks (what CI runs)"
@@ -22,6 +22,7 @@ help:
 	@echo "make calibrate-gamma   static FEM sweep, gamma refit, Fig. 2 / A3, report (QUICK=1: coarse; PROMOTE=1: commit the new coefficients to analytic/data)"
 	@echo "make verify-fig4       Fig. 4 cases: HAM, ODE, FEM, report (QUICK=1: coarse; KINEMATICS=neo-hookean GAP=sphere: finite strain)"
 	@echo "make reproduce         every job + the issue-9 studies -> results/index.md, index.html (QUICK=1: quick presets)"
+	@echo "make crosscheck-calculix static F(delta) in CalculiX vs dolfinx (same mesh), Hertz check -> results/crosscheck_calculix (installs calculix-ccx if missing)"
 	@echo "make readme-findings   rewrite README's 'What we found' from results/*/findings.json"
 	@echo "make bench             speed tables (bench/)"
 
@@ -57,6 +58,10 @@ REPRODUCE_WORKERS ?= 2
 reproduce: $(STAMP)
 	$(PY) -m verification.reproduce --results results --workers $(REPRODUCE_WORKERS) $(if $(filter 1,$(QUICK)),--quick,)
 
+crosscheck-calculix: $(STAMP)
+	@command -v ccx >/dev/null 2>&1 || { apt-get update && apt-get install -y calculix-ccx; }
+	$(PY) -m verification.crosscheck_calculix --out results/crosscheck_calculix$(if $(filter 1,$(QUICK)),-quick --quick,)
+
 readme-findings: $(STAMP)
 	$(PY) -m verification.findings --results results --readme README.md
 
@@ -68,4 +73,4 @@ bench: $(STAMP)
 
 clean:
 	rm -rf $(VENV) results/analytic results/fig4* results/index.* results/table1.md results/logs results/fig6* results/fig8a* \
-	  results/lambda_sweep* results/fig11* results/fig12* results/conclusion2* results/fig13* build *.egg-info
+	  results/lambda_sweep* results/fig11* results/fig12* results/conclusion2* results/fig13* results/crosscheck_calculix* build *.egg-info

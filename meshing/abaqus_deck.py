@@ -138,7 +138,8 @@ class PlateMesh:
         return 2 if self.cells.shape[1] == 6 else 1
 
 
-def plate_mesh(film_thickness: float, plate_thickness: float, outer_radius: float, settings, order: int = 2) -> PlateMesh:
+def plate_mesh(film_thickness: float, plate_thickness: float, outer_radius: float, settings,
+               order: int = 2) -> PlateMesh:
     """The Gmsh mesh of `meshing` (same MeshSettings as dolfinx) at element order 1 or 2, as arrays."""
     import gmsh
     if order not in (1, 2):
@@ -186,7 +187,8 @@ def plate_mesh(film_thickness: float, plate_thickness: float, outer_radius: floa
 def _counter_clockwise(points, cells):
     """Reorder clockwise triangles (negative signed area in the (r, z) plane) to counter-clockwise."""
     p = points[cells[:, :3]]
-    area2 = (p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1]) - (p[:, 2, 0] - p[:, 0, 0]) * (p[:, 1, 1] - p[:, 0, 1])
+    a, b = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+    area2 = a[:, 0] * b[:, 1] - b[:, 0] * a[:, 1]
     cw = area2 < 0
     out = cells.copy()
     if cells.shape[1] == 6:       # corners 0 2 1, midsides of 0-2 (old 5), 2-1 (old 4), 1-0 (old 3)
@@ -417,7 +419,8 @@ def build_deck(case, mesh_settings, outer_radius: float, kind: str, opts: DeckOp
         if depth is None:
             raise ValueError("a static deck needs the final depth")
         inc = 1.0 / load_steps
-        model.update(depth=depth, load_steps=load_steps, depths=[depth * (i + 1) / load_steps for i in range(load_steps)])
+        model.update(depth=depth, load_steps=load_steps,
+                     depths=[depth * (i + 1) / load_steps for i in range(load_steps)])
         L += [f"*STEP{nl}, INC=1000",
               f"** displacement control: the reference node to delta = {depth:.6e} m in {load_steps} fixed increments",
               "*STATIC, DIRECT", f"{inc:.10g}, 1.0",
@@ -435,14 +438,15 @@ def build_deck(case, mesh_settings, outer_radius: float, kind: str, opts: DeckOp
                       "*MASS, ELSET=SPHERE_MASS", _fmt(mass * U["mass"])]
         e_next += 1
         if opts.dialect == "ccx":
-            step_lines += ["** ccx 2.20: an initial velocity on axisymmetric nodes needs them declared as a nodal surface",
-                           "** (*SURFACE, TYPE=NODE); here that surface makes ccx stop (the rigid body's MPC and an SPC",
-                           "** on the axis node), so the velocity is given to the reference node, on which the band's",
-                           "** nodes depend. Measured with ccx 2.20: this deck runs, but the contact force does not",
-                           "** decelerate the sphere (see verification/crosscheck_calculix.py); the static decks are",
-                           "** the cross-checked ones."]
+            step_lines += ["** ccx 2.20: an initial velocity on axisymmetric nodes needs them declared as a",
+                           "** nodal surface (*SURFACE, TYPE=NODE); here that surface makes ccx stop (the rigid",
+                           "** body's MPC and an SPC on the axis node), so the velocity is given to the reference",
+                           "** node, on which the band's nodes depend. Measured with ccx 2.20: this deck runs, but",
+                           "** the contact force does not decelerate the sphere (see",
+                           "** verification/crosscheck_calculix.py); the static decks are the cross-checked ones."]
         vel = -v0 * U["length"] / U["time"]
-        step_lines += ["*INITIAL CONDITIONS, TYPE=VELOCITY", f"SPHERE_NODES, 2, {_fmt(vel)}", f"REFNODE, 2, {_fmt(vel)}"]
+        step_lines += ["*INITIAL CONDITIONS, TYPE=VELOCITY", f"SPHERE_NODES, 2, {_fmt(vel)}",
+                       f"REFNODE, 2, {_fmt(vel)}"]
         L += step_lines
         L += [f"*STEP{nl}, INC=1000000",
               f"** implicit HHT, alpha = {alpha}, fixed increments dt = {time_step:.6e} s",
@@ -471,11 +475,18 @@ def build_deck(case, mesh_settings, outer_radius: float, kind: str, opts: DeckOp
 # the deck from the dolfinx settings
 
 
+def _order(degree: int) -> int:
+    """Element order of the deck for the dolfinx Lagrange degree: P1 -> CAX3, P2 -> CAX6 (no cubic CAX exists)."""
+    if degree not in (1, 2):
+        raise ValueError(f"the deck has CAX3 (P1) or CAX6 (P2) elements; degree {degree} has no Abaqus counterpart")
+    return degree
+
+
 def static_deck(case, settings=None, opts: DeckOptions = DeckOptions()) -> Deck:
     """The static indentation of fem.static.solve_indentation(case, settings) as a deck."""
     from fem.static import StaticSettings
     s = settings or StaticSettings()
-    return build_deck(case, s.mesh_settings(case), s.outer_radius, "static", opts, order=s.degree if s.degree <= 2 else 2,
+    return build_deck(case, s.mesh_settings(case), s.outer_radius, "static", opts, order=_order(s.degree),
                       penalty_factor=s.penalty_factor, depth=s.max_depth_ratio * case.film_thickness,
                       load_steps=s.load_steps, title=f"static indentation, {s.kinematics} kinematics in dolfinx")
 
@@ -489,7 +500,7 @@ def impact_deck(case, settings=None, opts: DeckOptions = DeckOptions()) -> Deck:
     dt = s.time_step or sc["tt"] / s.steps_per_contact
     total = opts.impact_time_factor * sc["tt"]
     total = dt * math.ceil(total / dt)
-    return build_deck(case, ms, outer, "impact", opts, order=s.degree if s.degree <= 2 else 2,
+    return build_deck(case, ms, outer, "impact", opts, order=_order(s.degree),
                       penalty_factor=s.penalty_factor, time_step=dt, total_time=total, alpha=s.alpha,
                       fixed_bottom=s.fixed_bottom, title=f"impact, V0 = {case.impact_velocity} m/s")
 

@@ -224,8 +224,10 @@ def hertz_case(radius_ratio: float = 20.0, depth_ratio: float = 0.01, block_fact
     a_max = math.sqrt(2 * radius_ratio * FILM_THICKNESS * depth_ratio * FILM_THICKNESS)
     base = static_case(1.0, radius_ratio)
     case = base.with_(plate_thickness=block_factor * a_max - FILM_THICKNESS, plate_youngs_modulus=FILM_MODULUS)
+    # the forces are ~0.25 N: an absolute residual tolerance of 1e-7 F_c(delta_max) (the default 1e-9 lies
+    # below the finite-strain-capable solvers' round-off floor here) still bounds F to 1e-6
     s = StaticSettings(max_depth_ratio=depth_ratio, load_steps=4, contact_size=a_max / 16,
-                       outer_radius=3 * block_factor * a_max, gap="sphere")
+                       outer_radius=3 * block_factor * a_max, gap="sphere", residual_atol_factor=1e-7)
     return case, s
 
 
@@ -250,7 +252,8 @@ def hertz_check(workdir, name="hertz", reuse: bool = False) -> dict:
 
 
 def _settings_line(s) -> str:
-    return (f"{s.kinematics} kinematics, {s.gap} gap, P{s.degree}, contact element {s.contact_size or 'None (2h1/10)'} m, "
+    h = s.contact_size or "None (2h1/10)"
+    return (f"{s.kinematics} kinematics, {s.gap} gap, P{s.degree}, contact element {h} m, "
             f"penalty {s.penalty_factor:g} E1'/h, {s.load_steps} load steps to delta = {s.max_depth_ratio} 2h1, "
             f"outer radius {s.outer_radius} m")
 
@@ -301,7 +304,7 @@ def write_report(out: Path, small: list, finite: list, hertz: dict | None, meta:
               "bottom's total reaction and the contact pair's total force (CF), over the steps.", "",
               "Where the two models differ: ccx's contact search works on the deformed surface (x + u) and presses "
               "along the rigid surface's normal, also without NLGEOM; dolfinx's small-strain contact takes the "
-              "reference radius and a vertical force (fem.axisym.penetration). That difference grows with a/R "
+              "reference radius and a vertical force (fem.contact.penetration). That difference grows with a/R "
               "(a the contact radius), given per point below; the finite-strain section compares the two codes "
               "with the same contact kinematics.", ""]
         L += ["| point | a/R at delta_max (sqrt(2 R delta)/R) |", "|---|---|"]
@@ -338,7 +341,8 @@ def write_report(out: Path, small: list, finite: list, hertz: dict | None, meta:
         L += ["", "## Hertz", "",
               f"Rigid sphere R = {c.sphere_radius * 1e3:g} mm on a homogeneous block (film and plate E = "
               f"{c.film_youngs_modulus / 1e9:g} GPa, nu = {c.film_poisson_ratio}), block thickness "
-              f"{(c.plate_thickness + c.film_thickness) * 1e3:.3g} mm, outer radius {hertz['settings'].outer_radius * 1e3:.3g} mm, "
+              f"{(c.plate_thickness + c.film_thickness) * 1e3:.3g} mm, outer radius "
+              f"{hertz['settings'].outer_radius * 1e3:.3g} mm, "
               f"contact element {hertz['settings'].contact_size * 1e6:.3g} um, a/R = {hertz['a_over_R']:.3f} at the "
               f"last depth; {hertz['deck_counts']['elements'].get('CAX6', 0)} CAX6 elements. Hertz: "
               "F = 4/3 E1' R^1/2 delta^3/2; the block's finite thickness alone adds about +0.24 % "
@@ -346,8 +350,9 @@ def write_report(out: Path, small: list, finite: list, hertz: dict | None, meta:
               "| delta [um] | F ccx [N] | F dolfinx [N] | F Hertz [N] | ccx / Hertz - 1 | dolfinx / Hertz - 1 |",
               "|---|---|---|---|---|---|"]
         for k in range(len(hertz["depth"])):
-            L.append(f"| {hertz['depth'][k] * 1e6:.3f} | {hertz['force_ccx'][k]:.5g} | {hertz['force_dolfinx'][k]:.5g} | "
-                     f"{hertz['hertz'][k]:.5g} | {100 * hertz['diff_ccx'][k]:+.2f} % | {100 * hertz['diff_dolfinx'][k]:+.2f} % |")
+            h = {key: hertz[key][k] for key in ("depth", "force_ccx", "force_dolfinx", "hertz", "diff_ccx", "diff_dolfinx")}
+            L.append(f"| {h['depth'] * 1e6:.3f} | {h['force_ccx']:.5g} | {h['force_dolfinx']:.5g} | {h['hertz']:.5g} | "
+                     f"{100 * h['diff_ccx']:+.2f} % | {100 * h['diff_dolfinx']:+.2f} % |")
         L += ["", f"Verdict at the last depth: ccx {'matches' if hertz['passed'] else 'does NOT match'} Hertz within "
                   f"{100 * HERTZ_RTOL:g} % ({100 * hertz['diff_ccx'][-1]:+.2f} %); ccx {hertz['ccx_seconds']:.0f} s."]
     L += ["", "## Impact", "",
@@ -358,12 +363,16 @@ def write_report(out: Path, small: list, finite: list, hertz: dict | None, meta:
           "the nodal-surface workaround for the initial velocity stops ccx on the rigid body's MPC at the axis "
           "node. The deck's comments say so.", ""]
     L += ["## Settings", ""]
+    shown = ("nlgeom", "material", "rigid_shape", "contact", "contact_type", "friction")
     for r in small + finite:
-        L.append(f"- {r['name']}: dolfinx {_settings_line(r['settings'])}; ccx deck options "
-                 f"{ {k: v for k, v in r['options'].as_dict().items() if k in ('nlgeom', 'material', 'rigid_shape', 'contact', 'contact_type', 'friction')} }"
-                 f", deck {r['deck_counts']['nodes']} nodes, elements {r['deck_counts']['elements']}, "
-                 f"penalty {r['deck_model']['penalty']:.4e} Pa/m")
-    L += ["", f"Total time {meta['seconds']:.0f} s."]
+        opts = {k: v for k, v in r["options"].as_dict().items() if k in shown}
+        L.append(f"- {r['name']}: dolfinx {_settings_line(r['settings'])}, step solver {r['dolfinx_solver']}; "
+                 f"ccx deck options {opts}, deck {r['deck_counts']['nodes']} nodes, elements "
+                 f"{r['deck_counts']['elements']}, penalty {r['deck_model']['penalty']:.4e} Pa/m")
+    ccx_total = sum(r["ccx_seconds"] for r in small + finite) + (hertz["ccx_seconds"] if hertz else 0.0)
+    L += ["", f"ccx time in all {ccx_total:.0f} s; this run took {meta['seconds']:.0f} s"
+              + (" (ccx results read back from the previous run of the identical decks, --reuse; the ccx times are "
+                 "that run's)." if meta.get("reuse") else ".")]
     path = out / "report.md"
     path.write_text("\n".join(L) + "\n")
     return path
@@ -454,7 +463,8 @@ def main(argv=None) -> int:
         except Exception as exc:
             failures.append(f"hertz: {exc}")
             print(f"FAILED hertz: {exc}", file=sys.stderr)
-    meta = dict(ccx=exe, ccx_version=ccx_version(exe), seconds=time.perf_counter() - t0, failures=failures)
+    meta = dict(ccx=exe, ccx_version=ccx_version(exe), seconds=time.perf_counter() - t0, failures=failures,
+                reuse=args.reuse, contact_size_factor=args.contact_size_factor)
     path = write_report(out, small, finite, hertz, meta)
     if failures:
         with open(path, "a") as fh:
