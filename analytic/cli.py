@@ -132,6 +132,12 @@ def print_prediction(case, r):
         from .unified import law_path
         print(f"unified model: Zener's Eq. (4) with one contact law from Hertz to Eq. (2) ({uni['setting']} film, "
               f"{law_path()}); no regime, no delta_cr switch")
+    rec = r.get("recommendation")
+    if rec is None or rec.get("model") is None:
+        why = rec["reason"] if rec is not None else r.get("recommendation_error", "no table of FEM errors")
+        print(f"recommended model: not available ({one_line(why)})")
+    else:
+        print(f"recommended model: {rec['model']} ({one_line(rec['reason'])})")
 
 
 def one_line(text) -> str:

@@ -23,6 +23,9 @@ def predict(case: CoatedPlateCase, strict: bool = False, model: str = "auto") ->
     model's row (analytic.unified.prediction_row: Zener's Eq. 4 with the contact law of Eq. U1, solved numerically;
     the same keys, its 'fit' entries are its ODE values), or None (r['unified_error'] says why) when no law file
     exists or its ODE fails; it has no regime and is used (model='unified') only when asked for.
+    r['recommendation'] is the model recommended for the case and why (analytic.recommend.recommend: the worst
+    |d_m error| against the FEM at the nearest validated points of analytic/data/model_errors.json), or None
+    (r['recommendation_error'] says why) when there is no such table or it cannot be used; it changes nothing else.
 
     Validity (analytic.validity): r['validity'] lists the ValidityWarning findings for the
     model whose numbers are used (`model`: 'auto' = the one that applies, 'deep', 'shallow', 'unified');
@@ -63,6 +66,15 @@ def predict(case: CoatedPlateCase, strict: bool = False, model: str = "auto") ->
         out["unified"] = prediction_row(case)
     except (ValueError, RuntimeError) as exc:
         out["unified"], out["unified_error"] = None, str(exc)
+    # the recommended model and why (analytic.recommend: its FEM error at the nearest validated points), or None
+    # with the reason when there is no table of FEM errors or it cannot be used
+    try:
+        from .recommend import missing_table_reason, recommend
+        out["recommendation"] = recommend(case)
+        if out["recommendation"] is None:
+            out["recommendation_error"] = missing_table_reason()
+    except ValueError as exc:
+        out["recommendation"], out["recommendation_error"] = None, str(exc)
     out["gamma_source"] = gamma_source(case)
     out["validity_model"] = resolve_model(model, out["regime"])
     out["validity"] = check_prediction(case, out, model)

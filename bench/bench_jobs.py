@@ -1,12 +1,15 @@
 """Wall time of the jobs a user runs, timed as the commands themselves (prints a table, writes
 results/bench/jobs.json; `make readme-findings` puts the table into the README's timings block).
 
-    python bench/bench_jobs.py [--full] [--readme README.md]
+    python bench/bench_jobs.py [--full] [--only NAME-SUBSTRING ...] [--readme README.md]
 
 Default rows: predict, fem-check (quick), verify-fig4 --quick, calibrate --quick. --full adds the default
-verify-fig4 and fem-check at the default resolution (minutes). Each job runs in a fresh scratch folder (nothing
+verify-fig4 (small strain and neo-Hookean + sphere gap), fem-check at the default resolution and the full
+calibration with and without the setting sweep (about 25 minutes in all); the wall-time targets of issue 10 are shown
+beside those rows (TARGETS), not asserted. Each job runs in a fresh scratch folder (nothing
 reused from results/). The load average at the start of each row is printed: on a shared machine a row measured
-under load is slower than on a quiet one. `--readme FILE` only rewrites FILE's timings block from the JSON.
+under load is slower than on a quiet one. `--readme FILE` only rewrites FILE's timings block from the JSON. `--only S` times only the rows whose
+name contains S and keeps the other rows of the JSON (which must be from the same revision).
 """
 from __future__ import annotations
 
@@ -34,7 +37,16 @@ FULL_ROWS = [
     ("coatimpact fem-check --preset table-a2:0.6 --resolution default",
      ["fem-check", "--preset", "table-a2:0.6", "--resolution", "default"]),
     ("coatimpact verify-fig4 (default resolution)", ["verify-fig4", "--out", "{tmp}/fig4"]),
+    ("coatimpact verify-fig4 --kinematics neo-hookean --gap sphere (default resolution)",
+     ["verify-fig4", "--kinematics", "neo-hookean", "--gap", "sphere", "--out", "{tmp}/fig4"]),
+    ("coatimpact calibrate --skip-setting-sweep (three gamma1 sweeps, gamma2, sensitivity)",
+     ["calibrate", "--skip-setting-sweep", "--out", "{tmp}/calibration"]),
+    ("coatimpact calibrate (make calibrate-gamma: also the setting sweep of issue 12)",
+     ["calibrate", "--out", "{tmp}/calibration"]),
 ]
+#: Wall-time targets [s] of issue 10 (a quiet 2-core machine), by row name; shown beside the measurement, not asserted.
+TARGETS = {"coatimpact verify-fig4 --kinematics neo-hookean --gap sphere (default resolution)": 300.0,
+           "coatimpact calibrate --skip-setting-sweep (three gamma1 sweeps, gamma2, sensitivity)": 360.0}
 BEGIN, END = "<!-- timings:start -->", "<!-- timings:end -->"
 
 
@@ -65,11 +77,14 @@ def table(data: dict) -> list[str]:
     lines = [f"Measured by `make bench` (`bench/bench_jobs.py`) at revision {data['revision']} on {data['date'][:10]}, "
              f"{data['cpus']} CPUs ({data['machine']}); CPU time includes the worker processes. Load = the 1-min load "
              "average when the job started (above the CPU count the machine was shared and the time is pessimistic).",
-             "", "| job | wall time | CPU time | load | exit |", "|---|---|---|---|---|"]
+             "", "| job | wall time | CPU time | load | exit | issue 10 target (wall) |", "|---|---|---|---|---|---|"]
     for r in data["rows"]:
         wall = f"{r['wall']:.1f} s" if r["wall"] < 120 else f"{r['wall'] / 60:.1f} min"
+        target = TARGETS.get(r["job"])
+        met = "-" if target is None else (f"<= {target / 60:g} min: " + ("met" if r["wall"] <= target and r["exit"] == 0
+                                                                        else "NOT met"))
         lines.append(f"| `{r['job']}` | {wall} | {r['cpu']:.1f} s | {r['load']:.2f} | "
-                     + ("0" if r["exit"] == 0 else f"{r['exit']} ({r['error']})") + " |")
+                     + ("0" if r["exit"] == 0 else f"{r['exit']} ({r['error']})") + f" | {met} |")
     return lines
 
 
@@ -90,6 +105,17 @@ def main(argv: list[str]) -> int:
     rows = ROWS + (FULL_ROWS if "--full" in argv else [])
     data = dict(revision=revision(), date=dt.datetime.now(dt.timezone.utc).isoformat(), cpus=os.cpu_count(),
                 machine=f"{platform.node()}, {platform.processor() or platform.machine()}", rows=[])
+    only = [argv[i + 1] for i, a in enumerate(argv) if a == "--only"]
+    if only:   # time only the rows whose name contains one of these; the other rows of the JSON are kept
+        rows = [r for r in ROWS + FULL_ROWS if any(o in r[0] for o in only)]
+        if OUT.exists():
+            old = json.loads(OUT.read_text())
+            if old.get("revision") != data["revision"]:
+                raise SystemExit(f"--only: {OUT} is from revision {old.get('revision')}, not {data['revision']}: "
+                                 "rerun all rows")
+            names = {r[0] for r in rows}
+            kept = [r for r in old["rows"] if r["job"] not in names and r["job"] in {n for n, _ in ROWS + FULL_ROWS}]
+            data["rows"] = kept
     print(f"{'job':62s}{'wall s':>9s}{'cpu s':>9s}{'load':>7s}{'exit':>6s}")
     for name, args in rows:
         r = dict(job=name, **time_job(args))

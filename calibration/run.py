@@ -238,7 +238,7 @@ def gamma1_settings(quick: bool, skip_extra: bool = False) -> tuple:
     return SETTINGS_COMPARED + (() if quick or skip_extra else SETTINGS_FULL_ONLY)
 
 
-def run_sweeps(quick: bool, out: Path, workers: int, skip_extra: bool = False) -> dict:
+def run_sweeps(quick: bool, out: Path, workers: int, skip_extra: bool = False, skip_setting: bool = False) -> dict:
     """All static sweeps of the calibration: {name: (points, outcome)} (resumable, one HDF5 file per case)."""
     tag = "quick" if quick else "full"
     sweeps = {}
@@ -250,7 +250,7 @@ def run_sweeps(quick: bool, out: Path, workers: int, skip_extra: bool = False) -
                                                         workers))
     pts = sensitivity_points(quick)
     sweeps[("sensitivity",)] = (pts, run_sweep(pts, out / f"sweep_{tag}_sensitivity", workers))
-    if not skip_extra:
+    if not (skip_extra or skip_setting):
         pts = setting_points(quick)
         sweeps[("setting",)] = (pts, run_sweep(pts, out / f"sweep_{tag}_setting", workers))
     return sweeps
@@ -379,6 +379,9 @@ def add_arguments(ap) -> None:
     ap.add_argument("--skip-extra-settings", action="store_true",
                     help="full run without the extra gamma1 sweeps " + ", ".join("/".join(k) for k in SETTINGS_FULL_ONLY)
                          + " (compared in the report only; the coefficients are the same)")
+    ap.add_argument("--skip-setting-sweep", action="store_true",
+                    help="full run without the film model x plate thickness sweep of issue 12 (the three gamma1 "
+                         "sweeps, gamma2 and the sensitivity only: the run issue 10 times)")
     ap.add_argument("--promote", action="store_true",
                     help=f"replace the committed coefficients ({COMMITTED_FILE}) with this run's (full runs only)")
 
@@ -397,7 +400,7 @@ def run(args, ap) -> int:
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
 
-    sweeps = run_sweeps(args.quick, out, args.workers, args.skip_extra_settings)
+    sweeps = run_sweeps(args.quick, out, args.workers, args.skip_extra_settings, args.skip_setting_sweep)
     try:
         for pts, outcome in sweeps.values():
             outcome.raise_if_all_failed()

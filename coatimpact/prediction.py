@@ -47,6 +47,13 @@ class Prediction:
         return self.data.get("unified")
 
     @property
+    def recommendation(self) -> dict | None:
+        """Issue 8: the model recommended for the case and why (analytic.recommend.recommend: 'model', its worst
+        |d_m error| against the FEM at the nearest validated points, 'reason', 'extrapolated', ...), or None when
+        there is no table of the models' FEM errors (data['recommendation_error'] says why)."""
+        return self.data.get("recommendation")
+
+    @property
     def dissipation_factor(self) -> float:
         """lambda of Eq. (19) (deep) or its Zener counterpart (shallow) [-]."""
         return self.applicable["lam"]

@@ -44,6 +44,12 @@ from .linalg import DirectSolver
 CONTACT_TOL_SHARE = 0.5
 #: Sufficient decrease of the contact solve's line search.
 ARMIJO = 1e-4
+#: |Phi change| / |Phi| below which the energy line search of `solve_contact` is at Phi's round-off.
+PHI_ROUNDOFF = 1e-9
+#: Iterates whose largest residual merit the non-monotone line search of `solve_contact` compares with.
+NONMONOTONE_MEMORY = 2
+#: The monotone retry of a frictional contact solve gets this many times the iterations (`solve_contact`).
+FRICTION_RETRY_FACTOR = 3
 #: First estimate of (one column of a multi-right-hand-side solve) / (one solve), before it is measured.
 COLUMN_COST_GUESS = 0.15
 
@@ -72,6 +78,22 @@ class ContactSolution:
 def solve_contact(yC, S, contact, c: float, w, s: float, tol: float, max_newton: int,
                   sphere: SphereEquation | None = None, label: str = "schur", S_inverse=None,
                   residual_merit: bool = False) -> ContactSolution:
+    """`contact_newton` below; for friction (a nonsymmetric contact) its non-monotone line search first and, if that
+    does not converge (the stick/slip kinks can make it cycle), the monotone one with FRICTION_RETRY_FACTOR times the
+    iterations, from the same start."""
+    args = (yC, S, contact, c, w, s, tol)
+    if getattr(contact, "symmetric", True):
+        return contact_newton(*args, max_newton, sphere, label, S_inverse, residual_merit, memory=1)
+    try:
+        return contact_newton(*args, max_newton, sphere, label, S_inverse, residual_merit, memory=NONMONOTONE_MEMORY)
+    except ConvergenceError:
+        return contact_newton(*args, FRICTION_RETRY_FACTOR * max_newton, sphere, label, S_inverse, residual_merit,
+                              memory=1)
+
+
+def contact_newton(yC, S, contact, c: float, w, s: float, tol: float, max_newton: int,
+                   sphere: SphereEquation | None = None, label: str = "schur", S_inverse=None,
+                   residual_merit: bool = False, memory: int = 1) -> ContactSolution:
     """Semismooth Newton on g = w - yC + c S f(w, s) = 0 (and the sphere equation, if given).
 
     These are the stationarity conditions of the energy of the bulk model plus the contact,
@@ -90,6 +112,7 @@ def solve_contact(yC, S, contact, c: float, w, s: float, tol: float, max_newton:
         S_inverse = None          # no Phi: no energy merit, no descent test on it
     ev = contact.evaluate(w, s)
     phi = merit(w, s, ev, yC, c, sphere, S_inverse)
+    merits = []
     for its in range(max_newton + 1):
         g = w - yC + c * (S @ ev.f)
         back = contact.evaluate(w - g, s, tangent=False)
@@ -114,24 +137,44 @@ def solve_contact(yC, S, contact, c: float, w, s: float, tol: float, max_newton:
             slope = descent_slope(S_inverse, g, q, delta)
         tau = 1.0
         m0 = residual_norm2(g, q, sphere) if residual_merit else 0.0
+        if residual_merit:
+            merits.append(m0)
         while True:
             w_t, s_t = w + tau * delta[:n], (s + tau * delta[n] if sphere is not None else s)
             ev_t = contact.evaluate(w_t, s_t)
             if residual_merit:
                 q_t = sphere.residual(s_t, ev_t.F) if sphere is not None else 0.0
                 m_t, phi_t = residual_norm2(w_t - yC + c * (S @ ev_t.f), q_t, sphere), 0.0
-                if m_t <= (1 - 2 * ARMIJO * tau) * m0 or tau < 1e-8:
+                # memory > 1 (friction): non-monotone Armijo (Grippo, Lampariello and Lucidi 1986), against the
+                # largest merit of the last `memory` iterates, since the kinks of the stick/slip switch make the
+                # residual of a converging semismooth Newton rise now and then (a monotone search can stall there);
+                # memory = 1: monotone, against m0
+                if m_t <= (1 - 2 * ARMIJO * tau) * max(merits[-memory:]) or tau < 1e-8:
                     break
                 tau *= 0.5
                 continue
             phi_t = merit(w_t, s_t, ev_t, yC, c, sphere, S_inverse)
             if S_inverse is None or phi_t - phi <= ARMIJO * tau * slope + 1e-13 * abs(phi) or tau < 1e-8:
                 break
+            if (tau == 1.0 and abs(phi_t - phi) <= PHI_ROUNDOFF * abs(phi)
+                    and trial_residual(w_t, s_t, ev_t, yC, S, contact, c, sphere) <= 0.5 * norm):
+                # near the solution Phi's decrease is below its round-off and the test above rejects a converging
+                # Newton step (the halved updates then stall, issue 10: the first contact of the lambda = 0.3
+                # neo-Hookean impact): the full step is taken when it halves the acceptance residual itself
+                break
             tau *= 0.5
         w, s, ev, phi = w_t, s_t, ev_t, phi_t
     raise ConvergenceError(f"contact Newton ({label}) did not reach ||R|| <= {tol:.3e} N in {max_newton} iterations: "
                            f"residuals {', '.join(f'{x:.3e}' for x in history[-6:])} N (last update |du_C| = "
                            f"{np.linalg.norm(delta[:n]):.3e} m, |ds| = {abs(delta[n]):.3e} m)", history[-1], max_newton)
+
+
+def trial_residual(w, s, ev, yC, S, contact, c, sphere) -> float:
+    """The acceptance residual of `solve_contact` (the back-substituted state's, [N]) at the trial (w, s)."""
+    g = w - yC + c * (S @ ev.f)
+    back = contact.evaluate(w - g, s, tangent=False)
+    norm = c * np.linalg.norm(back.f - ev.f)
+    return math.hypot(norm, sphere.residual(s, back.F)) if sphere is not None else norm
 
 
 def newton_direction(ev, S, c, g, q, sphere) -> np.ndarray:

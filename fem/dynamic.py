@@ -2,7 +2,8 @@
 
 Axisymmetric film + plate (plate bottom free, outer edge fixed as in the paper, axis u_r = 0;
 `fem.problem`), rigid sphere of mass m_s with initial velocity V0 (downward displacement s),
-frictionless nodal penalty contact (`fem.contact`). Time integration: HHT-alpha (alpha = 0 is
+nodal penalty contact (`fem.contact`), frictionless by default (`friction` = mu > 0: the nodal Coulomb
+penalty of `fem.friction`, its stick/slip history committed at every accepted time step). Time integration: HHT-alpha (alpha = 0 is
 Newmark average acceleration, which conserves energy; the default alpha = -0.05 damps the
 step-to-step chatter of the penalty force while changing the impact scalars by < 0.01 %). The
 sphere and the solid are solved monolithically.
@@ -54,6 +55,7 @@ from coatimpact.meshing.coated_plate import MeshSettings
 from .condensed import CondensedStep, FrozenTangent, SphereEquation, StepSolution
 from .contact import ContactDofs, NodalContact
 from .errors import ConvergenceError
+from .friction import FrictionalNodalContact
 from .impact_scalars import FORCE_ROUNDOFF_RTOL, ImpactScalars, depth_candidates, impact_scalars  # noqa: F401
 from .linalg import DirectSolver
 from .problem import CoatedPlateProblem, to_scipy
@@ -431,9 +433,13 @@ class Impact:
                                               settings.quadrature_degree, supports=supports, mass=True)
         zone = p.top.within(ms.contact_radius)
         self.penalty = settings.penalty_factor * case.film_effective_modulus / ms.contact_size
-        self.dofs = ContactDofs(zone.node_dofs, settings.finite_strain, p.bc_dofs)
+        # friction acts tangentially (radially for the vertical gap of small strain too): the top nodes' u_r in C
+        self.dofs = ContactDofs(zone.node_dofs, settings.finite_strain or settings.friction > 0, p.bc_dofs)
         self.contact = NodalContact(zone.r, zone.weight, case.sphere_radius, self.penalty, settings.gap,
                                     settings.finite_strain, self.dofs)
+        if settings.friction > 0:
+            self.contact = FrictionalNodalContact(self.contact, settings.friction,
+                                                  settings.friction_elastic_slip * ms.contact_size)
         # the nodes that carry force (the axis node's weight int phi 2 pi r ds is 0): F > 0 iff one of them penetrates
         self.loaded = zone.weight > 1e-9 * zone.weight.max()
         z_int, z_mid = -case.film_thickness, -case.film_thickness - case.h2
@@ -468,6 +474,8 @@ class Impact:
         V, A = hht.correct(sol.U, eqs.U_pred, state.V, state.A)
         sv, sa = hht.correct(sol.s, eqs.sphere.s_pred, state.sv, state.sa)
         ev = self.contact.evaluate(sol.U[self.dofs.dofs], sol.s)
+        if isinstance(self.contact, FrictionalNodalContact):
+            self.contact.commit(sol.U[self.dofs.dofs], sol.s)     # the friction history of the next time step
         previous = None if eqs.linear else (state.U, state.fint)
         mass = None
         if state.mass is not None and sol.contact_force is not None:

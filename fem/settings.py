@@ -32,6 +32,9 @@ class ModelSettings:
     penalty_factor: float = 100.0      # k = penalty_factor * E1' / contact_size  [Pa/m]
     quadrature_degree: int = 4
     tangent_refresh_rate: float = 0.05  # condensed: refactorise the bulk tangent when ||R_k+1|| > rate ||R_k||
+    friction: float = 0.0              # Coulomb coefficient mu of the nodal tangential penalty (fem.friction, issue 12;
+                                       # the paper's Abaqus runs: 0.01); static: needs contact="nodal"
+    friction_elastic_slip: float = 0.005  # Abaqus's allowable elastic slip / contact element size (its default)
 
     REFERENCE: ClassVar[str] = "newton"
 
@@ -58,6 +61,10 @@ class ModelSettings:
             raise ValueError(f"contact_size must be > 0 or None, got {self.contact_size}")
         if not 0 < self.tangent_refresh_rate < 1:
             raise ValueError(f"tangent_refresh_rate must lie in (0, 1), got {self.tangent_refresh_rate}")
+        if not self.friction >= 0:
+            raise ValueError(f"friction (Coulomb coefficient) must be >= 0, got {self.friction}")
+        if not self.friction_elastic_slip > 0:
+            raise ValueError(f"friction_elastic_slip must be > 0, got {self.friction_elastic_slip}")
 
     @property
     def step_solver(self) -> str:

@@ -108,9 +108,7 @@ class StaticSettings(ModelSettings):
     max_newton: int = 30
     max_bisections: int = 6
     contact: str = "gauss"             # "gauss" (penalty integral at Gauss points) or "nodal" (lumped), fem.contact
-    friction: float = 0.0              # Coulomb coefficient mu of the nodal tangential penalty (fem.friction, issue 12;
-                                       # the paper's Abaqus runs: 0.01); > 0 needs contact="nodal", a condensed solver
-    friction_elastic_slip: float = 0.005  # Abaqus's allowable elastic slip / contact element size (its default)
+    # friction (ModelSettings.friction, fem.friction) > 0 needs contact="nodal" and a condensed solver
 
     def __post_init__(self):
         super().__post_init__()
@@ -125,10 +123,6 @@ class StaticSettings(ModelSettings):
             raise ValueError(f"contact must be one of {CONTACTS}, got {self.contact!r}")
         if self.contact == "nodal" and self.step_solver == "snes":
             raise ValueError("contact 'nodal' needs a condensed solver ('schur' or 'condensed'), not 'snes'")
-        if not self.friction >= 0:
-            raise ValueError(f"friction (Coulomb coefficient) must be >= 0, got {self.friction}")
-        if not self.friction_elastic_slip > 0:
-            raise ValueError(f"friction_elastic_slip must be > 0, got {self.friction_elastic_slip}")
         if self.friction > 0 and self.contact != "nodal":
             raise ValueError(f"friction = {self.friction:g} is implemented for the nodal contact only (fem.friction, "
                              f"a per-node stick/slip history): set contact='nodal', not {self.contact!r} (the SNES "

@@ -46,10 +46,7 @@ from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
-try:  # the Gmsh model of the coated plate (the module may be renamed meshing.coated_plate)
-    from coatimpact.meshing import axisym as _plate_mesh
-except ImportError:  # pragma: no cover - depends on the checkout
-    from coatimpact.meshing import coated_plate as _plate_mesh
+from coatimpact.meshing import coated_plate as _plate_mesh   # the Gmsh model of the coated plate
 
 FILM, PLATE = _plate_mesh.FILM, _plate_mesh.PLATE
 TOP, AXIS, BOTTOM, OUTER, INTERFACE = (_plate_mesh.TOP, _plate_mesh.AXIS, _plate_mesh.BOTTOM, _plate_mesh.OUTER,
@@ -144,12 +141,7 @@ def plate_mesh(film_thickness: float, plate_thickness: float, outer_radius: floa
     import gmsh
     if order not in (1, 2):
         raise ValueError(f"order must be 1 (CAX3) or 2 (CAX6), got {order}")
-    initialised = gmsh.isInitialized()
-    if not initialised:
-        gmsh.initialize(["-noenv"])
-    gmsh.option.setNumber("General.Terminal", 0)
-    try:
-        gmsh.model.remove() if gmsh.model.list() else None
+    with _plate_mesh.gmsh_session():
         _plate_mesh.build_gmsh_model(film_thickness, plate_thickness, outer_radius, replace(settings, order=order))
         tags, xyz, _ = gmsh.model.mesh.getNodes()
         index = {int(t): i for i, t in enumerate(tags)}
@@ -167,10 +159,6 @@ def plate_mesh(film_thickness: float, plate_thickness: float, outer_radius: floa
         for tag, name in FACET_SETS.items():
             nodes = gmsh.model.mesh.getNodesForPhysicalGroup(1, tag)[0]
             node_sets[name] = np.unique([index[int(n)] for n in nodes])
-    finally:
-        gmsh.model.remove()
-        if not initialised:
-            gmsh.finalize()
     # keep only the nodes the cells use (Gmsh may list unconnected geometry points), in Gmsh's order
     cells, region = np.concatenate(cells), np.concatenate(region)
     used = np.unique(cells)

@@ -13,6 +13,8 @@ everywhere).
 """
 from __future__ import annotations
 
+import contextlib
+
 from dataclasses import dataclass, asdict
 
 import numpy as np
@@ -126,15 +128,10 @@ def create_mesh(film_thickness: float, plate_thickness: float, outer_radius: flo
     if outer_radius <= settings.contact_radius:   # checked on every rank (build_gmsh_model runs on rank 0 only)
         raise ValueError(f"outer_radius ({outer_radius}) must exceed the fine zone radius ({settings.contact_radius})")
     root = comm.rank == 0
-    initialised = gmsh.isInitialized()
-    if root and not initialised:
-        gmsh.initialize(["-noenv"])
-    try:
+    with gmsh_session(active=root):
         error = None
         if root:
-            gmsh.option.setNumber("General.Terminal", 0)
             try:
-                gmsh.model.remove() if gmsh.model.list() else None
                 build_gmsh_model(film_thickness, plate_thickness, outer_radius, settings)
                 if msh_file:
                     gmsh.write(str(msh_file))
@@ -146,13 +143,30 @@ def create_mesh(film_thickness: float, plate_thickness: float, outer_radius: flo
                 raise RuntimeError(f"meshing failed on rank 0 of the mesh communicator: {failed}")
         if error is not None:
             raise error
-        data = gmshio.model_to_mesh(gmsh.model if root else None, comm, 0, gdim=2)
-    finally:
-        if root:
+        return gmshio.model_to_mesh(gmsh.model if root else None, comm, 0, gdim=2)
+
+
+@contextlib.contextmanager
+def gmsh_session(active: bool = True):
+    """A clean Gmsh model for the block: Gmsh initialised if it is not (and finalised after, then), quiet, any
+    previous model removed before and the block's model removed after. active=False (an MPI rank that does not
+    mesh): nothing."""
+    import gmsh
+    if not active:
+        yield
+        return
+    initialised = gmsh.isInitialized()
+    if not initialised:
+        gmsh.initialize(["-noenv"])
+    gmsh.option.setNumber("General.Terminal", 0)
+    try:
+        if gmsh.model.list():
             gmsh.model.remove()
-            if not initialised:
-                gmsh.finalize()
-    return data
+        yield
+    finally:
+        gmsh.model.remove()
+        if not initialised:
+            gmsh.finalize()
 
 
 def quality_summary(mesh) -> dict:

@@ -233,3 +233,32 @@ def test_friction_effect_on_gamma_is_small_and_linear_in_mu():
     print(f"\nfriction effect on gamma at (18, 9), neo-hookean/sphere: mu = 0.01 {e1:+.3e}, mu = 0.02 {e2:+.3e}")
     assert 0 < e1 < 5e-3
     assert e2 == pytest.approx(2 * e1, rel=0.05)
+
+
+# --- the impact (fem.dynamic): one impact with the paper's mu = 0.01 --------------------------------------------
+
+def friction_impacts(solvers, mu, kinematics="small", gap="paraboloid"):
+    from coatimpact.analytic.table_a2 import table_a2_case
+    from coatimpact.fem.dynamic import DynamicSettings, solve_impact
+    s = dict(contact_size=6e-5, steps_per_contact=30, radius_safety=1.0, tail_factor=0.05, kinematics=kinematics,
+             gap=gap)
+    return {sv: solve_impact(table_a2_case(0.6), DynamicSettings(solver=sv, friction=mu, **s)) for sv in solvers}
+
+
+@pytest.mark.fem
+@pytest.mark.parametrize("kinematics, gap", [("small", "paraboloid"), ("neo-hookean", "sphere")])
+def test_impact_with_friction_full_newton_equals_condensed_and_stays_within_mu(kinematics, gap):
+    # The same frictional step equations solved by the condensed contact Newton (residual merit, the nonsymmetric
+    # friction tangent) and by the full Newton reference (the exact tangent refactorised every iteration) give the
+    # same impact to the solver tolerance; friction with mu = 0.01 moves d_m, t_t and e by more than round-off and
+    # by less than mu (the tangential force is at most mu times the normal one).
+    fr = friction_impacts(("condensed", "newton"), 0.01, kinematics, gap)
+    ref = friction_impacts(("condensed",), 0.0, kinematics, gap)["condensed"]
+    a, b = fr["condensed"], fr["newton"]
+    for key in ("max_depth_plate", "contact_duration", "restitution", "max_force", "total_impulse"):
+        assert a.scalars[key] == pytest.approx(b.scalars[key], rel=1e-6), key
+    changes = {k: a.scalars[k] / ref.scalars[k] - 1 for k in ("max_depth_plate", "contact_duration", "restitution")}
+    print(f"\nmu = 0.01 against frictionless (coarse impact, lambda = 0.6, {kinematics}): "
+          + ", ".join(f"{k} {100 * v:+.4f} %" for k, v in changes.items()))
+    assert max(abs(v) for v in changes.values()) > 1e-6
+    assert all(abs(v) < 0.01 for v in changes.values())

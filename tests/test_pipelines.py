@@ -14,7 +14,8 @@ def test_verify_fig4_quick(tmp_path):
     from coatimpact.verification.fig4 import main
     assert main(["--quick", "--out", str(tmp_path)]) == 0
     report = (tmp_path / "report.md").read_text()
-    for section in ("## Verdict", "## FEM convergence", "## Which FEM depth", "## Outer radius"):
+    for section in ("## Verdict", "## FEM convergence", "## Which FEM depth", "## Outer radius",
+                    "## Friction (mu = 0.01) on one impact"):
         assert section in report
     assert "FEM runs that failed" not in report
     for png in ("fig4.png", "figA5_fem.png", "fig7_8_10_fem.png", "fig9.png"):

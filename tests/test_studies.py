@@ -73,6 +73,12 @@ def conclusion2(results):
     return mod.compute(PRESET, out, 1)
 
 
+@pytest.fixture(scope="session")
+def model_errors(results, fig12, lambda_sweep):
+    mod, out, _ = run_study("model_errors", results)       # the Fig. 12 and lambda-sweep runs are reused
+    return mod.compute(PRESET, out, 1), out
+
+
 # --- settings that follow the contact (no FEM run) --------------------------------------------------------------
 
 def test_contact_settings_resolve_the_predicted_contact_and_keep_verify_fig4_settings_for_deep_cases():
@@ -111,7 +117,8 @@ def test_every_study_point_passes_the_fem_sizing_check(preset, monkeypatch, tmp_
 
     calls = dict(fig6=lambda m: m.compute(preset, tmp_path), fig8a=lambda m: m.compute(preset, tmp_path, 1, None),
                  lambda_sweep=lambda m: m.compute(preset, tmp_path, 1), fig11=lambda m: m.compute(preset, tmp_path, 1),
-                 fig12=lambda m: m.compute(preset, tmp_path, 1), conclusion2=lambda m: m.compute(preset, tmp_path, 1))
+                 fig12=lambda m: m.compute(preset, tmp_path, 1), conclusion2=lambda m: m.compute(preset, tmp_path, 1),
+                 model_errors=lambda m: m.compute(preset, tmp_path, 1))
     for name, call in calls.items():
         mod = importlib.import_module(f"coatimpact.verification.studies.{name}")
         got = []
@@ -263,6 +270,33 @@ def test_fig12_shallow_model_wins_below_V_cr_and_deep_above(fig12):
     assert len(xs) == 1 and vcr / 5 < xs[0] < 5 * vcr
 
 
+# --- issue 8: the three impact models over (V0, h2) --------------------------------------------------------------
+
+def test_model_map_shallow_below_v_cr_deep_above_and_the_unified_model_between(model_errors):
+    # Against the regime rule of Sec. 3.5 (Eq. 61) on a second plate (h2 = 0.6 mm, beside Fig. 12's 0.3 mm): below
+    # V_cr the FEM depth is nearer the shallow (Hertz) model's, above it the deep model's; the unified model (one law
+    # from Hertz to Eq. 2) is never worse than the model of the wrong regime. The table written for `predict`
+    # recommends, for a case AT a validated point, from the errors stored for that point.
+    d, out = model_errors
+    pts = d["table"]
+    assert len(pts) == d["expected"] == 4 and len(d["lam_rows"]) == len(d["lam"]["rows"])
+    for p in pts:
+        e = {m: abs(p["errors"][m]["max_depth"]) for m in ("deep", "shallow", "unified")}
+        if p["velocity_ratio"] < 1:
+            assert e["shallow"] < e["deep"], p["label"]
+        else:
+            assert e["deep"] < e["shallow"], p["label"]
+        assert e["unified"] < max(e["deep"], e["shallow"]), p["label"]
+    from coatimpact.analytic.recommend import load_table, recommend
+    from coatimpact.verification.studies.model_errors import map_case
+    table = load_table(out / "model_errors.json")
+    p0 = next(p for p in pts if p["plate_half_thickness"] == 0.6e-3 and p["velocity_ratio"] > 1)
+    rec = recommend(map_case(0.6e-3, p0["impact_velocity"]), table, k=1)
+    assert rec["distance"] == pytest.approx(0.0, abs=1e-9)
+    best = min(("deep", "shallow", "unified"), key=lambda m: abs(p0["errors"][m]["max_depth"]))
+    assert rec["model"] == best
+
+
 # --- Conclusion (2) -------------------------------------------------------------------------------------------
 
 def test_conclusion2_energy_loss_exponents_coated_one_third_bare_one_fifth(conclusion2):
@@ -296,7 +330,7 @@ def test_fig13_regime_map_bounds_are_consistent():
 
 # --- make reproduce ---------------------------------------------------------------------------------------------
 
-def test_reproduce_index_links_exist(results, fig6, fig8a, lambda_sweep, fig11, fig12, conclusion2):
+def test_reproduce_index_links_exist(results, fig6, fig8a, lambda_sweep, fig11, fig12, conclusion2, model_errors):
     # Against the files on disk: verification.reproduce (coarse preset, the studies' runs reused from the store)
     # writes index.md and index.html with the same claims; every image and every link on the page exists.
     from coatimpact.verification.reproduce import main

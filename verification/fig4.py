@@ -39,6 +39,9 @@ from coatimpact.verification import chain  # noqa: E402
 
 FIG4_LAMBDAS = (0.1, 0.3, 0.6, 1.2)
 PROBE_RADII = (1e-3, 2e-3, 4e-3)
+#: The paper's tangential penalty friction (Appendix A1: mu = 0.01; fem.friction), run on one impact (issue 12).
+FRICTION = 0.01
+FRICTION_LABEL = f"lambda=0.6 friction={FRICTION:g}"
 ORDERS = ((0, "HAM 0th", ":"), (1, "HAM 1st", "--"), (2, "HAM 2nd", "-."))
 DEPTHS = (("depth_plate", "s - U (sphere minus plate midplane)"), ("film_compression", "film compression at axis"),
           ("depth_from_force", "sqrt(F/k)"))
@@ -119,6 +122,9 @@ def fig4_points(quick: bool, kinematics: str = "small", gap: str = "paraboloid")
     h, n = res_pair[0]
     points.append(SweepPoint(cases[0.6], DynamicSettings(contact_size=h, steps_per_contact=n, radius_safety=4.0,
                                                          probe_radii=PROBE_RADII, **model), "lambda=0.6 outer radius x2"))
+    h, n = res_pair[-1]     # the paper's friction on one impact, at the finest resolution (beside the frictionless run)
+    points.append(SweepPoint(cases[0.6], DynamicSettings(contact_size=h, steps_per_contact=n, probe_radii=PROBE_RADII,
+                                                         friction=FRICTION, **model), FRICTION_LABEL))
     # our gamma in the setting of the finest impact runs (verification.chain)
     fine = next(p.settings for p in points if p.label == f"lambda={FIG4_LAMBDAS[0]} h={res_pair[-1][0]} n={res_pair[-1][1]}")
     for lam in FIG4_LAMBDAS:
@@ -341,7 +347,7 @@ def report(args, t0, out, points, results, cases, notes, th, res_pair, tables, f
                                   f"(Eq. 63 at (18, 9)), T = {time_scale(cases[lam]) * 1e6:.4f} us" for lam in FIG4_LAMBDAS]
     lines += ["", "## FEM settings", "",
               f"dolfinx, axisymmetric, {describe(settings_model)} (theory t_t), film bonded to the plate, plate bottom "
-              f"free, outer edge fixed, frictionless contact. Resolutions: "
+              f"free, outer edge fixed, frictionless contact (one run with friction: see Friction below). Resolutions: "
               + "; ".join(f"h = {h_ * 1e3:g} mm with dt = t_t/{n_}" for h_, n_ in res_pair)
               + f" (t_t of Eq. 36; penalty k = {settings_model.penalty_factor:g} E1'/h follows h). "
               f"Scalars (d_m, t_t, t_c, e, I_t) are read at the first separation. Wall time "
@@ -384,6 +390,9 @@ def report(args, t0, out, points, results, cases, notes, th, res_pair, tables, f
                             for j, rp in enumerate(PROBE_RADII)
                             for n in [min(len(rr['t']), len(cc['t']))])
                   + " of its peak over the whole run.", ""]
+    fr_lines, fr_verdict = friction_section(by_label, res_pair)
+    lines += fr_lines
+    verdict += fr_verdict
     if rb is not None:
         s = rb["scalars"]
         lines += ["## lambda -> 0 (film on a rigid, fixed base)", "",
@@ -461,6 +470,38 @@ def run(args, ap) -> int:
               + "\n".join(f"- {label}: {reason}" for label, reason in failures), file=sys.stderr)
         return 1
     return 0
+
+
+def friction_section(by_label, res_pair) -> tuple[list, list]:
+    """The lambda = 0.6 impact with the paper's friction (mu = FRICTION) against the frictionless run at the finest
+    resolution, beside the change of the frictionless run between the two finest resolutions (the discretisation
+    error the friction effect is compared with)."""
+    (h1, n1), (h2, n2) = res_pair[-2], res_pair[-1]
+    fr, fine, mid = (by_label.get(k) for k in (FRICTION_LABEL, f"lambda=0.6 h={h2} n={n2}", f"lambda=0.6 h={h1} n={n1}"))
+    if fr is None or fine is None:
+        return [], []
+    keys = (("max_depth_plate", "d_m"), ("max_force", "F_m"), ("contact_duration", "t_t"), ("restitution", "e"),
+            ("total_impulse", "I_t"))
+    rows, effect, disc = [], {}, {}
+    for key, name in keys:
+        a, b = fr["scalars"][key], fine["scalars"][key]
+        effect[name] = a / b - 1
+        disc[name] = b / mid["scalars"][key] - 1 if mid is not None else float("nan")
+        rows.append((name, f"{b:.6g}", f"{a:.6g}", f"{100 * effect[name]:+.4f} %", f"{100 * disc[name]:+.4f} %"))
+    worst = max(effect, key=lambda k: abs(effect[k]))
+    below = all(abs(effect[k]) < abs(disc[k]) for k in effect if np.isfinite(disc[k]))
+    text = (f"friction mu = {FRICTION:g} (the paper's Abaqus setting, Appendix A1) on the lambda = 0.6 impact: "
+            + ", ".join(f"{k} {100 * v:+.3f} %" for k, v in effect.items())
+            + f" (largest: {worst}); {'each below' if below else 'NOT all below'} the change between the two finest "
+            "resolutions")
+    lines = ["## Friction (mu = 0.01) on one impact", "",
+             f"lambda = 0.6 at h = {h2 * 1e3:g} mm, dt = t_t/{n2}: the frictionless run against the same run with the "
+             f"paper's tangential penalty friction (mu = {FRICTION:g}, Abaqus's elastic slip 0.005 h; fem.friction, its "
+             "stick/slip history committed every time step). Last column: the frictionless run's change from h = "
+             f"{h1 * 1e3:g} mm, t_t/{n1} (the discretisation error this effect is set against).", "",
+             table(rows, ["quantity", "frictionless", f"mu = {FRICTION:g}", "friction effect",
+                          "resolution change (frictionless)"]), "", f"Result: {text}.", ""]
+    return lines, [f"- {text}"]
 
 
 def fields_lambda06(out: Path, points, by_label, res_pair) -> list[str]:

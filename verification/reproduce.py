@@ -5,6 +5,7 @@ Jobs, in order (each a subprocess, its output streamed with a prefix and kept in
   calibration   calibration.run [--quick]          Figs. 2, A3, the gamma refit
   fig4          verification.fig4 [--quick]        Figs. 4, A5, 7, 8b, 9, 10 with the FEM
   fig6 ... fig13  verification.studies.*           Figs. 6 (a, b), 8a, 7/10/A6/A7 (lambda sweep), 11, 12, Conclusion (2), 13
+  model_errors    verification.studies.model_errors  issue 8: the three impact models vs FEM over (V0, h2), lambda sweep
 Then <results>/table1.md (Table 1 evaluated) and <results>/index.md + index.html (the same content): every
 figure with its caption and settings, one table of every claim (claim, where in the paper, paper value, ours,
 verdict, evidence file), the run times: each job's measured wall time and the measured total against the budget
@@ -35,11 +36,11 @@ from coatimpact.verification.studies.common import PRESETS, cell, out_folder
 #: bare-plate panel (b): 125-139 s default, 22 s quick, 10-15 s coarse, measured at load average ~4.
 EXPECTED = {
     "default": dict(analytic=27, calibration=900, fig4=450, fig6=140, fig8a=20, lambda_sweep=800, fig11=180,
-                    fig12=325, conclusion2=242, fig13=10, unified=900),
+                    fig12=325, conclusion2=242, fig13=10, model_errors=300, unified=900),
     "quick": dict(analytic=27, calibration=120, fig4=110, fig6=30, fig8a=15, lambda_sweep=70, fig11=49, fig12=64,
-                  conclusion2=33, fig13=14, unified=60),
+                  conclusion2=33, fig13=14, model_errors=90, unified=60),
     "coarse": dict(analytic=20, calibration=120, fig4=150, fig6=20, fig8a=15, lambda_sweep=25, fig11=20, fig12=25,
-                   conclusion2=25, fig13=10, unified=40),
+                   conclusion2=25, fig13=10, model_errors=30, unified=40),
 }
 EXISTING = ("analytic", "calibration", "fig4")
 #: Wall-time budgets [s] of a whole `make reproduce` on this 2-core machine (issue 9): QUICK=1 at most 10 min, the

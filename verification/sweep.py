@@ -530,6 +530,20 @@ def _without_launcher_env():
 
 # --- the sweep ---------------------------------------------------------------------------------------------
 
+def cost_hint(point: SweepPoint) -> float:
+    """A relative cost of a static point for the order in which a sweep starts its cases (the largest first): the
+    number of elements across the fine zone, squared, times the element degree squared; 0 for a point without a
+    static mesh rule (an impact run), which keeps those in their given order (the sort is stable)."""
+    mesh_settings = getattr(point.settings, "mesh_settings", None)
+    if mesh_settings is None:
+        return 0.0
+    try:
+        ms = mesh_settings(point.case)
+    except (ValueError, ZeroDivisionError):
+        return 0.0
+    return (ms.contact_radius / ms.contact_size) ** 2 * point.settings.degree ** 2
+
+
 def run_sweep(points: list[SweepPoint], directory: str | Path, workers: int | None = None, log=print,
               backend: str | None = None) -> SweepOutcome:
     """Run (or resume) a sweep into `directory`; returns a SweepOutcome (the stored results in the order of
@@ -562,6 +576,8 @@ def run_sweep(points: list[SweepPoint], directory: str | Path, workers: int | No
                 runs.setdefault(p.key(), []).append(i)
                 if path.exists():
                     log(f"{tag} redoing {p.name}: {why}")
+        # longest first (LPT): the big cases do not start last and leave the other workers idle at the end
+        runs = dict(sorted(runs.items(), key=lambda kv: -cost_hint(points[kv[1][0]])))
         keys = {p.key() for p in points}
         stale = sum(1 for f in directory.glob("case_*.h5") if not f.name.endswith(".partial.h5")
                     and f.stem[len("case_"):] not in keys)

@@ -625,9 +625,11 @@ def main(argv=None) -> int:
               md_table(conv12, ["case", "quantity", *(f"{m:g} h0, t_t/{n}" for m, n in d["levels"]), "last change",
                                 "observed order", "Richardson"]), "",
               d["runs"].provenance(), "",
-              "## Not done here", "",
-              "- the error map over (V0, h2) and the Fig. 4 / lambda-sweep checks of the issue; the recommendation of a "
-              "model by predict;", "- delta/2h1 = 0.6 (the law is fitted to 0.4; beyond it predict warns).", "",
+              "## Elsewhere", "",
+              "- The error map of the three impact models over (V0, h2), and the checks on the Fig. 4 cases and along "
+              "the lambda sweep: verification/studies/model_errors.py (results/model_errors/report.md); its table is "
+              "what `coatimpact predict` recommends a model from (analytic/recommend.py).",
+              "- Not done: delta/2h1 = 0.6 (the law is fitted to 0.4; beyond it predict warns).", "",
               "## Run times", "",
               f"fit sweeps and fit {t_fit:.0f} s, static checks {t_checks:.0f} s, Fig. 12 FEM and impact models "
               f"{t_impact:.0f} s, total {wall:.0f} s (this invocation; stored runs are reused). The FEM solve times "

@@ -1,0 +1,228 @@
+"""Which impact model to use for a case, and why: its error against the FEM in the nearest validated region.
+
+`predict` gives three models for one case: deep (Eq. 2 / Eq. 15), shallow (Hertz / Eq. 10) and unified (issue 8,
+analytic.unified: Zener's Eq. 4 with one contact law from Hertz to Eq. 2). Section 3.5 chooses between the first
+two by V0 against V_cr (Eq. 61); that switch says which law the paper derived for the regime, not how far each
+model is from the FEM at this case. This module answers the second question from a table of FEM comparisons:
+
+    the table (analytic/data/model_errors.json, package data; $COATIMPACT_MODEL_ERRORS overrides it) lists
+    validated points p, each with the FEM's d_m and e and every model's relative error rel = model/FEM - 1,
+    written by the model-error study (the error map over (V0, h2), the Fig. 12 sweep, the lambda sweep).
+
+A case and a point are compared by four dimensionless numbers, the descriptors
+
+    x = (ln V0/V_cr, ln E2/E1, ln R/(2h1), ln h2/(2h1))                                              (R1)
+
+(h2 the plate HALF thickness; 2h1 the film's full thickness). V0/V_cr places the case against the regime switch
+(Eq. 61); E2/E1 and R/(2h1) are the arguments of gamma1 (Eq. 63) and of the unified law (Eq. U3); h2/(2h1) is the
+plate. Logarithms, because the errors change with ratios, not with differences (a factor 2 in E2/E1 counts the
+same at 6 as at 50). The distance is Euclidean, |x_case - x_p|, unweighted.
+
+The recommendation is a worst case over a neighbourhood, not an interpolation:
+
+    N_k = the k points of the table nearest to the case (k = 3 by default)                            (R2)
+    E_m = max over p in N_k of |rel_m(d_m, p)|, for each model m compared at every p in N_k          (R3)
+    recommended = argmin_m E_m   (ties: unified, then the model of the case's regime, then the other) (R4)
+
+One point alone can favour a model by chance (its error changing sign near the point); the worst of k asks that
+the model be good everywhere near the case. A model without an FEM comparison at one of the k points (null in the
+table) is not eligible: its error there is unknown. d_m decides (the quantity the paper's fits and the validity
+checks are built on); the restitution errors of the same points are returned beside it.
+
+The case can lie outside the validated region: a descriptor more than ln 1.25 beyond the [min, max] of the table's
+points (over all of them) makes the recommendation an extrapolation (`extrapolated`, and the reason names the
+descriptor). It is still given: the nearest points are the best evidence there is.
+
+No table (the study has not been run and its result committed), no recommendation: `recommend` returns None and
+`missing_table_reason` says where the table was looked for. Pure numpy; imports nothing from fem/ or verification/.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .case import CoatedPlateCase
+from .critical import critical_velocity_eq61
+
+#: The committed table of the model-error study (package data).
+DEFAULT_TABLE = Path(__file__).parent / "data" / "model_errors.json"
+#: The environment variable that points to another table.
+TABLE_ENV = "COATIMPACT_MODEL_ERRORS"
+#: The models of `predict` a table can compare.
+MODELS = ("deep", "shallow", "unified")
+#: The descriptors of Eq. (R1): their names and the keys of a table point holding the ratios (not logarithms).
+DESCRIPTOR_NAMES = ("V0/V_cr", "E2/E1", "R/2h1", "h2/2h1")
+POINT_KEYS = ("velocity_ratio", "modulus_ratio", "radius_ratio", "plate_ratio")
+#: A descriptor this far (in ln) beyond the table's [min, max] makes the recommendation an extrapolation.
+EXTRAPOLATION_MARGIN = math.log(1.25)
+#: Worst errors closer than this count as a tie (Eq. R4).
+TIE_TOLERANCE = 1e-12
+#: The order of the descriptors in the reason text.
+REASON_ORDER = (0, 3, 1, 2)
+
+
+# --- the table ------------------------------------------------------------------------------------------------
+
+def table_path(path: str | os.PathLike | None = None) -> Path:
+    """`path`, else $COATIMPACT_MODEL_ERRORS, else the package data analytic/data/model_errors.json."""
+    return Path(path or os.environ.get(TABLE_ENV) or DEFAULT_TABLE)
+
+
+def missing_table_reason(path: str | os.PathLike | None = None) -> str:
+    """Why there is no recommendation when the table is missing (where it was looked for)."""
+    return (f"no table of the models' FEM errors at {table_path(path)}: the model-error study writes it, "
+            f"${TABLE_ENV} points to another one")
+
+
+def check_table(table: dict, source: str = "model-error table") -> dict:
+    """`table` if it has a non-empty 'points' list whose points have the four ratios (> 0) and an 'errors' table;
+    else a ValueError naming `source` (the file) and the point."""
+    points = table.get("points") if isinstance(table, dict) else None
+    if not isinstance(points, list) or not points:
+        raise ValueError(f"{source}: expected a non-empty 'points' list of validated points")
+    for i, p in enumerate(points):
+        name = f"{source}: point {i} ({p.get('label', 'no label') if isinstance(p, dict) else p!r})"
+        if not isinstance(p, dict):
+            raise ValueError(f"{name}: expected a table with {', '.join(POINT_KEYS)} and 'errors'")
+        for key in POINT_KEYS:
+            v = p.get(key)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{name}: {key} must be a finite number > 0, got {v!r}")
+        if not isinstance(p.get("errors"), dict):
+            raise ValueError(f"{name}: expected an 'errors' table {{model: {{max_depth, restitution}}}}")
+    return table
+
+
+def load_table(path: str | os.PathLike | None = None) -> dict | None:
+    """The table (JSON, checked by `check_table`), or None if the file does not exist."""
+    p = table_path(path)
+    if not p.exists():
+        return None
+    try:
+        with open(p) as fh:
+            data = json.load(fh)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{p}: not valid JSON ({exc})") from None
+    return check_table(data, str(p))
+
+
+# --- the descriptors (Eq. R1) -------------------------------------------------------------------------------------
+
+def descriptors(case: CoatedPlateCase) -> np.ndarray:
+    """(ln V0/V_cr, ln E2/E1, ln R/2h1, ln h2/2h1) of the case (Eq. R1; V_cr of Eq. 61, h2 the half thickness)."""
+    v0 = case.require_velocity()
+    ratios = (v0 / critical_velocity_eq61(case), case.plate_youngs_modulus / case.film_youngs_modulus,
+              case.sphere_radius / case.film_thickness, case.h2 / case.film_thickness)
+    return np.log(np.array(ratios, float))
+
+
+def point_descriptors(point: dict) -> np.ndarray:
+    """The same four numbers of a table point (from its velocity_ratio, modulus_ratio, radius_ratio,
+    plate_ratio)."""
+    return np.log(np.array([float(point[k]) for k in POINT_KEYS], float))
+
+
+# --- the recommendation (Eqs. R2-R4) --------------------------------------------------------------------------------
+
+def _error(point: dict, model: str, quantity: str) -> float | None:
+    """|rel| of one model and quantity at a point, or None if the table has none (null, missing or NaN)."""
+    row = point["errors"].get(model)
+    v = row.get(quantity) if isinstance(row, dict) else None
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        return None
+    return abs(float(v))
+
+
+def _num(x: float) -> str:
+    return f"{x:.3g}"
+
+
+def _span(values) -> str:
+    """'a' or 'a to b' of some ratios (3 significant digits)."""
+    lo, hi = _num(min(values)), _num(max(values))
+    return lo if lo == hi else f"{lo} to {hi}"
+
+
+def _check_k(k) -> int:
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
+        raise ValueError(f"k (the number of nearest validated points) must be an integer >= 1 (at most the "
+                         f"table's number of points are used), got {k!r}")
+    return int(k)
+
+
+def recommend(case: CoatedPlateCase, table: dict | None = None, k: int = 3) -> dict | None:
+    """The recommended model for `case` and why (Eqs. R2-R4), or None when there is no table (`table` None and no
+    file at `table_path()`).
+
+    k: the number of nearest validated points (>= 1; a table with fewer points uses all of them).
+    Returns dict(model = 'deep' | 'shallow' | 'unified' (None if no model was compared at all k points),
+    errors = {model: worst |d_m error|}, restitution_errors = {model: worst |e error| or None}, over the k points,
+    for the eligible models; missing = {model: labels of the points without its comparison};
+    nearest = [dict(label, source, descriptors (Eq. R1), ratios {name: value}, distance)], nearest first;
+    distance = the largest of the k distances; extrapolated (a descriptor beyond the table's range by more than
+    ln 1.25) and outside = [descriptor names]; regime (V0 against V_cr); reason (one sentence with the numbers);
+    provenance = the table's code revision).
+    """
+    k = _check_k(k)
+    if table is None:
+        table = load_table()
+        if table is None:
+            return None
+    else:
+        check_table(table)
+    points = table["points"]
+    x = descriptors(case)
+    xp = np.array([point_descriptors(p) for p in points])
+    dist = np.sqrt(np.sum((xp - x) ** 2, axis=1))
+    k = min(k, len(points))
+    idx = [int(i) for i in np.argsort(dist, kind="stable")[:k]]
+    near = [points[i] for i in idx]
+    regime = "deep" if x[0] > 0.0 else "shallow"        # V0 > V_cr (Eq. 61), as analytic.model.predict
+
+    errors, restitution, missing = {}, {}, {}
+    for m in MODELS:
+        dm = [_error(p, m, "max_depth") for p in near]
+        if any(v is None for v in dm):
+            missing[m] = [str(p.get("label", "")) for p, v in zip(near, dm) if v is None]
+            continue
+        errors[m] = max(dm)
+        e = [_error(p, m, "restitution") for p in near]
+        restitution[m] = None if any(v is None for v in e) else max(e)
+
+    # Eq. (R4): the smallest worst error; ties prefer unified, then the regime's model
+    priority = {m: (0 if m == "unified" else 1 if m == regime else 2) for m in MODELS}
+    model = None
+    if errors:
+        best = min(errors.values())
+        model = min((m for m in errors if errors[m] <= best + TIE_TOLERANCE), key=lambda m: priority[m])
+
+    lo, hi = xp.min(axis=0), xp.max(axis=0)
+    outside = [j for j in range(len(x)) if x[j] < lo[j] - EXTRAPOLATION_MARGIN or x[j] > hi[j] + EXTRAPOLATION_MARGIN]
+
+    nearest = [dict(label=p.get("label"), source=p.get("source"), descriptors=xp[i].tolist(),
+                    ratios=dict(zip(DESCRIPTOR_NAMES, np.exp(xp[i]).tolist())), distance=float(dist[i]))
+               for i, p in zip(idx, near)]
+    where = ", ".join(f"{DESCRIPTOR_NAMES[j]} = {_span([float(np.exp(xp[i, j])) for i in idx])}"
+                      for j in REASON_ORDER)
+    at = "at the nearest validated point" if k == 1 else f"at the {k} nearest validated points"
+    if model is None:
+        reason = (f"no model was compared with the FEM {at} ({where}): "
+                  + "; ".join(f"{m} missing at {', '.join(labels)}" for m, labels in missing.items()))
+    else:
+        others = [f"{m} {100 * errors[m]:.1f} %" for m in MODELS if m in errors and m != model]
+        others += [f"{m} not compared at all {k}" for m in MODELS if m in missing]
+        reason = (f"{model}: worst |d_m error| {100 * errors[model]:.1f} % against the FEM {at} ({where})"
+                  + (f"; {', '.join(others)}" if others else ""))
+    if outside:
+        reason += ", extrapolated: " + ", ".join(
+            f"{DESCRIPTOR_NAMES[j]} = {_num(float(np.exp(x[j])))} outside the validated "
+            f"{_num(float(np.exp(lo[j])))} to {_num(float(np.exp(hi[j])))}" for j in outside)
+    provenance = table.get("provenance") if isinstance(table.get("provenance"), dict) else {}
+    return dict(model=model, errors=errors, restitution_errors=restitution, missing=missing, nearest=nearest,
+                distance=float(dist[idx[-1]]), extrapolated=bool(outside),
+                outside=[DESCRIPTOR_NAMES[j] for j in outside], regime=regime, k=k, reason=reason,
+                provenance=provenance.get("code_revision"))

@@ -1,0 +1,346 @@
+"""Issue 8: which impact model to trust where. The deep (Eq. 15), shallow (Eq. 10) and unified (Zener's Eq. 4 with
+the contact law U1, analytic.unified) models against the dynamic FEM over (V0, h2), on the Fig. 4 cases and along
+the lambda sweep; the table `coatimpact predict` recommends a model from (analytic.recommend).
+
+    python -m coatimpact.verification.studies.model_errors [--preset coarse|quick|default] [--workers N] [--promote]
+
+The map: the Fig. 12 material (E1 = 6 GPa, E2 = 72 GPa, 2h1 = 0.1 mm, R = 0.9 mm, Table A1 otherwise) on plates
+h2 = 0.15, 0.3, 0.6 and 1.2 mm, at five velocities per plate log-spaced from V_cr/20 to 20 V_cr (V_cr of Eq. 61 for
+that plate). The FEM settings are Fig. 12's (verification.studies.fig12.settings_for: mesh and time step follow the
+predicted contact, outer radius 1.25 r_R, first contact only), so the h2 = 0.3 mm row is every third point of the
+Fig. 12 sweep: the same keys, its stored runs are reused. Convergence: the thickest plate at the lowest speed (its
+contact is the smallest) at the three levels of the preset.
+
+The Fig. 4 cases and the lambda sweep: the runs of verification.studies.lambda_sweep (Table A2 rows and beyond, its
+settings = verify-fig4's; the Fig. 4 cases are its rows lambda = 0.1, 0.3, 0.6, 1.2), reused from its folder.
+
+Errors: (model - FEM)/FEM of d_m (the depth of Zener's Eq. 4, sphere minus plate-midplane deflection: the FEM's
+max_depth_plate) and of e. The models are each solved numerically (deep, shallow: analytic.model; unified:
+analytic.unified.solve_unified with the committed law, small strain + paraboloid gap like the FEM).
+
+Writes report.md, model_map.png (the error map), lambda_errors.png (the Fig. 4 cases and the lambda sweep) and
+model_errors.json, the table analytic.recommend reads. `--promote` copies it to the package data
+(analytic/data/model_errors.json), only from a default-preset run with every FEM run complete.
+"""
+from __future__ import annotations
+
+import json
+import shutil
+import sys
+from pathlib import Path
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from coatimpact.analytic.case import table_a1_case  # noqa: E402
+from coatimpact.analytic.critical import critical_velocity_eq61  # noqa: E402
+from coatimpact.analytic.plate import dissipation_factor  # noqa: E402
+from coatimpact.analytic.unified import DEFAULT_LAW, law_path, load_law, solve_unified  # noqa: E402
+from coatimpact.verification.studies import fig12, lambda_sweep  # noqa: E402
+from coatimpact.verification.studies.common import (Summary, convergence_rows, md_table, out_folder, parse,  # noqa: E402
+                                                    parser, pct, preset_levels, quiet_predict, run_points, save,
+                                                    settings_text, verdict, wrap)
+from coatimpact.verification.sweep import SweepPoint  # noqa: E402
+
+NAME = "model_errors"
+MODELS = ("deep", "shallow", "unified")
+#: Plate half thicknesses h2 [m] of the map (default/quick presets; coarse: two of them).
+PLATES = {"default": (0.15e-3, 0.3e-3, 0.6e-3, 1.2e-3), "quick": (0.15e-3, 0.3e-3, 0.6e-3, 1.2e-3),
+          "coarse": (0.3e-3, 0.6e-3)}
+#: The issue's target for the unified model (|d_m error| <= 3 %), and "the deep and the shallow each exceed 10 %".
+UNIFIED_TOL, OTHERS_EXCEED = 0.03, 0.10
+#: The Fig. 4 cases among the lambda sweep's rows (verification.fig4.FIG4_LAMBDAS).
+FIG4_LAMBDAS = (0.1, 0.3, 0.6, 1.2)
+PACKAGE_TABLE = Path(__file__).resolve().parents[2] / "analytic" / "data" / "model_errors.json"
+
+
+def map_case(h2: float, v0: float = 1.0):
+    return table_a1_case(h2, v0, film_youngs_modulus=fig12.FILM_MODULUS)
+
+
+def map_velocities(h2: float, preset: str) -> np.ndarray:
+    """Every third of Fig. 12's 13 velocities (V_cr/20 ... 20 V_cr) for this plate's V_cr; coarse: V_cr/5, 5 V_cr
+    (two of Fig. 12's coarse ones). The same expressions as fig12.velocities, so h2 = 0.3 mm gives its floats."""
+    vcr = critical_velocity_eq61(map_case(h2))
+    if preset == "coarse":
+        return (vcr * np.array(fig12.COARSE_FACTORS))[[1, 2]]
+    return np.geomspace(vcr / fig12.SPAN, fig12.SPAN * vcr, fig12.POINTS)[::3]
+
+
+def model_values(case, law) -> dict:
+    """d_m [m] and e of the three models for `case` (None for a model whose ODE fails)."""
+    p = quiet_predict(case)
+    out = {m: dict(max_depth=p[m]["max_depth_ode"], restitution=p[m]["restitution_ode"]) for m in ("deep", "shallow")}
+    try:
+        u = solve_unified(case, law=law)
+        out["unified"] = dict(max_depth=u.max_depth_si, restitution=u.restitution)
+    except (RuntimeError, ValueError) as exc:
+        out["unified"] = None
+        print(f"[{NAME}] unified model failed for {case}: {exc}")
+    out["regime"] = p["regime"]
+    return out
+
+
+def table_point(source: str, label: str, case, run: dict, law) -> dict:
+    """One validated point in the schema of analytic.recommend: descriptors, the FEM values and each model's error."""
+    s = run["scalars"]
+    fem = dict(max_depth=float(s["max_depth_plate"]), restitution=float(s["restitution"]))
+    vals = model_values(case, law)
+    errors = {m: (None if vals[m] is None else {k: float(vals[m][k] / fem[k] - 1) for k in fem}) for m in MODELS}
+    return dict(source=source, label=label, modulus_ratio=case.plate_youngs_modulus / case.film_youngs_modulus,
+                radius_ratio=case.sphere_radius / case.film_thickness, plate_ratio=case.h2 / case.film_thickness,
+                velocity_ratio=case.impact_velocity / critical_velocity_eq61(case), nu1=case.film_poisson_ratio,
+                lam=float(dissipation_factor(case)), regime=vals["regime"], impact_velocity=case.impact_velocity,
+                plate_half_thickness=case.h2, fem=fem, models={m: vals[m] for m in MODELS}, errors=errors,
+                recontact=bool(s.get("recontact")))
+
+
+def law_name(law_file: str | None) -> str:
+    p = law_path(law_file)
+    return "analytic/data/unified_law.json (committed)" if p.resolve() == DEFAULT_LAW.resolve() else str(p)
+
+
+def compute(preset: str, out: Path, workers: int, law_file: str | None = None) -> dict:
+    levels, main = preset_levels(preset)
+    law = load_law(law_file)
+    if law is None:
+        raise FileNotFoundError(f"no unified law at {law_path(law_file)} (run `make unified` and promote it)")
+    plates = PLATES[preset]
+    points, grid = [], {}
+    for h2 in plates:
+        for v in map_velocities(h2, preset):
+            case = map_case(h2, float(v))
+            label = f"h2={h2 * 1e3:g}mm V0={v:.5g} {main[0]}h0/{main[1]}"
+            grid[(h2, float(v))] = label
+            points.append(SweepPoint(case, fig12.settings_for(case, *main), label))
+    # convergence: the thickest plate at the lowest speed (the smallest contact of the map)
+    h2c = plates[-1]
+    vc = float(map_velocities(h2c, preset)[0])
+    conv_labels = []
+    for m, n in levels:
+        conv_labels.append(f"h2={h2c * 1e3:g}mm V0={vc:.5g} {m}h0/{n}")
+        if (m, n) != tuple(main):
+            points.append(SweepPoint(map_case(h2c, vc), fig12.settings_for(map_case(h2c, vc), m, n), conv_labels[-1]))
+    root = out.parent
+    runs = run_points(points, out / "runs", workers, seeds=[out_folder("fig12", preset, root) / "runs"])
+    table = []
+    for (h2, v), label in grid.items():
+        r = runs[label]
+        if r is not None:
+            table.append(table_point("map" if abs(h2 - 0.3e-3) > 1e-12 else "fig12", label, map_case(h2, v), r, law))
+    # the lambda sweep (its runs; the Fig. 4 cases among them)
+    lam_out = out_folder("lambda_sweep", preset, root)
+    ld = lambda_sweep.compute(preset, lam_out, workers, seeds=[out_folder("fig4", preset, root) / "runs",
+                                                               out_folder("fig8a", preset, root) / "runs"])
+    lam_rows = []
+    for row in ld["rows"]:
+        if row["run"] is None:
+            continue
+        p = table_point("lambda_sweep", f"lambda={row['printed']}", row["case"], row["run"], law)
+        p["printed_lambda"] = row["printed"]
+        p["fig4"] = row["printed"] in FIG4_LAMBDAS
+        lam_rows.append(p)
+    failures = list(runs.failures) + list(ld["runs"].failures)
+    return dict(points=points, runs=runs, table=table, lam_rows=lam_rows, lam=ld, plates=plates, levels=levels,
+                main=main, conv_labels=conv_labels, failures=failures, law=law, law_file=law_name(law_file),
+                expected=len(grid))
+
+
+# --- figures --------------------------------------------------------------------------------------------------
+
+def plot_map(d: dict, out: Path, caption: str) -> str:
+    """Three panels (deep, shallow, unified): the signed d_m error (%) at each (V0/V_cr, h2) cell, coloured by its
+    magnitude."""
+    pts = d["table"]
+    plates = sorted({p["plate_half_thickness"] for p in pts})
+    cols = sorted({round(np.log10(p["velocity_ratio"]), 6) for p in pts})
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), sharey=True)
+    vmax = 30.0
+    for ax, m in zip(axes, MODELS):
+        Z = np.full((len(plates), len(cols)), np.nan)
+        for p in pts:
+            e = p["errors"][m]
+            if e is not None:
+                Z[plates.index(p["plate_half_thickness"]), cols.index(round(np.log10(p["velocity_ratio"]), 6))] = \
+                    100 * e["max_depth"]
+        im = ax.imshow(np.abs(Z), origin="lower", cmap="viridis_r", vmin=0, vmax=vmax, aspect="auto")
+        for i in range(len(plates)):
+            for j in range(len(cols)):
+                if np.isfinite(Z[i, j]):
+                    ax.text(j, i, f"{Z[i, j]:+.1f}", ha="center", va="center", fontsize=8,
+                            color="w" if abs(Z[i, j]) > 0.6 * vmax else "k")
+        worst = np.nanmax(np.abs(Z)) if np.isfinite(Z).any() else float("nan")
+        ax.set(xticks=range(len(cols)), xticklabels=[f"{10 ** c:.3g}" for c in cols], xlabel="V0 / V_cr (Eq. 61)",
+               title=f"{m}: d_m error [%] (max |.| {worst:.1f} %)")
+        ax.set_yticks(range(len(plates)))
+        ax.set_yticklabels([f"{h * 1e3:g}" for h in plates])
+    axes[0].set_ylabel("h2 [mm]")
+    fig.colorbar(im, ax=axes, shrink=0.85, label="|model/FEM - 1| [%] (capped at 30)")
+    fig.suptitle(wrap(caption, 170), fontsize=7)
+    fig.savefig(out / "model_map.png", dpi=130, bbox_inches="tight")
+    plt.close(fig)
+    return "model_map.png"
+
+
+def plot_lambda(d: dict, out: Path, caption: str) -> str:
+    rows = sorted(d["lam_rows"], key=lambda p: p["lam"])
+    fig, ax = plt.subplots(1, 2, figsize=(12, 4.2))
+    for k, (q, name) in enumerate((("max_depth", "d_m"), ("restitution", "e"))):
+        for m, st in zip(MODELS, ("bo-", "gs--", "r^-")):
+            xs = [p["lam"] for p in rows if p["errors"][m] is not None]
+            ax[k].plot(xs, [100 * p["errors"][m][q] for p in rows if p["errors"][m] is not None], st, ms=4, label=m)
+        f4 = [p for p in rows if p.get("fig4")]
+        ax[k].plot([p["lam"] for p in f4], [100 * p["errors"]["unified"][q] for p in f4 if p["errors"]["unified"]],
+                   "ko", mfc="none", ms=9, label="Fig. 4 cases (unified)")
+        ax[k].axhline(0, color="0.5", lw=0.6)
+        ax[k].set(xlabel="lambda (Eq. 19)", ylabel=f"({name} model - FEM)/FEM [%]", title=f"{name} error along the lambda sweep")
+        ax[k].legend(fontsize=7)
+    return save(fig, out, "lambda_errors", wrap(caption, 170))
+
+
+# --- report ---------------------------------------------------------------------------------------------------
+
+def worst(points, model, q="max_depth"):
+    vals = [abs(p["errors"][model][q]) for p in points if p["errors"][model] is not None]
+    return max(vals) if vals else float("nan")
+
+
+def best_counts(points) -> dict:
+    out = {m: 0 for m in MODELS}
+    for p in points:
+        errs = {m: abs(p["errors"][m]["max_depth"]) for m in MODELS if p["errors"][m] is not None}
+        if errs:
+            out[min(errs, key=errs.get)] += 1
+    return out
+
+
+def report(d: dict, summary: Summary, map_caption: str, lam_caption: str) -> list[str]:
+    pts, lam = d["table"], d["lam_rows"]
+    complete_map = len(pts) == d["expected"]
+    complete_lam = len(lam) == len(d["lam"]["rows"])
+    wd, ws, wu = (worst(pts, m) for m in ("deep", "shallow", "unified"))
+    summary.claim("The unified model is within 3 % of the FEM d_m over the (V0, h2) map, while the deep and the shallow "
+                  "model each exceed 10 % somewhere on it", "issue 8 (beyond the paper)", "target",
+                  f"max |d_m error| over {len(pts)} FEM points: unified {100 * wu:.2f} %, deep {100 * wd:.2f} %, "
+                  f"shallow {100 * ws:.2f} %",
+                  verdict((wu <= UNIFIED_TOL and wd > OTHERS_EXCEED and ws > OTHERS_EXCEED) if complete_map and pts
+                          else None))
+    f4 = [p for p in lam if p.get("fig4")]
+    summary.claim("The unified model on the Fig. 4 cases (lambda = 0.1, 0.3, 0.6, 1.2): d_m within 3 % of the FEM",
+                  "issue 8; Fig. 4", "target (issue 8's 3 %)",
+                  "d_m errors: " + ", ".join(f"{pct(p['errors']['unified']['max_depth'], 2)} (lambda = {p['printed_lambda']})"
+                                             for p in f4 if p["errors"]["unified"]) +
+                  f"; deep {100 * worst(f4, 'deep'):.2f} % at most", verdict(
+                      worst(f4, "unified") <= UNIFIED_TOL if len(f4) == len(FIG4_LAMBDAS) else None))
+    summary.claim("The unified model along the lambda sweep: d_m within 3 % of the FEM", "issue 8; Figs. 7, 10",
+                  "target (issue 8's 3 %)",
+                  f"max |d_m error| over {len(lam)} lambdas: unified {100 * worst(lam, 'unified'):.2f} %, deep "
+                  f"{100 * worst(lam, 'deep'):.2f} %; max |e error|: unified {100 * worst(lam, 'unified', 'restitution'):.2f} "
+                  f"%, deep {100 * worst(lam, 'deep', 'restitution'):.2f} %",
+                  verdict(worst(lam, "unified") <= UNIFIED_TOL if complete_lam and lam else None))
+    counts, lam_counts = best_counts(pts), best_counts(lam)
+    summary.statements.append("Best model per FEM point (smallest |d_m error|): map " + ", ".join(
+        f"{m} {counts[m]}" for m in MODELS) + f" of {len(pts)}; lambda sweep " + ", ".join(
+        f"{m} {lam_counts[m]}" for m in MODELS) + f" of {len(lam)}.")
+    summary.data.update(unified_max_error_map=wu, deep_max_error_map=wd, shallow_max_error_map=ws,
+                        unified_max_error_lambda=worst(lam, "unified"), best_counts_map=counts)
+
+    def row(p, extra=()):
+        return (*extra, f"{p['velocity_ratio']:.3g}", f"{p['impact_velocity']:.4g}", f"{p['lam']:.3g}", p["regime"],
+                f"{p['fem']['max_depth'] * 1e6:.4f}", *(pct(p["errors"][m]["max_depth"], 2) if p["errors"][m] else "n/a"
+                                                        for m in MODELS),
+                f"{p['fem']['restitution']:.4f}", *(pct(p["errors"][m]["restitution"], 2) if p["errors"][m] else "n/a"
+                                                    for m in MODELS))
+    head = ["V0/V_cr", "V0 [m/s]", "lambda (Eq. 19)", "regime", "FEM d_m [um]", "deep d_m", "shallow d_m", "unified d_m",
+            "FEM e", "deep e", "shallow e", "unified e"]
+    map_rows = [row(p, (f"{p['plate_half_thickness'] * 1e3:g}",)) for p in
+                sorted(pts, key=lambda p: (p["plate_half_thickness"], p["velocity_ratio"]))]
+    lam_rows = [row(p, (f"{p['printed_lambda']:g}" + (" (Fig. 4)" if p.get("fig4") else ""),)) for p in
+                sorted(lam, key=lambda p: p["lam"])]
+    conv = [d["runs"][label] for label in d["conv_labels"]]
+    conv_rows, _ = convergence_rows(d["conv_labels"][-1].rsplit(" ", 1)[0], conv, (
+        ("max_depth_plate", "d_m [m]"), ("restitution", "e"), ("contact_duration", "t_t [s]")), d["levels"])
+    law_prov = d["law"].get("provenance", {})
+    return [f"# Issue 8: the three impact models against the FEM over (V0, h2), the Fig. 4 cases and the lambda sweep "
+            f"-- {summary.preset} preset", "",
+            "## Claims", ""] + summary.claim_lines() + ["", summary.statements[-1], "",
+            "## The map (Fig. 12 material, four plates)", "", map_caption, "",
+            "Errors are (model - FEM)/FEM; models solved numerically: deep = Eq. (15), shallow = Eq. (10), unified = "
+            f"Eq. (4) with the law of `{d['law_file']}` (code revision {law_prov.get('code_revision', 'unknown')}).", "",
+            md_table(map_rows, ["h2 [mm]", *head]), "",
+            "## The lambda sweep and the Fig. 4 cases", "", lam_caption, "",
+            md_table(lam_rows, ["lambda (Table A2)", *head]), "",
+            "## Convergence (thickest plate, lowest speed: the smallest contact of the map)", "",
+            md_table(conv_rows, ["case", "quantity", *(f"{m:g} h0, t_t/{n}" for m, n in d["levels"]), "last change",
+                                 "observed order", "Richardson"]), "",
+            "## The table for `coatimpact predict`", "",
+            f"`model_errors.json` ({len(pts) + len(lam)} points): descriptors (V0/V_cr, E2/E1, R/2h1, h2/2h1), the FEM "
+            "d_m and e and each model's error; `predict` recommends the model with the smallest worst |d_m error| at the "
+            "3 nearest points (analytic.recommend). Promoted to the package data with `--promote` (default preset, "
+            "complete runs only).", "",
+            "## Re-contact", "", d["runs"].recontact(), "", d["runs"].provenance(), ""]
+
+
+def write_table(d: dict, out: Path, preset: str, settings: str) -> Path:
+    from coatimpact.verification.store import provenance
+    prov = provenance()
+    data = dict(description="Issue 8: d_m and e of the deep (Eq. 15), shallow (Eq. 10) and unified (Eq. 4 + U1) impact "
+                            "models against the dynamic FEM (small strain, paraboloid gap, nodal penalty): the (V0, h2) "
+                            "map of the Fig. 12 material and the lambda sweep (Table A2 cases). errors: model/FEM - 1.",
+                provenance=dict(code_revision=prov["code_revision"], date=prov["date"], preset=preset,
+                                command=f"python -m coatimpact.verification.studies.{NAME} --preset {preset}",
+                                fem_settings=settings, law_file=d["law_file"],
+                                law_revision=d["law"].get("provenance", {}).get("code_revision"),
+                                versions={k: prov[k] for k in prov if k.startswith("version_")}),
+                points=[{k: v for k, v in p.items()} for p in d["table"] + d["lam_rows"]])
+    path = out / "model_errors.json"
+    path.write_text(json.dumps(data, indent=1, default=float) + "\n")
+    return path
+
+
+def main(argv=None) -> int:
+    ap = parser(__doc__, NAME)
+    ap.add_argument("--law", default=None, help="unified law file (default: the committed analytic/data/unified_law.json)")
+    ap.add_argument("--promote", action="store_true", help="copy model_errors.json to the package data "
+                                                           "(default preset, every run complete)")
+    args = parse(ap, argv, NAME)
+    summary = Summary(NAME, "Issue 8: where each impact model holds", f"python -m coatimpact.verification.studies.{NAME}",
+                      args.preset, args.out)
+    d = compute(args.preset, args.out, args.workers, args.law)
+    summary.failures = d["failures"]
+    s0 = d["points"][0]
+    settings = settings_text(s0.settings, s0.case)
+    hs = [p.settings.contact_size for p in d["points"]]
+    map_caption = (f"(V0, h2) map: E1 = 6 GPa, E2 = 72 GPa, 2h1 = 0.1 mm, R = 0.9 mm, h2 = "
+                   + ", ".join(f"{h * 1e3:g}" for h in d["plates"]) + " mm, V0/V_cr from 1/20 to 20. FEM "
+                   f"(fig12.settings_for): h = {min(hs) * 1e3:.4f} to {max(hs) * 1e3:.4f} mm (min(2h1/10, a_m/12) x "
+                   f"{d['main'][0]:g}), dt = t_t/{d['main'][1]}, penalty {s0.settings.penalty_factor:g} E1'/h, outer radius "
+                   f"{fig12.OUTER_FACTOR} r_R; convergence at h2 = {d['plates'][-1] * 1e3:g} mm, lowest V0, levels "
+                   + ", ".join(f"{m:g} h0 / t_t/{n}" for m, n in d["levels"]) + " (report.md)")
+    ls = d["lam"]["points"][0].settings
+    lam_caption = (f"lambda sweep (verification.studies.lambda_sweep, {len(d['lam_rows'])} cases): Table A2 rows and "
+                   f"h2 = 0.22 mm beyond it; FEM h = {ls.contact_size * 1e3:g} mm, dt = t_t/{ls.steps_per_contact}, "
+                   f"penalty {ls.penalty_factor:g} E1'/h (its report has the convergence at lambda = "
+                   f"{lambda_sweep.CONVERGENCE_LAMBDA}); models as in the map")
+    if d["table"]:
+        summary.figure(plot_map(d, args.out, "d_m error of the three impact models against the FEM. " + map_caption),
+                       "Error map of the deep, shallow and unified impact models over (V0/V_cr, h2). " + map_caption)
+    if d["lam_rows"]:
+        summary.figure(plot_lambda(d, args.out, "d_m and e errors along the lambda sweep. " + lam_caption),
+                       "d_m and e errors of the three models along the lambda sweep, Fig. 4 cases circled. " + lam_caption)
+    summary.settings = settings
+    lines = report(d, summary, map_caption, lam_caption)
+    path = write_table(d, args.out, args.preset, settings)
+    if args.promote:
+        if args.preset != "default" or d["failures"] or len(d["table"]) != d["expected"]:
+            print(f"{NAME}: not promoted (needs the default preset and every run complete)", file=sys.stderr)
+            return 1
+        shutil.copyfile(path, PACKAGE_TABLE)
+        print(f"{NAME}: promoted {path} -> {PACKAGE_TABLE}")
+    return summary.write(lines)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
