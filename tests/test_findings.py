@@ -61,7 +61,7 @@ def test_every_study_is_a_findings_source_at_its_default_folder():
     from coatimpact.verification.studies.common import out_folder
     folders = [f for f, _ in SOURCES]
     assert folders[:3] == ["analytic", "calibration", "fig4"]
-    assert folders[3:] == list(STUDIES)
+    assert folders[3:-1] == list(STUDIES) and folders[-1] == "unified"   # issue 8's report (make unified)
     for name in STUDIES:
         assert out_folder(name, "default", "results") == Path("results") / name
 

@@ -19,7 +19,8 @@ START, END = "<!-- findings:start -->", "<!-- findings:end -->"
 #: (verification.studies, Figs. 6, 8a, 11, 12, 13, the lambda sweep, Conclusion (2)) are shown from their
 #: default-preset folders results/<name> (`make reproduce` writes them; verification.studies.common.out_folder).
 SOURCES = (("analytic", "make figures-analytic"), ("calibration", "make calibrate-gamma"),
-           ("fig4", "make verify-fig4")) + tuple((name, "make reproduce") for name in STUDIES)
+           ("fig4", "make verify-fig4")) + tuple((name, "make reproduce") for name in STUDIES) + (
+    ("unified", "make unified"),)
 
 
 def write_findings(out: str | Path, job: str, command: str, statements: list[str], preset: str | None = None) -> Path:

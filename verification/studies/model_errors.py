@@ -156,7 +156,7 @@ def plot_map(d: dict, out: Path, caption: str) -> str:
     pts = d["table"]
     plates = sorted({p["plate_half_thickness"] for p in pts})
     cols = sorted({round(np.log10(p["velocity_ratio"]), 6) for p in pts})
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), sharey=True)
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), sharey=True)
     vmax = 30.0
     for ax, m in zip(axes, MODELS):
         Z = np.full((len(plates), len(cols)), np.nan)
@@ -172,13 +172,13 @@ def plot_map(d: dict, out: Path, caption: str) -> str:
                     ax.text(j, i, f"{Z[i, j]:+.1f}", ha="center", va="center", fontsize=8,
                             color="w" if abs(Z[i, j]) > 0.6 * vmax else "k")
         worst = np.nanmax(np.abs(Z)) if np.isfinite(Z).any() else float("nan")
-        ax.set(xticks=range(len(cols)), xticklabels=[f"{10 ** c:.3g}" for c in cols], xlabel="V0 / V_cr (Eq. 61)",
-               title=f"{m}: d_m error [%] (max |.| {worst:.1f} %)")
+        ax.set(xticks=range(len(cols)), xticklabels=[f"{10 ** c:.3g}" for c in cols], xlabel="V0 / V_cr (Eq. 61)")
+        ax.set_title(f"{m}: d_m error [%], max |.| {worst:.1f} %", fontsize=9)
         ax.set_yticks(range(len(plates)))
         ax.set_yticklabels([f"{h * 1e3:g}" for h in plates])
     axes[0].set_ylabel("h2 [mm]")
     fig.colorbar(im, ax=axes, shrink=0.85, label="|model/FEM - 1| [%] (capped at 30)")
-    fig.suptitle(wrap(caption, 170), fontsize=7)
+    fig.suptitle(wrap(caption, 190), fontsize=7, y=1.06)
     fig.savefig(out / "model_map.png", dpi=130, bbox_inches="tight")
     plt.close(fig)
     return "model_map.png"
