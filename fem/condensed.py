@@ -114,12 +114,8 @@ def contact_newton(yC, S, contact, c: float, w, s: float, tol: float, max_newton
     phi = merit(w, s, ev, yC, c, sphere, S_inverse)
     merits = []
     for its in range(max_newton + 1):
-        g = w - yC + c * (S @ ev.f)
-        back = contact.evaluate(w - g, s, tangent=False)
-        norm = c * np.linalg.norm(back.f - ev.f)
+        g, norm = acceptance_residual(w, s, ev, yC, S, contact, c, sphere)
         q = sphere.residual(s, ev.F) if sphere is not None else 0.0
-        if sphere is not None:
-            norm = math.hypot(norm, sphere.residual(s, back.F))
         history.append(norm)
         if norm <= tol:
             return ContactSolution(w, s, ev, its, norm)
@@ -157,7 +153,7 @@ def contact_newton(yC, S, contact, c: float, w, s: float, tol: float, max_newton
             if S_inverse is None or phi_t - phi <= ARMIJO * tau * slope + 1e-13 * abs(phi) or tau < 1e-8:
                 break
             if (tau == 1.0 and abs(phi_t - phi) <= PHI_ROUNDOFF * abs(phi)
-                    and trial_residual(w_t, s_t, ev_t, yC, S, contact, c, sphere) <= 0.5 * norm):
+                    and acceptance_residual(w_t, s_t, ev_t, yC, S, contact, c, sphere)[1] <= 0.5 * norm):
                 # near the solution Phi's decrease is below its round-off and the test above rejects a converging
                 # Newton step (the halved updates then stall, issue 10: the first contact of the lambda = 0.3
                 # neo-Hookean impact): the full step is taken when it halves the acceptance residual itself
@@ -169,12 +165,14 @@ def contact_newton(yC, S, contact, c: float, w, s: float, tol: float, max_newton
                            f"{np.linalg.norm(delta[:n]):.3e} m, |ds| = {abs(delta[n]):.3e} m)", history[-1], max_newton)
 
 
-def trial_residual(w, s, ev, yC, S, contact, c, sphere) -> float:
-    """The acceptance residual of `solve_contact` (the back-substituted state's, [N]) at the trial (w, s)."""
+def acceptance_residual(w, s, ev, yC, S, contact, c, sphere) -> tuple[np.ndarray, float]:
+    """(g, ||R||) at (w, s) with the contact's evaluation ev there: g = w - yC + c S f(w) and the residual of the
+    back-substituted state [N] that `contact_newton` accepts on (its force part c |f(w - g) - f(w)|, and the
+    sphere's equation at the force of w - g)."""
     g = w - yC + c * (S @ ev.f)
     back = contact.evaluate(w - g, s, tangent=False)
     norm = c * np.linalg.norm(back.f - ev.f)
-    return math.hypot(norm, sphere.residual(s, back.F)) if sphere is not None else norm
+    return g, (math.hypot(norm, sphere.residual(s, back.F)) if sphere is not None else norm)
 
 
 def newton_direction(ev, S, c, g, q, sphere) -> np.ndarray:
