@@ -616,9 +616,11 @@ def main(argv=None) -> int:
                                   "deep (fit, Eq. 23) error", "FEM a/h"]), "",
               f"Verdict: {vtext} -> **{verdict(vok)}**.", "",
               "Where the remaining error comes from: the law is the static F(delta) of a plate 3 a_max thick with its "
-              "bottom fixed (the calibration's convention, Appendix A1; at this case 0.805 mm), while the impact FEM's "
+              f"bottom fixed (the calibration's convention, Appendix A1; at this case "
+              f"{static_case(12.0, 9.0).plate_thickness * 1e3:.3g} mm), while the impact FEM's "
               "depth is the sphere displacement minus the plate-midplane deflection (Zener's Eq. 4). Static FEM at the "
-              "Fig. 12 case with the Fig. 12 plate (0.6 mm) and with its upper half (0.3 mm), bottom fixed, against the "
+              f"Fig. 12 case with the Fig. 12 plate ({PLATE_VARIANTS[0] * 1e3:g} mm) and with its upper half "
+              f"({PLATE_VARIANTS[1] * 1e3:g} mm), bottom fixed, against the "
               "calibration's plate at the same depths (small strain, the fit's mesh):", "",
               md_table(pl_rows, ["plate [mm]", "calibration plate [mm]", "delta/2h1", "F / F(calibration plate) - 1"]), "",
               "Convergence of the FEM (lowest speed):", "",

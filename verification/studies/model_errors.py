@@ -313,8 +313,11 @@ def main(argv=None) -> int:
     s0 = d["points"][0]
     settings = settings_text(s0.settings, s0.case)
     hs = [p.settings.contact_size for p in d["points"]]
-    map_caption = (f"(V0, h2) map: E1 = 6 GPa, E2 = 72 GPa, 2h1 = 0.1 mm, R = 0.9 mm, h2 = "
-                   + ", ".join(f"{h * 1e3:g}" for h in d["plates"]) + " mm, V0/V_cr from 1/20 to 20. FEM "
+    c0 = map_case(d["plates"][0])
+    vr = sorted(p["velocity_ratio"] for p in d["table"]) or [float("nan")]
+    map_caption = (f"(V0, h2) map: E1 = {c0.film_youngs_modulus / 1e9:g} GPa, E2 = {c0.plate_youngs_modulus / 1e9:g} GPa, "
+                   f"2h1 = {c0.film_thickness * 1e3:g} mm, R = {c0.sphere_radius * 1e3:g} mm, h2 = "
+                   + ", ".join(f"{h * 1e3:g}" for h in d["plates"]) + f" mm, V0/V_cr from {vr[0]:.3g} to {vr[-1]:.3g}. FEM "
                    f"(fig12.settings_for): h = {min(hs) * 1e3:.4f} to {max(hs) * 1e3:.4f} mm (min(2h1/10, a_m/12) x "
                    f"{d['main'][0]:g}), dt = t_t/{d['main'][1]}, penalty {s0.settings.penalty_factor:g} E1'/h, outer radius "
                    f"{fig12.OUTER_FACTOR} r_R; convergence at h2 = {d['plates'][-1] * 1e3:g} mm, lowest V0, levels "
