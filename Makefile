@@ -14,31 +14,51 @@ PYTHON ?= $(shell for p in python3.13 python3.12 python3 /root/.pyenv/versions/3
 
 QUICK ?= 0
 
-.PHONY: help venv test test-full figures-analytic calibrate-gamma verify-fig4 reproduce unified crosscheck-calculix readme-findings bench clean
+.PHONY: help venv lock test test-full figures-analytic calibrate-gamma verify-fig4 reproduce unified crosscheck-calculix readme-findings bench clean
 
 help:
-	@echo "make test              analytic suite + coarse FEM checks (what CI runs)"
+	@echo "make test              analytic suite + coarse FEM checks (what CI runs), in a random order (seed printed)"
+	@echo "make lock              re-resolve the dependencies and rewrite requirements.lock (the venv installs from it)"
 	@echo "make test-full         full-resolution FEM verification checks"
 	@echo "make figures-analytic  analytic figures, data and claim tables -> results/analytic/"
 	@echo "make calibrate-gamma   static FEM sweep, gamma refit, Fig. 2 / A3, report (QUICK=1: coarse; PROMOTE=1: commit the new coefficients to analytic/data)"
 	@echo "make verify-fig4       Fig. 4 cases: HAM, ODE, FEM, report (QUICK=1: coarse; KINEMATICS=neo-hookean GAP=sphere: finite strain)"
-	@echo "make reproduce         every job + the issue-9 studies -> results/index.md, index.html (QUICK=1: quick presets)"
-	@echo "make unified           issue 8: one contact law (static FEM fit) and the unified impact model vs the Fig. 12 FEM -> results/unified/ (QUICK=1: coarse)"
+	@echo "make reproduce         every job + the paper's studies -> results/index.md, index.html (QUICK=1: quick presets)"
+	@echo "make unified           one contact law (static FEM fit) and the unified impact model vs the Fig. 12 FEM -> results/unified/ (QUICK=1: coarse)"
 	@echo "make crosscheck-calculix static F(delta) in CalculiX vs dolfinx (same mesh), Hertz check -> results/crosscheck_calculix (installs calculix-ccx if missing)"
-	@echo "make readme-findings   rewrite README's 'What we found' from results/*/findings.json"
+	@echo "make readme-findings   rewrite README's 'What we found' from results/*/findings.json (ONLY='analytic fig4': just those blocks)"
 	@echo "make bench             speed tables (bench/)"
 
 venv: $(STAMP)
 
-$(STAMP): pyproject.toml
+# The venv installs exactly the locked set (requirements.lock: every package, transitive ones, pip and setuptools
+# included), so a clone next year gets today's versions; `make lock` regenerates it, tests/test_install.py checks
+# the venv against it.
+LOCK := requirements.lock
+
+$(STAMP): pyproject.toml $(LOCK)
 	@test -n "$(PYTHON)" || { echo "error: no Python >= 3.12 found; set PYTHON=/path/to/python3.12"; exit 1; }
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[fem,test]'
+	$(PY) -m pip install --quiet -c $(LOCK) pip setuptools
+	$(PY) -m pip install --quiet -c $(LOCK) --no-build-isolation -e '.[fem,test]'
 	touch $@
 
+# Resolve pyproject.toml's dependencies afresh in a scratch venv and write every installed version to the lock.
+lock:
+	@test -n "$(PYTHON)" || { echo "error: no Python >= 3.12 found; set PYTHON=/path/to/python3.12"; exit 1; }
+	rm -rf .lock-venv
+	$(PYTHON) -m venv .lock-venv
+	.lock-venv/bin/python -m pip install --quiet --upgrade pip setuptools
+	.lock-venv/bin/python -m pip install --quiet '.[fem,test]'
+	{ echo "# Every package of the project venv, pinned (make lock; Python $$(.lock-venv/bin/python -c 'import platform; print(platform.python_version())'), $$(date -u +%F))."; \
+	  .lock-venv/bin/python -m pip freeze --all --exclude-editable | grep -v -i '^coatimpact' | LC_ALL=C sort -f; } > $(LOCK)
+	rm -rf .lock-venv build
+	@echo "wrote $(LOCK) ($$(grep -vc '^#' $(LOCK)) packages)"
+
+# PYTEST_ARGS: e.g. "-p randomly --randomly-seed=N" (replay an order) or "-p no:randomly --reverse"
+PYTEST_ARGS ?=
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q $(PYTEST_ARGS)
 
 test-full: $(STAMP)
 	$(PY) -m pytest -q -m full
@@ -68,7 +88,7 @@ crosscheck-calculix: $(STAMP)
 	$(PY) -m coatimpact.verification.crosscheck_calculix --out results/crosscheck_calculix$(if $(filter 1,$(QUICK)),-quick --quick,)
 
 readme-findings: $(STAMP)
-	$(PY) -m coatimpact.verification.findings --results results --readme README.md
+	$(PY) -m coatimpact.verification.findings --results results --readme README.md $(if $(ONLY),--only $(ONLY),)
 	$(PY) bench/bench_jobs.py --readme README.md
 
 bench: $(STAMP)
@@ -80,5 +100,5 @@ bench: $(STAMP)
 	$(PY) bench/bench_jobs.py
 
 clean:
-	rm -rf $(VENV) results/analytic results/fig4* results/index.* results/table1.md results/logs results/fig6* results/fig8a* \
+	rm -rf $(VENV) .lock-venv results/analytic results/fig4* results/index.* results/table1.md results/logs results/fig6* results/fig8a* \
 	  results/lambda_sweep* results/fig11* results/fig12* results/conclusion2* results/fig13* results/crosscheck_calculix* build *.egg-info

@@ -1,8 +1,9 @@
 """`coatimpact predict`: the model's answer for one coated plate (SI units).
 
 Exit codes: 0 success (validity warnings printed on stderr as `warning: ...`), 2 bad input,
-an impossible prediction, or (with --strict) any validity warning: one line
-`coatimpact: error: ...` on stderr.
+an impossible prediction, a case no model of the paper applies to (the error names the quantity, its valid
+range and why: analytic.validity.check_applicable, check_lambda_limits), or (with --strict) any validity
+warning: one line `coatimpact: error: ...` on stderr.
 """
 from __future__ import annotations
 
@@ -111,8 +112,7 @@ def print_prediction(case, r):
     print(f"gamma source: {r['gamma_source']['text']}")
     print(f"critical depth delta_cr = {r['critical_depth']:.4e} m   critical velocity V_cr = {r['critical_velocity']:.4e} m/s")
     other = "shallow" if r["regime"] == "deep" else "deep"
-    sign = ">" if r["regime"] == "deep" else "<="
-    print(f"regime: {r['regime']} (V0 = {case.impact_velocity:g} m/s {sign} V_cr): the {r['regime']} column applies, "
+    print(f"regime: {r['regime']} ({r['regime_reason']}): the {r['regime']} column applies, "
           f"the {other} column (*) is outside its regime")
     heads = {"deep": "deep (Eq. 2)", "shallow": "shallow (Hertz)"}
     heads[other] += " *"
@@ -149,9 +149,12 @@ def error(message) -> None:
     print(f"coatimpact: error: {one_line(message)}", file=sys.stderr)
 
 
-def predict_from_args(args):
+def predict_from_args(args, failures: list | None = None):
     """(case, prediction), or (None, None) after printing the error for bad input, an impossible
-    prediction or (--strict) a validity warning. Warnings are printed one line each on stderr."""
+    prediction, a case no model applies to (analytic.validity.check_applicable, check_lambda_limits) or
+    (--strict) a validity warning. Warnings are printed one line each on stderr. `failures`, if given, receives
+    (case or None, the ValueError) of a failure (for `--json`)."""
+    case = None
     try:
         case = case_from_args(args)
         with warnings.catch_warnings(record=True) as caught:
@@ -159,6 +162,8 @@ def predict_from_args(args):
             r = predict(case, strict=getattr(args, "strict", False), model=getattr(args, "model", "auto"))
     except ValueError as exc:
         error(exc)
+        if failures is not None:
+            failures.append((case, exc))
         return None, None
     seen = set()
     for w in caught:

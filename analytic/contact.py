@@ -1,7 +1,7 @@
 """Contact laws of a rigid sphere on a coated plate (paper Section 2.1, Appendix A2).
 
 Hertz (shallow) F = k_H delta^(3/2), k_H = 4 E1' R^(1/2) / 3            (after Eq. 10)
-Conway (deep)   F_c = pi E1' R delta^2 / (2h1)                            (Eq. 1, ERRATA)
+Conway (deep)   F_c = pi E1' R delta^2 / (2h1)                            (Eq. 1, docs/ERRATA.md)
 Corrected       F = gamma pi E1' R delta^2 / (2h1), gamma = gamma1 gamma2 (Eqs. 2, 3)
 """
 from __future__ import annotations
@@ -44,7 +44,7 @@ def hertz_force(case: CoatedPlateCase, depth):
 
 
 def conway_force(case: CoatedPlateCase, depth):
-    """F_c = pi E1' R delta^2 / (2h1), Conway's thin-film law (Eq. 1, as corrected in ERRATA)."""
+    """F_c = pi E1' R delta^2 / (2h1), Conway's thin-film law (Eq. 1, as read in docs/ERRATA.md)."""
     d = np.maximum(np.asarray(depth, dtype=float), 0.0)
     return math.pi * case.film_effective_modulus * case.sphere_radius * d**2 / case.film_thickness
 
@@ -148,7 +148,7 @@ def load_coefficients(path: str | os.PathLike | None = None) -> dict | None:
 def gamma2(nu1, nu2, coefficients: dict | None = None, path=None, warn=True):
     """gamma2(nu1, nu2), Eq. (64).
 
-    g1..g10 are missing from the paper's text (ERRATA): they come from the
+    g1..g10 are missing from the paper's text (docs/ERRATA.md): they come from the
     coefficient file written by `make calibrate-gamma`. Without that file only
     nu1 = nu2 = 0.21 is defined (gamma2 = 1 by construction, Appendix A2); any
     other value raises unless the caller passes gamma explicitly.

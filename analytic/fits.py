@@ -82,7 +82,7 @@ def shallow_contact_duration(lam_star):
 
 
 def shallow_total_impulse(lam_star):
-    """I*_t / (m_s V0) = 1 + exp(-1.378 lam*) (Table 1, ERRATA)."""
+    """I*_t / (m_s V0) = 1 + exp(-1.378 lam*) (Table 1, docs/ERRATA.md)."""
     return 1.0 + np.exp(-1.378 * _lam(lam_star))
 
 

@@ -1,6 +1,8 @@
-"""The model's answer for one physical case, deep (Eq. 2 / Eq. 15), shallow (Hertz / Eq. 10) and unified (issue 8:
-Zener's Eq. 4 with one contact law from Hertz to Eq. 2, analytic.unified)."""
+"""The model's answer for one physical case, deep (Eq. 2 / Eq. 15), shallow (Hertz / Eq. 10) and unified
+(Zener's Eq. 4 with one contact law from Hertz to Eq. 2, analytic.unified)."""
 from __future__ import annotations
+
+import math
 
 from .case import CoatedPlateCase
 from .contact import contact_gamma, deep_stiffness, gamma_source, hertz_stiffness
@@ -10,8 +12,18 @@ from .fits import (contact_duration_eq36, max_depth_eq23, restitution_eq55, shal
 from .ode import DEEP, SHALLOW, solve_reference
 from .plate import (bending_stiffness, dissipation_factor, shallow_dissipation_factor, shallow_time_scale,
                     time_scale, zener_alpha_eq7)
-from .validity import check_prediction, issue, resolve_model
+from .validity import (check_applicable, check_lambda_limits, check_prediction, issue, ratio_text,
+                       resolve_model)
 from .waves import minimum_plate_radii
+
+
+def regime_reason(v0: float, critical_velocity: float, critical_depth: float) -> str:
+    """Why the regime's model applies: V0 against V_cr (Eq. 61), i.e. delta_m against delta_cr (Eqs. 58, 59)."""
+    if v0 > critical_velocity:
+        return (f"V0 = {v0:.4g} m/s > V_cr = {critical_velocity:.4g} m/s (Eq. 61): d_m > delta_cr = "
+                f"{critical_depth:.4g} m (Eqs. 58, 59), the deep model (Eq. 2, Eq. 15) applies")
+    return (f"V0 = {v0:.4g} m/s <= V_cr = {critical_velocity:.4g} m/s (Eq. 61): d_m <= delta_cr = "
+            f"{critical_depth:.4g} m (Eqs. 58, 59), the shallow model (Hertz, Eq. 10) applies")
 
 
 def predict(case: CoatedPlateCase, strict: bool = False, model: str = "auto") -> dict:
@@ -32,13 +44,22 @@ def predict(case: CoatedPlateCase, strict: bool = False, model: str = "auto") ->
     each is issued with warnings.warn, or with strict=True the first raises ValidityError
     (a ValueError). A deep d_m >= 2h1 always raises ValidityError. r['gamma_source'] says
     where gamma1 and gamma2 came from (analytic.contact.gamma_source).
+
+    Where no model applies, a ValidityError naming the quantity, its valid range and the reason is raised before
+    anything is solved (analytic.validity.check_applicable, check_lambda_limits): a plate not stiffer than the
+    film (E2/E1 <= 1: no deep regime, no V_cr by Eq. 61), a gamma of Eq. (2) that is not > 0 (Eq. 63
+    extrapolated), lambda or lambda* beyond analytic.validity.LAMBDA_LIMIT. r['regime_reason'] says why the
+    regime's model applies (V0 against V_cr, Eq. 61, and delta_cr, Eq. 58).
     """
     v0 = case.require_velocity()
     resolve_model(model, "deep")  # validates `model` before any work
+    check_applicable(case)
     g = contact_gamma(case)
     out = dict(gamma=g, alpha=zener_alpha_eq7(case), bending_stiffness=bending_stiffness(case),
                critical_depth=critical_depth(case), critical_velocity=critical_velocity_eq61(case))
     out["regime"] = "deep" if v0 > out["critical_velocity"] else "shallow"
+    out["regime_reason"] = regime_reason(v0, out["critical_velocity"], out["critical_depth"])
+    check_lambda_limits(case, dissipation_factor(case), shallow_dissipation_factor(case), out["regime"])
     models = {
         "deep": dict(lam=dissipation_factor(case), T=time_scale(case), n=DEEP, k=deep_stiffness(case),
                      fit_dm=max_depth_eq23, fit_tt=contact_duration_eq36, fit_e=restitution_eq55),
@@ -64,6 +85,10 @@ def predict(case: CoatedPlateCase, strict: bool = False, model: str = "auto") ->
     try:
         from .unified import prediction_row
         out["unified"] = prediction_row(case)
+        bad = [k for k, v in out["unified"].items() if isinstance(v, float) and not math.isfinite(v)]
+        if bad:     # an optional model: its failure is its own, not the prediction's
+            raise RuntimeError(f"the unified model gave {bad[0]} = {out['unified'][bad[0]]} at {ratio_text(case)} "
+                               "(its law, Eq. U3, extrapolated far beyond the range it was fitted on)")
     except (ValueError, RuntimeError) as exc:
         out["unified"], out["unified_error"] = None, str(exc)
     # the recommended model and why (analytic.recommend: its FEM error at the nearest validated points), or None

@@ -8,7 +8,7 @@ exponent n (2 deep, 3/2 shallow) is a parameter.
 
 Derived histories (dimensionless): force F = d^n (Eq. 34), impulse I = int F dt
 (Eq. 41), sphere velocity V = 1 - I (Eq. 45), plate-centre deflection U = I in
-units of alpha m_s V0 (Eq. 47, ERRATA); in units of T V0 the deflection is lam I.
+units of alpha m_s V0 (Eq. 47, docs/ERRATA.md); in units of T V0 the deflection is lam I.
 """
 from __future__ import annotations
 

@@ -106,7 +106,7 @@ def shallow_dissipation_factor_table1(case: CoatedPlateCase) -> float:
     """lambda* as printed in Table 1 (Zener's inelasticity parameter, with V' = sqrt(E2'/rho2)):
     pi^(3/5)/3^(1/2) (V0/V')^(1/5) (rho_s/rho2)^(3/5) (E1'/E2')^(2/5) (R/2h2)^2
     (1 + 3h1E1'/(h2E2'))^(-1/2) (1 + rho1h1/(rho2h2))^(-1/2).
-    The transcription prints '1/lambda*' on the left; Zener's parameter is lambda* itself."""
+    Table 1 prints '1/lambda*' on the left; Zener's parameter is lambda* itself (docs/ERRATA.md)."""
     h1, h2, R = case.h1, case.h2, case.sphere_radius
     E1, E2 = case.film_effective_modulus, case.plate_effective_modulus
     return (math.pi ** 0.6 / math.sqrt(3.0) * (case.require_velocity() / plate_wave_speed(case)) ** 0.2

@@ -1,7 +1,7 @@
 """Which impact model to use for a case, and why: its error against the FEM in the nearest validated region.
 
-`predict` gives three models for one case: deep (Eq. 2 / Eq. 15), shallow (Hertz / Eq. 10) and unified (issue 8,
-analytic.unified: Zener's Eq. 4 with one contact law from Hertz to Eq. 2). Section 3.5 chooses between the first
+`predict` gives three models for one case: deep (Eq. 2 / Eq. 15), shallow (Hertz / Eq. 10) and unified
+(analytic.unified: Zener's Eq. 4 with one contact law from Hertz to Eq. 2). Section 3.5 chooses between the first
 two by V0 against V_cr (Eq. 61); that switch says which law the paper derived for the regime, not how far each
 model is from the FEM at this case. This module answers the second question from a table of FEM comparisons:
 

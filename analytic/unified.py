@@ -1,4 +1,4 @@
-"""Issue 8: one contact law from shallow to deep indentation, and one impact model without the delta_cr switch.
+"""One contact law from shallow to deep indentation, and one impact model without the delta_cr switch.
 
 The paper uses two laws and switches between them at delta_cr / V_cr (Section 3.5, Eqs. 58-61): Hertz,
 F = 4/3 E1' R^(1/2) delta^(3/2) (the film as a half-space, text after Eq. 10), for shallow contact, and the
@@ -14,8 +14,10 @@ on R and delta only through R delta (scaling delta -> c delta, R -> R/c multipli
 is a function of s, the moduli and the plate; R/(2h1) enters (U3) because the calibration's plate thickness
 follows the contact (3 a_max, calibration.cases) and, for the finite-strain film, through a/R = s/(R/2h1).
 
-Properties: Phi(0) = 1 by construction, so F -> F_H as delta -> 0 (the first correction is linear in s, as in
-Dimitriadis et al. 2002); Phi > 0 (positive coefficients) and d ln Phi/d ln s > -m, so F ~ s^3 Phi is monotone,
+Properties: Phi(0) = 1 by construction, so F -> F_H as delta -> 0; the first correction, (a_1 - b_1) s, is
+linear in s (as for a thin layer bonded to a rigid base, e.g. Dimitriadis et al. 2002, Biophys. J. 82, 2798-2810:
+background only, the law is not compared with it); Phi > 0 (positive coefficients) and d ln Phi/d ln s > -m, so
+F ~ s^3 Phi is monotone,
 dF/d delta = F_H/delta (3/2 Phi + 1/2 s Phi') > 0, by construction when the denominator degree m <= 3 and, for the
 committed m = 4, checked over the fitted range and beyond (tests/test_unified.py); F is C-infinity for delta > 0. At the deep end F/F_C = Phi / (3 pi s/4) (F_C: Eq. 1) is the
 gamma of Eq. (2); the coefficients are fitted to the static FEM F(delta) curves from delta/(2h1) = 5e-4 to 0.4
@@ -190,31 +192,6 @@ def unified_force(case: CoatedPlateCase, depth, setting: str | None = None):
     return UnifiedLaw(case, setting).force(depth)
 
 
-# --- literature comparison ------------------------------------------------------------------------------------
-
-def dimitriadis_bonded_ratio(chi, nu: float | None = None):
-    """F/F_Hertz of a thin layer bonded to a RIGID substrate, Dimitriadis et al. (2002), Biophys. J. 82, 2798-2810.
-
-    chi = sqrt(R delta)/h with h the layer thickness (our s, h = 2h1); valid for chi < 1 (delta < h^2/R, the
-    paper's Section 3.3). nu = None or 0.5: their Eq. (12), incompressible layer,
-        1 + 1.133 chi + 1.283 chi^2 + 0.769 chi^3 + 0.0975 chi^4.
-    Any other nu: the Poisson-dependent series of the same paper, with
-        alpha0 = -(1.2876 - 1.4678 nu + 1.3442 nu^2)/(1 - nu),  beta0 = (0.6387 - 1.0277 nu + 1.5164 nu^2)/(1 - nu),
-        1 - (2 alpha0/pi) chi + (4 alpha0^2/pi^2) chi^2 - (8/pi^3)(alpha0^3 + 4 pi^2 beta0/15) chi^3
-          - (16 alpha0/pi^4)(alpha0^3 + 3 pi^2 beta0/5) chi^4,
-    which reproduces Eq. (12) at nu = 0.5 (1.133, 1.283, 0.769, 0.0975; tests/test_unified.py). The general-nu
-    coefficients are quoted from the paper as recalled, not from a copy at hand (the search found Eq. 12 only);
-    the sign of the chi^4 term is the one that reproduces Eq. (12)."""
-    chi = np.asarray(chi, float)
-    if nu is None or nu == 0.5:
-        return 1.0 + 1.133 * chi + 1.283 * chi**2 + 0.769 * chi**3 + 0.0975 * chi**4
-    a0 = -(1.2876 - 1.4678 * nu + 1.3442 * nu**2) / (1.0 - nu)
-    b0 = (0.6387 - 1.0277 * nu + 1.5164 * nu**2) / (1.0 - nu)
-    c4 = -16.0 * a0 / math.pi**4 * (a0**3 + 3.0 * math.pi**2 * b0 / 5.0)
-    return (1.0 - 2.0 * a0 / math.pi * chi + 4.0 * a0**2 / math.pi**2 * chi**2
-            - 8.0 / math.pi**3 * (a0**3 + 4.0 * math.pi**2 * b0 / 15.0) * chi**3 + c4 * chi**4)
-
-
 # --- the unified impact model ---------------------------------------------------------------------------------
 
 @dataclass(frozen=True)
@@ -256,6 +233,31 @@ class UnifiedImpact:
                     restitution=self.restitution, energy_loss=self.energy_loss)
 
 
+#: The unified ODE's bound on right-hand side evaluations (a bounded cost whatever the law's extrapolation;
+#: a case inside the fitted range with lambda <= 20 needs fewer than 10^4).
+MAX_RHS_EVALUATIONS = 200_000
+
+
+class _Budget(Exception):
+    """Raised inside solve_ivp when the right-hand side budget is spent."""
+
+
+def _shape_scalar(s: float, a, b) -> tuple[float, float]:
+    """Phi(s) and dPhi/ds of Eq. (U2) for one s (Python floats; `shape` for arrays)."""
+    num, dnum, den, dden = 1.0, 0.0, 1.0, 0.0
+    p = 1.0                                   # s^(i-1)
+    for i, ai in enumerate(a, 1):
+        dnum += i * ai * p
+        num += ai * p * s
+        p *= s
+    p = 1.0
+    for j, bj in enumerate(b, 1):
+        dden += j * bj * p
+        den += bj * p * s
+        p *= s
+    return num / den, (dnum * den - num * dden) / (den * den)
+
+
 def solve_unified(case: CoatedPlateCase, setting: str | None = None, alpha: float | None = None,
                   rtol: float = 1e-10, atol: float = 1e-12, law: dict | None = None) -> UnifiedImpact:
     """Zener's Eq. (4) with the unified law (Eq. U1), delta(0) = 0, delta'(0) = V0 (Eq. 8), by DOP853 with event
@@ -271,17 +273,31 @@ def solve_unified(case: CoatedPlateCase, setting: str | None = None, alpha: floa
         raise ValueError(f"alpha must be finite and >= 0, got {alpha!r}")
     lam = a * ms / T
     L, Fs = T * v0, ms * v0 / T            # depth and force scales
+    ca, cb = [float(x) for x in F.a], [float(x) for x in F.b]
+    kf, kd, c = F.k_hertz / Fs, F.k_hertz * L / Fs, F.c
+    calls = [0]
 
     def rhs(t, y):
+        # F.force and F.stiffness in scalar arithmetic (the same numbers, without numpy's per-call overhead)
+        calls[0] += 1
+        if calls[0] > MAX_RHS_EVALUATIONS:
+            raise _Budget()
         d = max(y[0], 0.0) * L
-        f = float(F.force(d)) / Fs
-        df = float(F.stiffness(d)) * L / Fs
+        sq = math.sqrt(d)
+        phi, dphi = _shape_scalar(c * sq, ca, cb)
+        f = kf * d * sq * phi
+        df = kd * sq * (1.5 * phi + 0.5 * c * sq * dphi)
         return [y[1], -lam * df * y[1] - f, f]
 
     peak, separation = impact_events()
     t_max = 200.0 * max(1.0, lam) ** 1.5
-    sol = solve_ivp(rhs, (0.0, t_max), [0.0, 1.0, 0.0], method="DOP853", rtol=rtol, atol=atol,
-                    events=(peak, separation), dense_output=True)
+    try:
+        sol = solve_ivp(rhs, (0.0, t_max), [0.0, 1.0, 0.0], method="DOP853", rtol=rtol, atol=atol,
+                        events=(peak, separation), dense_output=True)
+    except _Budget:
+        raise RuntimeError(f"unified impact ODE: no separation within {MAX_RHS_EVALUATIONS} right-hand side "
+                           f"evaluations (lambda = {lam:.4g}, E2/E1 = {case.modulus_ratio:.4g}, R/(2h1) = "
+                           f"{case.radius_ratio:.4g})") from None
     if sol.status != 1 or len(sol.t_events[1]) == 0 or len(sol.t_events[0]) == 0:
         raise RuntimeError(f"unified impact ODE: no separation before t = {t_max} T (solver status {sol.status}: "
                            f"{sol.message})")
@@ -335,6 +351,5 @@ def law_ranges(setting: str | None = None, law: dict | None = None) -> dict:
     return {k: tuple(v) for k, v in fit["ranges"].items()}
 
 
-__all__ = ["UnifiedLaw", "UnifiedImpact", "solve_unified", "unified_force", "dimitriadis_bonded_ratio",
-           "prediction_row", "conservative_max_depth", "law_ranges", "load_law", "law_for", "shape",
-           "coefficients"]
+__all__ = ["UnifiedLaw", "UnifiedImpact", "solve_unified", "unified_force", "prediction_row",
+           "conservative_max_depth", "law_ranges", "load_law", "law_for", "shape", "coefficients"]

@@ -23,9 +23,24 @@ Limits and where they come from (h1, h2 are HALF thicknesses; film 2h1, plate 2h
   radius"; Zener's plate (Eqs. 4-7) treats the contact force as a point force on the plate.
 - regime (Section 3.5, Eqs. 59-61): the deep model applies for V0 > V_cr (delta_m > delta_cr),
   the shallow (Hertz/Zener) model for V0 <= V_cr.
-- unified model (issue 8, analytic.unified: one contact law from Hertz to Eq. 2, no regime): E2/E1, R/(2h1), nu1
+- unified model (analytic.unified: one contact law from Hertz to Eq. 2, no regime): E2/E1, R/(2h1), nu1
   and d_m/(2h1) in the ranges its law was fitted on (the 'ranges' of analytic/data/unified_law.json), and the
   plate-thickness check above; no lambda range (no closed fits) and no regime.
+
+Where no model of the paper applies, `check_applicable` and `check_lambda_limits` raise a ValidityError before
+anything is solved (every physical case gets a prediction or a named error, in bounded time):
+
+- E2/E1 > 1 (error): the paper's model is a soft film on a stiffer plate. Conway's law (Eqs. 1, 2) is the
+  film stiffened by the plate beneath it; a plate softer than the film has no deep regime, so no critical depth
+  (Eq. 58) and no critical velocity V_cr (Eq. 61) to choose the model by.
+- gamma > 0 (error): Eq. (63) extrapolated far below its fitted range (E2/E1 < 6, e.g. E2/E1 <= 3 at
+  R/(2h1) >= 100) gives gamma1 <= 0: the deep law (Eq. 2) has no positive stiffness and Eqs. (58)-(61) have no
+  real solution (`require_deep_law`; an explicit gamma avoids Eq. 63).
+- lambda, lambda* <= LAMBDA_LIMIT = 20 (error): beyond it the plate takes all the sphere's energy (the ODE's
+  e < 4e-5 and t_t > 200 T at lambda = 20, against e ~ 0.1, t_t ~ 6 T at 1.3), 15 times beyond the range of the
+  paper's fits (Section 3.1), and the restitution stage becomes a creeping, stiff return whose cost grows
+  with lambda: this project evaluates the model up to lambda = 20 (a plate far too thin or light for the
+  sphere: lambda grows like (R/h2)^2, Eq. 19).
 """
 from __future__ import annotations
 
@@ -43,6 +58,9 @@ LAMBDA_RANGE = (0.0, 1.3)
 SHALLOW_LAMBDA_RANGE = (0.0, 1.0)
 #: Appendix A1: plate thickness 2h2 >= PLATE_CONTACT_RATIO * a_m (twice the maximum contact radius).
 PLATE_CONTACT_RATIO = 2.0
+
+#: The largest lambda (Eq. 19) and lambda* (Table 1) at which the model is evaluated (an error beyond).
+LAMBDA_LIMIT = 20.0
 
 MODELS = ("deep", "shallow", "unified")
 
@@ -128,6 +146,78 @@ class ValidityError(_Finding, ValueError):
 def _outside(value, valid_range) -> bool:
     lo, hi = valid_range
     return not (lo <= value <= hi)
+
+
+def ratio_text(case: CoatedPlateCase) -> str:
+    """'E2/E1 = ..., R/(2h1) = ..., nu1 = ..., nu2 = ...': the arguments of gamma (Eqs. 63, 64)."""
+    return (f"E2/E1 = {_fmt(case.modulus_ratio)}, R/(2h1) = {_fmt(case.radius_ratio)}, "
+            f"nu1 = {case.film_poisson_ratio:.3g}, nu2 = {case.plate_poisson_ratio:.3g}")
+
+
+def require_deep_law(case: CoatedPlateCase, gamma: float) -> None:
+    """ValidityError unless gamma of Eq. (2) is finite and > 0: with gamma <= 0 the deep law
+    F = gamma pi E1' R delta^2/(2h1) has no positive stiffness k (Eq. 11), and neither delta_cr (Eq. 58) nor
+    V_cr (Eqs. 60, 61) exists. Only Eq. (63) extrapolated far below its fitted range gives such a gamma."""
+    if math.isfinite(gamma) and gamma > 0:
+        return
+    if case.gamma is not None:
+        how = f"gamma = {_fmt(gamma)} given explicitly"
+    else:
+        from .contact import gamma1, gamma2
+        how = (f"Eq. (63), fitted on E2/E1 in {range_text(MODULUS_RATIO_RANGE)}, R/(2h1) in "
+               f"{range_text(RADIUS_RATIO_RANGE)}, gives gamma1 = "
+               f"{_fmt(gamma1(case.modulus_ratio, case.radius_ratio, warn=False))} at E2/E1 = "
+               f"{_fmt(case.modulus_ratio)}, R/(2h1) = {_fmt(case.radius_ratio)} (gamma2 = "
+               f"{_fmt(gamma2(case.film_poisson_ratio, case.plate_poisson_ratio, warn=False))}, Eq. 64)")
+    raise ValidityError(
+        "gamma = gamma1 gamma2 (Eq. 3)", gamma, (0.0, math.inf), "deep", "the deep contact law, Eqs. 2, 11",
+        f"{how}: the deep law has no positive stiffness, so no deep model, no delta_cr (Eq. 58), no V_cr "
+        "(Eq. 61); give gamma explicitly (--gamma) to use one", range_label="(0, inf)")
+
+
+def check_applicable(case: CoatedPlateCase) -> None:
+    """ValidityError if no model of the paper applies to `case` (checked before anything is solved):
+    a plate not stiffer than the film (E2/E1 <= 1: no deep regime, no V_cr by Eq. 61, Section 3.5), or a gamma
+    of Eq. (2) that is not > 0 (`require_deep_law`)."""
+    from .contact import contact_gamma
+    x = case.modulus_ratio
+    if not x > 1.0:
+        try:
+            g = contact_gamma(case)
+        except ValueError:          # gamma2 undefined (no coefficient file): the E2/E1 reason stands alone
+            g = 1.0
+        extra = ("" if math.isfinite(g) and g > 0 else
+                 f"; here Eq. (63) even gives gamma = {_fmt(g)} <= 0 and Eq. (61) has no real solution")
+        raise ValidityError(
+            "E2/E1", x, (1.0, math.inf), None, "Section 3.5, Eqs. 1, 2: a soft film on a stiffer plate",
+            f"the plate is not stiffer than the film (E2 = {_fmt(case.plate_youngs_modulus)} Pa, E1 = "
+            f"{_fmt(case.film_youngs_modulus)} Pa): no deep regime, so no critical depth (Eq. 58) and no critical "
+            f"velocity V_cr (Eq. 61) to choose the deep or the shallow model by{extra}", range_label="(1, inf)")
+    require_deep_law(case, contact_gamma(case))
+
+
+def check_lambda_limits(case: CoatedPlateCase, lam: float, lam_star: float, regime: str = "deep") -> None:
+    """ValidityError if lambda (Eq. 19, deep) or lambda* (Table 1, shallow) exceeds LAMBDA_LIMIT, the regime's
+    model first (checked before the ODEs are solved: their cost grows with lambda)."""
+    values = {"deep": ("lambda", lam, "Eq. 19"), "shallow": ("lambda*", lam_star, "Table 1")}
+    order = (regime, "shallow" if regime == "deep" else "deep")
+    over = [m for m in order if not values[m][1] <= LAMBDA_LIMIT]
+    if not over:
+        return
+    m = over[0]
+    quantity, value, eq = values[m]
+    note = (f"the plate is far too compliant for the sphere ({quantity} grows like (R/h2)^2, Eq. 19; R/h2 = "
+            f"{_fmt(case.sphere_radius / case.h2)}): beyond {LAMBDA_LIMIT:g} its flexural waves take all the "
+            "sphere's energy (e < 4e-5, t_t > 200 T by Eqs. 15, 10), 15 x the range of the paper's fits "
+            "(Section 3.1)")
+    if case.plate_thickness < case.film_thickness:
+        note += (f"; the plate is also thinner than the film (2h2/2h1 = "
+                 f"{_fmt(case.plate_thickness / case.film_thickness)}; Eq. 6 assumes h1 << h2)")
+    if len(over) == 2:
+        other = values[over[1]]
+        note += f"; {other[0]} = {_fmt(other[1])} ({other[2]}) is beyond {LAMBDA_LIMIT:g} too"
+    raise ValidityError(quantity, value, (0.0, LAMBDA_LIMIT), m,
+                        f"{eq}; this project evaluates Zener's model up to {LAMBDA_LIMIT:g}", note)
 
 
 def check_case(case: CoatedPlateCase) -> list[ValidityWarning]:
@@ -240,7 +330,7 @@ def _plate_check(case: CoatedPlateCase, m: dict, used: str) -> list[ValidityWarn
 
 
 def check_unified(case: CoatedPlateCase, r: dict) -> list[ValidityWarning]:
-    """The unified model's ranges (issue 8): the inputs and the depth its contact law (analytic.unified, Eq. U1)
+    """The unified model's ranges: the inputs and the depth its contact law (analytic.unified, Eq. U1)
     was fitted on, read from the law file. r['unified'] is its prediction row (or None: no law file)."""
     from .unified import law_ranges
     row = r.get("unified")

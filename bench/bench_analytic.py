@@ -1,4 +1,4 @@
-"""Speed of the analytic layer (prints a table; targets from issue 2 are shown, not asserted)."""
+"""Speed of the analytic layer (prints a table; the speed targets are shown, not asserted)."""
 import time
 
 import numpy as np
@@ -31,3 +31,59 @@ rows = [
 print(f"{'task':66s}{'time [s]':>10s}   target")
 for name, fn, target in rows:
     print(f"{name:66s}{timed(fn):10.4f}   {target}")
+
+
+# --- predict over the whole physical space: a prediction or a named error, and the slowest case -------------------
+import math  # noqa: E402
+import warnings  # noqa: E402
+
+from scipy.optimize import brentq  # noqa: E402
+
+from coatimpact.analytic.case import CoatedPlateCase, table_a1_case  # noqa: E402
+from coatimpact.analytic.model import predict  # noqa: E402
+from coatimpact.analytic.plate import dissipation_factor, shallow_dissipation_factor  # noqa: E402
+from coatimpact.analytic.validity import LAMBDA_LIMIT  # noqa: E402
+
+
+def physical_cases(n, seed=0):
+    """The space of tests/test_properties.physical_cases: E2/E1 1e-3..1e3, 2h2/2h1 1e-2..1e3, R/2h1 1e-2..1e4,
+    V0 1e-6..1e3 m/s, nu1, nu2 in (-1, 0.5), log-uniform; film 1 um..1 mm, E1 1 MPa..100 GPa."""
+    rng = np.random.default_rng(seed)
+
+    def lu(lo, hi):
+        return float(10 ** rng.uniform(math.log10(lo), math.log10(hi)))
+    for _ in range(n):
+        t1, E1 = lu(1e-6, 1e-3), lu(1e6, 1e11)
+        yield CoatedPlateCase(
+            film_thickness=t1, film_youngs_modulus=E1, film_poisson_ratio=float(rng.uniform(-0.999, 0.499)),
+            film_density=lu(100, 2e4), plate_youngs_modulus=E1 * lu(1e-3, 1e3), plate_thickness=t1 * lu(1e-2, 1e3),
+            plate_poisson_ratio=float(rng.uniform(-0.999, 0.499)), plate_density=lu(100, 2e4),
+            sphere_radius=t1 * lu(1e-2, 1e4), sphere_density=lu(100, 2e4), impact_velocity=lu(1e-6, 1e3))
+
+
+def at_the_limit():
+    """Table A1 cases whose plate makes lambda (V0 = 54.4 m/s, deep) or lambda* (V0 = 0.05 m/s, shallow) just
+    below LAMBDA_LIMIT: the slowest cases the model still solves (the ODEs' cost grows like lambda^1.5)."""
+    for v0, lam in ((54.398, dissipation_factor), (0.05, shallow_dissipation_factor)):
+        h2 = math.exp(brentq(lambda x: lam(table_a1_case(math.exp(x), v0)) - 0.999 * LAMBDA_LIMIT,
+                             math.log(1e-7), math.log(1e-2)))
+        yield table_a1_case(h2, v0)
+
+
+def predict_or_error(case):
+    try:
+        predict(case)
+        return "prediction"
+    except ValueError as exc:        # a named error (analytic.validity.ValidityError)
+        return type(exc).__name__
+
+
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore")
+    cases = list(physical_cases(300)) + list(at_the_limit())
+    outcomes = [predict_or_error(c) for c in cases]
+    times = [timed(lambda c=c: predict_or_error(c), repeat=2) for c in cases]
+n_ok = outcomes.count("prediction")
+name = f"predict: slowest of {len(cases)} cases ({n_ok} predictions, {len(cases) - n_ok} named errors)"
+print(f"{name:66s}{max(times):10.4f}   < 1 s per case")
+print(f"{'predict: median of the same cases':66s}{float(np.median(times)):10.4f}   -")

@@ -22,6 +22,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from coatimpact.verification.sweep import set_parent_death_signal  # a child dies with this process (SIGKILL)
+
 REPO = Path(__file__).resolve().parents[1]
 PAIRS = ((6, 2), (18, 4), (30, 4), (60, 3), (18, 9), (100, 5))
 
@@ -53,7 +55,7 @@ def run(label: str, cmd: list[str], backend: str, solving: int, preset: str) -> 
         env = {**os.environ, "OMP_NUM_THREADS": "1", "COATIMPACT_SWEEP_BACKEND": backend}
         t0 = time.perf_counter()
         proc = subprocess.run(cmd + ["--child", str(Path(tmp) / "runs"), "--preset", preset], cwd=REPO, env=env,
-                              capture_output=True, text=True, timeout=1800)
+                              capture_output=True, text=True, timeout=1800, preexec_fn=set_parent_death_signal)
         wall = time.perf_counter() - t0
     lines = [ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT ")]
     if proc.returncode != 0 or len(lines) != 1:

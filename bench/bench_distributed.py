@@ -1,4 +1,4 @@
-"""Speed-up of one large static case on a distributed mesh: serial vs `mpiexec -n 2` (issue 10). Prints a table;
+"""Speed-up of one large static case on a distributed mesh: serial vs `mpiexec -n 2`. Prints a table;
 nothing is asserted.
 
     .venv/bin/python bench/bench_distributed.py [--h 5e-6 2.5e-6] [--ranks 2] [--load-steps 8] [--repeat K]
@@ -31,6 +31,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from coatimpact.verification.sweep import set_parent_death_signal  # a child dies with this process (SIGKILL)
 
 REPO = Path(__file__).resolve().parents[1]
 PAIR = (18, 9)
@@ -66,7 +68,7 @@ def run(cmd: list[str], h: float, load_steps: int) -> dict:
         full = cmd + ["--child", str(out), "--h", repr(h), "--load-steps", str(load_steps)]
         t0 = time.perf_counter()
         proc = subprocess.Popen(full, cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                start_new_session=True)
+                                start_new_session=True, preexec_fn=set_parent_death_signal)
         try:
             stdout, stderr = proc.communicate(timeout=3600)
         except subprocess.TimeoutExpired:

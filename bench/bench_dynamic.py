@@ -1,7 +1,7 @@
-"""Wall time of impact runs (prints a table; targets of issues 4 and 10 shown, not asserted).
+"""Wall time of impact runs (prints a table; CPU-time targets shown, not asserted).
 
-Each row runs the current code, then (unless --no-baseline) the same row with the code before issue 10
-(bench/timing.py) for the speed-up, measured on the same machine right after: x wall, x cpu.
+Each row runs the current code, then (unless --no-baseline) the same row with the reference
+(unaccelerated) solver code (bench/timing.py) for the speed-up, measured on the same machine right after: x wall, x cpu.
 d e: the relative change of the restitution from the baseline (the solvers' tolerance: <= 1e-6).
 The baseline of the default neo-Hookean row takes several minutes.
 
@@ -61,4 +61,4 @@ for name, spec, s, target in ROWS:
           + ratio(base, out["wall"], out["cpu"]) + de + f"{met(target, out['cpu']):>5s}   {target}", flush=True)
 print("Newton/step: contact iterations (schur) or modified-Newton updates (condensed) or Newton iterations (newton); "
       "LU: numeric factorisations; factor: factorisation, compliance and unit solves; met: cpu s within the target "
-      "(issue 10's targets are for a quiet machine).")
+      "(the targets are for a quiet machine).")

@@ -5,8 +5,8 @@ results/bench/jobs.json; `make readme-findings` puts the table into the README's
 
 Default rows: predict, fem-check (quick), verify-fig4 --quick, calibrate --quick. --full adds the default
 verify-fig4 (small strain and neo-Hookean + sphere gap), fem-check at the default resolution and the full
-calibration with and without the setting sweep (about 25 minutes in all); the wall-time targets of issue 10 are shown
-beside those rows (TARGETS), not asserted. Each job runs in a fresh scratch folder (nothing
+calibration with and without the setting sweep (about 25 minutes in all); the wall-time targets (a quiet 2-core machine)
+are shown beside those rows (TARGETS), not asserted. Each job runs in a fresh scratch folder (nothing
 reused from results/). The load average at the start of each row is printed: on a shared machine a row measured
 under load is slower than on a quiet one. `--readme FILE` only rewrites FILE's timings block from the JSON. `--only S` times only the rows whose
 name contains S and keeps the other rows of the JSON (which must be from the same revision).
@@ -23,6 +23,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from coatimpact.verification.sweep import set_parent_death_signal  # a child dies with this process (SIGKILL)
 
 REPO = Path(__file__).resolve().parents[1]
 OUT = REPO / "results" / "bench" / "jobs.json"
@@ -41,10 +43,10 @@ FULL_ROWS = [
      ["verify-fig4", "--kinematics", "neo-hookean", "--gap", "sphere", "--out", "{tmp}/fig4"]),
     ("coatimpact calibrate --skip-setting-sweep (three gamma1 sweeps, gamma2, sensitivity)",
      ["calibrate", "--skip-setting-sweep", "--out", "{tmp}/calibration"]),
-    ("coatimpact calibrate (make calibrate-gamma: also the setting sweep of issue 12)",
+    ("coatimpact calibrate (make calibrate-gamma: also the film model x plate thickness sweep)",
      ["calibrate", "--out", "{tmp}/calibration"]),
 ]
-#: Wall-time targets [s] of issue 10 (a quiet 2-core machine), by row name; shown beside the measurement, not asserted.
+#: Wall-time targets [s] (a quiet 2-core machine), by row name; shown beside the measurement, not asserted.
 TARGETS = {"coatimpact verify-fig4 --kinematics neo-hookean --gap sphere (default resolution)": 300.0,
            "coatimpact calibrate --skip-setting-sweep (three gamma1 sweeps, gamma2, sensitivity)": 360.0}
 BEGIN, END = "<!-- timings:start -->", "<!-- timings:end -->"
@@ -65,7 +67,8 @@ def time_job(argv: list[str]) -> dict:
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         p = subprocess.run([CLI, *args], cwd=tmp, capture_output=True, text=True,
-                           env=dict(os.environ, OMP_NUM_THREADS="1", MPLBACKEND="Agg"))
+                           env=dict(os.environ, OMP_NUM_THREADS="1", MPLBACKEND="Agg"),
+                           preexec_fn=set_parent_death_signal)
         wall = time.perf_counter() - t0
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -77,7 +80,7 @@ def table(data: dict) -> list[str]:
     lines = [f"Measured by `make bench` (`bench/bench_jobs.py`) at revision {data['revision']} on {data['date'][:10]}, "
              f"{data['cpus']} CPUs ({data['machine']}); CPU time includes the worker processes. Load = the 1-min load "
              "average when the job started (above the CPU count the machine was shared and the time is pessimistic).",
-             "", "| job | wall time | CPU time | load | exit | issue 10 target (wall) |", "|---|---|---|---|---|---|"]
+             "", "| job | wall time | CPU time | load | exit | target (wall) |", "|---|---|---|---|---|---|"]
     for r in data["rows"]:
         wall = f"{r['wall']:.1f} s" if r["wall"] < 120 else f"{r['wall'] / 60:.1f} min"
         target = TARGETS.get(r["job"])

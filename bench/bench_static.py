@@ -1,7 +1,8 @@
-"""Wall time per static gamma point (prints a table; targets of issues 3 and 10 shown, not asserted).
+"""Wall time per static gamma point (prints a table; the time targets are shown, not asserted).
 
-Each row runs the current code, then (unless --no-baseline) the same row with the code before issue 10
-(bench/timing.py) for the speed-up, measured on the same machine in the same minute: x wall, x cpu.
+Each row runs the current code, then (unless --no-baseline) the same row with the reference
+(unaccelerated) solver code (bench/timing.py) for the speed-up, measured on the same machine in the same
+minute: x wall, x cpu.
 d gamma: the relative change of gamma_final from the baseline (the solvers' tolerance: <= 1e-8).
 
     python bench/bench_static.py [NAME-SUBSTRING ...] [--no-baseline]

@@ -4,8 +4,8 @@
 
 ROW: a key of ROWS (default: DEFAULT_ROWS, all but the default-resolution neo-Hookean impact). Each run is
 profiled (cProfile, CPU time) with the current code and,
-unless --no-baseline, with the code before issue 10 (bench/timing.py) in a subprocess. The categories are
-sums of the functions' own time: "assembly" (dolfinx assemblers), "factorisation" (MUMPS analysis and
+unless --no-baseline, with the reference (unaccelerated) solver code (bench/timing.py) in a subprocess.
+The categories are sums of the functions' own time: "assembly" (dolfinx assemblers), "factorisation" (MUMPS analysis and
 numeric factorisation, the compliance and unit solves of the condensed solvers), "solves" (single
 solves), "SNES" (PETSc's Newton loop of the static reference: its factorisations and solves), "mesh" (gmsh),
 "Python" (everything else: numpy, the contact, the drivers).
@@ -20,6 +20,8 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+
+from coatimpact.verification.sweep import set_parent_death_signal  # a child dies with this process (SIGKILL)
 
 sys.path.insert(0, str(Path(__file__).parent))
 from timing import REPO, baseline_tree, run  # noqa: E402
@@ -83,7 +85,8 @@ def split_baseline(kind, spec, settings) -> dict | None:
         return None
     env = dict(os.environ, OMP_NUM_THREADS="1", PYTHONPATH=os.pathsep.join([str(tree), str(REPO)]))
     done = subprocess.run([sys.executable, "-c", _SNIPPET, json.dumps([kind, list(spec), settings]),
-                           str(Path(__file__).parent)], env=env, capture_output=True, text=True, cwd=tree)
+                           str(Path(__file__).parent)], env=env, capture_output=True, text=True, cwd=tree,
+                          preexec_fn=set_parent_death_signal)
     for line in done.stdout.splitlines():
         if line.startswith("SPLIT "):
             return json.loads(line[6:])

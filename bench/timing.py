@@ -1,5 +1,5 @@
-"""Timing helpers of the bench scripts: one run of the current code, and the same run of the code as it was
-before issue 10 (`BASELINE_COMMIT`, extracted from git into a temporary folder and run in a subprocess on
+"""Timing helpers of the bench scripts: one run of the current code, and the same run of the reference
+(unaccelerated) solver code (`BASELINE_COMMIT`, extracted from git into a temporary folder and run in a subprocess on
 the same machine, right after), so each table row carries its speed-up measured in the same conditions.
 
 Times are wall clock and CPU (process) time; on a shared machine the CPU time is the steadier of the two.
@@ -15,8 +15,11 @@ import tempfile
 import time
 from pathlib import Path
 
+from coatimpact.verification.sweep import set_parent_death_signal  # a child dies with this process (SIGKILL)
+
 REPO = Path(__file__).resolve().parents[1]
-#: The solver code before issue 10 (fem/ and meshing/ of this commit are the baseline).
+#: The reference (unaccelerated) solver code: fem/ and meshing/ of this commit (before the condensed contact
+#: solvers) are the baseline.
 BASELINE_COMMIT = "7b30145"
 
 _TREES: dict = {}
@@ -103,7 +106,7 @@ def run_baseline(kind: str, case_spec, settings: dict, commit: str = BASELINE_CO
     env = dict(os.environ, OMP_NUM_THREADS="1", PYTHONPATH=os.pathsep.join([str(tree), str(REPO)]))
     spec = json.dumps([kind, list(case_spec), settings])
     done = subprocess.run([sys.executable, "-c", _SNIPPET, spec, str(Path(__file__).parent)], env=env,
-                          capture_output=True, text=True, cwd=tree)
+                          capture_output=True, text=True, cwd=tree, preexec_fn=set_parent_death_signal)
     for line in done.stdout.splitlines():
         if line.startswith("BENCH "):
             return json.loads(line[6:])
@@ -112,7 +115,7 @@ def run_baseline(kind: str, case_spec, settings: dict, commit: str = BASELINE_CO
 
 
 def wants_baseline(argv=None) -> bool:
-    """`--no-baseline` skips the baseline runs (they take as long as the code did before issue 10)."""
+    """`--no-baseline` skips the baseline runs (they take as long as the unaccelerated solvers do)."""
     return "--no-baseline" not in (sys.argv[1:] if argv is None else argv)
 
 

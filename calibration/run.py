@@ -99,7 +99,7 @@ def sensitivity_points(quick):
     return [SweepPoint(c, s, label) for label, c, s in variants]
 
 
-#: Plate thicknesses of the setting sweep (issue 12, item 3): the paper states only "greater than twice the
+#: Plate thicknesses of the setting sweep (Abaqus-equivalent settings): the paper states only "greater than twice the
 #: maximum contact radius"; from that bound to 10 mm. A string "<f> a_max" is a multiple of a_max, else metres.
 PLATE_THICKNESSES_FULL = ("2 a_max", "3 a_max", 1e-3, 10e-3)
 PLATE_THICKNESSES_QUICK = ("2 a_max", 10e-3)
@@ -119,7 +119,7 @@ def thickness_label(thickness) -> str:
 def setting_points(quick: bool) -> list[SweepPoint]:
     """Every film model of the solvers (fem.elasticity.KINEMATICS; small strain with the paraboloid gap, finite
     strain with the exact sphere) x plate thickness, at (18, 9) and the Fig. 2 points: which setting reproduces the
-    paper's gamma (issue 12, item 3)?"""
+    paper's gamma?"""
     from coatimpact.fem.elasticity import KINEMATICS
     pairs = ((FIG4_RATIOS[1], FIG4_RATIOS[0]),) + (FIG2_PAIRS[:1] if quick else FIG2_PAIRS)
     pts = []
@@ -380,8 +380,9 @@ def add_arguments(ap) -> None:
                     help="full run without the extra gamma1 sweeps " + ", ".join("/".join(k) for k in SETTINGS_FULL_ONLY)
                          + " (compared in the report only; the coefficients are the same)")
     ap.add_argument("--skip-setting-sweep", action="store_true",
-                    help="full run without the film model x plate thickness sweep of issue 12 (the three gamma1 "
-                         "sweeps, gamma2 and the sensitivity only: the run issue 10 times)")
+                    help="full run without the film model x plate thickness sweep (the three gamma1 sweeps, "
+                         "gamma2 and the sensitivity only: the run bench/bench_jobs.py times against its 6-min "
+                         "target)")
     ap.add_argument("--promote", action="store_true",
                     help=f"replace the committed coefficients ({COMMITTED_FILE}) with this run's (full runs only)")
 
@@ -461,7 +462,7 @@ def calibration_findings(fits, fit2, sweeps) -> list[str]:
 
 
 def depth_definition_section(sweeps: dict) -> list[str]:
-    """gamma under both depth definitions at every gamma1 point (issue 12, item 2): the sphere displacement against
+    """gamma under both depth definitions at every gamma1 point: the sphere displacement against
     the fixed plate bottom (the calibration's, as the paper's Abaqus runs presumably) and Zener's depth, sphere
     minus plate-midplane deflection at the axis (Eq. 4, what the impact ODE and the impact FEM's compared depth
     use). The plate is PLATE_DEPTH_FACTOR a_max thick here; the impact chain (verification.chain) measures gamma

@@ -1,4 +1,4 @@
-"""Issue 8: one contact law F(delta) from delta -> 0 to delta/(2h1) = 0.4, fitted to static FEM curves.
+"""One contact law F(delta) from delta -> 0 to delta/(2h1) = 0.4, fitted to static FEM curves.
 
 The static FEM (fem.static.solve_indentation) steps through uniform load steps up to `max_depth_ratio`; its fine
 mesh zone follows a_max = sqrt(2 R delta_max). To resolve the contact radius a = sqrt(R delta) down to
@@ -363,7 +363,7 @@ def fit_all(quick: bool, sweeps: dict) -> dict:
 def law_file(quick: bool, fitted: dict, sweeps: dict) -> dict:
     from coatimpact.verification.store import provenance
     data = fitted["data"]
-    data.update(description="Issue 8: one contact law from Hertz (delta -> 0) to Eq. 2 (delta/(2h1) = 0.4), "
+    data.update(description="One contact law from Hertz (delta -> 0) to Eq. 2 (delta/(2h1) = 0.4), "
                             "F = F_H(delta) Phi(s) [C(x)], fitted to static FEM curves (calibration/unified_fit.py)",
                 quick=quick, windows=list(WINDOWS[quick]), load_steps=LOAD_STEPS[quick],
                 cells_across=CELLS_ACROSS[quick], film_cells=FILM_CELLS,

@@ -103,7 +103,8 @@ def build_parser(command: str | None = None):
 
 def add_predict_arguments(sp):
     add_case_arguments(sp)
-    sp.add_argument("--json", action="store_true", help="print the prediction as JSON (SI units)")
+    sp.add_argument("--json", action="store_true",
+                    help="print the prediction as JSON (SI units); on an error, the error as JSON (exit 2)")
     sp.add_argument("--debug", action="store_true", help="show the traceback of an error")
 
 
@@ -269,9 +270,21 @@ def prediction_json(case, r) -> dict:
     return dict(case=case.as_dict(), prediction=jsonable(r))
 
 
+def error_json(case, exc) -> dict:
+    """The JSON of a failed prediction: the case (None if the input did not make one) and the error, with the
+    quantity, value, valid range, source and reason of a ValidityError (analytic.validity)."""
+    err = dict(type=type(exc).__name__, message=str(exc))
+    if hasattr(exc, "as_dict"):
+        err.update({k: v for k, v in exc.as_dict().items() if k != "message"})
+    return dict(case=None if case is None else case.as_dict(), error=jsonable(err))
+
+
 def predict(args) -> int:
-    case, r = predict_from_args(args)
+    failures = []
+    case, r = predict_from_args(args, failures)
     if case is None:
+        if args.json and failures:      # the error line is on stderr; stdout still carries JSON
+            print(json.dumps(error_json(*failures[0]), indent=2))
         return 2
     if args.json:
         print(json.dumps(prediction_json(case, r), indent=2))

@@ -24,6 +24,12 @@ class Prediction:
         return self.data["regime"]
 
     @property
+    def regime_reason(self) -> str:
+        """Why the regime's model applies: V0 against V_cr (Eq. 61) and d_m against delta_cr (Eqs. 58, 59).
+        Where no model applies, `predict` raises a ValidityError with the reason instead (analytic.validity)."""
+        return self.data["regime_reason"]
+
+    @property
     def applicable(self) -> dict:
         """The row of the model that applies (dissipation factor, T, and the ODE and fit values); with
         model="unified", the unified model's row."""
@@ -41,14 +47,14 @@ class Prediction:
 
     @property
     def unified(self) -> dict | None:
-        """The unified model's row (issue 8: Zener's Eq. 4 with one contact law from Hertz to Eq. 2, no regime
+        """The unified model's row (Zener's Eq. 4 with one contact law from Hertz to Eq. 2, no regime
         switch; analytic.unified), or None when no law file exists. `predict(case, model="unified")` checks its
         validity range."""
         return self.data.get("unified")
 
     @property
     def recommendation(self) -> dict | None:
-        """Issue 8: the model recommended for the case and why (analytic.recommend.recommend: 'model', its worst
+        """The model recommended for the case and why (analytic.recommend.recommend: 'model', its worst
         |d_m error| against the FEM at the nearest validated points, 'reason', 'extrapolated', ...), or None when
         there is no table of the models' FEM errors (data['recommendation_error'] says why)."""
         return self.data.get("recommendation")

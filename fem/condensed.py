@@ -12,7 +12,7 @@ refreshed only when the iteration slows down); the contact is solved exactly. Fo
 G(U_k) + A0 (U - U_k) the equations reduce to the contact DOFs (a Schur complement),
     u_C = y_C - c S f(u_C, s),   y = U_k - A0^-1 G(U_k),   S = (A0^-1)_CC,
 a small dense semismooth Newton problem (`solve_contact`), and then U = y - c A0^-1 P^T f(u_C, s).
-- Linear bulk (small strain; the "schur" solvers of issues 3 and 4): A0 is the exact tangent and
+- Linear bulk (small strain; the "schur" solvers of fem.static and fem.dynamic): A0 is the exact tangent and
   G(U) = A0 U - b, so one update solves the step and its residual is known by formula: the field
   returned has contact DOFs u_C' = u_C - g, g = u_C - y_C + c S f(u_C), hence
   R_u = c P^T (f(u_C') - f(u_C)) and R_s = m_b (s - s_pred) + c F(u_C') - alpha F_n.
@@ -103,7 +103,7 @@ def contact_newton(yC, S, contact, c: float, w, s: float, tol: float, max_newton
     fall into; where the curvature of the penetration makes the Newton direction an ascent, the
     contact's convex part (Gauss-Newton) or the preconditioned gradient is used (S_inverse: S^-1;
     without it, full Newton steps). residual_merit (a nonsymmetric S or contact tangent, "abaqus-nlgeom" or
-    friction, issue 12: no Phi exists): the update is halved instead until |(g, q/m_b)|^2 decreases (Armijo; the
+    friction: no Phi exists): the update is halved instead until |(g, q/m_b)|^2 decreases (Armijo; the
     semismooth Newton direction descends on it). Accepted when the residual of the back-substituted state (module docstring) is <= tol [N]."""
     w = np.array(w, dtype=float)
     n = len(w)
@@ -155,7 +155,7 @@ def contact_newton(yC, S, contact, c: float, w, s: float, tol: float, max_newton
             if (tau == 1.0 and abs(phi_t - phi) <= PHI_ROUNDOFF * abs(phi)
                     and acceptance_residual(w_t, s_t, ev_t, yC, S, contact, c, sphere)[1] <= 0.5 * norm):
                 # near the solution Phi's decrease is below its round-off and the test above rejects a converging
-                # Newton step (the halved updates then stall, issue 10: the first contact of the lambda = 0.3
+                # Newton step (the halved updates then stall, e.g. at the first contact of the lambda = 0.3
                 # neo-Hookean impact): the full step is taken when it halves the acceptance residual itself
                 break
             tau *= 0.5
@@ -307,7 +307,7 @@ class FrozenTangent:
         else:
             self.S = self.solver.compliance(self.dofs)
         if self.factorisation == "lu":
-            # a nonsymmetric bulk tangent ("abaqus-nlgeom", issue 12): the condensed contact equations are not the
+            # a nonsymmetric bulk tangent ("abaqus-nlgeom"): the condensed contact equations are not the
             # stationarity conditions of an energy: no Phi; solve_contact's line search is on the residual norm
             self.S_inverse = None
             return

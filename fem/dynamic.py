@@ -96,7 +96,7 @@ class DynamicSettings(ModelSettings):
                                          # (for cases outside the theory, e.g. Hertz on a block)
     # condensed (finite strain): refactorise when ||R_k+1|| > rate ||R_k||. The time steps' remainder guess starts
     # every step near the solution, so fewer refreshes (~0.5 more updates a step) cost less than the static 0.05:
-    # measured (issue 10, lambda = 0.6 neo-Hookean) 8-9 % less CPU at h = 0.02 and 0.01 mm, e changed by < 1e-9
+    # measured (lambda = 0.6 neo-Hookean impact) 8-9 % less CPU at h = 0.02 and 0.01 mm, e changed by < 1e-9
     tangent_refresh_rate: float = 0.25
 
     def __post_init__(self):
@@ -488,7 +488,7 @@ class Impact:
 
     def strain_energy(self, st: ImpactState) -> float:
         """Pi_el(U) [J]: U.K U/2 for a linear solid (K U = f_int, known), else assembled. A model without a stored
-        energy ("abaqus-nlgeom", issue 12): the stress work int_0^t f_int . dU (Abaqus's ALLIE), by the trapezoidal
+        energy ("abaqus-nlgeom"): the stress work int_0^t f_int . dU (Abaqus's ALLIE), by the trapezoidal
         rule over the steps, accumulated as the states are recorded in time order (path dependent, not a state
         function: the energy balance it enters is the work balance)."""
         if self.problem.linear:

@@ -13,11 +13,11 @@ Kinematics:
 - "hencky":      W = mu |ln U|^2 + lam/2 (tr ln U)^2 (logarithmic strain): Kirchhoff stress
   tau = D : ln V; the principal stretches of the (r, z) block come from the invariants of C with a
   series for the smooth function artanh(sqrt y)/sqrt y, so W stays differentiable at zero strain;
-- "abaqus-nlgeom" (issue 12, item 3): Abaqus's linear elastic material under NLGEOM, whose CAUCHY
+- "abaqus-nlgeom" (Abaqus-equivalent kinematics): Abaqus's linear elastic material under NLGEOM, whose CAUCHY
   stress is sigma = D : ln V for coaxial deformations without large rotation (the paper's Abaqus
   runs, Appendix A1). It is sigma = tau_hencky / J, so pointwise P = J P_hencky, P_hencky = dW_hencky/dF.
   Not hyperelastic (no stored energy; its tangent is not symmetric): `energy_density` refuses it;
-- "neo-hookean-abaqus" (issue 12, item 3): the neo-Hookean in Abaqus's form (*HYPERELASTIC, NEO HOOKE),
+- "neo-hookean-abaqus" (Abaqus-equivalent kinematics): the neo-Hookean in Abaqus's form (*HYPERELASTIC, NEO HOOKE),
   W = C10 (J^(-2/3) I1 - 3) + (J - 1)^2 / D1, C10 = mu/2, D1 = 2/K, K = lam + 2 mu/3 (isochoric and
   volumetric parts separate), beside our compressible neo-Hookean.
 """
@@ -52,12 +52,23 @@ def small_strain(u, r):
     return ufl.as_matrix([[g[0, 0], e01, 0], [e01, g[1, 1], 0], [0, 0, u[0] / r]])
 
 
+def pairwise_sum(terms: list):
+    """The sum of `terms` as a balanced binary tree: depth log2(n) instead of n.
+
+    UFL's derivative and form-processing passes recurse once per level of the expression tree (several Python
+    frames each), so a left-leaning chain of n sums costs n levels of Python's recursion limit; a balanced tree
+    costs log2(n)."""
+    while len(terms) > 1:
+        terms = [terms[i] + terms[i + 1] if i + 1 < len(terms) else terms[i] for i in range(0, len(terms), 2)]
+    return terms[0]
+
+
 def artanh_ratio_series(y, terms=40):
-    """artanh(sqrt y)/sqrt y = sum_k y^k/(2k+1), by Horner (smooth in y at y = 0)."""
-    s = 1.0 / (2 * terms + 1)
-    for k in range(terms - 1, -1, -1):
-        s = 1.0 / (2 * k + 1) + y * s
-    return s
+    """artanh(sqrt y)/sqrt y = sum_k y^k/(2k+1) (smooth in y at y = 0), summed pairwise (`pairwise_sum`).
+
+    With y = ((c1 - c2)/(c1 + c2))^2 < 1 (c1, c2 the principal values of the (r, z) block of C), the truncation
+    error is below y^terms / (1 - y) / (2 terms + 1)."""
+    return pairwise_sum([1.0] + [y**k / (2 * k + 1) for k in range(1, terms)])
 
 
 def axisym_gradient(v, r):
@@ -102,7 +113,7 @@ def energy_of_deformation(F, lam, mu, kinematics: str):
         bulk = lam + 2 * mu / 3
         return 0.5 * mu * (J ** (-2.0 / 3.0) * ufl.tr(C) - 3) + 0.5 * bulk * (J - 1) ** 2
     if kinematics == "abaqus-nlgeom":
-        raise ValueError("kinematics 'abaqus-nlgeom' (Cauchy stress = D : ln V, issue 12) is not hyperelastic: it has "
+        raise ValueError("kinematics 'abaqus-nlgeom' (Cauchy stress = D : ln V) is not hyperelastic: it has "
                          "no stored energy W; use its stress (first_piola_kirchhoff) and residual (residual_density)")
     raise ValueError(f"kinematics must be one of {KINEMATICS}, got {kinematics!r}")
 
@@ -119,7 +130,7 @@ def first_piola_kirchhoff(u, r, lam, mu, kinematics: str):
     """3x3 first Piola-Kirchhoff stress P [Pa] (components (r, z, theta)); "small": the linear stress sigma(eps).
 
     Hyperelastic models: P = dW/dF (ufl.diff on F as a ufl.variable). "abaqus-nlgeom": P = J dW_hencky/dF, i.e.
-    Cauchy stress sigma = P F^T / J = tau_hencky / J = D : ln V (issue 12, item 3)."""
+    Cauchy stress sigma = P F^T / J = tau_hencky / J = D : ln V."""
     if kinematics == "small":
         eps = small_strain(u, r)
         return lam * ufl.tr(eps) * ufl.Identity(3) + 2 * mu * eps

@@ -1,4 +1,4 @@
-"""Fields of a run for ParaView: displacement, stress, film strain and contact pressure (issue 11).
+"""Fields of a run for ParaView: displacement, stress, film strain and contact pressure.
 
 A run with `fields_dir` (`solve_indentation`, `solve_impact`) writes into that folder
 - `fields.xdmf` (+ `fields.h5`): one XDMF3 time series on the reference (undeformed) P1 triangle mesh, points

@@ -1,6 +1,6 @@
 """Coulomb friction of the top surface on the rigid sphere: a nodal tangential penalty with a stick/slip return map.
 
-Issue 12, item 3: the paper's Abaqus runs set tangential penalty friction with mu = 0.01 (Appendix A1). This adds
+The paper's Abaqus runs set tangential penalty friction with mu = 0.01 (Appendix A1). This adds
 it to the nodal lumped contact (`fem.contact.NodalContact`) of the static indentation, which is incremental in the
 load steps: the friction state of each top node is carried from one converged load step to the next.
 

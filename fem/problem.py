@@ -4,7 +4,7 @@ The Gmsh mesh of `meshing.coated_plate` (film on plate, perfect bond), the vecto
 P_k for u = (u_r, u_z), the DG0 material fields (lambda, mu, rho) of the film and the plate, and
 the forms of the elastic energy Pi_el = int W(u) 2 pi r dx (`fem.elasticity`): its residual
 R_el = dPi_el/du and tangent K = dR_el/du, the mass M = int rho u.v 2 pi r dx (impact only). A model
-without a stored energy ("abaqus-nlgeom", issue 12) has R_el = int P(u) : grad_axisym(v) 2 pi r dx and
+without a stored energy ("abaqus-nlgeom") has R_el = int P(u) : grad_axisym(v) 2 pi r dx and
 its Gateaux derivative K (not symmetric); its `energy_form` is None and `strain_energy` refuses it.
 Supports are Dirichlet conditions on named boundaries: "axis" (u_r = 0), "bottom" and "outer"
 (u = 0). The top-surface nodes carry their lumped weights w_i = int phi_i 2 pi r ds (the nodal
@@ -79,6 +79,39 @@ class Probe:
         return self.problem.comm.allreduce(out)
 
 
+def elastic_forms(u, v, du, r, lam, mu, kinematics: str, dx):
+    """UFL (energy, residual, tangent) of the elastic body: Pi_el = int W(u) 2 pi r dx, R_el = dPi_el/du[v] and
+    K = dR_el/du[du] for a hyperelastic model; for "abaqus-nlgeom" (no stored energy) energy is None and
+    R_el = int P : grad_axisym(v) 2 pi r dx (`fem.elasticity`)."""
+    import ufl
+    if is_hyperelastic(kinematics):
+        energy = TWO_PI * energy_density(u, r, lam, mu, kinematics) * r * dx
+        residual = ufl.derivative(energy, u, v)
+    else:
+        energy = None
+        residual = TWO_PI * residual_density(u, v, r, lam, mu, kinematics) * r * dx
+    return energy, residual, ufl.derivative(residual, u, du)
+
+
+def compile_form(form, what: str, kinematics: str, jit_options: dict | None = None):
+    """dolfinx.fem.form(form) for the elastic forms, with a short error if UFL runs out of Python stack.
+
+    UFL's derivative passes recurse once per level of the expression tree; the deepest forms here (the
+    logarithmic-strain models, `fem.elasticity`) need about 420 frames. A RecursionError raised inside UFL would
+    carry UFL expressions as the frames' arguments, and a test runner's traceback printing their repr can take
+    minutes and gigabytes, so the error is replaced by a short one (its UFL frames dropped: `from None`)."""
+    import sys
+
+    from dolfinx import fem
+    try:
+        return fem.form(form, jit_options=jit_options)
+    except RecursionError:
+        pass
+    raise RuntimeError(f"compiling the {what} form of kinematics {kinematics!r} exceeded Python's recursion limit "
+                       f"({sys.getrecursionlimit()} frames); call it from a shallower stack or raise the limit "
+                       f"(sys.setrecursionlimit)") from None
+
+
 class CoatedPlateProblem:
     """Mesh, space, materials, elastic forms and supports of one case (module docstring)."""
 
@@ -103,16 +136,11 @@ class CoatedPlateProblem:
         self.r = ufl.SpatialCoordinate(self.mesh)[0]
         self.dx = ufl.Measure("dx", domain=self.mesh, metadata={"quadrature_degree": quadrature_degree})
         self.hyperelastic = is_hyperelastic(kinematics)
-        if self.hyperelastic:     # R_el = dPi_el/du
-            self.energy = TWO_PI * energy_density(self.u, self.r, self.lam, self.mu, kinematics) * self.r * self.dx
-            self.residual = ufl.derivative(self.energy, self.u, self.v)
-        else:                     # no stored energy ("abaqus-nlgeom", issue 12): R_el = int P : grad_axisym(v) 2 pi r dx
-            self.energy = None
-            self.residual = TWO_PI * residual_density(self.u, self.v, self.r, self.lam, self.mu, kinematics) * self.r * self.dx
-        self.tangent = ufl.derivative(self.residual, self.u, self.du)
-        self.energy_form = fem.form(self.energy) if self.energy is not None else None
-        self.residual_form = fem.form(self.residual)
-        self.tangent_form = fem.form(self.tangent)
+        self.energy, self.residual, self.tangent = elastic_forms(self.u, self.v, self.du, self.r, self.lam, self.mu,
+                                                                 kinematics, self.dx)
+        self.energy_form = compile_form(self.energy, "energy", kinematics) if self.energy is not None else None
+        self.residual_form = compile_form(self.residual, "residual", kinematics)
+        self.tangent_form = compile_form(self.tangent, "tangent", kinematics)
         self.mass_form = fem.form(TWO_PI * self.rho * ufl.inner(self.du, self.v) * self.r * self.dx) if mass else None
 
         self.bcs = [self.dirichlet(name) for name in self.supports]
@@ -166,7 +194,9 @@ class CoatedPlateProblem:
         if self.comm.size > 1:
             from dolfinx import la
             wv.scatter_reverse(la.InsertMode.add)           # the owners' weights complete
-        w = wv.array
+        # A lumped weight is >= 0. The axis node's is 0 (for P2, int phi r ds vanishes exactly there) and comes out
+        # as +-1e-17 of the others: a negative one would give that node a tensile contact force.
+        w = np.maximum(wv.array, 0.0)
         z = self.facet_dofs(TOP, 1)
         z = z[z < self.n_owned]                             # the top nodes this rank owns (all in serial)
         r = self.V.tabulate_dof_coordinates()[z // 2, 0]

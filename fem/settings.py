@@ -3,7 +3,7 @@
 `ModelSettings` holds the model (kinematics, contact gap), the discretisation shared by both
 solvers (element degree, contact element size, penalty) and the step solver choice:
 - "schur": contact condensed onto the contact DOFs, linear solid (small strain + paraboloid gap),
-  one factorisation per run (issues 3 and 4);
+  one factorisation per run;
 - "condensed": the same condensation for any model (`fem.condensed`): the bulk tangent is frozen
   and refreshed when the iteration slows (rate > `tangent_refresh_rate`), the contact exact;
 - the reference path of each solver, the full Newton iteration with the exact tangent
@@ -32,7 +32,7 @@ class ModelSettings:
     penalty_factor: float = 100.0      # k = penalty_factor * E1' / contact_size  [Pa/m]
     quadrature_degree: int = 4
     tangent_refresh_rate: float = 0.05  # condensed: refactorise the bulk tangent when ||R_k+1|| > rate ||R_k||
-    friction: float = 0.0              # Coulomb coefficient mu of the nodal tangential penalty (fem.friction, issue 12;
+    friction: float = 0.0              # Coulomb coefficient mu of the nodal tangential penalty (fem.friction;
                                        # the paper's Abaqus runs: 0.01); static: needs contact="nodal"
     friction_elastic_slip: float = 0.005  # Abaqus's allowable elastic slip / contact element size (its default)
 

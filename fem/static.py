@@ -19,7 +19,7 @@ Step solvers (`StaticSettings.solver`, `fem.settings`), all for the same discret
   refreshed when the iteration slows (`fem.condensed`).
 The contact is integrated at Gauss points ("gauss", the default) or lumped at the nodes
 ("nodal", as in the impact solver); `tests/test_fem_core.py` shows that both give the same F(delta).
-Coulomb friction (`StaticSettings.friction` = mu; the paper's Abaqus runs: penalty friction, mu = 0.01; issue 12)
+Coulomb friction (`StaticSettings.friction` = mu; the paper's Abaqus runs: penalty friction, mu = 0.01)
 is a nodal tangential penalty with a stick/slip return map per top node (`fem.friction`), its history carried
 from one accepted load step to the next: it needs contact="nodal" and a condensed solver ("schur" or
 "condensed", whose contact Newton then searches on the residual norm); SNES is refused. friction = 0 is the

@@ -17,6 +17,14 @@ HYPOTHESIS_COUNTS = {"valid": 0, "invalid": 0}
 
 def pytest_terminal_summary(terminalreporter, exitstatus, config):
     import sys
+    # the order of the run (the header that pytest-randomly writes it in is hidden by -q)
+    seed = getattr(config.option, "randomly_seed", None)
+    if config.pluginmanager.has_plugin("randomly") and seed is not None:
+        terminalreporter.write_line(f"test order: random, replay with -p randomly --randomly-seed={seed}")
+    elif getattr(config.option, "reverse", False):
+        terminalreporter.write_line("test order: reversed")
+    else:
+        terminalreporter.write_line("test order: as collected")
     store = sys.modules.get("test_store")
     if store is not None and getattr(store, "CORRUPTIONS_TRIED", 0):
         terminalreporter.write_line(f"hypothesis: {store.CORRUPTIONS_TRIED} corrupted case files tried, "

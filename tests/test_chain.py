@@ -1,7 +1,7 @@
-"""The chain static law -> theory -> impact (verification.chain, issue 12 items 1-2).
+"""The chain static law -> theory -> impact (verification.chain).
 
 - The two static depth definitions (sphere minus fixed bottom; Zener's sphere minus plate midplane, Eq. 4) must
-  agree on a rigid plate (E2/E1 = 1e4), where the plate does not compress: to 1e-3 (the issue's bound).
+  agree on a rigid plate (E2/E1 = 1e4), where the plate does not compress: to 1e-3.
 - With no plate model to be wrong (a film on a fixed, rigid base), the impact FEM must match the ODE run with OUR
   static gamma (same kinematics, nodal contact, element size): the 'plate-model error' must vanish up to what a
   constant gamma leaves (gamma(delta) varies with depth; gamma is read at delta/2h1 = 0.4 and d_m/2h1 = 0.33 here),

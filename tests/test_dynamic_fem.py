@@ -1,4 +1,4 @@
-"""Dynamic impact FEM against independent references (issue 4). Coarse presets (CI)."""
+"""Dynamic impact FEM against independent references. Coarse presets (CI)."""
 import math
 
 import numpy as np
@@ -215,7 +215,7 @@ def test_hertz_impact_full():
     assert run.scalars["contact_duration"] == pytest.approx(tt, rel=0.01)
 
 
-# --- issue 10: the faster paths against the reference paths, computed here ---------------------------------------
+# --- the faster paths against the reference paths, computed here ----------------------------------------------
 
 HISTORY_COMPARED = ("sphere_displacement", "sphere_velocity", "contact_force", "top_displacement_axis",
                     "midplane_displacement_axis", "energy_kinetic_solid", "energy_strain", "energy_penalty")
@@ -223,7 +223,7 @@ HISTORY_COMPARED = ("sphere_displacement", "sphere_velocity", "contact_force", "
 
 def test_linear_steps_carrying_the_mass_products_equal_the_three_product_steps(monkeypatch):
     # small strain + schur: the states carry (M U, M V, M A) and f_int follows from the step's load (one sparse
-    # product per step); the reference computes M U_pred, K U and M V by products, as before issue 10
+    # product per step); the reference computes M U_pred, K U and M V by products (the unaccelerated path)
     from coatimpact.fem.dynamic import Impact
     case, s = table_a2_case(0.6), DynamicSettings(contact_size=4e-5, steps_per_contact=60)
     fast = solve_impact(case, s)

@@ -1,4 +1,4 @@
-"""The shared FEM core (issue 10): one penetration, two contact discretisations, the condensed solvers
+"""The shared FEM core: one penetration, two contact discretisations, the condensed solvers
 against the reference Newton solvers, the direct-solver pieces, and the impact sizing from the theory.
 
 Coarse presets (CI). References are independent: finite differences, dense solves, the reference
@@ -180,7 +180,7 @@ def test_settings_are_validated_once_for_both_solvers():
         DynamicSettings(solver="snes")
 
 
-# --- sizes from the theory (issue 9 item 4) ------------------------------------------------------------
+# --- sizes from the theory ------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("lam", [0.1, 0.3, 0.6, 1.2])
 def test_deep_cases_keep_their_meshes(lam):

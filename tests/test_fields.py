@@ -1,4 +1,4 @@
-"""Field output for ParaView (fem.fields) and the pictures (verification.pictures), issue 11 items 4 and 5.
+"""Field output for ParaView (fem.fields) and the pictures (verification.pictures).
 
 The files are read back with meshio (not with the writer's code) and checked against quantities the solvers
 compute by other code paths: the contact force (static: the Gauss-point force form of fem.contact; impact: the

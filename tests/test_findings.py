@@ -27,13 +27,43 @@ def test_render_and_replace_round_trip(tmp_path):
         replace_section("no markers here", section)
 
 
+#: A number as printed in a statement: sign, digits, decimals, exponent.
+NUMBER = re.compile(r"[-+]?\d+(?:\.(\d+))?(?:[eE]([-+]?\d+))?")
+
+
+def last_digit_unit(token: str) -> float:
+    """One unit of the last printed digit of a number token: 1e-4 for '1.3104', 1e-16 for '6.2e-15'."""
+    m = NUMBER.fullmatch(token)
+    decimals = len(m.group(1) or "")
+    return 10.0 ** (int(m.group(2) or 0) - decimals)
+
+
+def same_at_printed_precision(printed: str, fresh: str) -> bool:
+    """The two statements have the same words and each pair of numbers differs by at most one unit of the last
+    printed digit (a value on a rounding boundary may print either way; round-off changes no more)."""
+    if NUMBER.sub("#", printed) != NUMBER.sub("#", fresh):
+        return False
+    pairs = zip((m.group(0) for m in NUMBER.finditer(printed)), (m.group(0) for m in NUMBER.finditer(fresh)))
+    return all(abs(float(a) - float(b)) <= 1.000001 * last_digit_unit(a) for a, b in pairs)
+
+
+def test_printed_precision_comparison():
+    assert same_at_printed_precision("F_m = 1.3104 -> **holds**", "F_m = 1.3105 -> **holds**")
+    assert not same_at_printed_precision("F_m = 1.3104 -> **holds**", "F_m = 1.3106 -> **holds**")
+    assert not same_at_printed_precision("F_m = 1.3104 -> **holds**", "F_m = 1.3104 -> **FAILS**")
+    assert same_at_printed_precision("max 6.2e-15", "max 6.3e-15")
+    assert not same_at_printed_precision("max 6.2e-15", "max 5.3e-15")
+    assert same_at_printed_precision("at lambda = 0.3, 20 points", "at lambda = 0.3, 20 points")
+
+
 def test_readme_analytic_findings_match_a_fresh_computation():
-    # recompute every analytic claim now; each statement must stand in the README exactly as computed
+    # recompute every analytic claim now; each statement must stand in the README as computed, to the precision
+    # it prints (round-off-level figures are printed as bounds, verification.claims.below)
     from coatimpact.verification.claims import claims
     from coatimpact.verification.figures_analytic import analytic_findings
-    section = readme_section()
+    printed = [line[2:] for line in readme_section().splitlines() if line.startswith("- ")]
     fresh = analytic_findings(claims())
-    missing = [s for s in fresh if f"- {s}" not in section]
+    missing = [s for s in fresh if not any(same_at_printed_precision(p, s) for p in printed)]
     assert not missing, "README findings are stale (run `make readme-findings`): " + "; ".join(missing[:3])
 
 
@@ -61,7 +91,7 @@ def test_every_study_is_a_findings_source_at_its_default_folder():
     from coatimpact.verification.studies.common import out_folder
     folders = [f for f, _ in SOURCES]
     assert folders[:3] == ["analytic", "calibration", "fig4"]
-    assert folders[3:-1] == list(STUDIES) and folders[-1] == "unified"   # issue 8's report (make unified)
+    assert folders[3:-1] == list(STUDIES) and folders[-1] == "unified"   # the unified report (make unified)
     for name in STUDIES:
         assert out_folder(name, "default", "results") == Path("results") / name
 
@@ -107,3 +137,16 @@ def test_readme_fig4_findings_match_a_fresh_default_run(tmp_path):
     section = readme_section()
     missing = [s for s in statements if f"- {s}" not in section]
     assert not missing, "README fig4 findings are stale (make verify-fig4 readme-findings): " + "; ".join(missing[:3])
+
+
+def test_rerendering_one_source_keeps_the_other_blocks(tmp_path):
+    # the README's own section re-rendered with no source is itself; re-rendering the analytic source from a fake
+    # findings file replaces that block only
+    from coatimpact.verification.findings import rerender_sources, source_blocks
+    section = readme_section()
+    assert rerender_sources(section, tmp_path, []) == section
+    (tmp_path / "analytic").mkdir()
+    write_findings(tmp_path / "analytic", "Analytic (fake)", "make figures-analytic", ["y = 2.00 -> **holds**"])
+    new = rerender_sources(section, tmp_path, ["analytic"])
+    old_blocks, new_blocks = source_blocks(section), source_blocks(new)
+    assert "- y = 2.00 -> **holds**" in new_blocks[0] and new_blocks[1:] == old_blocks[1:]

@@ -1,4 +1,4 @@
-"""Coulomb friction of the sphere on the top surface, mu = 0.01 in the paper's Abaqus runs (issue 12, item 3).
+"""Coulomb friction of the sphere on the top surface, mu = 0.01 in the paper's Abaqus runs.
 
 The nodal stick/slip return map (`fem.friction`) against a hand computation, its consistent tangent against
 finite differences, the history (commit) of a load step, mu = 0 against the frictionless contact (bitwise), and
@@ -196,6 +196,9 @@ def test_friction_keeps_global_equilibrium_and_the_coulomb_bound(kinematics, gap
         depth, _, _, U = solve_load_step(ind, states, target)
         w = U[ind.dofs.dofs]
         fr = ind.contact.friction(*ind.dofs.node_displacements(w), depth)
+        # the return map clips |phi| <= 1, so |f_T| = |(mu f_N) phi| <= mu f_N holds in floating point too, given
+        # f_N >= 0 (no negative lumped weight, the axis node's included)
+        assert np.all(fr["fN"] >= 0)
         assert np.all(np.abs(fr["fT"]) <= 0.01 * fr["fN"] * (1 + 1e-12))
         fc = ind.measure(U, depth)["fc"]          # as solve_indentation: measured, then committed
         ind.contact.commit(w, depth)

@@ -76,3 +76,45 @@ def test_installed_package_runs_from_another_folder(tmp_path):
     gamma2 = float(re.search(r"gamma2 = ([0-9.]+)", line[0]).group(1))
     assert abs(gamma2 - 1.0) > 1e-3          # Eq. (64) at nu1 = 0.3 from the installed coefficients
     assert "regime: deep" in p.stdout
+
+
+def canonical(name: str) -> str:
+    """A distribution name in PEP 503's normal form (case, '-', '_', '.' folded)."""
+    return re.sub(r"[-_.]+", "-", name).lower()
+
+
+def locked_versions() -> dict[str, str]:
+    """name -> version of every line `name==version` of requirements.lock (`make lock`)."""
+    out = {}
+    for line in (REPO / "requirements.lock").read_text().splitlines():
+        line = line.split("#", 1)[0].strip()
+        if line:
+            name, sep, version = line.partition("==")
+            assert sep, f"requirements.lock: {line!r} is not pinned with =="
+            out[canonical(name)] = version.strip()
+    return out
+
+
+def test_the_venv_holds_exactly_the_locked_versions():
+    # The Makefile's venv installs with the lock as constraints: every locked package at its version, and no
+    # package that the lock does not name (a dependency resolved afresh would show up here).
+    import importlib.metadata as md
+    installed = {canonical(d.metadata["Name"]): d.version for d in md.distributions()}
+    installed.pop("coatimpact", None)
+    lock = locked_versions()
+    assert {"numpy", "scipy", "dolfinx-solver-real", "gmsh", "pytest", "pip", "setuptools"} <= set(lock)
+    differ = {n: (installed.get(n), v) for n, v in lock.items() if installed.get(n) != v}
+    extra = sorted(set(installed) - set(lock))
+    assert not differ, f"installed vs locked versions differ (run `make clean test`): {differ}"
+    assert not extra, f"installed but not in requirements.lock (run `make lock`): {extra}"
+
+
+def test_pyproject_pins_agree_with_the_lock():
+    # every version pyproject.toml pins is the lock's version of that package
+    import tomllib
+    project = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]
+    specs = project["dependencies"] + [d for group in project["optional-dependencies"].values() for d in group]
+    lock = locked_versions()
+    for spec in specs:
+        name, _, version = spec.partition("==")
+        assert lock.get(canonical(name)) == version, f"pyproject {spec!r} vs lock {lock.get(canonical(name))!r}"

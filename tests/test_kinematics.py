@@ -1,4 +1,4 @@
-"""The paper's Abaqus material models as kinematics options (issue 12, item 3).
+"""The paper's Abaqus material models as kinematics options (Abaqus-equivalent kinematics).
 
 - "abaqus-nlgeom": Abaqus's linear elastic material under NLGEOM, Cauchy stress sigma = D : ln V, i.e.
   P = J P_hencky pointwise: checked on homogeneous deformations against a numpy hand computation (principal
@@ -220,7 +220,7 @@ def test_new_kinematics_reduce_to_small_strain_at_small_depth():
     # terms scale with the Hertzian contact strain a/R = sqrt(2 delta/R), not with delta/2h1: at delta/2h1 = 0.01,
     # a/R = 0.047 and the models differ from small strain by ~0.6 % (measured: abaqus-nlgeom +6.46e-3,
     # neo-hookean-abaqus +6.27e-3; ours +7.2e-3 neo-Hookean, +1.34e-2 Hencky), at 0.0025 by 2.4e-3 / 2.2e-3,
-    # at delta/2h1 = 1e-4 (a/R = 0.0047) by 4.5e-4 / 4.0e-4: within 1e-3 there (issue 12's test). The residual
+    # at delta/2h1 = 1e-4 (a/R = 0.0047) by 4.5e-4 / 4.0e-4: within 1e-3 there (the test's bound). The residual
     # tolerance at 1e-4 sits above the finite-strain residual's round-off floor (~4e-10 N; F ~ 1.7e-4 N).
     g01 = small_depth_gammas(0.01, 1e-5, NEW)
     g0025 = small_depth_gammas(0.0025, 5e-6, NEW)
@@ -297,3 +297,64 @@ def test_stress_work_equals_the_strain_energy_of_a_hyperelastic_model():
     with pytest.raises(ValueError, match="abaqus-nlgeom"):
         Impact(table_a2_case(0.6), DynamicSettings(kinematics="abaqus-nlgeom", gap="sphere", contact_size=6e-5,
                                                    steps_per_contact=30)).problem.strain_energy(state.U)
+
+
+# --- the forms stay shallow enough for Python's recursion limit ----------------------------------------------
+
+#: Frames put on the stack before the forms are compiled: a few hundred, as a deep test runner, a sweep worker or
+#: a user's own call chain may hold. UFL's derivative passes recurse once per level of the expression tree
+#: (about four frames a level); with the default limit of 1000 frames, what is left must cover the deepest form.
+FRAMES_ALREADY_ON_THE_STACK = 300
+
+
+def _with_frames_on_the_stack(n, call):
+    return call() if n == 0 else _with_frames_on_the_stack(n - 1, call)
+
+
+@pytest.mark.parametrize("kinematics", KINEMATICS)
+def test_every_kinematics_compiles_its_forms_under_a_deep_stack(kinematics, tmp_path):
+    # The residual and tangent exactly as CoatedPlateProblem builds them (fem.problem.elastic_forms), hoop term
+    # included, compiled in a fresh JIT cache folder (a warm cache would skip UFL's processing) with
+    # FRAMES_ALREADY_ON_THE_STACK extra frames under the call, at Python's default recursion limit.
+    import inspect
+    import sys
+
+    import ufl
+
+    from coatimpact.fem.problem import compile_form, elastic_forms
+    assert sys.getrecursionlimit() >= 1000
+    c = OneCell(degree=2)
+    dx = ufl.Measure("dx", domain=c.mesh, metadata={"quadrature_degree": 4})
+    forms = [f for f in elastic_forms(c.u, c.v, ufl.TrialFunction(c.V), c.r, c.lam, c.mu, kinematics, dx)
+             if f is not None]
+    options = {"cache_dir": str(tmp_path / "jit")}
+
+    def compile_all():
+        assert len(inspect.stack(0)) >= FRAMES_ALREADY_ON_THE_STACK
+        return [compile_form(f, "test", kinematics, options) for f in forms]
+
+    compiled = _with_frames_on_the_stack(FRAMES_ALREADY_ON_THE_STACK, compile_all)
+    assert len(compiled) == (3 if kinematics in HYPERELASTIC else 2)
+
+
+def test_a_form_too_deep_for_the_stack_raises_a_short_error(tmp_path):
+    # With only ~100 frames left, compiling the deepest model's tangent fails; the error is a short RuntimeError
+    # naming the form and the kinematics, with no UFL frames (and so no UFL repr) attached.
+    import inspect
+    import sys
+
+    import ufl
+
+    from coatimpact.fem.problem import compile_form, elastic_forms
+    c = OneCell(degree=2)
+    dx = ufl.Measure("dx", domain=c.mesh, metadata={"quadrature_degree": 4})
+    _, _, tangent = elastic_forms(c.u, c.v, ufl.TrialFunction(c.V), c.r, c.lam, c.mu, "abaqus-nlgeom", dx)
+    limit = sys.getrecursionlimit()
+    sys.setrecursionlimit(len(inspect.stack(0)) + 100)
+    try:
+        with pytest.raises(RuntimeError, match="tangent form of kinematics 'abaqus-nlgeom'") as err:
+            compile_form(tangent, "tangent", "abaqus-nlgeom", {"cache_dir": str(tmp_path / "jit")})
+    finally:
+        sys.setrecursionlimit(limit)
+    assert len(str(err.value)) < 300
+    assert err.value.__cause__ is None and err.value.__context__ is None

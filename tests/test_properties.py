@@ -7,7 +7,11 @@ Invariants checked (independent of the code under test):
 - energy: xi = 1 - e^2 equals the energy the plate takes, 2 lambda n int d^(n-1) d'^2 dt
   (multiply Eq. 15 / dimensionless Eq. 10 by d' and integrate over the contact);
 - e in (0, 1], and e and d_m decrease as lambda grows (Eqs. 23, 55: the plate dissipates more);
-- a case drawn inside the validity domain gives finite numbers and no validity finding.
+- a case drawn inside the validity domain gives finite numbers and no validity finding;
+- any physical case (E2/E1 1e-3..1e3, 2h2/2h1 1e-2..1e3, R/(2h1) 1e-2..1e4, V0 1e-6..1e3 m/s, nu in (-1, 0.5))
+  gives a finite prediction with its regime and why, or a ValidityError whose quantity and value are checked
+  against the inputs (E2/E1, Eq. 63 written out, the explicit lambda of Eq. 19 and lambda* of Table 1);
+- V_cr of Eq. (61) is the root of Eq. (60) found by bracketing, over that whole space.
 """
 import contextlib
 import io
@@ -27,7 +31,7 @@ from coatimpact.analytic.critical import critical_depth
 from coatimpact.analytic.model import predict
 from coatimpact.analytic.ode import DEEP, SHALLOW, solve_reference
 from coatimpact.analytic.plate import dissipation_factor
-from coatimpact.analytic.validity import LAMBDA_RANGE, ValidityError, ValidityWarning
+from coatimpact.analytic.validity import LAMBDA_LIMIT, LAMBDA_RANGE, ValidityError, ValidityWarning
 
 SETTINGS = dict(deadline=None, suppress_health_check=[HealthCheck.too_slow])
 COEFFS = load_coefficients()
@@ -141,12 +145,115 @@ def test_findings_name_a_value_outside_their_range(case, factor):
             warnings.simplefilter("ignore", ValidityWarning)
             r = predict(fast)
     except ValidityError as exc:
+        if exc.quantity in ("lambda", "lambda*"):          # lambda ~ V0^(1/3) (Eq. 19): past the model's limit
+            assert exc.value > LAMBDA_LIMIT and exc.valid_range == (0.0, LAMBDA_LIMIT)
+            return
         assert exc.value >= fast.film_thickness and exc.valid_range == (0.0, fast.film_thickness)
         return
     assert all(finite_numbers(r))
     for w in r["validity"]:
         lo, hi = w.valid_range
         assert isinstance(w, ValidityWarning) and w.quantity and not (lo <= w.value <= hi)
+
+
+# --- the whole physical space: a finite prediction or a named error -------------------------------------
+def log_uniform(lo, hi):
+    return st.floats(math.log10(lo), math.log10(hi)).map(lambda x: 10.0**x)
+
+
+poisson = st.floats(-1.0, 0.5, exclude_min=True, exclude_max=True)
+
+
+@st.composite
+def physical_cases(draw):
+    """Any physical case: E2/E1 in [1e-3, 1e3], 2h2/2h1 in [1e-2, 1e3], R/(2h1) in [1e-2, 1e4], V0 in
+    [1e-6, 1e3] m/s, nu1 and nu2 in (-1, 0.5); film 1 um to 1 mm thick, E1 from 1 MPa to 100 GPa, densities
+    from 100 to 20000 kg/m^3."""
+    t1, E1 = draw(log_uniform(1e-6, 1e-3)), draw(log_uniform(1e6, 1e11))
+    return CoatedPlateCase(
+        film_thickness=t1, film_youngs_modulus=E1, film_poisson_ratio=draw(poisson),
+        film_density=draw(log_uniform(100.0, 2e4)), plate_youngs_modulus=E1 * draw(log_uniform(1e-3, 1e3)),
+        plate_thickness=t1 * draw(log_uniform(1e-2, 1e3)), plate_poisson_ratio=draw(poisson),
+        plate_density=draw(log_uniform(100.0, 2e4)), sphere_radius=t1 * draw(log_uniform(1e-2, 1e4)),
+        sphere_density=draw(log_uniform(100.0, 2e4)), impact_velocity=draw(log_uniform(1e-6, 1e3)))
+
+
+def all_numbers(obj):
+    """Every number of a prediction (nested dicts and lists; findings and strings skipped)."""
+    if isinstance(obj, dict):
+        for v in obj.values():
+            yield from all_numbers(v)
+    elif isinstance(obj, (list, tuple)):
+        for v in obj:
+            yield from all_numbers(v)
+    elif isinstance(obj, (int, float, complex, np.number)) and not isinstance(obj, bool):
+        yield obj
+
+
+@settings(max_examples=300, **SETTINGS)
+@given(case=physical_cases())
+def test_every_physical_case_gives_a_finite_prediction_or_a_named_error(case):
+    """Either a finite prediction that names its regime and why, or a ValidityError (a ValueError) naming the
+    quantity, its valid range and the reason; each refusal is checked against an independent fact (the inputs'
+    ratios, the explicit lambda of Eq. 19 / Table 1, gamma of Eq. 63 written out)."""
+    from coatimpact.analytic.plate import dissipation_factor_eq19, shallow_dissipation_factor_table1
+    count("valid")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ValidityWarning)
+            r = predict(case)
+    except ValidityError as exc:
+        text = str(exc)
+        assert exc.quantity in text and exc.range_label in text and exc.note and exc.note in text
+        lo, hi = exc.valid_range
+        assert not (lo < exc.value < hi)
+        if exc.quantity == "E2/E1":
+            assert exc.value == pytest.approx(case.plate_youngs_modulus / case.film_youngs_modulus)
+            assert exc.value <= 1.0
+            assert "V_cr" in text and exc.valid_range == (1.0, math.inf)
+        elif exc.quantity.startswith("gamma"):
+            G1, G2, G3, G4, G5, G6 = 5.9798, -283.54876, -4.60697, 283.17337, -0.41051, -0.00146   # Eq. (63)
+            x, y = case.plate_youngs_modulus / case.film_youngs_modulus, case.sphere_radius / case.film_thickness
+            x, y = (1.0, 1.0) if x > 100 and y > 100 else (min(x, 100.0), min(y, 100.0))
+            gamma1 = G1 + G2 * x**G5 + G3 * y**G6 + G4 * x**G5 * y**G6
+            assert gamma1 <= 1e-9 and exc.value <= 0 and "--gamma" in text
+        elif exc.quantity == "lambda":
+            assert exc.value == pytest.approx(dissipation_factor_eq19(case), rel=1e-9) and exc.value > LAMBDA_LIMIT
+        elif exc.quantity == "lambda*":
+            assert exc.value == pytest.approx(shallow_dissipation_factor_table1(case), rel=1e-9)
+            assert exc.value > LAMBDA_LIMIT
+        else:
+            assert exc.quantity == "maximum depth d_m" and exc.value >= case.film_thickness
+        return
+    numbers = list(all_numbers(r))
+    assert numbers and all(not isinstance(v, complex) and math.isfinite(v) for v in numbers)
+    assert r["regime"] in ("deep", "shallow") and "V_cr" in r["regime_reason"]
+    assert (case.impact_velocity > r["critical_velocity"]) == (r["regime"] == "deep")
+    for m in ("deep", "shallow") + (("unified",) if r["unified"] is not None else ()):
+        row = r[m]
+        assert 0.0 <= row["restitution_ode"] <= 1.0 + 1e-9 and row["max_depth_ode"] > 0
+        assert row["contact_duration_ode"] > 0 and row["rayleigh_radius"] > 0 and row["max_force_ode"] > 0
+    for m in {"deep", r["regime"]}:         # the film is not pierced by the deep model nor the one that applies
+        assert r[m]["max_depth_ode"] < case.film_thickness
+    assert r["deep"]["lam"] <= LAMBDA_LIMIT and r["shallow"]["lam"] <= LAMBDA_LIMIT
+
+
+@settings(max_examples=200, **SETTINGS)
+@given(case=physical_cases())
+def test_critical_velocity_eq61_is_the_root_of_eq60_everywhere(case):
+    """V_cr of Eq. (61) (evaluated without cancellation) against the bracketed root of Eq. (60), over the whole
+    space where the deep law has a positive gamma; where gamma <= 0 both refuse with the same named error."""
+    from coatimpact.analytic.critical import critical_velocity_eq61, critical_velocity_numerical, eq60_residual
+    count("valid")
+    if not contact_gamma(case) > 0:
+        for f in (critical_velocity_eq61, critical_velocity_numerical):
+            with pytest.raises(ValidityError, match="gamma"):
+                f(case)
+        return
+    vcr = critical_velocity_eq61(case)
+    assert math.isfinite(vcr) and vcr > 0
+    assert vcr == pytest.approx(critical_velocity_numerical(case), rel=1e-9)
+    assert eq60_residual(case, vcr * (1 - 1e-6)) < 0 < eq60_residual(case, vcr * (1 + 1e-6))
 
 
 # --- invalid inputs: a ValueError naming the parameter --------------------------------------------------

@@ -1,4 +1,4 @@
-"""Static indentation FEM against independent references (issue 3).
+"""Static indentation FEM against independent references.
 
 Coarse presets run in CI; the `full` marked ones (make test-full) use finer meshes.
 """

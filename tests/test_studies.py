@@ -1,4 +1,4 @@
-"""The issue-9 studies at their coarse preset (verification/studies) and the `make reproduce` page.
+"""The paper's studies at their coarse preset (verification/studies) and the `make reproduce` page.
 
 Each study runs once (session fixture, outputs in a temporary results folder laid out as reproduce lays it out);
 each test checks a PHYSICAL property of its runs against a stated reference, not only that files exist. The
@@ -270,7 +270,7 @@ def test_fig12_shallow_model_wins_below_V_cr_and_deep_above(fig12):
     assert len(xs) == 1 and vcr / 5 < xs[0] < 5 * vcr
 
 
-# --- issue 8: the three impact models over (V0, h2) --------------------------------------------------------------
+# --- the three impact models over (V0, h2) ----------------------------------------------------------------------
 
 def test_model_map_shallow_below_v_cr_deep_above_and_the_unified_model_between(model_errors):
     # Against the regime rule of Sec. 3.5 (Eq. 61) on a second plate (h2 = 0.6 mm, beside Fig. 12's 0.3 mm): below
@@ -351,7 +351,7 @@ def test_reproduce_index_links_exist(results, fig6, fig8a, lambda_sweep, fig11, 
 
 
 def test_reproduce_budget_verdict_from_fake_timings(tmp_path):
-    # Against the issue's budgets (QUICK=1 <= 10 min, the full run <= 60 min) with fake measured timings: a complete
+    # Against the budgets (QUICK=1 <= 10 min, the full run <= 60 min) with fake measured timings: a complete
     # quick run of 8.3 min is within, 10.5 min is over; a complete default run of 59 min is within; a partial run,
     # a failed job, an index rebuilt without running and the coarse preset give no verdict (None); the verdict is
     # on the page (index.md) beside each job's measured wall time.

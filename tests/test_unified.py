@@ -1,4 +1,4 @@
-"""Issue 8: the unified contact law (analytic.unified, Eqs. U1-U4) and the unified impact model (Zener's Eq. 4).
+"""The unified contact law (analytic.unified, Eqs. U1-U4) and the unified impact model (Zener's Eq. 4).
 
 References are independent of the law: Hertz's closed form, Eq. 2 with the FEM's gamma (the committed gamma1
 points of analytic/data/gamma_coefficients.json: another FEM run, another mesh), energy conservation, the shallow
@@ -17,8 +17,7 @@ from coatimpact.analytic.contact import load_coefficients
 from coatimpact.analytic.model import predict
 from coatimpact.analytic.ode import SHALLOW, solve_reference
 from coatimpact.analytic.plate import shallow_dissipation_factor, shallow_time_scale
-from coatimpact.analytic.unified import (UnifiedLaw, conservative_max_depth, dimitriadis_bonded_ratio, load_law,
-                                         solve_unified)
+from coatimpact.analytic.unified import UnifiedLaw, conservative_max_depth, load_law, solve_unified
 from coatimpact.analytic.validity import MODELS, ValidityError, ValidityWarning
 from coatimpact.calibration.cases import static_case
 
@@ -56,9 +55,9 @@ def test_law_reduces_to_hertz_as_delta_goes_to_zero(setting, m, r, nu):
 
 
 def test_at_delta_1e3_the_law_follows_the_fem_not_hertz():
-    """The brief's 'Hertz to 1 % at delta/2h1 = 1e-3' does not hold for the FEM: the first correction is linear in
-    s = sqrt(R delta)/(2h1) (Dimitriadis et al. 2002), s = 0.045 to 0.32 at delta/2h1 = 1e-3 over R/2h1 in
-    [2, 100]. The law reproduces the FEM there (to 1 %), and F/F_Hertz there exceeds 1.02 for every fitted case."""
+    """The first target 'Hertz to 1 % at delta/2h1 = 1e-3' does not hold for the FEM: the first correction is linear
+    in s = sqrt(R delta)/(2h1), s = 0.045 to 0.32 at delta/2h1 = 1e-3 over R/2h1 in [2, 100]. The law
+    reproduces the FEM there (to 1 %), and F/F_Hertz there exceeds 1.02 for every fitted case."""
     for c in LAW["fem_points"]["small/paraboloid"]:
         x = np.asarray(c["x"])
         fem = float(np.interp(np.log(1e-3), np.log(x), np.asarray(c["hertz_ratio"])))
@@ -110,12 +109,6 @@ def test_law_is_monotone_and_smooth(setting, m, r, nu):
     g = k2 * np.sqrt(d)
     assert np.all(np.isfinite(g))
     assert np.max(np.abs(np.diff(g)) / np.maximum(np.abs(g[1:]), 1e-30 + np.max(np.abs(g)) * 1e-6)) < 0.02
-
-
-def test_dimitriadis_series_reduces_to_their_eq12_at_nu_05():
-    chi = np.linspace(0, 1, 11)
-    # their Eq. (12) prints the coefficients to 3-4 digits: the general-nu form agrees to that precision
-    assert np.allclose(dimitriadis_bonded_ratio(chi, 0.4999999), dimitriadis_bonded_ratio(chi), rtol=3e-4)
 
 
 def test_unified_ode_conserves_energy_without_plate_dissipation():
@@ -205,7 +198,7 @@ def test_report_coarse_preset(tmp_path):
     out = tmp_path / "unified"
     main(["--quick", "--out", str(out), "--fig12-out", str(tmp_path / "fig12")])
     text = (out / "report.md").read_text()
-    for head in ("## Fit against the FEM", "## Resolution", "## Limits", "## Dimitriadis", "## The unified impact model",
+    for head in ("## Fit against the FEM", "## Resolution", "## Limits", "## The unified impact model",
                  "Verdict:"):
         assert head in text
     for fig in ("law_hertz.png", "law_conway.png", "impact_error.png"):

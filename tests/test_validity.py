@@ -17,7 +17,7 @@ from coatimpact.analytic.critical import critical_velocity_numerical
 from coatimpact.analytic.model import predict
 from coatimpact.analytic.validity import ValidityError, ValidityWarning
 
-#: Appendix A2: gamma1 = 0.996 at E2/E1 = 18, R/(2h1) = 9 (ERRATA), gamma2 = 1 at nu1 = nu2 = 0.21.
+#: Appendix A2: gamma1 = 0.996 at E2/E1 = 18, R/(2h1) = 9 (docs/ERRATA.md), gamma2 = 1 at nu1 = nu2 = 0.21.
 PAPER_GAMMA_TABLE_A1 = 0.996
 TABLE_A1 = dict(R=0.9e-3, rho_s=2500.0, t1=0.1e-3, E1=4e9, nu1=0.21, rho1=1200.0, E2=72e9, nu2=0.21, rho2=2500.0)
 

@@ -1,4 +1,4 @@
-"""One chain from the static law to the impact: the theory run with OUR gamma beside the paper's (issue 12).
+"""One chain from the static law to the impact: the theory run with OUR gamma beside the paper's.
 
 The impact FEM and the theory differ for two reasons, which this module separates:
 - the contact law: the paper's gamma (Eqs. 63, 64, fitted to Abaqus) against the gamma our own static FEM gives in

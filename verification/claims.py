@@ -23,6 +23,12 @@ MODULUS_GRID = np.geomspace(6, 100, 7)
 RADIUS_GRID = np.geomspace(2, 100, 7)
 
 
+def below(value: float, bound: float) -> str:
+    """A round-off-level figure as the bound it meets ("< 1e-12"), or its value where it does not meet it: the
+    digits of such a figure depend on the CPU and the BLAS kernels, the bound does not."""
+    return f"< {bound:.0e}" if value < bound else f"{value:.1e}"
+
+
 def force_symmetry_error(sol) -> float:
     """max |F(t) - F(t_t - t)| / F_m of a solution of Eq. (15) (0 for a conservative impact)."""
     t = np.linspace(0.0, sol.contact_duration, 401)
@@ -113,11 +119,12 @@ def claims(data=None) -> list[dict]:
     e32 = max(float(np.max(np.abs(first_order_eq32(l, tt_grid) - HAMSolution(l, 1, 6.0).depth(tt_grid))))
               for l in (0.0, 0.3, 0.6, 1.2))
     add("Eq. 32 (printed closed form) is the 1st-order HAM solution of Eqs. 27-30", "Sec. 2.4", "identity",
-        f"max |difference| {e32:.1e} (lambda = 0, 0.3, 0.6, 1.2)", e32 < 1e-10)
+        # both sides are double-precision evaluations of O(1) expressions: agreement to ~1e-14, bound 1e-12
+        f"max |difference| {below(e32, 1e-12)} (lambda = 0, 0.3, 0.6, 1.2)", e32 < 1e-10)
     s0 = solve_reference(0.0)
     sym = force_symmetry_error(s0)
     add("lambda = 0: F_m = 1.310, symmetric force, I_t = 2, e = 1", "App. A4, Sec. 3.2",
-        "1.310, symmetric, 2, 1", f"F_m = {s0.max_force:.4f}, max |F(t) - F(t_t - t)|/F_m = {sym:.1e}, "
+        "1.310, symmetric, 2, 1", f"F_m = {s0.max_force:.4f}, max |F(t) - F(t_t - t)|/F_m {below(sym, 1e-9)}, "
         f"I_t = {s0.total_impulse:.6f}, e = {s0.restitution:.6f}",
         round(s0.max_force, 3) == 1.310 and sym < 1e-6 and abs(s0.total_impulse - 2) < 1e-6
         and abs(s0.restitution - 1) < 1e-6)
@@ -149,9 +156,9 @@ def claims(data=None) -> list[dict]:
     add("Eq. 6 within 2.6 % of the exact two-layer D (Table A2 plates)", "Sec. 2.2", "< 2.6 %",
         f"max {100 * eD:.2f} %", eD < 0.026)
     e19 = max(abs(dissipation_factor_eq19(c) / dissipation_factor(c) - 1) for c in cases)
-    add("Eq. 19 = alpha m_s / T (Eqs. 7, 14, 17)", "Sec. 2.2", "identity", f"max diff {e19:.1e}", e19 < 1e-12)
+    add("Eq. 19 = alpha m_s / T (Eqs. 7, 14, 17)", "Sec. 2.2", "identity", f"max diff {below(e19, 1e-13)}", e19 < 1e-12)
     eV = max(abs(critical_velocity_eq61(c) / critical_velocity_numerical(c) - 1) for c in cases)
-    add("Eq. 61 solves Eq. 60", "Sec. 3.5", "identity", f"max diff {eV:.1e}", eV < 1e-9)
+    add("Eq. 61 solves Eq. 60", "Sec. 3.5", "identity", f"max diff {below(eV, 1e-10)}", eV < 1e-9)
     from coatimpact.analytic.contact import PAPER_G, gamma1_formula
     g_edge = float(gamma1_formula(100, 100, PAPER_G))
     add("gamma1 is continuous at the clipping rule (both ratios > 100 -> gamma1 = 1)", "App. A2",

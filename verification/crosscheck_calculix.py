@@ -217,8 +217,10 @@ def compare(case, settings, opts, workdir, name, reuse: bool = False) -> dict:
 def hertz_case(radius_ratio: float = 20.0, depth_ratio: float = 0.01, block_factor: float = 250.0):
     """A rigid sphere on a thick homogeneous block: film and plate both E1 = 4 GPa, nu = 0.21; R = radius_ratio 2h1,
     block thickness block_factor * a_max (a_max = sqrt(2 R delta_max)), outer radius 3x that. Returns
-    (case, StaticSettings). The block's finite thickness H stiffens Hertz by about 0.84 a/(sqrt2 H)
-    (Dimitriadis et al. 2002, bonded layer, nu = 0.21): 0.24 % at block_factor = 250."""
+    (case, StaticSettings). block_factor = 250 makes the block thick against the contact (a/H <= 1/250, H the
+    block thickness), so that Hertz, the half-space's law, is the reference; what the finite block and the mesh
+    still add to Hertz is measured, not assumed: dolfinx solves the same block (the report's 'dolfinx / Hertz - 1'
+    column), beside ccx."""
     from coatimpact.calibration.cases import FILM_MODULUS, FILM_THICKNESS, static_case
     from coatimpact.fem.static import StaticSettings
     a_max = math.sqrt(2 * radius_ratio * FILM_THICKNESS * depth_ratio * FILM_THICKNESS)
@@ -345,8 +347,8 @@ def write_report(out: Path, small: list, finite: list, hertz: dict | None, meta:
               f"{hertz['settings'].outer_radius * 1e3:.3g} mm, "
               f"contact element {hertz['settings'].contact_size * 1e6:.3g} um, a/R = {hertz['a_over_R']:.3f} at the "
               f"last depth; {hertz['deck_counts']['elements'].get('CAX6', 0)} CAX6 elements. Hertz: "
-              "F = 4/3 E1' R^1/2 delta^3/2; the block's finite thickness alone adds about +0.24 % "
-              "(hertz_case).", "",
+              "F = 4/3 E1' R^1/2 delta^3/2 (the half-space); what the finite block and the mesh add to it is the "
+              "'dolfinx / Hertz - 1' column (the same block, hertz_case).", "",
               "| delta [um] | F ccx [N] | F dolfinx [N] | F Hertz [N] | ccx / Hertz - 1 | dolfinx / Hertz - 1 |",
               "|---|---|---|---|---|---|"]
         for k in range(len(hertz["depth"])):

@@ -39,7 +39,7 @@ from coatimpact.verification import chain  # noqa: E402
 
 FIG4_LAMBDAS = (0.1, 0.3, 0.6, 1.2)
 PROBE_RADII = (1e-3, 2e-3, 4e-3)
-#: The paper's tangential penalty friction (Appendix A1: mu = 0.01; fem.friction), run on one impact (issue 12).
+#: The paper's tangential penalty friction (Appendix A1: mu = 0.01; fem.friction), run on one impact.
 FRICTION = 0.01
 FRICTION_LABEL = f"lambda=0.6 friction={FRICTION:g}"
 ORDERS = ((0, "HAM 0th", ":"), (1, "HAM 1st", "--"), (2, "HAM 2nd", "-."))

@@ -15,8 +15,8 @@ from coatimpact.verification.studies import STUDIES
 
 START, END = "<!-- findings:start -->", "<!-- findings:end -->"
 
-#: The jobs whose findings the README shows, in order: (folder under results/, make target). The issue-9 studies
-#: (verification.studies, Figs. 6, 8a, 11, 12, 13, the lambda sweep, Conclusion (2)) are shown from their
+#: The jobs whose findings the README shows, in order: (folder under results/, make target). The paper's
+#: studies (verification.studies, Figs. 6, 8a, 11, 12, 13, the lambda sweep, Conclusion (2)) are shown from their
 #: default-preset folders results/<name> (`make reproduce` writes them; verification.studies.common.out_folder).
 SOURCES = (("analytic", "make figures-analytic"), ("calibration", "make calibrate-gamma"),
            ("fig4", "make verify-fig4")) + tuple((name, "make reproduce") for name in STUDIES) + (
@@ -41,24 +41,50 @@ def short_revision(revision: str) -> str:
     return revision[:12] + ("+dirty" if revision.endswith("+dirty") else "")
 
 
+def render_source(results: str | Path, folder: str, command: str) -> list[str]:
+    """The lines of one source's block: its header and statements, or the line saying why it is not shown."""
+    path = Path(results) / folder / "findings.json"
+    if not path.exists():
+        return [f"*`{command}`: not run yet (no `{path}`).*", ""]
+    f = json.loads(path.read_text())
+    if f.get("preset", "default") != "default":
+        return [f"*`{command}`: `{path}` comes from the {f['preset']} preset, not the default resolution: not "
+                "shown (rerun at the default preset).*", ""]
+    return ([f"**{f['job']}** (`{f['command']}`, revision {short_revision(f['code_revision'])}, {f['date'][:10]}):", ""]
+            + [f"- {s}" for s in f["statements"]] + [""])
+
+
 def render(results: str | Path = "results") -> str:
     """The README section: every available findings file, with where it came from. A missing file, or one
     written at another preset than the default (a study run with --preset quick/coarse into results/<name>), is
     a line saying so, never a silent gap."""
     lines = [START, ""]
     for folder, command in SOURCES:
-        path = Path(results) / folder / "findings.json"
-        if not path.exists():
-            lines += [f"*`{command}`: not run yet (no `{path}`).*", ""]
-            continue
-        f = json.loads(path.read_text())
-        if f.get("preset", "default") != "default":
-            lines += [f"*`{command}`: `{path}` comes from the {f['preset']} preset, not the default resolution: not "
-                      "shown (rerun at the default preset).*", ""]
-            continue
-        lines += [f"**{f['job']}** (`{f['command']}`, revision {short_revision(f['code_revision'])}, {f['date'][:10]}):", ""]
-        lines += [f"- {s}" for s in f["statements"]] + [""]
+        lines += render_source(results, folder, command)
     return "\n".join(lines + [END])
+
+
+def source_blocks(section: str) -> list[list[str]]:
+    """A rendered section split into its sources' blocks (each starts with a header or a 'not shown' line)."""
+    body = section.split("\n")[2:-1]
+    blocks: list[list[str]] = []
+    for line in body:
+        if line.startswith("**") or line.startswith("*`"):
+            blocks.append([])
+        blocks[-1].append(line)
+    if len(blocks) != len(SOURCES):
+        raise ValueError(f"the findings section has {len(blocks)} blocks, not one per source ({len(SOURCES)})")
+    return blocks
+
+
+def rerender_sources(section: str, results: str | Path, folders: list[str]) -> str:
+    """The section with only the blocks of `folders` rendered anew from results/; the others kept as they are
+    (each keeps the revision and date of the run that made it)."""
+    blocks = source_blocks(section)
+    for i, (folder, command) in enumerate(SOURCES):
+        if folder in folders:
+            blocks[i] = render_source(results, folder, command)
+    return "\n".join([START, ""] + [line for b in blocks for line in b] + [END])
 
 
 def replace_section(text: str, section: str) -> str:
@@ -72,10 +98,19 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--results", default="results")
     ap.add_argument("--readme", default="README.md")
+    ap.add_argument("--only", nargs="+", choices=[f for f, _ in SOURCES], metavar="SOURCE",
+                    help="re-render only these sources' blocks and keep the others as they are")
     args = ap.parse_args(argv)
     readme = Path(args.readme)
-    readme.write_text(replace_section(readme.read_text(), render(args.results)))
-    print(f"updated the findings section of {readme} from {args.results}/*/findings.json")
+    text = readme.read_text()
+    if args.only:
+        old = text[text.index(START):text.index(END) + len(END)] if START in text and END in text else ""
+        section = rerender_sources(old, args.results, args.only) if old else render(args.results)
+    else:
+        section = render(args.results)
+    readme.write_text(replace_section(text, section))
+    print(f"updated the findings section of {readme} from {args.results}/*/findings.json"
+          + (f" (only {', '.join(args.only)})" if args.only else ""))
     return 0
 
 

@@ -1,4 +1,4 @@
-"""Pictures of the FEM fields and of the gamma1 fits (issue 11, item 5).
+"""Pictures of the FEM fields and of the gamma1 fits.
 
 - `contact_picture`: the deformed mesh near the contact (r < ~2 a, the top of the film and plate) coloured by the
   von Mises stress, rendered by pyvista off screen (VTK's EGL/OSMesa render window, no X server), with the contact

@@ -5,11 +5,11 @@ Jobs, in order (each a subprocess, its output streamed with a prefix and kept in
   calibration   calibration.run [--quick]          Figs. 2, A3, the gamma refit
   fig4          verification.fig4 [--quick]        Figs. 4, A5, 7, 8b, 9, 10 with the FEM
   fig6 ... fig13  verification.studies.*           Figs. 6 (a, b), 8a, 7/10/A6/A7 (lambda sweep), 11, 12, Conclusion (2), 13
-  model_errors    verification.studies.model_errors  issue 8: the three impact models vs FEM over (V0, h2), lambda sweep
+  model_errors    verification.studies.model_errors  the three impact models vs FEM over (V0, h2), lambda sweep
 Then <results>/table1.md (Table 1 evaluated) and <results>/index.md + index.html (the same content): every
 figure with its caption and settings, one table of every claim (claim, where in the paper, paper value, ours,
 verdict, evidence file), the run times: each job's measured wall time and the measured total against the budget
-of its preset (issue 9: `make reproduce QUICK=1` at most 10 min, the full run at most 60 min), as a computed verdict.
+of its preset (`make reproduce QUICK=1` at most 10 min, the full run at most 60 min), as a computed verdict.
 
 Presets: default (the full run), quick (`make reproduce QUICK=1`: the jobs' quick presets) and coarse (the
 studies' test preset; calibration and fig4 have none and are skipped unless named with --jobs). The exit code
@@ -43,7 +43,7 @@ EXPECTED = {
                    conclusion2=25, fig13=10, model_errors=30, unified=40),
 }
 EXISTING = ("analytic", "calibration", "fig4")
-#: Wall-time budgets [s] of a whole `make reproduce` on this 2-core machine (issue 9): QUICK=1 at most 10 min, the
+#: Wall-time budgets [s] of a whole `make reproduce` on this 2-core machine: QUICK=1 at most 10 min, the
 #: full (default) run at most 60 min. The coarse preset (tests) has none.
 BUDGET = {"quick": 600.0, "default": 3600.0}
 BUDGET_COMMAND = {"quick": "make reproduce QUICK=1", "default": "make reproduce"}
@@ -106,7 +106,7 @@ def jobs_for(preset: str, results: Path, workers: int) -> list[Job]:
         if name == "fig13":
             args += ["--fig12", str(out_folder("fig12", preset, results) / "summary.json")]
         jobs.append(Job(name, f"coatimpact.verification.studies.{name}", out_folder(name, preset, results), args))
-    # issue 8: the unified contact law and impact model (its quick fit unless default); it reuses the Fig. 12 runs
+    # the unified contact law and impact model (its quick fit unless default); it reuses the Fig. 12 runs
     f12 = "coarse" if preset == "coarse" else preset
     jobs.append(Job("unified", "coatimpact.verification.unified", out_folder("unified", preset, results),
                     [*(["--quick"] if preset != "default" else []), "--workers", str(workers), "--fig12-preset", f12,

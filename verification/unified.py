@@ -1,16 +1,16 @@
-"""Issue 8 report: one contact law from shallow to deep, and the unified impact model against the FEM of Fig. 12.
+"""Report: one contact law from shallow to deep, and the unified impact model against the FEM of Fig. 12.
 
     python -m coatimpact.verification.unified --out results/unified [--quick] [--workers 1]
 
 Runs (or resumes) the static FEM sweeps of calibration/unified_fit.py and fits the law (Eqs. U1-U3 of
-analytic.unified) from them, runs a few static checks (mesh convergence and penalty at the Fig. 12 case, a
-near-rigid substrate for the comparison with Dimitriadis et al. 2002), takes the dynamic FEM delta_m(V0) sweep of
-Fig. 12 from verification/studies/fig12.py (its points and run store: the runs are shared with that study) and
+analytic.unified) from them, runs a few static checks (mesh convergence and penalty at the Fig. 12 case, the
+Fig. 12 plate against the calibration's), takes the dynamic FEM delta_m(V0) sweep of Fig. 12 from
+verification/studies/fig12.py (its points and run store: the runs are shared with that study) and
 writes <out>/report.md with:
 
 - the law's form, coefficients, COD and maximum error against the FEM over the grid and on cases not fitted;
 - the resolution (elements across the contact radius at the smallest depth of every window) and the convergence;
-- the limits (Hertz as delta -> 0, Eq. 2 with our gamma at delta/(2h1) = 0.4) and Dimitriadis' bonded-film series;
+- the limits (Hertz as delta -> 0, Eq. 2 with our gamma at delta/(2h1) = 0.4);
 - figures F/F_Hertz and F/F_Conway against delta/(2h1) (FEM dots, the law), and the d_m error of the deep (Eq. 15),
   shallow (Eq. 10) and unified (Eq. 4 with U1) models against the FEM on one plot, with the verdict on the target
   "the unified model is within 3 % of the FEM over the whole range while deep and shallow each exceed 10 %
@@ -33,21 +33,18 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from coatimpact.analytic.contact import conway_force, hertz_force  # noqa: E402
-from coatimpact.analytic.unified import UnifiedLaw, dimitriadis_bonded_ratio, solve_unified  # noqa: E402
+from coatimpact.analytic.unified import UnifiedLaw, solve_unified  # noqa: E402
 from coatimpact.calibration import unified_fit as UF  # noqa: E402
 from coatimpact.calibration.cases import static_case  # noqa: E402
 from coatimpact.verification.studies.common import (Summary, convergence_rows, md_table, out_folder, pct,  # noqa: E402
                                                     settings_text, verdict)
 
 NAME = "unified"
-#: The issue's target: the unified model within 3 % of the FEM everywhere, deep and shallow each beyond 10 % somewhere.
+#: The target: the unified model within 3 % of the FEM everywhere, deep and shallow each beyond 10 % somewhere.
 UNIFIED_TOL = 0.03
 OTHERS_EXCEED = 0.10
 #: The tests' tolerances for the law's limits (tests/test_unified.py).
 LIMIT_TOL = 0.01
-#: A near-rigid substrate for the comparison with Dimitriadis et al. (2002) (their substrate is rigid).
-RIGID_MODULUS_RATIO = 1.0e4
 #: Plate thicknesses of the plate-convention check at the Fig. 12 case: its plate 2h2 and the half above the midplane.
 PLATE_VARIANTS = (0.6e-3, 0.3e-3)
 #: Convergence at the Fig. 12 static case: elements across a_max, coarse to fine (the middle one is the fit's).
@@ -58,8 +55,7 @@ CONVERGENCE_CELLS = {False: (15, 30, 60), True: (6, 12, 24)}
 
 def check_points(quick: bool):
     """Static checks (small strain): mesh convergence and penalty x 10 at the Fig. 12 case (E2/E1 = 12, R/2h1 = 9)
-    in the shallowest and the deepest window; the near-rigid substrate at nu1 = 0.21 and 0.45 (R/2h1 = 14.1) in
-    the windows below delta/(2h1) = 0.04 (Dimitriadis' range chi < 1)."""
+    in the shallowest and the deepest window; the Fig. 12 plate and its upper half against the calibration's."""
     from dataclasses import replace
     from coatimpact.verification.sweep import SweepPoint
     pts = []
@@ -81,11 +77,6 @@ def check_points(quick: bool):
         for w in (0.4, 0.04):
             pts.append(SweepPoint(pc, UF.window_settings(pc, w, quick, "small", "paraboloid"),
                                   f"plate {thickness * 1e3:g} mm window {w:g}"))
-    for nu in ((0.21,) if quick else (0.21, 0.45)):
-        rc = static_case(RIGID_MODULUS_RATIO, 14.142135623730951, nu1=nu)
-        for w in [w for w in UF.WINDOWS[quick] if w <= 0.04]:
-            pts.append(SweepPoint(rc, UF.window_settings(rc, w, quick, "small", "paraboloid"),
-                                  f"rigid nu1={nu:g} window {w:g}"))
     return pts
 
 
@@ -239,27 +230,6 @@ def plate_rows(pts, res, quick: bool) -> tuple[list, dict]:
     return rows, at
 
 
-def dimitriadis_rows(pts, res, data: dict, cvs: list[dict]) -> list:
-    """F/F_Hertz of the near-rigid-substrate FEM, of the law at the stiffest grid plate (E2/E1 = 100) and of
-    Dimitriadis et al. (2002) at the same chi = sqrt(R delta)/(2h1) < 1 and the same nu1."""
-    rows = []
-    for p, r in sorted(zip(pts, res), key=lambda pr: (pr[0].case.film_poisson_ratio, pr[0].settings.max_depth_ratio)):
-        if not p.label.startswith("rigid") or r is None:
-            continue
-        c = p.case
-        d = np.asarray(r["depth"], float)
-        chi = np.sqrt(c.sphere_radius * d) / c.film_thickness
-        fem = np.asarray(r["force_contact"], float) / hertz_force(c, d)
-        nu = c.film_poisson_ratio
-        law = UnifiedLaw(static_case(100.0, c.radius_ratio, nu1=nu), "small/paraboloid", data)
-        for j in (0, len(d) // 2, len(d) - 1):
-            dim = float(dimitriadis_bonded_ratio(chi[j], nu))
-            rows.append((f"{nu:g}", f"{d[j] / c.film_thickness:.3g}", f"{chi[j]:.3f}", f"{fem[j]:.4f}",
-                         f"{float(law.ratio(d[j])):.4f}", f"{dim:.4f}", pct(fem[j] / dim - 1, 2),
-                         f"{float(dimitriadis_bonded_ratio(chi[j], 0.5)):.4f}"))
-    return rows
-
-
 # --- figures ---------------------------------------------------------------------------------------------------
 
 def panel_cases(cvs: list[dict]) -> list[dict]:
@@ -298,14 +268,8 @@ def law_figure(out: Path, name: str, curves: dict, data: dict, quantity: str, ca
             yy = law.ratio(d) if quantity == "hertz" else law.gamma(d)
             ax.plot(xx, yy, ls, color=col, lw=1, label=f"law {setting}")
         case = c0["case"]
-        xx = np.geomspace(1e-4, 0.4, 200)
-        d = xx * case.film_thickness
         if quantity == "hertz":
             ax.axhline(1.0, color="0.5", lw=0.8, ls=":", label="Hertz")
-            chi = np.sqrt(case.sphere_radius * d) / case.film_thickness
-            sel = chi < 1
-            ax.plot(xx[sel], dimitriadis_bonded_ratio(chi[sel], c0["nu1"]), "k-.", lw=0.8,
-                    label="Dimitriadis 2002 (rigid base, chi < 1)")
             ax.set_ylabel(r"$F/F_{Hertz}$")
         else:
             ax.axhline(float(case.gamma) if case.gamma else 1.0, color="0.5", lw=0.8, ls=":", label="Conway (Eq. 1)")
@@ -423,7 +387,7 @@ def main(argv=None) -> int:
     f12_out = Path(args.fig12_out) if args.fig12_out else out_folder("fig12", f12_preset)
     f12_out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    summary = Summary(NAME, "Issue 8: one contact law, one impact model", "python -m coatimpact.verification.unified",
+    summary = Summary(NAME, "One contact law, one impact model", "python -m coatimpact.verification.unified",
                       "coarse" if quick else "default", out)
 
     fit_args = argparse.Namespace(out=str(out), quick=quick, workers=args.workers, small_only=args.small_only)
@@ -439,7 +403,6 @@ def main(argv=None) -> int:
     res_rows, a_over_h_min = resolution_rows(small, quick)
     lim = limits(data, small)
     gcheck = committed_gamma_check(data)
-    dim_rows = dimitriadis_rows(cpts, cres, data, small)
     pl_rows, pl_at = plate_rows(cpts, cres, quick)
     mono = monotonicity(data, curves)
 
@@ -481,29 +444,31 @@ def main(argv=None) -> int:
                             "plot); " + impact_caption)
     vtext, vok = target_verdict(rows, complete)
     summary.claim("The unified model is within 3 % of the FEM d_m over V_cr/20 ... 20 V_cr, while the deep and the "
-                  "shallow model each exceed 10 % somewhere", "issue 8 (beyond the paper; Fig. 12, Sec. 3.5)",
+                  "shallow model each exceed 10 % somewhere", "beyond the paper; Fig. 12, Sec. 3.5",
                   "target", vtext, verdict(vok))
     h_rows = lim["hertz"]
     worst_min = max(h_rows, key=lambda r: abs(r["law_at_min"] / r["fem_at_min"] - 1))
     summary.claim("The law reduces to Hertz as delta -> 0 (Phi(0) = 1 by construction); law vs FEM at the smallest "
-                  "FEM depth of every case", "issue 8", f"law within {100 * LIMIT_TOL:g} % of the FEM",
+                  "FEM depth of every case", "beyond the paper", f"law within {100 * LIMIT_TOL:g} % of the FEM",
                   f"max |law/FEM - 1| = {100 * abs(worst_min['law_at_min'] / worst_min['fem_at_min'] - 1):.2f} % "
                   f"(delta/2h1 = {worst_min['x_min']:.2g}, F/F_Hertz = {worst_min['fem_at_min']:.4f})",
                   verdict(abs(worst_min["law_at_min"] / worst_min["fem_at_min"] - 1) <= LIMIT_TOL))
     fem1e3 = [r["fem_at_1e3"] for r in h_rows if np.isfinite(r["fem_at_1e3"])]
-    summary.claim("'Hertz to 1 % at delta/2h1 = 1e-3' (the brief's test)", "issue 8 brief", "|F/F_Hertz - 1| <= 1 %",
+    summary.claim("'Hertz to 1 % at delta/2h1 = 1e-3' (the target first set for the law)", "beyond the paper",
+                  "|F/F_Hertz - 1| <= 1 %",
                   (f"FEM: F/F_Hertz = {min(fem1e3):.4f} to {max(fem1e3):.4f} at delta/2h1 = 1e-3 over the grid; "
                    f"the law is within 1 % of Hertz only for delta/2h1 <= {min(r['x_1pct'] for r in h_rows):.2g} to "
                    f"{max(r['x_1pct'] for r in h_rows):.2g} (s = a_H/2h1 <= {min(r['s_1pct'] for r in h_rows):.4f} to "
                    f"{max(r['s_1pct'] for r in h_rows):.4f})") if fem1e3 else "no FEM point at 1e-3",
                   verdict(bool(fem1e3) and max(abs(v - 1) for v in fem1e3) <= LIMIT_TOL))
     deep_err = max(abs(r["gamma_law"] / r["gamma_fem"] - 1) for r in lim["deep"])
-    summary.claim("At delta/2h1 = 0.4 the law is Eq. 2 with the FEM's gamma (small strain, the fitted grid)", "issue 8",
+    summary.claim("At delta/2h1 = 0.4 the law is Eq. 2 with the FEM's gamma (small strain, the fitted grid)",
+                  "beyond the paper; Eq. 2",
                   f"within {100 * LIMIT_TOL:g} %", f"max |gamma_law/gamma_FEM - 1| = {100 * deep_err:.2f} %",
                   verdict(deep_err <= LIMIT_TOL))
     if gcheck:
         summary.claim("At delta/2h1 = 0.4 the finite-strain law is Eq. 2 with our committed gamma1 FEM points "
-                      "(neo-Hookean + sphere gap, 49 points, another mesh)", "issue 8; App. A2",
+                      "(neo-Hookean + sphere gap, 49 points, another mesh)", "beyond the paper; App. A2",
                       f"within {100 * LIMIT_TOL:g} %",
                       f"max {100 * gcheck['max_abs']:.2f} %, rms {100 * gcheck['rms']:.2f} %, {gcheck['within']} of "
                       f"{gcheck['points']} within 1 %", verdict(gcheck["max_abs"] <= LIMIT_TOL))
@@ -539,7 +504,7 @@ def main(argv=None) -> int:
     static_times += [float((r.get("timings") or {}).get("total", 0.0)) for r in cres if r is not None]
     static_time, static_solves = float(np.nansum(static_times)), len(static_times)
     dynamic_time = float(sum((r.get("timings") or {}).get("total", 0.0) for r in d["runs"].outcome if r is not None))
-    lines = [f"# Issue 8: one contact law from shallow to deep, one impact model without the delta_cr switch "
+    lines = [f"# One contact law from shallow to deep, one impact model without the delta_cr switch "
              f"({'QUICK, coarse' if quick else 'full resolution'})", "",
              "## Claims and verdicts", ""] + summary.claim_lines() + ["",
              "## The law", "",
@@ -594,19 +559,11 @@ def main(argv=None) -> int:
               "## Limits", "",
               "Hertz as delta -> 0: FEM and law at the smallest FEM depth of each case and at delta/2h1 = 1e-3; the "
               "depth below which the law is within 1 % of Hertz. The first correction is linear in s = a_H/(2h1) "
-              "(Dimitriadis et al. 2002), so at delta/2h1 = 1e-3 (s = sqrt(1e-3 R/2h1) = 0.045 to 0.32 over the grid) "
+              "(in the FEM points and in the law, Phi = 1 + (a_1 - b_1) s + ...), so at delta/2h1 = 1e-3 "
+              "(s = sqrt(1e-3 R/2h1) = 0.045 to 0.32 over the grid) "
               "F is several % above Hertz: Hertz to 1 % needs s of about 0.01.", "",
               md_table(hertz_tab, ["E2/E1", "R/2h1", "nu1", "smallest delta/2h1", "FEM F/F_H there", "law there",
                                    "FEM F/F_H at 1e-3", "law at 1e-3", "law within 1 % of Hertz below delta/2h1"]), "",
-              "## Dimitriadis et al. (2002), bonded film on a rigid substrate", "",
-              "Their series (Biophys. J. 82, 2798-2810; Eq. 12 for nu = 0.5, 1 + 1.133 chi + 1.283 chi^2 + 0.769 chi^3 + "
-              "0.0975 chi^4, found with the search tool in a public AFM-analysis code that cites the paper; the "
-              "Poisson-dependent alpha0(nu), beta0(nu) form quoted from memory and checked to reduce to Eq. 12 at "
-              "nu = 0.5), chi = sqrt(R delta)/h = s, valid for chi < 1 (the paper's Section 3.3: delta < (2h1)^2/R). "
-              f"FEM with a near-rigid substrate (E2/E1 = {RIGID_MODULUS_RATIO:g}, R/2h1 = 14.1), our law at the "
-              "stiffest plate of its range (E2/E1 = 100, same R/2h1), and the series at the same nu1:", "",
-              md_table(dim_rows, ["nu1", "delta/2h1", "chi", "FEM (E2/E1 = 1e4)", "law (E2/E1 = 100)",
-                                  "Dimitriadis (same nu)", "FEM / Dimitriadis - 1", "Dimitriadis nu = 0.5 (Eq. 12)"]), "",
               "## The unified impact model against the FEM of Fig. 12", "",
               "Zener's Eq. (4) with the small-strain law (analytic.unified.solve_unified, DOP853, events at d' = 0 and "
               "d = 0); deep = Eq. (15) and shallow = Eq. (10) solved by the same adaptive integrator (the closed fits of "

@@ -1,4 +1,4 @@
-"""The rest of the paper by dynamic FEM (issue 9), one study per module.
+"""The rest of the paper by dynamic FEM, one study per module.
 
 Each module has `compute` (the FEM runs in the resumable store and the theory), `plot` (the figure in the
 paper's layout, the FEM settings in its title), `report` (the paper's claims, our numbers and computed verdicts)
@@ -15,7 +15,7 @@ the run time, read by verification.reproduce for results/index.md) and its FEM r
 | fig12 | Fig. 12, Eqs. 58-61 | d_m vs V0 from V_cr/20 to 20 V_cr: deep vs shallow model vs FEM |
 | conclusion2 | Sec. 3.3, Eq. 57, Conclusion (2) | xi ~ V0^(1/3) (coated) vs V0^(1/5) (bare) near lambda -> 0 |
 | fig13 | Fig. 13 | the deep/shallow regime map with the validity bounds (analytic) |
-| model_errors | issue 8 (Figs. 4, 12) | deep, shallow and unified models vs FEM over (V0, h2) and the lambda sweep; the table predict recommends from |
+| model_errors | beyond the paper (Figs. 4, 12) | deep, shallow and unified models vs FEM over (V0, h2) and the lambda sweep; the table predict recommends from |
 
 Presets (`--preset`): `coarse` (tests: one coarse resolution, fewer cases), `quick` (`make reproduce QUICK=1`)
 and `default` (the default resolution, h = 2h1/10 = 0.01 mm and dt = t_t/400 for deep cases, with three

@@ -1,4 +1,4 @@
-"""Issue 8: which impact model to trust where. The deep (Eq. 15), shallow (Eq. 10) and unified (Zener's Eq. 4 with
+"""Which impact model to trust where. The deep (Eq. 15), shallow (Eq. 10) and unified (Zener's Eq. 4 with
 the contact law U1, analytic.unified) models against the dynamic FEM over (V0, h2), on the Fig. 4 cases and along
 the lambda sweep; the table `coatimpact predict` recommends a model from (analytic.recommend).
 
@@ -49,7 +49,7 @@ MODELS = ("deep", "shallow", "unified")
 #: Plate half thicknesses h2 [m] of the map (default/quick presets; coarse: two of them).
 PLATES = {"default": (0.15e-3, 0.3e-3, 0.6e-3, 1.2e-3), "quick": (0.15e-3, 0.3e-3, 0.6e-3, 1.2e-3),
           "coarse": (0.3e-3, 0.6e-3)}
-#: The issue's target for the unified model (|d_m error| <= 3 %), and "the deep and the shallow each exceed 10 %".
+#: The target for the unified model (|d_m error| <= 3 %), and "the deep and the shallow each exceed 10 %".
 UNIFIED_TOL, OTHERS_EXCEED = 0.03, 0.10
 #: The Fig. 4 cases among the lambda sweep's rows (verification.fig4.FIG4_LAMBDAS).
 FIG4_LAMBDAS = (0.1, 0.3, 0.6, 1.2)
@@ -222,20 +222,21 @@ def report(d: dict, summary: Summary, map_caption: str, lam_caption: str) -> lis
     complete_lam = len(lam) == len(d["lam"]["rows"])
     wd, ws, wu = (worst(pts, m) for m in ("deep", "shallow", "unified"))
     summary.claim("The unified model is within 3 % of the FEM d_m over the (V0, h2) map, while the deep and the shallow "
-                  "model each exceed 10 % somewhere on it", "issue 8 (beyond the paper)", "target",
+                  "model each exceed 10 % somewhere on it", "beyond the paper", "target",
                   f"max |d_m error| over {len(pts)} FEM points: unified {100 * wu:.2f} %, deep {100 * wd:.2f} %, "
                   f"shallow {100 * ws:.2f} %",
                   verdict((wu <= UNIFIED_TOL and wd > OTHERS_EXCEED and ws > OTHERS_EXCEED) if complete_map and pts
                           else None))
     f4 = [p for p in lam if p.get("fig4")]
     summary.claim("The unified model on the Fig. 4 cases (lambda = 0.1, 0.3, 0.6, 1.2): d_m within 3 % of the FEM",
-                  "issue 8; Fig. 4", "target (issue 8's 3 %)",
+                  "beyond the paper; Fig. 4", "target (3 %)",
                   "d_m errors: " + ", ".join(f"{pct(p['errors']['unified']['max_depth'], 2)} (lambda = {p['printed_lambda']})"
                                              for p in f4 if p["errors"]["unified"]) +
                   f"; deep {100 * worst(f4, 'deep'):.2f} % at most", verdict(
                       worst(f4, "unified") <= UNIFIED_TOL if len(f4) == len(FIG4_LAMBDAS) else None))
-    summary.claim("The unified model along the lambda sweep: d_m within 3 % of the FEM", "issue 8; Figs. 7, 10",
-                  "target (issue 8's 3 %)",
+    summary.claim("The unified model along the lambda sweep: d_m within 3 % of the FEM",
+                  "beyond the paper; Figs. 7, 10",
+                  "target (3 %)",
                   f"max |d_m error| over {len(lam)} lambdas: unified {100 * worst(lam, 'unified'):.2f} %, deep "
                   f"{100 * worst(lam, 'deep'):.2f} %; max |e error|: unified {100 * worst(lam, 'unified', 'restitution'):.2f} "
                   f"%, deep {100 * worst(lam, 'deep', 'restitution'):.2f} %",
@@ -263,7 +264,7 @@ def report(d: dict, summary: Summary, map_caption: str, lam_caption: str) -> lis
     conv_rows, _ = convergence_rows(d["conv_labels"][-1].rsplit(" ", 1)[0], conv, (
         ("max_depth_plate", "d_m [m]"), ("restitution", "e"), ("contact_duration", "t_t [s]")), d["levels"])
     law_prov = d["law"].get("provenance", {})
-    return [f"# Issue 8: the three impact models against the FEM over (V0, h2), the Fig. 4 cases and the lambda sweep "
+    return [f"# The three impact models against the FEM over (V0, h2), the Fig. 4 cases and the lambda sweep "
             f"-- {summary.preset} preset", "",
             "## Claims", ""] + summary.claim_lines() + ["", summary.statements[-1], "",
             "## The map (Fig. 12 material, four plates)", "", map_caption, "",
@@ -286,7 +287,7 @@ def report(d: dict, summary: Summary, map_caption: str, lam_caption: str) -> lis
 def write_table(d: dict, out: Path, preset: str, settings: str) -> Path:
     from coatimpact.verification.store import provenance
     prov = provenance()
-    data = dict(description="Issue 8: d_m and e of the deep (Eq. 15), shallow (Eq. 10) and unified (Eq. 4 + U1) impact "
+    data = dict(description="d_m and e of the deep (Eq. 15), shallow (Eq. 10) and unified (Eq. 4 + U1) impact "
                             "models against the dynamic FEM (small strain, paraboloid gap, nodal penalty): the (V0, h2) "
                             "map of the Fig. 12 material and the lambda sweep (Table A2 cases). errors: model/FEM - 1.",
                 provenance=dict(code_revision=prov["code_revision"], date=prov["date"], preset=preset,
@@ -306,7 +307,7 @@ def main(argv=None) -> int:
     ap.add_argument("--promote", action="store_true", help="copy model_errors.json to the package data "
                                                            "(default preset, every run complete)")
     args = parse(ap, argv, NAME)
-    summary = Summary(NAME, "Issue 8: where each impact model holds", f"python -m coatimpact.verification.studies.{NAME}",
+    summary = Summary(NAME, "Where each impact model holds", f"python -m coatimpact.verification.studies.{NAME}",
                       args.preset, args.out)
     d = compute(args.preset, args.out, args.workers, args.law)
     summary.failures = d["failures"]

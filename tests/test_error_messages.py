@@ -1,0 +1,50 @@
+"""The errors raised on the FEM paths are short: a message a person reads, never an expression's repr.
+
+A non-converged solve raises ConvergenceError with its diagnostics (residuals, tolerance, iterations, the case and
+settings); nothing in it, nor in the exceptions chained to it, may grow with the size of a UFL expression or of
+the mesh. Each solve below is forced not to converge (one Newton iteration, no bisection).
+"""
+import pytest
+
+import dolfinx_solver  # noqa: F401  (a missing FEM stack fails the run; it never skips)
+
+from coatimpact.analytic.table_a2 import table_a2_case
+from coatimpact.calibration.cases import static_case
+from coatimpact.fem.dynamic import DynamicSettings, solve_impact
+from coatimpact.fem.errors import ConvergenceError
+from coatimpact.fem.static import StaticSettings, solve_indentation
+
+pytestmark = pytest.mark.fem
+
+#: A message of a few lines: residual histories and the settings' repr fit; an expression's repr does not.
+MAX_MESSAGE = 2000
+#: Names of UFL classes whose appearance would mean an expression was formatted into the message.
+UFL_NAMES = ("ComponentTensor(", "Indexed(", "Coefficient(", "ListTensor(", "SpatialCoordinate(", "Argument(")
+
+
+def assert_short(exc: BaseException) -> None:
+    chain, e = [], exc
+    while e is not None and len(chain) < 10:
+        chain.append(e)
+        e = e.__cause__ or e.__context__
+    for e in chain:
+        text = str(e)
+        assert len(text) < MAX_MESSAGE, f"{type(e).__name__} message of {len(text)} characters"
+        assert not any(name in text for name in UFL_NAMES), text[:300]
+
+
+@pytest.mark.parametrize("contact", ["gauss", "nodal"])
+def test_non_converged_static_solve_has_a_short_message(contact):
+    s = StaticSettings(contact=contact, contact_size=4e-5, load_steps=1, max_newton=1, max_bisections=0)
+    with pytest.raises(ConvergenceError) as err:
+        solve_indentation(static_case(18, 9), s)
+    assert "did not" in str(err.value)
+    assert_short(err.value)
+
+
+def test_non_converged_impact_step_has_a_short_message():
+    s = DynamicSettings(contact_size=4e-5, steps_per_contact=100, max_newton=1)
+    with pytest.raises(ConvergenceError) as err:
+        solve_impact(table_a2_case(0.6), s)
+    assert "did not" in str(err.value) or "non-finite" in str(err.value)
+    assert_short(err.value)
