@@ -98,6 +98,7 @@ bench: $(STAMP)
 	$(PY) bench/bench_cluster.py
 	$(PY) bench/bench_distributed.py
 	$(PY) bench/bench_jobs.py
+	$(PY) bench/bench_test_suite.py
 
 clean:
 	rm -rf $(VENV) .lock-venv results/analytic results/fig4* results/index.* results/table1.md results/logs results/fig6* results/fig8a* \

@@ -202,3 +202,28 @@ def test_a_failed_write_leaves_no_file(tmp_path):
     with pytest.raises(RuntimeError, match="cannot convert"):
         write_record(path, {"ok": np.ones(2), "bad": Unstorable()}, {})
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_run_key_covers_the_solver_path_only(tmp_path):
+    # A copy of the repository's sources: editing a report or CLI module keeps the solver hash (stored runs stay
+    # valid); editing fem/contact.py, or an analytic module the solvers import, changes it.
+    import shutil
+    repo = tmp_path / "repo"
+    for folder in ("analytic", "meshing", "fem", "calibration", "verification", "coatimpact"):
+        shutil.copytree(store.REPO / folder, repo / folder, ignore=shutil.ignore_patterns("__pycache__"))
+    files = store.solver_sources(repo)
+    assert "fem/contact.py" in files and "analytic/case.py" in files and "meshing/coated_plate.py" in files
+    assert not any(f.startswith(("verification/", "calibration/")) for f in files)
+    assert "analytic/cli.py" not in files and "coatimpact/cli.py" not in files
+    base = store.source_hash.__wrapped__(repo)
+
+    def edited(rel):
+        (repo / rel).write_text((repo / rel).read_text() + "\n# an edit\n")
+        return store.source_hash.__wrapped__(repo)
+
+    assert edited("analytic/cli.py") == base
+    assert edited("verification/fig4.py") == base
+    assert edited("coatimpact/cli.py") == base
+    after_fem = edited("fem/contact.py")
+    assert after_fem != base
+    assert edited("analytic/plate.py") != after_fem
