@@ -46,8 +46,8 @@ def predict(case: CoatedPlateCase, strict: bool = False, model: str = "auto") ->
     where gamma1 and gamma2 came from (analytic.contact.gamma_source).
 
     Where no model applies, a ValidityError naming the quantity, its valid range and the reason is raised before
-    anything is solved (analytic.validity.check_applicable, check_lambda_limits): a plate not stiffer than the
-    film (E2/E1 <= 1: no deep regime, no V_cr by Eq. 61), a gamma of Eq. (2) that is not > 0 (Eq. 63
+    anything is solved (analytic.validity.check_applicable, check_lambda_limits): a plate softer than the
+    film (E2/E1 < 1: no deep regime, no V_cr by Eq. 61), a gamma of Eq. (2) that is not > 0 (Eq. 63
     extrapolated), lambda or lambda* beyond analytic.validity.LAMBDA_LIMIT. r['regime_reason'] says why the
     regime's model applies (V0 against V_cr, Eq. 61, and delta_cr, Eq. 58).
     """

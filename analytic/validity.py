@@ -30,7 +30,7 @@ Limits and where they come from (h1, h2 are HALF thicknesses; film 2h1, plate 2h
 Where no model of the paper applies, `check_applicable` and `check_lambda_limits` raise a ValidityError before
 anything is solved (every physical case gets a prediction or a named error, in bounded time):
 
-- E2/E1 > 1 (error): the paper's model is a soft film on a stiffer plate. Conway's law (Eqs. 1, 2) is the
+- E2/E1 >= 1 (error): the paper's model is a soft film on a stiffer plate (E2/E1 = 1: a bare plate, Hertz). Conway's law (Eqs. 1, 2) is the
   film stiffened by the plate beneath it; a plate softer than the film has no deep regime, so no critical depth
   (Eq. 58) and no critical velocity V_cr (Eq. 61) to choose the model by.
 - gamma > 0 (error): Eq. (63) extrapolated far below its fitted range (E2/E1 < 6, e.g. E2/E1 <= 3 at
@@ -177,11 +177,11 @@ def require_deep_law(case: CoatedPlateCase, gamma: float) -> None:
 
 def check_applicable(case: CoatedPlateCase) -> None:
     """ValidityError if no model of the paper applies to `case` (checked before anything is solved):
-    a plate not stiffer than the film (E2/E1 <= 1: no deep regime, no V_cr by Eq. 61, Section 3.5), or a gamma
+    a plate softer than the film (E2/E1 < 1: no deep regime, no V_cr by Eq. 61, Section 3.5), or a gamma
     of Eq. (2) that is not > 0 (`require_deep_law`)."""
     from .contact import contact_gamma
     x = case.modulus_ratio
-    if not x > 1.0:
+    if not x >= 1.0:
         try:
             g = contact_gamma(case)
         except ValueError:          # gamma2 undefined (no coefficient file): the E2/E1 reason stands alone
@@ -189,10 +189,10 @@ def check_applicable(case: CoatedPlateCase) -> None:
         extra = ("" if math.isfinite(g) and g > 0 else
                  f"; here Eq. (63) even gives gamma = {_fmt(g)} <= 0 and Eq. (61) has no real solution")
         raise ValidityError(
-            "E2/E1", x, (1.0, math.inf), None, "Section 3.5, Eqs. 1, 2: a soft film on a stiffer plate",
-            f"the plate is not stiffer than the film (E2 = {_fmt(case.plate_youngs_modulus)} Pa, E1 = "
+            "E2/E1", x, (1.0, math.inf), None, "Section 3.5, Eqs. 1, 2: a soft film on a stiffer plate (or a bare one)",
+            f"the plate is softer than the film (E2 = {_fmt(case.plate_youngs_modulus)} Pa, E1 = "
             f"{_fmt(case.film_youngs_modulus)} Pa): no deep regime, so no critical depth (Eq. 58) and no critical "
-            f"velocity V_cr (Eq. 61) to choose the deep or the shallow model by{extra}", range_label="(1, inf)")
+            f"velocity V_cr (Eq. 61) to choose the deep or the shallow model by{extra}", range_label="[1, inf)")
     require_deep_law(case, contact_gamma(case))
 
 

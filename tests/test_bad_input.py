@@ -56,8 +56,8 @@ def one_error_line(rc, out, err):
 def test_a_plate_softer_than_the_film_is_a_named_error(plate_modulus, capsys):
     line = one_error_line(*run([*PRESET, "--plate-youngs-modulus", str(plate_modulus)], capsys))
     ratio = plate_modulus / E1
-    assert f"E2/E1 = {ratio:.4g} is outside the valid range (1, inf)" in line
-    assert "not stiffer than the film" in line and "V_cr (Eq. 61)" in line and "no deep regime" in line
+    assert f"E2/E1 = {ratio:.4g} is outside the valid range [1, inf)" in line
+    assert "softer than the film" in line and "V_cr (Eq. 61)" in line and "no deep regime" in line
     # --json: the same error on stdout, with its fields
     rc, out, err = run([*PRESET, "--plate-youngs-modulus", str(plate_modulus), "--json"], capsys)
     assert rc == 2 and len(err.splitlines()) == 1

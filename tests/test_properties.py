@@ -209,7 +209,7 @@ def test_every_physical_case_gives_a_finite_prediction_or_a_named_error(case):
         assert not (lo < exc.value < hi)
         if exc.quantity == "E2/E1":
             assert exc.value == pytest.approx(case.plate_youngs_modulus / case.film_youngs_modulus)
-            assert exc.value <= 1.0
+            assert exc.value < 1.0
             assert "V_cr" in text and exc.valid_range == (1.0, math.inf)
         elif exc.quantity.startswith("gamma"):
             G1, G2, G3, G4, G5, G6 = 5.9798, -283.54876, -4.60697, 283.17337, -0.41051, -0.00146   # Eq. (63)

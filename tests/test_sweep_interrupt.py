@@ -128,7 +128,8 @@ def reference(tree, tmp_path_factory):
     """An uninterrupted sweep into its own folder: {file name: stored result}."""
     folder = tmp_path_factory.mktemp("reference")
     out = run_to_completion(tree, folder / "runs", folder / "log.txt")
-    assert len(out["computed"]) == N_CASES and not out["reused"] and not out["failures"]
+    assert len(out["computed"]) == N_CASES and not out["reused"] and not out["failures"], \
+        f"{out}\n{(folder / 'log.txt').read_text()[-3000:]}"
     return {f.name: load_point(f) for f in case_files(folder / "runs")}
 
 
