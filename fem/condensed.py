@@ -24,6 +24,8 @@ a small dense semismooth Newton problem (`solve_contact`), and then U = y - c A0
   bulk model's remainder over the previous step, c (f_int(U_n) - f_int(U_n-1)) - (A0 - M/(beta dt^2))
   (U_n - U_n-1): the stale part of A0 times a step changes little from one step to the next, so the
   first update lands about where a fresh tangent would (measured: residual 20x lower).
+- Nonsymmetric bulk tangent ("abaqus-nlgeom", LU-factorised): S is not symmetric and the contact problem has no
+  energy; `skew_continuation` solves it from the solution with S's symmetric part, which has one.
 A step that does not reach ||R|| <= tol in max_newton (outer or contact) iterations raises
 ConvergenceError with the residual history.
 """
@@ -77,18 +79,51 @@ class ContactSolution:
 
 def solve_contact(yC, S, contact, c: float, w, s: float, tol: float, max_newton: int,
                   sphere: SphereEquation | None = None, label: str = "schur", S_inverse=None,
-                  residual_merit: bool = False) -> ContactSolution:
+                  residual_merit: bool = False, symmetric_part=None) -> ContactSolution:
     """`contact_newton` below; for friction (a nonsymmetric contact) its non-monotone line search first and, if that
     does not converge (the stick/slip kinks can make it cycle), the monotone one with FRICTION_RETRY_FACTOR times the
-    iterations, from the same start."""
+    iterations, from the same start.
+
+    symmetric_part = (S_sym, S_sym^-1), S_sym = (S + S^T)/2, for a nonsymmetric S and a frictionless contact (the
+    LU-factorised bulk of "abaqus-nlgeom", `FrozenTangent.symmetric_part`): `skew_continuation`."""
     args = (yC, S, contact, c, w, s, tol)
     if getattr(contact, "symmetric", True):
+        if symmetric_part is not None:
+            return skew_continuation(*args, max_newton, sphere, label, symmetric_part)
         return contact_newton(*args, max_newton, sphere, label, S_inverse, residual_merit, memory=1)
     try:
         return contact_newton(*args, max_newton, sphere, label, S_inverse, residual_merit, memory=NONMONOTONE_MEMORY)
     except ConvergenceError:
         return contact_newton(*args, FRICTION_RETRY_FACTOR * max_newton, sphere, label, S_inverse, residual_merit,
                               memory=1)
+
+
+def skew_continuation(yC, S, contact, c: float, w, s: float, tol: float, max_newton: int,
+                      sphere: SphereEquation | None, label: str, symmetric_part) -> ContactSolution:
+    """The contact equations of a nonsymmetric compliance S (no Phi) in two Newton solves, each <= max_newton updates:
+    1. those of its symmetric part S_sym, w = yC - c S_sym f(w, s): with a frictionless contact they are the
+       stationarity conditions of Phi with S_sym, so the energy line search of `contact_newton` finds the active set
+       as it does for a hyperelastic bulk;
+    2. those of S itself from there, with the search on the residual norm (residual_merit).
+    Why not stage 2 alone: the residual norm is no merit to find the active set with. An update that brings a node
+    into contact adds c S k p to g (k the penalty stiffness, p the node's penetration; k S is of the order of
+    penalty_factor, the penalty over the bulk's stiffness at the contact), so the update that activates the
+    solution's nodes raises |g| many-fold (measured: 1.5e5 at the first contact of the lambda = 0.6 impact at
+    h = 10 um) and the Armijo test on |g| accepts only updates that add about one node each: 40 iterations did
+    not reach the tolerance there, where the energy search takes 4. S - S_sym is the skew part of (A0^-1)_CC, zero
+    at the undeformed state and a few per cent of S at film strains of 40 % (measured: 6 %), so stage 1 leaves
+    stage 2 a small perturbation with (nearly) the active set of the solution, which Newton on the residual norm
+    converges in a few updates (measured: 2). The solution and its acceptance test are those of S (stage 2);
+    stage 1 only gives the start. If stage 1 does not converge, stage 2 starts from w, s as given."""
+    S_sym, S_sym_inverse = symmetric_part
+    first = 0
+    try:
+        pre = contact_newton(yC, S_sym, contact, c, w, s, tol, max_newton, sphere, label, S_sym_inverse, memory=1)
+        w, s, first = pre.w, pre.s, pre.iterations
+    except ConvergenceError:
+        pass
+    sol = contact_newton(yC, S, contact, c, w, s, tol, max_newton, sphere, label, None, residual_merit=True, memory=1)
+    return ContactSolution(sol.w, sol.s, sol.contact, first + sol.iterations, sol.residual)
 
 
 def contact_newton(yC, S, contact, c: float, w, s: float, tol: float, max_newton: int,
@@ -102,9 +137,10 @@ def contact_newton(yC, S, contact, c: float, w, s: float, tol: float, max_newton
     (Armijo) is halved, which stops the cycling of the active set that a plain semismooth Newton can
     fall into; where the curvature of the penetration makes the Newton direction an ascent, the
     contact's convex part (Gauss-Newton) or the preconditioned gradient is used (S_inverse: S^-1;
-    without it, full Newton steps). residual_merit (a nonsymmetric S or contact tangent, "abaqus-nlgeom" or
-    friction: no Phi exists): the update is halved instead until |(g, q/m_b)|^2 decreases (Armijo; the
-    semismooth Newton direction descends on it). Accepted when the residual of the back-substituted state (module docstring) is <= tol [N]."""
+    without it, full Newton steps). residual_merit (a nonsymmetric S or contact tangent, "abaqus-nlgeom" (from the
+    start `skew_continuation` gives) or friction: no Phi exists): the update is halved instead until |(g, q/m_b)|^2
+    decreases (Armijo; the semismooth Newton direction descends on it). Accepted when the residual of the
+    back-substituted state (module docstring) is <= tol [N]."""
     w = np.array(w, dtype=float)
     n = len(w)
     history, delta = [], np.zeros(n + 1)
@@ -267,7 +303,9 @@ class FrozenTangent:
     """A0 ~ dG/dU at a reference state, factorised, with S = (A0^-1)_CC; `refresh(U)` refactorises at U.
 
     factorisation: "cholesky" (LDL^T, a symmetric tangent: hyperelastic models) or "lu" (a nonsymmetric one,
-    "abaqus-nlgeom": then no energy merit in the contact solve; `solve_contact` searches on the residual norm).
+    "abaqus-nlgeom": then S has no energy merit, S_inverse is None, and `solve_contact` starts from the solution with
+    S's symmetric part, `symmetric_part` = (S_sym, S_sym^-1), then searches on the residual norm: `skew_continuation`;
+    symmetric_part is None for "cholesky", or when S_sym is not positive definite).
 
     assemble(U, A) fills the PETSc matrix A (or creates it when A is None) with the bulk tangent at U.
     Back-substitution A0^-1 P^T f_C (`back`), from the columns Z_j = A0^-1 e_j of the contact DOFs that carry
@@ -306,16 +344,19 @@ class FrozenTangent:
             self.S = self.Z[self.dofs, :].copy()
         else:
             self.S = self.solver.compliance(self.dofs)
+        S_sym = 0.5 * (self.S + self.S.T)
+        try:   # S_sym^-1 for the contact solve's merit function (None: S_sym not positive definite, no line search)
+            S_sym_inverse = scipy.linalg.cho_solve(scipy.linalg.cho_factor(S_sym), np.eye(len(self.dofs)))
+        except np.linalg.LinAlgError:
+            S_sym_inverse = None
         if self.factorisation == "lu":
             # a nonsymmetric bulk tangent ("abaqus-nlgeom"): the condensed contact equations are not the
-            # stationarity conditions of an energy: no Phi; solve_contact's line search is on the residual norm
+            # stationarity conditions of an energy: no Phi of S; solve_contact starts from the solution of S's
+            # symmetric part, which has one (`skew_continuation`), and ends on the residual norm
             self.S_inverse = None
+            self.symmetric_part = (S_sym, S_sym_inverse) if S_sym_inverse is not None else None
             return
-        try:   # S^-1 for the contact solve's merit function (None: S not positive definite, no line search)
-            self.S_inverse = scipy.linalg.cho_solve(scipy.linalg.cho_factor(0.5 * (self.S + self.S.T)),
-                                                    np.eye(len(self.dofs)))
-        except np.linalg.LinAlgError:
-            self.S_inverse = None
+        self.S_inverse, self.symmetric_part = S_sym_inverse, None
 
     def _columns(self, idx):
         t0 = time.perf_counter()
@@ -406,7 +447,7 @@ class CondensedStep:
         C = self.dofs
         start = y[C] if eqs.start_from_bulk and first else U[C]
         sol = solve_contact(y[C], self.tangent.S, self.contact, eqs.c, start, s, tol, self.max_newton, eqs.sphere,
-                            self.label, self.tangent.S_inverse, self.residual_merit)
+                            self.label, self.tangent.S_inverse, self.residual_merit, self.tangent.symmetric_part)
         return y - eqs.c * self.tangent.back(sol.contact.f), sol
 
     def solve(self, eqs, U: np.ndarray, s: float, tol) -> StepSolution:

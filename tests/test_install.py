@@ -98,8 +98,11 @@ def locked_versions() -> dict[str, str]:
 def test_the_venv_holds_exactly_the_locked_versions():
     # The Makefile's venv installs with the lock as constraints: every locked package at its version, and no
     # package that the lock does not name (a dependency resolved afresh would show up here).
+    # only the venv's site-packages: once imported, setuptools puts its vendored copies (their own dist-info, other
+    # versions) on sys.path, and a plain distributions() would see them after any test that imported it
     import importlib.metadata as md
-    installed = {canonical(d.metadata["Name"]): d.version for d in md.distributions()}
+    site = sorted({sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]})
+    installed = {canonical(d.metadata["Name"]): d.version for d in md.distributions(path=site)}
     installed.pop("coatimpact", None)
     lock = locked_versions()
     assert {"numpy", "scipy", "dolfinx-solver-real", "gmsh", "pytest", "pip", "setuptools"} <= set(lock)

@@ -299,6 +299,89 @@ def test_stress_work_equals_the_strain_energy_of_a_hyperelastic_model():
                                                    steps_per_contact=30)).problem.strain_energy(state.U)
 
 
+def test_abaqus_nlgeom_first_contact_on_the_fine_mesh_equals_full_newton():
+    # The first contact of the lambda = 0.6 impact on the quick preset's finest mesh (h = 10 um, t_t/200), where a
+    # dozen top nodes enter the contact in one time step: the contact Newton of the LU-factorised bulk
+    # (fem.condensed.skew_continuation) converges there, and its states are the full Newton's ("newton": the exact
+    # monolithic tangent, no condensation, no line search on the contact).
+    from coatimpact.analytic.table_a2 import table_a2_case
+    from coatimpact.fem.dynamic import Impact
+    from coatimpact.verification.studies.common import PRESETS, contact_settings
+    case = table_a2_case(0.6)
+    level, steps = PRESETS["quick"]["levels"][-1]
+    n = 6
+    runs = {}
+    for solver in ("condensed", "newton"):
+        imp = Impact(case, contact_settings(case, level, steps, kinematics="abaqus-nlgeom", gap="sphere",
+                                            solver=solver))
+        state, rows = imp.initial_state(), []
+        for k in range(1, n + 1):
+            state, sol = imp.advance(state, k * imp.dt)
+            assert sol.residual <= imp.tolerance
+            rows.append((state.s, int(np.sum(state.contact.p > 0))))
+        runs[solver] = np.array(rows)
+    a, b = runs["condensed"], runs["newton"]
+    assert a[-1, 1] >= 10                                     # measured 19 nodes in contact after 6 steps
+    assert np.array_equal(a[:, 1], b[:, 1])                  # the same active sets
+    # each step's sphere displacement is fixed to newton_tol * V0 dt by ||R|| <= newton_tol m_s V0/dt (fem.dynamic);
+    # through the HHT recursion the errors of k steps add up to at most ~k^2 times that (measured: 6e-11 V0 dt at
+    # k = 6, against the bound 3.6e-9)
+    k = np.arange(1, n + 1)
+    s = imp.settings
+    assert np.all(np.abs(a[:, 0] - b[:, 0]) <= k**2 * s.newton_tol * imp.v0 * imp.dt)
+
+
+def test_abaqus_nlgeom_impact_at_low_velocity_is_the_small_strain_impact():
+    # The lambda = 0.6 case at V0 = 5 m/s (peak film strain eps ~ 0.10, 0.40 at the case's 54 m/s), quick preset's
+    # coarse level (sizes from the predicted contact), exact sphere gap, Newmark (alpha = 0: no numerical damping,
+    # so the balances below are exact up to the errors named there). Against the small-strain impact on the same
+    # mesh and time step, which has the same discretisation errors: abaqus-nlgeom differs from it by the
+    # finite-strain terms, O(eps) with an O(1) coefficient, so |relative difference| <= eps (measured 0.15 eps for
+    # d_m at eps = 0.10 and 0.40, 0.12 eps for t_t, 0.09 eps for e).
+    import dataclasses
+
+    from coatimpact.analytic.table_a2 import table_a2_case
+    from coatimpact.fem.dynamic import solve_impact
+    from coatimpact.fem.errors import ConvergenceError
+    from coatimpact.verification.studies.common import PRESETS, contact_settings
+    case = table_a2_case(0.6).with_(impact_velocity=5.0)
+    level, steps = PRESETS["quick"]["levels"][0]
+    settings = {k: contact_settings(case, level, steps, kinematics=k, gap="sphere", alpha=0.0)
+                for k in ("small", "abaqus-nlgeom")}
+    runs = {k: solve_impact(case, s) for k, s in settings.items()}
+    small, ab = runs["small"].scalars, runs["abaqus-nlgeom"].scalars
+    eps = small["max_film_strain"]
+    assert 0.05 < eps < 0.2
+    for key in ("max_depth_plate", "contact_duration", "max_force", "restitution"):
+        print(f"\n{key}: abaqus-nlgeom/small - 1 = {ab[key] / small[key] - 1:+.3e} (eps = {eps:.3f})")
+        assert abs(ab[key] / small[key] - 1) <= eps, key
+    assert not ab["recontact"]
+    run, m = runs["abaqus-nlgeom"], case.sphere_mass
+    h, dt, v0 = run.history, run.info["dt"], case.impact_velocity
+    # Newmark's average acceleration keeps the sphere's momentum exactly, m_s (V0 - V_end) = int F dt (trapezoid):
+    # up to the residual of each step's sphere equation, <= tol [N], i.e. (steps) tol dt in momentum
+    momentum = m * (h["sphere_velocity"][0] - h["sphere_velocity"][-1])
+    assert abs(momentum - np.trapezoid(h["contact_force"], h["t"])) <= len(h["t"]) * run.info[
+        "newton_residual_tolerance"] * dt
+    # and the discrete energy, with the work of every force by the trapezoidal rule: the stress work recorded as
+    # abaqus-nlgeom's strain energy is that, the penalty energy is the exact potential, whose trapezoidal error
+    # over the contact pulse of n = t_t/dt steps is O((pi/n)^2) (measured 1.3e-3, small strain 1.0e-3; bound 3.9e-3)
+    total = h["energy_sphere"] + h["energy_kinetic_solid"] + h["energy_strain"] + h["energy_penalty"]
+    energy_error = (np.pi / steps) ** 2
+    assert np.max(np.abs(total / total[0] - 1)) <= energy_error
+    # restitution: the rebound speed the energy balance leaves at the first separation, to the same error
+    t_sep = ab["contact_duration"]
+    solid = h["energy_kinetic_solid"] + h["energy_strain"] + h["energy_penalty"]
+    e_energy2 = 1 - np.interp(t_sep, h["t"], solid) / h["energy_sphere"][0]
+    assert ab["restitution"] ** 2 == pytest.approx(e_energy2, abs=energy_error)
+    # a step that cannot converge raises ConvergenceError with its residuals (a short message, no form repr)
+    with pytest.raises(ConvergenceError) as err:
+        solve_impact(case, dataclasses.replace(settings["abaqus-nlgeom"], max_newton=1))
+    message = str(err.value)
+    assert "did not reach" in message and "residuals" in message and len(message) < 1000
+    assert "Form" not in message and "ufl" not in message.lower()
+
+
 # --- the forms stay shallow enough for Python's recursion limit ----------------------------------------------
 
 #: Frames put on the stack before the forms are compiled: a few hundred, as a deep test runner, a sweep worker or
