@@ -25,6 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from .forms import compile_form
+
 GAPS = ("paraboloid", "sphere")
 
 
@@ -301,10 +303,10 @@ class GaussContact:
         self.energy = TWO_PI * 0.5 * self.kc * pp**2 * r * ds(TOP)
         self.residual = ufl.derivative(self.energy, u, problem.v)          # R_c
         self.tangent = ufl.derivative(self.residual, u, problem.du)
-        self.force_form = fem.form(TWO_PI * self.kc * pp * dp_ddepth * r * ds(TOP))
-        self.energy_form = fem.form(self.energy)
-        self.residual_form = fem.form(self.residual)
-        self.tangent_form = fem.form(self.tangent)
+        self.force_form = compile_form(TWO_PI * self.kc * pp * dp_ddepth * r * ds(TOP), "contact force")
+        self.energy_form = compile_form(self.energy, "contact energy")
+        self.residual_form = compile_form(self.residual, "contact residual")
+        self.tangent_form = compile_form(self.tangent, "contact tangent")
         self._fpetsc = fpetsc
         self._Jc = None
 

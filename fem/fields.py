@@ -36,6 +36,7 @@ import ufl
 
 from coatimpact.meshing.coated_plate import TOP
 from .contact import GaussContact, ufl_penetration
+from .forms import compile_expression, compile_form
 from .elasticity import TWO_PI, artanh_ratio_series, cauchy_stress, deformation_gradient, small_strain
 
 #: Impact: instants written per (theory) contact duration.
@@ -133,16 +134,16 @@ class FieldWriter:
         self.Q1 = Q1 = fem.functionspace(msh, ("Lagrange", 1))
         self.ur, self.uz = fem.Function(Q1), fem.Function(Q1)
         X = Q1.element.interpolation_points
-        self.u_expr = (fem.Expression(self.u[0], X), fem.Expression(self.u[1], X))
+        self.u_expr = (compile_expression(self.u[0], X), compile_expression(self.u[1], X))
         # stress and strain: int_c f r dx per cell, divided by int_c r dx
         sigma = cauchy_stress(self.u, r, problem.lam, problem.mu, problem.kinematics)
         strain = strain_measure(self.u, r, problem.kinematics)
         self.W0 = W0 = fem.functionspace(msh, ("DG", 0, (3,)))
         w = ufl.TestFunction(W0)
         dx = problem.dx
-        self.cell_form = fem.form(ufl.inner(ufl.as_vector([von_mises(sigma), sigma[1, 1], strain[1, 1]]), w) * r * dx)
+        self.cell_form = compile_form(ufl.inner(ufl.as_vector([von_mises(sigma), sigma[1, 1], strain[1, 1]]), w) * r * dx)
         D0 = fem.functionspace(msh, ("DG", 0))
-        vol = _assemble(fem.form(ufl.TestFunction(D0) * r * dx))
+        vol = _assemble(compile_form(ufl.TestFunction(D0) * r * dx))
         cell_map = msh.topology.index_map(msh.topology.dim)
         self.n_cells = n = cell_map.size_local
         self.cell_volume = vol[D0.dofmap.list[:n, 0]]
@@ -154,16 +155,16 @@ class FieldWriter:
         phi = ufl.TestFunction(Q1)
         top = dict(domain=msh, subdomain_data=problem.facet_tags)
         ds_exact = ufl.Measure("ds", metadata={"quadrature_degree": 4}, **top)
-        self.lumped = _assemble(fem.form(TWO_PI * phi * r * ds_exact(TOP)))
+        self.lumped = _assemble(compile_form(TWO_PI * phi * r * ds_exact(TOP)))
         self.on_top = self.lumped > 0
         if isinstance(contact, GaussContact):
             ds = ufl.Measure("ds", metadata={"quadrature_degree": settings.contact_quadrature_degree}, **top)
             p, _ = ufl_penetration(self.u, r, self.depth, case.sphere_radius, settings.gap, settings.finite_strain)
             q = penalty * ufl.conditional(ufl.gt(p, 0), p, 0)
-            self.pressure_form = fem.form(TWO_PI * q * phi * r * ds(TOP))
+            self.pressure_form = compile_form(TWO_PI * q * phi * r * ds(TOP))
         else:
             self.q2 = fem.Function(problem.V)                  # k <p_i>_+ in its u_z component at the zone nodes
-            self.pressure_form = fem.form(TWO_PI * self.q2[1] * phi * r * ds_exact(TOP))
+            self.pressure_form = compile_form(TWO_PI * self.q2[1] * phi * r * ds_exact(TOP))
         self.penalty = penalty
         self._layout()
         self.instants, self.writer = [], None

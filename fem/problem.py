@@ -27,6 +27,7 @@ import numpy as np
 
 from coatimpact.analytic.case import CoatedPlateCase
 from coatimpact.meshing.coated_plate import AXIS, BOTTOM, FILM, OUTER, PLATE, TOP, MeshSettings, create_mesh, quality_summary
+from .forms import compile_form
 from .elasticity import TWO_PI, energy_density, is_hyperelastic, lame, residual_density
 
 SUPPORTS = {"axis": (AXIS, (0,)), "bottom": (BOTTOM, (0, 1)), "outer": (OUTER, (0, 1))}
@@ -93,25 +94,6 @@ def elastic_forms(u, v, du, r, lam, mu, kinematics: str, dx):
     return energy, residual, ufl.derivative(residual, u, du)
 
 
-def compile_form(form, what: str, kinematics: str, jit_options: dict | None = None):
-    """dolfinx.fem.form(form) for the elastic forms, with a short error if UFL runs out of Python stack.
-
-    UFL's derivative passes recurse once per level of the expression tree; the deepest forms here (the
-    logarithmic-strain models, `fem.elasticity`) need about 420 frames. A RecursionError raised inside UFL would
-    carry UFL expressions as the frames' arguments, and a test runner's traceback printing their repr can take
-    minutes and gigabytes, so the error is replaced by a short one (its UFL frames dropped: `from None`)."""
-    import sys
-
-    from dolfinx import fem
-    try:
-        return fem.form(form, jit_options=jit_options)
-    except RecursionError:
-        pass
-    raise RuntimeError(f"compiling the {what} form of kinematics {kinematics!r} exceeded Python's recursion limit "
-                       f"({sys.getrecursionlimit()} frames); call it from a shallower stack or raise the limit "
-                       f"(sys.setrecursionlimit)") from None
-
-
 class CoatedPlateProblem:
     """Mesh, space, materials, elastic forms and supports of one case (module docstring)."""
 
@@ -141,7 +123,7 @@ class CoatedPlateProblem:
         self.energy_form = compile_form(self.energy, "energy", kinematics) if self.energy is not None else None
         self.residual_form = compile_form(self.residual, "residual", kinematics)
         self.tangent_form = compile_form(self.tangent, "tangent", kinematics)
-        self.mass_form = fem.form(TWO_PI * self.rho * ufl.inner(self.du, self.v) * self.r * self.dx) if mass else None
+        self.mass_form = compile_form(TWO_PI * self.rho * ufl.inner(self.du, self.v) * self.r * self.dx, "mass") if mass else None
 
         self.bcs = [self.dirichlet(name) for name in self.supports]
         self.bc_dofs = np.unique(np.concatenate([b.dof_indices()[0] for b in self.bcs])).astype(np.int32)
@@ -190,7 +172,7 @@ class CoatedPlateProblem:
         import ufl
         from dolfinx import fem
         ds = ufl.Measure("ds", domain=self.mesh, subdomain_data=self.facet_tags, metadata={"quadrature_degree": 4})
-        wv = fem.assemble_vector(fem.form(TWO_PI * self.v[1] * self.r * ds(TOP)))
+        wv = fem.assemble_vector(compile_form(TWO_PI * self.v[1] * self.r * ds(TOP), "top weight"))
         if self.comm.size > 1:
             from dolfinx import la
             wv.scatter_reverse(la.InsertMode.add)           # the owners' weights complete

@@ -77,6 +77,7 @@ from .condensed import CondensedStep, FrozenTangent
 from .contact import ContactDofs, GaussContact, NodalContact
 from .errors import ConvergenceError
 from .friction import FrictionalNodalContact
+from .forms import jit_options
 from .problem import CoatedPlateProblem
 from .settings import ModelSettings
 
@@ -349,7 +350,8 @@ class SnesStep:
         R = p.residual + ind.contact.residual
         self.u = p.u
         self.problem = NonlinearProblem(R, p.u, petsc_options_prefix="coatimpact_static_", bcs=p.bcs,
-                                        J=ufl.derivative(R, p.u, p.du), petsc_options=opts)
+                                        J=ufl.derivative(R, p.u, p.du), petsc_options=opts,
+                                        jit_options=jit_options())
 
     def solve(self, U: np.ndarray, depth: float, tol: float):
         self.u.x.array[:] = U

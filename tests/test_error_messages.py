@@ -48,3 +48,27 @@ def test_non_converged_impact_step_has_a_short_message():
         solve_impact(table_a2_case(0.6), s)
     assert "did not" in str(err.value) or "non-finite" in str(err.value)
     assert_short(err.value)
+
+
+def test_every_form_is_compiled_with_the_projects_jit_options():
+    # fem.forms.compile_form / compile_expression / jit_options are the only ways to the JIT in the solver code:
+    # a bare dolfinx.fem.form would wait FFCx's default 10 s for a form another process is compiling (a sweep's
+    # workers on a cold cache) and fail the case
+    import ast
+    from pathlib import Path
+
+    from coatimpact.fem.forms import JIT_OPTIONS, jit_options
+    root = Path(__file__).resolve().parents[1]
+
+    def bare(call: ast.Call) -> bool:
+        f = call.func
+        if isinstance(f, ast.Attribute) and f.attr in ("form", "Expression") and isinstance(f.value, ast.Name):
+            return f.value.id == "fem"
+        name = f.attr if isinstance(f, ast.Attribute) else getattr(f, "id", "")
+        return name in ("NonlinearProblem", "LinearProblem") and not any(k.arg == "jit_options" for k in call.keywords)
+
+    offenders = [f"{p.relative_to(root)}:{node.lineno}" for folder in ("fem", "meshing", "calibration", "verification")
+                 for p in sorted((root / folder).rglob("*.py")) if p.name != "forms.py"
+                 for node in ast.walk(ast.parse(p.read_text())) if isinstance(node, ast.Call) and bare(node)]
+    assert not offenders, offenders
+    assert JIT_OPTIONS["timeout"] >= 60 and jit_options({"cache_dir": "x"}) == {**JIT_OPTIONS, "cache_dir": "x"}

@@ -404,7 +404,8 @@ def test_every_kinematics_compiles_its_forms_under_a_deep_stack(kinematics, tmp_
 
     import ufl
 
-    from coatimpact.fem.problem import compile_form, elastic_forms
+    from coatimpact.fem.forms import compile_form
+    from coatimpact.fem.problem import elastic_forms
     assert sys.getrecursionlimit() >= 1000
     c = OneCell(degree=2)
     dx = ufl.Measure("dx", domain=c.mesh, metadata={"quadrature_degree": 4})
@@ -428,7 +429,8 @@ def test_a_form_too_deep_for_the_stack_raises_a_short_error(tmp_path):
 
     import ufl
 
-    from coatimpact.fem.problem import compile_form, elastic_forms
+    from coatimpact.fem.forms import compile_form
+    from coatimpact.fem.problem import elastic_forms
     c = OneCell(degree=2)
     dx = ufl.Measure("dx", domain=c.mesh, metadata={"quadrature_degree": 4})
     _, _, tangent = elastic_forms(c.u, c.v, ufl.TrialFunction(c.V), c.r, c.lam, c.mu, "abaqus-nlgeom", dx)
