@@ -22,7 +22,7 @@ help:
 	@echo "make test-full         full-resolution FEM verification checks"
 	@echo "make figures-analytic  analytic figures, data and claim tables -> results/analytic/"
 	@echo "make calibrate-gamma   static FEM sweep, gamma refit, Fig. 2 / A3, report (QUICK=1: coarse; PROMOTE=1: commit the new coefficients to analytic/data)"
-	@echo "make verify-fig4       Fig. 4 cases: HAM, ODE, FEM, report (QUICK=1: coarse; KINEMATICS=neo-hookean GAP=sphere: finite strain)"
+	@echo "make verify-fig4       Fig. 4 cases: HAM, ODE, FEM, report (QUICK=1: coarse; KINEMATICS=neo-hookean or abaqus-nlgeom GAP=sphere: finite strain)"
 	@echo "make reproduce         every job + the paper's studies -> results/index.md, index.html (QUICK=1: quick presets)"
 	@echo "make unified           one contact law (static FEM fit) and the unified impact model vs the Fig. 12 FEM -> results/unified/ (QUICK=1: coarse)"
 	@echo "make crosscheck-calculix static F(delta) in CalculiX vs dolfinx (same mesh), Hertz check -> results/crosscheck_calculix (installs calculix-ccx if missing)"
@@ -58,7 +58,7 @@ lock:
 # PYTEST_ARGS: e.g. "-p randomly --randomly-seed=N" (replay an order) or "-p no:randomly --reverse"
 PYTEST_ARGS ?=
 test: $(STAMP)
-	$(PY) -m pytest -q $(PYTEST_ARGS)
+	$(PY) -m pytest -q --durations=10 $(PYTEST_ARGS)
 
 test-full: $(STAMP)
 	$(PY) -m pytest -q -m full
