@@ -37,7 +37,8 @@ def timed(cmd: list[str], cwd: Path, env: dict) -> dict:
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     closing = [ln for ln in p.stdout.splitlines() if re.search(r"\d+ (passed|failed)", ln)]
     return dict(wall=wall, cpu=(after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime),
-                load=load, exit=p.returncode, summary=closing[-1].strip("= ") if closing else p.stderr[-300:])
+                load=load, exit=p.returncode, summary=closing[-1].strip("= ") if closing else ("ok" if p.returncode == 0 else
+                                                                            p.stderr.strip()[-300:]))
 
 
 def main(argv=None) -> int:
