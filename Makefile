@@ -14,7 +14,7 @@ PYTHON ?= $(shell for p in python3.13 python3.12 python3 /root/.pyenv/versions/3
 
 QUICK ?= 0
 
-.PHONY: help venv lock test test-full figures-analytic calibrate-gamma verify-fig4 reproduce unified crosscheck-calculix readme-findings bench clean
+.PHONY: help venv lock test test-full figures-analytic calibrate-gamma verify-fig4 lambda-sweep reproduce unified crosscheck-calculix readme-findings bench clean
 
 help:
 	@echo "make test              analytic suite + coarse FEM checks (what CI runs), in a random order (seed printed)"
@@ -23,6 +23,7 @@ help:
 	@echo "make figures-analytic  analytic figures, data and claim tables -> results/analytic/"
 	@echo "make calibrate-gamma   static FEM sweep, gamma refit, Fig. 2 / A3, report (QUICK=1: coarse; PROMOTE=1: commit the new coefficients to analytic/data)"
 	@echo "make verify-fig4       Fig. 4 cases: HAM, ODE, FEM, report (QUICK=1: coarse; KINEMATICS=neo-hookean or abaqus-nlgeom GAP=sphere: finite strain)"
+	@echo "make lambda-sweep      the lambda sweep's FEM points (Figs. 7, 10, A6, A7) alone (KINEMATICS=abaqus-nlgeom GAP=sphere: that film model; QUICK=1)"
 	@echo "make reproduce         every job + the paper's studies -> results/index.md, index.html (QUICK=1: quick presets)"
 	@echo "make unified           one contact law (static FEM fit) and the unified impact model vs the Fig. 12 FEM -> results/unified/ (QUICK=1: coarse)"
 	@echo "make crosscheck-calculix static F(delta) in CalculiX vs dolfinx (same mesh), Hertz check -> results/crosscheck_calculix (installs calculix-ccx if missing)"
@@ -77,6 +78,10 @@ verify-fig4: $(STAMP)
 	$(CLI) verify-fig4 --out $(FIG4_OUT) --kinematics $(KINEMATICS) --gap $(GAP) $(if $(filter 1,$(QUICK)),--quick,) $(if $(filter 1,$(SIDE_BY_SIDE)),--side-by-side,)
 
 REPRODUCE_WORKERS ?= 2
+# reuses verify-fig4's runs of the same film model and preset from results/fig4[-quick][-<kinematics>-<gap>]
+lambda-sweep: $(STAMP)
+	$(PY) -m coatimpact.verification.studies.lambda_sweep --kinematics $(KINEMATICS) --gap $(GAP) --workers $(REPRODUCE_WORKERS) $(if $(filter 1,$(QUICK)),--quick,)
+
 reproduce: $(STAMP)
 	$(CLI) reproduce --results results --workers $(REPRODUCE_WORKERS) $(if $(filter 1,$(QUICK)),--quick,)
 

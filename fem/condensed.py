@@ -25,7 +25,9 @@ a small dense semismooth Newton problem (`solve_contact`), and then U = y - c A0
   (U_n - U_n-1): the stale part of A0 times a step changes little from one step to the next, so the
   first update lands about where a fresh tangent would (measured: residual 20x lower).
 - Nonsymmetric bulk tangent ("abaqus-nlgeom", LU-factorised): S is not symmetric and the contact problem has no
-  energy; `skew_continuation` solves it from the solution with S's symmetric part, which has one.
+  energy; `skew_continuation` solves it from the solution with S's symmetric part, which has one. That needs S's
+  symmetric part positive definite: a refresh to a tangent without (a negative-stiffness mode of the compressed
+  film that only the contact holds) is refused and the previous A0 kept (`FrozenTangent.refresh`).
 A step that does not reach ||R|| <= tol in max_newton (outer or contact) iterations raises
 ConvergenceError with the residual history.
 """
@@ -113,7 +115,7 @@ def skew_continuation(yC, S, contact, c: float, w, s: float, tol: float, max_new
     not reach the tolerance there, where the energy search takes 4. S - S_sym is the skew part of (A0^-1)_CC, zero
     at the undeformed state and a few per cent of S at film strains of 40 % (measured: 6 %), so stage 1 leaves
     stage 2 a small perturbation with (nearly) the active set of the solution, which Newton on the residual norm
-    converges in a few updates (measured: 2). The solution and its acceptance test are those of S (stage 2);
+    converges in a few updates (measured: 2 to 3). The solution and its acceptance test are those of S (stage 2);
     stage 1 only gives the start. If stage 1 does not converge, stage 2 starts from w, s as given."""
     S_sym, S_sym_inverse = symmetric_part
     first = 0
@@ -333,7 +335,8 @@ class FrozenTangent:
         self._x, self._y = self.A.createVecs()
         self.column_cost = None     # measured time of one unit solve in a batch [s]
         self._compliance()
-        self.refreshes = 0
+        self.reference = np.array(U, dtype=float)    # the state A0 is the tangent at
+        self.refreshes, self.refused = 0, 0
         self.time = time.perf_counter() - t0
 
     def _compliance(self):
@@ -364,13 +367,35 @@ class FrozenTangent:
         self.have[idx] = True
         self.column_cost = (time.perf_counter() - t0) / len(idx)
 
-    def refresh(self, U: np.ndarray) -> None:
+    def refresh(self, U: np.ndarray) -> bool:
+        """Refactorise A0 at U; True if A0 is now the tangent at U.
+
+        A nonsymmetric tangent ("lu") whose S = (A0^-1)_CC has no positive definite symmetric part, while that of the
+        current A0 had one, is refused (False; A0 is refactorised back at its reference state, the `refused` count).
+        Such a tangent has a mode of negative stiffness on the contact DOFs (measured: S has a real eigenvalue
+        -6 times its largest positive one, in the film of the lambda = 1.3 impact at 45 % strain): the bulk alone
+        is unstable there, only the contact holds it. The condensed contact problem w = yC - c S f(w) has no
+        energy to find its active set with (`skew_continuation` needs S_sym positive definite), and its Newton
+        matrix I + c S K can be singular: the residual-norm search stalls (measured: updates of 4 mm against a
+        depth of 50 um). The full Newton, whose tangent has the contact's stiffness, converges there. With the
+        previous A0 the condensed problem stays well posed and the modified Newton converges at that tangent's
+        rate (`CondensedStep.solve` tries no other refresh in that step) to the same step equations."""
         t0 = time.perf_counter()
+        stable = self.symmetric_part is not None
         self.assemble(U, self.A)
         self.solver.refactor()
         self._compliance()
-        self.refreshes += 1
+        accepted = self.factorisation != "lu" or self.symmetric_part is not None or not stable
+        if accepted:
+            self.reference = np.array(U, dtype=float)
+            self.refreshes += 1
+        else:
+            self.assemble(self.reference, self.A)
+            self.solver.refactor()
+            self._compliance()
+            self.refused += 1
         self.time += time.perf_counter() - t0
+        return accepted
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         """A0^-1 rhs."""
@@ -463,6 +488,7 @@ class CondensedStep:
         tol = tol(norm) if callable(tol) else tol
         guess = eqs.remainder_guess(self.tangent) if hasattr(eqs, "remainder_guess") else None
         history, fresh = [norm], False        # fresh: A0 is the tangent at the current U
+        stale = False                         # a refresh was refused in this step (FrozenTangent.refresh): no more
         for its in range(self.max_newton + 1):
             if norm <= tol:
                 return StepSolution(U, s, its, norm)
@@ -481,15 +507,18 @@ class CondensedStep:
                 raise ConvergenceError(f"{self.label}: the update gives a non-finite residual even when halved 12 times")
             norm_new = self.residual(eqs, U + dU, s + ds, g_new)
             history.append(norm_new)
-            if norm_new > norm and not fresh:   # stale tangent: refactorise where we are and retry
-                self.tangent.refresh(U)
-                fresh = True
-                continue
+            if norm_new > norm and not fresh and not stale:   # stale tangent: refactorise where we are and retry
+                if self.tangent.refresh(U):
+                    fresh = True
+                    continue
+                stale = True                    # refused: the stale tangent's update is taken
             U, s, g, rate, norm = U + dU, s + ds, g_new, norm_new / norm, norm_new
-            fresh = norm > tol and rate > self.refresh_rate
+            fresh = norm > tol and rate > self.refresh_rate and not stale
             if fresh:
-                self.tangent.refresh(U)
+                fresh = self.tangent.refresh(U)
+                stale = not fresh
         raise ConvergenceError(f"{self.label} Newton did not reach ||R|| <= {tol:.3e} N in {self.max_newton} "
                                f"iterations: residuals {', '.join(f'{x:.3e}' for x in history[:2] + history[-4:])} N "
-                               f"(first, ..., last; {self.tangent.refreshes} tangent refreshes)", history[-1],
+                               f"(first, ..., last; {self.tangent.refreshes} tangent refreshes, "
+                               f"{self.tangent.refused} refused)", history[-1],
                                self.max_newton)

@@ -85,13 +85,20 @@ def test_readme_findings_section_has_no_hand_typed_lines():
 
 def test_every_study_is_a_findings_source_at_its_default_folder():
     # Against verification.studies.STUDIES and common.out_folder (where `make reproduce` writes a study's default
-    # run): every study is a source of the README block, read from results/<name>, after the three existing jobs.
+    # run): every study is a source of the README block, read from results/<name>, after the three existing jobs;
+    # then the unified report (make unified) and the Abaqus-equivalent film model's Fig. 4 and lambda sweep, read
+    # from the folders the Makefile and the sweep name (results/<job>-<kinematics>-<gap>)
     from coatimpact.verification.findings import SOURCES
     from coatimpact.verification.studies import STUDIES
     from coatimpact.verification.studies.common import out_folder
+    from coatimpact.verification.studies.lambda_sweep import model_suffix
     folders = [f for f, _ in SOURCES]
     assert folders[:3] == ["analytic", "calibration", "fig4"]
-    assert folders[3:-1] == list(STUDIES) and folders[-1] == "unified"   # the unified report (make unified)
+    assert folders[3:3 + len(STUDIES)] == list(STUDIES)
+    suffix = model_suffix("abaqus-nlgeom", "sphere")
+    assert folders[3 + len(STUDIES):] == ["unified", f"fig4{suffix}", f"lambda_sweep{suffix}"]
+    makefile = (Path(__file__).parents[1] / "Makefile").read_text()
+    assert "FIG4_OUT = results/fig4$(if $(filter 1,$(QUICK)),-quick,)$(if $(filter-out small,$(KINEMATICS)),-$(KINEMATICS)-$(GAP)" in makefile
     for name in STUDIES:
         assert out_folder(name, "default", "results") == Path("results") / name
 

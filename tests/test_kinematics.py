@@ -75,7 +75,7 @@ def cell():
 
 
 def test_the_new_kinematics_are_options():
-    from coatimpact.fem.axisym import KINEMATICS as CLI_CHOICES
+    from coatimpact.fem.elasticity import KINEMATICS as CLI_CHOICES
     from coatimpact.fem.dynamic import DynamicSettings
     from coatimpact.fem.static import StaticSettings
     for k in ("abaqus-nlgeom", "neo-hookean-abaqus"):
@@ -299,36 +299,43 @@ def test_stress_work_equals_the_strain_energy_of_a_hyperelastic_model():
                                                    steps_per_contact=30)).problem.strain_energy(state.U)
 
 
-def test_abaqus_nlgeom_first_contact_on_the_fine_mesh_equals_full_newton():
-    # The first contact of the lambda = 0.6 impact on the quick preset's finest mesh (h = 10 um, t_t/200), where a
-    # dozen top nodes enter the contact in one time step: the contact Newton of the LU-factorised bulk
-    # (fem.condensed.skew_continuation) converges there, and its states are the full Newton's ("newton": the exact
-    # monolithic tangent, no condensation, no line search on the contact).
-    from coatimpact.analytic.table_a2 import table_a2_case
+@pytest.mark.parametrize("lam, level_index, steps", [(0.6, 2, 6), (1.3, 1, 20)])
+def test_abaqus_nlgeom_condensed_steps_equal_full_newton(lam, level_index, steps):
+    # The first time steps of two impacts of the lambda sweep at the quick preset's levels, by the condensed Newton
+    # (LU-factorised bulk, fem.condensed) and by the full Newton ("newton": the exact monolithic tangent with the
+    # contact's, no condensation, no contact line search):
+    # - lambda = 0.6 on the finest mesh (h = 10 um, t_t/200), its first contact: a dozen top nodes enter the
+    #   contact in one step, which the contact Newton's residual-norm search alone does not converge
+    #   (fem.condensed.skew_continuation);
+    # - lambda = 1.3 (V0 = 91 m/s, 45 % film strain) on the middle mesh (h = 20 um, t_t/100): from step 15 on, the
+    #   bulk tangent at the current state has a negative-stiffness mode on the contact DOFs, and the refresh to it
+    #   is refused (FrozenTangent.refresh).
     from coatimpact.fem.dynamic import Impact
     from coatimpact.verification.studies.common import PRESETS, contact_settings
-    case = table_a2_case(0.6)
-    level, steps = PRESETS["quick"]["levels"][-1]
-    n = 6
+    from coatimpact.verification.studies.lambda_sweep import sweep_case
+    case = sweep_case(lam)[0]
+    h, n = PRESETS["quick"]["levels"][level_index]
     runs = {}
     for solver in ("condensed", "newton"):
-        imp = Impact(case, contact_settings(case, level, steps, kinematics="abaqus-nlgeom", gap="sphere",
-                                            solver=solver))
+        imp = Impact(case, contact_settings(case, h, n, kinematics="abaqus-nlgeom", gap="sphere", solver=solver))
         state, rows = imp.initial_state(), []
-        for k in range(1, n + 1):
+        for k in range(1, steps + 1):
             state, sol = imp.advance(state, k * imp.dt)
             assert sol.residual <= imp.tolerance
             rows.append((state.s, int(np.sum(state.contact.p > 0))))
         runs[solver] = np.array(rows)
+        if solver == "condensed":
+            refused = imp.stepper.tangent.refused
     a, b = runs["condensed"], runs["newton"]
-    assert a[-1, 1] >= 10                                     # measured 19 nodes in contact after 6 steps
+    assert a[-1, 1] >= 10                                     # measured 19 and 27 nodes in contact at the end
+    if lam == 1.3:
+        assert refused > 0                                    # measured 6
     assert np.array_equal(a[:, 1], b[:, 1])                  # the same active sets
     # each step's sphere displacement is fixed to newton_tol * V0 dt by ||R|| <= newton_tol m_s V0/dt (fem.dynamic);
     # through the HHT recursion the errors of k steps add up to at most ~k^2 times that (measured: 6e-11 V0 dt at
-    # k = 6, against the bound 3.6e-9)
-    k = np.arange(1, n + 1)
-    s = imp.settings
-    assert np.all(np.abs(a[:, 0] - b[:, 0]) <= k**2 * s.newton_tol * imp.v0 * imp.dt)
+    # k = 6 and 4e-10 at k = 20, against the bounds 3.6e-9 and 4e-8)
+    k = np.arange(1, steps + 1)
+    assert np.all(np.abs(a[:, 0] - b[:, 0]) <= k**2 * imp.settings.newton_tol * imp.v0 * imp.dt)
 
 
 def test_abaqus_nlgeom_impact_at_low_velocity_is_the_small_strain_impact():

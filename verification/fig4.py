@@ -461,9 +461,11 @@ def run(args, ap) -> int:
         verdict += [f"- {v}" for v in sbs_verdicts]
         failures += sbs_failures
     (out / "report.md").write_text("\n".join(lines))
-    if not args.quick and args.kinematics == "small" and not args.side_by_side:   # the default run owns them
-        write_findings(out, f"Fig. 4 verification, {args.kinematics}/{args.gap} (results/fig4/report.md)",
-                       "make verify-fig4", [v[2:] for v in verdict] + [recontact_text(points, results)])
+    if not args.quick and not args.side_by_side:   # the default resolution's runs of each film model own them
+        small = (args.kinematics, args.gap) == ("small", "paraboloid")
+        command = "make verify-fig4" + ("" if small else f" KINEMATICS={args.kinematics} GAP={args.gap}")
+        write_findings(out, f"Fig. 4 verification, {args.kinematics}/{args.gap} ({out}/report.md)", command,
+                       [v[2:] for v in verdict] + [recontact_text(points, results)])
     print("\n".join(lines))
     if failures:
         print(f"verify-fig4: {len(failures)} FEM run(s) failed:\n"

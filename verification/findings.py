@@ -20,7 +20,9 @@ START, END = "<!-- findings:start -->", "<!-- findings:end -->"
 #: default-preset folders results/<name> (`make reproduce` writes them; verification.studies.common.out_folder).
 SOURCES = (("analytic", "make figures-analytic"), ("calibration", "make calibrate-gamma"),
            ("fig4", "make verify-fig4")) + tuple((name, "make reproduce") for name in STUDIES) + (
-    ("unified", "make unified"),)
+    ("unified", "make unified"),
+    ("fig4-abaqus-nlgeom-sphere", "make verify-fig4 KINEMATICS=abaqus-nlgeom GAP=sphere"),
+    ("lambda_sweep-abaqus-nlgeom-sphere", "make lambda-sweep KINEMATICS=abaqus-nlgeom GAP=sphere"))
 
 
 def write_findings(out: str | Path, job: str, command: str, statements: list[str], preset: str | None = None) -> Path:
@@ -64,25 +66,28 @@ def render(results: str | Path = "results") -> str:
     return "\n".join(lines + [END])
 
 
-def source_blocks(section: str) -> list[list[str]]:
-    """A rendered section split into its sources' blocks (each starts with a header or a 'not shown' line)."""
+def source_blocks(section: str, appended_ok: bool = False) -> list[list[str]]:
+    """A rendered section split into its sources' blocks (each starts with a header or a 'not shown' line).
+    `appended_ok`: the section may lack the blocks of the last sources of SOURCES (added since it was rendered)."""
     body = section.split("\n")[2:-1]
     blocks: list[list[str]] = []
     for line in body:
         if line.startswith("**") or line.startswith("*`"):
             blocks.append([])
         blocks[-1].append(line)
-    if len(blocks) != len(SOURCES):
+    if len(blocks) > len(SOURCES) or (len(blocks) < len(SOURCES) and not appended_ok):
         raise ValueError(f"the findings section has {len(blocks)} blocks, not one per source ({len(SOURCES)})")
     return blocks
 
 
 def rerender_sources(section: str, results: str | Path, folders: list[str]) -> str:
     """The section with only the blocks of `folders` rendered anew from results/; the others kept as they are
-    (each keeps the revision and date of the run that made it)."""
-    blocks = source_blocks(section)
+    (each keeps the revision and date of the run that made it); a source added to SOURCES since the section was
+    rendered gets its block."""
+    blocks = source_blocks(section, appended_ok=True)
+    blocks += [[] for _ in SOURCES[len(blocks):]]
     for i, (folder, command) in enumerate(SOURCES):
-        if folder in folders:
+        if folder in folders or not blocks[i]:
             blocks[i] = render_source(results, folder, command)
     return "\n".join([START, ""] + [line for b in blocks for line in b] + [END])
 

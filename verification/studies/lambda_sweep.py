@@ -7,9 +7,12 @@ lambda = 1.25 and 1.30 (the h2 = 0.22 mm plate of its last rows, V0 from Eq. 19)
 lambda > 1.2, and lambda -> 0 (the film on a fixed, rigid base, as verify-fig4). Each point is plotted at the
 lambda of Eq. 17 for its case (the package's gamma, not the printed value).
 
-The FEM settings are verify-fig4's (small strain, paraboloid gap, probes, one t_t of tail), so its runs of the
-four Fig. 4 cases are reused from the store (`--seed` folders). Every case runs at the preset's level; the
-lambda = 1.30 case also at the three levels of the convergence evidence.
+The FEM settings are verify-fig4's (small strain and the paraboloid gap unless `--kinematics`/`--gap` say
+otherwise, probes, one t_t of tail), so its runs of the four Fig. 4 cases are reused from the store (`--seed`
+folders; by default verify-fig4's folder of the same kinematics and gap). Every case runs at the preset's level;
+the lambda = 1.30 case also at the three levels of the convergence evidence. A sweep in another film model
+(e.g. `--kinematics abaqus-nlgeom --gap sphere`, the paper's Abaqus setting) writes to
+results/lambda_sweep-<kinematics>-<gap>[-<preset>].
 
 Verdicts against the FEM: Eq. 55's e within 5 % for lambda > 0.2 (Sec. 3.3, Fig. 10), and e < 0.1 (xi > 0.99)
 for lambda > 1.2 (Sec. 3.2); Fig. 7's ranking of the HAM orders; I_t = 2 at lambda = 0.
@@ -29,7 +32,9 @@ from coatimpact.analytic.case import table_a1_case  # noqa: E402
 from coatimpact.analytic.contact import deep_stiffness  # noqa: E402
 from coatimpact.analytic.ode import solve_reference  # noqa: E402
 from coatimpact.analytic.plate import dissipation_factor, time_scale, velocity_for_dissipation_factor  # noqa: E402
+from coatimpact.fem.contact import GAPS  # noqa: E402
 from coatimpact.fem.dynamic import DynamicSettings, depth_candidates  # noqa: E402
+from coatimpact.fem.elasticity import KINEMATICS  # noqa: E402
 from coatimpact.verification.claims import ham_scalars  # noqa: E402
 from coatimpact.verification.fig4 import PROBE_RADII, fig4_case  # noqa: E402
 from coatimpact.verification.studies.common import (Summary, contact_settings, convergence_rows, md_table,  # noqa: E402
@@ -72,12 +77,13 @@ def sweep_case(lam: float):
     return base.with_(impact_velocity=v0), f"beyond Table A2: h2 = 0.22 mm, V0 = {v0:.3f} m/s from Eq. 19"
 
 
-def settings_for(case, m: float, n: int, rigid: bool = False) -> DynamicSettings:
+def settings_for(case, m: float, n: int, rigid: bool = False, kinematics: str = "small",
+                 gap: str = "paraboloid") -> DynamicSettings:
     """verify-fig4's settings at level (m, n): contact element m * 0.01 mm, dt = t_t/n (verification.fig4.fig4_points:
     probes at 1, 2, 4 mm, one t_t of tail; its rigid-base run has no probes, a fixed bottom and a 4 mm radius).
     Built by common.contact_settings, which gives exactly these for the Table A2 cases and adds a wider fine zone
     where fem.dynamic's own would be too small for a coarse level (lambda = 0.15: V0 = 4.6 m/s, a small contact)."""
-    model = dict(kinematics="small", gap="paraboloid", tail_factor=1.0)
+    model = dict(kinematics=kinematics, gap=gap, tail_factor=1.0)
     if rigid:
         return DynamicSettings(contact_size=m * H0, steps_per_contact=n, fixed_bottom=True, outer_radius=4e-3, **model)
     return contact_settings(case, m, n, probe_radii=PROBE_RADII, **model)
@@ -99,27 +105,43 @@ def dimensionless(case, run: dict) -> dict:
                 max_depth=s["max_depth_plate"] / (T * v0))
 
 
-def compute(preset: str, out: Path, workers: int, seeds=()) -> dict:
+def model_suffix(kinematics: str, gap: str) -> str:
+    """'' for the small-strain, paraboloid-gap sweep; '-<kinematics>-<gap>' otherwise (the Makefile's naming of
+    verify-fig4's folders, results/fig4[-quick]-<kinematics>-<gap>)."""
+    return "" if (kinematics, gap) == ("small", "paraboloid") else f"-{kinematics}-{gap}"
+
+
+def default_seeds(preset: str, kinematics: str, gap: str) -> list[Path]:
+    """verify-fig4's run folder of the same preset and film model (and fig8a's, which is small strain)."""
+    suffix = model_suffix(kinematics, gap)
+    seeds = [Path(f"{out_folder('fig4', preset)}{suffix}") / "runs"]
+    return seeds + ([out_folder("fig8a", preset) / "runs"] if not suffix else [])
+
+
+def compute(preset: str, out: Path, workers: int, seeds=(), kinematics: str = "small",
+            gap: str = "paraboloid") -> dict:
     levels, (m, n) = preset_levels(preset)
+    model = dict(kinematics=kinematics, gap=gap)
     lams = COARSE if preset == "coarse" else PRINTED + BEYOND
     cases = {lam: sweep_case(lam) for lam in lams}
-    points = [SweepPoint(cases[lam][0], settings_for(cases[lam][0], m, n), f"lambda={lam} {m}h0/{n}") for lam in lams]
+    points = [SweepPoint(cases[lam][0], settings_for(cases[lam][0], m, n, **model), f"lambda={lam} {m}h0/{n}")
+              for lam in lams]
     conv_labels = []
     if CONVERGENCE_LAMBDA in lams:
         for mm, nn in levels:
             conv_labels.append(f"lambda={CONVERGENCE_LAMBDA} {mm}h0/{nn}")
             if (mm, nn) != (m, n):
-                points.append(SweepPoint(cases[CONVERGENCE_LAMBDA][0], settings_for(cases[CONVERGENCE_LAMBDA][0], mm, nn),
+                points.append(SweepPoint(cases[CONVERGENCE_LAMBDA][0], settings_for(cases[CONVERGENCE_LAMBDA][0], mm, nn, **model),
                                          conv_labels[-1]))
     # our gamma in each case's own setting (verification.chain: contact-law vs plate-model error)
     for lam in lams:
         case = cases[lam][0]
-        points.append(SweepPoint(chain.static_case(case), chain.static_settings(settings_for(case, m, n)),
+        points.append(SweepPoint(chain.static_case(case), chain.static_settings(settings_for(case, m, n, **model)),
                                  f"static lambda={lam}"))
     rigid = table_a1_case(0.3e-3, 20.0).with_(plate_youngs_modulus=4e13)
     if preset != "coarse":
-        points.append(SweepPoint(rigid, settings_for(rigid, m, n, rigid=True), RIGID))
-    seeds = list(seeds) or [out_folder("fig4", preset) / "runs", out_folder("fig8a", preset) / "runs"]
+        points.append(SweepPoint(rigid, settings_for(rigid, m, n, rigid=True, **model), RIGID))
+    seeds = list(seeds) or default_seeds(preset, kinematics, gap)
     runs = run_points(points, out / "runs", workers, seeds=seeds)
     rows = []
     for lam in lams:
@@ -283,11 +305,18 @@ def report(d: dict, summary: Summary) -> list[str]:
 def main(argv=None) -> int:
     ap = parser(__doc__, NAME)
     ap.add_argument("--seed", type=Path, action="append", default=[],
-                    help="run folders to reuse stored runs from (default: results/fig4[-quick]/runs, fig8a)")
-    args = parse(ap, argv, NAME)
-    summary = Summary(NAME, "lambda sweep (Figs. 7, 10, A6, A7)", f"python -m coatimpact.verification.studies.{NAME}",
+                    help="run folders to reuse stored runs from (default: verify-fig4's folder of the same preset, "
+                         "kinematics and gap, results/fig4[-quick][-<kinematics>-<gap>]/runs, and fig8a's)")
+    ap.add_argument("--kinematics", default="small", choices=KINEMATICS, help="film and plate kinematics")
+    ap.add_argument("--gap", default="paraboloid", choices=GAPS, help="sphere gap: paraboloid or exact sphere")
+    known = ap.parse_known_args(argv)[0]
+    suffix = model_suffix(known.kinematics, known.gap)
+    args = parse(ap, argv, NAME + suffix)
+    options = f" --kinematics {args.kinematics} --gap {args.gap}" if suffix else ""
+    title = "lambda sweep (Figs. 7, 10, A6, A7)" + (f", {args.kinematics}/{args.gap}" if suffix else "")
+    summary = Summary(NAME + suffix, title, f"python -m coatimpact.verification.studies.{NAME}{options}",
                       args.preset, args.out)
-    d = compute(args.preset, args.out, args.workers, args.seed)
+    d = compute(args.preset, args.out, args.workers, args.seed, args.kinematics, args.gap)
     summary.failures = d["runs"].failures
     summary.settings = settings_text(d["points"][0].settings)
     for f, cap in plot(d, args.out, summary.settings):
