@@ -14,7 +14,7 @@ PYTHON ?= $(shell for p in python3.13 python3.12 python3 /root/.pyenv/versions/3
 
 QUICK ?= 0
 
-.PHONY: help venv lock test test-full figures-analytic calibrate-gamma verify-fig4 lambda-sweep reproduce unified crosscheck-calculix readme-findings bench clean
+.PHONY: help venv lock test test-full figures-analytic calibrate-gamma verify-fig4 lambda-sweep reproduce unified crosscheck-calculix findings readme-findings bench clean
 
 help:
 	@echo "make test              analytic suite + coarse FEM checks (what CI runs), in a random order (seed printed)"
@@ -27,7 +27,8 @@ help:
 	@echo "make reproduce         every job + the paper's studies -> results/index.md, index.html (QUICK=1: quick presets)"
 	@echo "make unified           one contact law (static FEM fit) and the unified impact model vs the Fig. 12 FEM -> results/unified/ (QUICK=1: coarse)"
 	@echo "make crosscheck-calculix static F(delta) in CalculiX vs dolfinx (same mesh), Hertz check -> results/crosscheck_calculix (installs calculix-ccx if missing)"
-	@echo "make readme-findings   rewrite README's 'What we found' from results/*/findings.json (ONLY='analytic fig4': just those blocks)"
+	@echo "make findings          rewrite docs/findings.md's 'What we found' from results/*/findings.json (ONLY='analytic fig4': just those blocks)"
+	@echo "                       and docs/jobs.md's timings from results/bench/jobs.json (make readme-findings: the same target)"
 	@echo "make bench             speed tables (bench/)"
 
 venv: $(STAMP)
@@ -62,6 +63,7 @@ test: $(STAMP)
 	$(PY) -m pytest -q --durations=10 $(PYTEST_ARGS)
 
 test-full: $(STAMP)
+	@$(CHROMIUM_INSTALL)
 	$(PY) -m pytest -q -m full
 
 figures-analytic: $(STAMP)
@@ -83,6 +85,7 @@ lambda-sweep: $(STAMP)
 	$(PY) -m coatimpact.verification.studies.lambda_sweep --kinematics $(KINEMATICS) --gap $(GAP) --workers $(REPRODUCE_WORKERS) $(if $(filter 1,$(QUICK)),--quick,)
 
 reproduce: $(STAMP)
+	@$(CHROMIUM_INSTALL)
 	$(CLI) reproduce --results results --workers $(REPRODUCE_WORKERS) $(if $(filter 1,$(QUICK)),--quick,)
 
 unified: $(STAMP)
@@ -92,9 +95,10 @@ crosscheck-calculix: $(STAMP)
 	@command -v ccx >/dev/null 2>&1 || { apt-get update && apt-get install -y calculix-ccx; }
 	$(PY) -m coatimpact.verification.crosscheck_calculix --out results/crosscheck_calculix$(if $(filter 1,$(QUICK)),-quick --quick,)
 
-readme-findings: $(STAMP)
-	$(PY) -m coatimpact.verification.findings --results results --readme README.md $(if $(ONLY),--only $(ONLY),)
-	$(PY) bench/bench_jobs.py --readme README.md
+# the generated blocks of the manual (docs/); readme-findings is its old name, kept so that old instructions work
+findings readme-findings: $(STAMP)
+	$(PY) -m coatimpact.verification.findings --results results --page docs/findings.md $(if $(ONLY),--only $(ONLY),)
+	$(PY) bench/bench_jobs.py --page docs/jobs.md
 
 bench: $(STAMP)
 	$(PY) bench/bench_analytic.py
@@ -108,3 +112,10 @@ bench: $(STAMP)
 clean:
 	rm -rf $(VENV) .lock-venv results/analytic results/fig4* results/index.* results/table1.md results/logs results/fig6* results/fig8a* \
 	  results/lambda_sweep* results/fig11* results/fig12* results/conclusion2* results/fig13* results/crosscheck_calculix* build *.egg-info
+
+# Chromium, installed when missing (as crosscheck-calculix installs ccx): `make reproduce` renders a screenshot of the
+# page's top with it (results/index.png), `make test-full` loads the page in it (tests/test_page_browser.py; with
+# COATIMPACT_RESULTS=results that folder's page, else a QUICK reproduction of its own). Without it the screenshot is
+# left out and the browser test skips.
+CHROMIUM_INSTALL = command -v chromium >/dev/null 2>&1 || { apt-get update && apt-get install -y chromium; } || \
+  echo "chromium could not be installed: no screenshot of the page, the browser test skips"

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .case import CoatedPlateCase, check_poisson
+from .errors import ValidityWarning
 
 #: G1..G6 of Eq. (63) as printed in Appendix A2.
 PAPER_G = (5.9798, -283.54876, -4.60697, 283.17337, -0.41051, -0.00146)
@@ -97,7 +98,6 @@ def gamma1(modulus_ratio, radius_ratio, coefficients=PAPER_G, warn=True):
     if np.any(x <= 0) or np.any(y <= 0):
         raise ValueError("modulus_ratio E2/E1 and radius_ratio R/(2h1) must be > 0")
     if warn:
-        from .validity import ValidityWarning
         for name, v, rng in (("E2/E1", x, MODULUS_RATIO_RANGE), ("R/(2h1)", y, RADIUS_RATIO_RANGE)):
             if np.any(v < rng[0]):
                 warnings.warn(ValidityWarning(name, np.min(v), rng, "deep", "fitted range of gamma1, Eq. (63)",
@@ -167,7 +167,6 @@ def gamma2(nu1, nu2, coefficients: dict | None = None, path=None, warn=True):
     for name, value, (lo, hi) in zip(("nu1", "nu2"), (nu1, nu2), gamma2_ranges(data)):
         v = np.asarray(value, dtype=float)
         if warn and (np.any(v < lo) or np.any(v > hi)):
-            from .validity import ValidityWarning
             worst = float(np.min(v)) if np.any(v < lo) else float(np.max(v))
             warnings.warn(ValidityWarning(name, worst, (lo, hi), "deep", "calibrated range of gamma2, Eq. (64)",
                                           "Eq. (64) extrapolated"), stacklevel=2)

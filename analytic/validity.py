@@ -48,7 +48,10 @@ import math
 import warnings
 
 from .case import CoatedPlateCase
-from .contact import (MODULUS_RATIO_RANGE, RADIUS_RATIO_RANGE, gamma2_ranges, load_coefficients)
+from .contact import (MODULUS_RATIO_RANGE, RADIUS_RATIO_RANGE, contact_gamma, gamma1, gamma2, gamma2_ranges,
+                      load_coefficients)
+from .errors import ValidityError, ValidityWarning, number_text, range_text
+from .unified import law_ranges
 
 #: Appendix A2: gamma is taken where delta/(2h1) = 0.4.
 GAMMA_DEPTH_RATIO = 0.4
@@ -65,84 +68,6 @@ LAMBDA_LIMIT = 20.0
 MODELS = ("deep", "shallow", "unified")
 
 
-def _fmt(x) -> str:
-    return "inf" if x == math.inf else f"{x:.4g}"
-
-
-def range_text(valid_range) -> str:
-    """'[lo, hi]' of a (lo, hi) tuple (a bound of +-inf prints as inf)."""
-    lo, hi = valid_range
-    return f"[{_fmt(lo)}, {_fmt(hi)}]"
-
-
-class _Finding:
-    """Fields shared by ValidityWarning and ValidityError."""
-
-    def _init(self, quantity: str, value: float, valid_range: tuple, model: str | None = None,
-              source: str = "", note: str = "", range_label: str | None = None):
-        self.quantity = quantity
-        self.value = float(value)
-        self.valid_range = (float(valid_range[0]), float(valid_range[1]))
-        self.model = model
-        self.source = source
-        self.note = note
-        self.range_label = range_label or range_text(self.valid_range)
-
-    @property
-    def message(self) -> str:
-        who = f"{self.model} model: " if self.model else ""
-        text = f"{who}{self.quantity} = {_fmt(self.value)} is outside the valid range {self.range_label}"
-        if self.source:
-            text += f" ({self.source})"
-        if self.note:
-            text += f"; {self.note}"
-        return text
-
-    def as_dict(self) -> dict:
-        return dict(quantity=self.quantity, value=self.value, valid_range=self.valid_range, model=self.model,
-                    source=self.source, note=self.note, message=self.message)
-
-    def __str__(self):
-        return self.message
-
-
-class ValidityWarning(_Finding, UserWarning):
-    """A prediction outside the range where the paper's model or fit was derived/calibrated.
-
-    Fields: quantity, value, valid_range (lo, hi), model ('deep', 'shallow' or None for both),
-    source (equation/section of the limit), note.
-    """
-
-    def __init__(self, quantity, value, valid_range, model=None, source="", note="", range_label=None):
-        self._init(quantity, value, valid_range, model, source, note, range_label)
-        UserWarning.__init__(self, self.message)
-
-
-class ValidityError(_Finding, ValueError):
-    """A prediction that is impossible (or, with strict=True, outside the validity domain).
-
-    Same fields as ValidityWarning; `findings` lists every ValidityWarning of the prediction
-    when it was raised by strict=True.
-    """
-
-    def __init__(self, quantity, value, valid_range, model=None, source="", note="", range_label=None,
-                 findings=()):
-        self._init(quantity, value, valid_range, model, source, note, range_label)
-        self.findings = list(findings)
-        msg = self.message
-        if len(self.findings) > 1:
-            msg += f" (and {len(self.findings) - 1} more finding(s): " \
-                   + "; ".join(f.quantity for f in self.findings[1:]) + ")"
-        ValueError.__init__(self, msg)
-
-    def __str__(self):
-        return self.args[0]
-
-    @classmethod
-    def from_warning(cls, w: ValidityWarning, findings=()) -> "ValidityError":
-        return cls(w.quantity, w.value, w.valid_range, w.model, w.source, w.note, w.range_label, findings)
-
-
 def _outside(value, valid_range) -> bool:
     lo, hi = valid_range
     return not (lo <= value <= hi)
@@ -150,7 +75,7 @@ def _outside(value, valid_range) -> bool:
 
 def ratio_text(case: CoatedPlateCase) -> str:
     """'E2/E1 = ..., R/(2h1) = ..., nu1 = ..., nu2 = ...': the arguments of gamma (Eqs. 63, 64)."""
-    return (f"E2/E1 = {_fmt(case.modulus_ratio)}, R/(2h1) = {_fmt(case.radius_ratio)}, "
+    return (f"E2/E1 = {number_text(case.modulus_ratio)}, R/(2h1) = {number_text(case.radius_ratio)}, "
             f"nu1 = {case.film_poisson_ratio:.3g}, nu2 = {case.plate_poisson_ratio:.3g}")
 
 
@@ -161,14 +86,13 @@ def require_deep_law(case: CoatedPlateCase, gamma: float) -> None:
     if math.isfinite(gamma) and gamma > 0:
         return
     if case.gamma is not None:
-        how = f"gamma = {_fmt(gamma)} given explicitly"
+        how = f"gamma = {number_text(gamma)} given explicitly"
     else:
-        from .contact import gamma1, gamma2
         how = (f"Eq. (63), fitted on E2/E1 in {range_text(MODULUS_RATIO_RANGE)}, R/(2h1) in "
                f"{range_text(RADIUS_RATIO_RANGE)}, gives gamma1 = "
-               f"{_fmt(gamma1(case.modulus_ratio, case.radius_ratio, warn=False))} at E2/E1 = "
-               f"{_fmt(case.modulus_ratio)}, R/(2h1) = {_fmt(case.radius_ratio)} (gamma2 = "
-               f"{_fmt(gamma2(case.film_poisson_ratio, case.plate_poisson_ratio, warn=False))}, Eq. 64)")
+               f"{number_text(gamma1(case.modulus_ratio, case.radius_ratio, warn=False))} at E2/E1 = "
+               f"{number_text(case.modulus_ratio)}, R/(2h1) = {number_text(case.radius_ratio)} (gamma2 = "
+               f"{number_text(gamma2(case.film_poisson_ratio, case.plate_poisson_ratio, warn=False))}, Eq. 64)")
     raise ValidityError(
         "gamma = gamma1 gamma2 (Eq. 3)", gamma, (0.0, math.inf), "deep", "the deep contact law, Eqs. 2, 11",
         f"{how}: the deep law has no positive stiffness, so no deep model, no delta_cr (Eq. 58), no V_cr "
@@ -179,7 +103,6 @@ def check_applicable(case: CoatedPlateCase) -> None:
     """ValidityError if no model of the paper applies to `case` (checked before anything is solved):
     a plate softer than the film (E2/E1 < 1: no deep regime, no V_cr by Eq. 61, Section 3.5), or a gamma
     of Eq. (2) that is not > 0 (`require_deep_law`)."""
-    from .contact import contact_gamma
     x = case.modulus_ratio
     if not x >= 1.0:
         try:
@@ -187,12 +110,12 @@ def check_applicable(case: CoatedPlateCase) -> None:
         except ValueError:          # gamma2 undefined (no coefficient file): the E2/E1 reason stands alone
             g = 1.0
         extra = ("" if math.isfinite(g) and g > 0 else
-                 f"; here Eq. (63) even gives gamma = {_fmt(g)} <= 0 and Eq. (61) has no real solution")
+                 f"; here Eq. (63) even gives gamma = {number_text(g)} <= 0 and Eq. (61) has no real solution")
         raise ValidityError(
             "E2/E1", x, (1.0, math.inf), None, "Section 3.5, Eqs. 1, 2: a soft film on a stiffer plate (or a bare one)",
-            f"the plate is softer than the film (E2 = {_fmt(case.plate_youngs_modulus)} Pa, E1 = "
-            f"{_fmt(case.film_youngs_modulus)} Pa): no deep regime, so no critical depth (Eq. 58) and no critical "
-            f"velocity V_cr (Eq. 61) to choose the deep or the shallow model by{extra}", range_label="[1, inf)")
+            f"the plate is softer than the film (E2 = {number_text(case.plate_youngs_modulus)} Pa, E1 = "
+            f"{number_text(case.film_youngs_modulus)} Pa): no deep regime, so no critical depth (Eq. 58) and no "
+            f"critical velocity V_cr (Eq. 61) to choose the deep or the shallow model by{extra}", range_label="[1, inf)")
     require_deep_law(case, contact_gamma(case))
 
 
@@ -207,15 +130,15 @@ def check_lambda_limits(case: CoatedPlateCase, lam: float, lam_star: float, regi
     m = over[0]
     quantity, value, eq = values[m]
     note = (f"the plate is far too compliant for the sphere ({quantity} grows like (R/h2)^2, Eq. 19; R/h2 = "
-            f"{_fmt(case.sphere_radius / case.h2)}): beyond {LAMBDA_LIMIT:g} its flexural waves take all the "
+            f"{number_text(case.sphere_radius / case.h2)}): beyond {LAMBDA_LIMIT:g} its flexural waves take all the "
             "sphere's energy (e < 4e-5, t_t > 200 T by Eqs. 15, 10), 15 x the range of the paper's fits "
             "(Section 3.1)")
     if case.plate_thickness < case.film_thickness:
         note += (f"; the plate is also thinner than the film (2h2/2h1 = "
-                 f"{_fmt(case.plate_thickness / case.film_thickness)}; Eq. 6 assumes h1 << h2)")
+                 f"{number_text(case.plate_thickness / case.film_thickness)}; Eq. 6 assumes h1 << h2)")
     if len(over) == 2:
         other = values[over[1]]
-        note += f"; {other[0]} = {_fmt(other[1])} ({other[2]}) is beyond {LAMBDA_LIMIT:g} too"
+        note += f"; {other[0]} = {number_text(other[1])} ({other[2]}) is beyond {LAMBDA_LIMIT:g} too"
     raise ValidityError(quantity, value, (0.0, LAMBDA_LIMIT), m,
                         f"{eq}; this project evaluates Zener's model up to {LAMBDA_LIMIT:g}", note)
 
@@ -332,7 +255,6 @@ def _plate_check(case: CoatedPlateCase, m: dict, used: str) -> list[ValidityWarn
 def check_unified(case: CoatedPlateCase, r: dict) -> list[ValidityWarning]:
     """The unified model's ranges: the inputs and the depth its contact law (analytic.unified, Eq. U1)
     was fitted on, read from the law file. r['unified'] is its prediction row (or None: no law file)."""
-    from .unified import law_ranges
     row = r.get("unified")
     if row is None:
         raise ValidityError("unified contact law", math.nan, (0.0, 0.0), "unified", "analytic/data/unified_law.json",

@@ -22,7 +22,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from coatimpact.verification.sweep import set_parent_death_signal  # a child dies with this process (SIGKILL)
+from coatimpact.runs.sweep import set_parent_death_signal  # a child dies with this process (SIGKILL)
 
 REPO = Path(__file__).resolve().parents[1]
 PAIRS = ((6, 2), (18, 4), (30, 4), (60, 3), (18, 9), (100, 5))
@@ -38,7 +38,7 @@ def settings(preset: str):
 def child(folder: str, preset: str, workers: int | None) -> None:
     """One sweep; prints a JSON line with its timings."""
     from coatimpact.calibration.cases import static_case
-    from coatimpact.verification.sweep import SweepPoint, run_sweep
+    from coatimpact.runs.sweep import SweepPoint, run_sweep
     s = settings(preset)
     points = [SweepPoint(static_case(m, r), s, f"E2/E1={m} R/2h1={r}") for m, r in PAIRS]
     t0 = time.perf_counter()

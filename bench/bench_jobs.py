@@ -1,14 +1,15 @@
 """Wall time of the jobs a user runs, timed as the commands themselves (prints a table, writes
-results/bench/jobs.json; `make readme-findings` puts the table into the README's timings block).
+results/bench/jobs.json; `make findings` puts the table into the timings block of the manual's jobs page,
+docs/jobs.md).
 
-    python bench/bench_jobs.py [--full] [--only NAME-SUBSTRING ...] [--readme README.md]
+    python bench/bench_jobs.py [--full] [--only NAME-SUBSTRING ...] [--page docs/jobs.md]
 
 Default rows: predict, fem-check (quick), verify-fig4 --quick, calibrate --quick. --full adds the default
 verify-fig4 (small strain and neo-Hookean + sphere gap), fem-check at the default resolution and the full
 calibration with and without the setting sweep (about 25 minutes in all); the wall-time targets (a quiet 2-core machine)
 are shown beside those rows (TARGETS), not asserted. Each job runs in a fresh scratch folder (nothing
 reused from results/). The load average at the start of each row is printed: on a shared machine a row measured
-under load is slower than on a quiet one. `--readme FILE` only rewrites FILE's timings block from the JSON. `--only S` times only the rows whose
+under load is slower than on a quiet one. `--page FILE` only rewrites FILE's timings block from the JSON. `--only S` times only the rows whose
 name contains S and keeps the other rows of the JSON (which must be from the same revision).
 """
 from __future__ import annotations
@@ -24,7 +25,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from coatimpact.verification.sweep import set_parent_death_signal  # a child dies with this process (SIGKILL)
+from coatimpact.runs.sweep import set_parent_death_signal  # a child dies with this process (SIGKILL)
 
 REPO = Path(__file__).resolve().parents[1]
 OUT = REPO / "results" / "bench" / "jobs.json"
@@ -91,19 +92,20 @@ def table(data: dict) -> list[str]:
     return lines
 
 
-def write_readme(readme: Path, data: dict | None) -> None:
-    text = readme.read_text()
+def write_page(page: Path, data: dict | None) -> None:
+    """Rewrite the timings block of `page` (docs/jobs.md) from `data` (the JSON), or say that there is none yet."""
+    text = page.read_text()
     if BEGIN not in text or END not in text:
-        raise SystemExit(f"{readme}: no {BEGIN} ... {END} block")
+        raise SystemExit(f"{page}: no {BEGIN} ... {END} block")
     body = table(data) if data else [f"No job timings yet: run `make bench` (it writes {OUT.relative_to(REPO)})."]
     head, rest = text.split(BEGIN, 1)
-    readme.write_text(head + BEGIN + "\n" + "\n".join(body) + "\n" + END + rest.split(END, 1)[1])
+    page.write_text(head + BEGIN + "\n" + "\n".join(body) + "\n" + END + rest.split(END, 1)[1])
 
 
 def main(argv: list[str]) -> int:
-    if "--readme" in argv:
-        readme = Path(argv[argv.index("--readme") + 1])
-        write_readme(readme, json.loads(OUT.read_text()) if OUT.exists() else None)
+    if "--page" in argv:
+        page = Path(argv[argv.index("--page") + 1])
+        write_page(page, json.loads(OUT.read_text()) if OUT.exists() else None)
         return 0
     rows = ROWS + (FULL_ROWS if "--full" in argv else [])
     data = dict(revision=revision(), date=dt.datetime.now(dt.timezone.utc).isoformat(), cpus=os.cpu_count(),

@@ -124,3 +124,22 @@ def fit_gamma2(nu1, nu2, gamma2) -> dict:
     return dict(g=sol.x.tolist(), cod=coefficient_of_determination(g, fit), rms=float(np.sqrt(np.mean((fit - g) ** 2))),
                 max_abs_residual=float(np.max(np.abs(fit - g))), success=bool(sol.success),
                 value_at_reference=float(gamma2_formula(0.21, 0.21, sol.x)), **fit_statistics(sol, model, g))
+
+
+def approach_to_one(modulus_ratios, radius_ratios, values) -> dict:
+    """Does |gamma1 - 1| decrease as E2/E1 and as R/(2h1) increase (Appendix A2's "gamma1 tends to 1")?
+
+    `values[i, j]` is gamma1 at (modulus_ratios[i], radius_ratios[j]). Counts the grid steps along each axis
+    in which |gamma1 - 1| grows; the claim holds when there are none.
+    """
+    dev = np.abs(np.asarray(values, float) - 1.0)
+    up_m = int(np.sum(np.diff(dev, axis=0) > 1e-12))
+    up_r = int(np.sum(np.diff(dev, axis=1) > 1e-12))
+    n_m, n_r = dev.shape[1] * (dev.shape[0] - 1), dev.shape[0] * (dev.shape[1] - 1)
+    v = np.asarray(values, float)
+    text = (f"|gamma1 - 1| grows in {up_m} of {n_m} steps up in E2/E1 and {up_r} of {n_r} steps up in R/(2h1); "
+            f"gamma1({modulus_ratios[0]:.3g}, {radius_ratios[0]:.3g}) = {v[0, 0]:.3f}, "
+            f"({modulus_ratios[0]:.3g}, {radius_ratios[-1]:.3g}) = {v[0, -1]:.3f}, "
+            f"({modulus_ratios[-1]:.3g}, {radius_ratios[0]:.3g}) = {v[-1, 0]:.3f}, "
+            f"({modulus_ratios[-1]:.3g}, {radius_ratios[-1]:.3g}) = {v[-1, -1]:.3f}")
+    return dict(holds=up_m == 0 and up_r == 0, steps_away_modulus=up_m, steps_away_radius=up_r, text=text)

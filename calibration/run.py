@@ -23,13 +23,16 @@ from coatimpact.analytic.contact import (DEFAULT_COEFFICIENTS, PAPER_G, gamma1, 
 from coatimpact.calibration.cases import (DEPTH_RATIO, FIG2_PAIRS, FILM_MODULUS, FILM_THICKNESS, PLATE_DEPTH_FACTOR, gamma1_grid,
                                           max_contact_radius,
                                gamma2_grid, static_case)
-from coatimpact.calibration.fit import bootstrap_gamma1, fit_gamma1, fit_gamma1_wellposed, fit_gamma2
-from coatimpact.verification.claims import approach_to_one
-from coatimpact.verification.convergence import observed_order
-from coatimpact.verification.findings import write_findings
-from coatimpact.verification.sweep import SweepError, SweepPoint, run_sweep
+from coatimpact.calibration.fit import (approach_to_one, bootstrap_gamma1, fit_gamma1, fit_gamma1_wellposed,
+                                        fit_gamma2)
+from coatimpact.runs.convergence import observed_order
+from coatimpact.runs.summary import write_findings
+from coatimpact.runs.sweep import SweepError, SweepPoint, run_sweep
 from coatimpact.fem.static import StaticSettings
-from coatimpact.verification.store import provenance
+from coatimpact.meshing.sizing import CALIBRATION_LEVELS, preset_name
+from coatimpact.runs.provenance import provenance
+from coatimpact.runs.summary import claim_row, verdict as claim_verdict, write_summary
+from coatimpact.runs.text import describe_static, md_table
 
 #: The setting whose coefficients are committed (see the report for why).
 COMMITTED = ("neo-hookean", "sphere")
@@ -43,8 +46,10 @@ COMMITTED_FILE = DEFAULT_COEFFICIENTS
 
 
 def base_settings(quick: bool, kinematics="small", gap="paraboloid", **kw) -> StaticSettings:
-    return StaticSettings(kinematics=kinematics, gap=gap, load_steps=6 if quick else 8,
-                          contact_size=2e-5 if quick else 1e-5, max_depth_ratio=DEPTH_RATIO, **kw)
+    """The sweeps' static settings: the preset's CALIBRATION_LEVELS (meshing.sizing) element and load steps."""
+    level = CALIBRATION_LEVELS[preset_name(quick)]
+    return StaticSettings(kinematics=kinematics, gap=gap, load_steps=level.load_steps,
+                          contact_size=level.contact_size(), max_depth_ratio=DEPTH_RATIO, **kw)
 
 
 def gamma1_points(quick, kinematics, gap):
@@ -61,27 +66,36 @@ def gamma2_points(quick, kinematics, gap):
             for a, b in gamma2_grid(quick)]
 
 
-def describe(settings: StaticSettings) -> str:
-    """The model and mesh of a static run, read from its settings."""
-    return (f"{settings.kinematics}/{settings.gap}, P{settings.degree}, contact element {settings.contact_size * 1e3:g} mm, "
-            f"penalty {settings.penalty_factor:g} E1'/h, {settings.load_steps} load steps, outer radius "
-            f"{settings.outer_radius * 1e3:g} mm")
+class SensitivityPoints(list):
+    """The points of the sensitivity sweep (a list, the baseline first) and the ones the report reads, by role:
+    `mesh` the convergence triple (contact element size 2h, h, h/2), `penalty` penalty x 10, `committed` the
+    committed film model (COMMITTED), `film_models` the baseline and every other kinematics and gap."""
+
+    def __init__(self, variants: list, roles: dict):
+        super().__init__(SweepPoint(c, s, label) for label, c, s in variants)
+        at = {label: p for (label, _, _), p in zip(variants, self)}
+        self.mesh = tuple(at[label] for label in roles["mesh"])
+        self.penalty, self.committed = at[roles["penalty"]], at[roles["committed"]]
+        self.film_models = tuple(at[label] for label in roles["film_models"])
 
 
-def sensitivity_points(quick):
+def sensitivity_points(quick) -> SensitivityPoints:
     """One-at-a-time variations around (E2/E1, R/2h1) = (18, 9), small strain, paraboloid gap; the first three
-    points are the mesh-convergence triple (contact element size 2h, h, h/2, the penalty k = factor E1'/h with it)."""
+    points are the baseline and the contact element size 2h and h/2 (the mesh-convergence triple with the
+    baseline's h, the penalty k = factor E1'/h with it)."""
     base = base_settings(quick)
     d = base.as_dict()
-    variants = [(f"baseline ({describe(base)}, plate {PLATE_DEPTH_FACTOR:g} a_max)", static_case(18, 9), base),
+    variants = [(f"baseline ({describe_static(base)}, plate {PLATE_DEPTH_FACTOR:g} a_max)", static_case(18, 9), base),
                 ("contact element size x 2", static_case(18, 9),
                  StaticSettings(**{**d, "contact_size": d["contact_size"] * 2})),
                 ("contact element size / 2", static_case(18, 9),
                  StaticSettings(**{**d, "contact_size": d["contact_size"] / 2}))]
+    film_models = {}
     for kin in ("small", "neo-hookean", "hencky"):
         for gap in ("paraboloid", "sphere"):
             if (kin, gap) != ("small", "paraboloid"):
-                variants.append((f"kinematics {kin}, gap {gap}", static_case(18, 9),
+                film_models[kin, gap] = f"kinematics {kin}, gap {gap}"
+                variants.append((film_models[kin, gap], static_case(18, 9),
                                  StaticSettings(**{**d, "kinematics": kin, "gap": gap})))
     for f in (2.0, 4.0, 8.0):
         variants.append((f"plate thickness {f:g} a_max", static_case(18, 9, plate_depth_factor=f), base))
@@ -96,7 +110,9 @@ def sensitivity_points(quick):
     for deg in (2, 3):
         variants.append((f"nu1 = 0.49, {COMMITTED[0]}/{COMMITTED[1]}, P{deg} (locking check)",
                          static_case(18, 9, nu1=0.49), StaticSettings(**{**nh, "degree": deg})))
-    return [SweepPoint(c, s, label) for label, c, s in variants]
+    roles = dict(mesh=[variants[i][0] for i in (1, 0, 2)], penalty="penalty x 10",
+                 committed=film_models[COMMITTED], film_models=[variants[0][0], *film_models.values()])
+    return SensitivityPoints(variants, roles)
 
 
 #: Plate thicknesses of the setting sweep (Abaqus-equivalent settings): the paper states only "greater than twice the
@@ -161,8 +177,8 @@ def setting_section(sweeps: dict, paper_rms: float) -> tuple[list[str], list[str
              f"(R/2h1, E2/E1); 'reproduces' = every point within the paper's own fitting error "
              f"({100 * paper_rms:.1f} %, the rms residual its COD 0.9965 implies). Small strain with the paraboloid "
              "gap, finite strain with the exact sphere; other settings as the baseline.", "",
-             table(rows, ["film model / plate", *(f"R/2h1={k.replace(' E2/E1=', ', E2/E1=')}" for k in pair_names),
-                          "max |dev|", "reproduces"]), ""]
+             md_table(rows, ["film model / plate", *(f"R/2h1={k.replace(' E2/E1=', ', E2/E1=')}" for k in pair_names),
+                          "max |dev|", "reproduces"], escape=False), ""]
     finding = ("Film model x plate thickness (2 a_max to 10 mm) at (18, 9) and the Fig. 2 points: "
                + (f"{', '.join(hits)} reproduce the paper's Eq. (63) within its fitting error"
                   if hits else "no setting reproduces the paper's Eq. (63) within its fitting error")
@@ -308,11 +324,10 @@ def mesh_error(sweeps: dict) -> float:
     """Relative discretisation error of gamma at (18, 9): |gamma(h/2) - Richardson| / gamma from the 2h, h, h/2
     triple of the sensitivity sweep (the last change when the changes are not monotone; NaN if a run failed)."""
     pts, res = sweeps[("sensitivity",)]
-    by = {p.label: r for p, r in zip(pts, res)}
-    triple = [by.get(k) for k in ("contact element size x 2", pts[0].label, "contact element size / 2")]
+    triple = [res.run(p) for p in pts.mesh]
     if any(r is None for r in triple):
         return float("nan")
-    vals = [r["gamma_final"] for r in triple]
+    vals = [r.gamma_final for r in triple]
     c = observed_order(*vals)
     return abs(c["extrapolated"] / vals[2] - 1) if c["extrapolated"] is not None else abs(c["change"])
 
@@ -356,12 +371,6 @@ def coefficient_record(quick: bool, fits: dict, g2_data: list, fit2: dict, sweep
                                       and p.case.film_poisson_ratio == 0.21 and p.case.plate_poisson_ratio == 0.21),
         "nu1_range": [0.0, 0.49], "nu2_range": [0.1, 0.45], "quick": quick, "provenance": provenance(),
     }
-
-
-def table(rows, header):
-    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    out += ["| " + " | ".join(rows_i) + " |" for rows_i in rows]
-    return "\n".join(out)
 
 
 def failure_lines(sweeps: dict) -> list[str]:
@@ -419,7 +428,10 @@ def run(args, ap) -> int:
     lines = report(args.quick, out, sweeps, fits, g2_data, fit2, coef_path, time.perf_counter() - t0)
     if failures:
         lines[2:2] = ["**FEM cases that failed (the fits use the others):**", ""] + failures + [""]
-    (out / f"report{'_quick' if args.quick else ''}.md").write_text("\n".join(lines))
+    report_name = f"report{'_quick' if args.quick else ''}.md"
+    (out / report_name).write_text("\n".join(lines))
+    write_job_summary(args.quick, out, calibration_claims(fits[COMMITTED].get("trend"), reproducing_settings(fits),
+                                                          fit2["cod"], report_name), failures)
     if not args.quick:
         write_findings(out, "gamma recalibration (results/calibration/report.md)", "make calibrate-gamma",
                        calibration_findings(fits, fit2, sweeps))
@@ -440,12 +452,52 @@ def run(args, ap) -> int:
     return 0
 
 
+#: Appendix A2's trend claim, as the paper words it.
+TREND_CLAIM = "'gamma1 tends to 1 as E2/E1 and R/(2h1) increase'"
+#: The job's figures: (file, caption, the paper figure it shows).
+FIGURES = (("fig2.png", "Fig. 2: static F-delta of the FEM against Hertz, Conway and Eq. 2", "Fig. 2"),
+           ("figA3.png", "Fig. A3: gamma1 and gamma2 refitted to the static FEM", "Fig. A3"))
+
+
+def reproducing_settings(fits: dict) -> list[str]:
+    """The film settings ('kinematics/gap') whose FEM the paper's gamma1 fit reproduces within its fitting error."""
+    return [f"{k[0]}/{k[1]}" for k, v in fits.items() if v["reproduces_paper"]]
+
+
+def calibration_claims(trend: dict | None, reproducing: list[str], gamma2_cod: float, evidence: str) -> list[dict]:
+    """Claim rows (coatimpact.runs.summary) of the calibration: Appendix A2's trend of gamma1 on our FEM points
+    (`approach_to_one`'s result, when the fit computed it), whether the paper's Eq. 63 reproduces our FEM within its
+    fitting error (`reproducing_settings`), and the COD of our Eq. 64 refit (the paper gives 0.9999, no claim)."""
+    claims = []
+    if trend:
+        claims.append(claim_row(f"App. A2: {TREND_CLAIM} (on our static FEM points)", "App. A2, Fig. A3(a)",
+                                "tends to 1", trend["text"], claim_verdict(trend["holds"]), evidence))
+    claims.append(claim_row("Eq. 63 (the paper's gamma1 fit) reproduces the static FEM within its fitting error "
+                            "(COD 0.9965)", "App. A2, Fig. A3(a)", "COD 0.9965",
+                            "reproduced for: " + (", ".join(reproducing) or "no setting"),
+                            claim_verdict(bool(reproducing)), evidence))
+    claims.append(claim_row("Eq. 64 (gamma2) fits the static FEM", "App. A2, Fig. A3(b)", "COD 0.9999",
+                            f"refit COD {gamma2_cod:.5f}", claim_verdict(None), evidence))
+    return claims
+
+
+def write_job_summary(quick: bool, out: Path, claims: list[dict], failures: list[str]) -> Path:
+    """summary.json (summary_quick.json for --quick, beside report_quick.md: both presets share the folder) of this
+    run: its figures, its claim rows and its settings (coatimpact.runs.summary)."""
+    figures = [dict(file=f, caption=c, figure=label) for f, c, label in FIGURES if (out / f).exists()]
+    settings = (f"static FEM, baseline {describe_static(base_settings(quick))}, plate {PLATE_DEPTH_FACTOR:g} a_max, "
+                f"gamma at delta/(2h1) = {DEPTH_RATIO}; mesh convergence and penalty in each figure's title and the report")
+    return write_summary(out, "calibration", "gamma calibration (static FEM)", "make calibrate-gamma",
+                         "quick" if quick else "default", figures, claims, settings,
+                         name=f"summary{'_quick' if quick else ''}.json", failures=failures)
+
+
 def calibration_findings(fits, fit2, sweeps) -> list[str]:
     """The calibration's headline numbers, from the runs."""
     pts_s, res_s = sweeps[("sensitivity",)]
     paper = float(gamma1(18, 9))
-    at = ", ".join(f"{r['gamma_final']:.3f} ({p.label.replace('kinematics ', '')})" for p, r in zip(pts_s, res_s)
-                   if r is not None and (p is pts_s[0] or p.label.startswith("kinematics ")))
+    at = ", ".join(f"{r.gamma_final:.3f} ({p.label.replace('kinematics ', '')})" for p in pts_s.film_models
+                   if (r := res_s.run(p)) is not None)
     out = [f"Static FEM gamma at (E2/E1, R/2h1) = (18, 9): {at}; the paper's Eq. (63): {paper:.3f}."]
     for k, v in fits.items():
         out.append(f"{k[0]}/{k[1]}: our gamma1 is on average {v['paper_fit_mean_ratio']:.3f} x the paper's fit "
@@ -484,11 +536,11 @@ def depth_definition_section(sweeps: dict) -> list[str]:
         if key[1:] == COMMITTED:
             detail = [(f"{a:.3g}", f"{b:.3g}", f"{gb:.4f}", f"{gm:.4f}", f"{r:+.2f} %")
                       for (a, b, gb, gm), r in zip(diffs, rel)]
-    lines += [table(summary, ["setting", "points", "min midplane/bottom - 1", "mean", "max"]), ""]
+    lines += [md_table(summary, ["setting", "points", "min midplane/bottom - 1", "mean", "max"], escape=False), ""]
     if detail:
         lines += [f"Per point, {'/'.join(COMMITTED)}:", "",
-                  table(detail, ["E2/E1", "R/2h1", "gamma (sphere - bottom)", "gamma (sphere - midplane)",
-                                 "difference"]), ""]
+                  md_table(detail, ["E2/E1", "R/2h1", "gamma (sphere - bottom)", "gamma (sphere - midplane)",
+                                 "difference"], escape=False), ""]
     return lines
 
 
@@ -498,9 +550,9 @@ def report(quick, out, sweeps, fits, g2_data, fit2, coef_path, wall_time) -> lis
     chosen = fits[COMMITTED]
     unc = uncertainty(chosen, mesh_error(sweeps))
     pts_s, res_s = sweeps[("sensitivity",)]
-    by_label = {p.label: r for p, r in zip(pts_s, res_s)}
+    runs_s = res_s.runs()                       # the typed runs, in point order
     base = base_settings(quick)
-    base_g = res_s[0]["gamma_final"] if res_s[0] is not None else float("nan")
+    base_g = runs_s[0].gamma_final if runs_s[0] is not None else float("nan")
 
     curves = {}
     for r_ratio, m_ratio in FIG2_PAIRS:
@@ -517,40 +569,39 @@ def report(quick, out, sweeps, fits, g2_data, fit2, coef_path, wall_time) -> lis
     md = create_mesh(c0.film_thickness, c0.plate_thickness, s0.outer_radius, s0.mesh_settings(c0))
     write_xdmf(md, out / "mesh_18_9.xdmf")
     mesh_q = quality_summary(md.mesh)
-    triple = [by_label.get(k) for k in ("contact element size x 2", pts_s[0].label, "contact element size / 2")]
-    conv = (observed_order(*(r["gamma_final"] for r in triple)) if all(r is not None for r in triple)
+    triple = [res_s.run(p) for p in pts_s.mesh]
+    conv = (observed_order(*(r.gamma_final for r in triple)) if all(r is not None for r in triple)
             else dict(order=None, extrapolated=None, change=float("nan")))
-    pen = by_label.get("penalty x 10")
-    pen_change = pen["gamma_final"] / base_g - 1 if pen is not None else float("nan")
+    pen = res_s.run(pts_s.penalty)
+    pen_change = pen.gamma_final / base_g - 1 if pen is not None else float("nan")
     order_text = "not monotone" if conv["order"] is None else f"observed order {conv['order']:.2f}"
-    caption = (f"FEM: {describe(base)}, plate {PLATE_DEPTH_FACTOR:g} a_max; convergence at (18, 9): contact element "
+    caption = (f"FEM: {describe_static(base)}, plate {PLATE_DEPTH_FACTOR:g} a_max; convergence at (18, 9): contact element "
                f"{2 * base.contact_size * 1e3:g} / {base.contact_size * 1e3:g} / {base.contact_size / 2 * 1e3:g} mm, "
                f"last change {100 * conv['change']:+.3f} %, {order_text}; penalty x 10: {100 * pen_change:+.3f} %")
     figure2(out, curves, chosen["G"], caption)
     figureA3(out, chosen["data"], chosen["G"], g2_data, fit2["g"], caption + f"; setting {'/'.join(COMMITTED)}")
-    from coatimpact.verification.pictures import gamma1_contour
+    from coatimpact.calibration.figures import gamma1_contour
     _, contour_text = gamma1_contour(
         out / "gamma1_contour.png", chosen["G"], [d[:2] for d in chosen["data"]],
-        f"Our gamma1: Eq. (63) refitted to the static FEM sweep {describe(base_settings(quick, *COMMITTED))}, "
+        f"Our gamma1: Eq. (63) refitted to the static FEM sweep {describe_static(base_settings(quick, *COMMITTED))}, "
         f"plate {PLATE_DEPTH_FACTOR:g} a_max, delta/(2h1) = {DEPTH_RATIO}, {chosen['points']} points (marked); the "
         f"paper's: G of App. A2. " + caption)
-    sens_rows = [(p.label, f"{r['gamma_final']:.4f}" if r else "failed",
-                  f"{100 * (r['gamma_final'] / base_g - 1):+.2f} %" if r else "", str(r["dofs"]) if r else "",
-                  f"{100 * r['max_film_strain']:.1f} %" if r is not None and "max_film_strain" in r else "n/a")
-                 for p, r in zip(pts_s, res_s)]
+    sens_rows = [(p.label, f"{r.gamma_final:.4f}" if r else "failed",
+                  f"{100 * (r.gamma_final / base_g - 1):+.2f} %" if r else "", str(r.dofs) if r else "",
+                  f"{100 * r.max_film_strain:.1f} %" if r is not None and r.max_film_strain is not None else "n/a")
+                 for p, r in zip(pts_s, runs_s)]
 
     # statements about the paper's gamma1(18, 9) = 0.996 and the large-strain models, from the sensitivity runs
     paper_18_9 = float(gamma1(18, 9))
-    kin_runs = {p.label: r["gamma_final"] for p, r in zip(pts_s, res_s) if r is not None
-                and (p.label == pts_s[0].label or p.label.startswith("kinematics "))}
+    kin_runs = {p.label: r.gamma_final for p in pts_s.film_models if (r := res_s.run(p)) is not None}
     lo, hi = min(kin_runs.values()), max(kin_runs.values())
     nearest = min(kin_runs, key=lambda k: abs(kin_runs[k] / paper_18_9 - 1))
-    committed_label = f"kinematics {COMMITTED[0]}, gap {COMMITTED[1]}"
-    strain = by_label.get(committed_label) or {}
+    strain = res_s.run(pts_s.committed)
     strain_text = (f"at delta/(2h1) = {DEPTH_RATIO} the film at the axis is compressed by "
-                   f"{100 * strain['max_film_strain']:.0f} % ({committed_label}, static FEM)"
-                   if "max_film_strain" in strain else "the static runs record no film strain")
-    reproducing = [f"{k[0]}/{k[1]}" for k, v in fits.items() if v["reproduces_paper"]]
+                   f"{100 * strain.max_film_strain:.0f} % ({pts_s.committed.label}, static FEM)"
+                   if strain is not None and strain.max_film_strain is not None else
+                   "the static runs record no film strain")
+    reproducing = reproducing_settings(fits)
     spread = {f"{k[0]}/{k[1]}": v["paper_fit_mean_ratio"] for k, v in fits.items()}
     verdict = (f"At (18, 9) the paper's gamma1 = {paper_18_9:.3f} lies "
                + ("between" if lo <= paper_18_9 <= hi else "outside")
@@ -568,24 +619,24 @@ def report(quick, out, sweeps, fits, g2_data, fit2, coef_path, wall_time) -> lis
     lines = [f"# gamma recalibration ({'QUICK, coarse' if quick else 'full resolution'})", "",
              f"Static FEM (dolfinx, axisymmetric, frictionless penalty contact), gamma = F/(pi E1' R delta^2/(2h1)) "
              f"at delta/(2h1) = {DEPTH_RATIO}; 2h1 = {FILM_THICKNESS * 1e3:g} mm, E1 = {FILM_MODULUS / 1e9:g} GPa, plate "
-             f"thickness {PLATE_DEPTH_FACTOR:g} a_max, bottom fixed, outer edge free. Baseline: {describe(base)}. "
+             f"thickness {PLATE_DEPTH_FACTOR:g} a_max, bottom fixed, outer edge free. Baseline: {describe_static(base)}. "
              f"Wall time {wall_time:.0f} s.", "",
              "Runs: " + "; ".join(f"{'/'.join(k)}: {res.summary()}" for k, (pts, res) in sweeps.items()), "",
              f"Baseline mesh at (18, 9) (`mesh_18_9.xdmf`, opens in ParaView): {mesh_q['cells']} triangles, "
              f"edges {mesh_q['min_edge'] * 1e3:.4f}-{mesh_q['max_edge'] * 1e3:.3f} mm, worst aspect "
              f"{mesh_q['worst_aspect']:.2f} (1 = equilateral).", "",
              "Mesh convergence at (18, 9) (contact element 2h, h, h/2; penalty k = factor E1'/h follows h): gamma = "
-             + " / ".join(f"{r['gamma_final']:.6f}" if r else "failed" for r in triple)
+             + " / ".join(f"{r.gamma_final:.6f}" if r else "failed" for r in triple)
              + (f", observed order {conv['order']:.2f}, Richardson estimate {conv['extrapolated']:.6f}"
                 if conv["order"] is not None else ", changes not monotone (no observed order)") + ".", "",
              "## gamma1 fits (Eq. 63)", "",
-             table([(f"{k[0]}/{k[1]}", str(v["points"]), f"{v['cod']:.4f}", f"{v['rms']:.4f}", f"{v['cond']:.2e}",
+             md_table([(f"{k[0]}/{k[1]}", str(v["points"]), f"{v['cod']:.4f}", f"{v['rms']:.4f}", f"{v['cond']:.2e}",
                      f"{max(v['point_std']):.2e}", f"{100 * v['rounding_5_significant']:.2f} %",
                      f"{v['paper_fit_cod']:.3f}", f"{v['paper_fit_mean_ratio']:.3f}", f"{100 * v['paper_fit_max_dev']:.1f} %")
                     for k, v in fits.items()],
                    ["setting", "points", "COD (ours)", "rms", "cond(J)", "max std of fitted gamma1 at the points",
                     "gamma1 change if G is rounded to 5 digits", "COD of the paper's fit on our points",
-                    "mean FEM / paper's gamma1", "max |FEM/paper - 1|"]), "",
+                    "mean FEM / paper's gamma1", "max |FEM/paper - 1|"], escape=False), "",
              f"Committed setting {'/'.join(COMMITTED)}: G1..G6 = {g_fmt} (full precision; standard errors "
              + ", ".join(f"{c:.3g}" for c in chosen["coefficient_std"]) + "). The terms of Eq. (63) cancel: "
              "coefficients printed to 5 significant figures move gamma1 by up to "
@@ -596,10 +647,11 @@ def report(quick, out, sweeps, fits, g2_data, fit2, coef_path, wall_time) -> lis
              "## gamma1: a well-posed form and the uncertainty", "",
              "Eq. (63) is kept for comparison with the paper. The well-posed form gamma1 = A + B x^p + (C + D x^p) ln y "
              "(x = E2/E1, y = R/2h1; Eq. 63 to first order in G6, with O(1) coefficients) fitted to the same points:", "",
-             table([(f"{k[0]}/{k[1]}", ", ".join(repr(c) for c in v["wellposed"]["coefficients"]),
+             md_table([(f"{k[0]}/{k[1]}", ", ".join(repr(c) for c in v["wellposed"]["coefficients"]),
                      f"{v['wellposed']['cod']:.4f}", f"{v['wellposed']['cond']:.2e}", f"{v['cod']:.4f}",
                      f"{v['cond']:.2e}") for k, v in fits.items()],
-                   ["setting", "A, B, C, D, p", "COD", "cond(J)", "COD of Eq. (63)", "cond(J) of Eq. (63)"]), "",
+                   ["setting", "A, B, C, D, p", "COD", "cond(J)", "COD of Eq. (63)", "cond(J) of Eq. (63)"],
+                   escape=False), "",
              f"Uncertainty of the fitted gamma1 ({COMMITTED[0]}/{COMMITTED[1]}): bootstrap over the points "
              f"({chosen['bootstrap']['eq63']['samples']} resamples), combined with the mesh error at (18, 9) "
              f"({100 * unc['at_fig4_case']['mesh_rel']:.3f} %, from the 2h/h/h/2 triple) as a relative systematic. "
@@ -608,16 +660,17 @@ def report(quick, out, sweeps, fits, g2_data, fit2, coef_path, wall_time) -> lis
              f"grid points the total standard uncertainty is {min(unc['total'][:-1]):.4f} to {max(unc['total'][:-1]):.4f} "
              "(per point in the coefficient file).", "",
              f"The package's predictions use: {gamma_source(table_a1_case(0.3e-3, 54.398))['gamma1']['text']}.", "",
-             ("Trend (App. A2: 'gamma1 tends to 1 as E2/E1 and R/(2h1) increase'), on our FEM points: "
+             (f"Trend (App. A2: {TREND_CLAIM}), on our FEM points: "
               + trend["text"] + (": holds." if trend["holds"] else ": does not hold.")) if trend else "", "",
              "## gamma2 fit (Eq. 64), at (E2/E1, R/2h1) = (18, 9), setting " + "/".join(COMMITTED), "",
              f"g1..g10 = {', '.join(repr(c) for c in fit2['g'])}; COD = {fit2['cod']:.5f} (paper: 0.9999); "
              f"cond(J) = {fit2['cond']:.2e}; gamma2(0.21, 0.21) = {fit2['value_at_reference']:.4f}; "
              f"max |residual| = {fit2['max_abs_residual']:.4f}.", "",
-             table([(f"{a}", f"{b}", f"{c:.4f}", f"{float(gamma2_formula(a, b, fit2['g'])):.4f}") for a, b, c in g2_data],
-                   ["nu1", "nu2", "gamma2 FEM", "gamma2 fit"]), "",
+             md_table([(f"{a}", f"{b}", f"{c:.4f}", f"{float(gamma2_formula(a, b, fit2['g'])):.4f}") for a, b, c in g2_data],
+                   ["nu1", "nu2", "gamma2 FEM", "gamma2 fit"], escape=False), "",
              f"## Sensitivity at (E2/E1, R/2h1) = (18, 9) (paper's fit: gamma1 = {paper_18_9:.3f})", "",
-             table(sens_rows, ["variant", "gamma", "vs baseline", "DOFs", "film compression at the axis"]), "",
+             md_table(sens_rows, ["variant", "gamma", "vs baseline", "DOFs", "film compression at the axis"],
+                      escape=False), "",
              "## Verdict on the paper's gamma1 fit", "", verdict, "",
              f"Closest to the paper's surface on average: {closest[0]}/{closest[1]}.", "",
              f"## Committed coefficients: {'/'.join(COMMITTED)}", "",
@@ -634,8 +687,8 @@ def report(quick, out, sweeps, fits, g2_data, fit2, coef_path, wall_time) -> lis
                  f"{100 * (c / float(gamma1_formula(a, b, PAPER_G)) - 1):+.1f} %")
                 for (a, b, c), sd in zip(v["data"], v["point_std"])]
         lines += [f"## Residuals, {key[0]}/{key[1]}", "",
-                  table(rows, ["E2/E1", "R/2h1", "gamma1 FEM", "our fit", "std of our fit", "paper's fit",
-                               "FEM vs paper"]), ""]
+                  md_table(rows, ["E2/E1", "R/2h1", "gamma1 FEM", "our fit", "std of our fit", "paper's fit",
+                               "FEM vs paper"], escape=False), ""]
     return lines
 
 

@@ -4,8 +4,9 @@ The static FEM (fem.static.solve_indentation) steps through uniform load steps u
 mesh zone follows a_max = sqrt(2 R delta_max). To resolve the contact radius a = sqrt(R delta) down to
 delta/(2h1) ~ 1e-3 without a fine mesh over the whole deep contact, each case is solved in depth WINDOWS:
 separate solves up to delta_max/(2h1) = 0.4, 0.04, 0.004 (uniform steps inside each), each with its own mesh,
-contact element h = min(a_max / CELLS_ACROSS, 2h1/10). Together they give F(delta) from delta/(2h1) = 5e-4 to 0.4
-with, at the smallest depth of every window, a_first / h >= CELLS_ACROSS / (2 sqrt(steps)) elements across the
+contact element h = min(a_max / C, 2h1/10) with C elements across a_max (meshing.sizing.WINDOW_LEVELS). Together
+they give F(delta) from delta/(2h1) = 5e-4 to 0.4 with, at the smallest depth of every window,
+a_first / h >= C / (2 sqrt(steps)) elements across the
 contact radius (the report lists the measured a/h of every window).
 
 The law (analytic.unified, Eq. U1 there) is F = F_H(delta) Phi(s), s = sqrt(R delta)/(2h1), F_H = 4/3 E1' R^(1/2)
@@ -33,6 +34,7 @@ import numpy as np
 
 from coatimpact.analytic.contact import conway_force, hertz_force
 from coatimpact.calibration.cases import static_case
+from coatimpact.meshing.sizing import FILM_CELLS, WINDOW_LEVELS, preset_name, window_radius
 
 #: The film models compared: (kinematics, gap). The first is the one the unified impact model uses by default.
 SETTINGS = (("small", "paraboloid"), ("neo-hookean", "sphere"))
@@ -43,11 +45,6 @@ WINDOWS = {False: (0.4, 0.04, 0.004), True: (0.4, 0.01)}
 #: two films differ by up to 1.3 % (R/2h1 = 2, where a/R is largest; the report measures it), less below (the
 #: difference vanishes with a/R).
 FINITE_STRAIN_WINDOWS = {False: (0.4, 0.04), True: (0.4, 0.01)}
-#: Load steps per window (uniform in depth) and elements across a_max = sqrt(2 R delta_max).
-LOAD_STEPS = {False: 8, True: 5}
-CELLS_ACROSS = {False: 30, True: 12}
-#: The contact element never exceeds 2h1 / FILM_CELLS (the film is resolved through its thickness, Appendix A1).
-FILM_CELLS = 10
 
 
 #: The film Poisson ratios of the small-strain grid (the law is smooth in nu1 only if nu1 is sampled densely).
@@ -90,12 +87,12 @@ def holdout(quick: bool) -> list[tuple[float, float, float]]:
 
 def window_settings(case, depth_ratio: float, quick: bool, kinematics: str, gap: str):
     from coatimpact.fem.static import StaticSettings
-    a_max = math.sqrt(2.0 * case.sphere_radius * depth_ratio * case.film_thickness)
-    h = min(a_max / CELLS_ACROSS[quick], case.film_thickness / FILM_CELLS)
+    level = WINDOW_LEVELS[preset_name(quick)]      # load steps per window and elements across a_max
+    h = level.contact_size(window_radius(case, depth_ratio), case.film_thickness)
     # finite strain: the assembled residual has a round-off floor (~1e-9 N, fem.static), above the default absolute
     # tolerance 1e-9 F_c(delta_max) of a shallow window; the tolerance grows as (0.4/window)^1.5 (1e-6 F_c at 0.004)
     atol = StaticSettings.residual_atol_factor * (1.0 if kinematics == "small" else (0.4 / depth_ratio) ** 1.5)
-    return StaticSettings(kinematics=kinematics, gap=gap, max_depth_ratio=depth_ratio, load_steps=LOAD_STEPS[quick],
+    return StaticSettings(kinematics=kinematics, gap=gap, max_depth_ratio=depth_ratio, load_steps=level.load_steps,
                           contact_size=h, residual_atol_factor=min(atol, 1e-6))
 
 
@@ -105,7 +102,7 @@ def case_label(m, r, nu) -> str:
 
 def points(quick: bool, kinematics: str, gap: str, cases=None):
     """SweepPoints of one film model: every case (default: `grid`) in every depth window."""
-    from coatimpact.verification.sweep import SweepPoint
+    from coatimpact.runs.sweep import SweepPoint
     out = []
     windows = WINDOWS[quick] if kinematics == "small" else FINITE_STRAIN_WINDOWS[quick]
     for m, r, nu in (grid(quick, f"{kinematics}/{gap}") if cases is None else cases):
@@ -119,7 +116,7 @@ def points(quick: bool, kinematics: str, gap: str, cases=None):
 def run_sweeps(quick: bool, out: Path, workers: int | None, settings=SETTINGS) -> dict:
     """{name: (points, outcome)}: 'small/paraboloid', 'neo-hookean/sphere' (the fits) and 'holdout' (small strain,
     not fitted); resumable (one HDF5 file per solve, under <out>/sweep_<quick|full>_<name>)."""
-    from coatimpact.verification.sweep import run_sweep
+    from coatimpact.runs.sweep import run_sweep
     tag = "quick" if quick else "full"
     sweeps = {}
     for kin, gap in settings:
@@ -346,7 +343,7 @@ def fit_all(quick: bool, sweeps: dict) -> dict:
             nh_law.pop("_rel")
             nh_law["ranges"] = law["ranges"]
             nh_law["shallow_points_from"] = ("small/paraboloid below the shallowest finite-strain window (delta/2h1 < "
-                                             f"{min(FINITE_STRAIN_WINDOWS[quick]) / LOAD_STEPS[quick]:g})")
+                                             f"{min(FINITE_STRAIN_WINDOWS[quick]) / WINDOW_LEVELS[preset_name(quick)].load_steps:g})")
             data["settings"]["neo-hookean/sphere"] = nh_law
             out["curves"]["neo-hookean/sphere"] = nh
     for name in list(data["settings"]):
@@ -361,12 +358,13 @@ def fit_all(quick: bool, sweeps: dict) -> dict:
 
 
 def law_file(quick: bool, fitted: dict, sweeps: dict) -> dict:
-    from coatimpact.verification.store import provenance
+    from coatimpact.runs.provenance import provenance
     data = fitted["data"]
     data.update(description="One contact law from Hertz (delta -> 0) to Eq. 2 (delta/(2h1) = 0.4), "
                             "F = F_H(delta) Phi(s) [C(x)], fitted to static FEM curves (calibration/unified_fit.py)",
-                quick=quick, windows=list(WINDOWS[quick]), load_steps=LOAD_STEPS[quick],
-                cells_across=CELLS_ACROSS[quick], film_cells=FILM_CELLS,
+                quick=quick, windows=list(WINDOWS[quick]),
+                load_steps=WINDOW_LEVELS[preset_name(quick)].load_steps,
+                cells_across=WINDOW_LEVELS[preset_name(quick)].cells_across, film_cells=FILM_CELLS,
                 fem_points={k: curve_records(v) for k, v in fitted["curves"].items()},
                 runs={k: outcome.summary() for k, (pts, outcome) in sweeps.items()}, provenance=provenance())
     return data

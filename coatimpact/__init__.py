@@ -7,9 +7,18 @@ The Python API in three lines::
     case = coatimpact.preset("table-a2:0.6")          # or coatimpact.load_case("case.toml"), CoatedPlateCase(...)
     coatimpact.predict(case).restitution               # e of the model that applies (V0 against V_cr, Eq. 61)
 
-Installed, the project has this one import name; its parts are `coatimpact.analytic` (the paper's theory,
-numpy/scipy only), `coatimpact.meshing`, `coatimpact.fem` (dolfinx), `coatimpact.calibration` and
-`coatimpact.verification`. The command line is `coatimpact` (`coatimpact --help`).
+Installed, the project has this one import name. Its subpackages are the repository's top-level folders (the
+package-dir mapping of pyproject.toml), except `coatimpact.runs`, which lies in this folder:
+
+- `coatimpact.analytic` is `analytic/`: the paper's theory (numpy/scipy only);
+- `coatimpact.meshing` is `meshing/`: the Gmsh mesh, the sizes of a run, the CalculiX/Abaqus deck;
+- `coatimpact.fem` is `fem/`: the dolfinx solvers;
+- `coatimpact.runs` is `coatimpact/runs/`: the run store, sweeps, provenance (the run key), progress bars;
+- `coatimpact.calibration` is `calibration/`: the gamma sweeps and refits;
+- `coatimpact.verification` is `verification/`: figures, reports, claim checks, the paper's studies.
+
+Each imports only those above it in this list (tests/test_architecture.py). The command line is `coatimpact`
+(`coatimpact --help`).
 """
 from __future__ import annotations
 

@@ -18,11 +18,11 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
-import math
 import os
 import sys
 from pathlib import Path
 
+from coatimpact.runs.text import jsonable
 from coatimpact.analytic.cli import Parser, add_case_arguments, error, parse, predict_from_args, print_prediction
 
 #: The jobs that are whole drivers elsewhere: subcommand -> (module with add_arguments/run, help, example).
@@ -60,12 +60,13 @@ class FemStackMissing(RuntimeError):
 
 
 def fem_choices(name: str) -> tuple:
-    """fem.axisym.KINEMATICS or GAPS (imports the FEM stack)."""
+    """fem.elasticity.KINEMATICS or fem.contact.GAPS, by name (imports the FEM stack)."""
     try:
-        from coatimpact.fem import axisym
+        from coatimpact.fem.contact import GAPS
+        from coatimpact.fem.elasticity import KINEMATICS
     except ImportError as exc:
         raise FemStackMissing(f"this job needs the FEM stack (pip install 'coatimpact[fem]'): {exc}") from exc
-    return getattr(axisym, name)
+    return {"KINEMATICS": KINEMATICS, "GAPS": GAPS}[name]
 
 
 def command_of(argv) -> str | None:
@@ -109,13 +110,18 @@ def add_predict_arguments(sp):
 
 
 def add_fem_check_arguments(q):
-    # the FEM mesh and time step follow the predicted contact (verification.studies.common.contact_settings)
+    # the FEM mesh and time step follow the predicted contact (meshing.sizing: LADDERS, contact_fields)
+    from coatimpact.meshing.sizing import CELLS_ACROSS, FILM_CELLS, LADDERS
     add_case_arguments(q, default_model="deep")
+    sizes = {name: ", ".join("h0" if m == 1 else f"{m:g} h0" for m, _ in LADDERS[name].levels) for name in LADDERS}
+    steps = {name: ", ".join(f"t_t/{n}" for _, n in LADDERS[name].levels) for name in LADDERS}
     q.add_argument("--resolution", choices=("quick", "default"), default="quick",
-                   help="contact element h = 4 h0, 2 h0, h0 (h0 = min(2h1/10, a_m/12), a_m the predicted contact "
-                        "radius) with dt = t_t/50, t_t/100, t_t/200 (quick) or t_t/100, t_t/200, t_t/400 (default)")
-    q.add_argument("--kinematics", choices=fem_choices("KINEMATICS"), default="small", help="fem.axisym.KINEMATICS")
-    q.add_argument("--gap", choices=fem_choices("GAPS"), default="paraboloid", help="fem.axisym.GAPS")
+                   help=f"contact element h = {sizes['quick']} (h0 = min(2h1/{FILM_CELLS}, a_m/{CELLS_ACROSS}), a_m "
+                        f"the predicted contact radius) with dt = {steps['quick']} (quick) or {steps['default']} "
+                        "(default)")
+    q.add_argument("--kinematics", choices=fem_choices("KINEMATICS"), default="small",
+                   help="fem.elasticity.KINEMATICS")
+    q.add_argument("--gap", choices=fem_choices("GAPS"), default="paraboloid", help="fem.contact.GAPS")
     q.add_argument("--out", default=None, metavar="DIR",
                    help="store the runs in DIR (HDF5 records with provenance; a rerun reuses them; `coatimpact show DIR`)")
     q.add_argument("--fields", action="store_true",
@@ -220,7 +226,7 @@ def settings_text(s) -> str:
 
 
 def print_fem(r, runs):
-    from coatimpact.verification.convergence import observed_order
+    from coatimpact.runs.convergence import observed_order
     s = runs[-1]["settings"]
     print(f"\nFEM ({settings_text(s)}, outer radius {runs[0]['outer_radius'] * 1e3:.2f} mm); depth = sphere "
           f"displacement - plate midplane deflection at the axis")
@@ -240,30 +246,6 @@ def print_fem(r, runs):
     if fine.get("contact_cells") and fine.get("contact_radius"):
         print(f"predicted contact radius a_m = {fine['contact_radius'] * 1e3:.4g} mm: "
               + ", ".join(f"{x['contact_cells']:.1f}" for x in runs) + " elements across it (coarse to fine)")
-
-def jsonable(x):
-    """Plain JSON types from numpy scalars/arrays, dataclasses, paths and validity findings; NaN -> None."""
-    import dataclasses
-    import numpy as np
-    if isinstance(x, dict):
-        return {str(k): jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [jsonable(v) for v in x]
-    if dataclasses.is_dataclass(x) and not isinstance(x, type):
-        return jsonable(dataclasses.asdict(x))
-    if isinstance(x, np.ndarray):
-        return jsonable(x.tolist())
-    if isinstance(x, (np.floating, float)):
-        return None if not math.isfinite(float(x)) else float(x)
-    if isinstance(x, (np.integer,)):
-        return int(x)
-    if isinstance(x, (np.bool_,)):
-        return bool(x)
-    if isinstance(x, (str, int, bool)) or x is None:
-        return x
-    if isinstance(x, Warning):
-        return str(x)
-    return str(x)
 
 
 def prediction_json(case, r) -> dict:
@@ -294,21 +276,23 @@ def predict(args) -> int:
 
 
 def fem_settings(case, resolution: str, kinematics: str, gap: str) -> list:
-    """The DynamicSettings of the three resolutions, coarse to fine (h and dt refined by 2 together), sized from
-    the predicted contact radius and duration, deep or shallow (verification.studies.common.contact_settings)."""
-    from coatimpact.verification.studies.common import PRESETS, contact_settings
-    return [contact_settings(case, level, steps, kinematics=kinematics, gap=gap)
-            for level, steps in PRESETS[resolution]["levels"]]
+    """The DynamicSettings of the resolution ladder's levels, coarse to fine (h and dt refined together by
+    REFINEMENT), sized from the predicted contact radius and duration, deep or shallow (meshing.sizing:
+    LADDERS, contact_fields)."""
+    from coatimpact.fem.dynamic import DynamicSettings
+    from coatimpact.meshing.sizing import LADDERS, contact_fields
+    return [DynamicSettings(**contact_fields(case, level), kinematics=kinematics, gap=gap)
+            for level in LADDERS[resolution].levels]
 
 
 def fem_check(case, resolution: str, kinematics: str, gap: str, out: str | None = None,
               fields: bool = False) -> list[dict]:
     """Run the three resolutions (each with a progress bar); each run's scalars with h, n (steps per contact),
-    its DynamicSettings, DOFs and outer radius. With `out`, each run is stored as a record (verification.sweep's
+    its DynamicSettings, DOFs and outer radius. With `out`, each run is stored as a record (coatimpact.runs.sweep's
     case file, with provenance) and a valid stored run with the same inputs and code is reused."""
     from coatimpact.fem.dynamic import solve_impact
-    from coatimpact.verification.progress import impact_progress
-    from coatimpact.verification.sweep import SweepPoint, case_file, check_point, dynamic_record, write_point
+    from coatimpact.runs.progress import impact_progress
+    from coatimpact.runs.sweep import SweepPoint, case_file, check_point, dynamic_record, write_point
     runs = []
     settings = fem_settings(case, resolution, kinematics, gap)
     for i, s in enumerate(settings, 1):
@@ -358,7 +342,7 @@ def fem_check_command(args) -> int:
         error(f"FEM setup: {exc}")
         return 2
     if args.json:
-        from coatimpact.verification.convergence import observed_order
+        from coatimpact.runs.convergence import observed_order
         conv = {k: observed_order(*[x[k] for x in runs]) for k in FEM_QUANTITIES}
         print(json.dumps(dict(**prediction_json(case, r), fem_runs=jsonable(runs), convergence=jsonable(conv)),
                          indent=2))

@@ -36,13 +36,15 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 import scipy.linalg
 
-from .contact import ContactEval, NodalTangent
+from .contact import ContactEval
 from .errors import ConvergenceError
 from .linalg import DirectSolver
+from .protocols import ContactModel, StepEquations, Tolerance
 
 #: The contact solve inside the outer iteration of a nonlinear bulk stops at this share of the step's tolerance.
 CONTACT_TOL_SHARE = 0.5
@@ -79,7 +81,7 @@ class ContactSolution:
     residual: float      # ||R|| of the back-substituted state (formula) [N]
 
 
-def solve_contact(yC, S, contact, c: float, w, s: float, tol: float, max_newton: int,
+def solve_contact(yC, S, contact: ContactModel, c: float, w, s: float, tol: float, max_newton: int,
                   sphere: SphereEquation | None = None, label: str = "schur", S_inverse=None,
                   residual_merit: bool = False, symmetric_part=None) -> ContactSolution:
     """`contact_newton` below; for friction (a nonsymmetric contact) its non-monotone line search first and, if that
@@ -89,7 +91,7 @@ def solve_contact(yC, S, contact, c: float, w, s: float, tol: float, max_newton:
     symmetric_part = (S_sym, S_sym^-1), S_sym = (S + S^T)/2, for a nonsymmetric S and a frictionless contact (the
     LU-factorised bulk of "abaqus-nlgeom", `FrozenTangent.symmetric_part`): `skew_continuation`."""
     args = (yC, S, contact, c, w, s, tol)
-    if getattr(contact, "symmetric", True):
+    if contact.symmetric:
         if symmetric_part is not None:
             return skew_continuation(*args, max_newton, sphere, label, symmetric_part)
         return contact_newton(*args, max_newton, sphere, label, S_inverse, residual_merit, memory=1)
@@ -161,10 +163,11 @@ def contact_newton(yC, S, contact, c: float, w, s: float, tol: float, max_newton
             break
         delta = newton_direction(ev, S, c, g, q, sphere)
         slope = descent_slope(S_inverse, g, q, delta)
-        if slope >= 0 and getattr(contact, "convexified", None):
+        convex = contact.convexified(ev) if slope >= 0 else None
+        if convex is not None:
             # far from the solution the curvature terms of the penetration can make the tangent indefinite:
             # Gauss-Newton (the contact's convex part, <p> dp dp^T) gives a descent direction
-            delta = newton_direction(contact.convexified(ev), S, c, g, q, sphere)
+            delta = newton_direction(convex, S, c, g, q, sphere)
             slope = descent_slope(S_inverse, g, q, delta)
         if slope >= 0:    # the preconditioned gradient -(g, q/m_b) always descends
             delta = -np.r_[g, q / sphere.mass if sphere is not None else 0.0]
@@ -237,24 +240,14 @@ def newton_direction(ev, S, c, g, q, sphere) -> np.ndarray:
 
 def reduced_direction(ev, S, c, g, q, sphere) -> np.ndarray | None:
     """`newton_direction` on the DOFs of the penetrating nodes (its docstring); None when it does not apply (a
-    sparse tangent, or no DOF to drop)."""
-    K = ev.K
-    if not isinstance(K, NodalTangent):
-        return None
+    tangent without nodal blocks, or no DOF to drop)."""
     n = len(g)
     fs = ev.fs if sphere is not None else None
-    mask = (K.diag != 0) | (K.off != 0)
-    if fs is not None:
-        mask |= fs != 0
-    mask |= mask[K.partner]                 # both DOFs of a node (K couples them)
-    a = np.nonzero(mask)[0]
-    k = len(a)
-    if k == n:
+    blocks = ev.K.active_blocks(fs)
+    if blocks is None or len(blocks[0]) == n:
         return None
-    pos = np.full(n, -1)
-    pos[a] = np.arange(k)
-    partner = pos[K.partner[a]]
-    diag, off = K.diag[a], K.off[a]
+    a, diag, off, partner = blocks
+    k = len(a)
     Sa = S[:, a]
     Saa = Sa[a]
     J = np.empty((k + 1, k + 1))
@@ -317,14 +310,21 @@ class FrozenTangent:
     - "auto": columns bought as in ski rental: solves until their time since the last refresh exceeds the
       measured cost of the missing columns, then the columns (kept until the next refresh). Few updates per
       factorisation (static load steps) stay with solves, many (time steps) move to products; never more than
-      twice the better of the two."""
+      twice the better of the two.
+    The columns are the fast path (`back_by_columns`), the solve the plain one (`back_by_solve`); COLUMNS = False
+    makes every FrozenTangent "solve" (S then from `DirectSolver.compliance`, also for "all"). `back_products` and
+    `back_solves` count the back-substitutions of each kind."""
 
     BACK_SUBSTITUTIONS = ("solve", "auto", "all")
+    #: Back-substitute from the columns Z as `back_substitution` says; False: always by a solve (the plain path).
+    COLUMNS: ClassVar[bool] = True
 
     def __init__(self, assemble, dofs: np.ndarray, U: np.ndarray, factorisation: str = "cholesky",
                  back_substitution: str = "auto"):
         if back_substitution not in self.BACK_SUBSTITUTIONS:
             raise ValueError(f"back_substitution must be one of {self.BACK_SUBSTITUTIONS}, got {back_substitution!r}")
+        if not self.COLUMNS:
+            back_substitution = "solve"
         t0 = time.perf_counter()
         self.assemble, self.dofs, self.back_substitution = assemble, dofs, back_substitution
         self.factorisation = factorisation
@@ -337,6 +337,7 @@ class FrozenTangent:
         self._compliance()
         self.reference = np.array(U, dtype=float)    # the state A0 is the tangent at
         self.refreshes, self.refused = 0, 0
+        self.back_products, self.back_solves = 0, 0
         self.time = time.perf_counter() - t0
 
     def _compliance(self):
@@ -402,27 +403,42 @@ class FrozenTangent:
         return self.solver.solve(rhs)
 
     def back(self, fC: np.ndarray) -> np.ndarray:
-        """A0^-1 P^T fC."""
+        """A0^-1 P^T fC: `back_by_columns` when the columns of the loaded DOFs are there or worth buying (the class
+        docstring), else `back_by_solve`."""
         loaded = np.nonzero(fC)[0]
         if len(loaded) == 0:
             return np.zeros(self.Z.shape[0])
+        if self.back_substitution != "solve" and self._columns_pay(loaded):
+            return self.back_by_columns(fC, loaded)
+        return self.back_by_solve(fC)
+
+    def _columns_pay(self, loaded: np.ndarray) -> bool:
+        """The ski-rental test: no column of the loaded DOFs is missing, or the missing ones' measured cost is at most
+        the time of the solves since the last refresh (`rent`)."""
+        missing = np.count_nonzero(~self.have[loaded])
+        return missing == 0 or (self.column_cost is not None and self.rent >= missing * self.column_cost)
+
+    def back_by_solve(self, fC: np.ndarray) -> np.ndarray:
+        """A0^-1 P^T fC by one solve (the plain path); its time adds to `rent`."""
+        t0 = time.perf_counter()
+        rhs = np.zeros(self.A.getSize()[0])
+        rhs[self.dofs] = fC
+        out = self.solver.solve(rhs)
+        self.rent += time.perf_counter() - t0
+        if self.column_cost is None and self.back_substitution == "auto":
+            self.column_cost = COLUMN_COST_GUESS * (time.perf_counter() - t0)
+        self.back_solves += 1
+        return out
+
+    def back_by_columns(self, fC: np.ndarray, loaded: np.ndarray) -> np.ndarray:
+        """A0^-1 P^T fC = sum_j Z_j f_j over the loaded DOFs j (their missing columns solved first)."""
         missing = loaded[~self.have[loaded]]
-        price = len(missing) * (self.column_cost or 0.0)
-        buy = len(missing) == 0 or (self.column_cost is not None and self.rent >= price)
-        if self.back_substitution == "solve" or not buy:
-            t0 = time.perf_counter()
-            rhs = np.zeros(self.A.getSize()[0])
-            rhs[self.dofs] = fC
-            out = self.solver.solve(rhs)
-            self.rent += time.perf_counter() - t0
-            if self.column_cost is None and self.back_substitution == "auto":
-                self.column_cost = COLUMN_COST_GUESS * (time.perf_counter() - t0)
-            return out
         if len(missing):
             t0 = time.perf_counter()
             self._columns(missing)
             self.time += time.perf_counter() - t0
         k = loaded[-1] + 1        # the loaded DOFs are near the axis: a leading block of columns
+        self.back_products += 1
         return self.Z[:, :k] @ np.where(self.have[:k], fC[:k], 0.0)
 
     def multiply(self, x: np.ndarray) -> np.ndarray:
@@ -442,21 +458,19 @@ class StepSolution:
 
 
 class CondensedStep:
-    """One step of the condensed Newton (module docstring) for given step equations.
+    """One step of the condensed Newton (module docstring) for given step equations (`fem.protocols.StepEquations`)
+    and contact (`fem.protocols.ContactModel`)."""
 
-    equations: object with attributes `c`, `sphere` (SphereEquation or None), `linear`, `start_from_bulk`
-    and methods `bulk_residual(U)` (G(U), Dirichlet rows 0) and, for a linear bulk, `bulk_load()` (b, or None
-    for b = 0)."""
-
-    def __init__(self, tangent: FrozenTangent, contact, max_newton: int, refresh_rate: float, label: str):
+    def __init__(self, tangent: FrozenTangent, contact: ContactModel, max_newton: int, refresh_rate: float,
+                 label: str):
         self.tangent, self.contact = tangent, contact
         self.max_newton, self.refresh_rate, self.label = max_newton, refresh_rate, label
         self.dofs = tangent.dofs
         # no energy for the contact solve's line search: a nonsymmetric bulk tangent ("abaqus-nlgeom") or contact
         # tangent (friction, fem.friction)
-        self.residual_merit = tangent.factorisation == "lu" or not getattr(contact, "symmetric", True)
+        self.residual_merit = tangent.factorisation == "lu" or not contact.symmetric
 
-    def residual(self, eqs, U, s, g):
+    def residual(self, eqs: StepEquations, U, s, g):
         """||(R_u, R_s)|| at (U, s) given G(U) = g [N]."""
         ev = self.contact.evaluate(U[self.dofs], s, tangent=False)
         R = g.copy()
@@ -464,7 +478,7 @@ class CondensedStep:
         norm = float(np.linalg.norm(R))
         return math.hypot(norm, eqs.sphere.residual(s, ev.F)) if eqs.sphere is not None else norm
 
-    def contact_update(self, eqs, y, U, s, tol, first=True):
+    def contact_update(self, eqs: StepEquations, y, U, s, tol: float, first=True):
         """The bulk-linearised step with the exact contact: U = y - c A0^-1 P^T f(u_C, s) (module docstring).
 
         The contact Newton starts from y_C for the first update of an impact step (the inertial prediction),
@@ -475,18 +489,18 @@ class CondensedStep:
                             self.label, self.tangent.S_inverse, self.residual_merit, self.tangent.symmetric_part)
         return y - eqs.c * self.tangent.back(sol.contact.f), sol
 
-    def solve(self, eqs, U: np.ndarray, s: float, tol) -> StepSolution:
-        """The step's state from the start (U, s) (s: the prescribed depth in a static step). tol [N]: a number, or
-        a function of the start's residual ||R_0|| (a relative test, as PETSc's SNES)."""
+    def solve(self, eqs: StepEquations, U: np.ndarray, s: float, tol: Tolerance) -> StepSolution:
+        """The step's state from the start (U, s) (s: the prescribed depth in a static step). tol: absolute, or
+        relative to the start's residual ||R_0|| (a nonlinear bulk only: a linear one's step is one update)."""
         if eqs.linear:
             load = eqs.bulk_load()
             y = self.tangent.solve(load) if load is not None else np.zeros_like(U)
-            U, sol = self.contact_update(eqs, y, U, s, tol if not callable(tol) else tol(math.inf))
+            U, sol = self.contact_update(eqs, y, U, s, tol.value())
             return StepSolution(U, sol.s, sol.iterations, sol.residual, sol.contact.f)
         g = eqs.bulk_residual(U)
         norm = self.residual(eqs, U, s, g)
-        tol = tol(norm) if callable(tol) else tol
-        guess = eqs.remainder_guess(self.tangent) if hasattr(eqs, "remainder_guess") else None
+        tol = tol.value(norm)
+        guess = eqs.remainder_guess(self.tangent)
         history, fresh = [norm], False        # fresh: A0 is the tangent at the current U
         stale = False                         # a refresh was refused in this step (FrozenTangent.refresh): no more
         for its in range(self.max_newton + 1):

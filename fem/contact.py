@@ -21,6 +21,7 @@ unknown (impact), f_s = df/ds and the sphere force F = dPi_c/ds (s: the sphere's
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 import scipy.sparse as sp
@@ -130,6 +131,19 @@ class NodalTangent:
         """S K (dense)."""
         return S * self.diag + S[:, self.partner] * self.off
 
+    def active_blocks(self, fs: np.ndarray | None):
+        """(a, diag_a, off_a, partner_a): the DOFs a of the nodes where K (or fs, if given) is nonzero, both DOFs of
+        each such node, K's entries there and partner_a, the partners' positions in a (`fem.condensed`'s reduced
+        Newton direction)."""
+        mask = (self.diag != 0) | (self.off != 0)
+        if fs is not None:
+            mask |= fs != 0
+        mask |= mask[self.partner]                 # both DOFs of a node (K couples them)
+        a = np.nonzero(mask)[0]
+        pos = np.full(len(self.diag), -1)
+        pos[a] = np.arange(len(a))
+        return a, self.diag[a], self.off[a], pos[self.partner[a]]
+
     def csr(self) -> sp.csr_matrix:
         n = len(self.diag)
         j = np.arange(n)
@@ -147,6 +161,10 @@ class SparseTangent:
     def right(self, S: np.ndarray) -> np.ndarray:
         return (self.K.T @ S.T).T
 
+    def active_blocks(self, fs: np.ndarray | None):
+        """None: a sparse tangent has no nodal blocks (NodalTangent.active_blocks)."""
+        return None
+
     def csr(self) -> sp.csr_matrix:
         return self.K
 
@@ -155,7 +173,7 @@ class SparseTangent:
 class ContactEval:
     """The contact at one state, on the contact DOFs C (see the module docstring)."""
     f: np.ndarray             # dPi_c/du_C [N]
-    K: object                 # df/du_C [N/m]: NodalTangent or SparseTangent (right(S) = S K, csr())
+    K: object                 # df/du_C [N/m]: NodalTangent or SparseTangent (fem.protocols.ContactTangent)
     F: float                  # sphere force dPi_c/ds [N]
     energy: float             # Pi_c [J]
     p: np.ndarray | None      # nodal penetrations [m] (NodalContact)
@@ -199,8 +217,27 @@ class ContactDofs:
         return U[self.node_dofs[:, 0]], U[self.node_dofs[:, 1]]
 
 
+class LumpedContact:
+    """What the solvers ask of a contact lumped at the top nodes (`fem.protocols.NodalContactModel`), from its
+    `evaluate` and `dofs`: `NodalContact` and `fem.friction.FrictionalNodalContact`."""
+    kind: ClassVar[str] = "nodal"
+    symmetric: ClassVar[bool] = True
+
+    def sphere_force(self, U: np.ndarray, s: float) -> float:
+        """F = dPi_c/ds [N] of the full DOF vector U at depth s."""
+        return self.evaluate(U[self.dofs.dofs], s, tangent=False).F
+
+    def reaches_zone_edge(self, U: np.ndarray, s: float) -> bool:
+        """The last top node of the zone penetrates."""
+        return bool(self.evaluate(U[self.dofs.dofs], s, tangent=False).p[-1] > 0)
+
+    def commit(self, w: np.ndarray, s: float) -> None:
+        """No history to store (a frictionless contact)."""
+        return None
+
+
 @dataclass
-class NodalContact:
+class NodalContact(LumpedContact):
     """Nodal lumped penalty: sum_i (k/2) w_i <p_i>^2 over the top nodes (module docstring).
 
     The penalty energy depends on u_z and the sphere depth s only through W = u_z + s, so d/ds = d/du_z."""
@@ -270,6 +307,10 @@ class NodalContact:
         """Radius where the nodal penetration changes sign (linear interpolation between nodes) [m]."""
         return self.radius_of(self.penetration(ur, uz, s, order=1)[0])
 
+    def field_penetration(self, U: np.ndarray, s: float) -> np.ndarray:
+        """The penetrations p [m] of the zone's top nodes for the full DOF vector U at depth s."""
+        return self.penetration(*self.dofs.of_field(U), s, order=1)[0]
+
     def radius_of(self, p: np.ndarray) -> float:
         """The contact radius of the nodal penetrations p."""
         order = np.argsort(self.r)
@@ -285,6 +326,8 @@ class NodalContact:
 
 class GaussContact:
     """Penalty integral int (k/2) <p>^2 2 pi r ds(TOP) at Gauss points (UFL forms on the problem's space)."""
+    kind: ClassVar[str] = "gauss"
+    symmetric: ClassVar[bool] = True
 
     def __init__(self, problem, depth, penalty: float, sphere_radius: float, gap: str, finite: bool,
                  quadrature_degree: int, dofs: ContactDofs | None = None):
@@ -294,6 +337,9 @@ class GaussContact:
         from coatimpact.meshing.coated_plate import TOP
         from .elasticity import TWO_PI
         self.problem, self.depth, self.dofs = problem, depth, dofs
+        if dofs is not None:    # the top-surface DOFs outside C that the facet integral sees (`reaches_zone_edge`)
+            outside = np.setdiff1d(problem.top.node_dofs[:, (0, 1) if finite else (1,)].ravel(), dofs.dofs)
+            self.outside = np.setdiff1d(outside, problem.bc_dofs)
         u, r = problem.u, problem.r
         ds = ufl.Measure("ds", domain=problem.mesh, subdomain_data=problem.facet_tags,
                          metadata={"quadrature_degree": quadrature_degree})
@@ -348,3 +394,22 @@ class GaussContact:
         K = SparseTangent(sp.csr_matrix(self._Jc.getValues(C, C)))
         energy = float(fem.assemble_scalar(self.energy_form))
         return ContactEval(f=b[C].copy(), K=K, F=float("nan"), energy=energy, p=None)
+
+    def sphere_force(self, U: np.ndarray, s: float | None = None) -> float:
+        """F [N] (`force`) of the full DOF vector U; `s` (the depth) is the problem's Constant, set by the caller."""
+        self.problem.u.x.array[:] = U
+        return self.force()
+
+    def reaches_zone_edge(self, U: np.ndarray, s: float | None = None) -> bool:
+        """The contact residual of U is nonzero on a top-surface DOF outside C (on any rank of a distributed mesh
+        the caller reduces it)."""
+        self.evaluate(U[self.dofs.dofs], tangent=False)
+        return bool(np.any(self.full_residual[self.outside] != 0.0))
+
+    def convexified(self, ev: ContactEval) -> None:
+        """None: the UFL tangent is used as it is (no Gauss-Newton part of its own)."""
+        return None
+
+    def commit(self, w: np.ndarray, s: float) -> None:
+        """No history to store (a frictionless contact)."""
+        return None

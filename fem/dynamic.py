@@ -8,7 +8,7 @@ Newmark average acceleration, which conserves energy; the default alpha = -0.05 
 step-to-step chatter of the penalty force while changing the impact scalars by < 0.01 %). The
 sphere and the solid are solved monolithically.
 
-Sizes from the theory (`theory_scales`, `impact_mesh_settings`): above the critical velocity V_cr
+Sizes from the theory (`meshing.sizing`: `theory_scales`, `impact_mesh_settings`): above the critical velocity V_cr
 (Eq. 61) the deep model (d_m of Eq. 23, t_t of Eq. 36, T of Eq. 14), below it the shallow
 (Hertz/Zener) model of Table 1 (d*_m, t*_t, T*). The fine zone is contact_zone_factor * a_m,
 a_m = sqrt(2 R d_m) (d_m capped at 0.8 * 2h1), its element size min(2h1/10, a_m/12) unless given,
@@ -47,11 +47,8 @@ import numpy as np
 
 from coatimpact.analytic.case import CoatedPlateCase
 from coatimpact.analytic.contact import conway_force
-from coatimpact.analytic.critical import critical_velocity_eq61
-from coatimpact.analytic.fits import contact_duration_eq36, max_depth_eq23, shallow_contact_duration, shallow_max_depth
-from coatimpact.analytic.plate import dissipation_factor, shallow_dissipation_factor, shallow_time_scale, time_scale
-from coatimpact.analytic.waves import minimum_plate_radii
-from coatimpact.meshing.coated_plate import MeshSettings
+from coatimpact.meshing.sizing import (MIN_STEPS_PER_CONTACT, RADIUS_SAFETY, ZONE_FACTOR, impact_mesh_settings,
+                                       impact_time_step)
 from .condensed import CondensedStep, FrozenTangent, SphereEquation, StepSolution
 from .contact import ContactDofs, NodalContact
 from .errors import ConvergenceError
@@ -59,11 +56,8 @@ from .friction import FrictionalNodalContact
 from .impact_scalars import FORCE_ROUNDOFF_RTOL, ImpactScalars, depth_candidates, impact_scalars  # noqa: F401
 from .linalg import DirectSolver
 from .problem import CoatedPlateProblem, to_scipy
+from .protocols import NodalContactModel, Tolerance
 from .settings import ModelSettings
-
-#: Contact element size / predicted contact radius a_m = sqrt(2 R d_m) when that is below 2h1/10.
-CONTACT_CELLS = 12
-
 
 @dataclass(frozen=True)
 class DynamicSettings(ModelSettings):
@@ -77,9 +71,9 @@ class DynamicSettings(ModelSettings):
     contact_size None: min(2h1/10, a_m/12), a_m = sqrt(2 R d_m) of the predicted d_m (module docstring)."""
     REFERENCE: ClassVar[str] = "newton"
 
-    contact_zone_factor: float = 1.6     # fine zone radius / a_max (a_max from the theory's d_m)
+    contact_zone_factor: float = ZONE_FACTOR  # fine zone radius / a_max (a_max from the theory's d_m)
     plate_layers: int = 4                # elements through the plate thickness (far field)
-    radius_safety: float = 2.0           # outer radius = radius_safety * r_R (Eq. 38, theory's t_t)
+    radius_safety: float = RADIUS_SAFETY  # outer radius = radius_safety * r_R (Eq. 38, theory's t_t)
     outer_radius: float | None = None    # explicit outer radius [m] (overrides radius_safety)
     steps_per_contact: int = 400         # dt = t_t(theory) / steps_per_contact
     tail_factor: float = 0.25            # run until separation + tail_factor * t_t
@@ -103,8 +97,9 @@ class DynamicSettings(ModelSettings):
         super().__post_init__()
         if not -1.0 / 3.0 <= self.alpha <= 0.0:
             raise ValueError(f"alpha (HHT) must lie in [-1/3, 0], got {self.alpha}")
-        if self.steps_per_contact < 20:
-            raise ValueError(f"steps_per_contact must be >= 20 to resolve the contact, got {self.steps_per_contact}")
+        if self.steps_per_contact < MIN_STEPS_PER_CONTACT:
+            raise ValueError(f"steps_per_contact must be >= {MIN_STEPS_PER_CONTACT} to resolve the contact, "
+                             f"got {self.steps_per_contact}")
         if self.plate_layers < 1:
             raise ValueError(f"plate_layers must be >= 1, got {self.plate_layers}")
         if not (self.newton_tol > 0 and self.newton_atol_factor >= 0 and self.max_newton >= 1):
@@ -133,48 +128,6 @@ class ImpactRun:
     @property
     def scalars(self) -> dict:
         return self.impact.as_dict() if self.impact is not None else {}
-
-
-# --- sizes from the theory ----------------------------------------------------------------------------
-
-def theory_scales(case: CoatedPlateCase, gamma: float | None = None) -> dict:
-    """The run's time and length scales from the model that applies (V0 against V_cr, Eq. 61).
-
-    deep: lam (Eq. 17), T (Eq. 14), t_t (Eq. 36), d_m (Eq. 23); shallow: lam*, T*, t*_t, d*_m (Table 1).
-    Also r_R (Eq. 38) of that t_t, the regime and a_m = sqrt(2 R d_m) (d_m capped at 0.8 * 2h1)."""
-    v0 = case.require_velocity()
-    regime = "deep" if v0 > critical_velocity_eq61(case, gamma) else "shallow"
-    if regime == "deep":
-        lam, T = dissipation_factor(case, gamma), time_scale(case, gamma)
-        tt, dm = float(contact_duration_eq36(lam)) * T, float(max_depth_eq23(lam)) * T * v0
-    else:
-        lam, T = shallow_dissipation_factor(case), shallow_time_scale(case)
-        tt, dm = float(shallow_contact_duration(lam)) * T, float(shallow_max_depth(lam)) * T * v0
-    a_m = math.sqrt(2 * case.sphere_radius * min(dm, 0.8 * case.film_thickness))
-    return dict(lam=lam, T=T, tt=tt, dm=dm, r_R=minimum_plate_radii(case, tt)["r_R"], regime=regime, a_m=a_m)
-
-
-def default_contact_size(case: CoatedPlateCase) -> float:
-    """The contact element size when DynamicSettings.contact_size is None: min(2h1/10, a_m/12) [m]."""
-    return min(case.film_thickness / 10, theory_scales(case)["a_m"] / CONTACT_CELLS)
-
-
-def impact_mesh_settings(case: CoatedPlateCase, settings: DynamicSettings):
-    """(MeshSettings, outer radius, theory scales) of an impact run (module docstring)."""
-    sc = theory_scales(case)
-    if settings.time_scale is not None:
-        sc["tt"] = settings.time_scale
-    a_m = sc["a_m"]
-    zone = settings.contact_zone_radius or settings.contact_zone_factor * a_m
-    h = settings.contact_size or min(case.film_thickness / 10, a_m / CONTACT_CELLS)   # = default_contact_size
-    if h > zone / 6:
-        raise ValueError(f"mesh too coarse for the contact: contact_size {h:.3g} m > (fine-zone radius {zone:.3g} m)/6 "
-                         f"for the case R = {case.sphere_radius:.3g} m, 2h1 = {case.film_thickness:.3g} m, "
-                         f"2h2 = {case.plate_thickness:.3g} m, V0 = {case.impact_velocity:.3g} m/s; reduce contact_size")
-    outer = settings.outer_radius or settings.radius_safety * sc["r_R"]
-    outer = max(outer, 3 * zone)
-    far = max(h, case.plate_thickness / settings.plate_layers)
-    return MeshSettings(contact_size=h, contact_radius=zone, far_size=far, growth=settings.growth), outer, sc
 
 
 # --- HHT-alpha ------------------------------------------------------------------------------------------
@@ -226,7 +179,8 @@ class ImpactEquations:
     A linear bulk with the condensed solver carries (M U, M V, M A) in its states (`ImpactState.mass`): they follow
     the HHT update as U, V, A do (linear in them), so the step's load M U_pred costs no product, and f_int(U) = K U
     of the step's solution U = A^-1 (b - c P^T f_C) is (b - M U/(beta dt^2))/c - P^T f_C (`internal_force_linear`):
-    one sparse product (M U) per step instead of three, the same numbers to round-off."""
+    one sparse product (M U) per step instead of three, the same numbers to round-off. A
+    `fem.protocols.StepEquations`."""
     start_from_bulk = True
 
     def __init__(self, problem: CoatedPlateProblem, M, hht: HHT, sphere_mass: float, dofs: np.ndarray):
@@ -238,7 +192,7 @@ class ImpactEquations:
         self.Kcsr = to_scipy(problem.assemble_tangent(np.zeros(problem.ndof))) if self.linear else None
         if self.Kcsr is not None:
             self.Kcsr.eliminate_zeros()
-        self.MU_pred, self.load = None, None
+        self.MU_pred, self.load, self.sphere = None, None, None
         self.c = 1 + hht.alpha
         self.mass_b = 1.0 / (hht.beta * hht.dt**2)
         self.sphere_mass = sphere_mass
@@ -315,7 +269,9 @@ class NewtonImpactStep:
     iteration, the sphere eliminated by a Schur complement (two solves); an update with a non-finite residual
     (an inverted element) is halved, up to 12 times."""
 
-    def __init__(self, eqs: ImpactEquations, contact: NodalContact, max_newton: int):
+    gives_contact_force = False     # StepSolution.contact_force is None
+
+    def __init__(self, eqs: ImpactEquations, contact: NodalContactModel, max_newton: int):
         self.eqs, self.contact, self.max_newton = eqs, contact, max_newton
         self.dofs = eqs.dofs
         self.A, self.solver, self.time = None, None, 0.0
@@ -344,10 +300,11 @@ class NewtonImpactStep:
             self.solver.refactor()
         self.time += time.perf_counter() - t0
 
-    def solve(self, eqs, U, s, tol) -> StepSolution:
+    def solve(self, eqs, U, s, tol: Tolerance) -> StepSolution:
         U = U.copy()
         Ru, Rs, ev = self.residual(U, s)
         norm = math.hypot(np.linalg.norm(Ru), Rs)
+        tol = tol.value(norm)
         history, tau, dU, dsph = [norm], 1.0, np.zeros_like(U), 0.0
         for its in range(self.max_newton + 1):
             if norm <= tol:
@@ -384,8 +341,9 @@ class NewtonImpactStep:
 
 class CondensedImpactStep:
     """The condensed step solver (fem.condensed) for the HHT equations."""
+    gives_contact_force = True      # a linear bulk's StepSolution.contact_force is the f_C of its U
 
-    def __init__(self, eqs: ImpactEquations, contact: NodalContact, settings: DynamicSettings):
+    def __init__(self, eqs: ImpactEquations, contact: NodalContactModel, settings: DynamicSettings):
         self.tangent = FrozenTangent(eqs.tangent, eqs.dofs, np.zeros(eqs.problem.ndof),
                                      back_substitution="all" if eqs.linear else "auto",
                                      factorisation="cholesky" if eqs.problem.symmetric_tangent else "lu")
@@ -396,7 +354,7 @@ class CondensedImpactStep:
     def time(self):
         return self.tangent.time
 
-    def solve(self, eqs, U, s, tol) -> StepSolution:
+    def solve(self, eqs, U, s, tol: Tolerance) -> StepSolution:
         return self.step.solve(eqs, U, s, tol)
 
     def info(self):
@@ -414,19 +372,15 @@ HISTORY_KEYS = ("t", "sphere_displacement", "sphere_velocity", "contact_force", 
 class Impact:
     """One case set up for an impact: the plate (axis, outer edge, optionally bottom fixed), the nodal contact of
     the fine zone, the HHT equations, a step solver, the probes and the recorded history."""
-    #: carry (M U, M V, M A) for a linear bulk (ImpactEquations); False: three sparse products per step (the tests'
-    #: reference)
+    #: carry (M U, M V, M A) for a linear bulk (ImpactEquations, `tracked_bulk_forces`, counted in `tracked_steps`);
+    #: False: three sparse products per step (the plain path, the tests' reference)
     TRACK_MASS: ClassVar[bool] = True
 
     def __init__(self, case: CoatedPlateCase, settings: DynamicSettings):
         self.case, self.settings = case, settings
         self.v0 = case.require_velocity()
         self.mesh_settings, self.outer_radius, self.scales = ms, outer, sc = impact_mesh_settings(case, settings)
-        self.dt = settings.time_step or sc["tt"] / settings.steps_per_contact
-        if self.dt > sc["tt"] / 20:
-            raise ValueError(f"time step {self.dt:.3g} s too coarse for the contact duration {sc['tt']:.3g} s of the "
-                             f"case V0 = {case.impact_velocity:.3g} m/s, 2h2 = {case.plate_thickness:.3g} m "
-                             "(need <= t_t/20)")
+        self.dt = impact_time_step(settings, sc, case)       # refuses dt > t_t/20 (meshing.sizing)
         self.hht = HHT(settings.alpha, self.dt)
         supports = ("axis", "outer") + (("bottom",) if settings.fixed_bottom else ())
         self.problem = p = CoatedPlateProblem(case, ms, outer, settings.degree, settings.kinematics,
@@ -448,12 +402,13 @@ class Impact:
         self.equations = ImpactEquations(p, M, self.hht, case.sphere_mass, self.dofs.dofs)
         # Newton acceptance: ||R|| <= newton_tol * m_s V0/dt + newton_atol_factor * F_c(0.4 * 2h1)  [N]
         self.residual_reference = case.sphere_mass * self.v0 / self.dt
-        self.tolerance = (settings.newton_tol * self.residual_reference
-                          + settings.newton_atol_factor * float(conway_force(case, 0.4 * case.film_thickness)))
+        self.tolerance = Tolerance(settings.newton_tol * self.residual_reference
+                                   + settings.newton_atol_factor * float(conway_force(case, 0.4 * case.film_thickness)))
         self.stepper = (NewtonImpactStep(self.equations, self.contact, settings.max_newton)
                         if settings.step_solver == "newton" else CondensedImpactStep(self.equations, self.contact, settings))
         # a linear bulk solved by the condensed step: the states carry (M U, M V, M A) (ImpactEquations)
-        self.track_mass = self.TRACK_MASS and self.problem.linear and isinstance(self.stepper, CondensedImpactStep)
+        self.track_mass = self.TRACK_MASS and self.problem.linear and self.stepper.gives_contact_force
+        self.tracked_steps = 0
         self.history = {k: [] for k in HISTORY_KEYS}
         self._stress_work = (0.0, 0.0)   # (t, work [J]) of a model without a stored energy (strain_energy)
 
@@ -474,17 +429,26 @@ class Impact:
         V, A = hht.correct(sol.U, eqs.U_pred, state.V, state.A)
         sv, sa = hht.correct(sol.s, eqs.sphere.s_pred, state.sv, state.sa)
         ev = self.contact.evaluate(sol.U[self.dofs.dofs], sol.s)
-        if isinstance(self.contact, FrictionalNodalContact):
-            self.contact.commit(sol.U[self.dofs.dofs], sol.s)     # the friction history of the next time step
+        self.contact.commit(sol.U[self.dofs.dofs], sol.s)     # the friction history of the next time step (if any)
         previous = None if eqs.linear else (state.U, state.fint)
-        mass = None
-        if state.mass is not None and sol.contact_force is not None:
-            MU = eqs.Mcsr @ sol.U
-            mass = (MU, *hht.correct(MU, eqs.MU_pred, state.mass[1], state.mass[2]))
-            fint = eqs.internal_force_linear(MU, sol.contact_force)
-        else:
-            fint = eqs.internal_force(sol.U)
+        mass, fint = self.bulk_forces(state, sol)
         return ImpactState(t, sol.U, V, A, sol.s, sv, sa, ev, fint, eqs.force(fint, ev), previous, mass), sol
+
+    def bulk_forces(self, state: ImpactState, sol: StepSolution) -> tuple[tuple | None, np.ndarray]:
+        """((M U, M V, M A) or None, f_int(U)) of the step's solution U: `tracked_bulk_forces` when the states carry
+        the mass products (TRACK_MASS), else f_int(U) by `ImpactEquations.internal_force` (the plain path)."""
+        if state.mass is not None and sol.contact_force is not None:
+            return self.tracked_bulk_forces(state, sol)
+        return None, self.equations.internal_force(sol.U)
+
+    def tracked_bulk_forces(self, state: ImpactState, sol: StepSolution) -> tuple[tuple, np.ndarray]:
+        """A linear bulk (ImpactEquations): M U by one product, M V and M A by the HHT update, f_int(U) from the
+        step's load and f_C (`ImpactEquations.internal_force_linear`)."""
+        eqs = self.equations
+        MU = eqs.Mcsr @ sol.U
+        mass = (MU, *self.hht.correct(MU, eqs.MU_pred, state.mass[1], state.mass[2]))
+        self.tracked_steps += 1
+        return mass, eqs.internal_force_linear(MU, sol.contact_force)
 
     def strain_energy(self, st: ImpactState) -> float:
         """Pi_el(U) [J]: U.K U/2 for a linear solid (K U = f_int, known), else assembled. A model without a stored
@@ -522,7 +486,7 @@ class Impact:
         info = dict(mesh=self.problem.info(), outer_radius=self.outer_radius, dt=self.dt, beta=self.hht.beta,
                     gamma_newmark=self.hht.gamma, penalty_stiffness=self.penalty, theory=sc,
                     solver=self.settings.step_solver, newton_residual_reference=self.residual_reference,
-                    newton_residual_tolerance=self.tolerance, contact_radius_predicted=sc["a_m"],
+                    newton_residual_tolerance=self.tolerance.absolute, contact_radius_predicted=sc["a_m"],
                     contact_cells=sc["a_m"] / ms.contact_size,
                     timings=dict(mesh=self.problem.mesh_time, factor=self.stepper.time,
                                  total=time.perf_counter() - t_start),

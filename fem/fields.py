@@ -6,7 +6,7 @@ A run with `fields_dir` (`solve_indentation`, `solve_impact`) writes into that f
 - `index.json`: what is there (field names, units, where they live), the written instants with their time,
   recorded contact force, sphere depth and contact radius, and the run's case and settings.
 Static runs write their final load step (time = the sphere depth delta [m], the load parameter); impact runs the
-start, every ~t_t/20 during the contact (t_t of the theory, `fem.dynamic.theory_scales`, so about 20 instants),
+start, every ~t_t/20 during the contact (t_t of the theory, `meshing.sizing.theory_scales`, so about 20 instants),
 the first separation and the end.
 
 The fields (the FEM solution is a P2 displacement on a P1 mesh, Appendix A1):
@@ -35,7 +35,7 @@ import numpy as np
 import ufl
 
 from coatimpact.meshing.coated_plate import TOP
-from .contact import GaussContact, ufl_penetration
+from .contact import ufl_penetration
 from .forms import compile_expression, compile_form
 from .elasticity import TWO_PI, artanh_ratio_series, cauchy_stress, deformation_gradient, small_strain
 
@@ -114,8 +114,9 @@ def _xdmf_writer(path: Path):
 class FieldWriter:
     """Writes the fields (module docstring) of one problem (`fem.problem.CoatedPlateProblem`) at chosen states.
 
-    contact: the solver's contact (GaussContact: pressure at its Gauss points, else the NodalContact of the fine
-    zone); penalty k [Pa/m]; meta: case, settings and run information for the index."""
+    contact: the solver's contact (`fem.protocols.ContactModel`; kind "gauss": pressure at its Gauss points,
+    "nodal": from the nodal penetrations of the fine zone, `field_penetration`); penalty k [Pa/m]; meta: case,
+    settings and run information for the index."""
 
     def __init__(self, folder, problem, contact, penalty: float, kind: str, meta: dict):
         from dolfinx import fem
@@ -157,7 +158,7 @@ class FieldWriter:
         ds_exact = ufl.Measure("ds", metadata={"quadrature_degree": 4}, **top)
         self.lumped = _assemble(compile_form(TWO_PI * phi * r * ds_exact(TOP)))
         self.on_top = self.lumped > 0
-        if isinstance(contact, GaussContact):
+        if contact.kind == "gauss":
             ds = ufl.Measure("ds", metadata={"quadrature_degree": settings.contact_quadrature_degree}, **top)
             p, _ = ufl_penetration(self.u, r, self.depth, case.sphere_radius, settings.gap, settings.finite_strain)
             q = penalty * ufl.conditional(ufl.gt(p, 0), p, 0)
@@ -199,10 +200,9 @@ class FieldWriter:
 
     def pressure(self) -> np.ndarray:
         """q_j [Pa] at the P1 DOFs (local) for the state in self.u, self.depth (module docstring)."""
-        if not isinstance(self.contact, GaussContact):
+        if self.contact.kind == "nodal":
             c = self.contact
-            ur, uz = c.dofs.of_field(self.u.x.array)
-            p = c.penetration(ur, uz, self.depth.value, order=1)[0]
+            p = c.field_penetration(self.u.x.array, self.depth.value)
             self.q2.x.array[:] = 0.0
             self.q2.x.array[c.dofs.node_dofs[:, 1]] = self.penalty * np.maximum(p, 0.0)
         b = _assemble(self.pressure_form)
@@ -242,7 +242,7 @@ class FieldWriter:
                      times=[i["time"] for i in self.instants],
                      contact_force=[i.get("contact_force") for i in self.instants], instants=self.instants,
                      geometry="reference (undeformed) coordinates (r, z, 0) [m]; the top surface is z = 0",
-                     contact=("gauss" if isinstance(self.contact, GaussContact) else "nodal"),
+                     contact=self.contact.kind,
                      penalty_stiffness=self.penalty, pressure_integral="2 pi int contact_pressure r dr over z = 0 "
                      "(exact for the P1 field) = contact_force (paraboloid gap)",
                      **{k: (v.as_dict() if hasattr(v, "as_dict") else v) for k, v in self.meta.items()})

@@ -34,10 +34,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .contact import ContactEval, NodalContact, NodalTangent
+from .contact import ContactEval, LumpedContact, NodalContact, NodalTangent
 
 
-class FrictionalNodalContact:
+class FrictionalNodalContact(LumpedContact):
     """`NodalContact` plus the nodal Coulomb friction of the module docstring, on the same contact DOFs.
 
     The contact DOFs must hold u_r of the top nodes (ContactDofs(..., finite=True) also for small strain: the
@@ -75,6 +75,14 @@ class FrictionalNodalContact:
 
     def radius_of(self, p) -> float:
         return self.base.radius_of(p)
+
+    def field_penetration(self, U: np.ndarray, s: float) -> np.ndarray:
+        return self.base.field_penetration(U, s)
+
+    def convexified(self, ev: ContactEval) -> None:
+        """None: the friction tangent is not symmetric and has no convex part (the condensed contact Newton searches
+        on the residual norm, `symmetric = False`)."""
+        return None
 
     def tangent_direction(self, ur, uz, s) -> np.ndarray:
         """(2, n) unit tangents t = (n_W, -n_X) of the sphere at the nodes' state (module docstring)."""

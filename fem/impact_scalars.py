@@ -22,44 +22,14 @@ never merged into the first impact; the end-of-run values are kept beside
 """
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
-
 import numpy as np
 
 from coatimpact.analytic.case import CoatedPlateCase
 from coatimpact.analytic.contact import deep_stiffness
+from coatimpact.analytic.impact_record import ImpactScalars
 
 #: A contact force below this fraction of the run's peak force is round-off (an axis node's weight is ~0).
 FORCE_ROUNDOFF_RTOL = 1e-9
-
-
-@dataclass(frozen=True)
-class ImpactScalars:
-    """The scalars of `impact_scalars` (SI units); `as_dict()` is what the run store writes."""
-    max_depth_plate: float
-    time_max_depth_plate: float
-    max_film_compression: float
-    time_max_film_compression: float
-    max_depth_from_force: float
-    time_max_depth_from_force: float
-    contact_duration: float
-    contact_duration_force: float
-    time_separation_force: float
-    max_force: float
-    time_max_force: float
-    total_impulse: float
-    total_impulse_run: float
-    restitution: float
-    restitution_end: float
-    recontact: bool
-    time_recontact: float | None
-    max_force_recontact: float
-    energy_drift: float
-    max_contact_radius: float
-    max_film_strain: float
-
-    def as_dict(self) -> dict:
-        return asdict(self)
 
 
 def depth_candidates(h: dict, case: CoatedPlateCase) -> dict:

@@ -4,14 +4,17 @@
 refactorises it in place when its values change (same sparsity: the symbolic analysis is reused).
 `DirectSolver.compliance(dofs)` is S = (A^-1)[dofs, dofs], the matrix the condensed solvers
 (`fem.condensed`) need: by MUMPS's selected-inverse computation (ICNTL(30), which exploits the
-sparsity of the unit right-hand sides and of the wanted entries) when the PETSc library exposes it,
-else by one dense multi-right-hand-side solve (the same numbers, slower).
+sparsity of the unit right-hand sides and of the wanted entries) when the PETSc library exposes it
+(`petsc_library`: libpetsc's C function through ctypes, the library found in /proc/self/maps), else by one dense
+multi-right-hand-side solve (the same numbers, slower): `selected_inverse` is the fast path, `dense_compliance` the
+plain one (`DirectSolver.SELECTED_INVERSE`).
 """
 from __future__ import annotations
 
 import ctypes
 import glob
 import os
+from typing import ClassVar
 
 import numpy as np
 
@@ -51,7 +54,11 @@ def _lib():
 
 
 class DirectSolver:
-    """MUMPS factorisation of the PETSc matrix A (serial), kept for many solves and refactorised in place."""
+    """MUMPS factorisation of the PETSc matrix A (serial), kept for many solves and refactorised in place.
+
+    `selected_inverses` counts the compliances computed by the selected inverse (the others are dense)."""
+    #: compliance() by MUMPS's selected inverse when libpetsc exposes it; False: always dense (the plain path)
+    SELECTED_INVERSE: ClassVar[bool] = True
 
     def __init__(self, A, factorisation: str = "cholesky"):
         from mpi4py import MPI
@@ -67,7 +74,7 @@ class DirectSolver:
         pc.setFactorSolverType("mumps")
         self.ksp.setUp()
         self.b, self.x = A.createVecRight(), A.createVecRight()
-        self.factorisations, self.solves = 1, 0
+        self.factorisations, self.solves, self.selected_inverses = 1, 0, 0
 
     def refactor(self) -> None:
         """Numeric refactorisation after A's values changed (same nonzero pattern)."""
@@ -104,11 +111,20 @@ class DirectSolver:
         return out
 
     def compliance(self, dofs) -> np.ndarray:
-        """S = (A^-1)[dofs, dofs] (dense), by MUMPS's selected inverse, or densely if unavailable."""
-        lib = _lib()
+        """S = (A^-1)[dofs, dofs] (dense): `selected_inverse` when SELECTED_INVERSE and libpetsc exposes it, else (or
+        when MUMPS refuses it) `dense_compliance`."""
         dofs = np.asarray(dofs, dtype=np.int32)
-        if lib is None:
-            return self.solve_unit(dofs)[dofs, :]
+        lib = _lib() if self.SELECTED_INVERSE else None
+        S = self.selected_inverse(lib, dofs) if lib is not None else None
+        return S if S is not None else self.dense_compliance(dofs)
+
+    def dense_compliance(self, dofs: np.ndarray) -> np.ndarray:
+        """(A^-1)[dofs, dofs] from the columns A^-1 e_d of one multi-right-hand-side solve (`solve_unit`)."""
+        return self.solve_unit(dofs)[dofs, :]
+
+    def selected_inverse(self, lib, dofs: np.ndarray) -> np.ndarray | None:
+        """(A^-1)[dofs, dofs] by MUMPS's selected inverse (ICNTL(30)) through libpetsc's MatMumpsGetInverseTranspose
+        (lib: `petsc_library()`); None when MUMPS returns an error."""
         from mpi4py import MPI
         from petsc4py import PETSc
         n, m = self.A.getSize()[0], len(dofs)
@@ -125,13 +141,14 @@ class DirectSolver:
         F.setMumpsIcntl(30, icntl30)     # PETSc leaves ICNTL(30) = 1, which a later solve refuses
         if err != 0:
             T.destroy()
-            return self.solve_unit(dofs)[dofs, :]
+            return None
         order = np.argsort(dofs)
         S = np.empty((m, m))
         for i, d in enumerate(dofs):
             cols, vals = T.getRow(int(d))       # row d of (A^-1)^T, columns in increasing DOF order
             S[order, i] = vals
         T.destroy()
+        self.selected_inverses += 1
         return S
 
     def destroy(self) -> None:

@@ -58,7 +58,7 @@ tolerance (tests/test_distributed.py; speed-up: bench/bench_distributed.py). The
 "condensed", and "auto", which picks one of them) do serial numpy/scipy linear algebra on the contact DOFs: with
 a comm of more than one process they raise ValueError naming StaticSettings.solver. The default comm is
 MPI.COMM_SELF (serial), what sweeps use, so their workers are untouched. A distributed solve needs PETSc
-initialised on a communicator that holds comm: not inside a sweep worker, where `verification.sweep` initialises
+initialised on a communicator that holds comm: not inside a sweep worker, where `coatimpact.runs.sweep` initialises
 it on MPI.COMM_SELF (`use_petsc_comm_self`, under mpi4py.futures), else ValueError.
 """
 from __future__ import annotations
@@ -79,6 +79,7 @@ from .errors import ConvergenceError
 from .friction import FrictionalNodalContact
 from .forms import jit_options
 from .problem import CoatedPlateProblem
+from .protocols import Tolerance
 from .settings import ModelSettings
 
 __all__ = ["ConvergenceError", "IndentationResult", "StaticSettings", "solve_indentation"]
@@ -204,7 +205,8 @@ class IndentationResult:
 # --- the static problem -----------------------------------------------------------------------------
 
 class StaticEquations:
-    """G(U) = f_int(U): the bulk part of the static equilibrium R = f_int + P^T f_c (fem.condensed)."""
+    """G(U) = f_int(U): the bulk part of the static equilibrium R = f_int + P^T f_c (fem.condensed), a
+    `fem.protocols.StepEquations`."""
     c, sphere, start_from_bulk = 1.0, None, False
 
     def __init__(self, problem: CoatedPlateProblem):
@@ -215,6 +217,14 @@ class StaticEquations:
 
     def bulk_load(self):
         return None   # no load but the contact
+
+    def tangent(self, U: np.ndarray, A=None):
+        """K(U) = d f_int/dU (Dirichlet rows and columns: the identity), into A if given."""
+        return self.problem.assemble_tangent(U, A)
+
+    def remainder_guess(self, tangent) -> None:
+        """None: load steps are few and far apart, no remainder to carry from one to the next."""
+        return None
 
 
 class Indentation:
@@ -241,8 +251,6 @@ class Indentation:
         if settings.contact == "gauss":
             self.contact = GaussContact(p, self.depth, self.penalty, case.sphere_radius, settings.gap, finite,
                                         settings.contact_quadrature_degree, self.dofs)
-            outside = np.setdiff1d(p.top.node_dofs[:, (0, 1) if finite else (1,)].ravel(), self.dofs.dofs)
-            self.outside = np.setdiff1d(outside, p.bc_dofs)
         else:
             self.contact = NodalContact(zone.r, zone.weight, case.sphere_radius, self.penalty, settings.gap, finite,
                                         self.dofs)
@@ -258,26 +266,19 @@ class Indentation:
         self.stepper = SnesStep(self) if settings.step_solver == "snes" else CondensedLoadStep(self)
         self.setup_time = time.perf_counter() - t0
 
-    def tolerance(self, depth: float):
-        """Acceptance [N] (module docstring): "schur" schur_rtol F_c(delta) + atol; "condensed" (a finite-strain
-        solid, whose assembled residual has a round-off floor) SNES's max(snes_rtol ||R_0||, atol) as a function of
-        the start's ||R_0||; SNES applies that itself."""
+    def tolerance(self, depth: float) -> Tolerance:
+        """Acceptance [N] (module docstring): "schur" schur_rtol F_c(delta) + atol (absolute); "condensed" (a
+        finite-strain solid, whose assembled residual has a round-off floor) SNES's max(snes_rtol ||R_0||, atol),
+        relative to the start's ||R_0||; SNES applies that itself."""
         if self.problem.linear:
-            return self.settings.schur_rtol * float(conway_force(self.case, depth)) + self.atol
-        return lambda r0: max(self.settings.snes_rtol * r0, self.atol)
+            return Tolerance(self.settings.schur_rtol * float(conway_force(self.case, depth)) + self.atol)
+        return Tolerance(self.atol, relative=self.settings.snes_rtol)
 
     def contact_force(self, U: np.ndarray, depth: float) -> float:
-        if isinstance(self.contact, GaussContact):
-            self.problem.u.x.array[:] = U
-            return self.contact.force()
-        return self.contact.evaluate(U[self.dofs.dofs], depth, tangent=False).F
+        return self.contact.sphere_force(U, depth)
 
     def check_zone(self, U: np.ndarray, depth: float) -> None:
-        if isinstance(self.contact, GaussContact):
-            self.contact.evaluate(U[self.dofs.dofs], tangent=False)
-            edge = np.any(self.contact.full_residual[self.outside] != 0.0)
-        else:
-            edge = self.contact.evaluate(U[self.dofs.dofs], depth, tangent=False).p[-1] > 0
+        edge = self.contact.reaches_zone_edge(U, depth)
         if self.problem.comm.size > 1:
             edge = self.problem.comm.allreduce(bool(edge), op=_mpi().LOR)
         if edge:
@@ -330,7 +331,7 @@ def check_comm(settings: StaticSettings, comm) -> None:
     from petsc4py import PETSc
     if PETSc.COMM_WORLD.getSize() < comm.size:
         raise ValueError(f"comm has {comm.size} processes but PETSc was initialised on a communicator of "
-                         f"{PETSc.COMM_WORLD.getSize()} (MPI.COMM_SELF, e.g. by verification.sweep under "
+                         f"{PETSc.COMM_WORLD.getSize()} (MPI.COMM_SELF, e.g. by coatimpact.runs.sweep under "
                          "mpi4py.futures): a distributed solve cannot run inside a sweep worker")
 
 
@@ -353,14 +354,14 @@ class SnesStep:
                                         J=ufl.derivative(R, p.u, p.du), petsc_options=opts,
                                         jit_options=jit_options())
 
-    def solve(self, U: np.ndarray, depth: float, tol: float):
+    def solve(self, U: np.ndarray, depth: float, tol: Tolerance):
         self.u.x.array[:] = U
         self.problem.solve()
         snes = self.problem.solver
         return snes.getConvergedReason(), snes.getIterationNumber(), snes.getFunctionNorm(), self.u.x.array.copy()
 
-    def tolerance_text(self, ind: Indentation, tol: float) -> str:
-        return f"max({ind.settings.snes_rtol:g} x initial residual, {ind.atol:.3e} N)"
+    def tolerance_text(self, ind: Indentation, tol: Tolerance) -> str:
+        return Tolerance(ind.atol, relative=ind.settings.snes_rtol).describe()     # PETSc's own test
 
     def info(self) -> dict:
         return {}
@@ -372,22 +373,20 @@ class CondensedLoadStep:
     def __init__(self, ind: Indentation):
         p, s = ind.problem, ind.settings
         self.indentation = ind
-        self.tangent = FrozenTangent(p.assemble_tangent, ind.dofs.dofs, np.zeros(p.ndof),
+        self.equations = StaticEquations(p)
+        self.tangent = FrozenTangent(self.equations.tangent, ind.dofs.dofs, np.zeros(p.ndof),
                                      factorisation="cholesky" if p.symmetric_tangent else "lu")
         self.step = CondensedStep(self.tangent, ind.contact, s.max_newton, s.tangent_refresh_rate, s.step_solver)
-        self.equations = StaticEquations(p)
 
-    def solve(self, U: np.ndarray, depth: float, tol: float):
+    def solve(self, U: np.ndarray, depth: float, tol: Tolerance):
         try:
             sol = self.step.solve(self.equations, U, depth, tol)
         except ConvergenceError as exc:
             return -1, exc.iterations, exc.residual, U
         return 1, sol.iterations, sol.residual, sol.U
 
-    def tolerance_text(self, ind: Indentation, tol) -> str:
-        if callable(tol):
-            return f"max({ind.settings.snes_rtol:g} x initial residual, {ind.atol:.3e} N)"
-        return f"{tol:.3e} N"
+    def tolerance_text(self, ind: Indentation, tol: Tolerance) -> str:
+        return tol.describe()
 
     def info(self) -> dict:
         return dict(factorisations=self.tangent.solver.factorisations)
@@ -454,8 +453,7 @@ def solve_indentation(case: CoatedPlateCase, settings: StaticSettings = StaticSe
             targets.pop(0)
         ind.check_zone(U, depth)
         history.add(depth, ind.measure(U, depth), its, res)
-        if isinstance(ind.contact, FrictionalNodalContact):
-            ind.contact.commit(U[ind.dofs.dofs], depth)     # the friction history of the next load step
+        ind.contact.commit(U[ind.dofs.dofs], depth)     # the friction history of the next load step (if any)
         if progress:
             progress(depth, history.rows[-1]["fc"])
         states = [states[-1], (U, depth)]

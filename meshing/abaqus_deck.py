@@ -47,6 +47,7 @@ from dataclasses import asdict, dataclass, field, replace
 import numpy as np
 
 from coatimpact.meshing import coated_plate as _plate_mesh   # the Gmsh model of the coated plate
+from coatimpact.meshing.sizing import impact_mesh_settings, impact_time_step
 
 FILM, PLATE = _plate_mesh.FILM, _plate_mesh.PLATE
 TOP, AXIS, BOTTOM, OUTER, INTERFACE = (_plate_mesh.TOP, _plate_mesh.AXIS, _plate_mesh.BOTTOM, _plate_mesh.OUTER,
@@ -470,22 +471,22 @@ def _order(degree: int) -> int:
     return degree
 
 
-def static_deck(case, settings=None, opts: DeckOptions = DeckOptions()) -> Deck:
-    """The static indentation of fem.static.solve_indentation(case, settings) as a deck."""
-    from coatimpact.fem.static import StaticSettings
-    s = settings or StaticSettings()
+def static_deck(case, settings, opts: DeckOptions = DeckOptions()) -> Deck:
+    """The static indentation of fem.static.solve_indentation(case, settings) as a deck (`settings`: its
+    fem.static.StaticSettings)."""
+    s = settings
     return build_deck(case, s.mesh_settings(case), s.outer_radius, "static", opts, order=_order(s.degree),
                       penalty_factor=s.penalty_factor, depth=s.max_depth_ratio * case.film_thickness,
                       load_steps=s.load_steps, title=f"static indentation, {s.kinematics} kinematics in dolfinx")
 
 
-def impact_deck(case, settings=None, opts: DeckOptions = DeckOptions()) -> Deck:
-    """The impact of fem.dynamic.solve_impact(case, settings) as a deck (mesh, outer radius, dt from the theory's
-    scales exactly as there; the step lasts opts.impact_time_factor x the theory's t_t)."""
-    from coatimpact.fem.dynamic import DynamicSettings, impact_mesh_settings
-    s = settings or DynamicSettings()
+def impact_deck(case, settings, opts: DeckOptions = DeckOptions()) -> Deck:
+    """The impact of fem.dynamic.solve_impact(case, settings) as a deck (`settings`: its fem.dynamic.DynamicSettings;
+    mesh, outer radius and dt by `meshing.sizing` from the theory's scales, with its refusals, as there; the step
+    lasts opts.impact_time_factor x the theory's t_t)."""
+    s = settings
     ms, outer, sc = impact_mesh_settings(case, s)
-    dt = s.time_step or sc["tt"] / s.steps_per_contact
+    dt = impact_time_step(s, sc, case)
     total = opts.impact_time_factor * sc["tt"]
     total = dt * math.ceil(total / dt)
     return build_deck(case, ms, outer, "impact", opts, order=_order(s.degree),

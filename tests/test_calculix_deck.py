@@ -13,7 +13,7 @@ import gmsh  # noqa: E402,F401  (a missing FEM stack fails the run; it never ski
 from coatimpact.calibration.cases import static_case  # noqa: E402
 from coatimpact.meshing.abaqus_deck import (AXIS, BOTTOM, CCX_SECTOR_FACTOR, FILM, PLATE, TOP, DeckOptions,  # noqa: E402
                                  deck_counts, impact_deck, parse_deck, rigid_band, static_deck)
-from coatimpact.meshing.abaqus_deck import _plate_mesh  # noqa: E402  (meshing.axisym, or its successor meshing.coated_plate)
+from coatimpact.meshing.abaqus_deck import _plate_mesh  # noqa: E402  (meshing.coated_plate)
 from coatimpact.fem.static import StaticSettings  # noqa: E402
 
 pytestmark = pytest.mark.fem

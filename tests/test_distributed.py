@@ -28,7 +28,7 @@ import pytest
 
 from coatimpact.calibration.cases import static_case
 from coatimpact.fem.static import StaticSettings, solve_indentation
-from coatimpact.verification.store import REPO
+from coatimpact.runs.provenance import REPO
 
 pytestmark = pytest.mark.fem
 

@@ -21,7 +21,8 @@ from coatimpact.analytic.plate import (dissipation_factor, shallow_dissipation_f
 from coatimpact.analytic.table_a2 import table_a2_case  # noqa: E402
 from coatimpact.calibration.cases import static_case  # noqa: E402
 from coatimpact.fem.contact import GAPS, NodalContact, penetration, ufl_penetration  # noqa: E402
-from coatimpact.fem.dynamic import DynamicSettings, impact_mesh_settings, solve_impact  # noqa: E402
+from coatimpact.fem.dynamic import DynamicSettings, solve_impact  # noqa: E402
+from coatimpact.meshing.sizing import impact_mesh_settings  # noqa: E402
 from coatimpact.fem.static import StaticSettings, solve_indentation  # noqa: E402
 
 pytestmark = pytest.mark.fem

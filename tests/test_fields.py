@@ -158,7 +158,8 @@ def test_log_stretch_is_the_matrix_logarithm():
 def test_pictures_render_off_screen(static_run, impact_run, tmp_path):
     """The contact picture (pyvista off screen on this headless machine) from the files, and the gamma1
     contours from the committed coefficients."""
-    from coatimpact.verification.pictures import contact_picture, gamma1_contour, pressure_integral, read_fields
+    from coatimpact.calibration.figures import gamma1_contour
+    from coatimpact.verification.pictures import contact_picture, pressure_integral, read_fields
     case, res, folder = static_run
     png, caption = contact_picture(folder, tmp_path / "static.png")
     assert png.stat().st_size > 50_000 and "static indentation" in caption

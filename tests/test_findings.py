@@ -1,19 +1,55 @@
-"""The README's findings are generated from the jobs' findings files, never typed."""
+"""The findings page (docs/findings.md) is generated from the jobs' findings files, never typed; so is the jobs page's
+timings block (docs/jobs.md), and `make findings` (old name: `make readme-findings`) writes both."""
 import json
 import re
 from pathlib import Path
 
 import pytest
 
-from coatimpact.verification.findings import END, START, render, replace_section, write_findings
+from coatimpact.runs.summary import write_findings
+from coatimpact.verification.findings import END, PAGE, START, render, replace_section
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+ROOT = Path(__file__).resolve().parents[1]
+FINDINGS_PAGE = ROOT / PAGE
 
 
-def readme_section() -> str:
-    text = README.read_text()
-    assert START in text and END in text, "README.md lost its generated findings markers"
+def page_section() -> str:
+    text = FINDINGS_PAGE.read_text()
+    assert START in text and END in text, f"{PAGE} lost its generated findings markers"
     return text[text.index(START):text.index(END) + len(END)]
+
+
+def test_the_generated_blocks_live_in_the_pages_the_generators_write():
+    # the findings section is in docs/findings.md (the renderer's default page), the timings block in docs/jobs.md;
+    # the README holds neither, and the Makefile's findings target (also named readme-findings) writes both pages
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("bench_jobs", ROOT / "bench" / "bench_jobs.py")
+    bench_jobs = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench_jobs)
+    assert PAGE == "docs/findings.md"
+    jobs = (ROOT / "docs" / "jobs.md").read_text()
+    assert jobs.count(bench_jobs.BEGIN) == 1 and jobs.count(bench_jobs.END) == 1
+    readme = (ROOT / "README.md").read_text()
+    assert START not in readme and bench_jobs.BEGIN not in readme
+    assert "docs/findings.md" in readme
+    makefile = (ROOT / "Makefile").read_text()
+    assert "\nfindings readme-findings: $(STAMP)\n" in makefile
+    assert "coatimpact.verification.findings --results results --page docs/findings.md" in makefile
+    assert "bench/bench_jobs.py --page docs/jobs.md" in makefile
+
+
+def test_the_renderer_rewrites_a_copy_of_the_page_and_nothing_else(tmp_path):
+    # the command line on a copy of docs/findings.md: only the section between the markers changes
+    from coatimpact.verification.findings import main
+    copy = tmp_path / "findings.md"
+    copy.write_text(FINDINGS_PAGE.read_text())
+    (tmp_path / "results" / "analytic").mkdir(parents=True)
+    write_findings(tmp_path / "results" / "analytic", "Analytic (fake)", "make figures-analytic",
+                   ["z = 3.00 -> **holds**"])
+    assert main(["--results", str(tmp_path / "results"), "--page", str(copy)]) == 0
+    old, new = FINDINGS_PAGE.read_text(), copy.read_text()
+    assert new.startswith(old[:old.index(START)]) and new.endswith(old[old.index(END):])
+    assert "- z = 3.00 -> **holds**" in new and "z = 3.00" not in old
 
 
 def test_render_and_replace_round_trip(tmp_path):
@@ -56,15 +92,15 @@ def test_printed_precision_comparison():
     assert same_at_printed_precision("at lambda = 0.3, 20 points", "at lambda = 0.3, 20 points")
 
 
-def test_readme_analytic_findings_match_a_fresh_computation():
-    # recompute every analytic claim now; each statement must stand in the README as computed, to the precision
+def test_page_analytic_findings_match_a_fresh_computation():
+    # recompute every analytic claim now; each statement must stand on the findings page as computed, to the precision
     # it prints (round-off-level figures are printed as bounds, verification.claims.below)
     from coatimpact.verification.claims import claims
     from coatimpact.verification.figures_analytic import analytic_findings
-    printed = [line[2:] for line in readme_section().splitlines() if line.startswith("- ")]
+    printed = [line[2:] for line in page_section().splitlines() if line.startswith("- ")]
     fresh = analytic_findings(claims())
     missing = [s for s in fresh if not any(same_at_printed_precision(p, s) for p in printed)]
-    assert not missing, "README findings are stale (run `make readme-findings`): " + "; ".join(missing[:3])
+    assert not missing, f"{PAGE} findings are stale (run `make findings`): " + "; ".join(missing[:3])
 
 
 #: A rendered line: a statement, a header naming the command that made the file (a make target or a study's
@@ -78,14 +114,14 @@ def assert_generated(section: str) -> None:
         assert GENERATED.match(line), line
 
 
-def test_readme_findings_section_has_no_hand_typed_lines():
+def test_page_findings_section_has_no_hand_typed_lines():
     # every non-empty line inside the markers is a rendered header, a rendered statement or a 'not run' note
-    assert_generated(readme_section())
+    assert_generated(page_section())
 
 
 def test_every_study_is_a_findings_source_at_its_default_folder():
     # Against verification.studies.STUDIES and common.out_folder (where `make reproduce` writes a study's default
-    # run): every study is a source of the README block, read from results/<name>, after the three existing jobs;
+    # run): every study is a source of the findings block, read from results/<name>, after the three existing jobs;
     # then the unified report (make unified) and the Abaqus-equivalent film model's Fig. 4 and lambda sweep, read
     # from the folders the Makefile and the sweep name (results/<job>-<kinematics>-<gap>)
     from coatimpact.verification.findings import SOURCES
@@ -104,7 +140,7 @@ def test_every_study_is_a_findings_source_at_its_default_folder():
 
 
 def test_render_shows_study_findings_and_names_every_missing_or_non_default_source(tmp_path):
-    # Against fake findings files written into a temporary results folder (never the README's): a default-preset
+    # Against fake findings files written into a temporary results folder (never the page's): a default-preset
     # study's statements appear under its header in SOURCES order; every other source has a 'not run yet' line
     # naming its file; a study file from a non-default preset is named and not shown; every line is generated.
     from coatimpact.verification.findings import SOURCES
@@ -136,21 +172,21 @@ def test_render_shows_study_findings_and_names_every_missing_or_non_default_sour
 
 @pytest.mark.fem
 @pytest.mark.full
-def test_readme_fig4_findings_match_a_fresh_default_run(tmp_path):
-    # make test-full: rerun verify-fig4 at the default resolution; its statements must stand in the README
+def test_page_fig4_findings_match_a_fresh_default_run(tmp_path):
+    # make test-full: rerun verify-fig4 at the default resolution; its statements must stand on the findings page
     from coatimpact.verification.fig4 import main
     assert main(["--out", str(tmp_path)]) == 0
     statements = json.loads((tmp_path / "findings.json").read_text())["statements"]
-    section = readme_section()
+    section = page_section()
     missing = [s for s in statements if f"- {s}" not in section]
-    assert not missing, "README fig4 findings are stale (make verify-fig4 readme-findings): " + "; ".join(missing[:3])
+    assert not missing, f"{PAGE} fig4 findings are stale (make verify-fig4 findings): " + "; ".join(missing[:3])
 
 
 def test_rerendering_one_source_keeps_the_other_blocks(tmp_path):
-    # the README's own section re-rendered with no source is itself; re-rendering the analytic source from a fake
+    # the page's own section re-rendered with no source is itself; re-rendering the analytic source from a fake
     # findings file replaces that block only
     from coatimpact.verification.findings import rerender_sources, source_blocks
-    section = readme_section()
+    section = page_section()
     assert rerender_sources(section, tmp_path, []) == section
     (tmp_path / "analytic").mkdir()
     write_findings(tmp_path / "analytic", "Analytic (fake)", "make figures-analytic", ["y = 2.00 -> **holds**"])

@@ -62,7 +62,7 @@ def test_installed_package_runs_from_another_folder(tmp_path):
         assert probe.returncode != 0 and "ModuleNotFoundError" in probe.stderr, name
     assert sorted(p.name for p in site.iterdir() if p.is_dir() and not p.name.endswith(("-info", "__pycache__"))) \
         == ["coatimpact"]
-    # the Python API of the README
+    # the Python API of the manual (docs/python-api.md)
     api = run([py, "-c", "import coatimpact; case = coatimpact.preset('table-a2:0.6'); "
                          "print(coatimpact.predict(case).restitution)"], tmp_path, env)
     assert 0.0 < float(api.stdout.split()[-1]) < 1.0

@@ -311,10 +311,11 @@ def test_abaqus_nlgeom_condensed_steps_equal_full_newton(lam, level_index, steps
     #   bulk tangent at the current state has a negative-stiffness mode on the contact DOFs, and the refresh to it
     #   is refused (FrozenTangent.refresh).
     from coatimpact.fem.dynamic import Impact
-    from coatimpact.verification.studies.common import PRESETS, contact_settings
+    from coatimpact.meshing.sizing import LADDERS
+    from coatimpact.verification.studies.common import contact_settings
     from coatimpact.verification.studies.lambda_sweep import sweep_case
     case = sweep_case(lam)[0]
-    h, n = PRESETS["quick"]["levels"][level_index]
+    h, n = LADDERS["quick"].levels[level_index]
     runs = {}
     for solver in ("condensed", "newton"):
         imp = Impact(case, contact_settings(case, h, n, kinematics="abaqus-nlgeom", gap="sphere", solver=solver))
@@ -350,9 +351,10 @@ def test_abaqus_nlgeom_impact_at_low_velocity_is_the_small_strain_impact():
     from coatimpact.analytic.table_a2 import table_a2_case
     from coatimpact.fem.dynamic import solve_impact
     from coatimpact.fem.errors import ConvergenceError
-    from coatimpact.verification.studies.common import PRESETS, contact_settings
+    from coatimpact.meshing.sizing import LADDERS
+    from coatimpact.verification.studies.common import contact_settings
     case = table_a2_case(0.6).with_(impact_velocity=5.0)
-    level, steps = PRESETS["quick"]["levels"][0]
+    level, steps = LADDERS["quick"].levels[0]
     settings = {k: contact_settings(case, level, steps, kinematics=k, gap="sphere", alpha=0.0)
                 for k in ("small", "abaqus-nlgeom")}
     runs = {k: solve_impact(case, s) for k, s in settings.items()}

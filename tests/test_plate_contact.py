@@ -110,7 +110,7 @@ def test_table_a2_recomputed():
 
 def test_claim_verdicts_are_computed():
     # the "gamma1 tends to 1" verdict follows the numbers: Eq. 63 moves away from 1 along R/(2h1) at E2/E1 = 6
-    from coatimpact.verification.claims import approach_to_one
+    from coatimpact.calibration.fit import approach_to_one
     m, r = np.array([6.0, 100.0]), np.array([2.0, 100.0])
     towards = approach_to_one(m, r, np.array([[1.5, 1.2], [1.2, 1.0]]))
     away = approach_to_one(m, r, gamma1_formula(m[:, None], r[None, :]))
@@ -201,7 +201,7 @@ def test_paper_gamma1_fit_is_discontinuous_at_its_clipping_rule_and_not_tending_
 
 def test_observed_order_recovers_a_known_power_law():
     # f(h) = 1 + 0.3 h^1.7 sampled at h = 4, 2, 1: p = 1.7 exactly and the extrapolation is f(0) = 1
-    from coatimpact.verification.convergence import observed_order
+    from coatimpact.runs.convergence import observed_order
     f = [1 + 0.3 * h**1.7 for h in (4.0, 2.0, 1.0)]
     c = observed_order(*f)
     assert c["order"] == pytest.approx(1.7, rel=1e-12) and c["extrapolated"] == pytest.approx(1.0, rel=1e-12)

@@ -319,11 +319,10 @@ def test_invalid_cli_option_exits_2_naming_the_option(field, data, command):
 @given(case=cases_inside_the_domain(), slower=st.floats(0.02, 1.0), resolution=st.sampled_from(("quick", "default")))
 def test_fem_check_levels_pass_the_solver_resolution_checks(case, slower, resolution):
     """Any case inside the validity domain, deep or (V0 lowered up to 50 x) shallow: the three levels of
-    `coatimpact fem-check` pass fem.dynamic's own refusal checks (element <= fine zone / 6) and
+    `coatimpact fem-check` pass the solver's own refusal checks (meshing.sizing: element <= fine zone / 6) and
     the finest resolves the predicted contact radius with >= 12 elements (what the solver is told to aim for)."""
     from coatimpact.cli import fem_settings
-    from coatimpact.fem.dynamic import impact_mesh_settings
-    from coatimpact.verification.studies.common import predicted_contact
+    from coatimpact.meshing.sizing import impact_mesh_settings, predicted_contact
     case = case.with_(impact_velocity=case.impact_velocity * slower)
     levels = fem_settings(case, resolution, "small", "paraboloid")
     assert [s.contact_size for s in levels] == sorted((s.contact_size for s in levels), reverse=True)

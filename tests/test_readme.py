@@ -1,10 +1,15 @@
-"""The README is the manual: every example in it runs.
+"""The manual (README.md and the pages of docs/) is tested: every example in it runs, and its links resolve.
 
+The pages are read in manual order: README.md first, then docs/*.md by name (PAGES); the examples of all pages
+form one sequence in that order.
 - every `$ coatimpact ...` line of a ```console block runs (the installed console script, in a scratch folder,
-  in README order, so `show` reads what `fem-check --out` stored) and exits 0;
-- a ```toml block whose first line is `# <name>` is the case file of that name, written first, and must load;
+  in manual order, so `show` reads what `fem-check --out` stored) and exits 0;
+- a ```toml block whose first line is `# <name>` is the case file of that name, written first (before any
+  command, whichever page holds it), and must load;
 - every ```python block runs;
-- every subcommand's `--help` works and shows an example.
+- every subcommand's `--help` works and shows an example;
+- the README links every page of docs/, the index docs/README.md links every other page, and every relative link
+  of every page resolves to a file (or folder) of the repository (anchors are not checked).
 Each command's output is then checked for one thing it must contain (not for the numbers, which other tests own).
 """
 import json
@@ -16,13 +21,17 @@ from pathlib import Path
 
 import pytest
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+#: The pages of the manual, in manual order: the README, then docs/ by name.
+PAGES = (README, *sorted((ROOT / "docs").glob("*.md")))
 SCRIPT = Path(sys.executable).with_name("coatimpact")
 SUBCOMMANDS = ("predict", "fem-check", "calibrate", "verify-fig4", "reproduce", "export", "show")
 
 
 def blocks(kind: str) -> list[str]:
-    return re.findall(rf"^```{kind}\n(.*?)^```", README.read_text(), flags=re.S | re.M)
+    """The ```kind blocks of every page, in manual order."""
+    return [b for page in PAGES for b in re.findall(rf"^```{kind}\n(.*?)^```", page.read_text(), flags=re.S | re.M)]
 
 
 def console_commands() -> list[list[str]]:
@@ -105,3 +114,77 @@ def test_version_is_the_installed_one():
     from importlib.metadata import version
     p = subprocess.run([str(SCRIPT), "--version"], capture_output=True, text=True, timeout=60)
     assert p.returncode == 0 and p.stdout.strip() == f"coatimpact {version('coatimpact')}"
+
+
+def repository_paths() -> set[str]:
+    """The files of the repository (tracked, or new and not ignored) and their folders, relative to ROOT; without
+    git, every file below ROOT."""
+    try:
+        out = subprocess.run(["git", "-C", str(ROOT), "ls-files", "--cached", "--others", "--exclude-standard"],
+                             capture_output=True, text=True, check=True).stdout.split("\n")
+        files = [f for f in out if f and (ROOT / f).exists()]
+    except (OSError, subprocess.CalledProcessError):
+        files = [p.relative_to(ROOT).as_posix() for p in ROOT.rglob("*") if p.is_file()]
+    return set(files) | {parent.as_posix() for f in files for parent in Path(f).parents if parent != Path(".")}
+
+
+def links(page: Path) -> list[str]:
+    """The targets of the markdown links and images of a page, outside code blocks and code spans."""
+    text = re.sub(r"^```.*?^```", "", page.read_text(), flags=re.S | re.M)
+    text = re.sub(r"`[^`\n]*`", "", text)
+    return re.findall(r"\[[^\]\n]*\]\(([^)\s]+)\)", text)
+
+
+def local_target(page: Path, target: str) -> str | None:
+    """A relative link's file, relative to ROOT (its anchor dropped); None for an external link or a bare anchor."""
+    if re.match(r"^[a-z][a-z0-9+.-]*:", target, flags=re.I) or target.startswith("#"):
+        return None
+    path = (page.parent / target.split("#", 1)[0]).resolve()
+    return path.relative_to(ROOT).as_posix() if path.is_relative_to(ROOT) else f"(outside) {path}"
+
+
+def test_every_link_of_the_manual_resolves_to_a_file_of_the_repository():
+    known, bad = repository_paths(), []
+    for page in PAGES:
+        for target in links(page):
+            rel = local_target(page, target)
+            if rel is not None and rel not in known:
+                bad.append(f"{page.relative_to(ROOT)}: ({target}) -> {rel}")
+    assert not bad, "\n".join(bad)
+
+
+def test_the_readme_and_the_index_link_every_page_of_the_manual():
+    pages = {p.relative_to(ROOT).as_posix() for p in PAGES if p != README}
+    assert {"docs/README.md", "docs/ERRATA.md", "docs/findings.md", "docs/jobs.md"} <= pages
+    linked = {local_target(README, t) for t in links(README)}
+    assert pages <= linked, f"README.md does not link {sorted(pages - linked)}"
+    index = ROOT / "docs" / "README.md"
+    linked = {local_target(index, t) for t in links(index)}
+    assert pages - {"docs/README.md"} <= linked, f"docs/README.md does not link {sorted(pages - linked)}"
+
+
+def test_the_readme_gives_the_test_command_ci_runs_and_the_reproduce_command():
+    # .ci/run runs `make test`, the README's test command; the README's first code block names both commands
+    first = re.search(r"^```\w*\n(.*?)^```", README.read_text(), flags=re.S | re.M).group(1)
+    commands = [line.split("#")[0].strip() for line in first.splitlines()]
+    assert "make test" in commands and "make reproduce" in commands
+    assert re.search(r"^make test\b", (ROOT / ".ci" / "run").read_text(), flags=re.M)
+
+
+def test_every_file_the_layout_page_names_exists():
+    # docs/layout.md's table: each row's folder exists, and every file the row names (`name.py`, `data.json`) is in
+    # that folder (or below it); the package column names packages of pyproject.toml
+    import tomllib
+    packages = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    rows = [[cell.strip() for cell in line.strip().strip("|").split("|")]
+            for line in (ROOT / "docs" / "layout.md").read_text().splitlines() if line.startswith("| `")]
+    assert len(rows) >= 8
+    bad = []
+    for folder_cell, package_cell, contents in rows:
+        folders = [ROOT / f for f in re.findall(r"`([^`]+)`", folder_cell)]
+        bad += [f"no {f.relative_to(ROOT)}" for f in folders if not f.exists()]
+        bad += [f"no package {p}" for p in re.findall(r"`([^`]+)`", package_cell) if p not in packages]
+        for name in re.findall(r"`([\w./-]+\.(?:py|json|md))`", contents):
+            if not any((f / name).exists() or any(f.rglob(name)) for f in folders if f.is_dir()):
+                bad.append(f"{folder_cell}: no {name}")
+    assert not bad, "\n".join(bad)

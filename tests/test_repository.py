@@ -1,7 +1,8 @@
 """The repository stands alone: its files speak of the project and the paper only.
 
 A clone has nothing beside it (no sibling folder with a copy of the paper) and no issue tracker: no file of the
-package, its tests, docs, README or Makefile may point outside the repository or cite tracker numbers. The paper's
+package, its tests, docs (every page of the manual, docs/*.md), README or Makefile may point outside the repository
+or cite tracker numbers. The paper's
 slips the code follows are in docs/ERRATA.md.
 """
 import re
@@ -10,7 +11,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 FOLDERS = ("analytic", "fem", "meshing", "calibration", "verification", "coatimpact", "bench", "tests", "docs")
-FILES = ("README.md", "Makefile")
+FILES = ("README.md", "Makefile", "docs/*.md")
 #: Built from pieces, so that this file does not match itself.
 OUTSIDE = "../" + "shar" + "ed"
 TRACKER = re.compile(r"\b" + "issue" + r"s? ?#?\d+\b|\b" + "issue" + r"-\d+", re.IGNORECASE)
@@ -24,7 +25,7 @@ def repository_files() -> list[Path]:
                               "--", *FOLDERS, *FILES], capture_output=True, text=True, check=True).stdout
         paths = [ROOT / line for line in out.splitlines() if line]
     except (OSError, subprocess.CalledProcessError):
-        paths = [p for f in FOLDERS for p in (ROOT / f).rglob("*")] + [ROOT / f for f in FILES]
+        paths = [p for f in FOLDERS for p in (ROOT / f).rglob("*")] + [p for f in FILES for p in ROOT.glob(f)]
     return sorted(p for p in paths if p.is_file() and "__pycache__" not in p.parts)
 
 
@@ -32,6 +33,7 @@ def test_the_repository_lists_its_own_files():
     files = repository_files()
     names = {p.relative_to(ROOT).as_posix() for p in files}
     assert {"README.md", "Makefile", "docs/ERRATA.md", "tests/test_repository.py"} <= names
+    assert {p.relative_to(ROOT).as_posix() for p in (ROOT / "docs").glob("*.md")} <= names
 
 
 def test_no_file_points_outside_the_repository_or_to_tracker_numbers():

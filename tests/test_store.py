@@ -13,10 +13,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from coatimpact.calibration.cases import static_case
-from coatimpact.verification import store
-from coatimpact.verification.store import (CHECKSUM_ATTR, FILE_MAGIC, USERBLOCK_SIZE, content_checksum, read_record,
+from coatimpact.runs import provenance
+from coatimpact.runs.store import (CHECKSUM_ATTR, FILE_MAGIC, USERBLOCK_SIZE, content_checksum, read_record,
                                 temporary_path, write_record)
-from coatimpact.verification.sweep import (SweepPoint, case_file, check_point, load_partial, load_point, partial_file,
+from coatimpact.runs.sweep import (SweepPoint, case_file, check_point, load_partial, load_point, partial_file,
                                 write_point)
 
 CORRUPTIONS_TRIED = 0
@@ -72,7 +72,7 @@ def original(tmp_path_factory):
     assert loaded["mesh"] == RESULT["attrs"]["mesh"] and loaded["gamma_final"] == 0.99 and loaded["dofs"] == 6252
     assert loaded["key"] == POINT.key() and loaded["label"] == POINT.label and loaded["kind"] == "FakeSettings"
     assert loaded["case"] == POINT.case.as_dict() and loaded["settings"] == POINT.settings.as_dict()
-    assert loaded["code_source_hash"] == store.source_hash() and loaded["code_revision"]
+    assert loaded["code_source_hash"] == provenance.source_hash() and loaded["code_revision"]
     assert bool(loaded["complete"]) is True and CHECKSUM_ATTR not in loaded
     assert not temporary_path(path).exists()
     return path.read_bytes(), loaded, folder
@@ -148,7 +148,7 @@ def test_files_of_other_inputs_or_other_solver_code_are_not_accepted(original, t
     assert load_point(path)["code_source_hash"] == "f" * 64    # the file itself is sound
     # edited solver code: the key, hence the file name, changes, and the old file is refused
     path.write_bytes(raw)
-    monkeypatch.setattr(store, "source_hash", lambda: "e" * 64)
+    monkeypatch.setattr(provenance, "source_hash", lambda: "e" * 64)
     assert case_file(tmp_path, POINT).name != path.name
     res, why = check_point(path, POINT)
     assert res is None and why.startswith("key differs")
@@ -210,16 +210,16 @@ def test_the_run_key_covers_the_solver_path_only(tmp_path):
     import shutil
     repo = tmp_path / "repo"
     for folder in ("analytic", "meshing", "fem", "calibration", "verification", "coatimpact"):
-        shutil.copytree(store.REPO / folder, repo / folder, ignore=shutil.ignore_patterns("__pycache__"))
-    files = store.solver_sources(repo)
+        shutil.copytree(provenance.REPO / folder, repo / folder, ignore=shutil.ignore_patterns("__pycache__"))
+    files = provenance.solver_sources(repo)
     assert "fem/contact.py" in files and "analytic/case.py" in files and "meshing/coated_plate.py" in files
     assert not any(f.startswith(("verification/", "calibration/")) for f in files)
     assert "analytic/cli.py" not in files and "coatimpact/cli.py" not in files
-    base = store.source_hash.__wrapped__(repo)
+    base = provenance.source_hash.__wrapped__(repo)
 
     def edited(rel):
         (repo / rel).write_text((repo / rel).read_text() + "\n# an edit\n")
-        return store.source_hash.__wrapped__(repo)
+        return provenance.source_hash.__wrapped__(repo)
 
     assert edited("analytic/cli.py") == base
     assert edited("verification/fig4.py") == base

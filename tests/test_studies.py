@@ -82,12 +82,14 @@ def model_errors(results, fig12, lambda_sweep):
 # --- settings that follow the contact (no FEM run) --------------------------------------------------------------
 
 def test_contact_settings_resolve_the_predicted_contact_and_keep_verify_fig4_settings_for_deep_cases():
-    # Against fem.dynamic's own sizing rule (impact_mesh_settings refuses h > zone/6, dt > t_t/20): the low-speed
-    # cases of Figs. 11 and 12 are accepted at every level and get about a_m/12 per element at the default level;
+    # Against the solver's own sizing rule (meshing.sizing.impact_mesh_settings refuses h > zone/6, impact_time_step
+    # dt > t_t/20): the low-speed cases of Figs. 11 and 12 are accepted at every level and get about a_m/12 per
+    # element at the default level;
     # a Table A2 (deep) case gets exactly verify-fig4's settings (same store key).
     from coatimpact.analytic.table_a2 import table_a2_case
-    from coatimpact.fem.dynamic import DynamicSettings, impact_mesh_settings
-    from coatimpact.verification.studies.common import contact_settings, predicted_contact
+    from coatimpact.fem.dynamic import DynamicSettings
+    from coatimpact.meshing.sizing import impact_mesh_settings, predicted_contact
+    from coatimpact.verification.studies.common import contact_settings
     from coatimpact.verification.studies.fig11 import fig11_case
     from coatimpact.verification.studies.fig12 import fig12_case, velocities
     for case in [fig11_case(), *(fig12_case(float(v)) for v in velocities("default"))]:
@@ -107,10 +109,11 @@ def test_contact_settings_resolve_the_predicted_contact_and_keep_verify_fig4_set
 
 @pytest.mark.parametrize("preset", ["coarse", "quick", "default"])
 def test_every_study_point_passes_the_fem_sizing_check(preset, monkeypatch, tmp_path):
-    # Against fem.dynamic.impact_mesh_settings, the check that refuses a run ("mesh too coarse for the contact"):
+    # Against meshing.sizing.impact_mesh_settings, the check that refuses a run ("mesh too coarse for the contact"):
     # every point that a preset would run is accepted (the points are captured before any FEM run).
     import importlib
-    from coatimpact.fem.dynamic import DynamicSettings, impact_mesh_settings
+    from coatimpact.fem.dynamic import DynamicSettings
+    from coatimpact.meshing.sizing import impact_mesh_settings
 
     class Captured(Exception):
         pass
@@ -149,7 +152,7 @@ def test_fig6_only_a_plate_smaller_than_r_R_changes_the_impact(fig6):
     assert [r["band"] for r in rows] == ["r0 < r_R", "r_R <= r0 < r_S", "r_S <= r0 < r_P", "r0 >= r_P"]
     for r in rows[1:3]:
         assert max(abs(r[k]) for k in ("d_m", "t_t", "e", "history")) < 0.005, r["band"]
-        assert r["echo"]["c_P"] < r["run"]["scalars"]["contact_duration"]     # the P echo came back in contact
+        assert r["echo"]["c_P"] < r["run"].scalars.contact_duration     # the P echo came back in contact
     small = rows[0]
     assert abs(small["t_t"]) > 0.03 and small["history"] > 0.05
     assert small["onset"] is not None and small["onset"] > small["echo"]["c_P"]
@@ -206,8 +209,8 @@ def test_fig8a_sphere_velocity_follows_the_impulse_of_the_force(fig8a):
     assert per[1.2]["e"]["FEM"] < per[0.1]["e"]["FEM"]
     for lam, it in per.items():
         assert it["err"]["ODE"] < 0.06, lam
-        case, s = it["case"], it["fine"]["scalars"]
-        assert 1 - s["total_impulse"] / (case.sphere_mass * case.impact_velocity) == pytest.approx(-s["restitution"],
+        case, s = it["case"], it["fine"].scalars
+        assert 1 - s.total_impulse / (case.sphere_mass * case.impact_velocity) == pytest.approx(-s.restitution,
                                                                                                    abs=0.01)
 
 
@@ -243,11 +246,11 @@ def test_fig11_low_speed_contact_is_hertzian_and_sneddon_reproduces_the_deflecti
     # Against Hertz (the shallow model) and Sneddon's Eq. 48 with the FEM force: the FEM contact radius is
     # sqrt(R d_m) of its own depth within 15 %, the FEM depth is nearer to the shallow (Hertz) prediction than to
     # the deep one, and Eq. 48 gives the plate-midplane deflection at 1, 2, 4 mm within 3 % of its peak.
-    s = fig11["fine"]["scalars"]
+    s = fig11["fine"].scalars
     R = fig11["case"].sphere_radius
-    assert s["max_contact_radius"] == pytest.approx(np.sqrt(R * s["max_depth_plate"]), rel=0.15)
+    assert s.max_contact_radius == pytest.approx(np.sqrt(R * s.max_depth_plate), rel=0.15)
     p = fig11["pred"]
-    dm = s["max_depth_plate"]
+    dm = s.max_depth_plate
     assert abs(p["shallow"]["max_depth_fit"] / dm - 1) < abs(p["deep"]["max_depth_fit"] / dm - 1)
     assert all(c["err48"] < 0.03 for c in fig11["curves"])
     assert fig11["curves"][-1]["valley_fem"] >= fig11["curves"][0]["valley_fem"]
@@ -342,8 +345,8 @@ def test_reproduce_index_links_exist(results, fig6, fig8a, lambda_sweep, fig11, 
     assert len(images) >= len(STUDIES) and len(links) > len(images)
     missing = [link for link in links if not (results / link).exists()]
     assert not missing, missing
-    for src in re.findall(r'(?:src|href)="([^"]+)"', htm):
-        assert (results / src).exists(), src
+    from coatimpact.verification.page import unresolved
+    assert not unresolved(htm, results)            # every image, file link and anchor of the page resolves
     assert md.count("| holds |") + md.count("| FAILS |") == htm.count("<b>holds</b>") + htm.count("<b>FAILS</b>")
     assert "## Claims" in md and "## Run times" in md and "## Figures" in md
     for name in STUDIES:

@@ -10,8 +10,8 @@ import dolfinx_solver  # noqa: E402,F401  (a missing FEM stack fails the run; it
 
 from coatimpact.calibration.cases import static_case  # noqa: E402
 from coatimpact.fem.static import StaticSettings  # noqa: E402
-from coatimpact.verification import store  # noqa: E402
-from coatimpact.verification.sweep import (SweepError, SweepOutcome, SweepPoint, case_file, load_point,  # noqa: E402
+from coatimpact.runs import provenance  # noqa: E402
+from coatimpact.runs.sweep import (SweepError, SweepOutcome, SweepPoint, case_file, load_point,  # noqa: E402
                                 run_sweep)
 
 pytestmark = pytest.mark.fem
@@ -35,7 +35,7 @@ def test_sweep_resumes_and_redoes_a_corrupt_case(tmp_path):
     assert first[0]["case"]["plate_youngs_modulus"] == pytest.approx(18 * 4e9)
     assert first[2]["gamma_final"] == first[0]["gamma_final"]
     assert "version_dolfinx" in first[0] and "code_revision" in first[0]
-    assert first[0]["code_source_hash"] == store.source_hash()
+    assert first[0]["code_source_hash"] == provenance.source_hash()
     assert logs[-1] == first.summary() == f"sweep {tmp_path.name}: 3 cases, 0 reused, 3 computed, 0 failed"
     # interrupted sweep: a truncated file and a foreign file are not accepted
     path = case_file(tmp_path, points[1])
@@ -87,7 +87,7 @@ def test_failures_are_listed_with_their_reason_and_a_sweep_of_failures_in_one_li
 def test_changed_solver_sources_change_the_key_and_are_refused_mid_sweep(tmp_path, monkeypatch):
     point = SweepPoint(static_case(18, 4), FAST, "a")
     key = point.key()
-    monkeypatch.setattr(store, "source_hash", lambda: "0" * 64)   # as if fem/ had been edited
+    monkeypatch.setattr(provenance, "source_hash", lambda: "0" * 64)   # as if fem/ had been edited
     assert point.key() != key
     # this process now keys the point with other sources than those the (fresh) workers import
     out = run_sweep([point], tmp_path, workers=1, log=lambda line: None)

@@ -18,8 +18,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from coatimpact.verification.store import REPO
-from coatimpact.verification.sweep import SweepBusy, SweepPoint, _folder_lock, load_point, run_sweep
+from coatimpact.runs.provenance import REPO
+from coatimpact.runs.sweep import SweepBusy, SweepPoint, _folder_lock, load_point, run_sweep
 
 pytestmark = pytest.mark.fem
 
@@ -28,7 +28,7 @@ SCRIPT = textwrap.dedent('''
     import json, sys
     from coatimpact.calibration.cases import static_case
     from coatimpact.fem.static import StaticSettings
-    from coatimpact.verification.sweep import SweepPoint, run_sweep
+    from coatimpact.runs.sweep import SweepPoint, run_sweep
 
     def main():
         s = StaticSettings(contact_size=2e-5, load_steps=2, max_depth_ratio=0.2)
@@ -234,7 +234,7 @@ def test_parent_death_signal_is_set_on_linux():
         pytest.fail("these checks are written for Linux (/proc, prctl)")
     r = python('''
         import ctypes, signal
-        from coatimpact.verification.sweep import set_parent_death_signal
+        from coatimpact.runs.sweep import set_parent_death_signal
         assert set_parent_death_signal(signal.SIGKILL)
         sig = ctypes.c_int(0)
         ctypes.CDLL(None).prctl(2, ctypes.byref(sig), 0, 0, 0)    # PR_GET_PDEATHSIG
@@ -251,7 +251,7 @@ def test_watchdog_ends_a_worker_whose_parent_died(tmp_path):
         import os, subprocess, sys, time
         child = subprocess.Popen([sys.executable, "-c",
             "import os, pathlib, time\\n"
-            "from verification.sweep import watch_parent\\n"
+            "from coatimpact.runs.sweep import watch_parent\\n"
             "watch_parent(os.getppid(), interval=0.1)\\n"
             "pathlib.Path({str(ready)!r}).write_text('x')\\n"
             "time.sleep(60)\\n"])
@@ -273,7 +273,7 @@ def test_watchdog_ends_a_worker_whose_parent_died(tmp_path):
 def test_worker_exits_if_its_parent_is_already_gone():
     r = python('''
         import time
-        from coatimpact.verification.sweep import _worker_init
+        from coatimpact.runs.sweep import _worker_init
         _worker_init(-1)          # not our parent's pid: as if the parent died before the initializer ran
         time.sleep(30)
     ''')

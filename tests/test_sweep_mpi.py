@@ -28,9 +28,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from coatimpact.verification import sweep
-from coatimpact.verification.store import REPO, read_record
-from coatimpact.verification.sweep import RemoteCaseError, SweepError, load_point, pool_size, resolve_backend
+from coatimpact.runs import sweep
+from coatimpact.runs.provenance import REPO
+from coatimpact.runs.store import read_record
+from coatimpact.runs.sweep import RemoteCaseError, SweepError, load_point, pool_size, resolve_backend
 
 pytestmark = pytest.mark.fem
 
@@ -42,7 +43,7 @@ SCRIPT = textwrap.dedent('''
     from coatimpact.calibration.cases import static_case
     from coatimpact.fem.dynamic import DynamicSettings
     from coatimpact.fem.static import StaticSettings
-    from coatimpact.verification.sweep import SweepPoint, run_sweep
+    from coatimpact.runs.sweep import SweepPoint, run_sweep
 
     FAST = StaticSettings(contact_size=2e-5, load_steps=2, max_depth_ratio=0.2)
     #: refused at mesh set-up for R/2h1 = 2: contact_size > a_max / 4 (ValueError)
@@ -290,7 +291,7 @@ def test_the_mpi_loop_keeps_at_most_workers_cases_in_flight_and_the_root_writes_
     import mpi4py.futures
 
     from coatimpact.calibration.cases import static_case
-    from coatimpact.verification.sweep import SweepPoint, case_file, load_partial, run_sweep
+    from coatimpact.runs.sweep import SweepPoint, case_file, load_partial, run_sweep
 
     @dataclass(frozen=True)
     class Settings:
@@ -341,7 +342,7 @@ def test_the_mpi_loop_keeps_at_most_workers_cases_in_flight_and_the_root_writes_
 def test_a_rank_with_other_solver_sources_refuses_its_case():
     from coatimpact.calibration.cases import static_case
     from coatimpact.fem.static import StaticSettings
-    from coatimpact.verification.sweep import SweepPoint, solve_point_mpi
+    from coatimpact.runs.sweep import SweepPoint, solve_point_mpi
     with pytest.raises(RemoteCaseError) as err:
         solve_point_mpi(SweepPoint(static_case(18, 4), StaticSettings(), "a"), "0" * 64)
     assert err.value.reason.startswith("SweepError: rank 0 on ") and "other solver sources than the sweep's root" \

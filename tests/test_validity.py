@@ -198,7 +198,8 @@ def test_cli_bad_option_names_the_option(capsys):
 # --- fem-check: option checks and error paths (no FEM run) ------------------------------------------------
 @pytest.mark.parametrize("flag, typo", [("--kinematics", "neohookean"), ("--gap", "spheer")])
 def test_fem_check_option_typo_fails_before_any_prediction(flag, typo, capsys):
-    from coatimpact.fem.axisym import GAPS, KINEMATICS
+    from coatimpact.fem.contact import GAPS
+    from coatimpact.fem.elasticity import KINEMATICS
     from coatimpact.cli import main
     assert main(["fem-check", *LAMBDA06_OPTIONS, flag, typo]) == 2
     out, err = capsys.readouterr()

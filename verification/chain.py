@@ -18,13 +18,15 @@ beside it.
 from __future__ import annotations
 
 from coatimpact.analytic.case import CoatedPlateCase
+from coatimpact.analytic.impact_record import ImpactScalars
 from coatimpact.analytic.contact import contact_gamma
 from coatimpact.analytic.ode import solve_reference
 from coatimpact.analytic.plate import dissipation_factor, time_scale
+from coatimpact.runs.records import StoredIndentation
 
 #: Depth ratio delta/2h1 at which gamma is read (the paper's calibration depth, Appendix A2).
 CALIBRATION_DEPTH_RATIO = 0.4
-#: Dimensional impact scalars compared (key of the FEM scalars, label).
+#: Dimensional impact scalars compared (field of the FEM's ImpactScalars, label).
 QUANTITIES = (("max_depth_plate", "d_m"), ("contact_duration", "t_t"), ("restitution", "e"))
 
 
@@ -51,17 +53,18 @@ def ode_scalars(case: CoatedPlateCase, gamma: float | None = None) -> dict:
                 contact_duration=ref.contact_duration * T, restitution=ref.restitution)
 
 
-def split_errors(case: CoatedPlateCase, static_record: dict, fem_scalars: dict) -> dict:
-    """The chain for one case: our gamma (both depth definitions), the ODE with each gamma, and per quantity the
-    contact-law, plate-model and total errors [relative]."""
-    ours = float(static_record["gamma_midplane_final"])
+def split_errors(case: CoatedPlateCase, static: StoredIndentation, fem_scalars: ImpactScalars) -> dict:
+    """The chain for one case, from its static run (its gamma_midplane_final and gamma_final) and its impact's
+    scalars: our gamma (both depth definitions), the ODE with each gamma, and per quantity the contact-law,
+    plate-model and total errors [relative]."""
+    ours = float(static.gamma_midplane_final)
     paper_ode, our_ode = ode_scalars(case), ode_scalars(case, ours)
     rows = {}
     for key, label in QUANTITIES:
-        fem, p, o = fem_scalars[key], paper_ode[key], our_ode[key]
+        fem, p, o = getattr(fem_scalars, key), paper_ode[key], our_ode[key]
         rows[label] = dict(fem=fem, ode_paper=p, ode_ours=o, contact_law=o / p - 1, plate_model=fem / o - 1,
                            total=fem / p - 1)
-    return dict(gamma_paper=paper_ode["gamma"], gamma_ours=ours, gamma_ours_bottom=float(static_record["gamma_final"]),
+    return dict(gamma_paper=paper_ode["gamma"], gamma_ours=ours, gamma_ours_bottom=float(static.gamma_final),
                 lam_paper=paper_ode["lam"], lam_ours=our_ode["lam"], rows=rows)
 
 

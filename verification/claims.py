@@ -1,7 +1,8 @@
 """The paper's claims that need no FEM, measured against our independent solutions.
 
 Each entry: (claim, where, the paper's number, ours, verdict). Used by the
-analytic report; the tests in tests/ assert the same numbers independently.
+analytic report (claims.md) and its summary file (coatimpact.runs.summary, read by
+`make reproduce`); the tests in tests/ assert the same numbers independently.
 """
 from __future__ import annotations
 
@@ -16,6 +17,8 @@ from coatimpact.analytic.ham import HAMSolution
 from coatimpact.analytic.ode import SHALLOW, solve_reference
 from coatimpact.analytic.plate import bending_stiffness, bending_stiffness_exact, dissipation_factor, dissipation_factor_eq19
 from coatimpact.analytic.table_a2 import TABLE_A2, table_a2_summary
+from coatimpact.calibration.fit import approach_to_one
+from coatimpact.runs.summary import verdict as summary_verdict
 
 LAMBDAS = np.linspace(0.0, 1.3, 53)
 #: The ranges of Eq. (63) (Appendix A1), sampled log-uniformly for the trend claims.
@@ -34,25 +37,6 @@ def force_symmetry_error(sol) -> float:
     t = np.linspace(0.0, sol.contact_duration, 401)
     r = solve_reference(sol.lam, t_eval=t)
     return float(np.max(np.abs(r.force - r.force[::-1])) / sol.max_force)
-
-
-def approach_to_one(modulus_ratios, radius_ratios, values) -> dict:
-    """Does |gamma1 - 1| decrease as E2/E1 and as R/(2h1) increase (Appendix A2's "gamma1 tends to 1")?
-
-    `values[i, j]` is gamma1 at (modulus_ratios[i], radius_ratios[j]). Counts the grid steps along each axis
-    in which |gamma1 - 1| grows; the claim holds when there are none.
-    """
-    dev = np.abs(np.asarray(values, float) - 1.0)
-    up_m = int(np.sum(np.diff(dev, axis=0) > 1e-12))
-    up_r = int(np.sum(np.diff(dev, axis=1) > 1e-12))
-    n_m, n_r = dev.shape[1] * (dev.shape[0] - 1), dev.shape[0] * (dev.shape[1] - 1)
-    v = np.asarray(values, float)
-    text = (f"|gamma1 - 1| grows in {up_m} of {n_m} steps up in E2/E1 and {up_r} of {n_r} steps up in R/(2h1); "
-            f"gamma1({modulus_ratios[0]:.3g}, {radius_ratios[0]:.3g}) = {v[0, 0]:.3f}, "
-            f"({modulus_ratios[0]:.3g}, {radius_ratios[-1]:.3g}) = {v[0, -1]:.3f}, "
-            f"({modulus_ratios[-1]:.3g}, {radius_ratios[0]:.3g}) = {v[-1, 0]:.3f}, "
-            f"({modulus_ratios[-1]:.3g}, {radius_ratios[-1]:.3g}) = {v[-1, -1]:.3f}")
-    return dict(holds=up_m == 0 and up_r == 0, steps_away_modulus=up_m, steps_away_radius=up_r, text=text)
 
 
 def max_rel(a, b):
@@ -90,9 +74,9 @@ def sweep(lams=LAMBDAS):
 
 
 def verdict(ok):
-    if ok is None:
-        return "measured (no number claimed)"
-    return "holds" if ok else "FAILS"
+    """'holds' / 'FAILS' / 'measured (no number claimed)' (None: no number to hold it to; coatimpact.runs.summary's
+    vocabulary)."""
+    return summary_verdict(ok)
 
 
 def claims(data=None) -> list[dict]:

@@ -37,6 +37,8 @@ from pathlib import Path
 
 import numpy as np
 
+from coatimpact.runs.text import jsonable
+
 #: tolerances of the verdicts
 SMALL_STRAIN_RTOL = 0.02      # ccx vs dolfinx, small strain, at every load step
 HERTZ_RTOL = 0.01             # ccx vs Hertz at the Hertz deck's final depth
@@ -380,20 +382,6 @@ def write_report(out: Path, small: list, finite: list, hertz: dict | None, meta:
     return path
 
 
-def _jsonable(x):
-    if isinstance(x, np.ndarray):
-        return x.tolist()
-    if hasattr(x, "as_dict"):
-        return x.as_dict()
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, (np.floating, np.integer)):
-        return x.item()
-    return x
-
-
 def main(argv=None) -> int:
     from coatimpact.calibration.cases import FIG2_PAIRS, static_case
     from coatimpact.fem.static import StaticSettings
@@ -471,7 +459,7 @@ def main(argv=None) -> int:
     if failures:
         with open(path, "a") as fh:
             fh.write("\n## Failed runs\n\n" + "\n".join(f"- {f}" for f in failures) + "\n")
-    (out / "results.json").write_text(json.dumps(_jsonable(dict(small=small, finite=finite, hertz=hertz, meta=meta)),
+    (out / "results.json").write_text(json.dumps(jsonable(dict(small=small, finite=finite, hertz=hertz, meta=meta), keep_nonfinite=True),
                                                  indent=1, default=str))
     print(f"report: {path}")
     # the exit code: failed runs or the Hertz check (a test); the small-strain verdicts are in the report

@@ -13,6 +13,7 @@ import argparse
 import sys
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 import matplotlib
 matplotlib.use("Agg")
@@ -31,10 +32,16 @@ from coatimpact.analytic.table_a2 import TABLE_A2  # noqa: E402
 from coatimpact.fem.contact import GAPS  # noqa: E402
 from coatimpact.fem.elasticity import KINEMATICS  # noqa: E402
 from coatimpact.fem.dynamic import DynamicSettings, depth_candidates  # noqa: E402
-from coatimpact.verification.store import write_group  # noqa: E402
-from coatimpact.verification.convergence import observed_order  # noqa: E402
-from coatimpact.verification.findings import write_findings  # noqa: E402
-from coatimpact.verification.sweep import SweepPoint, run_sweep  # noqa: E402
+from coatimpact.meshing.sizing import (LADDERS, PAPER_CONTACT_SIZE, REFINEMENT, impact_mesh_settings,  # noqa: E402
+                                       preset_name)
+from coatimpact.runs.store import write_group  # noqa: E402
+from coatimpact.runs.convergence import observed_order  # noqa: E402
+from coatimpact.runs.summary import write_findings  # noqa: E402
+from coatimpact.verification.claims import verdict as claim_verdict  # noqa: E402
+from coatimpact.runs.summary import claim_row, write_summary  # noqa: E402
+from coatimpact.runs.records import StoredImpact  # noqa: E402
+from coatimpact.runs.sweep import SweepPoint, run_sweep, seed_store  # noqa: E402
+from coatimpact.runs.text import describe_impact, md_table, rel_percent  # noqa: E402
 from coatimpact.verification import chain  # noqa: E402
 
 FIG4_LAMBDAS = (0.1, 0.3, 0.6, 1.2)
@@ -61,21 +68,11 @@ def fig4_case(lam: float):
                  f"V0 recomputed to {v0:.3f} m/s (Eq. 19 gives {dissipation_factor_eq19(new):.4f})")
 
 
-#: Refinement ratio between the three resolutions (h, dt and the penalty all change by it).
-REFINEMENT = 2.0
-
-
-def resolutions(quick: bool):
-    """(contact element size [m], time steps per theory t_t), coarse to fine."""
-    return ((4e-5, 50), (2e-5, 100), (1e-5, 200)) if quick else ((4e-5, 100), (2e-5, 200), (1e-5, 400))
-
-
-def describe(settings: DynamicSettings) -> str:
-    """The FEM model and discretisation of a run, read from its settings."""
-    outer = (f"outer radius {settings.outer_radius * 1e3:g} mm" if settings.outer_radius else
-             f"outer radius {settings.radius_safety:g} r_R (Eq. 38)")
-    return (f"{settings.kinematics}/{settings.gap}, P{settings.degree}, nodal penalty {settings.penalty_factor:g} E1'/h, "
-            f"HHT alpha = {settings.alpha:g}, {outer}")
+def resolutions(preset: str) -> tuple[tuple[float, int], ...]:
+    """(contact element size [m], time steps per theory t_t), coarse to fine: the preset's ladder
+    (meshing.sizing.LADDERS; h, dt and the penalty refined together by REFINEMENT) at the paper's element
+    PAPER_CONTACT_SIZE = 2h1/10 (every Fig. 4 case has 2h1 = 0.1 mm)."""
+    return LADDERS[preset].sizes(PAPER_CONTACT_SIZE)
 
 
 def theory(lam: float):
@@ -90,54 +87,127 @@ def theory(lam: float):
     return out
 
 
-def fem_dimensionless(res, case):
+def fem_dimensionless(res: StoredImpact, case):
     T, v0 = time_scale(case), case.impact_velocity
-    return res["t"] / T, {k: v / (T * v0) for k, v in depth_candidates(res, case).items()}
+    return res.t / T, {k: v / (T * v0) for k, v in depth_candidates(res.history, case).items()}
 
 
-def rel(a, b):
-    return 100.0 * (a / b - 1.0)
+class Fig4Points(NamedTuple):
+    """The points of verify-fig4 (`points`, in sweep order) and which run each is, the key its run is found by
+    (SweepOutcome.run(point)): `impact[lam, (h, n)]` a Fig. 4 case at a resolution, `rigid_base` the film on a rigid
+    base (case `rigid`), `outer_radius` the outer-radius check, `friction` the run with the paper's friction,
+    `static[lam]` the static indentation of verification.chain; `cases`, `notes`: the Fig. 4 cases by lambda."""
+    points: list
+    cases: dict
+    notes: dict
+    rigid: object
+    impact: dict
+    rigid_base: SweepPoint
+    outer_radius: SweepPoint
+    friction: SweepPoint
+    static: dict
 
 
-def fig4_points(quick: bool, kinematics: str = "small", gap: str = "paraboloid"):
-    """The FEM runs of verify-fig4: each Fig. 4 case at three resolutions, the rigid-base limit and an
-    outer-radius check. Returns (points, cases, notes, rigid case)."""
+def fig4_points(quick: bool, kinematics: str = "small", gap: str = "paraboloid") -> Fig4Points:
+    """The FEM runs of verify-fig4: each Fig. 4 case at three resolutions, the rigid-base limit, an outer-radius
+    check, one impact with friction and the static gamma of each case (Fig4Points)."""
     # a tail of one contact duration after separation shows the plate response (Fig. 9); the outer radius
     # 2 r_R keeps edge reflections out until about 2 t_t (checked against 4 r_R below)
     model = dict(kinematics=kinematics, gap=gap, tail_factor=1.0)
-    res_pair = resolutions(quick)
+    res_pair = resolutions(preset_name(quick))
     cases, notes = {}, {}
     for lam in FIG4_LAMBDAS:
         cases[lam], notes[lam] = fig4_case(lam)
     rigid = table_a1_case(0.3e-3, 20.0).with_(plate_youngs_modulus=4e13)   # lambda -> 0: film on a rigid base
-    points = []
+    impact = {}
     for lam in FIG4_LAMBDAS:
         for h, n in res_pair:
-            points.append(SweepPoint(cases[lam], DynamicSettings(contact_size=h, steps_per_contact=n,
-                                                                 probe_radii=PROBE_RADII, **model),
-                                     f"lambda={lam} h={h} n={n}"))
+            impact[lam, (h, n)] = SweepPoint(cases[lam], DynamicSettings(contact_size=h, steps_per_contact=n,
+                                                                         probe_radii=PROBE_RADII, **model),
+                                             f"lambda={lam} h={h} n={n}")
     h, n = res_pair[-1]
-    points.append(SweepPoint(rigid, DynamicSettings(contact_size=h, steps_per_contact=n, fixed_bottom=True,
-                                                    outer_radius=4e-3, **model), "rigid base (lambda -> 0)"))
+    rigid_base = SweepPoint(rigid, DynamicSettings(contact_size=h, steps_per_contact=n, fixed_bottom=True,
+                                                   outer_radius=4e-3, **model), "rigid base (lambda -> 0)")
     h, n = res_pair[0]
-    points.append(SweepPoint(cases[0.6], DynamicSettings(contact_size=h, steps_per_contact=n, radius_safety=4.0,
-                                                         probe_radii=PROBE_RADII, **model), "lambda=0.6 outer radius x2"))
+    outer = SweepPoint(cases[0.6], DynamicSettings(contact_size=h, steps_per_contact=n, radius_safety=4.0,
+                                                   probe_radii=PROBE_RADII, **model), "lambda=0.6 outer radius x2")
     h, n = res_pair[-1]     # the paper's friction on one impact, at the finest resolution (beside the frictionless run)
-    points.append(SweepPoint(cases[0.6], DynamicSettings(contact_size=h, steps_per_contact=n, probe_radii=PROBE_RADII,
-                                                         friction=FRICTION, **model), FRICTION_LABEL))
+    friction = SweepPoint(cases[0.6], DynamicSettings(contact_size=h, steps_per_contact=n, probe_radii=PROBE_RADII,
+                                                      friction=FRICTION, **model), FRICTION_LABEL)
     # our gamma in the setting of the finest impact runs (verification.chain)
-    fine = next(p.settings for p in points if p.label == f"lambda={FIG4_LAMBDAS[0]} h={res_pair[-1][0]} n={res_pair[-1][1]}")
-    for lam in FIG4_LAMBDAS:
-        points.append(SweepPoint(chain.static_case(cases[lam]), chain.static_settings(fine), f"static lambda={lam}"))
-    return points, cases, notes, rigid
+    fine = impact[FIG4_LAMBDAS[0], res_pair[-1]].settings
+    static = {lam: SweepPoint(chain.static_case(cases[lam]), chain.static_settings(fine), f"static lambda={lam}")
+              for lam in FIG4_LAMBDAS}
+    points = [*impact.values(), rigid_base, outer, friction, *static.values()]
+    return Fig4Points(points, cases, notes, rigid, impact, rigid_base, outer, friction, static)
 
 
-def table(rows, header):
-    return "\n".join(["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] +
-                     ["| " + " | ".join(r) + " |" for r in rows])
+#: The paper's bounds on the HAM's d_m error per order (Sec. 3.1: 3.9 %, 3.3 %, 0.9 %).
+HAM_BOUNDS = (0.039, 0.033, 0.009)
 
 
-def plot_depth_and_force(out, cases, notes, rigid, th, th0, by_label, res_pair, evidence, h5) -> dict:
+def ham_error_rows(lam: float, T: dict) -> list[tuple]:
+    """Rows (lambda, order, d_m error, claimed bound, verdict) of the HAM orders against the numerical reference at
+    one lambda, from its theory (`theory(lam)`)."""
+    ref = T["ref_scalars"]["max_depth"]
+    rows = []
+    for n, label, _ in ORDERS:
+        err = abs(T[f"ham{n}_scalars"]["max_depth"] / ref - 1)
+        rows.append((f"{lam}", label, f"{100 * err:.2f} %", f"{100 * HAM_BOUNDS[n]:.1f} %",
+                     claim_verdict(err < HAM_BOUNDS[n])))
+    return rows
+
+
+def fem_theory_lines(fem_scalars: dict, cases: dict, th: dict) -> tuple[list[tuple[str, str]], list[float]]:
+    """The FEM (finest resolution) against the ODE (Eq. 15 with the paper's gamma) per quantity: [(quantity,
+    sentence)] for d_m, t_t, e, and the relative d_m errors."""
+    lines, dm_errs = [], []
+    for key, label, ref_key in (("max_depth_plate", "d_m", "max_depth"), ("contact_duration", "t_t", "contact_duration"),
+                                ("restitution", "e", "restitution")):
+        errs = []
+        for lam, sfem in fem_scalars.items():
+            scale = time_scale(cases[lam]) * (cases[lam].impact_velocity if key == "max_depth_plate" else 1.0)
+            val = getattr(sfem, key) / (scale if key != "restitution" else 1.0)
+            errs.append((lam, rel_percent(val, th[lam]["ref_scalars"][ref_key])))
+            if key == "max_depth_plate":
+                dm_errs.append(errs[-1][1])
+        lines.append((label, "FEM vs the ODE (Eq. 15 with the paper's gamma) "
+                      + ", ".join(f"{e:+.2f} % at lambda = {lam}" for lam, e in errs)))
+    return lines, dm_errs
+
+
+#: Where the paper makes the claims of this job.
+WHERE = "Sec. 3.1, Fig. 4"
+
+
+def fig4_claims(ham_rows: list[tuple], fem_lines: list[tuple[str, str]], evidence: str = "report.md") -> list[dict]:
+    """Claim rows (coatimpact.runs.summary) of the job: the HAM d_m error bounds on these cases (`ham_error_rows`) and
+    the FEM against the theory per quantity (`fem_theory_lines`; the paper says 'agrees' without a number)."""
+    claims = [claim_row(f"HAM {order[4:]} order: d_m error below {bound} (lambda = {lam}, vs the ODE)", WHERE,
+                        f"< {bound}", err, v, evidence) for lam, order, err, bound, v in ham_rows]
+    claims += [claim_row(f"Fig. 4: the FEM's {label} against the theory (ODE, Eq. 15)", WHERE, "'agrees' (no number)",
+                         text.strip(), claim_verdict(None), evidence) for label, text in fem_lines]
+    return claims
+
+
+#: The job's figures: (file, caption, the paper figures it shows).
+FIGURES = (("fig4.png", "Fig. 4: contact depth by HAM 0-2, the ODE, RK4 and the FEM (lambda = 0.1, 0.3, 0.6, 1.2)",
+            ["Fig. 4"]),
+           ("figA5_fem.png", "Fig. A5 layout: contact force with the FEM", ["Fig. A5"]),
+           ("fig7_8_10_fem.png", "Figs. 7, 10(b) with the FEM points of the Fig. 4 cases, Fig. 8(b)",
+            ["Fig. 7", "Fig. 10", "Fig. 8"]),
+           ("fig9.png", "Fig. 9: plate deflection at r = 1, 2, 4 mm (lambda = 0.6)", ["Fig. 9"]))
+
+
+def write_job_summary(args, out: Path, claims: list[dict], settings: str, failures: list) -> Path:
+    """summary.json (coatimpact.runs.summary) of this run: its figures that exist, its claim rows, its settings."""
+    figures = [dict(file=f, caption=c, figure=labels) for f, c, labels in FIGURES if (out / f).exists()]
+    return write_summary(out, "fig4", "Fig. 4 verification (dynamic FEM)", "make verify-fig4",
+                         "quick" if args.quick else "default", figures, claims, settings, failures=failures,
+                         kinematics=args.kinematics, gap=args.gap)
+
+
+def plot_depth_and_force(out, cases, notes, rigid, th, th0, runs, P: Fig4Points, res_pair, evidence, h5) -> dict:
     """Fig. 4 (depth histories) and Fig. A5 (force histories), the per-method tables and fig4.h5."""
     # --- Fig. 4 and Fig. A5 -------------------------------------------------------------
     fig, axes = plt.subplots(2, 2, figsize=(10, 7.5))
@@ -152,14 +222,14 @@ def plot_depth_and_force(out, cases, notes, rigid, th, th0, by_label, res_pair, 
         ax.plot(T["rk4"].t[::25], T["rk4"].depth[::25], "s", ms=3, mfc="none", color="0.4", label="RK4 (dt = 0.01)")
         for n, label, ls in ORDERS:
             ax.plot(T["t"], T[f"ham{n}"], ls, label=label)
-        levels = [by_label.get(f"lambda={lam} h={h_} n={n_}") for h_, n_ in res_pair]
+        levels = [runs.run(P.impact[lam, (h_, n_)]) for h_, n_ in res_pair]
         fine = levels[-1]
         if fine is not None:
             tb, dd = fem_dimensionless(fine, case)
             ax.plot(tb, dd["depth_plate"], "r-", lw=1.4, label="FEM: s - U (compared)")
             ax.plot(tb, dd["film_compression"], "r:", lw=0.9, label="FEM: film compression")
             ax.plot(tb, dd["depth_from_force"], "m:", lw=0.9, label="FEM: sqrt(F/k)")
-            fem_scalars[lam] = fine["scalars"]
+            fem_scalars[lam] = fine.scalars
         ax.set(xlim=(0, T["t"][-1]), ylim=(-0.05, 1.15), xlabel=r"$\bar t = t/T$", ylabel=r"$\bar\delta = \delta/(TV_0)$",
                title=rf"({tag}) $\lambda$ = {lam}")
         if k == 0:
@@ -170,7 +240,7 @@ def plot_depth_and_force(out, cases, notes, rigid, th, th0, by_label, res_pair, 
                 axF.plot(T["t"], np.maximum(T[f"ham{n}"], 0) ** 2, ls, label=label)
             if fine is not None:
                 kf = deep_stiffness(case) ** (1 / 3) * case.sphere_mass ** (2 / 3) * case.impact_velocity ** (4 / 3)
-                axF.plot(fine["t"] / time_scale(case), fine["contact_force"] / kf, "r-", lw=1.2, label="FEM")
+                axF.plot(fine.t / time_scale(case), fine.history["contact_force"] / kf, "r-", lw=1.2, label="FEM")
             axF.set(xlim=(0, T["t"][-1]), xlabel=r"$\bar t$", ylabel=r"$\bar F$", title=rf"({tagF}) $\lambda$ = {lam}")
         # tables
         R = T["ref_scalars"]
@@ -180,49 +250,46 @@ def plot_depth_and_force(out, cases, notes, rigid, th, th0, by_label, res_pair, 
         for n, label, _ in ORDERS:
             S = T[f"ham{n}_scalars"]
             row.append((label, S["max_depth"], S["contact_duration"], S["compression_duration"], float("nan")))
-            bound = (0.039, 0.033, 0.009)[n]
-            err = abs(S["max_depth"] / R["max_depth"] - 1)
-            ham_rows.append((f"{lam}", label, f"{100 * err:.2f} %", f"{100 * bound:.1f} %",
-                             "holds" if err < bound else "FAILS"))
+        ham_rows += ham_error_rows(lam, T)
         Tt, v0 = time_scale(case), case.impact_velocity
         for (h_, n_), res in zip(res_pair, levels):
             name = f"FEM h = {h_ * 1e3:g} mm, t_t/{n_}"
             if res is not None:
-                s = res["scalars"]
-                row.append((name, s["max_depth_plate"] / (Tt * v0), s["contact_duration"] / Tt,
-                             s["time_max_depth_plate"] / Tt, s["restitution"]))
+                s = res.scalars
+                row.append((name, s.max_depth_plate / (Tt * v0), s.contact_duration / Tt,
+                             s.time_max_depth_plate / Tt, s.restitution))
         for name, dm, tt, tc, e in row:
-            table_rows.append((f"{lam}", name, f"{dm:.4f} ({rel(dm, R['max_depth']):+.2f} %)",
-                               f"{tt:.4f} ({rel(tt, R['contact_duration']):+.2f} %)",
-                               f"{tc:.4f} ({rel(tc, R['compression_duration']):+.2f} %)",
-                               "-" if np.isnan(e) else f"{e:.4f} ({rel(e, R['restitution']):+.2f} %)"))
+            table_rows.append((f"{lam}", name, f"{dm:.4f} ({rel_percent(dm, R['max_depth']):+.2f} %)",
+                               f"{tt:.4f} ({rel_percent(tt, R['contact_duration']):+.2f} %)",
+                               f"{tc:.4f} ({rel_percent(tc, R['compression_duration']):+.2f} %)",
+                               "-" if np.isnan(e) else f"{e:.4f} ({rel_percent(e, R['restitution']):+.2f} %)"))
         if all(res is not None for res in levels):
             for key in ("max_depth_plate", "contact_duration", "restitution", "max_force"):
-                vals = [res["scalars"][key] for res in levels]
+                vals = [getattr(res.scalars, key) for res in levels]
                 c = observed_order(*vals, ratio=REFINEMENT)
                 conv_changes.append(abs(c["change"]))
                 conv_rows.append((f"{lam}", key, *(f"{v:.6g}" for v in vals), f"{100 * c['change']:+.3f} %",
                                   "not monotone" if c["order"] is None else f"{c['order']:.2f}",
                                   "-" if c["extrapolated"] is None else f"{c['extrapolated']:.6g}"))
-            s = fine["scalars"]
-            depth_rows.append((f"{lam}", *(f"{s['max_' + k] / (Tt * v0):.4f}" for k, _ in DEPTHS),
-                               f"{R['max_depth']:.4f}", f"{100 * s['max_film_strain']:.0f} %"))
+            s = fine.scalars
+            depth_rows.append((f"{lam}", *(f"{getattr(s, 'max_' + k) / (Tt * v0):.4f}" for k, _ in DEPTHS),
+                               f"{R['max_depth']:.4f}", f"{100 * s.max_film_strain:.0f} %"))
         write_group(h5, f"lambda_{lam}/theory", dict(t=T["t"], depth_ode=T["ref"].depth, force_ode=T["ref"].force,
                                                    **{f"depth_ham{n}": T[f"ham{n}"] for n, _, _ in ORDERS}),
                     dict(lam=lam, case=case.as_dict(), note=notes[lam], gamma=contact_gamma(case)),
                     mode="w" if k == 0 else "a")
         if fine is not None:
-            write_group(h5, f"lambda_{lam}/fem", {kk: fine[kk] for kk in fine if isinstance(fine[kk], np.ndarray)},
-                        dict(settings=fine["settings"], info=fine["info"], scalars=fine["scalars"]))
+            write_group(h5, f"lambda_{lam}/fem", fine.history,
+                        dict(settings=fine.settings, info=fine.info, scalars=fine.scalars.as_dict()))
     # A5(a): lambda -> 0 (rigid base) against the conservative ODE
     axF = axesF.flat[0]
     axF.plot(th0["t"], np.maximum(th0["ref"].depth, 0) ** 2, "k-", lw=2, label="numerical, lambda = 0")
     for n, label, ls in ORDERS:
         axF.plot(th0["t"], np.maximum(th0[f"ham{n}"], 0) ** 2, ls, label=label)
-    rb = by_label.get("rigid base (lambda -> 0)")
+    rb = runs.run(P.rigid_base)
     if rb is not None:
         kf = deep_stiffness(rigid) ** (1 / 3) * rigid.sphere_mass ** (2 / 3) * rigid.impact_velocity ** (4 / 3)
-        axF.plot(rb["t"] / time_scale(rigid), rb["contact_force"] / kf, "r-", lw=1.2, label="FEM, film on rigid base")
+        axF.plot(rb.t / time_scale(rigid), rb.history["contact_force"] / kf, "r-", lw=1.2, label="FEM, film on rigid base")
     axF.set(xlim=(0, th0["t"][-1]), xlabel=r"$\bar t$", ylabel=r"$\bar F$", title=r"(a) $\lambda$ = 0")
     axF.legend(fontsize=6.5)
     fig.suptitle("Fig. 4: contact depth; " + evidence, fontsize=8)
@@ -236,7 +303,7 @@ def plot_depth_and_force(out, cases, notes, rigid, th, th0, by_label, res_pair, 
                 depth_rows=depth_rows, conv_changes=conv_changes, rigid_run=rb)
 
 
-def plot_fig7_8_10(out, cases, th, by_label, res_pair, fem_scalars, evidence) -> None:
+def plot_fig7_8_10(out, cases, th, runs, P: Fig4Points, res_pair, fem_scalars, evidence) -> None:
     """FEM points on Fig. 7 (I_t), Fig. 10b (e) and the plate-centre deflection of Fig. 8b (Eq. 47)."""
     fig, ax = plt.subplots(1, 3, figsize=(13, 3.8))
     lamg = np.linspace(0, 1.3, 60)
@@ -247,22 +314,22 @@ def plot_fig7_8_10(out, cases, th, by_label, res_pair, fem_scalars, evidence) ->
     ax[1].plot(lamg, restitution_eq55(lamg), "r--", label="Eq. (55)")
     for lam, s in fem_scalars.items():
         case = cases[lam]
-        ax[0].plot(lam, s["total_impulse"] / (case.sphere_mass * case.impact_velocity), "bo")
-        ax[1].plot(lam, s["restitution"], "bo")
+        ax[0].plot(lam, s.total_impulse / (case.sphere_mass * case.impact_velocity), "bo")
+        ax[1].plot(lam, s.restitution, "bo")
     ax[0].set(xlabel=r"$\lambda$", ylabel=r"$\bar I_t$", title="Fig. 7 (dots: FEM)")
     ax[1].set(xlabel=r"$\lambda$", ylabel="e", title="Fig. 10(b) (dots: FEM)")
     ax[0].legend()
     # Fig. 8(b): plate-centre deflection U/(alpha m_s V0) against I(t) (Eq. 47)
     for lam in FIG4_LAMBDAS:
-        fine = by_label.get(f"lambda={lam} h={res_pair[-1][0]} n={res_pair[-1][1]}")
+        fine = runs.run(P.impact[lam, res_pair[-1]])
         if fine is None:
             continue
         case = cases[lam]
         a, Tt = zener_alpha_eq7(case), time_scale(case)
-        ln = ax[2].plot(fine["t"] / Tt, -fine["midplane_displacement_axis"] / (a * case.sphere_mass * case.impact_velocity),
+        ln = ax[2].plot(fine.t / Tt, -fine.history["midplane_displacement_axis"] / (a * case.sphere_mass * case.impact_velocity),
                         "-", lw=1, label=f"FEM lambda={lam}")
-        ref = solve_reference(lam, t_eval=np.clip(fine["t"] / Tt, 0, None))
-        ax[2].plot(fine["t"] / Tt, np.where(fine["t"] / Tt <= th[lam]["ref_scalars"]["contact_duration"], ref.impulse,
+        ref = solve_reference(lam, t_eval=np.clip(fine.t / Tt, 0, None))
+        ax[2].plot(fine.t / Tt, np.where(fine.t / Tt <= th[lam]["ref_scalars"]["contact_duration"], ref.impulse,
                                             th[lam]["ref_scalars"]["total_impulse"]), "--", color=ln[0].get_color())
     ax[2].set(xlabel=r"$\bar t$", ylabel=r"$\bar U$", title="Fig. 8(b): FEM (solid) vs Eq. 47 (dashed)")
     ax[2].legend(fontsize=6)
@@ -278,15 +345,15 @@ def plot_fig9(out, case, fine, evidence) -> list:
     fig9_rows = []
     if fine is not None:
         a, D, Tt = zener_alpha_eq7(case), bending_stiffness(case), time_scale(case)
-        s = fine["scalars"]
-        It = s["total_impulse"] / (case.sphere_mass * case.impact_velocity)
+        s = fine.scalars
+        It = s.total_impulse / (case.sphere_mass * case.impact_velocity)
         fig, ax = plt.subplots(figsize=(7.5, 5))
-        tb = fine["t"] / Tt
+        tb = fine.t / Tt
         scale = a * case.sphere_mass * case.impact_velocity
         for j, rp in enumerate(PROBE_RADII):
-            w_fem = -fine["midplane_displacement_probes"][:, j] / scale
-            w50 = deflection_dimensionless(rp, tb, a, D, Tt, It, s["contact_duration"] / Tt)
-            w48 = deflection_convolution(rp, fine["t"][::4], fine["t"], fine["contact_force"], a, D) / scale
+            w_fem = -fine.history["midplane_displacement_probes"][:, j] / scale
+            w50 = deflection_dimensionless(rp, tb, a, D, Tt, It, s.contact_duration / Tt)
+            w48 = deflection_convolution(rp, fine.t[::4], fine.t, fine.history["contact_force"], a, D) / scale
             ln = ax.plot(tb, w_fem, "-", label=f"FEM r = {rp * 1e3:g} mm")
             ax.plot(tb, w50, "--", color=ln[0].get_color(), label=f"Eq. (50) r = {rp * 1e3:g} mm")
             ax.plot(tb[::4], w48, ":", color=ln[0].get_color(), label=f"Eq. (48), FEM force, r = {rp * 1e3:g} mm")
@@ -304,9 +371,9 @@ def plot_fig9(out, case, fine, evidence) -> list:
     return fig9_rows
 
 
-def report(args, t0, out, points, results, cases, notes, th, res_pair, tables, fig9_rows, failures) -> list[str]:
+def report(args, t0, out, P: Fig4Points, results, cases, notes, th, res_pair, tables, fig9_rows, failures) -> list[str]:
     """report.md: verdicts, cases, settings, convergence, depth definitions, Fig. 9, outer radius, rigid base."""
-    by_label = {p.label: r for p, r in zip(points, results)}
+    points = P.points
     settings_model = points[0].settings
     fem_scalars, conv_changes, rb = tables["fem_scalars"], tables["conv_changes"], tables["rigid_run"]
     table_rows, conv_rows, ham_rows, depth_rows = (tables[k] for k in ("table_rows", "conv_rows", "ham_rows",
@@ -314,7 +381,6 @@ def report(args, t0, out, points, results, cases, notes, th, res_pair, tables, f
     lines = [f"# Fig. 4 verification ({'QUICK, coarse' if args.quick else 'default resolution'})", ""]
     if failures:
         lines += ["**FEM runs that failed:**", ""] + [f"- {label}: {reason}" for label, reason in failures] + [""]
-    from coatimpact.fem.dynamic import impact_mesh_settings
     from coatimpact.meshing.coated_plate import create_mesh, quality_summary, write_xdmf
     ms06, outer06, _ = impact_mesh_settings(cases[0.6], DynamicSettings(contact_size=res_pair[-1][0]))
     md = create_mesh(cases[0.6].film_thickness, cases[0.6].plate_thickness, outer06, ms06)
@@ -322,31 +388,21 @@ def report(args, t0, out, points, results, cases, notes, th, res_pair, tables, f
     mq = quality_summary(md.mesh)
 
     h_c, n_c = res_pair[0]
-    verdict, dm_errs = [], []
-    for key, label, ref_key in (("max_depth_plate", "d_m", "max_depth"), ("contact_duration", "t_t", "contact_duration"),
-                                ("restitution", "e", "restitution")):
-        errs = []
-        for lam, sfem in fem_scalars.items():
-            scale = time_scale(cases[lam]) * (cases[lam].impact_velocity if key == "max_depth_plate" else 1.0)
-            val = sfem[key] / (scale if key != "restitution" else 1.0)
-            errs.append((lam, rel(val, th[lam]["ref_scalars"][ref_key])))
-            if key == "max_depth_plate":
-                dm_errs.append(errs[-1][1])
-        verdict.append(f"- {label}: FEM vs the ODE (Eq. 15 with the paper's gamma) "
-                       + ", ".join(f"{e:+.2f} % at lambda = {lam}" for lam, e in errs))
+    fem_lines, dm_errs = fem_theory_lines(fem_scalars, cases, th)
+    verdict = [f"- {label}: {text}" for label, text in fem_lines]
     lines += ["## Verdict", "",
               "The FEM (finest resolution; its largest change from the middle resolution is "
               + (f"{100 * max(conv_changes):.2f} %" if conv_changes else "not available")
               + ", see below) against the paper's theory:", ""] + verdict + [
               "", f"The maximum depth of the FEM differs from the theory by {min(dm_errs, default=float('nan')):+.1f} to "
               f"{max(dm_errs, default=float('nan')):+.1f} %. Peak film strains in these runs: "
-              + ", ".join(f"{100 * sf['max_film_strain']:.0f} % (lambda = {lam})" for lam, sf in fem_scalars.items())
+              + ", ".join(f"{100 * sf.max_film_strain:.0f} % (lambda = {lam})" for lam, sf in fem_scalars.items())
               + f" ({args.kinematics} kinematics). The static FEM of `make calibrate-gamma` measures how much the "
               "contact law's gamma depends on the film's large-strain model at such strains.", ""]
     lines += ["## Cases", ""] + [f"- lambda = {lam}: {notes[lam]}; gamma = {contact_gamma(cases[lam]):.4f} "
                                   f"(Eq. 63 at (18, 9)), T = {time_scale(cases[lam]) * 1e6:.4f} us" for lam in FIG4_LAMBDAS]
     lines += ["", "## FEM settings", "",
-              f"dolfinx, axisymmetric, {describe(settings_model)} (theory t_t), film bonded to the plate, plate bottom "
+              f"dolfinx, axisymmetric, {describe_impact(settings_model)} (theory t_t), film bonded to the plate, plate bottom "
               f"free, outer edge fixed, frictionless contact (one run with friction: see Friction below). Resolutions: "
               + "; ".join(f"h = {h_ * 1e3:g} mm with dt = t_t/{n_}" for h_, n_ in res_pair)
               + f" (t_t of Eq. 36; penalty k = {settings_model.penalty_factor:g} E1'/h follows h). "
@@ -356,12 +412,12 @@ def report(args, t0, out, points, results, cases, notes, th, res_pair, tables, f
               f"{mq['min_edge'] * 1e3:.4f}-{mq['max_edge'] * 1e3:.3f} mm, worst aspect {mq['worst_aspect']:.2f}, "
               f"outer radius {outer06 * 1e3:.1f} mm.", "",
               "## Depth, durations and restitution per method (dimensionless; in brackets: vs the numerical reference)",
-              "", table(table_rows, ["lambda", "method", "d_m", "t_t", "t_c", "e"]), "",
+              "", md_table(table_rows, ["lambda", "method", "d_m", "t_t", "t_c", "e"]), "",
               "## The paper's HAM error claims on these cases (Sec. 3.1)", "",
-              table(ham_rows, ["lambda", "order", "d_m error", "claimed bound", "verdict"]), "",
+              md_table(ham_rows, ["lambda", "order", "d_m error", "claimed bound", "verdict"]), "",
               f"## FEM convergence (three resolutions refined by {REFINEMENT:g}; observed order p = "
               "log(|f1 - f2| / |f2 - f3|) / log 2; Richardson extrapolation with the observed p)", "",
-              table(conv_rows, ["lambda", "quantity", *(f"h = {h_ * 1e3:g} mm, t_t/{n_}" for h_, n_ in res_pair),
+              md_table(conv_rows, ["lambda", "quantity", *(f"h = {h_ * 1e3:g} mm, t_t/{n_}" for h_, n_ in res_pair),
                                 "last change", "observed order", "Richardson"]), "",
               "## Re-contact after the first separation", "", recontact_text(points, results), "",
               "## Which FEM depth is the theory's delta", "",
@@ -369,35 +425,37 @@ def report(args, t0, out, points, results, cases, notes, th, res_pair, tables, f
               "plate (midplane) deflection at the impact centre. The FEM quantity with that definition is the sphere "
               "displacement minus the plate-midplane deflection at the axis (`depth_plate`); it is the one compared. "
               "The others (film compression at the axis; sqrt(F/k) with the paper's k) are listed for reference:", "",
-              table(depth_rows, ["lambda", *(label for _, label in DEPTHS), "ODE d_m", "peak film strain"]), ""]
+              md_table(depth_rows, ["lambda", *(label for _, label in DEPTHS), "ODE d_m", "peak film strain"]), ""]
     if fig9_rows:
         lines += ["## Plate deflection away from the centre (Fig. 9, lambda = 0.6)", "",
                   "Plate-midplane deflection of the FEM against Eq. (50) (constant force I_t/t_t during the contact) "
                   "and Eq. (48) (Sneddon's convolution with the FEM's own force history), over the run "
                   "(max difference relative to the FEM peak):", "",
-                  table(fig9_rows, ["r [mm]", "FEM peak (dimensionless)", "Eq. (50)", "Eq. (48) with FEM force"]), ""]
-    rr = by_label.get("lambda=0.6 outer radius x2")
-    cc = by_label.get(f"lambda=0.6 h={h_c} n={n_c}")
+                  md_table(fig9_rows, ["r [mm]", "FEM peak (dimensionless)", "Eq. (50)", "Eq. (48) with FEM force"]), ""]
+    rr = results.run(P.outer_radius)
+    cc = results.run(P.impact[0.6, (h_c, n_c)])
     if rr is not None and cc is not None:
         lines += ["## Outer radius", "",
-                  f"lambda = 0.6, coarse: outer radius {cc['info']['outer_radius'] * 1e3:.1f} mm -> "
-                  f"{rr['info']['outer_radius'] * 1e3:.1f} mm changes d_m by "
-                  f"{rel(rr['scalars']['max_depth_plate'], cc['scalars']['max_depth_plate']):+.4f} %, t_t by "
-                  f"{rel(rr['scalars']['contact_duration'], cc['scalars']['contact_duration']):+.4f} %, e by "
-                  f"{rel(rr['scalars']['restitution'], cc['scalars']['restitution']):+.4f} % "
+                  f"lambda = 0.6, coarse: outer radius {cc.info['outer_radius'] * 1e3:.1f} mm -> "
+                  f"{rr.info['outer_radius'] * 1e3:.1f} mm changes d_m by "
+                  f"{rel_percent(rr.scalars.max_depth_plate, cc.scalars.max_depth_plate):+.4f} %, t_t by "
+                  f"{rel_percent(rr.scalars.contact_duration, cc.scalars.contact_duration):+.4f} %, e by "
+                  f"{rel_percent(rr.scalars.restitution, cc.scalars.restitution):+.4f} % "
                   f"(the paper used 150 mm); the plate-midplane deflection at r = "
-                  + ", ".join(f"{rp * 1e3:g} mm by {100 * np.max(np.abs(rr['midplane_displacement_probes'][:n, j] - cc['midplane_displacement_probes'][:n, j])) / np.max(np.abs(cc['midplane_displacement_probes'][:n, j])):.2f} %"
+                  + ", ".join(f"{rp * 1e3:g} mm by {100 * np.max(np.abs(wr[:n, j] - wc[:n, j])) / np.max(np.abs(wc[:n, j])):.2f} %"
+                            for wr, wc in [(rr.history['midplane_displacement_probes'],
+                                            cc.history['midplane_displacement_probes'])]
                             for j, rp in enumerate(PROBE_RADII)
-                            for n in [min(len(rr['t']), len(cc['t']))])
+                            for n in [min(len(rr.t), len(cc.t))])
                   + " of its peak over the whole run.", ""]
-    fr_lines, fr_verdict = friction_section(by_label, res_pair)
+    fr_lines, fr_verdict = friction_section(results, P, res_pair)
     lines += fr_lines
     verdict += fr_verdict
     if rb is not None:
-        s = rb["scalars"]
+        s = rb.scalars
         lines += ["## lambda -> 0 (film on a rigid, fixed base)", "",
-                  f"e = {s['restitution']:.5f}; energy drift {100 * s['energy_drift']:.3f} %; peak film strain "
-                  f"{100 * s['max_film_strain']:.0f} %.", ""]
+                  f"e = {s.restitution:.5f}; energy drift {100 * s.energy_drift:.3f} %; peak film strain "
+                  f"{100 * s.max_film_strain:.0f} %.", ""]
     lines += ["## Outputs", "", "fig4.png, figA5_fem.png, fig7_8_10_fem.png, fig9.png, fig4.h5 (theory curves, FEM "
               "histories, settings, provenance); FEM runs cached per case in runs/ (resumable).", ""]
     return lines, verdict
@@ -426,34 +484,32 @@ def run(args, ap) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    res_pair = resolutions(args.quick)
-    points, cases, notes, rigid = fig4_points(args.quick, args.kinematics, args.gap)
+    res_pair = resolutions(preset_name(args.quick))
+    P = fig4_points(args.quick, args.kinematics, args.gap)
+    points, cases, notes, rigid = P.points, P.cases, P.notes, P.rigid
     if args.side_by_side:   # reuse the plain run's stored cases (same keys) instead of recomputing them
-        from coatimpact.verification.studies.common import seed_store
         seed_store(points, out / "runs", [Path(str(out).replace("-side-by-side", "")) / "runs"])
     results = run_sweep(points, out / "runs", args.workers)
-    by_label = {p.label: r for p, r in zip(points, results)}
     failures = list(getattr(results, "failures", [(p.label, "failed") for p, r in zip(points, results) if r is None]))
 
     th = {lam: theory(lam) for lam in FIG4_LAMBDAS}
-    evidence = (f"FEM h = {res_pair[-1][0] * 1e3:g} mm, dt = t_t/{res_pair[-1][1]}, {describe(points[0].settings)};\n"
+    evidence = (f"FEM h = {res_pair[-1][0] * 1e3:g} mm, dt = t_t/{res_pair[-1][1]}, {describe_impact(points[0].settings)};\n"
                 f"convergence over h = " + " / ".join(f"{h_ * 1e3:g}" for h_, _ in res_pair)
                 + " mm (observed orders in report.md)")
-    tables = plot_depth_and_force(out, cases, notes, rigid, th, theory(0.0), by_label, res_pair, evidence,
+    tables = plot_depth_and_force(out, cases, notes, rigid, th, theory(0.0), results, P, res_pair, evidence,
                                   out / "fig4.h5")
-    plot_fig7_8_10(out, cases, th, by_label, res_pair, tables["fem_scalars"], evidence)
-    fig9_rows = plot_fig9(out, cases[0.6], by_label.get(f"lambda=0.6 h={res_pair[-1][0]} n={res_pair[-1][1]}"),
-                          evidence)
-    lines, verdict = report(args, t0, out, points, results, cases, notes, th, res_pair, tables, fig9_rows, failures)
-    chains = {lam: chain.split_errors(cases[lam], by_label[f"static lambda={lam}"], tables["fem_scalars"][lam])
-              for lam in FIG4_LAMBDAS if by_label.get(f"static lambda={lam}") and lam in tables["fem_scalars"]}
+    plot_fig7_8_10(out, cases, th, results, P, res_pair, tables["fem_scalars"], evidence)
+    fig9_rows = plot_fig9(out, cases[0.6], results.run(P.impact[0.6, res_pair[-1]]), evidence)
+    lines, verdict = report(args, t0, out, P, results, cases, notes, th, res_pair, tables, fig9_rows, failures)
+    chains = {lam: chain.split_errors(cases[lam], results.run(P.static[lam]), tables["fem_scalars"][lam])
+              for lam in FIG4_LAMBDAS if results.run(P.static[lam]) and lam in tables["fem_scalars"]}
     chain_lines, chain_verdicts = chain.report_section(chains, f"{args.kinematics}/{args.gap}, nodal contact, "
                                                        f"h = {res_pair[-1][0] * 1e3:g} mm")
     at = lines.index("## Cases")
     lines[at:at] = chain_lines
     verdict += [f"- {v}" for v in chain_verdicts]
     at = lines.index("## Outputs")
-    lines[at:at] = fields_lambda06(out, points, by_label, res_pair)
+    lines[at:at] = fields_lambda06(out, results, P, res_pair)
     if args.side_by_side:
         sbs_lines, sbs_verdicts, sbs_failures = side_by_side(args, out, cases, res_pair, tables["fem_scalars"], chains)
         at = lines.index("## Cases")
@@ -461,6 +517,8 @@ def run(args, ap) -> int:
         verdict += [f"- {v}" for v in sbs_verdicts]
         failures += sbs_failures
     (out / "report.md").write_text("\n".join(lines))
+    write_job_summary(args, out, fig4_claims(tables["ham_rows"], fem_theory_lines(tables["fem_scalars"], cases, th)[0]),
+                      evidence.replace(";\n", "; "), failures)
     if not args.quick and not args.side_by_side:   # the default resolution's runs of each film model own them
         small = (args.kinematics, args.gap) == ("small", "paraboloid")
         command = "make verify-fig4" + ("" if small else f" KINEMATICS={args.kinematics} GAP={args.gap}")
@@ -474,21 +532,21 @@ def run(args, ap) -> int:
     return 0
 
 
-def friction_section(by_label, res_pair) -> tuple[list, list]:
+def friction_section(runs, P: Fig4Points, res_pair) -> tuple[list, list]:
     """The lambda = 0.6 impact with the paper's friction (mu = FRICTION) against the frictionless run at the finest
     resolution, beside the change of the frictionless run between the two finest resolutions (the discretisation
     error the friction effect is compared with)."""
     (h1, n1), (h2, n2) = res_pair[-2], res_pair[-1]
-    fr, fine, mid = (by_label.get(k) for k in (FRICTION_LABEL, f"lambda=0.6 h={h2} n={n2}", f"lambda=0.6 h={h1} n={n1}"))
+    fr, fine, mid = (runs.run(p) for p in (P.friction, P.impact[0.6, (h2, n2)], P.impact[0.6, (h1, n1)]))
     if fr is None or fine is None:
         return [], []
     keys = (("max_depth_plate", "d_m"), ("max_force", "F_m"), ("contact_duration", "t_t"), ("restitution", "e"),
             ("total_impulse", "I_t"))
     rows, effect, disc = [], {}, {}
     for key, name in keys:
-        a, b = fr["scalars"][key], fine["scalars"][key]
+        a, b = getattr(fr.scalars, key), getattr(fine.scalars, key)
         effect[name] = a / b - 1
-        disc[name] = b / mid["scalars"][key] - 1 if mid is not None else float("nan")
+        disc[name] = b / getattr(mid.scalars, key) - 1 if mid is not None else float("nan")
         rows.append((name, f"{b:.6g}", f"{a:.6g}", f"{100 * effect[name]:+.4f} %", f"{100 * disc[name]:+.4f} %"))
     worst = max(effect, key=lambda k: abs(effect[k]))
     below = all(abs(effect[k]) < abs(disc[k]) for k in effect if np.isfinite(disc[k]))
@@ -501,12 +559,12 @@ def friction_section(by_label, res_pair) -> tuple[list, list]:
              f"paper's tangential penalty friction (mu = {FRICTION:g}, Abaqus's elastic slip 0.005 h; fem.friction, its "
              "stick/slip history committed every time step). Last column: the frictionless run's change from h = "
              f"{h1 * 1e3:g} mm, t_t/{n1} (the discretisation error this effect is set against).", "",
-             table(rows, ["quantity", "frictionless", f"mu = {FRICTION:g}", "friction effect",
+             md_table(rows, ["quantity", "frictionless", f"mu = {FRICTION:g}", "friction effect",
                           "resolution change (frictionless)"]), "", f"Result: {text}.", ""]
     return lines, [f"- {text}"]
 
 
-def fields_lambda06(out: Path, points, by_label, res_pair) -> list[str]:
+def fields_lambda06(out: Path, runs, P: Fig4Points, res_pair) -> list[str]:
     """The fields of the lambda = 0.6 case at the finest resolution (`fem.fields`) and their picture, for report.md.
 
     The sweep's workers return records only, and a SweepPoint's settings are its cache key (a field flag there would
@@ -517,9 +575,9 @@ def fields_lambda06(out: Path, points, by_label, res_pair) -> list[str]:
     from coatimpact.fem.dynamic import solve_impact
     from coatimpact.fem.fields import field_folder
     from coatimpact.verification.pictures import contact_picture
-    from coatimpact.verification.sweep import case_file
-    label = f"lambda=0.6 h={res_pair[-1][0]} n={res_pair[-1][1]}"
-    point, stored = next(p for p in points if p.label == label), by_label.get(label)
+    from coatimpact.runs.sweep import case_file
+    point = P.impact[0.6, res_pair[-1]]
+    stored = runs.run(point)
     if stored is None:
         return []
     folder = field_folder(case_file(out / "runs", point))
@@ -532,13 +590,14 @@ def fields_lambda06(out: Path, points, by_label, res_pair) -> list[str]:
         png, caption = contact_picture(folder, out / "fields_lambda0.6.png")
     except Exception as exc:  # noqa: BLE001  (post-processing: the report is still written)
         return head + [f"Field output failed: {type(exc).__name__}: {exc}", ""]
-    dev = max(abs(i["contact_force"] - np.interp(i["time"], stored["t"], stored["contact_force"])) for i in instants)
+    force = stored.history["contact_force"]
+    dev = max(abs(i["contact_force"] - np.interp(i["time"], stored.t, force)) for i in instants)
     return head + [f"![deformed mesh near the contact and contact pressure]({png.name})", "", caption, "",
                    f"For ParaView: `{folder.relative_to(out)}/fields.xdmf` ({len(instants)} instants: start, every "
                    "~t_t/20 during the contact, separation, end; displacement, von Mises, sigma_zz, strain_zz, contact "
                    "pressure; `index.json` lists the fields, units, times and recorded forces). The run was repeated "
                    "with field output after the sweep; its contact force at the written instants differs from the "
-                   f"stored run's by {dev / np.max(stored['contact_force']):.1e} of the peak.", ""]
+                   f"stored run's by {dev / np.max(force):.1e} of the peak.", ""]
 
 
 #: The finite-strain model put beside the main one by --side-by-side (the committed coefficients' setting).
@@ -551,22 +610,21 @@ def side_by_side(args, out, cases, res_pair, main_scalars, main_chains) -> tuple
     other = "/".join(FINITE_STRAIN)
     if (args.kinematics, args.gap) == FINITE_STRAIN:
         return [], [], []
-    pts = [p for p in fig4_points(args.quick, *FINITE_STRAIN)[0]
-           if p.label.startswith(("lambda=", "static lambda=")) and "outer radius" not in p.label]
+    Q = fig4_points(args.quick, *FINITE_STRAIN)
+    pts = [p for p in Q.points if p is not Q.rigid_base and p is not Q.outer_radius]
     res = run_sweep(pts, out / f"runs-{FINITE_STRAIN[0]}-{FINITE_STRAIN[1]}", args.workers)
-    bl = {p.label: r for p, r in zip(pts, res)}
     failures = list(getattr(res, "failures", []))
     main = f"{args.kinematics}/{args.gap}"
     rows, diffs = [], {"d_m": [], "t_t": [], "e": []}
     for lam in FIG4_LAMBDAS:
-        levels = [bl.get(f"lambda={lam} h={h} n={n}") for h, n in res_pair]
-        fine, static = levels[-1], bl.get(f"static lambda={lam}")
+        levels = [res.run(Q.impact[lam, (h, n)]) for h, n in res_pair]
+        fine, static = levels[-1], res.run(Q.static[lam])
         if fine is None or lam not in main_scalars:
             continue
-        ch = chain.split_errors(cases[lam], static, fine["scalars"]) if static is not None else None
+        ch = chain.split_errors(cases[lam], static, fine.scalars) if static is not None else None
         for key, label in chain.QUANTITIES:
-            a, b = main_scalars[lam][key], fine["scalars"][key]
-            change = (observed_order(*(r["scalars"][key] for r in levels))["change"]
+            a, b = getattr(main_scalars[lam], key), getattr(fine.scalars, key)
+            change = (observed_order(*(getattr(r.scalars, key) for r in levels))["change"]
                       if all(r is not None for r in levels) else float("nan"))
             diffs[label].append(100 * (b / a - 1))
             rows.append((f"{lam}", label, f"{a:.5g}", f"{b:.5g}", f"{100 * (b / a - 1):+.2f} %",
@@ -576,14 +634,14 @@ def side_by_side(args, out, cases, res_pair, main_scalars, main_chains) -> tuple
         rows.append((f"{lam}", "gamma (ours, midplane depth)",
                      f"{main_chains[lam]['gamma_ours']:.4f}" if lam in main_chains else "-",
                      f"{ch['gamma_ours']:.4f}" if ch else "-", "", "", "", ""))
-        rows.append((f"{lam}", "peak film strain", f"{100 * main_scalars[lam]['max_film_strain']:.0f} %",
-                     f"{100 * fine['scalars']['max_film_strain']:.0f} %", "", "", "", ""))
+        rows.append((f"{lam}", "peak film strain", f"{100 * main_scalars[lam].max_film_strain:.0f} %",
+                     f"{100 * fine.scalars.max_film_strain:.0f} %", "", "", "", ""))
     lines = [f"## {main} and {other} side by side", "",
-             f"The same cases, resolutions and settings with the {other} film and plate ({describe(pts[0].settings)}); "
+             f"The same cases, resolutions and settings with the {other} film and plate ({describe_impact(pts[0].settings)}); "
              f"runs in runs-{FINITE_STRAIN[0]}-{FINITE_STRAIN[1]}/. Finest resolution h = {res_pair[-1][0] * 1e3:g} mm, "
              f"dt = t_t/{res_pair[-1][1]}; 'last change' = the {other} value's change from the middle resolution. "
              "Plate-model error = FEM / ODE with that model's own static gamma - 1 (verification/chain.py).", "",
-             table(rows, ["lambda", "quantity", main, other, f"{other} vs {main}", f"last change ({other})",
+             md_table(rows, ["lambda", "quantity", main, other, f"{other} vs {main}", f"last change ({other})",
                           f"plate-model error ({main})", f"plate-model error ({other})"]), ""]
     verdicts = [f"{other} FEM vs {main} FEM: " + ", ".join(
         f"{label} {min(v):+.2f} to {max(v):+.2f} %" for label, v in diffs.items() if v)] if rows else []
@@ -605,17 +663,19 @@ def run_provenance(points, results) -> str:
 
 
 def recontact_text(points, results) -> str:
-    """The runs in which the sphere touched the plate again after the first separation (flagged by the FEM)."""
-    rows = [(p.label, r["scalars"]) for p, r in zip(points, results) if r is not None and "scalars" in r]   # impacts
-    hit = [(label, s) for label, s in rows if s.get("recontact")]
-    if not any("recontact" in s for _, s in rows):
+    """The runs in which the sphere touched the plate again after the first separation (flagged by the FEM), from
+    the typed runs of the sweep `results` (a SweepOutcome of `points`)."""
+    rows = [(p.label, run.scalars) for p, run in zip(points, results.runs())       # the impacts
+            if isinstance(run, StoredImpact) and run.scalars is not None]
+    hit = [(label, s) for label, s in rows if s.recontact]
+    if not rows:
         return "Not recorded by these runs."
     if not hit:
         return f"None of the {len(rows)} runs touches again after the first separation (within its tail)."
     return (f"{len(hit)} of {len(rows)} runs touch again after the first separation (their scalars are read at the "
             "first separation): " + "; ".join(
-                f"{label} at t = {s.get('time_recontact', float('nan')):.3e} s (e at separation "
-                f"{s['restitution']:.4f}, at the end of the run {s.get('restitution_end', float('nan')):.4f})"
+                f"{label} at t = {s.time_recontact:.3e} s (e at separation "
+                f"{s.restitution:.4f}, at the end of the run {s.restitution_end:.4f})"
                 for label, s in hit))
 
 

@@ -1,7 +1,7 @@
 """`make figures-analytic`: the paper's analytic figures, their data (HDF5) and claim tables.
 
 Fig. 3 (a, b), Fig. 5, Fig. A4, Fig. A5 (analytic curves), Fig. A6, Fig. A7, Fig. 7,
-Fig. 10 (analytic and fit curves); claims.md and table_a2.md.
+Fig. 10 (analytic and fit curves); claims.md and table_a2.md; summary.json (coatimpact.runs.summary).
 """
 from __future__ import annotations
 
@@ -17,16 +17,22 @@ from coatimpact.analytic.ham import HAMSolution, power_series_coefficients, smal
 from coatimpact.analytic.ode import solve_reference, solve_rk4  # noqa: E402
 from coatimpact.analytic.table_a2 import table_a2_check, table_a2_summary  # noqa: E402
 from coatimpact.verification.claims import claims, markdown_table, sweep  # noqa: E402
-from coatimpact.verification.findings import write_findings  # noqa: E402
-from coatimpact.verification.store import write_group  # noqa: E402
+from coatimpact.runs.text import save  # noqa: E402
+from coatimpact.runs.summary import write_findings  # noqa: E402
+from coatimpact.runs.store import write_group  # noqa: E402
+from coatimpact.runs.summary import write_summary  # noqa: E402
 
 ORDERS = ((0, "HAM 0th", ":"), (1, "HAM 1st", "--"), (2, "HAM 2nd", "-."))
-
-
-def save(fig, out, name):
-    fig.tight_layout()
-    fig.savefig(out / f"{name}.png", dpi=130)
-    plt.close(fig)
+#: The job's figures (file, caption) for the summary (coatimpact.runs.summary; the paper figure is the caption's).
+FIGURES = (("fig3.png", "Fig. 3: d_m against lambda, ODE vs Eq. 23, and its relative error"),
+           ("fig5.png", "Fig. 5: relative error of the HAM orders 0-2 in d_m"),
+           ("figA4.png", "Fig. A4: power series, small-parameter expansion and HAM (lambda = 0.6)"),
+           ("figA5.png", "Fig. A5: contact force histories (analytic)"),
+           ("figA6.png", "Fig. A6: F_m against lambda (analytic)"),
+           ("figA7.png", "Fig. A7: t_t, t_c, t_r, eta against lambda (analytic)"),
+           ("fig7.png", "Fig. 7: I_t against lambda (analytic)"),
+           ("fig10.png", "Fig. 10: xi and e against lambda (analytic)"))
+SETTINGS = "analytic: DOP853 (rtol 1e-12), RK4, HAM by Clenshaw-Curtis (192 nodes)"
 
 
 def fig3(d, out):
@@ -184,6 +190,9 @@ def main(argv=None):
                                    + markdown_table(rows))
     (out / "table_a2.md").write_text(table_a2_markdown())
     write_findings(out, "Analytic claims (results/analytic/claims.md)", "make figures-analytic", analytic_findings(rows))
+    write_summary(out, "analytic", "Analytic figures and claims", "make figures-analytic", "default",
+                  [dict(file=f, caption=c) for f, c in FIGURES if (out / f).exists()],
+                  [dict(r, evidence="claims.md") for r in rows], SETTINGS)
     print(markdown_table(rows))
     print(f"wrote figures, {h5}, claims.md and table_a2.md to {out}/")
 

@@ -1,5 +1,6 @@
 """What the project found, as computed statements: each job writes `findings.json` beside its report, and the
-README's "What we found" section is rendered from those files (`make readme-findings`), never typed.
+"What we found" section of the manual's findings page (docs/findings.md, between its markers) is rendered from
+those files (`make findings`), never typed.
 
 A findings file holds the job's name, the command that made it, its provenance (code revision, date) and a
 list of one-line markdown statements built from the same numbers as the job's report.
@@ -10,12 +11,13 @@ import argparse
 import json
 from pathlib import Path
 
-from coatimpact.verification.store import provenance
 from coatimpact.verification.studies import STUDIES
 
 START, END = "<!-- findings:start -->", "<!-- findings:end -->"
+#: The page that holds the section (relative to the repository, where `make findings` runs).
+PAGE = "docs/findings.md"
 
-#: The jobs whose findings the README shows, in order: (folder under results/, make target). The paper's
+#: The jobs whose findings the findings page shows, in order: (folder under results/, make target). The paper's
 #: studies (verification.studies, Figs. 6, 8a, 11, 12, 13, the lambda sweep, Conclusion (2)) are shown from their
 #: default-preset folders results/<name> (`make reproduce` writes them; verification.studies.common.out_folder).
 SOURCES = (("analytic", "make figures-analytic"), ("calibration", "make calibrate-gamma"),
@@ -23,19 +25,6 @@ SOURCES = (("analytic", "make figures-analytic"), ("calibration", "make calibrat
     ("unified", "make unified"),
     ("fig4-abaqus-nlgeom-sphere", "make verify-fig4 KINEMATICS=abaqus-nlgeom GAP=sphere"),
     ("lambda_sweep-abaqus-nlgeom-sphere", "make lambda-sweep KINEMATICS=abaqus-nlgeom GAP=sphere"))
-
-
-def write_findings(out: str | Path, job: str, command: str, statements: list[str], preset: str | None = None) -> Path:
-    """Write `<out>/findings.json` for one job; `preset` (the studies' presets) is recorded when given, and the
-    README shows only default-preset findings (`render`)."""
-    path = Path(out) / "findings.json"
-    prov = provenance()
-    data = dict(job=job, command=command, statements=list(statements), code_revision=prov["code_revision"],
-                date=prov["date"])
-    if preset is not None:
-        data["preset"] = preset
-    path.write_text(json.dumps(data, indent=1) + "\n")
-    return path
 
 
 def short_revision(revision: str) -> str:
@@ -57,7 +46,7 @@ def render_source(results: str | Path, folder: str, command: str) -> list[str]:
 
 
 def render(results: str | Path = "results") -> str:
-    """The README section: every available findings file, with where it came from. A missing file, or one
+    """The findings section: every available findings file, with where it came from. A missing file, or one
     written at another preset than the default (a study run with --preset quick/coarse into results/<name>), is
     a line saying so, never a silent gap."""
     lines = [START, ""]
@@ -94,7 +83,7 @@ def rerender_sources(section: str, results: str | Path, folders: list[str]) -> s
 
 def replace_section(text: str, section: str) -> str:
     if START not in text or END not in text:
-        raise ValueError(f"the README has no findings markers {START} ... {END}")
+        raise ValueError(f"the page has no findings markers {START} ... {END}")
     a, b = text.index(START), text.index(END) + len(END)
     return text[:a] + section + text[b:]
 
@@ -102,19 +91,19 @@ def replace_section(text: str, section: str) -> str:
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--results", default="results")
-    ap.add_argument("--readme", default="README.md")
+    ap.add_argument("--page", default=PAGE, help=f"the page whose findings section is rewritten (default: {PAGE})")
     ap.add_argument("--only", nargs="+", choices=[f for f, _ in SOURCES], metavar="SOURCE",
                     help="re-render only these sources' blocks and keep the others as they are")
     args = ap.parse_args(argv)
-    readme = Path(args.readme)
-    text = readme.read_text()
+    page = Path(args.page)
+    text = page.read_text()
     if args.only:
         old = text[text.index(START):text.index(END) + len(END)] if START in text and END in text else ""
         section = rerender_sources(old, args.results, args.only) if old else render(args.results)
     else:
         section = render(args.results)
-    readme.write_text(replace_section(text, section))
-    print(f"updated the findings section of {readme} from {args.results}/*/findings.json"
+    page.write_text(replace_section(text, section))
+    print(f"updated the findings section of {page} from {args.results}/*/findings.json"
           + (f" (only {', '.join(args.only)})" if args.only else ""))
     return 0
 

@@ -6,10 +6,13 @@ Jobs, in order (each a subprocess, its output streamed with a prefix and kept in
   fig4          verification.fig4 [--quick]        Figs. 4, A5, 7, 8b, 9, 10 with the FEM
   fig6 ... fig13  verification.studies.*           Figs. 6 (a, b), 8a, 7/10/A6/A7 (lambda sweep), 11, 12, Conclusion (2), 13
   model_errors    verification.studies.model_errors  the three impact models vs FEM over (V0, h2), lambda sweep
-Then <results>/table1.md (Table 1 evaluated) and <results>/index.md + index.html (the same content): every
-figure with its caption and settings, one table of every claim (claim, where in the paper, paper value, ours,
-verdict, evidence file), the run times: each job's measured wall time and the measured total against the budget
-of its preset (`make reproduce QUICK=1` at most 10 min, the full run at most 60 min), as a computed verdict.
+Each job writes its figures and claim rows (claim, where in the paper, paper value, ours, computed verdict,
+evidence file, paper figure) to its summary file (coatimpact.runs.summary); this module reads only those. Then
+<results>/table1.md (Table 1 evaluated) and <results>/index.md + index.html (verification.page; the same claims):
+the counts of each verdict, one card per paper figure, the claims grouped by figure or section with the failing
+ones first, every figure with its caption and settings, the run times: each job's measured wall time and the
+measured total against the budget of its preset (`make reproduce QUICK=1` at most 10 min, the full run at most
+60 min), as a computed verdict; with Chromium on PATH, a screenshot of the page's top (<results>/index.png).
 
 Presets: default (the full run), quick (`make reproduce QUICK=1`: the jobs' quick presets) and coarse (the
 studies' test preset; calibration and fig4 have none and are skipped unless named with --jobs). The exit code
@@ -18,18 +21,18 @@ is 1 if any job failed (the page is still written, with the failed jobs marked).
 from __future__ import annotations
 
 import argparse
-import html
-import json
 import os
-import re
 import subprocess
 import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from coatimpact.verification.page import Page, render_html, render_md, screenshot, unresolved
 from coatimpact.verification.studies import STUDIES
-from coatimpact.verification.studies.common import PRESETS, cell, out_folder
+from coatimpact.meshing.sizing import LADDERS
+from coatimpact.verification.studies.common import out_folder
+from coatimpact.runs.summary import SUMMARY_FILE, read_summary
 
 #: Wall times [s] per job measured on the shared 2-core machine (workers = 1, load average 5-7), for the ETA only;
 #: calibration and fig4 are estimates (fig8a's time when it had to compute verify-fig4's runs itself); fig6 with its
@@ -42,7 +45,6 @@ EXPECTED = {
     "coarse": dict(analytic=20, calibration=120, fig4=150, fig6=20, fig8a=15, lambda_sweep=25, fig11=20, fig12=25,
                    conclusion2=25, fig13=10, model_errors=30, unified=40),
 }
-EXISTING = ("analytic", "calibration", "fig4")
 #: Wall-time budgets [s] of a whole `make reproduce` on this 2-core machine: QUICK=1 at most 10 min, the
 #: full (default) run at most 60 min. The coarse preset (tests) has none.
 BUDGET = {"quick": 600.0, "default": 3600.0}
@@ -56,9 +58,9 @@ def budget_verdict(preset: str, jobs: list, total: float, all_names) -> tuple[st
     (its time says nothing about a complete run)."""
     minutes = total / 60.0
     if preset not in BUDGET:
-        return f"{PRESETS[preset]['label']}: no wall-time budget for this preset (measured total {minutes:.1f} min).", None
+        return f"{LADDERS[preset].label}: no wall-time budget for this preset (measured total {minutes:.1f} min).", None
     budget = BUDGET[preset]
-    head = f"{PRESETS[preset]['label']} ({BUDGET_COMMAND[preset]}) budget {budget / 60:.0f} min"
+    head = f"{LADDERS[preset].label} ({BUDGET_COMMAND[preset]}) budget {budget / 60:.0f} min"
     ran = [j for j in jobs if j.code is not None]
     if not ran:
         return f"{head}: not measured (the index was rebuilt from existing outputs, no job ran).", None
@@ -86,6 +88,11 @@ class Job:
     status: str = "not run"
     wall: float = 0.0
     code: int | None = None
+    summary_name: str = SUMMARY_FILE      # the job's summary file in `out` (coatimpact.runs.summary)
+
+    @property
+    def summary(self) -> Path:
+        return self.out / self.summary_name
 
     def command(self) -> list[str]:
         return [sys.executable, "-m", self.module, "--out", str(self.out), *self.args]
@@ -95,7 +102,8 @@ def jobs_for(preset: str, results: Path, workers: int) -> list[Job]:
     q = ["--quick"] if preset != "default" else []
     fig4 = results / ("fig4" if preset == "default" else "fig4-quick")
     jobs = [Job("analytic", "coatimpact.verification.figures_analytic", results / "analytic"),
-            Job("calibration", "coatimpact.calibration.run", results / "calibration", [*q, "--workers", str(workers)]),
+            Job("calibration", "coatimpact.calibration.run", results / "calibration", [*q, "--workers", str(workers)],
+                summary_name="summary_quick.json" if q else SUMMARY_FILE),
             Job("fig4", "coatimpact.verification.fig4", fig4, [*q, "--workers", str(workers)])]
     for name in STUDIES:
         args = ["--preset", preset, "--workers", str(workers)]
@@ -138,119 +146,14 @@ def run_job(job: Job, log_dir: Path, index: int, total: int, t_start: float, eta
     print(f"[reproduce {index}/{total}] {job.name}: {job.status} in {job.wall:.0f} s", flush=True)
 
 
-# --- the claims of the existing jobs, read from their outputs ------------------------------------------------
+# --- what each job hands over: its summary file ------------------------------------------------------------
 
-def table_rows(text: str, heading: str) -> list[list[str]]:
-    """The rows of the first markdown table after `heading` (cells split on ' | ', so '|' inside a cell
-    without spaces around it survives)."""
-    i = text.find(heading)
-    if i < 0:
-        return []
-    rows, started = [], False
-    for line in text[i:].splitlines()[1:]:
-        if line.startswith("|"):
-            started = True
-            if set(line.replace("|", "").strip()) <= {"-"}:
-                continue
-            rows.append([c.strip() for c in line.strip().strip("|").split(" | ")])
-        elif started:
-            break
-    return rows[1:]
-
-
-def analytic_claims(out: Path) -> list[dict]:
-    path = out / "claims.md"
-    if not path.exists():
-        return []
-    claims = []
-    for c in table_rows(path.read_text(), "# The paper's FEM-free claims"):
-        if len(c) >= 5:
-            claims.append(dict(claim=c[0], where=c[1], paper=c[2], ours=" | ".join(c[3:-1]), verdict=c[-1],
-                               evidence=str(path)))
-    return claims
-
-
-def fig4_claims(out: Path) -> list[dict]:
-    path = out / "report.md"
-    if not path.exists():
-        return []
-    text = path.read_text()
-    claims = []
-    for c in table_rows(text, "## The paper's HAM error claims"):
-        if len(c) == 5:
-            claims.append(dict(claim=f"HAM {c[1][4:]} order: d_m error below {c[3]} (lambda = {c[0]}, vs the ODE)",
-                               where="Sec. 3.1, Fig. 4", paper=f"< {c[3]}", ours=c[2], verdict=c[4], evidence=str(path)))
-    verdict = text[text.find("## Verdict"):text.find("## Cases")] if "## Verdict" in text else ""
-    for line in verdict.splitlines():
-        if line.startswith("- "):
-            name = line[2:].split(":")[0]
-            claims.append(dict(claim=f"Fig. 4: the FEM's {name} against the theory (ODE, Eq. 15)", where="Sec. 3.1, Fig. 4",
-                               paper="'agrees' (no number)", ours=line[2:].split(":", 1)[1].strip(),
-                               verdict="measured (no number claimed)", evidence=str(path)))
-    return claims
-
-
-def calibration_claims(out: Path, preset: str) -> list[dict]:
-    path = out / ("report.md" if preset == "default" else "report_quick.md")
-    if not path.exists():
-        return []
-    text = path.read_text()
-    claims = []
-    m = re.search(r"Trend \(App\. A2: (.*?)\), on our FEM points: (.*?): (holds|does not hold)\.", text)
-    if m:
-        claims.append(dict(claim=f"App. A2: {m.group(1)} (on our static FEM points)", where="App. A2, Fig. A3(a)",
-                           paper="tends to 1", ours=m.group(2), verdict="holds" if m.group(3) == "holds" else "FAILS",
-                           evidence=str(path)))
-    m = re.search(r"paper's fit reproduces our FEM within its own fitting error \((.*?)\) for: (.*?)\. Mean", text, re.S)
-    if m:
-        reproduced = [s.strip() for s in m.group(2).split(",")] if m.group(2).strip() != "no setting" else []
-        claims.append(dict(claim="Eq. 63 (the paper's gamma1 fit) reproduces the static FEM within its fitting error "
-                                 "(COD 0.9965)", where="App. A2, Fig. A3(a)", paper="COD 0.9965",
-                           ours="reproduced for: " + (", ".join(reproduced) or "no setting"),
-                           verdict="holds" if reproduced else "FAILS", evidence=str(path)))
-    m = re.search(r"COD = ([0-9.]+) \(paper: 0\.9999\)", text)
-    if m:
-        claims.append(dict(claim="Eq. 64 (gamma2) fits the static FEM", where="App. A2, Fig. A3(b)", paper="COD 0.9999",
-                           ours=f"refit COD {m.group(1)}", verdict="measured (no number claimed)", evidence=str(path)))
-    return claims
-
-
-EXISTING_FIGURES = {
-    "analytic": (("fig3.png", "Fig. 3: d_m against lambda, ODE vs Eq. 23, and its relative error"),
-                 ("fig5.png", "Fig. 5: relative error of the HAM orders 0-2 in d_m"),
-                 ("figA4.png", "Fig. A4: power series, small-parameter expansion and HAM (lambda = 0.6)"),
-                 ("figA5.png", "Fig. A5: contact force histories (analytic)"),
-                 ("figA6.png", "Fig. A6: F_m against lambda (analytic)"),
-                 ("figA7.png", "Fig. A7: t_t, t_c, t_r, eta against lambda (analytic)"),
-                 ("fig7.png", "Fig. 7: I_t against lambda (analytic)"),
-                 ("fig10.png", "Fig. 10: xi and e against lambda (analytic)")),
-    "calibration": (("fig2.png", "Fig. 2: static F-delta of the FEM against Hertz, Conway and Eq. 2"),
-                    ("figA3.png", "Fig. A3: gamma1 and gamma2 refitted to the static FEM")),
-    "fig4": (("fig4.png", "Fig. 4: contact depth by HAM 0-2, the ODE, RK4 and the FEM (lambda = 0.1, 0.3, 0.6, 1.2)"),
-             ("figA5_fem.png", "Fig. A5 layout: contact force with the FEM"),
-             ("fig7_8_10_fem.png", "Figs. 7, 10(b) with the FEM points of the Fig. 4 cases, Fig. 8(b)"),
-             ("fig9.png", "Fig. 9: plate deflection at r = 1, 2, 4 mm (lambda = 0.6)")),
-}
-EXISTING_SETTINGS = {"analytic": "analytic: DOP853 (rtol 1e-12), RK4, HAM by Clenshaw-Curtis (192 nodes)",
-                     "calibration": "static FEM; mesh and penalty evidence in each figure's title and report*.md",
-                     "fig4": "dynamic FEM; settings and convergence in each figure's title and report.md"}
-
-
-def job_summary(job: Job, preset: str) -> dict:
-    """figures, claims and settings of a job, from its summary.json (studies) or its outputs (existing jobs)."""
-    if job.name in EXISTING:
-        figs = [dict(file=f, caption=c) for f, c in EXISTING_FIGURES[job.name] if (job.out / f).exists()]
-        claims = {"analytic": lambda: analytic_claims(job.out), "fig4": lambda: fig4_claims(job.out),
-                  "calibration": lambda: calibration_claims(job.out, preset)}[job.name]()
-        return dict(title={"analytic": "Analytic figures and claims", "calibration": "gamma calibration (static FEM)",
-                           "fig4": "Fig. 4 verification (dynamic FEM)"}[job.name], figures=figs, claims=claims,
-                    settings=EXISTING_SETTINGS[job.name])
-    path = job.out / "summary.json"
-    if not path.exists():
-        return dict(title=job.name, figures=[], claims=[], settings="")
-    s = json.loads(path.read_text())
+def job_summary(job: Job) -> dict:
+    """A job's figures, claims and settings, from its summary file (coatimpact.runs.summary); each claim's evidence
+    as a path under the job's folder. A job that wrote none has no figures and no claims."""
+    s = read_summary(job.summary) or dict(title=job.name, figures=[], claims=[], settings="")
     for c in s["claims"]:
-        c["evidence"] = str(job.out / c.get("evidence", "report.md"))
+        c["evidence"] = str(job.out / c["evidence"])
     return s
 
 
@@ -295,123 +198,72 @@ def rel_link(path: str | Path, root: Path) -> str:
         return os.path.relpath(p.resolve(), root.resolve())
 
 
-def blocks(jobs: list[Job], summaries: dict, preset: str, results: Path, total: float,
-           timing: str | None = None) -> list:
-    """The page as blocks: ("h1"|"h2"|"h3"|"p", text), ("table", header, rows), ("img", src, caption);
-    a table cell is text or ("link", text, href). `timing`: the budget verdict (budget_verdict)."""
-    from coatimpact.verification.store import provenance
-    prov = provenance()
+def run_rows(jobs: list[Job], summaries: dict, preset: str, results: Path, total: float) -> tuple[list, list]:
+    """The run-time table (header, rows): each job's measured wall time beside the ETA table's, the total."""
     expected = EXPECTED.get(preset, {})
-    out = [("h1", "coatimpact: the paper reproduced (Pan et al., IJSS 2023)"),
-           ("p", f"Preset: {PRESETS[preset]['label']}. Code revision {prov['code_revision']}, {prov['date'][:19]}. Total "
-                 f"wall time {total:.0f} s. Command: "
-                 + {"default": "make reproduce", "quick": "make reproduce QUICK=1"}.get(
-                     preset, f"python -m coatimpact.verification.reproduce --preset {preset}") + "."),
-           ("h2", "Run times")]
-    if timing:
-        out.append(("p", f"Wall-time budget: {timing}"))
-    out += [("table", ["job", "what", "output", "wall time [s] (measured)", "expected [s] (ETA table)", "status"],
-             [(j.name, summaries[j.name]["title"], ("link", rel_link(j.out, results) + "/", rel_link(j.out, results) + "/"),
-               f"{j.wall:.0f}" if j.code is not None else "-", f"{expected[j.name]:.0f}" if j.name in expected else "-",
-               j.status) for j in jobs] + [("total", "elapsed, all jobs run in this invocation", "", f"{total:.0f}",
-                                            f"{sum(expected.get(j.name, 0) for j in jobs):.0f}", "")])]
-    rows = []
+    header = ["job", "what", "output", "wall time [s] (measured)", "expected [s] (ETA table)", "status"]
+    rows = [(j.name, summaries[j.name]["title"], ("link", rel_link(j.out, results) + "/", rel_link(j.out, results) + "/"),
+             f"{j.wall:.0f}" if j.code is not None else "-", f"{expected[j.name]:.0f}" if j.name in expected else "-",
+             j.status) for j in jobs]
+    rows.append(("total", "elapsed, all jobs run in this invocation", "", f"{total:.0f}",
+                 f"{sum(expected.get(j.name, 0) for j in jobs):.0f}", ""))
+    return header, rows
+
+
+def page_claims(jobs: list[Job], summaries: dict, results: Path) -> list[dict]:
+    """Every job's claim rows with its name and the evidence file relative to the page (None when missing)."""
+    out = []
     for j in jobs:
         for c in summaries[j.name]["claims"]:
-            ev = c["evidence"]
-            rows.append((c["claim"], c["where"], c["paper"], c["ours"], c["verdict"],
-                         ("link", rel_link(ev, results), rel_link(ev, results)) if Path(ev).exists() else "missing"))
-    counts = {v: sum(r[4] == v for r in rows) for v in sorted({r[4] for r in rows})}
-    out += [("h2", "Claims"),
-            ("p", f"{len(rows)} claims: " + ", ".join(f"{n} {v}" for v, n in counts.items())
-                  + ". Verdicts are computed from the numbers in the evidence file."),
-            ("table", ["claim", "where", "paper", "ours", "verdict", "evidence"], rows),
-            ("h2", "Tables"),
-            ("table", ["table", "file"], [("Table 1 evaluated (deep and shallow columns, fits vs ODE)",
-                                           ("link", "table1.md", "table1.md")),
-                                          ("Table A2 recomputed (lambda of every row by Eq. 19)",
-                                           ("link", "analytic/table_a2.md", "analytic/table_a2.md")
-                                           if (results / "analytic" / "table_a2.md").exists() else "not run")]),
-            ("h2", "Figures")]
-    for j in jobs:
-        s = summaries[j.name]
-        if not s["figures"]:
-            continue
-        out.append(("h3", f"{s['title']} ({j.name})"))
-        if s.get("settings"):
-            out.append(("p", f"Settings: {s['settings']}"))
-        for f in s["figures"]:
-            src = rel_link(j.out / f["file"], results)
-            out.append(("img", src, f["caption"]))
+            ev = Path(c["evidence"])
+            out.append(dict(c, job=j.name, href=rel_link(ev, results) if ev.exists() else None))
     return out
 
 
-def inline_md(c) -> str:
-    if isinstance(c, tuple) and c[0] == "link":
-        return f"[{cell(c[1])}]({c[2]})"
-    return cell(c)
+def page_pictures(jobs: list[Job], summaries: dict, results: Path) -> list[dict]:
+    """Every job's figures that exist, with the job's name, title and settings and the file relative to the page."""
+    out = []
+    for j in jobs:
+        s = summaries[j.name]
+        out += [dict(f, job=j.name, title=s["title"], settings=s.get("settings", ""),
+                     src=rel_link(j.out / f["file"], results)) for f in s["figures"] if (j.out / f["file"]).exists()]
+    return out
 
 
-def inline_html(c) -> str:
-    if isinstance(c, tuple) and c[0] == "link":
-        return f'<a href="{html.escape(c[2])}">{html.escape(c[1])}</a>'
-    text = html.escape(str(c))
-    return f"<b>{text}</b>" if text in ("holds", "FAILS") else text
-
-
-def render_md(bl) -> str:
-    lines = []
-    for b in bl:
-        kind = b[0]
-        if kind in ("h1", "h2", "h3"):
-            lines += [{"h1": "#", "h2": "##", "h3": "###"}[kind] + " " + b[1], ""]
-        elif kind == "p":
-            lines += [b[1], ""]
-        elif kind == "table":
-            lines += ["| " + " | ".join(b[1]) + " |", "|" + "---|" * len(b[1])]
-            lines += ["| " + " | ".join(inline_md(c) for c in r) + " |" for r in b[2]] + [""]
-        elif kind == "img":
-            lines += [f"![{cell(b[2][:80])}]({b[1]})", "", f"*{b[2]}*", ""]
-    return "\n".join(lines)
-
-
-def render_html(bl) -> str:
-    body = []
-    for b in bl:
-        kind = b[0]
-        if kind in ("h1", "h2", "h3"):
-            body.append(f"<{kind}>{html.escape(b[1])}</{kind}>")
-        elif kind == "p":
-            body.append(f"<p>{html.escape(b[1])}</p>")
-        elif kind == "table":
-            head = "".join(f"<th>{html.escape(h)}</th>" for h in b[1])
-            rows = "".join("<tr>" + "".join(f"<td>{inline_html(c)}</td>" for c in r) + "</tr>" for r in b[2])
-            body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
-        elif kind == "img":
-            body.append(f'<figure><img src="{html.escape(b[1])}" alt="{html.escape(b[2][:80])}">'
-                        f"<figcaption>{html.escape(b[2])}</figcaption></figure>")
-    style = ("body{font-family:sans-serif;max-width:1400px;margin:auto;padding:1em}table{border-collapse:collapse;"
-             "font-size:0.85em}td,th{border:1px solid #ccc;padding:3px 6px;vertical-align:top}img{max-width:100%}"
-             "figcaption{font-size:0.85em;color:#333;margin-bottom:1.5em}")
-    return ("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>coatimpact: reproduction</title>"
-            f"<style>{style}</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n")
+def index_page(jobs: list[Job], summaries: dict, preset: str, results: Path, total: float,
+               timing: str | None = None) -> Page:
+    """The page (verification.page) of these jobs' summaries. `timing`: the budget verdict (budget_verdict)."""
+    from coatimpact.runs.provenance import provenance
+    prov = provenance()
+    command = {"default": "make reproduce", "quick": "make reproduce QUICK=1"}.get(
+        preset, f"python -m coatimpact.verification.reproduce --preset {preset}")
+    a2 = results / "analytic" / "table_a2.md"
+    tables = [("Table 1 evaluated (deep and shallow columns, fits vs ODE)", ("link", "table1.md", "table1.md")),
+              ("Table A2 recomputed (lambda of every row by Eq. 19)",
+               ("link", "analytic/table_a2.md", "analytic/table_a2.md") if a2.exists() else "not run")]
+    return Page(title="coatimpact: the paper reproduced (Pan et al., IJSS 2023)",
+                meta=f"Preset: {LADDERS[preset].label}. Code revision {prov['code_revision']}, {prov['date'][:19]}. "
+                     f"Total wall time {total:.0f} s. Command: {command}.",
+                claims=page_claims(jobs, summaries, results), pictures=page_pictures(jobs, summaries, results),
+                runs=run_rows(jobs, summaries, preset, results, total), tables=tables, timing=timing)
 
 
 def write_index(jobs: list[Job], preset: str, results: Path, total: float, timing: str | None = None
                 ) -> tuple[Path, Path]:
+    """Write table1.md, index.md and index.html (the same claims) into `results`; returns (index.md, index.html)."""
     (results / "table1.md").write_text(table1_markdown())
-    summaries = {j.name: job_summary(j, preset) for j in jobs}
-    bl = blocks(jobs, summaries, preset, results, total, timing)
+    summaries = {j.name: job_summary(j) for j in jobs}
+    page = index_page(jobs, summaries, preset, results, total, timing)
     md, htm = results / "index.md", results / "index.html"
-    md.write_text(render_md(bl))
-    htm.write_text(render_html(bl))
+    md.write_text(render_md(page))
+    htm.write_text(render_html(page))
     return md, htm
 
 
 def add_arguments(ap) -> None:
     """The options of this job (`python -m` and `coatimpact <job>` share them)."""
     ap.add_argument("--results", type=Path, default=Path("results"))
-    ap.add_argument("--preset", choices=tuple(PRESETS), default="default")
+    ap.add_argument("--preset", choices=tuple(LADDERS), default="default")
     ap.add_argument("--quick", action="store_true", help="same as --preset quick")
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--jobs", default=None, help="comma-separated job names (default: all; coarse: all but "
@@ -452,6 +304,11 @@ def run(args, ap) -> int:
     failed = [j for j in jobs if j.code not in (0, None)]
     print(f"[reproduce] wrote {md} and {htm}; {len(jobs)} jobs in {total:.0f} s"
           + (f"; FAILED: {', '.join(j.name for j in failed)}" if failed else "") + f"\n[reproduce] {timing}", flush=True)
+    for line in unresolved(htm.read_text(), results):
+        print(f"[reproduce] page: {line}", flush=True)
+    shot = screenshot(htm, results / "index.png")
+    print(f"[reproduce] {f'screenshot of the page top: {shot}' if shot else 'no screenshot (chromium not found)'}",
+          flush=True)
     return 1 if failed else 0
 
 

@@ -1,8 +1,8 @@
-"""`coatimpact show`: the summary of stored FEM runs (the records of verification.sweep / fem-check --out).
+"""`coatimpact show`: the summary of stored FEM runs (the records of coatimpact.runs.sweep / fem-check --out).
 
 A record holds the inputs (case, settings), the results (static: F(delta) and gamma; impact: the scalars and
 the histories) and the provenance (code revision and source hash, library versions, date, host). `show`
-verifies each file's checksums (verification.store.read_record) and refuses a damaged one by name.
+verifies each file's checksums (coatimpact.runs.store.read_record) and refuses a damaged one by name.
 """
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from coatimpact.verification.store import read_record
+from coatimpact.runs.store import read_record
 
 #: Impact scalars shown (key, label, unit).
 IMPACT_ROWS = (("max_depth_plate", "d_m", "m"), ("max_force", "F_m", "N"), ("contact_duration", "t_t", "s"),

@@ -36,8 +36,10 @@ import numpy as np  # noqa: E402
 from coatimpact.analytic.unified import UnifiedLaw, solve_unified  # noqa: E402
 from coatimpact.calibration import unified_fit as UF  # noqa: E402
 from coatimpact.calibration.cases import static_case  # noqa: E402
-from coatimpact.verification.studies.common import (Summary, convergence_rows, md_table, out_folder, pct,  # noqa: E402
+from coatimpact.meshing.sizing import FILM_CELLS, WINDOW_LEVELS, preset_name, window_radius  # noqa: E402
+from coatimpact.verification.studies.common import (Summary, convergence_rows, out_folder,  # noqa: E402
                                                     settings_text, verdict)
+from coatimpact.runs.text import md_table, pct, wrap  # noqa: E402
 
 NAME = "unified"
 #: The target: the unified model within 3 % of the FEM everywhere, deep and shallow each beyond 10 % somewhere.
@@ -48,7 +50,7 @@ LIMIT_TOL = 0.01
 #: Plate thicknesses of the plate-convention check at the Fig. 12 case: its plate 2h2 and the half above the midplane.
 PLATE_VARIANTS = (0.6e-3, 0.3e-3)
 #: Convergence at the Fig. 12 static case: elements across a_max, coarse to fine (the middle one is the fit's).
-CONVERGENCE_CELLS = {False: (15, 30, 60), True: (6, 12, 24)}
+CONVERGENCE_CELLS = {quick: WINDOW_LEVELS[preset_name(quick)].convergence_cells() for quick in (False, True)}
 
 
 # --- static checks ---------------------------------------------------------------------------------------------
@@ -57,15 +59,15 @@ def check_points(quick: bool):
     """Static checks (small strain): mesh convergence and penalty x 10 at the Fig. 12 case (E2/E1 = 12, R/2h1 = 9)
     in the shallowest and the deepest window; the Fig. 12 plate and its upper half against the calibration's."""
     from dataclasses import replace
-    from coatimpact.verification.sweep import SweepPoint
+    from coatimpact.runs.sweep import SweepPoint
     pts = []
     case = static_case(12.0, 9.0)
     windows = (min(UF.WINDOWS[quick]), max(UF.WINDOWS[quick]))
     for w in windows:
         base = UF.window_settings(case, w, quick, "small", "paraboloid")
-        a_max = math.sqrt(2.0 * case.sphere_radius * w * case.film_thickness)
+        a_max = window_radius(case, w)
         for cells in CONVERGENCE_CELLS[quick]:
-            h = min(a_max / cells, case.film_thickness / UF.FILM_CELLS * UF.CELLS_ACROSS[quick] / cells)
+            h = WINDOW_LEVELS[preset_name(quick)].convergence_size(a_max, case.film_thickness, cells)
             pts.append(SweepPoint(case, replace(base, contact_size=h), f"convergence window {w:g} cells {cells}"))
         # a 10x stiffer penalty needs a tighter linear-solve tolerance (the Schur step's residual test, fem.static)
         pts.append(SweepPoint(case, replace(base, penalty_factor=10 * base.penalty_factor, schur_rtol=1e-8),
@@ -81,7 +83,7 @@ def check_points(quick: bool):
 
 
 def run_checks(quick: bool, out: Path, workers: int):
-    from coatimpact.verification.sweep import run_sweep
+    from coatimpact.runs.sweep import run_sweep
     pts = check_points(quick)
     res = run_sweep(pts, out / f"sweep_{'quick' if quick else 'full'}_checks", workers)
     return pts, res
@@ -89,7 +91,7 @@ def run_checks(quick: bool, out: Path, workers: int):
 
 def convergence_table(pts, res, quick: bool) -> tuple[list, str]:
     """F at the first and the last load step of the two windows, three resolutions and penalty x 10."""
-    from coatimpact.verification.convergence import observed_order
+    from coatimpact.runs.convergence import observed_order
     by = {p.label: (p, r) for p, r in zip(pts, res)}
     rows, notes = [], []
     for w in (min(UF.WINDOWS[quick]), max(UF.WINDOWS[quick])):
@@ -317,11 +319,6 @@ def impact_figure(out: Path, rows: list[dict], vcr: float, caption: str) -> str:
     return "impact_error.png"
 
 
-def wrap(text: str, width: int = 170) -> str:
-    import textwrap
-    return "\n".join(textwrap.wrap(text, width))
-
-
 # --- the impact comparison -------------------------------------------------------------------------------------
 
 def impact(preset: str, fig12_out: Path, workers: int, data: dict) -> dict:
@@ -407,17 +404,18 @@ def main(argv=None) -> int:
     mono = monotonicity(data, curves)
 
     pen = UF.window_settings(small[0]["case"], 0.4, quick, "small", "paraboloid").penalty_factor
+    window_level = WINDOW_LEVELS[preset_name(quick)]
     static_caption = (f"static FEM (fem.static), depth windows delta_max/(2h1) = {', '.join(f'{w:g}' for w in UF.WINDOWS[quick])}, "
-                      f"{UF.LOAD_STEPS[quick]} uniform load steps each; contact element h = min(a_max/{UF.CELLS_ACROSS[quick]}, "
-                      f"2h1/{UF.FILM_CELLS}) per window ({min(r[1].split(' to ')[0] for r in res_rows)} to "
+                      f"{window_level.load_steps} uniform load steps each; contact element h = min(a_max/"
+                      f"{window_level.cells_across}, 2h1/{FILM_CELLS}) per window ({min(r[1].split(' to ')[0] for r in res_rows)} to "
                       f"{max(r[1].split(' to ')[1] for r in res_rows)} x 2h1), penalty {pen:g} E1'/h; at least "
                       f"{a_over_h_min:.1f} elements across a at the first step of every window; {conv_note}")
     f_h = law_figure(out, "law_hertz", curves, data, "hertz",
-                     wrap("F/F_Hertz against delta/(2h1): FEM (dots) and the unified law (lines); " + static_caption))
+                     wrap("F/F_Hertz against delta/(2h1): FEM (dots) and the unified law (lines); " + static_caption, 170))
     summary.figure(f_h, "F/F_Hertz against delta/(2h1), FEM dots and the law (Eq. U1), both film models; "
                         + static_caption)
     f_c = law_figure(out, "law_conway", curves, data, "conway",
-                     wrap("F/F_Conway (Eq. 1) against delta/(2h1): FEM (dots) and the unified law; " + static_caption))
+                     wrap("F/F_Conway (Eq. 1) against delta/(2h1): FEM (dots) and the unified law; " + static_caption, 170))
     summary.figure(f_c, "F/F_Conway (the gamma of Eq. 2) against delta/(2h1), FEM dots and the law; " + static_caption)
 
     d = impact(f12_preset, f12_out, args.workers, data)
@@ -426,7 +424,7 @@ def main(argv=None) -> int:
     complete = len(rows) == len(d["rows"])
     from coatimpact.verification.studies.fig12 import OUTER_FACTOR, fig12_case
     s_low = d["points"][0].settings
-    conv = [d["runs"][label] for label in d["conv_labels"]]
+    conv = [d["runs"][p] for p in d["conv_points"]]
     conv12, worst12 = convergence_rows(f"V0 = {d['rows'][0]['v0']:.4g}", conv, (
         ("max_depth_plate", "d_m [m]"), ("contact_duration", "t_t [s]")), d["levels"])
     conv12_note = (f"convergence at the lowest V0 (h and dt refined by 2 twice): last change of d_m and t_t "
@@ -438,7 +436,7 @@ def main(argv=None) -> int:
                       f"h = {min(hs) * 1e3:.4f} to {max(hs) * 1e3:.4f} mm, dt = t_t/{d['main'][1]}, nodal penalty "
                       f"{s_low.penalty_factor:g} E1'/h, outer radius {OUTER_FACTOR} r_R; {conv12_note}. Models: ODEs of "
                       "Eqs. 15 and 10, and Zener's Eq. 4 with the small-strain unified law" if rows else "FEM runs failed")
-    f_i = impact_figure(out, rows, d["vcr"], wrap(impact_caption)) if rows else None
+    f_i = impact_figure(out, rows, d["vcr"], wrap(impact_caption, 170)) if rows else None
     if f_i:
         summary.figure(f_i, "d_m of the deep, shallow and unified impact models against the FEM of Fig. 12 (error on one "
                             "plot); " + impact_caption)
@@ -503,7 +501,7 @@ def main(argv=None) -> int:
     static_times = [w["time"] for cv in fitted["curves"].values() for c in cv for w in c["windows"]]
     static_times += [float((r.get("timings") or {}).get("total", 0.0)) for r in cres if r is not None]
     static_time, static_solves = float(np.nansum(static_times)), len(static_times)
-    dynamic_time = float(sum((r.get("timings") or {}).get("total", 0.0) for r in d["runs"].outcome if r is not None))
+    dynamic_time = float(sum(r.timings.get("total", 0.0) for r in d["runs"].outcome.runs() if r is not None))
     lines = [f"# One contact law from shallow to deep, one impact model without the delta_cr switch "
              f"({'QUICK, coarse' if quick else 'full resolution'})", "",
              "## Claims and verdicts", ""] + summary.claim_lines() + ["",
@@ -522,7 +520,7 @@ def main(argv=None) -> int:
              "", "Small-strain coefficients theta (rows: a_i then b_j; columns: features):", "", theta_table(fit), ""]
     if "neo-hookean/sphere" in data["settings"]:
         lines += ["Finite-strain film (neo-Hookean + exact sphere gap), the same form, its own coefficients (fitted to "
-                  f"its FEM points; below delta/2h1 = {UF.FINITE_STRAIN_WINDOWS[quick][-1] / UF.LOAD_STEPS[quick]:g} to "
+                  f"its FEM points; below delta/2h1 = {UF.FINITE_STRAIN_WINDOWS[quick][-1] / window_level.load_steps:g} to "
                   "the small-strain points of the same case, see 'Fit against the FEM'):", "",
                   theta_table(data["settings"]["neo-hookean/sphere"]), ""]
     lines += ["## Fit against the FEM", "",
@@ -545,7 +543,7 @@ def main(argv=None) -> int:
     lines += ["## Resolution", "",
               f"Each case is solved in depth windows (separate solves, each with its own mesh; fem.static's load steps are "
               f"uniform and its fine zone follows a_max = sqrt(2 R delta_max)); contact element h = min(a_max/"
-              f"{UF.CELLS_ACROSS[quick]}, 2h1/{UF.FILM_CELLS}). Elements across the FEM contact radius a at the FIRST "
+              f"{window_level.cells_across}, 2h1/{FILM_CELLS}). Elements across the FEM contact radius a at the FIRST "
               "(smallest) load step of each window:", "",
               md_table(res_rows, ["window delta_max/2h1", "h/(2h1)", "smallest delta/2h1 (first step)",
                                   "min a/h at the first step", "max a/h at the first step"]), "",

@@ -1,17 +1,15 @@
 """What the studies share: presets and resolution levels, FEM settings that follow the predicted contact,
 the sweep call, convergence tables, verdicts, and the summary/report/findings files.
 
-Resolution levels. A level is (m, n): contact element size m * h0 and time step t_t/n, with the nodal penalty
-k = penalty_factor E1'/h following h (fem.dynamic). h0 is the paper's 0.01 mm (2h1/10) where that resolves the
-predicted contact, else a_m/CELLS_ACROSS (`contact_settings`). The three levels of the convergence evidence
-are refined together by REFINEMENT = 2, as in verify-fig4 (verification.fig4.resolutions).
+Resolution levels: the presets' ladders of meshing.sizing (LADDERS, `preset_levels`). A level is (m, n): contact
+element size m * h0 and time step t_t/n, with the nodal penalty k = penalty_factor E1'/h following h (fem.dynamic);
+h0 is the paper's 0.01 mm (2h1/10) where that resolves the predicted contact, else a_m/12 (`contact_settings`,
+meshing.sizing.contact_fields). The levels of the convergence evidence are refined together by
+meshing.sizing.REFINEMENT, as in verify-fig4.
 """
 from __future__ import annotations
 
 import argparse
-import json
-import math
-import shutil
 import time
 import warnings
 from pathlib import Path
@@ -19,32 +17,11 @@ from pathlib import Path
 import numpy as np
 
 from coatimpact.analytic.case import CoatedPlateCase
-from coatimpact.analytic.waves import minimum_plate_radii
-from coatimpact.verification.convergence import observed_order
-from coatimpact.verification.findings import write_findings
-from coatimpact.verification.store import provenance
-
-#: Refinement ratio between the convergence levels (h, dt and the penalty change together).
-REFINEMENT = 2.0
-#: Elements across the predicted contact radius a_m = sqrt(2 R d_m) at the default level (m = 1).
-CELLS_ACROSS = 12
-#: Fine-zone radius / the largest predicted a_m (as fem.dynamic's contact_zone_factor).
-ZONE_FACTOR = 1.6
-#: fem.dynamic refuses a contact element larger than (fine-zone radius)/6; the zone is kept above this many h.
-ZONE_MIN_CELLS = 6.5
-
-#: preset -> (levels of the convergence evidence, coarse to fine; the level every case of a study runs at).
-PRESETS = {
-    "coarse": dict(levels=((4, 50),), main=(4, 50), label="COARSE (test preset)"),
-    "quick": dict(levels=((4, 50), (2, 100), (1, 200)), main=(4, 50), label="QUICK"),
-    "default": dict(levels=((4, 100), (2, 200), (1, 400)), main=(1, 400), label="default resolution"),
-}
-
-
-def preset_levels(preset: str):
-    p = PRESETS[preset]
-    return p["levels"], p["main"]
-
+from coatimpact.meshing.sizing import FILM_CELLS, LADDERS, REFINEMENT, Level, contact_fields
+from coatimpact.runs.convergence import observed_order
+from coatimpact.runs.summary import write_findings
+from coatimpact.runs.summary import NOT_AVAILABLE, claim_row, figure_entry, verdict as summary_verdict, write_summary
+from coatimpact.runs.text import describe_impact, md_table
 
 def out_folder(name: str, preset: str, root: str | Path = "results") -> Path:
     """results/<name> (default preset) or results/<name>-<preset>."""
@@ -75,56 +52,19 @@ def without_film(case: CoatedPlateCase) -> CoatedPlateCase:
                       gamma=1.0)
 
 
-def predicted_contact(case: CoatedPlateCase, model: str = "auto") -> dict:
-    """The contact the models predict: d_m and t_t of the deep and shallow Table 1 fits, the regime (V0 vs V_cr),
-    and the contact radii a = sqrt(2 R d_m) of the smaller and larger d_m (`model` = 'shallow' uses Hertz only,
-    e.g. for a bare plate). d_m is capped at 0.8 * 2h1 (fem.dynamic does the same)."""
-    p = quiet_predict(case)
-    cap = 0.8 * case.film_thickness
-    dms = {m: min(p[m]["max_depth_fit"], cap) for m in ("deep", "shallow")}
-    tts = {m: p[m]["contact_duration_fit"] for m in ("deep", "shallow")}
-    use = p["regime"] if model == "auto" else model
-    pool = ("shallow",) if model == "shallow" else ("deep", "shallow")
-    lo, hi = min(dms[m] for m in pool), max(dms[m] for m in pool)
-    R = case.sphere_radius
-    return dict(regime=p["regime"], model=use, d_m=dms[use], t_t=tts[use], a_m=math.sqrt(2 * R * dms[use]),
-                a_min=math.sqrt(2 * R * lo), a_max=math.sqrt(2 * R * hi), a_deep=math.sqrt(2 * R * dms["deep"]),
-                prediction=p)
-
-
-def contact_settings(case: CoatedPlateCase, level: float = 1, steps: int = 400, model: str = "auto",
-                     cells_across: int = CELLS_ACROSS, **fields):
-    """DynamicSettings whose mesh and time step follow the predicted contact, at resolution level (level, steps).
-
-    h0 = min(2h1/10, a_min/cells_across), a_min = sqrt(2 R d_m) of the smaller predicted d_m; contact_size =
-    level * h0. For a deep case (V0 > V_cr, Eq. 61) that h0 is resolved by fem.dynamic's own sizing, which is
-    kept (fine zone 1.6 a from the deep d_m, dt = t_t(Eq. 36)/steps, outer radius 2 r_R), so that
-    h0 = 2h1/10 gives verify-fig4's settings; where that zone would be too small for h (fem.dynamic refuses
-    h > zone/6) the zone is max(1.6 a_max, 6.5 h). For a shallow case (or model='shallow') the zone, the time scale
-    and the outer radius are given explicitly: contact_zone_radius = max(1.6 a_max, 6.5 h), time_scale = t_t
-    of the shallow model (Table 1), outer_radius = 2 r_R of that t_t (Eq. 38). Explicit `fields` win."""
+def contact_settings(case: CoatedPlateCase, level: float = 1, steps: int = 400, model: str = "auto", **fields):
+    """DynamicSettings whose mesh and time step follow the predicted contact at resolution level (level, steps):
+    meshing.sizing.contact_fields (its docstring gives the rule). Explicit `fields` win."""
     from coatimpact.fem.dynamic import DynamicSettings
-    c = predicted_contact(case, model)
-    h0 = min(case.film_thickness / 10, c["a_min"] / cells_across)
-    h = level * h0
-    kw = dict(contact_size=h, steps_per_contact=int(steps))
-    zone = max(ZONE_FACTOR * c["a_max"], ZONE_MIN_CELLS * h)
-    if c["model"] == "shallow":
-        kw.update(contact_zone_radius=zone, time_scale=c["t_t"],
-                  outer_radius=2.0 * minimum_plate_radii(case, c["t_t"])["r_R"])
-    elif h0 < case.film_thickness / 10 or h > ZONE_FACTOR * c["a_deep"] / 6:
-        kw.update(contact_zone_radius=zone)       # fem.dynamic's own zone would be too small for this h
-    kw.update(fields)
-    return DynamicSettings(**kw)
+    return DynamicSettings(**{**contact_fields(case, Level(level, steps), model), **fields})
 
 
 def settings_text(s, case: CoatedPlateCase | None = None) -> str:
     """Mesh size, penalty and time step of one run, read from its settings (and case)."""
-    from coatimpact.verification.fig4 import describe
-    h = s.contact_size if s.contact_size is not None else (case.film_thickness / 10 if case else float("nan"))
+    h = s.contact_size if s.contact_size is not None else (case.film_thickness / FILM_CELLS if case else float("nan"))
     dt = (f"dt = {s.time_step:.3g} s" if s.time_step else
           f"dt = {'t_t' if s.time_scale is None else f'{s.time_scale * 1e6:.3g} us'}/{s.steps_per_contact}")
-    text = f"h = {h * 1e3:.4g} mm, {dt}, {describe(s)}"
+    text = f"h = {h * 1e3:.4g} mm, {dt}, {describe_impact(s)}"
     if s.contact_zone_radius:
         text += f", fine zone {s.contact_zone_radius * 1e3:.3g} mm"
     return text
@@ -132,36 +72,19 @@ def settings_text(s, case: CoatedPlateCase | None = None) -> str:
 
 # --- running ------------------------------------------------------------------------------------------------
 
-def seed_store(points, target: Path, sources) -> int:
-    """Copy stored runs with the same key (same case, settings and solver code) from other studies' run folders
-    into `target`, so that run_sweep reuses them (it still verifies each file). Returns how many were copied."""
-    from coatimpact.verification.sweep import case_file
-    target = Path(target)
-    target.mkdir(parents=True, exist_ok=True)
-    n = 0
-    for src in sources:
-        src = Path(src)
-        if not src.is_dir() or src.resolve() == target.resolve():
-            continue
-        for p in points:
-            dst, s = case_file(target, p), case_file(src, p)
-            if s.exists() and not dst.exists():
-                shutil.copyfile(s, dst)
-                n += 1
-    return n
-
 
 class Runs:
-    """The results of one sweep by label, the failures and the provenance line."""
+    """The stored runs of one sweep, found by their points (`runs[point]`: the typed run of coatimpact.runs.records,
+    looked up by the point's store key, its case and settings; None if it failed), the failures and the provenance
+    line."""
 
     def __init__(self, points, outcome):
         self.points, self.outcome = list(points), outcome
-        self.by_label = {p.label: r for p, r in zip(points, outcome)}
         self.failures = list(getattr(outcome, "failures", [(p.label, "failed") for p, r in zip(points, outcome)
                                                             if r is None]))
 
-    def __getitem__(self, label):
-        return self.by_label.get(label)
+    def __getitem__(self, point):
+        return self.outcome.run(point)
 
     def provenance(self) -> str:
         from coatimpact.verification.fig4 import run_provenance
@@ -174,7 +97,7 @@ class Runs:
 
 def run_points(points, folder: Path, workers: int, seeds=()) -> Runs:
     """run_sweep into `folder` (resumable), after seeding it from `seeds` (other run folders)."""
-    from coatimpact.verification.sweep import run_sweep
+    from coatimpact.runs.sweep import run_sweep, seed_store
     n = seed_store(points, folder, seeds)
     if n:
         print(f"[{Path(folder).parent.name}] reusing {n} stored run(s) with the same inputs from other studies")
@@ -191,7 +114,7 @@ def convergence_rows(label: str, runs: list, quantities, levels) -> tuple[list, 
     if any(r is None for r in runs):
         return [(label, "-", *(["failed"] * len(levels)), "-", "-", "-")], float("nan")
     for key, name in quantities:
-        vals = [float(key(r)) if callable(key) else float(r["scalars"][key]) for r in runs]
+        vals = [float(key(r)) if callable(key) else float(getattr(r.scalars, key)) for r in runs]
         if len(vals) >= 3:
             c = observed_order(*vals[-3:], ratio=REFINEMENT)
             order = "not monotone" if c["order"] is None else f"{c['order']:.2f}"
@@ -228,28 +151,8 @@ def level_header(levels, h0_text="h0") -> list[str]:
 # --- verdicts and text ----------------------------------------------------------------------------------------
 
 def verdict(ok) -> str:
-    """'holds' / 'FAILS' / 'not available' (None: the runs it needs failed)."""
-    if ok is None:
-        return "not available"
-    return "holds" if ok else "FAILS"
-
-
-def cell(x) -> str:
-    """A markdown table cell: '|' inside the text is escaped."""
-    return str(x).replace("|", "\\|").replace("\n", " ")
-
-
-def md_table(rows, header) -> str:
-    return "\n".join(["| " + " | ".join(cell(h) for h in header) + " |", "|" + "---|" * len(header)]
-                     + ["| " + " | ".join(cell(c) for c in r) + " |" for r in rows])
-
-
-def pct(x: float, digits: int = 2) -> str:
-    return "n/a" if x is None or not np.isfinite(x) else f"{100 * x:+.{digits}f} %"
-
-
-def rel(a, b) -> float:
-    return float(a) / float(b) - 1.0
+    """'holds' / 'FAILS' / 'not available' (None: the runs it needs failed; coatimpact.runs.summary's vocabulary)."""
+    return summary_verdict(ok, NOT_AVAILABLE)
 
 
 class Summary:
@@ -262,12 +165,14 @@ class Summary:
         self.settings = ""
         self.data = {}          # numbers other studies read (e.g. fig12's crossing velocity for fig13)
 
-    def figure(self, file: str, caption: str) -> None:
-        self.figures.append(dict(file=file, caption=caption))
+    def figure(self, file: str, caption: str, figure: list[str] | str | None = None) -> None:
+        """A figure of the study; `figure`: the paper figures it shows (default: read from the caption's start)."""
+        self.figures.append(figure_entry(file, caption, figure))
 
-    def claim(self, claim: str, where: str, paper: str, ours: str, verdict_: str, evidence: str = "report.md"):
-        self.claims.append(dict(claim=claim, where=where, paper=paper, ours=ours, verdict=verdict_,
-                                evidence=evidence))
+    def claim(self, claim: str, where: str, paper: str, ours: str, verdict_: str, evidence: str = "report.md",
+              figure: list[str] | str | None = None):
+        """A claim row (coatimpact.runs.summary.claim_row); `figure` defaults to the figures named in `where`."""
+        self.claims.append(claim_row(claim, where, paper, ours, verdict_, evidence, figure))
 
     def claim_lines(self) -> list[str]:
         return [md_table([(c["claim"], c["where"], c["paper"], c["ours"], f"**{c['verdict']}**")
@@ -281,14 +186,11 @@ class Summary:
             lines[1:1] = ["", "**FEM runs that failed:**", ""] + [f"- {a}: {b}" for a, b in self.failures]
         lines += ["", f"Wall time of this invocation: {wall:.0f} s (preset {self.preset}).", ""]
         (self.out / "report.md").write_text("\n".join(lines) + "\n")
-        prov = provenance()
-        (self.out / "summary.json").write_text(json.dumps(dict(
-            study=self.study, title=self.title, command=self.command, preset=self.preset, wall_time=wall,
-            figures=self.figures, claims=self.claims, failures=self.failures, settings=self.settings, data=self.data,
-            code_revision=prov["code_revision"], date=prov["date"]), indent=1, default=str) + "\n")
+        write_summary(self.out, self.study, self.title, self.command, self.preset, self.figures, self.claims,
+                      self.settings, wall_time=wall, failures=self.failures, data=self.data)
         statements = [f"{c['claim']} ({c['where']}; paper: {c['paper']}): ours {c['ours']} -> **{c['verdict']}**"
                       for c in self.claims] + self.statements
-        tag = "" if self.preset == "default" else f", {PRESETS[self.preset]['label']}"
+        tag = "" if self.preset == "default" else f", {LADDERS[self.preset].label}"
         write_findings(self.out, f"{self.title}{tag} ({self.out}/report.md)", self.command, statements,
                        preset=self.preset)
         print("\n".join(lines))
@@ -302,7 +204,7 @@ class Summary:
 def parser(description: str, name: str) -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(description=description, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default=None, help=f"output folder (default results/{name}[-<preset>])")
-    ap.add_argument("--preset", choices=tuple(PRESETS), default="default")
+    ap.add_argument("--preset", choices=tuple(LADDERS), default="default")
     ap.add_argument("--quick", action="store_true", help="same as --preset quick")
     ap.add_argument("--workers", type=int, default=1, help="FEM processes (default 1)")
     return ap
@@ -315,19 +217,3 @@ def parse(ap: argparse.ArgumentParser, argv, name: str):
     args.out = Path(args.out) if args.out else out_folder(name, args.preset)
     args.out.mkdir(parents=True, exist_ok=True)
     return args
-
-
-def save(fig, out: Path, name: str, suptitle: str | None = None) -> str:
-    import matplotlib.pyplot as plt
-    if suptitle:
-        fig.suptitle(suptitle, fontsize=7)
-    fig.tight_layout()
-    fig.savefig(Path(out) / f"{name}.png", dpi=130)
-    plt.close(fig)
-    return f"{name}.png"
-
-
-def wrap(text: str, width: int = 150) -> str:
-    """Break a long figure title into lines."""
-    import textwrap
-    return "\n".join(textwrap.wrap(text, width))

@@ -40,9 +40,12 @@ from coatimpact.analytic.case import CoatedPlateCase, table_a1_case  # noqa: E40
 from coatimpact.analytic.ode import DEEP, SHALLOW, solve_reference  # noqa: E402
 from coatimpact.analytic.plate import (bending_stiffness_exact, dissipation_factor, shallow_time_scale,  # noqa: E402
                             zener_alpha)
-from coatimpact.verification.studies.common import (Summary, contact_settings, convergence_rows, md_table, parse,  # noqa: E402
-                                         parser, preset_levels, run_points, save, settings_text, verdict, wrap)
-from coatimpact.verification.sweep import SweepPoint  # noqa: E402
+from coatimpact.meshing.sizing import preset_levels  # noqa: E402
+from coatimpact.verification.studies.common import (Summary, contact_settings, convergence_rows, parse,  # noqa: E402
+                                         parser, run_points, settings_text, verdict)
+from coatimpact.runs.text import md_table, save, wrap  # noqa: E402
+from coatimpact.runs.sweep import SweepPoint  # noqa: E402
+from coatimpact.runs.summary import MEASURED  # noqa: E402
 
 NAME = "conclusion2"
 PLATE_HALF = 0.8e-3
@@ -93,20 +96,22 @@ def compute(preset: str, out: Path, workers: int) -> dict:
     levels, main = preset_levels(preset)
     vs = np.geomspace(*V_RANGE, POINTS[preset])
     make = {"coated": coated_case, "bare": bare_case}
-    points, labels, conv = [], {}, {}
+    points, at_speed, conv = [], {}, {}         # (plate, V0) -> its point at the main level; plate -> levels
     vmid = float(vs[len(vs) // 2])
     for plate in PLATES:
         for v in vs:
             case = make[plate](float(v))
-            labels[(plate, float(v))] = f"{plate} V0={v:.4g} {main[0]}h0/{main[1]}"
-            points.append(SweepPoint(case, settings_for(plate, case, *main), labels[(plate, float(v))]))
+            at_speed[(plate, float(v))] = SweepPoint(case, settings_for(plate, case, *main),
+                                                     f"{plate} V0={v:.4g} {main[0]}h0/{main[1]}")
+            points.append(at_speed[(plate, float(v))])
         conv[plate] = []
         for m, n in levels:
-            label = f"{plate} V0={vmid:.4g} {m}h0/{n}"
-            conv[plate].append(label)
-            if (m, n) != tuple(main):
+            if (m, n) == tuple(main):
+                conv[plate].append(at_speed[(plate, vmid)])
+            else:
                 case = make[plate](vmid)
-                points.append(SweepPoint(case, settings_for(plate, case, m, n), label))
+                conv[plate].append(SweepPoint(case, settings_for(plate, case, m, n), f"{plate} V0={vmid:.4g} {m}h0/{n}"))
+                points.append(conv[plate][-1])
     runs = run_points(points, out / "runs", workers)
     data = {}
     for plate in PLATES:
@@ -114,32 +119,32 @@ def compute(preset: str, out: Path, workers: int) -> dict:
         for v in vs:
             case = make[plate](float(v))
             lam = theory_lambda(plate, case)
-            r = runs[labels[(plate, float(v))]]
+            r = runs[at_speed[(plate, float(v))]]
             row = dict(v0=float(v), lam=lam, xi_theory=theory_xi(plate, lam), run=r)
             if r is not None:
-                e = r["scalars"]["restitution"]
-                row.update(e=e, xi=1 - e**2, recontact=bool(r["scalars"].get("recontact")))
+                e = r.scalars.restitution
+                row.update(e=e, xi=1 - e**2, recontact=bool(r.scalars.recontact))
             rows.append(row)
         ok = [r for r in rows if "xi" in r]
         b, se = slope([r["v0"] for r in ok], [r["xi"] for r in ok]) if len(ok) >= 3 else (float("nan"), float("nan"))
         bt, _ = slope([r["v0"] for r in rows], [r["xi_theory"] for r in rows])
-        crows, worst = convergence_rows(plate, [runs[label] for label in conv[plate]], (
-            (lambda r: 1 - r["scalars"]["restitution"] ** 2, "xi"), ("restitution", "e"),
+        crows, worst = convergence_rows(plate, [runs[p] for p in conv[plate]], (
+            (lambda r: 1 - r.scalars.restitution ** 2, "xi"), ("restitution", "e"),
             ("max_depth_plate", "d_m [m]")), levels)
         xi_change = worst_xi(runs, conv[plate])
         disc = 2 * xi_change / math.log(V_RANGE[1] / V_RANGE[0]) if np.isfinite(xi_change) else 0.0
         data[plate] = dict(rows=rows, b=b, se=se, b_theory=bt, disc=disc, sigma=math.hypot(se if np.isfinite(se) else 0,
                                                                                           disc),
                            conv_rows=crows, complete=len(ok) == len(rows))
-    return dict(data=data, points=points, runs=runs, levels=levels, main=main, vs=vs, vmid=vmid, labels=labels)
+    return dict(data=data, points=points, runs=runs, levels=levels, main=main, vs=vs, vmid=vmid, at_speed=at_speed)
 
 
-def worst_xi(runs, labels) -> float:
+def worst_xi(runs, points) -> float:
     """|last change| of xi between the two finest levels (relative), nan with fewer than two levels."""
-    res = [runs[label] for label in labels]
+    res = [runs[p] for p in points]
     if len(res) < 2 or any(r is None for r in res):
         return float("nan")
-    a, b = (1 - r["scalars"]["restitution"] ** 2 for r in res[-2:])
+    a, b = (1 - r.scalars.restitution ** 2 for r in res[-2:])
     return abs(b / a - 1)
 
 
@@ -199,7 +204,7 @@ def report(d: dict, summary: Summary) -> list[str]:
                       f"{p['b_theory']:.4f} (ODE at these lambda)",
                       f"{p['b']:.4f} +- {p['sigma']:.4f} ({agree} 2 sigma of the theory's); FEM xi vs theory "
                       + (f"{100 * min(dev):+.1f} to {100 * max(dev):+.1f} %" if dev else "n/a"),
-                      "measured (no number claimed)" if have else verdict(None))
+                      MEASURED if have else verdict(None))
     c, b = D["coated"], D["bare"]
     sig = math.hypot(c["sigma"], b["sigma"])
     summary.claim("The coated plate's exponent exceeds the bare plate's (1/3 vs 1/5)", "Conclusion (2)",

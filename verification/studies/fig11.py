@@ -32,10 +32,13 @@ from coatimpact.analytic.fits import shallow_contact_duration, shallow_total_imp
 from coatimpact.analytic.plate import (bending_stiffness, shallow_dissipation_factor, shallow_time_scale,  # noqa: E402
                             zener_alpha_eq7)
 from coatimpact.verification.fig4 import PROBE_RADII  # noqa: E402
-from coatimpact.verification.studies.common import (CELLS_ACROSS, Summary, contact_settings, convergence_rows,  # noqa: E402
-                                         md_table, parse, parser, pct, predicted_contact, preset_levels, rel,
-                                         run_points, save, settings_text, verdict, wrap)
-from coatimpact.verification.sweep import SweepPoint  # noqa: E402
+from coatimpact.meshing.sizing import CELLS_ACROSS, predicted_contact, preset_levels  # noqa: E402
+from coatimpact.verification.studies.common import (Summary, contact_settings, convergence_rows,  # noqa: E402
+                                         parse, parser, quiet_predict,
+                                         run_points, settings_text, verdict)
+from coatimpact.runs.text import md_table, pct, rel_fraction, save, wrap  # noqa: E402
+from coatimpact.runs.sweep import SweepPoint  # noqa: E402
+from coatimpact.runs.summary import MEASURED  # noqa: E402
 
 NAME = "fig11"
 V0 = 0.2
@@ -62,31 +65,30 @@ def valley(w: np.ndarray) -> float:
 def compute(preset: str, out: Path, workers: int) -> dict:
     case = fig11_case()
     levels, main = preset_levels(preset)
-    points, labels = [], {}
-    for m, n in sorted(set(levels) | {main}, key=lambda x: -x[0]):
-        labels[(m, n)] = f"V0={V0} level {m}/{n}"
-        points.append(SweepPoint(case, settings_for(case, m, n), labels[(m, n)]))
+    at_level = {(m, n): SweepPoint(case, settings_for(case, m, n), f"V0={V0} level {m}/{n}")     # (m, n) -> point
+                for m, n in sorted(set(levels) | {main}, key=lambda x: -x[0])}
+    points = list(at_level.values())
     runs = run_points(points, out / "runs", workers)
     pc = predicted_contact(case)
-    p = pc["prediction"]
+    p = quiet_predict(case)
     Ts, lam_s = shallow_time_scale(case), shallow_dissipation_factor(case)
     a, D = zener_alpha_eq7(case), bending_stiffness(case)
     It, tt = float(shallow_total_impulse(lam_s)), float(shallow_contact_duration(lam_s))
-    d = dict(case=case, levels=levels, main=main, points=points, runs=runs, labels=labels, contact=pc, pred=p,
+    d = dict(case=case, levels=levels, main=main, points=points, runs=runs, at_level=at_level, contact=pc, pred=p,
              Ts=Ts, lam_s=lam_s, alpha=a, D=D, It=It, tt=tt)
-    fine = runs[labels[main]]
+    fine = runs[at_level[main]]
     d["fine"] = fine
     if fine is not None:
         scale = a * case.sphere_mass * case.impact_velocity
-        tb = fine["t"] / Ts
+        tb = fine.t / Ts
         stride = max(1, len(tb) // 400)
         d["curves"] = []
         for j, rp in enumerate(PROBE_RADII):
-            w_fem = -fine["midplane_displacement_probes"][:, j] / scale
+            w_fem = -fine.history["midplane_displacement_probes"][:, j] / scale
             w50 = deflection_dimensionless(rp, tb, a, D, Ts, It, tt)
-            w48 = deflection_convolution(rp, fine["t"][::stride], fine["t"], fine["contact_force"], a, D) / scale
+            w48 = deflection_convolution(rp, fine.t[::stride], fine.t, fine.history["contact_force"], a, D) / scale
             peak = float(np.max(np.abs(w_fem)))
-            after = tb > max(tt, fine["scalars"]["contact_duration"] / Ts)
+            after = tb > max(tt, fine.scalars.contact_duration / Ts)
             d["curves"].append(dict(r=rp, tb=tb, w_fem=w_fem, w50=w50, w48=w48, stride=stride, peak=peak,
                                     err50=float(np.max(np.abs(w50 - w_fem)) / peak),
                                     err50_after=float(np.max(np.abs(w50 - w_fem)[after]) / peak) if after.any()
@@ -108,11 +110,11 @@ def plot(d: dict, out: Path) -> tuple[str, str]:
            title=f"Fig. 11: V0 = {V0} m/s, h1 = 0.05 mm, h2 = 0.3 mm (shallow: lambda* = {d['lam_s']:.3f})")
     ax.legend(fontsize=6.5)
     fine = d["fine"]
-    s = d["points"][[p.label for p in d["points"]].index(d["labels"][d["main"]])].settings
+    s = d["at_level"][d["main"]].settings
     pc = d["contact"]
     extra = ""
     if fine is not None:
-        a_fem = fine["scalars"]["max_contact_radius"]
+        a_fem = fine.scalars.max_contact_radius
         extra = (f"; FEM contact radius {a_fem * 1e3:.4f} mm = {a_fem / s.contact_size:.1f} elements")
     caption = (f"Fig. 11 layout: plate-midplane deflection at r = 1, 2, 4 mm, FEM vs Eq. (50) with the shallow Table 1 "
                f"quantities (I*_t = {d['It']:.4f}, t*_t = {d['tt']:.3f} T*) and vs Eq. (48) with the FEM force. FEM "
@@ -123,7 +125,7 @@ def plot(d: dict, out: Path) -> tuple[str, str]:
 
 def report(d: dict, summary: Summary) -> list[str]:
     case, pc, p, fine = d["case"], d["contact"], d["pred"], d["fine"]
-    s_main = d["points"][[pt.label for pt in d["points"]].index(d["labels"][d["main"]])].settings
+    s_main = d["at_level"][d["main"]].settings
     curves = d.get("curves", [])
     ok50 = all(c["err50"] <= AGREE_TOL for c in curves) if len(curves) == len(PROBE_RADII) else None
     summary.claim(f"Fig. 11: the shallow theory (Eq. 49/50 with Table 1's starred I*_t, t*_t) agrees well with the "
@@ -143,19 +145,20 @@ def report(d: dict, summary: Summary) -> list[str]:
     summary.claim("Eq. 48 (Sneddon) with the FEM's own force history reproduces the FEM deflection",
                   "Sec. 3.2, Eq. 48", "(basis of Eqs. 49, 50)",
                   ", ".join(f"r = {c['r'] * 1e3:g} mm: {100 * c['err48']:.1f} % of the peak" for c in curves)
-                  or "run failed", "measured (no number claimed)" if curves else verdict(None))
+                  or "run failed", MEASURED if curves else verdict(None))
     rows, res_rows = [], []
     if fine is not None:
-        s = fine["scalars"]
+        s = fine.scalars
         for label, key, dk, sk in (("d_m [m]", "max_depth_plate", "max_depth", "max_depth"),
                                    ("t_t [s]", "contact_duration", "contact_duration", "contact_duration"),
                                    ("e", "restitution", "restitution", "restitution"),
                                    ("F_m [N]", "max_force", "max_force", "max_force")):
-            fem = s[key]
+            fem = getattr(s, key)
             sh, dp = p["shallow"][f"{sk}_fit"], p["deep"][f"{dk}_fit"]
-            rows.append((label, f"{fem:.5g}", f"{sh:.5g} ({pct(rel(sh, fem), 1)})", f"{dp:.5g} ({pct(rel(dp, fem), 1)})",
+            rows.append((label, f"{fem:.5g}", f"{sh:.5g} ({pct(rel_fraction(sh, fem), 1)})",
+                         f"{dp:.5g} ({pct(rel_fraction(dp, fem), 1)})",
                          f"{p['shallow'][sk + '_ode']:.5g}"))
-        a_fem = s["max_contact_radius"]
+        a_fem = s.max_contact_radius
         summary.statements.append(
             f"Fig. 11 contact: predicted a_m = sqrt(2 R d*_m) = {pc['a_m'] * 1e6:.1f} um (Hertz radius sqrt(R d*_m) = "
             f"{np.sqrt(case.sphere_radius * p['shallow']['max_depth_fit']) * 1e6:.1f} um), FEM contact radius "
@@ -165,11 +168,11 @@ def report(d: dict, summary: Summary) -> list[str]:
                     ("Hertz contact radius sqrt(R d*_m)", f"{np.sqrt(case.sphere_radius * p['shallow']['max_depth_fit']) * 1e6:.2f} um",
                      f"{np.sqrt(case.sphere_radius * p['shallow']['max_depth_fit']) / s_main.contact_size:.1f}"),
                     ("FEM contact radius (max over the contact)", f"{a_fem * 1e6:.2f} um", f"{a_fem / s_main.contact_size:.1f}")]
-    conv = [d["runs"][d["labels"][lv]] for lv in d["levels"]]
+    conv = [d["runs"][d["at_level"][lv]] for lv in d["levels"]]
     conv_rows, _ = convergence_rows(f"V0 = {V0}", conv, (
         ("max_depth_plate", "d_m [m]"), ("contact_duration", "t_t [s]"), ("restitution", "e"), ("max_force", "F_m [N]"),
         ("max_contact_radius", "contact radius [m]"),
-        *[((lambda r, j=j: np.max(-r["midplane_displacement_probes"][:, j])), f"peak deflection r = {rp * 1e3:g} mm [m]")
+        *[((lambda r, j=j: np.max(-r.history["midplane_displacement_probes"][:, j])), f"peak deflection r = {rp * 1e3:g} mm [m]")
           for j, rp in enumerate(PROBE_RADII)]), d["levels"])
     h0 = d["points"][0].settings.contact_size / max(d["levels"][0][0], 1)
     lines = [f"# Fig. 11: plate deflection under a shallow impact (V0 = {V0} m/s) -- {summary.preset} preset", "",

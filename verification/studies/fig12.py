@@ -30,10 +30,13 @@ import numpy as np  # noqa: E402
 from coatimpact.analytic.case import table_a1_case  # noqa: E402
 from coatimpact.analytic.critical import critical_depth, critical_velocity_eq61  # noqa: E402
 from coatimpact.analytic.waves import minimum_plate_radii  # noqa: E402
-from coatimpact.verification.studies.common import (Summary, contact_settings, convergence_rows, md_table, parse,  # noqa: E402
-                                         parser, pct, predicted_contact, preset_levels, quiet_predict, rel,
-                                         run_points, save, settings_text, verdict, wrap)
-from coatimpact.verification.sweep import SweepPoint  # noqa: E402
+from coatimpact.meshing.sizing import predicted_contact, preset_levels  # noqa: E402
+from coatimpact.verification.studies.common import (Summary, contact_settings, convergence_rows, parse,  # noqa: E402
+                                         parser, quiet_predict,
+                                         run_points, settings_text, verdict)
+from coatimpact.runs.text import md_table, pct, rel_fraction, save, wrap  # noqa: E402
+from coatimpact.runs.sweep import SweepPoint  # noqa: E402
+from coatimpact.runs.summary import MEASURED  # noqa: E402
 
 NAME = "fig12"
 FILM_MODULUS = 6e9
@@ -69,35 +72,37 @@ def compute(preset: str, out: Path, workers: int) -> dict:
     vs = velocities(preset)
     case0 = fig12_case()
     vcr, dcr = critical_velocity_eq61(case0), critical_depth(case0)
-    points, labels = [], []
+    at_speed = []               # the point of each velocity at the main level
     for v in vs:
         case = fig12_case(float(v))
-        labels.append(f"V0={v:.5g} {main[0]}h0/{main[1]}")
-        points.append(SweepPoint(case, settings_for(case, *main), labels[-1]))
-    conv_labels = []
+        at_speed.append(SweepPoint(case, settings_for(case, *main), f"V0={v:.5g} {main[0]}h0/{main[1]}"))
+    points = list(at_speed)
+    conv_points = []            # the lowest speed at each level, coarse to fine
     for m, n in levels:
-        conv_labels.append(f"V0={vs[0]:.5g} {m}h0/{n}")
-        if (m, n) != tuple(main):
-            points.append(SweepPoint(fig12_case(float(vs[0])), settings_for(fig12_case(float(vs[0])), m, n),
-                                     conv_labels[-1]))
+        if (m, n) == tuple(main):
+            conv_points.append(at_speed[0])
+        else:
+            conv_points.append(SweepPoint(fig12_case(float(vs[0])), settings_for(fig12_case(float(vs[0])), m, n),
+                                          f"V0={vs[0]:.5g} {m}h0/{n}"))
+            points.append(conv_points[-1])
     runs = run_points(points, out / "runs", workers)
     rows = []
-    for v, label in zip(vs, labels):
+    for v, point in zip(vs, at_speed):
         p = quiet_predict(fig12_case(float(v)))
-        r = runs[label]
+        r = runs[point]
         row = dict(v0=float(v), run=r, deep=p["deep"]["max_depth_fit"], shallow=p["shallow"]["max_depth_fit"],
                    deep_ode=p["deep"]["max_depth_ode"], shallow_ode=p["shallow"]["max_depth_ode"], regime=p["regime"])
         if r is not None:
-            fem = r["scalars"]["max_depth_plate"]
-            row.update(fem=fem, err_deep=rel(row["deep"], fem), err_shallow=rel(row["shallow"], fem),
-                       a_fem=r["scalars"]["max_contact_radius"], h=points[labels.index(label)].settings.contact_size)
+            fem = r.scalars.max_depth_plate
+            row.update(fem=fem, err_deep=rel_fraction(row["deep"], fem), err_shallow=rel_fraction(row["shallow"], fem),
+                       a_fem=r.scalars.max_contact_radius, h=point.settings.contact_size)
         rows.append(row)
     vg = np.geomspace(vs[0] / 1.5, vs[-1] * 1.5, 60)
     pg = [quiet_predict(fig12_case(float(v))) for v in vg]
     grid = dict(v=vg, deep=np.array([p["deep"]["max_depth_fit"] for p in pg]),
                 shallow=np.array([p["shallow"]["max_depth_fit"] for p in pg]))
     return dict(rows=rows, grid=grid, vcr=vcr, dcr=dcr, points=points, runs=runs, levels=levels, main=main,
-                conv_labels=conv_labels)
+                conv_points=conv_points)
 
 
 def crossings(rows) -> list[float]:
@@ -171,17 +176,17 @@ def report(d: dict, summary: Summary) -> list[str]:
                         plate_half_thickness=0.3e-3, fem_points=[(r["v0"], r["fem"]) for r in rows])
     cross_text = (", ".join(f"{x:.4f} m/s = {x / vcr:.3f} V_cr" for x in xs) if xs else "no crossing in the range")
     summary.claim("The velocity where the two error curves cross, against V_cr (Eq. 61)", "Sec. 3.5, Fig. 12(b)",
-                  f"V_cr = {vcr:.4f} m/s", cross_text, "measured (no number claimed)")
+                  f"V_cr = {vcr:.4f} m/s", cross_text, MEASURED)
     at_vcr = min(rows, key=lambda r: abs(np.log(r["v0"] / vcr))) if rows else None
     if at_vcr is not None:
         summary.statements.append(f"At V0 = {at_vcr['v0']:.4f} m/s the FEM depth is {at_vcr['fem'] * 1e6:.3f} um against "
                                   f"delta_cr = {dcr * 1e6:.3f} um (Eq. 58).")
     table = [(f"{r['v0']:.4g}", f"{r['v0'] / vcr:.3g}", r["regime"], f"{r['fem'] * 1e6:.4f}", f"{r['deep'] * 1e6:.4f}",
               f"{r['shallow'] * 1e6:.4f}", pct(r["err_deep"], 1), pct(r["err_shallow"], 1),
-              pct(rel(r["deep_ode"], r["fem"]), 1), pct(rel(r["shallow_ode"], r["fem"]), 1),
+              pct(rel_fraction(r["deep_ode"], r["fem"]), 1), pct(rel_fraction(r["shallow_ode"], r["fem"]), 1),
               "shallow" if abs(r["err_shallow"]) < abs(r["err_deep"]) else "deep",
               f"{r['a_fem'] * 1e6:.1f} / {r['a_fem'] / r['h']:.1f}") for r in rows]
-    conv = [d["runs"][label] for label in d["conv_labels"]]
+    conv = [d["runs"][p] for p in d["conv_points"]]
     conv_rows, _ = convergence_rows(f"V0 = {d['rows'][0]['v0']:.4g}", conv, (
         ("max_depth_plate", "d_m [m]"), ("max_contact_radius", "contact radius [m]"), ("contact_duration", "t_t [s]"),
         ("restitution", "e")), d["levels"])

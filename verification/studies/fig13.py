@@ -32,7 +32,9 @@ from coatimpact.analytic.plate import (dissipation_factor, shallow_dissipation_f
                             velocity_for_dissipation_factor)
 from coatimpact.analytic.table_a2 import TABLE_A2  # noqa: E402
 from coatimpact.analytic.validity import GAMMA_DEPTH_RATIO, LAMBDA_RANGE, SHALLOW_LAMBDA_RANGE  # noqa: E402
-from coatimpact.verification.studies.common import Summary, md_table, out_folder, parse, parser, save, verdict, wrap  # noqa: E402
+from coatimpact.verification.studies.common import Summary, out_folder, parse, parser, verdict  # noqa: E402
+from coatimpact.runs.text import md_table, save, wrap  # noqa: E402
+from coatimpact.runs.summary import MEASURED, NOT_CHECKABLE  # noqa: E402
 
 NAME = "fig13"
 V_LIMITS = (1e-3, 1e4)
@@ -149,13 +151,13 @@ def report(d: dict, summary: Summary, fig12: dict | None) -> list[str]:
     summary.claim(f"Table A2 rows inside gamma's calibration depth d_m/(2h1) <= {GAMMA_DEPTH_RATIO} (App. A2)",
                   "App. A1, A2", "(not discussed)", f"{len(a2) - len(over)} of {len(a2)} rows; beyond: "
                   + (", ".join(f"{p['label'][len('Table A2 '):]} ({p['dm_ratio']:.2f})" for p in over) or "none"),
-                  "measured (no number claimed)")
+                  MEASURED)
     f11 = next(p for p in pts if p["kind"] == "fig11")
     summary.claim("Fig. 11's case (V0 = 0.2 m/s) is a shallow impact", "Sec. 3.4, Fig. 11", "shallow",
                   f"V_cr = {f11['vcr']:.4f} m/s > V0 = 0.2 m/s", verdict(f11["v0"] <= f11["vcr"]))
     summary.claim("Most literature experiments lie in the deep regime; Chiu and Liou's in the shallow one; Conway "
                   "et al.'s near V_cr", "Sec. 3.5, Fig. 13", "(placed on the map)",
-                  "their parameters are not in the paper's text", "not checkable here")
+                  "their parameters are not in the paper's text", NOT_CHECKABLE)
     b03 = bounds(table_a1_case(0.3e-3, 1.0))
     ok = b03["vcr"] < min(b03["v04"], b03["v_lam"])
     summary.statements.append(

@@ -45,11 +45,14 @@ from coatimpact.analytic.waves import (longitudinal_wave_speed, minimum_plate_ra
                                        shear_wave_speed)
 from coatimpact.fem.dynamic import DynamicSettings, depth_candidates  # noqa: E402
 from coatimpact.verification.fig4 import fig4_case  # noqa: E402
+from coatimpact.meshing.sizing import preset_levels  # noqa: E402
 from coatimpact.verification.studies.common import (Runs, Summary, contact_settings, convergence_rows,  # noqa: E402
-                                                    md_table, parse, parser, pct, preset_levels, rel, run_points, save,
-                                                    settings_text, verdict, without_film, wrap)
+                                                    parse, parser, run_points,
+                                                    settings_text, verdict, without_film)
+from coatimpact.runs.text import md_table, pct, rel_fraction, save, wrap  # noqa: E402
 from coatimpact.verification.studies.conclusion2 import theory_lambda  # noqa: E402
-from coatimpact.verification.sweep import SweepPoint  # noqa: E402
+from coatimpact.runs.sweep import SweepPoint  # noqa: E402
+from coatimpact.runs.summary import MEASURED  # noqa: E402
 
 NAME = "fig6"
 LAM = 0.6
@@ -114,7 +117,8 @@ def settings_for(plate, case, r0, m, n, h0=1e-5):
 
 def compute(preset: str, out, workers: int = 1) -> dict:
     """Both panels' runs in one sweep (out/runs). Returns dict(plates={plate: its case, theory, radii, points,
-    labels}, runs, levels, main, points)."""
+    band_points (one per band, at the main level), conv_points (the convergence band at each level)}, runs, levels,
+    main, points)."""
     levels, (m, n) = preset_levels(preset)
     plates, points = {}, []
     for plate in PLATES:
@@ -123,17 +127,19 @@ def compute(preset: str, out, workers: int = 1) -> dict:
         waves, radii = band_radii(case, th["t_t"])
         mine = [SweepPoint(case, settings_for(plate, case, r0, m, n), f"{plate} {band} r0={r0 * 1e3:.3f}mm {m}h0/{n}")
                 for band, r0 in zip(BANDS, radii)]
-        labels = [p.label for p in mine]
+        band_points = list(mine)
         r_conv = radii[CONVERGENCE_BAND]
-        conv_labels = []
+        conv_points = []
         for mm, nn in levels:
-            label = f"{plate} {BANDS[CONVERGENCE_BAND]} r0={r_conv * 1e3:.3f}mm {mm}h0/{nn}"
-            conv_labels.append(label)
-            if (mm, nn) != (m, n):
-                mine.append(SweepPoint(case, settings_for(plate, case, r_conv, mm, nn), label))
+            if (mm, nn) == (m, n):
+                conv_points.append(band_points[CONVERGENCE_BAND])
+            else:
+                conv_points.append(SweepPoint(case, settings_for(plate, case, r_conv, mm, nn),
+                                              f"{plate} {BANDS[CONVERGENCE_BAND]} r0={r_conv * 1e3:.3f}mm {mm}h0/{nn}"))
+                mine.append(conv_points[-1])
         points += mine
         plates[plate] = dict(plate=plate, case=case, note=note, theory=th, waves=waves, radii=radii, points=mine,
-                             labels=labels, conv_labels=conv_labels,
+                             band_points=band_points, conv_points=conv_points,
                              speeds=dict(c_P=longitudinal_wave_speed(case), c_S=shear_wave_speed(case),
                                          c_R=rayleigh_wave_speed(case)))
     runs = run_points(points, out / "runs", workers)
@@ -151,8 +157,8 @@ def compare_plate(d: dict, plate: str) -> dict:
     runs: Runs = d["runs"]
     P = d["plates"][plate]
     case = P["case"]
-    ref = runs[P["labels"][-1]]
-    conv = [runs[label] for label in P["conv_labels"]]
+    ref = runs[P["band_points"][-1]]
+    conv = [runs[p] for p in P["conv_points"]]
     conv_rows, worst = convergence_rows(f"{plate}: {BANDS[CONVERGENCE_BAND]}", conv, QUANTITIES, d["levels"])
     tol = max(AGREE_TOL, 3 * worst) if np.isfinite(worst) else AGREE_TOL
     rows = []
@@ -160,42 +166,42 @@ def compare_plate(d: dict, plate: str) -> dict:
                spread_above=None, small_vs_above=None)
     if ref is None:
         return out
-    d_ref = depth_candidates(ref, case)["depth_plate"]
-    s_ref = ref["scalars"]
-    t_sep = s_ref["contact_duration"]
+    d_ref = depth_candidates(ref.history, case)["depth_plate"]
+    s_ref = ref.scalars
+    t_sep = s_ref.contact_duration
     th = P["theory"]
     ode, T, v0 = th["ode"], th["T"], case.impact_velocity
-    out["vs_theory"] = dict(d_m=rel(s_ref["max_depth_plate"], ode.max_depth * T * v0),
-                            t_t=rel(s_ref["contact_duration"], ode.contact_duration * T),
-                            e=rel(s_ref["restitution"], ode.restitution),
+    out["vs_theory"] = dict(d_m=rel_fraction(s_ref.max_depth_plate, ode.max_depth * T * v0),
+                            t_t=rel_fraction(s_ref.contact_duration, ode.contact_duration * T),
+                            e=rel_fraction(s_ref.restitution, ode.restitution),
                             theory=dict(d_m=ode.max_depth * T * v0, t_t=ode.contact_duration * T, e=ode.restitution))
-    for band, r0, label in zip(BANDS, P["radii"], P["labels"]):
-        r = runs[label]
+    for band, r0, point in zip(BANDS, P["radii"], P["band_points"]):
+        r = runs[point]
         if r is None:
             rows.append(dict(band=band, r0=r0, run=None))
             continue
-        s = r["scalars"]
-        dd = depth_candidates(r, case)["depth_plate"]
+        s = r.scalars
+        dd = depth_candidates(r.history, case)["depth_plate"]
         k = min(len(dd), len(d_ref))
-        t = r["t"][:k]
+        t = r.t[:k]
         window = t <= t_sep
-        diff = np.abs(dd[:k] - d_ref[:k]) / s_ref["max_depth_plate"]
+        diff = np.abs(dd[:k] - d_ref[:k]) / s_ref.max_depth_plate
         hist = float(diff[window].max())
         over = np.nonzero(window & (diff > ONSET_TOL))[0]
-        rows.append(dict(band=band, r0=r0, run=r, d_m=rel(s["max_depth_plate"], s_ref["max_depth_plate"]),
-                         t_t=rel(s["contact_duration"], s_ref["contact_duration"]),
-                         e=rel(s["restitution"], s_ref["restitution"]), history=hist,
-                         onset=float(t[over[0]]) if over.size else None, recontact=bool(s.get("recontact")),
-                         time_recontact=s.get("time_recontact"),
+        rows.append(dict(band=band, r0=r0, run=r, d_m=rel_fraction(s.max_depth_plate, s_ref.max_depth_plate),
+                         t_t=rel_fraction(s.contact_duration, s_ref.contact_duration),
+                         e=rel_fraction(s.restitution, s_ref.restitution), history=hist,
+                         onset=float(t[over[0]]) if over.size else None, recontact=bool(s.recontact),
+                         time_recontact=s.time_recontact,
                          echo={k_: 2 * r0 / c for k_, c in P["speeds"].items()}, depth=dd))
     ok = [r for r in rows if r.get("run") is not None]
     if len(ok) == len(BANDS):
         # how much the r0 >= r_R runs differ among themselves, and how much the r0 < r_R run differs from the
         # nearest of them (the same measure, pair_change)
         above = ok[1:]
-        out["spread_above"] = max(pair_change(x, y, s_ref["max_depth_plate"], t_sep)
+        out["spread_above"] = max(pair_change(x, y, s_ref.max_depth_plate, t_sep)
                                   for i, x in enumerate(above) for y in above[i + 1:])
-        out["small_vs_above"] = min(pair_change(ok[0], y, s_ref["max_depth_plate"], t_sep) for y in above)
+        out["small_vs_above"] = min(pair_change(ok[0], y, s_ref.max_depth_plate, t_sep) for y in above)
     return out
 
 
@@ -211,13 +217,13 @@ def largest_change(row) -> float:
 def pair_change(a: dict, b: dict, d_m: float, t_sep: float) -> float:
     """The largest difference between two runs of a plate: |d_m|, |t_t|, |e| relative to each other and
     max |delta_a - delta_b| / d_m (d_m, t_sep: the largest radius's) over the first contact of the largest radius."""
-    sa, sb = a["run"]["scalars"], b["run"]["scalars"]
+    sa, sb = a["run"].scalars, b["run"].scalars
     k = min(len(a["depth"]), len(b["depth"]))
-    window = a["run"]["t"][:k] <= t_sep
+    window = a["run"].t[:k] <= t_sep
     hist = float(np.abs(a["depth"][:k] - b["depth"][:k])[window].max()) / d_m
-    return max(abs(rel(sa["max_depth_plate"], sb["max_depth_plate"])),
-               abs(rel(sa["contact_duration"], sb["contact_duration"])),
-               abs(rel(sa["restitution"], sb["restitution"])), hist)
+    return max(abs(rel_fraction(sa.max_depth_plate, sb.max_depth_plate)),
+               abs(rel_fraction(sa.contact_duration, sb.contact_duration)),
+               abs(rel_fraction(sa.restitution, sb.restitution)), hist)
 
 
 def verdicts(c: dict) -> dict:
@@ -246,16 +252,16 @@ def plot(d: dict, c: dict, out) -> tuple[str, str]:
         sym = "lambda" if plate == "coated" else "lambda*"
         top.plot(t, sol.depth, "k-", lw=2.2, label=f"theory: {th['name']}, {sym} = {lam:.3f}")
         ref_run = cp["ref"]
-        d_ref = depth_candidates(ref_run, case)["depth_plate"] if ref_run is not None else None
+        d_ref = depth_candidates(ref_run.history, case)["depth_plate"] if ref_run is not None else None
         for row, style in zip(cp["rows"], ("r-", "b--", "g-.", "m:")):
             r = row["run"]
             if r is None:
                 continue
             dd = row["depth"]
-            top.plot(r["t"] / T, dd / (T * v0), style, lw=1.3, label=f"FEM {row['band']}: r0 = {row['r0'] * 1e3:.2f} mm")
+            top.plot(r.t / T, dd / (T * v0), style, lw=1.3, label=f"FEM {row['band']}: r0 = {row['r0'] * 1e3:.2f} mm")
             if d_ref is not None:
                 k = min(len(dd), len(d_ref))
-                bottom.plot(r["t"][:k] / T, 100 * (dd[:k] - d_ref[:k]) / ref_run["scalars"]["max_depth_plate"], style,
+                bottom.plot(r.t[:k] / T, 100 * (dd[:k] - d_ref[:k]) / ref_run.scalars.max_depth_plate, style,
                             lw=1.2, label=f"{row['band']}: r0 = {row['r0'] * 1e3:.2f} mm")
         first = cp["rows"][0] if cp["rows"] else None
         if first is not None and first.get("run") is not None:
@@ -270,7 +276,7 @@ def plot(d: dict, c: dict, out) -> tuple[str, str]:
                 title=f"({PANEL[plate]}) {what}\ncontact depth: sphere - plate midplane at the axis")
         top.legend(fontsize=7)
         bottom.axhspan(-100 * cp["tol"], 100 * cp["tol"], color="0.9")
-        lim = 1.5 * ref_run["scalars"]["contact_duration"] / T if ref_run is not None else None
+        lim = 1.5 * ref_run.scalars.contact_duration / T if ref_run is not None else None
         bottom.set(xlabel=f"t/{scale}", ylabel=r"($\delta - \delta_{ref}$) / $\delta_m$ [%]", xlim=(0, lim),
                    ylim=(-30, 30), title=f"({'cd'[col]}) {plate}: minus the largest radius (grey: +-{100 * cp['tol']:.1f} "
                                          "%)\nred: edge echoes 2 r0/c of the smallest plate")
@@ -316,7 +322,7 @@ def plate_claims(d: dict, c: dict, plate: str, summary: Summary) -> dict:
                   (f"d_m {pct(vt['d_m'])}, t_t {pct(vt['t_t'])}, e {pct(vt['e'])} (theory: d_m = "
                    f"{vt['theory']['d_m'] * 1e6:.4g} um, t_t = {vt['theory']['t_t'] * 1e6:.4g} us, e = "
                    f"{vt['theory']['e']:.4f})") if vt else "run failed",
-                  "measured (no number claimed)" if vt else verdict(None))
+                  MEASURED if vt else verdict(None))
     return v
 
 
@@ -335,7 +341,7 @@ def run_table(rows) -> str:
     table = [(r["band"], f"{r['r0'] * 1e3:.3f}", pct(r["d_m"]), pct(r["t_t"]), pct(r["e"]), f"{100 * r['history']:.2f} %",
               "-" if r["onset"] is None else f"{r['onset'] * 1e6:.3f}",
               " / ".join(f"{r['echo'][k] * 1e6:.2f}" for k in ("c_P", "c_S", "c_R")),
-              f"{r['run']['scalars']['restitution']:.4f}",
+              f"{r['run'].scalars.restitution:.4f}",
               (f"yes, t = {r['time_recontact'] * 1e6:.2f} us" if r["recontact"] else "no"))
              for r in rows if r.get("run") is not None]
     return md_table(table, ["band", "r0 [mm]", "d_m", "t_t", "e", "history (max / d_m)", "departs at [us]",
@@ -365,14 +371,14 @@ def report(d: dict, c: dict, summary: Summary) -> list[str]:
         if cp["ref"] is not None and ok_rows:
             # Eq. 38's radii rest on the theory's t_t; where the FEM contact lasts longer, an echo can return before
             # the FEM separation even in a band the theory calls safe
-            t_fem = cp["ref"]["scalars"]["contact_duration"]
+            t_fem = cp["ref"].scalars.contact_duration
             inside = [f"{r['band']} (2 r0/c_R = {r['echo']['c_R'] * 1e6:.2f} us, separation "
-                      f"{r['run']['scalars']['contact_duration'] * 1e6:.2f} us)" for r in ok_rows
-                      if r["echo"]["c_R"] < r["run"]["scalars"]["contact_duration"]]
+                      f"{r['run'].scalars.contact_duration * 1e6:.2f} us)" for r in ok_rows
+                      if r["echo"]["c_R"] < r["run"].scalars.contact_duration]
             summary.statements.append(
                 f"{plate.capitalize()} plate: Eq. 38 used t_t = {th['t_t'] * 1e6:.3f} us "
                 f"({'Eq. 36' if plate == 'coated' else 'Table 1, t*_t'}); the FEM's t_t at the largest radius is "
-                f"{t_fem * 1e6:.3f} us ({pct(rel(t_fem, th['t_t']))}). The Rayleigh echo returns before the run's "
+                f"{t_fem * 1e6:.3f} us ({pct(rel_fraction(t_fem, th['t_t']))}). The Rayleigh echo returns before the run's "
                 f"own separation in: {'; '.join(inside) or 'no run'}.")
         if cp["spread_above"] is not None:
             summary.statements.append(

@@ -25,9 +25,11 @@ from coatimpact.analytic.ham import HAMSolution  # noqa: E402
 from coatimpact.analytic.ode import solve_reference  # noqa: E402
 from coatimpact.analytic.plate import time_scale, zener_alpha_eq7  # noqa: E402
 from coatimpact.verification.fig4 import FIG4_LAMBDAS, ORDERS, fig4_case, fig4_points, resolutions  # noqa: E402
-from coatimpact.verification.studies.common import (Summary, convergence_rows, md_table, out_folder, parse, parser,  # noqa: E402
-                                         run_points, save, settings_text, verdict, wrap)
-from coatimpact.verification.sweep import SweepPoint  # noqa: E402,F401  (type of the points)
+from coatimpact.verification.studies.common import (Summary, convergence_rows, out_folder, parse, parser,  # noqa: E402
+                                         run_points, settings_text, verdict)
+from coatimpact.runs.records import StoredImpact  # noqa: E402
+from coatimpact.runs.text import md_table, save, wrap  # noqa: E402
+from coatimpact.runs.sweep import SweepPoint  # noqa: E402,F401  (type of the points)
 
 NAME = "fig8a"
 #: Sec. 3.2: "the 1st-order solution ... relative error to FEM results less than 3 %" (Fig. 8b).
@@ -36,19 +38,20 @@ COARSE_LAMBDAS = (0.1, 1.2)
 
 
 def fig4_levels(preset: str):
-    """verify-fig4's resolutions (contact size [m], steps per t_t), coarse to fine; the coarse preset has one."""
-    return ((4e-5, 50),) if preset == "coarse" else resolutions(preset == "quick")
+    """verify-fig4's resolutions (contact size [m], steps per t_t), coarse to fine; the coarse preset has one (the
+    quick preset's coarsest)."""
+    return resolutions(preset)
 
 
 def fig8_points(preset: str) -> list[SweepPoint]:
     """verify-fig4's FEM points (verification.fig4.fig4_points): every Fig. 4 case at its three resolutions and
     the rigid-base lambda -> 0 run (its outer-radius check and the static chain points are not needed here). The coarse preset keeps
     COARSE_LAMBDAS at the coarsest quick level."""
-    points = fig4_points(preset != "default")[0]
+    P = fig4_points(preset != "default")
     if preset == "coarse":
         h, n = fig4_levels("coarse")[0]
-        return [p for p in points if p.label in {f"lambda={lam} h={h} n={n}" for lam in COARSE_LAMBDAS}]
-    return [p for p in points if "outer radius" not in p.label and not p.label.startswith("static")]
+        return [P.impact[lam, (h, n)] for lam in COARSE_LAMBDAS]
+    return [p for p in P.points if p is not P.outer_radius and all(p is not q for q in P.static.values())]
 
 
 def ham_velocity(lam: float, order: int, t: np.ndarray, t_end: float) -> tuple[np.ndarray, np.ndarray, float]:
@@ -62,18 +65,18 @@ def ham_velocity(lam: float, order: int, t: np.ndarray, t_end: float) -> tuple[n
     return 1.0 - I, I, float(np.interp(tt, grid, cumulative_trapezoid(F, grid, initial=0.0)) - 1.0)
 
 
-def velocity_error(run: dict, case, lam: float) -> float:
+def velocity_error(run: StoredImpact, case, lam: float) -> float:
     """max |V_FEM - V_ODE| / V0 over the FEM's first contact (Eq. 45 with the ODE's impulse)."""
     T, ref = time_scale(case), solve_reference(lam)
-    t = run["t"] / T
-    window = t <= run["scalars"]["contact_duration"] / T
+    t = run.t / T
+    window = t <= run.scalars.contact_duration / T
     ode = solve_reference(lam, t_eval=np.clip(t[window], 0, ref.contact_duration))
     v_ode = np.where(t[window] <= ref.contact_duration, ode.sphere_velocity, -ref.restitution)
-    return float(np.max(np.abs(run["sphere_velocity"][window] / case.impact_velocity - v_ode)))
+    return float(np.max(np.abs(run.history["sphere_velocity"][window] / case.impact_velocity - v_ode)))
 
 
 def compute(preset: str, out: Path, workers: int, fig4_runs: Path | None) -> dict:
-    points = fig8_points(preset)
+    points, P = fig8_points(preset), fig4_points(preset != "default")
     seeds = [fig4_runs] if fig4_runs else [out_folder("fig4", preset) / "runs"]
     runs = run_points(points, out / "runs", workers, seeds=seeds)
     levels = fig4_levels(preset)
@@ -83,24 +86,24 @@ def compute(preset: str, out: Path, workers: int, fig4_runs: Path | None) -> dic
     for lam in lams:
         case = cases[lam]
         T, v0 = time_scale(case), case.impact_velocity
-        lev = [runs[f"lambda={lam} h={h} n={n}"] for h, n in levels]
+        lev = [runs[P.impact[lam, (h, n)]] for h, n in levels]
         fine = lev[-1]
         ref = solve_reference(lam)
         item = dict(case=case, levels=lev, fine=fine, ref=ref, T=T)
         if fine is not None:
-            t = fine["t"] / T
-            tt_fem = fine["scalars"]["contact_duration"] / T
-            v_fem = fine["sphere_velocity"] / v0
+            t = fine.t / T
+            tt_fem = fine.scalars.contact_duration / T
+            v_fem = fine.history["sphere_velocity"] / v0
             ode = solve_reference(lam, t_eval=np.clip(t, 0, ref.contact_duration))
             v_ode = np.where(t <= ref.contact_duration, ode.sphere_velocity, -ref.restitution)
             i_ode = np.where(t <= ref.contact_duration, ode.impulse, ref.total_impulse)
             window = t <= tt_fem
             item.update(t=t, v_fem=v_fem, v_ode=v_ode, tt_fem=tt_fem, window=window,
                         err={"ODE": float(np.max(np.abs(v_ode - v_fem)[window]))},
-                        e={"FEM": fine["scalars"]["restitution"], "ODE": ref.restitution})
+                        e={"FEM": fine.scalars.restitution, "ODE": ref.restitution})
             t_end = max(1.4 * ref.contact_duration, 1.05 * float(t[-1]))
             a = zener_alpha_eq7(case)
-            u_fem = -fine["midplane_displacement_axis"] / (a * case.sphere_mass * v0)
+            u_fem = -fine.history["midplane_displacement_axis"] / (a * case.sphere_mass * v0)
             u_end = float(np.interp(tt_fem, t, u_fem))
             item.update(u_fem=u_fem, i_ode=i_ode, u_end=u_end)
             for n, label, _ in ORDERS:
@@ -113,7 +116,7 @@ def compute(preset: str, out: Path, workers: int, fig4_runs: Path | None) -> dic
                     item["fig8b_max"] = float(np.max(np.abs(i_ham - u_fem)[window]) / u_end)
                     item["fig8b_end"] = float(abs(np.interp(tt_fem, t, i_ham) / u_end - 1))
         per[lam] = item
-    rigid = runs["rigid base (lambda -> 0)"]
+    rigid = runs[P.rigid_base] if preset != "coarse" else None     # the coarse preset has no rigid-base run
     return dict(points=points, runs=runs, levels=levels, lams=lams, per=per, rigid=rigid, preset=preset)
 
 
@@ -190,7 +193,7 @@ def report(d: dict, summary: Summary) -> list[str]:
                   verdict(max(f8b) < FIG8B_BOUND if len(f8b) == len(lams) else None))
     rigid = d["rigid"]
     if rigid is not None:
-        e0 = rigid["scalars"]["restitution"]
+        e0 = rigid.scalars.restitution
         summary.claim("lambda = 0 (Conway, rigid base): the restitution is 1", "Sec. 3.2, Fig. 8(a)", "e = 1",
                       f"FEM film on a fixed rigid base: e = {e0:.4f}", verdict(abs(e0 - 1) < 0.01))
     best = {lam: min((k for k in per[lam]["err"]), key=lambda k: per[lam]["err"][k]) for lam in lams if "err" in per[lam]}

@@ -37,11 +37,14 @@ from coatimpact.fem.dynamic import DynamicSettings, depth_candidates  # noqa: E4
 from coatimpact.fem.elasticity import KINEMATICS  # noqa: E402
 from coatimpact.verification.claims import ham_scalars  # noqa: E402
 from coatimpact.verification.fig4 import PROBE_RADII, fig4_case  # noqa: E402
-from coatimpact.verification.studies.common import (Summary, contact_settings, convergence_rows, md_table,  # noqa: E402
-                                         out_folder, parse, parser, pct, peak_time, preset_levels, run_points, save, settings_text, verdict,
-                                         wrap)
-from coatimpact.verification.sweep import SweepPoint  # noqa: E402
+from coatimpact.meshing.sizing import preset_levels  # noqa: E402
+from coatimpact.verification.studies.common import (Summary, contact_settings, convergence_rows,  # noqa: E402
+                                         out_folder, parse, parser, peak_time, run_points, settings_text, verdict)
+from coatimpact.runs.records import StoredImpact  # noqa: E402
+from coatimpact.runs.text import md_table, pct, save, wrap  # noqa: E402
+from coatimpact.runs.sweep import SweepPoint  # noqa: E402
 from coatimpact.verification import chain  # noqa: E402
+from coatimpact.runs.summary import MEASURED  # noqa: E402
 
 NAME = "lambda_sweep"
 PRINTED = (0.05, 0.10, 0.15, 0.20, 0.25, 0.30, 0.40, 0.50, 0.60, 0.70, 0.80, 0.90, 1.00, 1.10, 1.20)
@@ -55,12 +58,11 @@ H0 = 1e-5                       # verify-fig4's finest contact element (2h1/10)
 RIGID = "rigid base (lambda -> 0)"
 
 
-def refined_tc(run: dict) -> float:
+def refined_tc(run: StoredImpact) -> float:
     """t_c [s]: the time of the largest depth, refined between the samples (common.peak_time)."""
-    from coatimpact.analytic.case import CoatedPlateCase
-    first = run["t"] <= run["scalars"]["contact_duration"]
-    depth = depth_candidates(run, CoatedPlateCase(**run["case"]))["depth_plate"]
-    return peak_time(run["t"][first], depth[first])
+    first = run.t <= run.scalars.contact_duration
+    depth = depth_candidates(run.history, run.case)["depth_plate"]
+    return peak_time(run.t[first], depth[first])
 
 
 QUANTITIES = (("restitution", "e"), ("total_impulse", "I_t [N s]"), ("max_force", "F_m [N]"),
@@ -89,20 +91,20 @@ def settings_for(case, m: float, n: int, rigid: bool = False, kinematics: str = 
     return contact_settings(case, m, n, probe_radii=PROBE_RADII, **model)
 
 
-def dimensionless(case, run: dict) -> dict:
+def dimensionless(case, run: StoredImpact) -> dict:
     """The FEM scalars in the paper's units (Eqs. 14, 34, 41, 51, 93); t_c = the time of the largest depth
     (delta = s - U), refined between the samples (common.peak_time)."""
-    s = run["scalars"]
+    s = run.scalars
     T, v0, m = time_scale(case), case.impact_velocity, case.sphere_mass
     k = deep_stiffness(case)
-    first = run["t"] <= s["contact_duration"]
-    depth = depth_candidates(run, case)["depth_plate"]
-    tt, tc = s["contact_duration"] / T, peak_time(run["t"][first], depth[first]) / T
-    e = s["restitution"]
-    return dict(total_impulse=s["total_impulse"] / (m * v0), restitution=e, energy_loss=1 - e**2,
-                max_force=s["max_force"] / (k ** (1 / 3) * m ** (2 / 3) * v0 ** (4 / 3)), contact_duration=tt,
+    first = run.t <= s.contact_duration
+    depth = depth_candidates(run.history, case)["depth_plate"]
+    tt, tc = s.contact_duration / T, peak_time(run.t[first], depth[first]) / T
+    e = s.restitution
+    return dict(total_impulse=s.total_impulse / (m * v0), restitution=e, energy_loss=1 - e**2,
+                max_force=s.max_force / (k ** (1 / 3) * m ** (2 / 3) * v0 ** (4 / 3)), contact_duration=tt,
                 compression_duration=tc, recovery_duration=tt - tc, asymmetry=(tt - tc) / tc,
-                max_depth=s["max_depth_plate"] / (T * v0))
+                max_depth=s.max_depth_plate / (T * v0))
 
 
 def model_suffix(kinematics: str, gap: str) -> str:
@@ -124,44 +126,51 @@ def compute(preset: str, out: Path, workers: int, seeds=(), kinematics: str = "s
     model = dict(kinematics=kinematics, gap=gap)
     lams = COARSE if preset == "coarse" else PRINTED + BEYOND
     cases = {lam: sweep_case(lam) for lam in lams}
-    points = [SweepPoint(cases[lam][0], settings_for(cases[lam][0], m, n, **model), f"lambda={lam} {m}h0/{n}")
-              for lam in lams]
-    conv_labels = []
+    impact = {lam: SweepPoint(cases[lam][0], settings_for(cases[lam][0], m, n, **model), f"lambda={lam} {m}h0/{n}")
+              for lam in lams}
+    points = list(impact.values())
+    conv_points = []            # the convergence case at each level, coarse to fine
     if CONVERGENCE_LAMBDA in lams:
         for mm, nn in levels:
-            conv_labels.append(f"lambda={CONVERGENCE_LAMBDA} {mm}h0/{nn}")
-            if (mm, nn) != (m, n):
-                points.append(SweepPoint(cases[CONVERGENCE_LAMBDA][0], settings_for(cases[CONVERGENCE_LAMBDA][0], mm, nn, **model),
-                                         conv_labels[-1]))
+            if (mm, nn) == (m, n):
+                conv_points.append(impact[CONVERGENCE_LAMBDA])
+            else:
+                conv_points.append(SweepPoint(cases[CONVERGENCE_LAMBDA][0],
+                                              settings_for(cases[CONVERGENCE_LAMBDA][0], mm, nn, **model),
+                                              f"lambda={CONVERGENCE_LAMBDA} {mm}h0/{nn}"))
+                points.append(conv_points[-1])
     # our gamma in each case's own setting (verification.chain: contact-law vs plate-model error)
+    static = {}
     for lam in lams:
         case = cases[lam][0]
-        points.append(SweepPoint(chain.static_case(case), chain.static_settings(settings_for(case, m, n, **model)),
-                                 f"static lambda={lam}"))
+        static[lam] = SweepPoint(chain.static_case(case), chain.static_settings(settings_for(case, m, n, **model)),
+                                 f"static lambda={lam}")
+        points.append(static[lam])
     rigid = table_a1_case(0.3e-3, 20.0).with_(plate_youngs_modulus=4e13)
-    if preset != "coarse":
-        points.append(SweepPoint(rigid, settings_for(rigid, m, n, rigid=True, **model), RIGID))
+    rigid_point = SweepPoint(rigid, settings_for(rigid, m, n, rigid=True, **model), RIGID) if preset != "coarse" else None
+    if rigid_point is not None:
+        points.append(rigid_point)
     seeds = list(seeds) or default_seeds(preset, kinematics, gap)
     runs = run_points(points, out / "runs", workers, seeds=seeds)
     rows = []
     for lam in lams:
         case, note = cases[lam]
-        r = runs[f"lambda={lam} {m}h0/{n}"]
+        r = runs[impact[lam]]
         lam_case = dissipation_factor(case)
         ref = solve_reference(lam_case)
         row = dict(printed=lam, lam=lam_case, case=case, note=note, run=r, ode=ref.scalars(),
                    ham={k: ham_scalars(lam_case, k, ref) for k in (0, 1, 2)})
         if r is not None:
             row["fem"] = dimensionless(case, r)
-            row["recontact"] = bool(r["scalars"].get("recontact"))
-            static = runs[f"static lambda={lam}"]
-            if static is not None:
-                row["chain"] = chain.split_errors(case, static, r["scalars"])
+            row["recontact"] = bool(r.scalars.recontact)
+            static_run = runs[static[lam]]
+            if static_run is not None:
+                row["chain"] = chain.split_errors(case, static_run, r.scalars)
         rows.append(row)
-    rr = runs[RIGID] if preset != "coarse" else None
+    rr = runs[rigid_point] if rigid_point is not None else None
     rigid_row = dict(fem=dimensionless(rigid, rr), run=rr) if rr is not None else None
     return dict(points=points, runs=runs, rows=rows, rigid=rigid_row, levels=levels, main=(m, n),
-                conv_labels=conv_labels)
+                conv_points=conv_points)
 
 
 def curves():
@@ -263,21 +272,22 @@ def report(d: dict, summary: Summary) -> list[str]:
         summary.claim("lambda = 0 (conservative): I_t = 2 (and e = 1)", "Sec. 3.2, Fig. 7", "I_t = 2",
                       f"FEM, film on a fixed rigid base: I_t = {rg['fem']['total_impulse']:.4f}, e = "
                       f"{rg['fem']['restitution']:.4f}", verdict(abs(rg["fem"]["total_impulse"] - 2) < 0.02))
-    for key, label in (("max_force", "Eq. 35 (F_m)"), ("contact_duration", "Eq. 36 (t_t)"),
-                       ("compression_duration", "Eq. 37 (t_c)"), ("total_impulse", "Eq. 43 (I_t)")):
+    for key, label, figure in (("max_force", "Eq. 35 (F_m)", "Fig. A6"), ("contact_duration", "Eq. 36 (t_t)", "Fig. A7"),
+                               ("compression_duration", "Eq. 37 (t_c)", "Fig. A7"),
+                               ("total_impulse", "Eq. 43 (I_t)", "Fig. 7")):
         if rows:
             dev = max(rows, key=lambda r: abs(float(FITS[key][0](r["lam"])) / r["fem"][key] - 1))
             span = f"[{min(r['lam'] for r in rows):.2f}, {max(r['lam'] for r in rows):.2f}]"
             summary.claim(f"{label} against the FEM, lambda in {span}", "App. A4, Figs. A6, A7, 7",
                           "'agrees well' (no number)",
                           f"max {100 * abs(float(FITS[key][0](dev['lam'])) / dev['fem'][key] - 1):.2f} % at lambda = "
-                          f"{dev['lam']:.3f}", "measured (no number claimed)")
+                          f"{dev['lam']:.3f}", MEASURED, figure=[figure])
     small = [r for r in rows if r["lam"] < 0.12]
     if small:
         summary.statements.append("xi near the origin (Eq. 56: xi = 3.460 lambda): " + ", ".join(
             f"lambda = {r['lam']:.3f}: FEM xi / (3.46 lambda) = {r['fem']['energy_loss'] / (3.46 * r['lam']):.3f}"
             for r in small))
-    conv = [d["runs"][label] for label in d["conv_labels"]]
+    conv = [d["runs"][p] for p in d["conv_points"]]
     conv_rows, worst_c = convergence_rows(f"{CONVERGENCE_LAMBDA}", conv, QUANTITIES, d["levels"]) if conv else ([], 0)
     m, n = d["main"]
     lines = [f"# lambda sweep: FEM points of Figs. 7, 10, A6, A7 -- {summary.preset} preset", "",

@@ -39,10 +39,13 @@ from coatimpact.analytic.critical import critical_velocity_eq61  # noqa: E402
 from coatimpact.analytic.plate import dissipation_factor  # noqa: E402
 from coatimpact.analytic.unified import DEFAULT_LAW, law_path, load_law, solve_unified  # noqa: E402
 from coatimpact.verification.studies import fig12, lambda_sweep  # noqa: E402
-from coatimpact.verification.studies.common import (Summary, convergence_rows, md_table, out_folder, parse,  # noqa: E402
-                                                    parser, pct, preset_levels, quiet_predict, run_points, save,
-                                                    settings_text, verdict, wrap)
-from coatimpact.verification.sweep import SweepPoint  # noqa: E402
+from coatimpact.meshing.sizing import preset_levels  # noqa: E402
+from coatimpact.verification.studies.common import (Summary, convergence_rows, out_folder, parse,  # noqa: E402
+                                                    parser, quiet_predict, run_points,
+                                                    settings_text, verdict)
+from coatimpact.runs.records import StoredImpact  # noqa: E402
+from coatimpact.runs.text import md_table, pct, save, wrap  # noqa: E402
+from coatimpact.runs.sweep import SweepPoint  # noqa: E402
 
 NAME = "model_errors"
 MODELS = ("deep", "shallow", "unified")
@@ -83,10 +86,10 @@ def model_values(case, law) -> dict:
     return out
 
 
-def table_point(source: str, label: str, case, run: dict, law) -> dict:
+def table_point(source: str, label: str, case, run: StoredImpact, law) -> dict:
     """One validated point in the schema of analytic.recommend: descriptors, the FEM values and each model's error."""
-    s = run["scalars"]
-    fem = dict(max_depth=float(s["max_depth_plate"]), restitution=float(s["restitution"]))
+    s = run.scalars
+    fem = dict(max_depth=float(s.max_depth_plate), restitution=float(s.restitution))
     vals = model_values(case, law)
     errors = {m: (None if vals[m] is None else {k: float(vals[m][k] / fem[k] - 1) for k in fem}) for m in MODELS}
     return dict(source=source, label=label, modulus_ratio=case.plate_youngs_modulus / case.film_youngs_modulus,
@@ -94,7 +97,7 @@ def table_point(source: str, label: str, case, run: dict, law) -> dict:
                 velocity_ratio=case.impact_velocity / critical_velocity_eq61(case), nu1=case.film_poisson_ratio,
                 lam=float(dissipation_factor(case)), regime=vals["regime"], impact_velocity=case.impact_velocity,
                 plate_half_thickness=case.h2, fem=fem, models={m: vals[m] for m in MODELS}, errors=errors,
-                recontact=bool(s.get("recontact")))
+                recontact=bool(s.recontact))
 
 
 def law_name(law_file: str | None) -> str:
@@ -112,24 +115,28 @@ def compute(preset: str, out: Path, workers: int, law_file: str | None = None) -
     for h2 in plates:
         for v in map_velocities(h2, preset):
             case = map_case(h2, float(v))
-            label = f"h2={h2 * 1e3:g}mm V0={v:.5g} {main[0]}h0/{main[1]}"
-            grid[(h2, float(v))] = label
-            points.append(SweepPoint(case, fig12.settings_for(case, *main), label))
+            grid[(h2, float(v))] = SweepPoint(case, fig12.settings_for(case, *main),
+                                              f"h2={h2 * 1e3:g}mm V0={v:.5g} {main[0]}h0/{main[1]}")
+            points.append(grid[(h2, float(v))])
     # convergence: the thickest plate at the lowest speed (the smallest contact of the map)
     h2c = plates[-1]
     vc = float(map_velocities(h2c, preset)[0])
-    conv_labels = []
+    conv_points = []            # that case at each level, coarse to fine
     for m, n in levels:
-        conv_labels.append(f"h2={h2c * 1e3:g}mm V0={vc:.5g} {m}h0/{n}")
-        if (m, n) != tuple(main):
-            points.append(SweepPoint(map_case(h2c, vc), fig12.settings_for(map_case(h2c, vc), m, n), conv_labels[-1]))
+        if (m, n) == tuple(main):
+            conv_points.append(grid[(h2c, vc)])
+        else:
+            conv_points.append(SweepPoint(map_case(h2c, vc), fig12.settings_for(map_case(h2c, vc), m, n),
+                                          f"h2={h2c * 1e3:g}mm V0={vc:.5g} {m}h0/{n}"))
+            points.append(conv_points[-1])
     root = out.parent
     runs = run_points(points, out / "runs", workers, seeds=[out_folder("fig12", preset, root) / "runs"])
     table = []
-    for (h2, v), label in grid.items():
-        r = runs[label]
+    for (h2, v), point in grid.items():
+        r = runs[point]
         if r is not None:
-            table.append(table_point("map" if abs(h2 - 0.3e-3) > 1e-12 else "fig12", label, map_case(h2, v), r, law))
+            table.append(table_point("map" if abs(h2 - 0.3e-3) > 1e-12 else "fig12", point.label, map_case(h2, v), r,
+                                     law))
     # the lambda sweep (its runs; the Fig. 4 cases among them)
     lam_out = out_folder("lambda_sweep", preset, root)
     ld = lambda_sweep.compute(preset, lam_out, workers, seeds=[out_folder("fig4", preset, root) / "runs",
@@ -144,7 +151,7 @@ def compute(preset: str, out: Path, workers: int, law_file: str | None = None) -
         lam_rows.append(p)
     failures = list(runs.failures) + list(ld["runs"].failures)
     return dict(points=points, runs=runs, table=table, lam_rows=lam_rows, lam=ld, plates=plates, levels=levels,
-                main=main, conv_labels=conv_labels, failures=failures, law=law, law_file=law_name(law_file),
+                main=main, conv_points=conv_points, failures=failures, law=law, law_file=law_name(law_file),
                 expected=len(grid))
 
 
@@ -260,8 +267,8 @@ def report(d: dict, summary: Summary, map_caption: str, lam_caption: str) -> lis
                 sorted(pts, key=lambda p: (p["plate_half_thickness"], p["velocity_ratio"]))]
     lam_rows = [row(p, (f"{p['printed_lambda']:g}" + (" (Fig. 4)" if p.get("fig4") else ""),)) for p in
                 sorted(lam, key=lambda p: p["lam"])]
-    conv = [d["runs"][label] for label in d["conv_labels"]]
-    conv_rows, _ = convergence_rows(d["conv_labels"][-1].rsplit(" ", 1)[0], conv, (
+    conv = [d["runs"][p] for p in d["conv_points"]]
+    conv_rows, _ = convergence_rows(d["conv_points"][-1].label.rsplit(" ", 1)[0], conv, (
         ("max_depth_plate", "d_m [m]"), ("restitution", "e"), ("contact_duration", "t_t [s]")), d["levels"])
     law_prov = d["law"].get("provenance", {})
     return [f"# The three impact models against the FEM over (V0, h2), the Fig. 4 cases and the lambda sweep "
@@ -285,7 +292,7 @@ def report(d: dict, summary: Summary, map_caption: str, lam_caption: str) -> lis
 
 
 def write_table(d: dict, out: Path, preset: str, settings: str) -> Path:
-    from coatimpact.verification.store import provenance
+    from coatimpact.runs.provenance import provenance
     prov = provenance()
     data = dict(description="d_m and e of the deep (Eq. 15), shallow (Eq. 10) and unified (Eq. 4 + U1) impact "
                             "models against the dynamic FEM (small strain, paraboloid gap, nodal penalty): the (V0, h2) "

@@ -12,6 +12,8 @@ from rich.console import Console
 from rich.markup import escape
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
+from coatimpact.meshing.sizing import theory_scales
+
 
 def console() -> Console:
     return Console(stderr=True)
@@ -27,7 +29,6 @@ def _progress(*columns) -> Progress:
 def impact_progress(description: str, case, settings):
     """A bar over simulated time for one impact: the total is the predicted end (contact duration of the
     model's scales times (1 + tail_factor)); the callback takes (t [s], contact force [N])."""
-    from coatimpact.fem.dynamic import theory_scales
     tt = settings.time_scale or theory_scales(case)["tt"]
     total = tt * (1.0 + settings.tail_factor)
     with _progress(TextColumn("t = {task.fields[t_us]:.3g} us, F = {task.fields[force]:.3g} N")) as bar:

@@ -1,11 +1,9 @@
-"""HDF5 results with provenance (inputs, settings, code revision and source hash, library versions, date).
+"""HDF5 results with provenance (inputs, settings, code revision and source hash, library versions, date:
+`coatimpact.runs.provenance`).
 
 Besides `write_group` (one group of a shared results file), this module holds the run store used by the
-resumable sweeps (verification.sweep), usable by any sweep, static or dynamic:
+resumable sweeps (`coatimpact.runs.sweep`), usable by any sweep, static or dynamic:
 
-- `source_hash()`: sha256 of the solver sources (every .py file under meshing/ and fem/, and the project modules
-  they import, recursively: `solver_sources`), the code identity that goes into a run's cache key and into its
-  provenance; a report, a CLI help text or a study does not enter it;
 - `write_record(path, arrays, attrs)`: one record per file, written to `<path stem>.tmp`, fsynced, then
   renamed, with two checksums: a content checksum attribute (datasets and attributes) and, in the HDF5 user
   block (the file's first 512 bytes, which HDF5 ignores), the sha256 of the file's remaining bytes;
@@ -17,136 +15,21 @@ which would take a sweep down on every rerun instead of redoing the case.
 """
 from __future__ import annotations
 
-import ast
-import datetime as _dt
-import functools
 import hashlib
 import json
 import os
-import platform
-import subprocess
 from pathlib import Path
 
 import h5py
 import numpy as np
 
-REPO = Path(__file__).resolve().parents[1]
-#: The packages of the solver path: their sources, and those of the project modules they import (`solver_sources`),
-#: identify the solver code (the cache key of a run includes it).
-SOURCE_PACKAGES = ("meshing", "fem")
-#: The import name; its subpackages are the repository's top-level folders (pyproject.toml's package-dir).
-PROJECT = "coatimpact"
+from .provenance import provenance
+
 #: Attribute holding the content checksum of a record (see `content_checksum`).
 CHECKSUM_ATTR = "content_sha256"
 #: Size of the HDF5 user block holding the file checksum; its first line is FILE_MAGIC + hex digest.
 USERBLOCK_SIZE = 512
 FILE_MAGIC = b"coatimpact-record v1 sha256="
-
-
-def code_revision() -> str:
-    try:
-        rev = subprocess.run(["git", "-C", str(REPO), "rev-parse", "HEAD"], capture_output=True, text=True,
-                             check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", str(REPO), "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True).stdout.strip()
-        return rev + ("+dirty" if dirty else "")
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-
-
-def module_name(rel: str) -> tuple[str, str]:
-    """(dotted module name, its package) of a repository file: 'fem/static.py' -> ('coatimpact.fem.static',
-    'coatimpact.fem'); 'fem/__init__.py' -> ('coatimpact.fem', 'coatimpact.fem')."""
-    parts = rel[:-3].split("/")
-    parts = parts[1:] if parts[0] == PROJECT else parts
-    if parts[-1] == "__init__":
-        name = ".".join([PROJECT, *parts[:-1]])
-        return name, name
-    return ".".join([PROJECT, *parts]), ".".join([PROJECT, *parts[:-1]])
-
-
-def module_file(repo: Path, name: str) -> str | None:
-    """The repository file of a dotted project module name, or None (not a module: a function or class)."""
-    parts = name.split(".")[1:]
-    if not parts:
-        return f"{PROJECT}/__init__.py"
-    for folder in (Path(*parts), Path(PROJECT, *parts)):     # a subpackage folder, or a module of the front
-        for cand in (folder.with_suffix(".py"), folder / "__init__.py"):
-            if (repo / cand).is_file():
-                return cand.as_posix()
-    return None
-
-
-def imported_project_modules(repo: Path, rel: str) -> set[str]:
-    """Files of the project modules that `rel` imports (module- or function-level, absolute or relative)."""
-    _, package = module_name(rel)
-    names = set()
-    for node in ast.walk(ast.parse((repo / rel).read_bytes())):
-        if isinstance(node, ast.Import):
-            names.update(a.name for a in node.names)
-        elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package.split(".")[:len(package.split(".")) - node.level + 1]
-                module = ".".join(base + ([node.module] if node.module else []))
-            else:
-                module = node.module or ""
-            names.add(module)
-            names.update(f"{module}.{a.name}" for a in node.names)      # `from package import module`
-    files = {module_file(repo, n) for n in names if n == PROJECT or n.startswith(PROJECT + ".")}
-    return {f for f in files if f is not None}
-
-
-def solver_sources(repo: Path = REPO) -> list[str]:
-    """Every .py file under SOURCE_PACKAGES and every project module they import, recursively (the analytic
-    modules the solvers use for sizes, scales and cases), sorted. The parent packages' __init__ files that Python
-    runs on the way are not followed: `coatimpact/__init__.py` is the API front, not the solver."""
-    todo = [p.relative_to(repo).as_posix() for pkg in SOURCE_PACKAGES for p in (repo / pkg).rglob("*.py")]
-    seen: set[str] = set()
-    while todo:
-        rel = todo.pop()
-        if rel not in seen:
-            seen.add(rel)
-            todo.extend(imported_project_modules(repo, rel) - seen)
-    return sorted(seen)
-
-
-@functools.cache
-def source_hash(repo: Path = REPO) -> str:
-    """sha256 (hex) over the path and text of every solver source (`solver_sources`) of the repository at `repo`,
-    in sorted path order. Computed once per process: any change to the solver code changes it."""
-    files = solver_sources(repo)
-    if not files:
-        raise RuntimeError(f"no solver sources (*.py under {', '.join(SOURCE_PACKAGES)}) found in {repo}")
-    h = hashlib.sha256()
-    for rel in files:
-        data = (repo / rel).read_bytes()
-        h.update(f"{rel}\0{len(data)}\0".encode())
-        h.update(data)
-    return h.hexdigest()
-
-
-def library_versions() -> dict:
-    import scipy
-    versions = {"python": platform.python_version(), "numpy": np.__version__, "scipy": scipy.__version__,
-                "h5py": h5py.__version__}
-    try:  # FEM stack, if present
-        import dolfinx_solver  # noqa: F401  (must precede dolfinx)
-        import dolfinx
-        from petsc4py import PETSc
-        import gmsh
-        versions.update(dolfinx=dolfinx.__version__, petsc=".".join(map(str, PETSc.Sys.getVersion())),
-                        gmsh=gmsh.__version__)
-    except ImportError:
-        pass
-    return versions
-
-
-def provenance(**extra) -> dict:
-    out = {"code_revision": code_revision(), "code_source_hash": source_hash(),
-           "date": _dt.datetime.now(_dt.timezone.utc).isoformat(),
-           "host": platform.node(), **{f"version_{k}": v for k, v in library_versions().items()}}
-    out.update(extra)
-    return out
 
 
 def write_attrs(obj, attrs: dict) -> None:

@@ -1,10 +1,10 @@
 """Resumable FEM sweeps: one checksummed HDF5 file per case, written atomically.
 
 A point is a CoatedPlateCase with StaticSettings (static indentation) or DynamicSettings (impact); it is
-identified by a hash of both and of the solver sources (store.source_hash), so a change to the FEM code redoes
-the case. A sweep that is interrupted and restarted loads the finished files and runs only the rest; a file that
-is unreadable, truncated, fails its checksum, is incomplete or belongs to other inputs or code is redone. Points
-with the same inputs run once. A diverged impact keeps its partial history in `case_<key>.partial.h5`
+identified by a hash of both and of the solver sources (`coatimpact.runs.provenance.source_hash`), so a change
+to the FEM code redoes the case. A sweep that is interrupted and restarted loads the finished files and runs only
+the rest; a file that is unreadable, truncated, fails its checksum, is incomplete or belongs to other inputs or
+code is redone. Points with the same inputs run once. A diverged impact keeps its partial history in `case_<key>.partial.h5`
 (attribute complete = False). Cases run on a backend (below) with a progress line and an ETA.
 
 `run_sweep` returns a SweepOutcome: the list of results in point order (None = failed) plus which cases were
@@ -39,7 +39,7 @@ Backends (`run_sweep(..., backend=)`, else the environment variable COATIMPACT_S
 PETSc under mpi4py.futures: PetscInitialize is collective over PETSC_COMM_WORLD (MPI.COMM_WORLD by default),
 but the root and the worker ranks are not in lockstep, so the first rank that imports PETSc would wait forever.
 Importing this module under `python -m mpi4py.futures` therefore initialises PETSc on MPI.COMM_SELF (each rank
-on its own); a script run that way must import verification.sweep (or call `use_petsc_comm_self()`) before
+on its own); a script run that way must import coatimpact.runs.sweep (or call `use_petsc_comm_self()`) before
 it imports dolfinx or petsc4py.PETSc. The drivers (calibration.run, verification.fig4) do.
 """
 from __future__ import annotations
@@ -50,6 +50,7 @@ import hashlib
 import json
 import os
 import platform
+import shutil
 import signal
 import sys
 import threading
@@ -62,9 +63,10 @@ from multiprocessing import get_context
 from pathlib import Path
 
 from coatimpact.analytic.case import CoatedPlateCase
-from coatimpact.verification import store
-from coatimpact.verification.store import provenance, read_record, temporary_path, write_record
-from coatimpact.verification.progress import count_progress
+from coatimpact.runs import provenance
+from coatimpact.runs.progress import count_progress
+from coatimpact.runs.records import StoredImpact, StoredIndentation, load_run
+from coatimpact.runs.store import read_record, temporary_path, write_record
 
 try:
     import fcntl
@@ -99,7 +101,7 @@ class SweepPoint:
     def key(self) -> str:
         # the settings classes have different fields, so case + settings + solver code identify the run
         blob = json.dumps({"case": self.case.as_dict(), "settings": self.settings.as_dict(),
-                           "code": store.source_hash()}, sort_keys=True, default=str)
+                           "code": provenance.source_hash()}, sort_keys=True, default=str)
         return hashlib.sha1(blob.encode()).hexdigest()[:16]
 
     @property
@@ -155,6 +157,8 @@ class SweepOutcome(Sequence):
     all_failed  True if the sweep has points and every one failed
     backend     "local" or "mpi": where the cases of this run were (or would have been) computed
     summary()   one line, e.g. "sweep runs: 12 cases, 8 reused (revision abc123), 3 computed, 1 FAILED: a: reason"
+    run(point)  the typed stored run of a point (coatimpact.runs.records), found by its store key; stored(i): of
+                the i-th point; runs(): all of them, in point order
     """
 
     def __init__(self, directory: str | Path, points: list[SweepPoint], results: list[dict | None],
@@ -167,6 +171,8 @@ class SweepOutcome(Sequence):
         self.results = list(results)
         self.status = list(status)
         self._reasons = dict(reasons)
+        self._index: dict[str, int] | None = None     # store key -> the first point with it (`run`)
+        self._typed: dict[int, StoredImpact | StoredIndentation] = {}
 
     def __len__(self) -> int:
         return len(self.results)
@@ -223,6 +229,28 @@ class SweepOutcome(Sequence):
         failed = f"{len(self.failures)} FAILED: {details}" if self.failures else "0 failed"
         return f"sweep {name}: {n} cases, {reused}, {len(self.computed)} computed, {failed}"
 
+    def stored(self, i: int) -> StoredImpact | StoredIndentation | None:
+        """The typed stored run of the i-th point (coatimpact.runs.records.load_run), None if it failed."""
+        if self.results[i] is None:
+            return None
+        if i not in self._typed:
+            self._typed[i] = load_run(self.results[i])
+        return self._typed[i]
+
+    def runs(self) -> list[StoredImpact | StoredIndentation | None]:
+        """The typed stored runs in the order of the points (None = failed)."""
+        return [self.stored(i) for i in range(len(self.results))]
+
+    def run(self, point: SweepPoint) -> StoredImpact | StoredIndentation | None:
+        """The typed stored run of `point`, found by its store key (its case and settings, and the solver code), None
+        if it failed. KeyError if no point of this sweep has that key (a point built otherwise than the sweep's)."""
+        if self._index is None:
+            self._index = {p.key(): i for i, p in reversed(list(enumerate(self.points)))}
+        key = point.key()
+        if key not in self._index:
+            raise KeyError(f"no run of this sweep has the inputs of {point.name}")
+        return self.stored(self._index[key])
+
     def raise_if_all_failed(self) -> "SweepOutcome":
         """Raise SweepError(summary line) if every point failed; otherwise return the outcome."""
         if self.all_failed:
@@ -238,10 +266,28 @@ def partial_file(directory: Path, point: SweepPoint) -> Path:
     return Path(directory) / f"case_{point.key()}.partial.h5"
 
 
+def seed_store(points, target: Path, sources) -> int:
+    """Copy stored runs with the same key (same case, settings and solver code) from other studies' run folders
+    into `target`, so that run_sweep reuses them (it still verifies each file). Returns how many were copied."""
+    target = Path(target)
+    target.mkdir(parents=True, exist_ok=True)
+    n = 0
+    for src in sources:
+        src = Path(src)
+        if not src.is_dir() or src.resolve() == target.resolve():
+            continue
+        for p in points:
+            dst, s = case_file(target, p), case_file(src, p)
+            if s.exists() and not dst.exists():
+                shutil.copyfile(s, dst)
+                n += 1
+    return n
+
+
 def check_point(path: Path, point: SweepPoint | None = None) -> tuple[dict | None, str]:
     """(stored result, "ok") or (None, why it is not accepted). With `point`, the file must be for its inputs
     and for the current solver code."""
-    expect = None if point is None else {"key": point.key(), "code_source_hash": store.source_hash()}
+    expect = None if point is None else {"key": point.key(), "code_source_hash": provenance.source_hash()}
     return read_record(path, expect)
 
 
@@ -253,7 +299,7 @@ def load_point(path: Path, point: SweepPoint | None = None) -> dict | None:
 
 def load_partial(directory: Path, point: SweepPoint) -> dict | None:
     """The partial history a diverged impact of `point` left (`case_<key>.partial.h5`, complete = False), if any."""
-    expect = {"key": point.key(), "code_source_hash": store.source_hash()}
+    expect = {"key": point.key(), "code_source_hash": provenance.source_hash()}
     return read_record(partial_file(directory, point), expect, allow_incomplete=True)[0]
 
 
@@ -261,7 +307,7 @@ def write_point(path: Path, point: SweepPoint, result: dict, complete: bool = Tr
     """Write a result ({"arrays": ..., "attrs": ...}) with the point's inputs and provenance, atomically."""
     write_record(path, result["arrays"],
                  {"key": point.key(), "label": point.label, "kind": point.kind, "case": point.case.as_dict(),
-                  "settings": point.settings.as_dict(), **result["attrs"], **provenance()}, complete)
+                  "settings": point.settings.as_dict(), **result["attrs"], **provenance.provenance()}, complete)
 
 
 def solve_point(point: SweepPoint, partial_path: str | None = None, code: str | None = None,
@@ -272,7 +318,7 @@ def solve_point(point: SweepPoint, partial_path: str | None = None, code: str | 
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     from coatimpact.fem.dynamic import DynamicSettings, solve_impact
     from coatimpact.fem.static import solve_indentation
-    mine = store.source_hash()   # the sources as this worker imported them
+    mine = provenance.source_hash()   # the sources as this worker imported them
     if code is not None and mine != code:
         raise SweepError(f"the solver sources changed after the sweep's process hashed them (worker {mine[:12]}, "
                          f"sweep {code[:12]}); rerun in a new process")
@@ -312,7 +358,7 @@ def solve_point_mpi(point: SweepPoint, code: str) -> dict:
     as RemoteCaseError with its reason and any partial history; the result names the rank and host."""
     use_petsc_comm_self()
     where = f"rank {_mpi_rank()} on {platform.node()}"
-    mine = store.source_hash()
+    mine = provenance.source_hash()
     if mine != code:
         raise RemoteCaseError(f"SweepError: {where} has other solver sources than the sweep's root (worker "
                               f"{mine[:12]}, root {code[:12]}): every rank must run the same checkout", None, where)
@@ -603,8 +649,8 @@ class _Recorder:
         self.points, self.directory, self.runs, self.log, self.tag = points, directory, runs, log, tag
         self.results, self.status, self.reasons, self.backend = results, status, reasons, backend
         self.t0, self.done, self.n_runs = time.perf_counter(), 0, len(runs)
-        self.code = store.source_hash()
-        self.on_done = lambda done: None      # the progress bar's callback (verification.progress)
+        self.code = provenance.source_hash()
+        self.on_done = lambda done: None      # the progress bar's callback (coatimpact.runs.progress)
 
     def fail(self, idx, reason) -> None:
         for i in idx:
@@ -651,7 +697,7 @@ def _run_mpi(rec: _Recorder, size: int) -> None:
     handling: mpiexec / srun tear the job down (finished cases are stored; a rerun resumes)."""
     from mpi4py.futures import MPIPoolExecutor
     points, directory = rec.points, rec.directory
-    store.library_versions()     # import the FEM stack on the root once, before the first result arrives
+    provenance.library_versions()     # import the FEM stack on the root once, before the first result arrives
     queue = deque(rec.runs.values())
     pool = MPIPoolExecutor()
     try:
@@ -672,7 +718,7 @@ def _run_mpi(rec: _Recorder, size: int) -> None:
 
 def _run_local(rec: _Recorder, size: int) -> None:
     points, directory, results, status = rec.points, rec.directory, rec.results, rec.status
-    store.library_versions()     # import (and so initialise) the FEM stack before installing the handlers
+    provenance.library_versions()     # import (and so initialise) the FEM stack before installing the handlers
     with _StopSignals() as stop:
         received = stop.received
         pool = ProcessPoolExecutor(max_workers=size, mp_context=get_context("spawn"),

@@ -1,0 +1,8 @@
+"""Runs: the bottom layer of every FEM job.
+
+The run store (`store`: one checksummed HDF5 record per run; `records`: a stored run's typed view, StoredImpact
+or StoredIndentation), the resumable sweeps over it (`sweep`: local process pool or MPI), the provenance every
+record carries and the solver sources' hash that keys a run (`provenance`), the progress bars of long runs
+(`progress`), the observed order of a resolution study (`convergence`) and the jobs' text and table helpers
+(`text`). It imports the analytic model, meshing and fem only: nothing from calibration or verification.
+"""

@@ -1,0 +1,153 @@
+"""Provenance of a run: the code revision, the solver sources' hash (the code part of a run's key), the library
+versions, the host and the date.
+
+- `source_hash()`: sha256 of the solver sources (every .py file under meshing/ and fem/, and the project modules
+  they import, recursively: `solver_sources`), the code identity that goes into a run's cache key
+  (`coatimpact.runs.sweep.SweepPoint.key`) and into its provenance; a report, a CLI help text or a study does
+  not enter it;
+- `provenance(**extra)`: the attributes every stored result carries (`coatimpact.runs.store`, the jobs'
+  findings files).
+
+The repository's folders are subpackages of one import name (`module_name`, `module_file`): `fem/static.py` is
+`coatimpact.fem.static`, `coatimpact/runs/store.py` is `coatimpact.runs.store`.
+"""
+from __future__ import annotations
+
+import ast
+import datetime as _dt
+import functools
+import hashlib
+import platform
+import subprocess
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[2]
+#: The packages of the solver path: their sources, and those of the project modules they import (`solver_sources`),
+#: identify the solver code (the cache key of a run includes it).
+SOURCE_PACKAGES = ("meshing", "fem")
+#: The import name; its subpackages are the repository's top-level folders (pyproject.toml's package-dir).
+PROJECT = "coatimpact"
+
+
+def code_revision() -> str:
+    """The git revision of the repository, with "+dirty" if tracked files differ from it ("unknown" without git)."""
+    try:
+        rev = subprocess.run(["git", "-C", str(REPO), "rev-parse", "HEAD"], capture_output=True, text=True,
+                             check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(REPO), "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True).stdout.strip()
+        return rev + ("+dirty" if dirty else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def module_name(rel: str) -> tuple[str, str]:
+    """(dotted module name, its package) of a repository file: 'fem/static.py' -> ('coatimpact.fem.static',
+    'coatimpact.fem'); 'fem/__init__.py' -> ('coatimpact.fem', 'coatimpact.fem')."""
+    parts = rel[:-3].split("/")
+    parts = parts[1:] if parts[0] == PROJECT else parts
+    if parts[-1] == "__init__":
+        name = ".".join([PROJECT, *parts[:-1]])
+        return name, name
+    return ".".join([PROJECT, *parts]), ".".join([PROJECT, *parts[:-1]])
+
+
+def module_file(repo: Path, name: str) -> str | None:
+    """The repository file of a dotted project module name, or None (not a module: a function or class)."""
+    parts = name.split(".")[1:]
+    if not parts:
+        return f"{PROJECT}/__init__.py"
+    for folder in (Path(*parts), Path(PROJECT, *parts)):     # a subpackage folder, or a module of the front
+        for cand in (folder.with_suffix(".py"), folder / "__init__.py"):
+            if (repo / cand).is_file():
+                return cand.as_posix()
+    return None
+
+
+def imported_names(repo: Path, rel: str) -> list[tuple[int, str]]:
+    """(line, dotted name) of every name that the repository file `rel` imports, module- or function-level,
+    relative imports resolved against its package; `from package import name` gives both `package` and
+    `package.name` (the name may be a module)."""
+    _, package = module_name(rel)
+    names = []
+    for node in ast.walk(ast.parse((repo / rel).read_bytes())):
+        if isinstance(node, ast.Import):
+            names.extend((node.lineno, a.name) for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[:len(package.split(".")) - node.level + 1]
+                module = ".".join(base + ([node.module] if node.module else []))
+            else:
+                module = node.module or ""
+            names.append((node.lineno, module))
+            names.extend((node.lineno, f"{module}.{a.name}") for a in node.names)      # `from package import module`
+    return names
+
+
+def is_project_name(name: str) -> bool:
+    """Whether a dotted name lies in the project (`coatimpact` or below it)."""
+    return name == PROJECT or name.startswith(PROJECT + ".")
+
+
+def imported_project_modules(repo: Path, rel: str) -> set[str]:
+    """Files of the project modules that `rel` imports (module- or function-level, absolute or relative)."""
+    files = {module_file(repo, n) for _, n in imported_names(repo, rel) if is_project_name(n)}
+    return {f for f in files if f is not None}
+
+
+def solver_sources(repo: Path = REPO) -> list[str]:
+    """Every .py file under SOURCE_PACKAGES and every project module they import, recursively (the analytic
+    modules the solvers use for sizes, scales and cases), sorted. The parent packages' __init__ files that Python
+    runs on the way are not followed: `coatimpact/__init__.py` is the API front, not the solver."""
+    todo = [p.relative_to(repo).as_posix() for pkg in SOURCE_PACKAGES for p in (repo / pkg).rglob("*.py")]
+    seen: set[str] = set()
+    while todo:
+        rel = todo.pop()
+        if rel not in seen:
+            seen.add(rel)
+            todo.extend(imported_project_modules(repo, rel) - seen)
+    return sorted(seen)
+
+
+@functools.cache
+def source_hash(repo: Path = REPO) -> str:
+    """sha256 (hex) over the path and text of every solver source (`solver_sources`) of the repository at `repo`,
+    in sorted path order. Computed once per process: any change to the solver code changes it."""
+    files = solver_sources(repo)
+    if not files:
+        raise RuntimeError(f"no solver sources (*.py under {', '.join(SOURCE_PACKAGES)}) found in {repo}")
+    h = hashlib.sha256()
+    for rel in files:
+        data = (repo / rel).read_bytes()
+        h.update(f"{rel}\0{len(data)}\0".encode())
+        h.update(data)
+    return h.hexdigest()
+
+
+def library_versions() -> dict:
+    """Versions of Python and of the numerical libraries (and of the FEM stack, where it is installed)."""
+    import scipy
+    versions = {"python": platform.python_version(), "numpy": np.__version__, "scipy": scipy.__version__,
+                "h5py": h5py.__version__}
+    try:  # FEM stack, if present
+        import dolfinx_solver  # noqa: F401  (must precede dolfinx)
+        import dolfinx
+        from petsc4py import PETSc
+        import gmsh
+        versions.update(dolfinx=dolfinx.__version__, petsc=".".join(map(str, PETSc.Sys.getVersion())),
+                        gmsh=gmsh.__version__)
+    except ImportError:
+        pass
+    return versions
+
+
+def provenance(**extra) -> dict:
+    """Code revision, solver source hash, date, host and library versions (`version_<name>`), plus `extra`."""
+    out = {"code_revision": code_revision(), "code_source_hash": source_hash(),
+           "date": _dt.datetime.now(_dt.timezone.utc).isoformat(),
+           "host": platform.node(), **{f"version_{k}": v for k, v in library_versions().items()}}
+    out.update(extra)
+    return out
