@@ -67,7 +67,7 @@ test-full: $(STAMP)
 	$(PY) -m pytest -q -m full
 
 figures-analytic: $(STAMP)
-	$(PY) -m coatimpact.verification.figures_analytic --out results/analytic
+	$(CLI) figures-analytic --out results/analytic
 
 calibrate-gamma: $(STAMP)
 	$(CLI) calibrate --out results/calibration $(if $(filter 1,$(QUICK)),--quick,) $(if $(filter 1,$(PROMOTE)),--promote,)
@@ -82,22 +82,22 @@ verify-fig4: $(STAMP)
 REPRODUCE_WORKERS ?= 2
 # reuses verify-fig4's runs of the same film model and preset from results/fig4[-quick][-<kinematics>-<gap>]
 lambda-sweep: $(STAMP)
-	$(PY) -m coatimpact.verification.studies.lambda_sweep --kinematics $(KINEMATICS) --gap $(GAP) --workers $(REPRODUCE_WORKERS) $(if $(filter 1,$(QUICK)),--quick,)
+	$(CLI) study lambda_sweep --kinematics $(KINEMATICS) --gap $(GAP) --workers $(REPRODUCE_WORKERS) $(if $(filter 1,$(QUICK)),--quick,)
 
 reproduce: $(STAMP)
 	@$(CHROMIUM_INSTALL)
 	$(CLI) reproduce --results results --workers $(REPRODUCE_WORKERS) $(if $(filter 1,$(QUICK)),--quick,)
 
 unified: $(STAMP)
-	$(PY) -m coatimpact.verification.unified --out results/unified $(if $(filter 1,$(QUICK)),--quick,)
+	$(CLI) unified --out results/unified $(if $(filter 1,$(QUICK)),--quick,)
 
 crosscheck-calculix: $(STAMP)
 	@command -v ccx >/dev/null 2>&1 || { apt-get update && apt-get install -y calculix-ccx; }
-	$(PY) -m coatimpact.verification.crosscheck_calculix --out results/crosscheck_calculix$(if $(filter 1,$(QUICK)),-quick --quick,)
+	$(CLI) crosscheck-calculix --out results/crosscheck_calculix$(if $(filter 1,$(QUICK)),-quick --quick,)
 
 # the generated blocks of the manual (docs/); readme-findings is its old name, kept so that old instructions work
 findings readme-findings: $(STAMP)
-	$(PY) -m coatimpact.verification.findings --results results --page docs/findings.md $(if $(ONLY),--only $(ONLY),)
+	$(CLI) findings --results results --page docs/findings.md $(if $(ONLY),--only $(ONLY),)
 	$(PY) bench/bench_jobs.py --page docs/jobs.md
 
 bench: $(STAMP)

@@ -26,6 +26,66 @@ def regime_reason(v0: float, critical_velocity: float, critical_depth: float) ->
             f"{critical_depth:.4g} m (Eqs. 58, 59), the shallow model (Hertz, Eq. 10) applies")
 
 
+def regime_models(case: CoatedPlateCase) -> dict:
+    """The deep (Eq. 15) and the shallow (Eq. 10) model of the case: lambda, T, the force exponent n, the stiffness k
+    and the closed fits of d_m, t_t and e (Eqs. 23, 36, 55; Table 1)."""
+    return {
+        "deep": dict(lam=dissipation_factor(case), T=time_scale(case), n=DEEP, k=deep_stiffness(case),
+                     fit_dm=max_depth_eq23, fit_tt=contact_duration_eq36, fit_e=restitution_eq55),
+        "shallow": dict(lam=shallow_dissipation_factor(case), T=shallow_time_scale(case), n=SHALLOW,
+                        k=hertz_stiffness(case), fit_dm=shallow_max_depth, fit_tt=shallow_contact_duration,
+                        fit_e=shallow_restitution),
+    }
+
+
+def model_row(case: CoatedPlateCase, m: dict, v0: float) -> dict:
+    """One model's row of `predict` (m: an entry of `regime_models`): d_m, F_m, t_t and e by the closed fits and by
+    the ODE, and the Rayleigh radius r_R of the ODE's contact duration, in SI units."""
+    lam, T = m["lam"], m["T"]
+    # t_t grows like lambda^1.2 for large lambda (t_t = 162 at lambda = 15.8): room to separate
+    sol = solve_reference(lam, m["n"], t_max=200.0 * max(1.0, lam) ** 1.5)
+    dm_fit = float(m["fit_dm"](lam)) * T * v0
+    tt_fit = float(m["fit_tt"](lam)) * T
+    return dict(
+        lam=lam, T=T,
+        max_depth_fit=dm_fit, max_depth_ode=sol.max_depth * T * v0,
+        max_force_fit=m["k"] * dm_fit ** m["n"], max_force_ode=m["k"] * (sol.max_depth * T * v0) ** m["n"],
+        contact_duration_fit=tt_fit, contact_duration_ode=sol.contact_duration * T,
+        restitution_fit=float(m["fit_e"](lam)), restitution_ode=sol.restitution,
+        rayleigh_radius=minimum_plate_radii(case, sol.contact_duration * T)["r_R"],
+    )
+
+
+def unified_entry(case: CoatedPlateCase) -> dict:
+    """{'unified': the unified model's row} (no regime, no switch), or {'unified': None, 'unified_error': why} when
+    it cannot be evaluated (no law file, its ODE fails, or a value that is not finite)."""
+    out = {}
+    try:
+        from .unified import prediction_row
+        out["unified"] = prediction_row(case)
+        bad = [k for k, v in out["unified"].items() if isinstance(v, float) and not math.isfinite(v)]
+        if bad:     # an optional model: its failure is its own, not the prediction's
+            raise RuntimeError(f"the unified model gave {bad[0]} = {out['unified'][bad[0]]} at {ratio_text(case)} "
+                               "(its law, Eq. U3, extrapolated far beyond the range it was fitted on)")
+    except (ValueError, RuntimeError) as exc:
+        out["unified"], out["unified_error"] = None, str(exc)
+    return out
+
+
+def recommendation_entry(case: CoatedPlateCase) -> dict:
+    """{'recommendation': the recommended model and why} (analytic.recommend: its FEM error at the nearest validated
+    points), with 'recommendation_error' (and None) when there is no table of FEM errors or it cannot be used."""
+    out = {}
+    try:
+        from .recommend import missing_table_reason, recommend
+        out["recommendation"] = recommend(case)
+        if out["recommendation"] is None:
+            out["recommendation_error"] = missing_table_reason()
+    except ValueError as exc:
+        out["recommendation"], out["recommendation_error"] = None, str(exc)
+    return out
+
+
 def predict(case: CoatedPlateCase, strict: bool = False, model: str = "auto") -> dict:
     """lambda, T, regime, and d_m, F_m, t_t, e, r_R of both models, in SI units.
 
@@ -60,46 +120,10 @@ def predict(case: CoatedPlateCase, strict: bool = False, model: str = "auto") ->
     out["regime"] = "deep" if v0 > out["critical_velocity"] else "shallow"
     out["regime_reason"] = regime_reason(v0, out["critical_velocity"], out["critical_depth"])
     check_lambda_limits(case, dissipation_factor(case), shallow_dissipation_factor(case), out["regime"])
-    models = {
-        "deep": dict(lam=dissipation_factor(case), T=time_scale(case), n=DEEP, k=deep_stiffness(case),
-                     fit_dm=max_depth_eq23, fit_tt=contact_duration_eq36, fit_e=restitution_eq55),
-        "shallow": dict(lam=shallow_dissipation_factor(case), T=shallow_time_scale(case), n=SHALLOW,
-                        k=hertz_stiffness(case), fit_dm=shallow_max_depth, fit_tt=shallow_contact_duration,
-                        fit_e=shallow_restitution),
-    }
-    for name, m in models.items():
-        lam, T = m["lam"], m["T"]
-        # t_t grows like lambda^1.2 for large lambda (t_t = 162 at lambda = 15.8): room to separate
-        sol = solve_reference(lam, m["n"], t_max=200.0 * max(1.0, lam) ** 1.5)
-        dm_fit = float(m["fit_dm"](lam)) * T * v0
-        tt_fit = float(m["fit_tt"](lam)) * T
-        out[name] = dict(
-            lam=lam, T=T,
-            max_depth_fit=dm_fit, max_depth_ode=sol.max_depth * T * v0,
-            max_force_fit=m["k"] * dm_fit ** m["n"], max_force_ode=m["k"] * (sol.max_depth * T * v0) ** m["n"],
-            contact_duration_fit=tt_fit, contact_duration_ode=sol.contact_duration * T,
-            restitution_fit=float(m["fit_e"](lam)), restitution_ode=sol.restitution,
-            rayleigh_radius=minimum_plate_radii(case, sol.contact_duration * T)["r_R"],
-        )
-    # the unified model (no regime, no switch): its row, or None with the reason when it cannot be evaluated
-    try:
-        from .unified import prediction_row
-        out["unified"] = prediction_row(case)
-        bad = [k for k, v in out["unified"].items() if isinstance(v, float) and not math.isfinite(v)]
-        if bad:     # an optional model: its failure is its own, not the prediction's
-            raise RuntimeError(f"the unified model gave {bad[0]} = {out['unified'][bad[0]]} at {ratio_text(case)} "
-                               "(its law, Eq. U3, extrapolated far beyond the range it was fitted on)")
-    except (ValueError, RuntimeError) as exc:
-        out["unified"], out["unified_error"] = None, str(exc)
-    # the recommended model and why (analytic.recommend: its FEM error at the nearest validated points), or None
-    # with the reason when there is no table of FEM errors or it cannot be used
-    try:
-        from .recommend import missing_table_reason, recommend
-        out["recommendation"] = recommend(case)
-        if out["recommendation"] is None:
-            out["recommendation_error"] = missing_table_reason()
-    except ValueError as exc:
-        out["recommendation"], out["recommendation_error"] = None, str(exc)
+    for name, m in regime_models(case).items():
+        out[name] = model_row(case, m, v0)
+    out.update(unified_entry(case))
+    out.update(recommendation_entry(case))
     out["gamma_source"] = gamma_source(case)
     out["validity_model"] = resolve_model(model, out["regime"])
     out["validity"] = check_prediction(case, out, model)

@@ -154,6 +154,46 @@ def _check_k(k) -> int:
     return int(k)
 
 
+def _worst_errors(near: list[dict]) -> tuple[dict, dict, dict]:
+    """Over the points `near`: {model: worst |d_m error|} of the models compared at every one of them, {model: worst
+    |e error|, or None where a point has none} of those, and {model: labels of the points without its d_m
+    comparison} of the others (Eq. R3)."""
+    errors, restitution, missing = {}, {}, {}
+    for m in MODELS:
+        dm = [_error(p, m, "max_depth") for p in near]
+        if any(v is None for v in dm):
+            missing[m] = [str(p.get("label", "")) for p, v in zip(near, dm) if v is None]
+            continue
+        errors[m] = max(dm)
+        e = [_error(p, m, "restitution") for p in near]
+        restitution[m] = None if any(v is None for v in e) else max(e)
+    return errors, restitution, missing
+
+
+def _best_model(errors: dict, regime: str) -> str | None:
+    """Eq. (R4): the model of the smallest worst error (within TIE_TOLERANCE a tie, which prefers unified, then the
+    regime's model), or None when no model was compared."""
+    priority = {m: (0 if m == "unified" else 1 if m == regime else 2) for m in MODELS}
+    model = None
+    if errors:
+        best = min(errors.values())
+        model = min((m for m in errors if errors[m] <= best + TIE_TOLERANCE), key=lambda m: priority[m])
+    return model
+
+
+def _reason(model: str | None, errors: dict, missing: dict, k: int, where: str) -> str:
+    """The sentence of the recommendation: the model's worst |d_m error| at the k nearest points (`where`: their
+    ratios) beside the others', or why no model was compared there."""
+    at = "at the nearest validated point" if k == 1 else f"at the {k} nearest validated points"
+    if model is None:
+        return (f"no model was compared with the FEM {at} ({where}): "
+                + "; ".join(f"{m} missing at {', '.join(labels)}" for m, labels in missing.items()))
+    others = [f"{m} {100 * errors[m]:.1f} %" for m in MODELS if m in errors and m != model]
+    others += [f"{m} not compared at all {k}" for m in MODELS if m in missing]
+    return (f"{model}: worst |d_m error| {100 * errors[model]:.1f} % against the FEM {at} ({where})"
+            + (f"; {', '.join(others)}" if others else ""))
+
+
 def recommend(case: CoatedPlateCase, table: dict | None = None, k: int = 3) -> dict | None:
     """The recommended model for `case` and why (Eqs. R2-R4), or None when there is no table (`table` None and no
     file at `table_path()`).
@@ -183,22 +223,8 @@ def recommend(case: CoatedPlateCase, table: dict | None = None, k: int = 3) -> d
     near = [points[i] for i in idx]
     regime = "deep" if x[0] > 0.0 else "shallow"        # V0 > V_cr (Eq. 61), as analytic.model.predict
 
-    errors, restitution, missing = {}, {}, {}
-    for m in MODELS:
-        dm = [_error(p, m, "max_depth") for p in near]
-        if any(v is None for v in dm):
-            missing[m] = [str(p.get("label", "")) for p, v in zip(near, dm) if v is None]
-            continue
-        errors[m] = max(dm)
-        e = [_error(p, m, "restitution") for p in near]
-        restitution[m] = None if any(v is None for v in e) else max(e)
-
-    # Eq. (R4): the smallest worst error; ties prefer unified, then the regime's model
-    priority = {m: (0 if m == "unified" else 1 if m == regime else 2) for m in MODELS}
-    model = None
-    if errors:
-        best = min(errors.values())
-        model = min((m for m in errors if errors[m] <= best + TIE_TOLERANCE), key=lambda m: priority[m])
+    errors, restitution, missing = _worst_errors(near)
+    model = _best_model(errors, regime)
 
     lo, hi = xp.min(axis=0), xp.max(axis=0)
     outside = [j for j in range(len(x)) if x[j] < lo[j] - EXTRAPOLATION_MARGIN or x[j] > hi[j] + EXTRAPOLATION_MARGIN]
@@ -208,15 +234,7 @@ def recommend(case: CoatedPlateCase, table: dict | None = None, k: int = 3) -> d
                for i, p in zip(idx, near)]
     where = ", ".join(f"{DESCRIPTOR_NAMES[j]} = {_span([float(np.exp(xp[i, j])) for i in idx])}"
                       for j in REASON_ORDER)
-    at = "at the nearest validated point" if k == 1 else f"at the {k} nearest validated points"
-    if model is None:
-        reason = (f"no model was compared with the FEM {at} ({where}): "
-                  + "; ".join(f"{m} missing at {', '.join(labels)}" for m, labels in missing.items()))
-    else:
-        others = [f"{m} {100 * errors[m]:.1f} %" for m in MODELS if m in errors and m != model]
-        others += [f"{m} not compared at all {k}" for m in MODELS if m in missing]
-        reason = (f"{model}: worst |d_m error| {100 * errors[model]:.1f} % against the FEM {at} ({where})"
-                  + (f"; {', '.join(others)}" if others else ""))
+    reason = _reason(model, errors, missing, k, where)
     if outside:
         reason += ", extrapolated: " + ", ".join(
             f"{DESCRIPTOR_NAMES[j]} = {_num(float(np.exp(x[j])))} outside the validated "

@@ -54,7 +54,7 @@ from .contact import contact_gamma, conway_force, hertz_stiffness
 from .ode import impact_events
 from .plate import time_scale, zener_alpha_eq7
 
-#: The committed law (written by `python -m coatimpact.calibration.unified_fit --promote`).
+#: The committed law (written by `coatimpact unified-fit --promote`).
 DEFAULT_LAW = Path(__file__).resolve().parent / "data" / "unified_law.json"
 #: The film model of the law used by default: small strain + paraboloid gap, the model of the dynamic FEM.
 DEFAULT_SETTING = "small/paraboloid"
@@ -83,7 +83,7 @@ def law_for(setting: str | None = None, law: dict | None = None) -> dict:
     """The fitted law of one film model ('small/paraboloid' or 'neo-hookean/sphere'); ValueError if missing."""
     data = law if law is not None else load_law()
     if data is None:
-        raise ValueError(f"no unified contact law at {law_path()} (run `python -m coatimpact.calibration.unified_fit "
+        raise ValueError(f"no unified contact law at {law_path()} (run `coatimpact unified-fit "
                          "--promote`)")
     name = setting or data.get("default_setting", DEFAULT_SETTING)
     if name not in data["settings"]:

@@ -2,7 +2,7 @@
 
 `gamma1_contour` draws gamma1 over (E2/E1, R/2h1), log axes: our calibrated Eq. (63) fit, the paper's (PAPER_G,
 Appendix A2) and their difference in %, with the FEM points marked (matplotlib). `make calibrate-gamma`
-(`calibration/run.py`) draws it from the fresh fit, `python -m coatimpact.verification.pictures gamma1 OUT.png`
+(`calibration/run.py`) draws it from the fresh fit, `coatimpact pictures gamma1 OUT.png`
 from the committed coefficients.
 """
 from __future__ import annotations

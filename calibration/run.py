@@ -8,7 +8,6 @@ any FEM case failed (the report and the figures are still written from the cases
 """
 from __future__ import annotations
 
-import argparse
 import json
 import shutil
 import sys
@@ -17,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from coatimpact.runs.job import job_main
 from coatimpact.analytic.case import table_a1_case
 from coatimpact.analytic.contact import (DEFAULT_COEFFICIENTS, PAPER_G, gamma1, gamma1_formula, gamma2_formula,
                               gamma_source, hertz_force, conway_force)
@@ -31,7 +31,7 @@ from coatimpact.runs.sweep import SweepError, SweepPoint, run_sweep
 from coatimpact.fem.static import StaticSettings
 from coatimpact.meshing.sizing import CALIBRATION_LEVELS, preset_name
 from coatimpact.runs.provenance import provenance
-from coatimpact.runs.summary import claim_row, verdict as claim_verdict, write_summary
+from coatimpact.runs.summary import JobHeading, claim_row, verdict as claim_verdict, write_summary
 from coatimpact.runs.text import describe_static, md_table
 
 #: The setting whose coefficients are committed (see the report for why).
@@ -397,9 +397,8 @@ def add_arguments(ap) -> None:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__)
-    add_arguments(ap)
-    return run(ap.parse_args(argv), ap)
+    """The job on a parser of its own (tests); the command line is `coatimpact calibrate`."""
+    return job_main(sys.modules[__name__], argv)
 
 
 def run(args, ap) -> int:
@@ -487,8 +486,9 @@ def write_job_summary(quick: bool, out: Path, claims: list[dict], failures: list
     figures = [dict(file=f, caption=c, figure=label) for f, c, label in FIGURES if (out / f).exists()]
     settings = (f"static FEM, baseline {describe_static(base_settings(quick))}, plate {PLATE_DEPTH_FACTOR:g} a_max, "
                 f"gamma at delta/(2h1) = {DEPTH_RATIO}; mesh convergence and penalty in each figure's title and the report")
-    return write_summary(out, "calibration", "gamma calibration (static FEM)", "make calibrate-gamma",
-                         "quick" if quick else "default", figures, claims, settings,
+    job = JobHeading("calibration", "gamma calibration (static FEM)", "make calibrate-gamma",
+                     "quick" if quick else "default")
+    return write_summary(out, job, figures, claims, settings,
                          name=f"summary{'_quick' if quick else ''}.json", failures=failures)
 
 
@@ -544,16 +544,9 @@ def depth_definition_section(sweeps: dict) -> list[str]:
     return lines
 
 
-def report(quick, out, sweeps, fits, g2_data, fit2, coef_path, wall_time) -> list[str]:
-    """Figures 2 and A3 and the report lines; every statement is computed from the runs."""
-    n_grid = grid_size(quick)
-    chosen = fits[COMMITTED]
-    unc = uncertainty(chosen, mesh_error(sweeps))
-    pts_s, res_s = sweeps[("sensitivity",)]
-    runs_s = res_s.runs()                       # the typed runs, in point order
-    base = base_settings(quick)
-    base_g = runs_s[0].gamma_final if runs_s[0] is not None else float("nan")
-
+def fig2_curves(sweeps: dict, n_grid: int) -> dict:
+    """Fig. 2's curves: {(R/2h1, E2/E1): {setting: run}} from the points of the gamma1 sweeps after their grid
+    (the first n_grid)."""
     curves = {}
     for r_ratio, m_ratio in FIG2_PAIRS:
         curves[(r_ratio, m_ratio)] = {}
@@ -563,21 +556,40 @@ def report(quick, out, sweeps, fits, g2_data, fit2, coef_path, wall_time) -> lis
             for p, r in zip(pts[n_grid:], res[n_grid:]):
                 if abs(p.case.radius_ratio - r_ratio) < 1e-9 and abs(p.case.modulus_ratio - m_ratio) < 1e-9:
                     curves[(r_ratio, m_ratio)][key[1:]] = r
+    return curves
 
+
+def baseline_mesh(out: Path, pts_s) -> dict:
+    """The baseline mesh at (18, 9), the first sensitivity point's, written to mesh_18_9.xdmf; returns its quality
+    summary."""
     from coatimpact.meshing.coated_plate import create_mesh, quality_summary, write_xdmf
     c0, s0 = pts_s[0].case, pts_s[0].settings
     md = create_mesh(c0.film_thickness, c0.plate_thickness, s0.outer_radius, s0.mesh_settings(c0))
     write_xdmf(md, out / "mesh_18_9.xdmf")
-    mesh_q = quality_summary(md.mesh)
+    return quality_summary(md.mesh)
+
+
+def convergence_at_18_9(pts_s, res_s, base_g: float) -> tuple[list, dict, float]:
+    """At (18, 9): the runs of the mesh triple (2h, h, h/2), their observed order (calibration.fit.observed_order;
+    None entries where a run failed) and the relative change of gamma with the penalty x 10."""
     triple = [res_s.run(p) for p in pts_s.mesh]
     conv = (observed_order(*(r.gamma_final for r in triple)) if all(r is not None for r in triple)
             else dict(order=None, extrapolated=None, change=float("nan")))
     pen = res_s.run(pts_s.penalty)
     pen_change = pen.gamma_final / base_g - 1 if pen is not None else float("nan")
+    return triple, conv, pen_change
+
+
+def figure_caption(base, conv: dict, pen_change: float) -> str:
+    """The FEM settings, the mesh convergence and the penalty change at (18, 9), as the figures' caption."""
     order_text = "not monotone" if conv["order"] is None else f"observed order {conv['order']:.2f}"
-    caption = (f"FEM: {describe_static(base)}, plate {PLATE_DEPTH_FACTOR:g} a_max; convergence at (18, 9): contact element "
-               f"{2 * base.contact_size * 1e3:g} / {base.contact_size * 1e3:g} / {base.contact_size / 2 * 1e3:g} mm, "
-               f"last change {100 * conv['change']:+.3f} %, {order_text}; penalty x 10: {100 * pen_change:+.3f} %")
+    return (f"FEM: {describe_static(base)}, plate {PLATE_DEPTH_FACTOR:g} a_max; convergence at (18, 9): contact element "
+            f"{2 * base.contact_size * 1e3:g} / {base.contact_size * 1e3:g} / {base.contact_size / 2 * 1e3:g} mm, "
+            f"last change {100 * conv['change']:+.3f} %, {order_text}; penalty x 10: {100 * pen_change:+.3f} %")
+
+
+def draw_figures(out: Path, quick: bool, curves: dict, chosen: dict, g2_data, fit2: dict, caption: str) -> str:
+    """Figs. 2 and A3 and the gamma1 contour of the committed fit (`chosen`); returns the contour's text."""
     figure2(out, curves, chosen["G"], caption)
     figureA3(out, chosen["data"], chosen["G"], g2_data, fit2["g"], caption + f"; setting {'/'.join(COMMITTED)}")
     from coatimpact.calibration.figures import gamma1_contour
@@ -586,101 +598,133 @@ def report(quick, out, sweeps, fits, g2_data, fit2, coef_path, wall_time) -> lis
         f"Our gamma1: Eq. (63) refitted to the static FEM sweep {describe_static(base_settings(quick, *COMMITTED))}, "
         f"plate {PLATE_DEPTH_FACTOR:g} a_max, delta/(2h1) = {DEPTH_RATIO}, {chosen['points']} points (marked); the "
         f"paper's: G of App. A2. " + caption)
-    sens_rows = [(p.label, f"{r.gamma_final:.4f}" if r else "failed",
-                  f"{100 * (r.gamma_final / base_g - 1):+.2f} %" if r else "", str(r.dofs) if r else "",
-                  f"{100 * r.max_film_strain:.1f} %" if r is not None and r.max_film_strain is not None else "n/a")
-                 for p, r in zip(pts_s, runs_s)]
+    return contour_text
 
-    # statements about the paper's gamma1(18, 9) = 0.996 and the large-strain models, from the sensitivity runs
+
+def sensitivity_rows(pts_s, runs_s, base_g: float) -> list[tuple]:
+    """The rows of the sensitivity table at (18, 9): gamma of each variant, its change from the baseline, its DOFs and
+    film compression."""
+    return [(p.label, f"{r.gamma_final:.4f}" if r else "failed",
+             f"{100 * (r.gamma_final / base_g - 1):+.2f} %" if r else "", str(r.dofs) if r else "",
+             f"{100 * r.max_film_strain:.1f} %" if r is not None and r.max_film_strain is not None else "n/a")
+            for p, r in zip(pts_s, runs_s)]
+
+
+def paper_verdict(fits: dict, chosen: dict, pts_s, res_s) -> str:
+    """The verdict on the paper's gamma1 fit: its gamma1(18, 9) against the film models of the sensitivity runs, and
+    the settings whose FEM it reproduces within its own fitting error."""
     paper_18_9 = float(gamma1(18, 9))
     kin_runs = {p.label: r.gamma_final for p in pts_s.film_models if (r := res_s.run(p)) is not None}
     lo, hi = min(kin_runs.values()), max(kin_runs.values())
     nearest = min(kin_runs, key=lambda k: abs(kin_runs[k] / paper_18_9 - 1))
-    strain = res_s.run(pts_s.committed)
-    strain_text = (f"at delta/(2h1) = {DEPTH_RATIO} the film at the axis is compressed by "
-                   f"{100 * strain.max_film_strain:.0f} % ({pts_s.committed.label}, static FEM)"
-                   if strain is not None and strain.max_film_strain is not None else
-                   "the static runs record no film strain")
     reproducing = reproducing_settings(fits)
     spread = {f"{k[0]}/{k[1]}": v["paper_fit_mean_ratio"] for k, v in fits.items()}
-    verdict = (f"At (18, 9) the paper's gamma1 = {paper_18_9:.3f} lies "
-               + ("between" if lo <= paper_18_9 <= hi else "outside")
-               + f" the film models of the sensitivity table ({lo:.3f} to {hi:.3f}); the nearest is {nearest} "
-               f"({kin_runs[nearest]:.3f}, {100 * (kin_runs[nearest] / paper_18_9 - 1):+.1f} %). Over the grid, the "
-               "paper's fit reproduces our FEM within its own fitting error (rms residual of COD 0.9965, estimated as "
-               f"{chosen['paper_own_rms']:.4f}) for: " + (", ".join(reproducing) if reproducing else "no setting")
-               + ". Mean FEM/paper ratio per setting: " + ", ".join(f"{k} {v:.3f}" for k, v in spread.items())
-               + f"; the spread between the film models ({100 * (max(spread.values()) / min(spread.values()) - 1):.0f} %)"
-               + (" exceeds" if max(spread.values()) / min(spread.values()) - 1 > chosen["paper_own_rms"] else
-                  " is within") + " the paper's fitting error.")
-    closest = min(fits, key=lambda k: abs(np.log(fits[k]["paper_fit_mean_ratio"])))
+    return (f"At (18, 9) the paper's gamma1 = {paper_18_9:.3f} lies "
+            + ("between" if lo <= paper_18_9 <= hi else "outside")
+            + f" the film models of the sensitivity table ({lo:.3f} to {hi:.3f}); the nearest is {nearest} "
+            f"({kin_runs[nearest]:.3f}, {100 * (kin_runs[nearest] / paper_18_9 - 1):+.1f} %). Over the grid, the "
+            "paper's fit reproduces our FEM within its own fitting error (rms residual of COD 0.9965, estimated as "
+            f"{chosen['paper_own_rms']:.4f}) for: " + (", ".join(reproducing) if reproducing else "no setting")
+            + ". Mean FEM/paper ratio per setting: " + ", ".join(f"{k} {v:.3f}" for k, v in spread.items())
+            + f"; the spread between the film models ({100 * (max(spread.values()) / min(spread.values()) - 1):.0f} %)"
+            + (" exceeds" if max(spread.values()) / min(spread.values()) - 1 > chosen["paper_own_rms"] else
+               " is within") + " the paper's fitting error.")
+
+
+def committed_strain_text(pts_s, res_s) -> str:
+    """The film compression at the axis in the committed setting's static run, as a clause of the report."""
+    strain = res_s.run(pts_s.committed)
+    return (f"at delta/(2h1) = {DEPTH_RATIO} the film at the axis is compressed by "
+            f"{100 * strain.max_film_strain:.0f} % ({pts_s.committed.label}, static FEM)"
+            if strain is not None and strain.max_film_strain is not None else
+            "the static runs record no film strain")
+
+
+def _run_lines(quick: bool, base, wall_time: float, sweeps: dict, mesh_q: dict, triple: list, conv: dict) -> list[str]:
+    """The report's heading: the model, the runs, the baseline mesh and the mesh convergence at (18, 9)."""
+    return [f"# gamma recalibration ({'QUICK, coarse' if quick else 'full resolution'})", "",
+            f"Static FEM (dolfinx, axisymmetric, frictionless penalty contact), gamma = F/(pi E1' R delta^2/(2h1)) "
+            f"at delta/(2h1) = {DEPTH_RATIO}; 2h1 = {FILM_THICKNESS * 1e3:g} mm, E1 = {FILM_MODULUS / 1e9:g} GPa, plate "
+            f"thickness {PLATE_DEPTH_FACTOR:g} a_max, bottom fixed, outer edge free. Baseline: {describe_static(base)}. "
+            f"Wall time {wall_time:.0f} s.", "",
+            "Runs: " + "; ".join(f"{'/'.join(k)}: {res.summary()}" for k, (pts, res) in sweeps.items()), "",
+            f"Baseline mesh at (18, 9) (`mesh_18_9.xdmf`, opens in ParaView): {mesh_q['cells']} triangles, "
+            f"edges {mesh_q['min_edge'] * 1e3:.4f}-{mesh_q['max_edge'] * 1e3:.3f} mm, worst aspect "
+            f"{mesh_q['worst_aspect']:.2f} (1 = equilateral).", "",
+            "Mesh convergence at (18, 9) (contact element 2h, h, h/2; penalty k = factor E1'/h follows h): gamma = "
+            + " / ".join(f"{r.gamma_final:.6f}" if r else "failed" for r in triple)
+            + (f", observed order {conv['order']:.2f}, Richardson estimate {conv['extrapolated']:.6f}"
+               if conv["order"] is not None else ", changes not monotone (no observed order)") + ".", ""]
+
+
+def _gamma1_lines(fits: dict, chosen: dict, unc: dict, contour_text: str) -> list[str]:
+    """The gamma1 fits of Eq. (63), its well-posed form, the uncertainty and the trend (App. A2)."""
     trend = chosen.get("trend")
     g_fmt = ", ".join(repr(c) for c in chosen["G"])
-    lines = [f"# gamma recalibration ({'QUICK, coarse' if quick else 'full resolution'})", "",
-             f"Static FEM (dolfinx, axisymmetric, frictionless penalty contact), gamma = F/(pi E1' R delta^2/(2h1)) "
-             f"at delta/(2h1) = {DEPTH_RATIO}; 2h1 = {FILM_THICKNESS * 1e3:g} mm, E1 = {FILM_MODULUS / 1e9:g} GPa, plate "
-             f"thickness {PLATE_DEPTH_FACTOR:g} a_max, bottom fixed, outer edge free. Baseline: {describe_static(base)}. "
-             f"Wall time {wall_time:.0f} s.", "",
-             "Runs: " + "; ".join(f"{'/'.join(k)}: {res.summary()}" for k, (pts, res) in sweeps.items()), "",
-             f"Baseline mesh at (18, 9) (`mesh_18_9.xdmf`, opens in ParaView): {mesh_q['cells']} triangles, "
-             f"edges {mesh_q['min_edge'] * 1e3:.4f}-{mesh_q['max_edge'] * 1e3:.3f} mm, worst aspect "
-             f"{mesh_q['worst_aspect']:.2f} (1 = equilateral).", "",
-             "Mesh convergence at (18, 9) (contact element 2h, h, h/2; penalty k = factor E1'/h follows h): gamma = "
-             + " / ".join(f"{r.gamma_final:.6f}" if r else "failed" for r in triple)
-             + (f", observed order {conv['order']:.2f}, Richardson estimate {conv['extrapolated']:.6f}"
-                if conv["order"] is not None else ", changes not monotone (no observed order)") + ".", "",
-             "## gamma1 fits (Eq. 63)", "",
-             md_table([(f"{k[0]}/{k[1]}", str(v["points"]), f"{v['cod']:.4f}", f"{v['rms']:.4f}", f"{v['cond']:.2e}",
-                     f"{max(v['point_std']):.2e}", f"{100 * v['rounding_5_significant']:.2f} %",
-                     f"{v['paper_fit_cod']:.3f}", f"{v['paper_fit_mean_ratio']:.3f}", f"{100 * v['paper_fit_max_dev']:.1f} %")
-                    for k, v in fits.items()],
-                   ["setting", "points", "COD (ours)", "rms", "cond(J)", "max std of fitted gamma1 at the points",
-                    "gamma1 change if G is rounded to 5 digits", "COD of the paper's fit on our points",
-                    "mean FEM / paper's gamma1", "max |FEM/paper - 1|"], escape=False), "",
-             f"Committed setting {'/'.join(COMMITTED)}: G1..G6 = {g_fmt} (full precision; standard errors "
-             + ", ".join(f"{c:.3g}" for c in chosen["coefficient_std"]) + "). The terms of Eq. (63) cancel: "
-             "coefficients printed to 5 significant figures move gamma1 by up to "
-             f"{100 * chosen['rounding_5_significant']:.2f} %, so use the JSON file's values.", "",
-             f"Paper (App. A2): COD = 0.9965 with G = {PAPER_G}.", "",
-             f"gamma1 over (E2/E1, R/2h1), log axes (`gamma1_contour.png`): our {'/'.join(COMMITTED)} fit, the paper's "
-             f"Eq. (63) and {contour_text}; the FEM points are marked.", "",
-             "## gamma1: a well-posed form and the uncertainty", "",
-             "Eq. (63) is kept for comparison with the paper. The well-posed form gamma1 = A + B x^p + (C + D x^p) ln y "
-             "(x = E2/E1, y = R/2h1; Eq. 63 to first order in G6, with O(1) coefficients) fitted to the same points:", "",
-             md_table([(f"{k[0]}/{k[1]}", ", ".join(repr(c) for c in v["wellposed"]["coefficients"]),
-                     f"{v['wellposed']['cod']:.4f}", f"{v['wellposed']['cond']:.2e}", f"{v['cod']:.4f}",
-                     f"{v['cond']:.2e}") for k, v in fits.items()],
-                   ["setting", "A, B, C, D, p", "COD", "cond(J)", "COD of Eq. (63)", "cond(J) of Eq. (63)"],
-                   escape=False), "",
-             f"Uncertainty of the fitted gamma1 ({COMMITTED[0]}/{COMMITTED[1]}): bootstrap over the points "
-             f"({chosen['bootstrap']['eq63']['samples']} resamples), combined with the mesh error at (18, 9) "
-             f"({100 * unc['at_fig4_case']['mesh_rel']:.3f} %, from the 2h/h/h/2 triple) as a relative systematic. "
-             f"At the Fig. 4 case (E2/E1, R/2h1) = {FIG4_RATIOS}: gamma1 = {unc['at_fig4_case']['gamma1']:.4f} +- "
-             f"{unc['at_fig4_case']['total_std']:.4f} (bootstrap {unc['at_fig4_case']['bootstrap_std']:.4f}); at the "
-             f"grid points the total standard uncertainty is {min(unc['total'][:-1]):.4f} to {max(unc['total'][:-1]):.4f} "
-             "(per point in the coefficient file).", "",
-             f"The package's predictions use: {gamma_source(table_a1_case(0.3e-3, 54.398))['gamma1']['text']}.", "",
-             (f"Trend (App. A2: {TREND_CLAIM}), on our FEM points: "
-              + trend["text"] + (": holds." if trend["holds"] else ": does not hold.")) if trend else "", "",
-             "## gamma2 fit (Eq. 64), at (E2/E1, R/2h1) = (18, 9), setting " + "/".join(COMMITTED), "",
-             f"g1..g10 = {', '.join(repr(c) for c in fit2['g'])}; COD = {fit2['cod']:.5f} (paper: 0.9999); "
-             f"cond(J) = {fit2['cond']:.2e}; gamma2(0.21, 0.21) = {fit2['value_at_reference']:.4f}; "
-             f"max |residual| = {fit2['max_abs_residual']:.4f}.", "",
-             md_table([(f"{a}", f"{b}", f"{c:.4f}", f"{float(gamma2_formula(a, b, fit2['g'])):.4f}") for a, b, c in g2_data],
-                   ["nu1", "nu2", "gamma2 FEM", "gamma2 fit"], escape=False), "",
-             f"## Sensitivity at (E2/E1, R/2h1) = (18, 9) (paper's fit: gamma1 = {paper_18_9:.3f})", "",
-             md_table(sens_rows, ["variant", "gamma", "vs baseline", "DOFs", "film compression at the axis"],
-                      escape=False), "",
-             "## Verdict on the paper's gamma1 fit", "", verdict, "",
-             f"Closest to the paper's surface on average: {closest[0]}/{closest[1]}.", "",
-             f"## Committed coefficients: {'/'.join(COMMITTED)}", "",
-             f"The committed file uses the {COMMITTED[0]} film and plate with the {COMMITTED[1]} gap: {strain_text}, "
-             "beyond the range of small strain, and the exact gap is the geometry a commercial code's analytic rigid "
-             "sphere uses. Which hyperelastic law the paper's Abaqus material amounts to is not stated; the spread "
-             "between the laws is itself a result.", "",
-             f"Written to `{coef_path}`; the package reads `{COMMITTED_FILE}` (replaced only by `--promote`).", ""]
-    lines += depth_definition_section(sweeps)
-    lines += setting_section(sweeps, chosen["paper_own_rms"])[0]
+    return ["## gamma1 fits (Eq. 63)", "",
+            md_table([(f"{k[0]}/{k[1]}", str(v["points"]), f"{v['cod']:.4f}", f"{v['rms']:.4f}", f"{v['cond']:.2e}",
+                    f"{max(v['point_std']):.2e}", f"{100 * v['rounding_5_significant']:.2f} %",
+                    f"{v['paper_fit_cod']:.3f}", f"{v['paper_fit_mean_ratio']:.3f}", f"{100 * v['paper_fit_max_dev']:.1f} %")
+                   for k, v in fits.items()],
+                  ["setting", "points", "COD (ours)", "rms", "cond(J)", "max std of fitted gamma1 at the points",
+                   "gamma1 change if G is rounded to 5 digits", "COD of the paper's fit on our points",
+                   "mean FEM / paper's gamma1", "max |FEM/paper - 1|"], escape=False), "",
+            f"Committed setting {'/'.join(COMMITTED)}: G1..G6 = {g_fmt} (full precision; standard errors "
+            + ", ".join(f"{c:.3g}" for c in chosen["coefficient_std"]) + "). The terms of Eq. (63) cancel: "
+            "coefficients printed to 5 significant figures move gamma1 by up to "
+            f"{100 * chosen['rounding_5_significant']:.2f} %, so use the JSON file's values.", "",
+            f"Paper (App. A2): COD = 0.9965 with G = {PAPER_G}.", "",
+            f"gamma1 over (E2/E1, R/2h1), log axes (`gamma1_contour.png`): our {'/'.join(COMMITTED)} fit, the paper's "
+            f"Eq. (63) and {contour_text}; the FEM points are marked.", "",
+            "## gamma1: a well-posed form and the uncertainty", "",
+            "Eq. (63) is kept for comparison with the paper. The well-posed form gamma1 = A + B x^p + (C + D x^p) ln y "
+            "(x = E2/E1, y = R/2h1; Eq. 63 to first order in G6, with O(1) coefficients) fitted to the same points:", "",
+            md_table([(f"{k[0]}/{k[1]}", ", ".join(repr(c) for c in v["wellposed"]["coefficients"]),
+                    f"{v['wellposed']['cod']:.4f}", f"{v['wellposed']['cond']:.2e}", f"{v['cod']:.4f}",
+                    f"{v['cond']:.2e}") for k, v in fits.items()],
+                  ["setting", "A, B, C, D, p", "COD", "cond(J)", "COD of Eq. (63)", "cond(J) of Eq. (63)"],
+                  escape=False), "",
+            f"Uncertainty of the fitted gamma1 ({COMMITTED[0]}/{COMMITTED[1]}): bootstrap over the points "
+            f"({chosen['bootstrap']['eq63']['samples']} resamples), combined with the mesh error at (18, 9) "
+            f"({100 * unc['at_fig4_case']['mesh_rel']:.3f} %, from the 2h/h/h/2 triple) as a relative systematic. "
+            f"At the Fig. 4 case (E2/E1, R/2h1) = {FIG4_RATIOS}: gamma1 = {unc['at_fig4_case']['gamma1']:.4f} +- "
+            f"{unc['at_fig4_case']['total_std']:.4f} (bootstrap {unc['at_fig4_case']['bootstrap_std']:.4f}); at the "
+            f"grid points the total standard uncertainty is {min(unc['total'][:-1]):.4f} to {max(unc['total'][:-1]):.4f} "
+            "(per point in the coefficient file).", "",
+            f"The package's predictions use: {gamma_source(table_a1_case(0.3e-3, 54.398))['gamma1']['text']}.", "",
+            (f"Trend (App. A2: {TREND_CLAIM}), on our FEM points: "
+             + trend["text"] + (": holds." if trend["holds"] else ": does not hold.")) if trend else "", ""]
+
+
+def _gamma2_lines(fit2: dict, g2_data) -> list[str]:
+    """The gamma2 fit of Eq. (64) at (18, 9) and its table."""
+    return ["## gamma2 fit (Eq. 64), at (E2/E1, R/2h1) = (18, 9), setting " + "/".join(COMMITTED), "",
+            f"g1..g10 = {', '.join(repr(c) for c in fit2['g'])}; COD = {fit2['cod']:.5f} (paper: 0.9999); "
+            f"cond(J) = {fit2['cond']:.2e}; gamma2(0.21, 0.21) = {fit2['value_at_reference']:.4f}; "
+            f"max |residual| = {fit2['max_abs_residual']:.4f}.", "",
+            md_table([(f"{a}", f"{b}", f"{c:.4f}", f"{float(gamma2_formula(a, b, fit2['g'])):.4f}") for a, b, c in g2_data],
+                  ["nu1", "nu2", "gamma2 FEM", "gamma2 fit"], escape=False), ""]
+
+
+def _verdict_lines(sens_rows: list, verdict: str, closest: tuple, strain_text: str, coef_path) -> list[str]:
+    """The sensitivity table at (18, 9), the verdict on the paper's gamma1 fit and the committed coefficients."""
+    paper_18_9 = float(gamma1(18, 9))
+    return [f"## Sensitivity at (E2/E1, R/2h1) = (18, 9) (paper's fit: gamma1 = {paper_18_9:.3f})", "",
+            md_table(sens_rows, ["variant", "gamma", "vs baseline", "DOFs", "film compression at the axis"],
+                     escape=False), "",
+            "## Verdict on the paper's gamma1 fit", "", verdict, "",
+            f"Closest to the paper's surface on average: {closest[0]}/{closest[1]}.", "",
+            f"## Committed coefficients: {'/'.join(COMMITTED)}", "",
+            f"The committed file uses the {COMMITTED[0]} film and plate with the {COMMITTED[1]} gap: {strain_text}, "
+            "beyond the range of small strain, and the exact gap is the geometry a commercial code's analytic rigid "
+            "sphere uses. Which hyperelastic law the paper's Abaqus material amounts to is not stated; the spread "
+            "between the laws is itself a result.", "",
+            f"Written to `{coef_path}`; the package reads `{COMMITTED_FILE}` (replaced only by `--promote`).", ""]
+
+
+def _residual_lines(fits: dict) -> list[str]:
+    """Per setting: the gamma1 of the FEM at each point against our fit and the paper's."""
+    lines = []
     for key, v in fits.items():
         rows = [(f"{a:.3g}", f"{b:.3g}", f"{c:.6f}", f"{float(gamma1_formula(a, b, v['G'])):.6f}", f"{sd:.1e}",
                  f"{float(gamma1_formula(a, b, PAPER_G)):.4f}",
@@ -692,5 +736,29 @@ def report(quick, out, sweeps, fits, g2_data, fit2, coef_path, wall_time) -> lis
     return lines
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def report(quick, out, sweeps, fits, g2_data, fit2, coef_path, wall_time) -> list[str]:
+    """Figures 2 and A3 and the report lines; every statement is computed from the runs."""
+    n_grid = grid_size(quick)
+    chosen = fits[COMMITTED]
+    unc = uncertainty(chosen, mesh_error(sweeps))
+    pts_s, res_s = sweeps[("sensitivity",)]
+    runs_s = res_s.runs()                       # the typed runs, in point order
+    base = base_settings(quick)
+    base_g = runs_s[0].gamma_final if runs_s[0] is not None else float("nan")
+    curves = fig2_curves(sweeps, n_grid)
+    mesh_q = baseline_mesh(out, pts_s)
+    triple, conv, pen_change = convergence_at_18_9(pts_s, res_s, base_g)
+    caption = figure_caption(base, conv, pen_change)
+    contour_text = draw_figures(out, quick, curves, chosen, g2_data, fit2, caption)
+    sens_rows = sensitivity_rows(pts_s, runs_s, base_g)
+    verdict = paper_verdict(fits, chosen, pts_s, res_s)
+    strain_text = committed_strain_text(pts_s, res_s)
+    closest = min(fits, key=lambda k: abs(np.log(fits[k]["paper_fit_mean_ratio"])))
+    lines = (_run_lines(quick, base, wall_time, sweeps, mesh_q, triple, conv)
+             + _gamma1_lines(fits, chosen, unc, contour_text) + _gamma2_lines(fit2, g2_data)
+             + _verdict_lines(sens_rows, verdict, closest, strain_text, coef_path))
+    lines += depth_definition_section(sweeps)
+    lines += setting_section(sweeps, chosen["paper_own_rms"])[0]
+    lines += _residual_lines(fits)
+    return lines
+

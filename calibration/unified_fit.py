@@ -22,7 +22,6 @@ model of the dynamic FEM of Fig. 12), and the finite-strain film of the committe
 """
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import shutil
@@ -32,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
+from coatimpact.runs.job import job_main
 from coatimpact.analytic.contact import conway_force, hertz_force
 from coatimpact.calibration.cases import static_case
 from coatimpact.meshing.sizing import FILM_CELLS, WINDOW_LEVELS, preset_name, window_radius
@@ -189,6 +189,15 @@ def stacked(cvs: list[dict]):
     return s, phi, m, r, nu, idx
 
 
+def worst_point(rel, m, r, nu, s) -> dict:
+    """E2/E1, R/(2h1), nu1, s and x = delta/(2h1) = s^2/(R/2h1) of the FEM point of the largest |rel| (`stacked`'s
+    arrays)."""
+    return dict(zip(("modulus_ratio", "radius_ratio", "nu1", "s", "x"),
+                    map(float, (m[np.argmax(np.abs(rel))], r[np.argmax(np.abs(rel))], nu[np.argmax(np.abs(rel))],
+                                s[np.argmax(np.abs(rel))],
+                                s[np.argmax(np.abs(rel))] ** 2 / r[np.argmax(np.abs(rel))]))))
+
+
 def fit_law(cvs: list[dict], form: dict, starts: int = 4, seed: int = 0, theta0=None) -> dict:
     """Least squares of ln Phi_law - ln(F_FEM/F_H) over every FEM point (Eqs. U1-U3), exact Jacobian, a few random
     starts; returns the law record (form, theta, scaling, ranges) and its statistics at the points."""
@@ -243,10 +252,7 @@ def fit_law(cvs: list[dict], form: dict, starts: int = 4, seed: int = 0, theta0=
         cod_log_force=float(1.0 - np.sum((np.log(model) - y) ** 2)
                             / np.sum((np.log(phi * s**3) - np.log(phi * s**3).mean()) ** 2)),
         rms_rel=float(np.sqrt(np.mean(rel**2))), max_abs_rel=float(np.max(np.abs(rel))),
-        worst=dict(zip(("modulus_ratio", "radius_ratio", "nu1", "s", "x"),
-                       map(float, (m[np.argmax(np.abs(rel))], r[np.argmax(np.abs(rel))], nu[np.argmax(np.abs(rel))],
-                                   s[np.argmax(np.abs(rel))],
-                                   s[np.argmax(np.abs(rel))] ** 2 / r[np.argmax(np.abs(rel))])))),
+        worst=worst_point(rel, m, r, nu, s),
         optimiser=dict(cost=float(best.cost), status=int(best.status), nfev=int(best.nfev), starts=starts))
     law["_rel"] = rel
     return law
@@ -379,7 +385,7 @@ def add_arguments(ap) -> None:
                     help="replace the package data analytic/data/unified_law.json with this run's law (full runs)")
 
 
-def run(args) -> tuple[dict, dict, dict]:
+def run_fit(args) -> tuple[dict, dict, dict]:
     """(sweeps, fitted, law file) of one invocation; writes <out>/unified_law[_quick].json."""
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -394,13 +400,17 @@ def run(args) -> tuple[dict, dict, dict]:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    add_arguments(ap)
-    args = ap.parse_args(argv)
+    """The fit on a parser of its own (tests); the command line is `coatimpact unified-fit`."""
+    return job_main(sys.modules[__name__], argv)
+
+
+def run(args, ap) -> int:
+    """The fit with parsed options (add_arguments), its statistics printed, the law promoted with --promote;
+    `ap` (its parser) reports --promote with --quick."""
     if args.promote and args.quick:
         ap.error("--promote needs a full run")
     t0 = time.perf_counter()
-    sweeps, fitted, data = run(args)
+    sweeps, fitted, data = run_fit(args)
     for name, law in data["settings"].items():
         st = law["statistics_fit"]
         print(f"{name}: {st['cases']} cases, {st['points']} FEM points: COD(F/F_H) = {st['cod_phi']:.6f}, "
@@ -418,7 +428,3 @@ def main(argv=None) -> int:
         print(f"promoted -> {DEFAULT_LAW}")
     print(f"wall time {time.perf_counter() - t0:.0f} s")
     return 1 if failed else 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,12 +1,19 @@
 """`coatimpact`: one command line for every job of the project.
 
-  predict      the model's answer for one coated plate (deep, Eq. 2 / Eq. 15, and shallow, Hertz / Eq. 10)
-  fem-check    the prediction plus dynamic FEM runs at three resolutions, with the observed order
-  calibrate    the static FEM sweeps and the gamma1/gamma2 refit (Appendix A2; make calibrate-gamma)
-  verify-fig4  the Fig. 4 cases: HAM, ODE and FEM (make verify-fig4)
-  reproduce    every job and study -> results/index.md and index.html (make reproduce)
-  export       the FEM model as a CalculiX/Abaqus .inp deck
-  show         the summary of a stored run (an FEM run record .h5, or a folder of them)
+  predict              the model's answer for one coated plate (deep, Eq. 2 / Eq. 15, and shallow, Hertz / Eq. 10)
+  fem-check            the prediction plus dynamic FEM runs at three resolutions, with the observed order
+  export               the FEM model as a CalculiX/Abaqus .inp deck
+  show                 the summary of a stored run (an FEM run record .h5, or a folder of them)
+  figures-analytic     the paper's analytic figures, their data and the claim tables (make figures-analytic)
+  calibrate            the static FEM sweeps and the gamma1/gamma2 refit (Appendix A2; make calibrate-gamma)
+  verify-fig4          the Fig. 4 cases: HAM, ODE and FEM (make verify-fig4)
+  study NAME           one of the paper's studies by FEM (verification/studies; `coatimpact study --help` lists them)
+  unified              one contact law from Hertz to deep, the unified impact model against the FEM (make unified)
+  unified-fit          the unified contact law's fit to static FEM curves alone (--promote: the package data)
+  crosscheck-calculix  static F(delta) by CalculiX against dolfinx on the same mesh (make crosscheck-calculix)
+  reproduce            every job and study -> results/index.md and index.html (make reproduce)
+  findings             the findings page's generated block from results/*/findings.json (make findings)
+  pictures             a picture of a run's fields near the contact, or of the gamma1 fit
 
 Exit codes: 0 success (validity warnings on stderr as `warning: ...`); 2 bad input, an impossible prediction,
 (--strict) a validity warning, or an FEM setup error (e.g. a mesh too coarse for the contact); 1 an FEM run
@@ -20,34 +27,94 @@ import importlib
 import json
 import os
 import sys
+import warnings
 from pathlib import Path
+from typing import NamedTuple
 
+from coatimpact.analytic.case_args import add_case_arguments, case_from_args
+from coatimpact.analytic.model import predict as model_predict
 from coatimpact.runs.text import jsonable
-from coatimpact.analytic.cli import Parser, add_case_arguments, error, parse, predict_from_args, print_prediction
 
-#: The jobs that are whole drivers elsewhere: subcommand -> (module with add_arguments/run, help, example).
+
+class Driver(NamedTuple):
+    """A job that is a whole driver elsewhere: its module (with add_arguments(parser) and run(args, parser) ->
+    exit code), its one-line help and an example."""
+    module: str
+    help: str
+    example: str
+
+
+#: The jobs that are whole drivers elsewhere, by subcommand.
 DRIVERS = {
-    "calibrate": ("coatimpact.calibration.run", "static FEM sweeps and the gamma1/gamma2 refit (Appendix A2)",
-                  "coatimpact calibrate --quick --out results/calibration-quick"),
-    "verify-fig4": ("coatimpact.verification.fig4", "Fig. 4 cases: HAM, ODE and FEM, with convergence evidence",
-                    "coatimpact verify-fig4 --quick --out results/fig4-quick"),
-    "reproduce": ("coatimpact.verification.reproduce", "every job and study -> results/index.md, index.html",
-                  "coatimpact reproduce --quick --results results"),
+    "figures-analytic": Driver("coatimpact.verification.figures_analytic",
+                               "the paper's analytic figures, their data (HDF5) and the claim tables",
+                               "coatimpact figures-analytic --out results/analytic"),
+    "calibrate": Driver("coatimpact.calibration.run", "static FEM sweeps and the gamma1/gamma2 refit (Appendix A2)",
+                        "coatimpact calibrate --quick --out results/calibration-quick"),
+    "verify-fig4": Driver("coatimpact.verification.fig4", "Fig. 4 cases: HAM, ODE and FEM, with convergence evidence",
+                          "coatimpact verify-fig4 --quick --out results/fig4-quick"),
+    "unified": Driver("coatimpact.verification.unified",
+                      "one contact law from Hertz to deep (static FEM fit) and the unified impact model against the "
+                      "Fig. 12 FEM", "coatimpact unified --quick --out results/unified-quick"),
+    "unified-fit": Driver("coatimpact.calibration.unified_fit",
+                          "the unified contact law's fit to static FEM curves alone (--promote: replace the package "
+                          "data)", "coatimpact unified-fit --quick --out results/unified-quick"),
+    "crosscheck-calculix": Driver("coatimpact.verification.crosscheck_calculix",
+                                  "static F(delta) by CalculiX (ccx) against dolfinx on the same mesh, and a Hertz "
+                                  "check", "coatimpact crosscheck-calculix --quick --out results/crosscheck_calculix-quick"),
+    "reproduce": Driver("coatimpact.verification.reproduce", "every job and study -> results/index.md, index.html",
+                        "coatimpact reproduce --quick --results results"),
+    "findings": Driver("coatimpact.verification.findings",
+                       "rewrite the findings page's generated block from results/*/findings.json",
+                       "coatimpact findings --results results --page docs/findings.md"),
+    "pictures": Driver("coatimpact.verification.pictures",
+                       "a picture of a run's fields near the contact, or of the gamma1 fit against the paper's",
+                       "coatimpact pictures gamma1 gamma1.png"),
 }
+#: `coatimpact study NAME`: the paper's studies (verification/studies), each a driver like those above.
+STUDY = "study"
 EXAMPLES = {
     "predict": "coatimpact predict --preset table-a2:0.6 --impact-velocity 30\n"
                "  coatimpact predict --case my_plate.toml --json",
     "fem-check": "coatimpact fem-check --preset table-a2:0.6 --resolution quick --out runs/lambda06",
     "export": "coatimpact export --preset table-a2:0.6 --kind static --out static.inp",
     "show": "coatimpact show runs/lambda06 --json",
+    STUDY: "coatimpact study lambda_sweep --preset quick\n"
+           "  coatimpact study lambda_sweep --kinematics abaqus-nlgeom --gap sphere",
 }
 HELP = {
     "predict": "lambda, T, regime, d_m, F_m, t_t, e, r_R of both models",
     "fem-check": "the prediction plus dynamic FEM runs at three resolutions (observed order)",
     "export": "write the static or impact model as a CalculiX/Abaqus .inp deck (meshing.abaqus_deck)",
     "show": "the summary of a stored FEM run (.h5 record) or of a folder of runs",
+    STUDY: "one of the paper's studies by FEM (verification/studies): its runs, figures, report and findings",
 }
-ORDER = ("predict", "fem-check", "calibrate", "verify-fig4", "reproduce", "export", "show")
+ORDER = ("predict", "fem-check", "export", "show", "figures-analytic", "calibrate", "verify-fig4", STUDY, "unified",
+         "unified-fit", "crosscheck-calculix", "reproduce", "findings", "pictures")
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with a one-line error: `coatimpact: error: <message> (see `<prog> --help`)`, exit 2."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog.split()[0]}: error: {message} (see `{self.prog} --help`)\n")
+
+
+def parse(parser, argv):
+    """parser.parse_args(argv), or the exit code of argparse's own exit (bad option: 2, --help: 0)."""
+    try:
+        return parser.parse_args(argv), None
+    except SystemExit as exc:
+        return None, exc.code if isinstance(exc.code, int) else 2
+
+
+def one_line(text) -> str:
+    return " ".join(str(text).split())
+
+
+def error(message) -> None:
+    """The CLI's error line on stderr."""
+    print(f"coatimpact: error: {one_line(message)}", file=sys.stderr)
 
 
 def version() -> str:
@@ -69,37 +136,58 @@ def fem_choices(name: str) -> tuple:
     return {"KINEMATICS": KINEMATICS, "GAPS": GAPS}[name]
 
 
-def command_of(argv) -> str | None:
-    """The subcommand named in argv (the first word that is not an option), or None."""
-    for a in argv:
-        if not a.startswith("-"):
-            return a
-    return None
+def words_of(argv) -> list[str]:
+    """The words of argv that are not options: the subcommand first (then, for `study`, the study's name)."""
+    return [a for a in argv if not a.startswith("-")]
 
 
-def build_parser(command: str | None = None):
-    """The parser; only the named subcommand's options are built in full (the others would import the FEM
-    stack for nothing: `coatimpact predict` needs numpy and scipy only)."""
+def build_parser(words=()):
+    """The parser; only the named subcommand's options (of `study`: the named study's) are built in full (the
+    others would import the FEM stack for nothing: `coatimpact predict` needs numpy and scipy only). `words`:
+    words_of(argv)."""
+    words = list(words)
+    command = words[0] if words else None
     p = Parser(prog="coatimpact", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--version", action="version", version=f"coatimpact {version()}")
     sub = p.add_subparsers(dest="command", required=True, metavar="{" + ",".join(ORDER) + "}")
     for name in ORDER:
-        mod, text, example = DRIVERS.get(name, (None, HELP.get(name), EXAMPLES.get(name)))
+        driver = DRIVERS.get(name)
+        text, example = (driver.help, driver.example) if driver else (HELP[name], EXAMPLES[name])
         sp = sub.add_parser(name, help=text, description=text, epilog=f"example:\n  {example}",
                             formatter_class=argparse.RawDescriptionHelpFormatter)
         if name != command:
             continue
-        if mod is not None:
-            try:
-                module = importlib.import_module(mod)
-            except ImportError as exc:
-                raise FemStackMissing(f"{name} needs the FEM stack (pip install 'coatimpact[fem]'): {exc}") from exc
-            module.add_arguments(sp)
-            sp.add_argument("--debug", action="store_true", help="show the traceback of an error")
-            sp.set_defaults(run=module.run, parser=sp)
+        if name == STUDY:
+            add_studies(sp, words[1] if len(words) > 1 else None)
+        elif driver is not None:
+            add_driver(sp, name, driver.module)
         else:
             ADD[name](sp)
     return p
+
+
+def add_driver(sp, name: str, module_name: str) -> None:
+    """A driver's options (its module's add_arguments) and --debug; its run(args, parser) as the command."""
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as exc:
+        raise FemStackMissing(f"{name} needs the FEM stack (pip install 'coatimpact[fem]'): {exc}") from exc
+    module.add_arguments(sp)
+    sp.add_argument("--debug", action="store_true", help="show the traceback of an error")
+    sp.set_defaults(run=module.run, parser=sp)
+
+
+def add_studies(sp, study: str | None) -> None:
+    """`coatimpact study NAME`: one subcommand per study of verification.studies.STUDIES; only the named one's
+    module is imported."""
+    from coatimpact.verification.studies import ABOUT, STUDIES
+    studies = sp.add_subparsers(dest="study", required=True, metavar="{" + ",".join(STUDIES) + "}")
+    for name in STUDIES:
+        st = studies.add_parser(name, help=ABOUT[name], description=ABOUT[name],
+                                epilog=f"example:\n  coatimpact study {name} --preset quick",
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+        if name == study:
+            add_driver(st, f"study {name}", f"coatimpact.verification.studies.{name}")
 
 
 def add_predict_arguments(sp):
@@ -172,7 +260,6 @@ def add_export_arguments(e):
 
 def export(args) -> int:
     """Write the deck of `coatimpact export`; prints what was written."""
-    from coatimpact.analytic.cli import case_from_args
     try:
         from coatimpact.meshing.abaqus_deck import DeckOptions, impact_deck, static_deck
         from coatimpact.fem.static import StaticSettings
@@ -246,6 +333,64 @@ def print_fem(r, runs):
     if fine.get("contact_cells") and fine.get("contact_radius"):
         print(f"predicted contact radius a_m = {fine['contact_radius'] * 1e3:.4g} mm: "
               + ", ".join(f"{x['contact_cells']:.1f}" for x in runs) + " elements across it (coarse to fine)")
+
+
+def print_prediction(case, r):
+    print(f"gamma = {r['gamma']:.4f}   alpha = {r['alpha']:.4e} s/kg   D = {r['bending_stiffness']:.4e} N m")
+    print(f"gamma source: {r['gamma_source']['text']}")
+    print(f"critical depth delta_cr = {r['critical_depth']:.4e} m   critical velocity V_cr = {r['critical_velocity']:.4e} m/s")
+    other = "shallow" if r["regime"] == "deep" else "deep"
+    print(f"regime: {r['regime']} ({r['regime_reason']}): the {r['regime']} column applies, "
+          f"the {other} column (*) is outside its regime")
+    heads = {"deep": "deep (Eq. 2)", "shallow": "shallow (Hertz)"}
+    heads[other] += " *"
+    uni = r.get("unified")
+    print(f"{'quantity':28s}{heads['deep']:>16s}{heads['shallow']:>18s}{'unified (Eq. U1)':>18s}")
+    rows = [("lambda [-]", "lam"), ("T [s]", "T"), ("d_m fit [m]", "max_depth_fit"), ("d_m ODE [m]", "max_depth_ode"),
+            ("F_m fit [N]", "max_force_fit"), ("F_m ODE [N]", "max_force_ode"),
+            ("t_t fit [s]", "contact_duration_fit"), ("t_t ODE [s]", "contact_duration_ode"),
+            ("e fit [-]", "restitution_fit"), ("e ODE [-]", "restitution_ode"), ("r_R (Eq. 38) [m]", "rayleigh_radius")]
+    for label, key in rows:
+        # the unified model has no closed fits: its 'fit' rows are left empty
+        u = "-" if uni is None or key.endswith("_fit") else f"{uni[key]:.4e}"
+        print(f"{label:28s}{r['deep'][key]:16.4e}{r['shallow'][key]:18.4e}{u:>18s}")
+    if uni is None:
+        print(f"unified model: not available ({r.get('unified_error', 'no law')})")
+    else:
+        from coatimpact.analytic.unified import law_path
+        print(f"unified model: Zener's Eq. (4) with one contact law from Hertz to Eq. (2) ({uni['setting']} film, "
+              f"{law_path()}); no regime, no delta_cr switch")
+    rec = r.get("recommendation")
+    if rec is None or rec.get("model") is None:
+        why = rec["reason"] if rec is not None else r.get("recommendation_error", "no table of FEM errors")
+        print(f"recommended model: not available ({one_line(why)})")
+    else:
+        print(f"recommended model: {rec['model']} ({one_line(rec['reason'])})")
+
+
+def predict_from_args(args, failures: list | None = None):
+    """(case, prediction), or (None, None) after printing the error for bad input, an impossible
+    prediction, a case no model applies to (analytic.validity.check_applicable, check_lambda_limits) or
+    (--strict) a validity warning. Warnings are printed one line each on stderr. `failures`, if given, receives
+    (case or None, the ValueError) of a failure (for `--json`)."""
+    case = None
+    try:
+        case = case_from_args(args)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            r = model_predict(case, strict=getattr(args, "strict", False), model=getattr(args, "model", "auto"))
+    except ValueError as exc:
+        error(exc)
+        if failures is not None:
+            failures.append((case, exc))
+        return None, None
+    seen = set()
+    for w in caught:
+        text = one_line(w.message)
+        if text not in seen:
+            seen.add(text)
+            print(f"warning: {text}", file=sys.stderr)
+    return case, r
 
 
 def prediction_json(case, r) -> dict:
@@ -369,35 +514,35 @@ def show(args) -> int:
 
 ADD = {"predict": add_predict_arguments, "fem-check": add_fem_check_arguments, "export": add_export_arguments,
        "show": add_show_arguments}
-RUN = {"predict": predict, "fem-check": fem_check_command, "export": None, "show": show}
+RUN = {"predict": predict, "fem-check": fem_check_command, "export": export, "show": show}
 
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
-    command = command_of(argv)
     try:
-        args, code = parse(build_parser(command), argv)
+        args, code = parse(build_parser(words_of(argv)), argv)
     except FemStackMissing as exc:
         error(exc)
         return 2
     if args is None:
         return code
+    name = f"{STUDY} {args.study}" if args.command == STUDY else args.command
     try:
         if hasattr(args, "run"):
             return int(args.run(args, args.parser) or 0)
-        return RUN[args.command](args) if args.command != "export" else export(args)
+        return RUN[args.command](args)
     except KeyboardInterrupt:
         error("interrupted")
         return 130
     except (ValueError, OSError, RuntimeError) as exc:
         if getattr(args, "debug", False):
             raise
-        error(f"{args.command}: {exc}")
+        error(f"{name}: {exc}")
         return 2 if isinstance(exc, (ValueError, OSError)) else 1
     except Exception as exc:  # noqa: BLE001  (a bug: still one line, the traceback with --debug)
         if getattr(args, "debug", False):
             raise
-        error(f"{args.command}: internal error {type(exc).__name__}: {exc} (rerun with --debug for the traceback)")
+        error(f"{name}: internal error {type(exc).__name__}: {exc} (rerun with --debug for the traceback)")
         return 1
 
 

@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import ClassVar
 
 import numpy as np
@@ -81,8 +81,28 @@ class ContactSolution:
     residual: float      # ||R|| of the back-substituted state (formula) [N]
 
 
-def solve_contact(yC, S, contact: ContactModel, c: float, w, s: float, tol: float, max_newton: int,
-                  sphere: SphereEquation | None = None, label: str = "schur", S_inverse=None,
+@dataclass(frozen=True)
+class ContactProblem:
+    """The condensed contact equations of one update (module docstring): g = w - yC + c S f(w, s) = 0 on the contact
+    DOFs, with yC the bulk model's contact DOFs, S = (A0^-1)_CC, f the contact's forces and c = 1 or 1 + alpha, and
+    the sphere's equation when `sphere` is given (an impact step)."""
+    yC: np.ndarray
+    S: np.ndarray
+    contact: ContactModel
+    c: float
+    sphere: SphereEquation | None = None
+
+
+@dataclass(frozen=True)
+class ContactNewtonOptions:
+    """The limits of a contact solve: accepted at ||R|| <= tol [N] within max_newton Newton updates; `label` names
+    the step solver in a ConvergenceError."""
+    tol: float
+    max_newton: int
+    label: str = "schur"
+
+
+def solve_contact(problem: ContactProblem, w, s: float, options: ContactNewtonOptions, S_inverse=None,
                   residual_merit: bool = False, symmetric_part=None) -> ContactSolution:
     """`contact_newton` below; for friction (a nonsymmetric contact) its non-monotone line search first and, if that
     does not converge (the stick/slip kinks can make it cycle), the monotone one with FRICTION_RETRY_FACTOR times the
@@ -90,20 +110,19 @@ def solve_contact(yC, S, contact: ContactModel, c: float, w, s: float, tol: floa
 
     symmetric_part = (S_sym, S_sym^-1), S_sym = (S + S^T)/2, for a nonsymmetric S and a frictionless contact (the
     LU-factorised bulk of "abaqus-nlgeom", `FrozenTangent.symmetric_part`): `skew_continuation`."""
-    args = (yC, S, contact, c, w, s, tol)
-    if contact.symmetric:
+    if problem.contact.symmetric:
         if symmetric_part is not None:
-            return skew_continuation(*args, max_newton, sphere, label, symmetric_part)
-        return contact_newton(*args, max_newton, sphere, label, S_inverse, residual_merit, memory=1)
+            return skew_continuation(problem, w, s, options, symmetric_part)
+        return contact_newton(problem, w, s, options, S_inverse, residual_merit, memory=1)
     try:
-        return contact_newton(*args, max_newton, sphere, label, S_inverse, residual_merit, memory=NONMONOTONE_MEMORY)
+        return contact_newton(problem, w, s, options, S_inverse, residual_merit, memory=NONMONOTONE_MEMORY)
     except ConvergenceError:
-        return contact_newton(*args, FRICTION_RETRY_FACTOR * max_newton, sphere, label, S_inverse, residual_merit,
-                              memory=1)
+        retry = replace(options, max_newton=FRICTION_RETRY_FACTOR * options.max_newton)
+        return contact_newton(problem, w, s, retry, S_inverse, residual_merit, memory=1)
 
 
-def skew_continuation(yC, S, contact, c: float, w, s: float, tol: float, max_newton: int,
-                      sphere: SphereEquation | None, label: str, symmetric_part) -> ContactSolution:
+def skew_continuation(problem: ContactProblem, w, s: float, options: ContactNewtonOptions,
+                      symmetric_part) -> ContactSolution:
     """The contact equations of a nonsymmetric compliance S (no Phi) in two Newton solves, each <= max_newton updates:
     1. those of its symmetric part S_sym, w = yC - c S_sym f(w, s): with a frictionless contact they are the
        stationarity conditions of Phi with S_sym, so the energy line search of `contact_newton` finds the active set
@@ -122,16 +141,15 @@ def skew_continuation(yC, S, contact, c: float, w, s: float, tol: float, max_new
     S_sym, S_sym_inverse = symmetric_part
     first = 0
     try:
-        pre = contact_newton(yC, S_sym, contact, c, w, s, tol, max_newton, sphere, label, S_sym_inverse, memory=1)
+        pre = contact_newton(replace(problem, S=S_sym), w, s, options, S_sym_inverse, memory=1)
         w, s, first = pre.w, pre.s, pre.iterations
     except ConvergenceError:
         pass
-    sol = contact_newton(yC, S, contact, c, w, s, tol, max_newton, sphere, label, None, residual_merit=True, memory=1)
+    sol = contact_newton(problem, w, s, options, None, residual_merit=True, memory=1)
     return ContactSolution(sol.w, sol.s, sol.contact, first + sol.iterations, sol.residual)
 
 
-def contact_newton(yC, S, contact, c: float, w, s: float, tol: float, max_newton: int,
-                   sphere: SphereEquation | None = None, label: str = "schur", S_inverse=None,
+def contact_newton(problem: ContactProblem, w, s: float, options: ContactNewtonOptions, S_inverse=None,
                    residual_merit: bool = False, memory: int = 1) -> ContactSolution:
     """Semismooth Newton on g = w - yC + c S f(w, s) = 0 (and the sphere equation, if given).
 
@@ -145,6 +163,8 @@ def contact_newton(yC, S, contact, c: float, w, s: float, tol: float, max_newton
     start `skew_continuation` gives) or friction: no Phi exists): the update is halved instead until |(g, q/m_b)|^2
     decreases (Armijo; the semismooth Newton direction descends on it). Accepted when the residual of the
     back-substituted state (module docstring) is <= tol [N]."""
+    yC, S, contact, c, sphere = problem.yC, problem.S, problem.contact, problem.c, problem.sphere
+    tol, max_newton = options.tol, options.max_newton
     w = np.array(w, dtype=float)
     n = len(w)
     history, delta = [], np.zeros(n + 1)
@@ -161,49 +181,80 @@ def contact_newton(yC, S, contact, c: float, w, s: float, tol: float, max_newton
             return ContactSolution(w, s, ev, its, norm)
         if its == max_newton:
             break
-        delta = newton_direction(ev, S, c, g, q, sphere)
-        slope = descent_slope(S_inverse, g, q, delta)
-        convex = contact.convexified(ev) if slope >= 0 else None
-        if convex is not None:
-            # far from the solution the curvature terms of the penetration can make the tangent indefinite:
-            # Gauss-Newton (the contact's convex part, <p> dp dp^T) gives a descent direction
-            delta = newton_direction(convex, S, c, g, q, sphere)
-            slope = descent_slope(S_inverse, g, q, delta)
-        if slope >= 0:    # the preconditioned gradient -(g, q/m_b) always descends
-            delta = -np.r_[g, q / sphere.mass if sphere is not None else 0.0]
-            slope = descent_slope(S_inverse, g, q, delta)
-        tau = 1.0
-        m0 = residual_norm2(g, q, sphere) if residual_merit else 0.0
+        delta, slope = descent_direction(problem, ev, g, q, S_inverse)
         if residual_merit:
-            merits.append(m0)
-        while True:
-            w_t, s_t = w + tau * delta[:n], (s + tau * delta[n] if sphere is not None else s)
-            ev_t = contact.evaluate(w_t, s_t)
-            if residual_merit:
-                q_t = sphere.residual(s_t, ev_t.F) if sphere is not None else 0.0
-                m_t, phi_t = residual_norm2(w_t - yC + c * (S @ ev_t.f), q_t, sphere), 0.0
-                # memory > 1 (friction): non-monotone Armijo (Grippo, Lampariello and Lucidi 1986), against the
-                # largest merit of the last `memory` iterates, since the kinks of the stick/slip switch make the
-                # residual of a converging semismooth Newton rise now and then (a monotone search can stall there);
-                # memory = 1: monotone, against m0
-                if m_t <= (1 - 2 * ARMIJO * tau) * max(merits[-memory:]) or tau < 1e-8:
-                    break
-                tau *= 0.5
-                continue
-            phi_t = merit(w_t, s_t, ev_t, yC, c, sphere, S_inverse)
-            if S_inverse is None or phi_t - phi <= ARMIJO * tau * slope + 1e-13 * abs(phi) or tau < 1e-8:
-                break
-            if (tau == 1.0 and abs(phi_t - phi) <= PHI_ROUNDOFF * abs(phi)
-                    and acceptance_residual(w_t, s_t, ev_t, yC, S, contact, c, sphere)[1] <= 0.5 * norm):
-                # near the solution Phi's decrease is below its round-off and the test above rejects a converging
-                # Newton step (the halved updates then stall, e.g. at the first contact of the lambda = 0.3
-                # neo-Hookean impact): the full step is taken when it halves the acceptance residual itself
-                break
-            tau *= 0.5
-        w, s, ev, phi = w_t, s_t, ev_t, phi_t
-    raise ConvergenceError(f"contact Newton ({label}) did not reach ||R|| <= {tol:.3e} N in {max_newton} iterations: "
-                           f"residuals {', '.join(f'{x:.3e}' for x in history[-6:])} N (last update |du_C| = "
-                           f"{np.linalg.norm(delta[:n]):.3e} m, |ds| = {abs(delta[n]):.3e} m)", history[-1], max_newton)
+            merits.append(residual_norm2(g, q, sphere))
+            w, s, ev = residual_line_search(problem, w, s, delta, max(merits[-memory:]))
+            phi = 0.0
+        else:
+            w, s, ev, phi = energy_line_search(problem, w, s, delta, phi, slope, norm, S_inverse)
+    raise ConvergenceError(f"contact Newton ({options.label}) did not reach ||R|| <= {tol:.3e} N in {max_newton} "
+                           f"iterations: residuals {', '.join(f'{x:.3e}' for x in history[-6:])} N (last update "
+                           f"|du_C| = {np.linalg.norm(delta[:n]):.3e} m, |ds| = {abs(delta[n]):.3e} m)", history[-1],
+                           max_newton)
+
+
+def descent_direction(problem: ContactProblem, ev, g, q, S_inverse) -> tuple[np.ndarray, float]:
+    """The update (du_C, ds) of `contact_newton` at the state whose contact evaluation is ev and residuals (g, q), and
+    its slope grad Phi . delta: the semismooth Newton direction; where that is no descent (slope >= 0), the Newton
+    direction of the contact's convex part (Gauss-Newton), else the preconditioned gradient -(g, q/m_b)."""
+    S, c, sphere = problem.S, problem.c, problem.sphere
+    delta = newton_direction(ev, S, c, g, q, sphere)
+    slope = descent_slope(S_inverse, g, q, delta)
+    convex = problem.contact.convexified(ev) if slope >= 0 else None
+    if convex is not None:
+        # far from the solution the curvature terms of the penetration can make the tangent indefinite:
+        # Gauss-Newton (the contact's convex part, <p> dp dp^T) gives a descent direction
+        delta = newton_direction(convex, S, c, g, q, sphere)
+        slope = descent_slope(S_inverse, g, q, delta)
+    if slope >= 0:    # the preconditioned gradient -(g, q/m_b) always descends
+        delta = -np.r_[g, q / sphere.mass if sphere is not None else 0.0]
+        slope = descent_slope(S_inverse, g, q, delta)
+    return delta, slope
+
+
+def halving_trials(problem: ContactProblem, w, s: float, delta):
+    """The trial states of a halving line search along delta = (du_C, ds): (tau, w + tau du_C, s + tau ds, the
+    contact's evaluation there) for tau = 1, 1/2, 1/4, ... (s stays without a sphere equation)."""
+    n = len(w)
+    tau = 1.0
+    while True:
+        w_t, s_t = w + tau * delta[:n], (s + tau * delta[n] if problem.sphere is not None else s)
+        yield tau, w_t, s_t, problem.contact.evaluate(w_t, s_t)
+        tau *= 0.5
+
+
+def residual_line_search(problem: ContactProblem, w, s: float, delta, reference: float):
+    """(w, s, contact evaluation) at w + tau delta, tau = 1, 1/2, ...: the first whose residual merit |(g, q/m_b)|^2
+    passes the Armijo test against `reference`, the largest merit of the last `memory` iterates of `contact_newton`
+    (or tau < 1e-8)."""
+    yC, S, c, sphere = problem.yC, problem.S, problem.c, problem.sphere
+    for tau, w_t, s_t, ev_t in halving_trials(problem, w, s, delta):
+        q_t = sphere.residual(s_t, ev_t.F) if sphere is not None else 0.0
+        m_t = residual_norm2(w_t - yC + c * (S @ ev_t.f), q_t, sphere)
+        # memory > 1 (friction): non-monotone Armijo (Grippo, Lampariello and Lucidi 1986), against the
+        # largest merit of the last `memory` iterates, since the kinks of the stick/slip switch make the
+        # residual of a converging semismooth Newton rise now and then (a monotone search can stall there);
+        # memory = 1: monotone, against the current iterate's merit
+        if m_t <= (1 - 2 * ARMIJO * tau) * reference or tau < 1e-8:
+            return w_t, s_t, ev_t
+
+
+def energy_line_search(problem: ContactProblem, w, s: float, delta, phi: float, slope: float, norm: float, S_inverse):
+    """(w, s, contact evaluation, Phi) at w + tau delta, tau = 1, 1/2, ...: the first that decreases Phi enough
+    (Armijo, from Phi = phi with the slope grad Phi . delta), or tau < 1e-8; without S_inverse (no Phi) the full step.
+    A full step at Phi's round-off is taken when it halves the acceptance residual `norm`."""
+    yC, S, contact, c, sphere = problem.yC, problem.S, problem.contact, problem.c, problem.sphere
+    for tau, w_t, s_t, ev_t in halving_trials(problem, w, s, delta):
+        phi_t = merit(w_t, s_t, ev_t, yC, c, sphere, S_inverse)
+        if S_inverse is None or phi_t - phi <= ARMIJO * tau * slope + 1e-13 * abs(phi) or tau < 1e-8:
+            return w_t, s_t, ev_t, phi_t
+        if (tau == 1.0 and abs(phi_t - phi) <= PHI_ROUNDOFF * abs(phi)
+                and acceptance_residual(w_t, s_t, ev_t, yC, S, contact, c, sphere)[1] <= 0.5 * norm):
+            # near the solution Phi's decrease is below its round-off and the test above rejects a converging
+            # Newton step (the halved updates then stall, e.g. at the first contact of the lambda = 0.3
+            # neo-Hookean impact): the full step is taken when it halves the acceptance residual itself
+            return w_t, s_t, ev_t, phi_t
 
 
 def acceptance_residual(w, s, ev, yC, S, contact, c, sphere) -> tuple[np.ndarray, float]:
@@ -485,8 +536,9 @@ class CondensedStep:
         else from the current u_C."""
         C = self.dofs
         start = y[C] if eqs.start_from_bulk and first else U[C]
-        sol = solve_contact(y[C], self.tangent.S, self.contact, eqs.c, start, s, tol, self.max_newton, eqs.sphere,
-                            self.label, self.tangent.S_inverse, self.residual_merit, self.tangent.symmetric_part)
+        problem = ContactProblem(y[C], self.tangent.S, self.contact, eqs.c, eqs.sphere)
+        sol = solve_contact(problem, start, s, ContactNewtonOptions(tol, self.max_newton, self.label),
+                            self.tangent.S_inverse, self.residual_merit, self.tangent.symmetric_part)
         return y - eqs.c * self.tangent.back(sol.contact.f), sol
 
     def solve(self, eqs: StepEquations, U: np.ndarray, s: float, tol: Tolerance) -> StepSolution:

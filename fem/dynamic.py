@@ -55,7 +55,7 @@ from .errors import ConvergenceError
 from .friction import FrictionalNodalContact
 from .impact_scalars import FORCE_ROUNDOFF_RTOL, ImpactScalars, depth_candidates, impact_scalars  # noqa: F401
 from .linalg import DirectSolver
-from .problem import CoatedPlateProblem, to_scipy
+from .problem import CoatedPlateProblem, ElasticModel, to_scipy
 from .protocols import NodalContactModel, Tolerance
 from .settings import ModelSettings
 
@@ -383,8 +383,7 @@ class Impact:
         self.dt = impact_time_step(settings, sc, case)       # refuses dt > t_t/20 (meshing.sizing)
         self.hht = HHT(settings.alpha, self.dt)
         supports = ("axis", "outer") + (("bottom",) if settings.fixed_bottom else ())
-        self.problem = p = CoatedPlateProblem(case, ms, outer, settings.degree, settings.kinematics,
-                                              settings.quadrature_degree, supports=supports, mass=True)
+        self.problem = p = CoatedPlateProblem(case, ms, outer, ElasticModel.of(settings), supports=supports, mass=True)
         zone = p.top.within(ms.contact_radius)
         self.penalty = settings.penalty_factor * case.film_effective_modulus / ms.contact_size
         # friction acts tangentially (radially for the vertical gap of small strain too): the top nodes' u_r in C

@@ -94,15 +94,29 @@ def elastic_forms(u, v, du, r, lam, mu, kinematics: str, dx):
     return energy, residual, ufl.derivative(residual, u, du)
 
 
+@dataclass(frozen=True)
+class ElasticModel:
+    """The discrete elastic body: the Lagrange degree of the displacement, the kinematics (`fem.elasticity`) and the
+    quadrature degree of its forms."""
+    degree: int
+    kinematics: str
+    quadrature_degree: int
+
+    @classmethod
+    def of(cls, settings) -> "ElasticModel":
+        """The elastic model of a solver's settings (fem.static.StaticSettings, fem.dynamic.DynamicSettings)."""
+        return cls(settings.degree, settings.kinematics, settings.quadrature_degree)
+
+
 class CoatedPlateProblem:
     """Mesh, space, materials, elastic forms and supports of one case (module docstring)."""
 
-    def __init__(self, case: CoatedPlateCase, mesh_settings: MeshSettings, outer_radius: float, degree: int,
-                 kinematics: str, quadrature_degree: int, supports=("bottom", "axis"), mass: bool = False,
-                 comm=None):
+    def __init__(self, case: CoatedPlateCase, mesh_settings: MeshSettings, outer_radius: float, body: ElasticModel,
+                 supports=("bottom", "axis"), mass: bool = False, comm=None):
         import ufl
         from dolfinx import fem
         from mpi4py import MPI
+        degree, kinematics, quadrature_degree = body.degree, body.kinematics, body.quadrature_degree
         t0 = time.perf_counter()
         self.case, self.mesh_settings, self.outer_radius = case, mesh_settings, outer_radius
         self.kinematics, self.supports = kinematics, tuple(supports)

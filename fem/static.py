@@ -78,7 +78,7 @@ from .contact import ContactDofs, GaussContact, NodalContact
 from .errors import ConvergenceError
 from .friction import FrictionalNodalContact
 from .forms import jit_options
-from .problem import CoatedPlateProblem
+from .problem import CoatedPlateProblem, ElasticModel
 from .protocols import Tolerance
 from .settings import ModelSettings
 
@@ -236,8 +236,8 @@ class Indentation:
         self.mesh_settings = ms = settings.mesh_settings(case)
         check_resolution(case, settings, ms)
         check_comm(settings, comm)
-        self.problem = p = CoatedPlateProblem(case, ms, settings.outer_radius, settings.degree, settings.kinematics,
-                                              settings.quadrature_degree, supports=("bottom", "axis"), comm=comm)
+        self.problem = p = CoatedPlateProblem(case, ms, settings.outer_radius, ElasticModel.of(settings),
+                                              supports=("bottom", "axis"), comm=comm)
         t0 = time.perf_counter()
         self.depth = fem.Constant(p.mesh, 0.0)
         self.penalty = settings.penalty_factor * case.film_effective_modulus / ms.contact_size

@@ -338,38 +338,60 @@ def _contact(case, opts: DeckOptions, penalty: float) -> list[str]:
     return out
 
 
-def build_deck(case, mesh_settings, outer_radius: float, kind: str, opts: DeckOptions, *, order: int = 2,
-               penalty_factor: float = 100.0, depth: float | None = None, load_steps: int = 8,
-               time_step: float | None = None, total_time: float | None = None, alpha: float = -0.05,
-               fixed_bottom: bool | None = None, title: str = "") -> Deck:
-    """The deck of a static indentation (kind="static": depth, load_steps) or an impact (kind="impact":
-    time_step, total_time, alpha). `mesh_settings`/`outer_radius`/`penalty_factor`/`order` as in the dolfinx run."""
-    if kind not in ("static", "impact"):
-        raise ValueError(f"kind must be 'static' or 'impact', got {kind!r}")
-    h = mesh_settings.contact_size
-    mesh = plate_mesh(case.film_thickness, case.plate_thickness, outer_radius, mesh_settings, order=order)
+@dataclass(frozen=True)
+class DeckSpec:
+    """What a deck models, as the dolfinx run has it: the kind ("static": the final depth and load_steps;
+    "impact": time_step, total_time and the HHT alpha), the mesh (mesh_settings, outer_radius and the element order),
+    the contact penalty (penalty_factor E1'/h), the supports (fixed_bottom; None: fixed for "static", free for
+    "impact") and a title for the heading."""
+    kind: str
+    mesh_settings: object
+    outer_radius: float
+    order: int = 2
+    penalty_factor: float = 100.0
+    depth: float | None = None
+    load_steps: int = 8
+    time_step: float | None = None
+    total_time: float | None = None
+    alpha: float = -0.05
+    fixed_bottom: bool | None = None
+    title: str = ""
+
+
+def _rigid_surface(case, spec: DeckSpec, opts: DeckOptions) -> tuple[float, np.ndarray, np.ndarray]:
+    """The rigid band's cap radius (opts.cap_factor x the fine zone, at most 0.95 R for a sphere), its points and
+    quads (`rigid_band`, segments of opts.segment_factor x the contact element size)."""
+    h = spec.mesh_settings.contact_size
     R = case.sphere_radius
-    cap = opts.cap_factor * mesh_settings.contact_radius
+    cap = opts.cap_factor * spec.mesh_settings.contact_radius
     if opts.rigid_shape == "sphere":
         cap = min(cap, 0.95 * R)
     band_pts, band_quads = rigid_band(R, cap, opts.segment_factor * h, 0.0, opts.rigid_shape)
-    extra = np.array([[0.0, R], [0.0, R]])      # reference node at the sphere centre, rotation node (ccx)
-    U = opts.scale
-    block, ids = _mesh_block(mesh, band_pts, band_quads, extra, U["length"])
-    ref, rot = ids["extra_node0"] + 1, ids["extra_node0"] + 2
-    e_next = ids["band_elem0"] + len(band_quads) + 1
-    penalty = penalty_factor * case.film_effective_modulus / h
-    sector = opts.sector_factor
-    kappa = "ring total / 180 (the 2 degree sector)" if opts.dialect == "ccx" else "ring total (2 pi)"
+    return cap, band_pts, band_quads
 
-    L = ["*HEADING", f"coatimpact {kind} deck ({opts.dialect}): {title or 'coated plate, rigid sphere'}",
-         f"** Axisymmetric (x = r, y = z), units {U['text']}. Written by meshing/abaqus_deck.py (coatimpact export).",
-         f"** case (SI): {case.as_dict()}",
-         f"** mesh (SI): {mesh_settings.as_dict()}, outer radius {outer_radius:.6e} m, element order {order}",
-         f"** options: {opts.as_dict()}",
-         f"** concentrated values (point mass, printed reactions) are the {kappa}"]
-    L.append(block.rstrip("\n"))
-    L += ["*NSET, NSET=REFNODE", str(ref)]
+
+def _concentrated(opts: DeckOptions) -> str:
+    """What a concentrated value (the point mass, a printed reaction) of the deck is: the ring total, or its 2 degree
+    sector in ccx."""
+    return "ring total / 180 (the 2 degree sector)" if opts.dialect == "ccx" else "ring total (2 pi)"
+
+
+def _heading(case, spec: DeckSpec, opts: DeckOptions) -> list[str]:
+    """*HEADING and the comments that record the case, the mesh and the options (SI)."""
+    kind, title, order, U, kappa = spec.kind, spec.title, spec.order, opts.scale, _concentrated(opts)
+    mesh_settings, outer_radius = spec.mesh_settings, spec.outer_radius
+    return ["*HEADING", f"coatimpact {kind} deck ({opts.dialect}): {title or 'coated plate, rigid sphere'}",
+            f"** Axisymmetric (x = r, y = z), units {U['text']}. Written by meshing/abaqus_deck.py (coatimpact export).",
+            f"** case (SI): {case.as_dict()}",
+            f"** mesh (SI): {mesh_settings.as_dict()}, outer radius {outer_radius:.6e} m, element order {order}",
+            f"** options: {opts.as_dict()}",
+            f"** concentrated values (point mass, printed reactions) are the {kappa}"]
+
+
+def _model_lines(case, opts: DeckOptions, mesh: PlateMesh, ref: int, rot: int, penalty: float) -> list[str]:
+    """The node sets of the rigid body, the contact surfaces, the materials and sections, the rigid body and the
+    contact pair."""
+    L = ["*NSET, NSET=REFNODE", str(ref)]
     if opts.dialect == "ccx":
         L += ["*NSET, NSET=ROTNODE", str(rot)]
     L += ["*SURFACE, NAME=TOP_SURFACE, TYPE=ELEMENT"] + [f"{e + 1}, {s}" for e, s in mesh.top_faces]
@@ -383,10 +405,13 @@ def build_deck(case, mesh_settings, outer_radius: float, kind: str, opts: DeckOp
     else:
         L += ["*RIGID BODY, ELSET=SPHERE, REF NODE=%d" % ref]
     L += _contact(case, opts, penalty)
+    return L
 
-    # boundary conditions of the model (the sphere's in the step)
-    fixed_bottom = (kind == "static") if fixed_bottom is None else fixed_bottom
-    L += ["*BOUNDARY", "AXIS, 1, 1, 0.0"]
+
+def _boundary_lines(kind: str, fixed_bottom: bool, opts: DeckOptions) -> list[str]:
+    """The boundary conditions of the model (the sphere's own are in the step): the axis, the bottom when fixed, the
+    outer edge of an impact, the reference node's radial (and ccx's out-of-plane) freedom."""
+    L = ["*BOUNDARY", "AXIS, 1, 1, 0.0"]
     if fixed_bottom:
         L += ["BOTTOM, 1, 2, 0.0"]
     if kind == "impact":
@@ -397,50 +422,67 @@ def build_deck(case, mesh_settings, outer_radius: float, kind: str, opts: DeckOp
               "REFNODE, 3, 3, 0.0", "ROTNODE, 1, 3, 0.0"]
     else:
         L += ["REFNODE, 6, 6, 0.0"]
+    return L
 
-    model = dict(penalty=penalty, cap_radius=cap, rigid_segments=len(band_quads), order=order,
-                 mesh_settings=mesh_settings.as_dict(), outer_radius=outer_radius, sector_factor=sector,
-                 penalty_factor=penalty_factor, fixed_bottom=fixed_bottom, units=opts.units, scale=dict(U))
+
+def _nlgeom(opts: DeckOptions) -> str:
+    """The *STEP parameter of finite strain in the deck's dialect ("" without it)."""
     nl = ", NLGEOM" if opts.nlgeom else ""
     if opts.nlgeom and opts.dialect == "abaqus":
         nl = ", NLGEOM=YES"
-    if kind == "static":
-        if depth is None:
-            raise ValueError("a static deck needs the final depth")
-        inc = 1.0 / load_steps
-        model.update(depth=depth, load_steps=load_steps,
-                     depths=[depth * (i + 1) / load_steps for i in range(load_steps)])
-        L += [f"*STEP{nl}, INC=1000",
-              f"** displacement control: the reference node to delta = {depth:.6e} m in {load_steps} fixed increments",
-              "*STATIC, DIRECT", f"{inc:.10g}, 1.0",
-              "*BOUNDARY", f"REFNODE, 2, 2, {_fmt(-depth * U['length'])}"]
-    else:
-        v0 = case.require_velocity()
-        if time_step is None or total_time is None:
-            raise ValueError("an impact deck needs time_step and total_time")
-        mass = case.sphere_mass / sector
-        model.update(time_step=time_step, total_time=total_time, alpha=alpha, velocity=v0, mass_in_deck=mass,
-                     sphere_mass=case.sphere_mass)
-        # the point mass and the initial velocity are model data: they go before the step
-        step_lines = ["*ELEMENT, TYPE=MASS, ELSET=SPHERE_MASS", f"{e_next}, {ref}",
-                      f"** the sphere's mass m_s = {case.sphere_mass:.6e} kg as the {kappa}",
-                      "*MASS, ELSET=SPHERE_MASS", _fmt(mass * U["mass"])]
-        e_next += 1
-        if opts.dialect == "ccx":
-            step_lines += ["** ccx 2.20: an initial velocity on axisymmetric nodes needs them declared as a",
-                           "** nodal surface (*SURFACE, TYPE=NODE); here that surface makes ccx stop (the rigid",
-                           "** body's MPC and an SPC on the axis node), so the velocity is given to the reference",
-                           "** node, on which the band's nodes depend. Measured with ccx 2.20: this deck runs, but",
-                           "** the contact force does not decelerate the sphere (see",
-                           "** verification/crosscheck_calculix.py); the static decks are the cross-checked ones."]
-        vel = -v0 * U["length"] / U["time"]
-        step_lines += ["*INITIAL CONDITIONS, TYPE=VELOCITY", f"SPHERE_NODES, 2, {_fmt(vel)}",
-                       f"REFNODE, 2, {_fmt(vel)}"]
-        L += step_lines
-        L += [f"*STEP{nl}, INC=1000000",
-              f"** implicit HHT, alpha = {alpha}, fixed increments dt = {time_step:.6e} s",
-              f"*DYNAMIC, ALPHA={alpha}, DIRECT", f"{time_step * U['time']:.10e}, {total_time * U['time']:.10e}"]
-    L += ["** the sphere: displacement and reaction of the reference node", "*NODE PRINT, NSET=REFNODE", "U, RF"]
+    return nl
+
+
+def _static_step(spec: DeckSpec, opts: DeckOptions, model: dict) -> list[str]:
+    """The displacement-controlled step of a static deck (the final depth in load_steps fixed increments); adds
+    depth, load_steps and the depths to `model`."""
+    nl, U, depth, load_steps = _nlgeom(opts), opts.scale, spec.depth, spec.load_steps
+    if depth is None:
+        raise ValueError("a static deck needs the final depth")
+    inc = 1.0 / load_steps
+    model.update(depth=depth, load_steps=load_steps,
+                 depths=[depth * (i + 1) / load_steps for i in range(load_steps)])
+    return [f"*STEP{nl}, INC=1000",
+            f"** displacement control: the reference node to delta = {depth:.6e} m in {load_steps} fixed increments",
+            "*STATIC, DIRECT", f"{inc:.10g}, 1.0",
+            "*BOUNDARY", f"REFNODE, 2, 2, {_fmt(-depth * U['length'])}"]
+
+
+def _impact_step(case, spec: DeckSpec, opts: DeckOptions, ref: int, mass_element: int, model: dict) -> list[str]:
+    """The sphere's point mass (element `mass_element` on the reference node) and initial velocity, and the implicit
+    HHT step of an impact deck; adds the step's numbers to `model`."""
+    nl, U, sector, kappa = _nlgeom(opts), opts.scale, opts.sector_factor, _concentrated(opts)
+    time_step, total_time, alpha = spec.time_step, spec.total_time, spec.alpha
+    v0 = case.require_velocity()
+    if time_step is None or total_time is None:
+        raise ValueError("an impact deck needs time_step and total_time")
+    mass = case.sphere_mass / sector
+    model.update(time_step=time_step, total_time=total_time, alpha=alpha, velocity=v0, mass_in_deck=mass,
+                 sphere_mass=case.sphere_mass)
+    # the point mass and the initial velocity are model data: they go before the step
+    step_lines = ["*ELEMENT, TYPE=MASS, ELSET=SPHERE_MASS", f"{mass_element}, {ref}",
+                  f"** the sphere's mass m_s = {case.sphere_mass:.6e} kg as the {kappa}",
+                  "*MASS, ELSET=SPHERE_MASS", _fmt(mass * U["mass"])]
+    if opts.dialect == "ccx":
+        step_lines += ["** ccx 2.20: an initial velocity on axisymmetric nodes needs them declared as a",
+                       "** nodal surface (*SURFACE, TYPE=NODE); here that surface makes ccx stop (the rigid",
+                       "** body's MPC and an SPC on the axis node), so the velocity is given to the reference",
+                       "** node, on which the band's nodes depend. Measured with ccx 2.20: this deck runs, but",
+                       "** the contact force does not decelerate the sphere (see",
+                       "** verification/crosscheck_calculix.py); the static decks are the cross-checked ones."]
+    vel = -v0 * U["length"] / U["time"]
+    step_lines += ["*INITIAL CONDITIONS, TYPE=VELOCITY", f"SPHERE_NODES, 2, {_fmt(vel)}",
+                   f"REFNODE, 2, {_fmt(vel)}"]
+    return step_lines + [f"*STEP{nl}, INC=1000000",
+                         f"** implicit HHT, alpha = {alpha}, fixed increments dt = {time_step:.6e} s",
+                         f"*DYNAMIC, ALPHA={alpha}, DIRECT",
+                         f"{time_step * U['time']:.10e}, {total_time * U['time']:.10e}"]
+
+
+def _output_lines(kind: str, opts: DeckOptions, fixed_bottom: bool) -> list[str]:
+    """The printed and file output of the step: the sphere's displacement and reaction (ccx: the total force on the
+    rigid band and the contact pair's), the support's total reaction, the fields; *END STEP."""
+    L = ["** the sphere: displacement and reaction of the reference node", "*NODE PRINT, NSET=REFNODE", "U, RF"]
     if kind == "impact":
         L += ["*NODE PRINT, NSET=REFNODE", "V"]
     if opts.dialect == "ccx":
@@ -453,6 +495,41 @@ def build_deck(case, mesh_settings, outer_radius: float, kind: str, opts: DeckOp
     if opts.field_output:
         L += ["*NODE FILE", "U", "*EL FILE", "S, E"]
     L += ["*END STEP"]
+    return L
+
+
+def build_deck(case, spec: DeckSpec, opts: DeckOptions) -> Deck:
+    """The deck of a static indentation (spec.kind = "static": depth, load_steps) or an impact (spec.kind = "impact":
+    time_step, total_time, alpha). The mesh settings, outer radius, penalty factor and element order are the
+    dolfinx run's."""
+    kind = spec.kind
+    if kind not in ("static", "impact"):
+        raise ValueError(f"kind must be 'static' or 'impact', got {kind!r}")
+    mesh = plate_mesh(case.film_thickness, case.plate_thickness, spec.outer_radius, spec.mesh_settings,
+                      order=spec.order)
+    cap, band_pts, band_quads = _rigid_surface(case, spec, opts)
+    R = case.sphere_radius
+    extra = np.array([[0.0, R], [0.0, R]])      # reference node at the sphere centre, rotation node (ccx)
+    U = opts.scale
+    block, ids = _mesh_block(mesh, band_pts, band_quads, extra, U["length"])
+    ref, rot = ids["extra_node0"] + 1, ids["extra_node0"] + 2
+    e_next = ids["band_elem0"] + len(band_quads) + 1
+    penalty = spec.penalty_factor * case.film_effective_modulus / spec.mesh_settings.contact_size
+    L = _heading(case, spec, opts)
+    L.append(block.rstrip("\n"))
+    L += _model_lines(case, opts, mesh, ref, rot, penalty)
+    # boundary conditions of the model (the sphere's in the step)
+    fixed_bottom = (kind == "static") if spec.fixed_bottom is None else spec.fixed_bottom
+    L += _boundary_lines(kind, fixed_bottom, opts)
+    model = dict(penalty=penalty, cap_radius=cap, rigid_segments=len(band_quads), order=spec.order,
+                 mesh_settings=spec.mesh_settings.as_dict(), outer_radius=spec.outer_radius,
+                 sector_factor=opts.sector_factor, penalty_factor=spec.penalty_factor, fixed_bottom=fixed_bottom,
+                 units=opts.units, scale=dict(U))
+    if kind == "static":
+        L += _static_step(spec, opts, model)
+    else:
+        L += _impact_step(case, spec, opts, ref, e_next, model)
+    L += _output_lines(kind, opts, fixed_bottom)
     text = "\n".join(L) + "\n"
     counts = deck_counts(parse_deck(text))
     counts["nodes_plate"], counts["elements_plate"] = len(mesh.points), len(mesh.cells)
@@ -475,9 +552,10 @@ def static_deck(case, settings, opts: DeckOptions = DeckOptions()) -> Deck:
     """The static indentation of fem.static.solve_indentation(case, settings) as a deck (`settings`: its
     fem.static.StaticSettings)."""
     s = settings
-    return build_deck(case, s.mesh_settings(case), s.outer_radius, "static", opts, order=_order(s.degree),
-                      penalty_factor=s.penalty_factor, depth=s.max_depth_ratio * case.film_thickness,
-                      load_steps=s.load_steps, title=f"static indentation, {s.kinematics} kinematics in dolfinx")
+    spec = DeckSpec("static", s.mesh_settings(case), s.outer_radius, order=_order(s.degree),
+                    penalty_factor=s.penalty_factor, depth=s.max_depth_ratio * case.film_thickness,
+                    load_steps=s.load_steps, title=f"static indentation, {s.kinematics} kinematics in dolfinx")
+    return build_deck(case, spec, opts)
 
 
 def impact_deck(case, settings, opts: DeckOptions = DeckOptions()) -> Deck:
@@ -489,9 +567,10 @@ def impact_deck(case, settings, opts: DeckOptions = DeckOptions()) -> Deck:
     dt = impact_time_step(s, sc, case)
     total = opts.impact_time_factor * sc["tt"]
     total = dt * math.ceil(total / dt)
-    return build_deck(case, ms, outer, "impact", opts, order=_order(s.degree),
-                      penalty_factor=s.penalty_factor, time_step=dt, total_time=total, alpha=s.alpha,
-                      fixed_bottom=s.fixed_bottom, title=f"impact, V0 = {case.impact_velocity} m/s")
+    spec = DeckSpec("impact", ms, outer, order=_order(s.degree), penalty_factor=s.penalty_factor, time_step=dt,
+                    total_time=total, alpha=s.alpha, fixed_bottom=s.fixed_bottom,
+                    title=f"impact, V0 = {case.impact_velocity} m/s")
+    return build_deck(case, spec, opts)
 
 
 # ---------------------------------------------------------------------------------------------------------------

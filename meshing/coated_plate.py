@@ -47,21 +47,10 @@ class MeshSettings:
         return asdict(self)
 
 
-def build_gmsh_model(film_thickness: float, plate_thickness: float, outer_radius: float, settings: MeshSettings):
-    """Create the Gmsh model (gmsh must be initialised); returns the gmsh module."""
-    import gmsh
-    if outer_radius <= settings.contact_radius:
-        raise ValueError(f"outer_radius ({outer_radius}) must exceed the fine zone radius ({settings.contact_radius})")
-    gmsh.model.add("coated_plate")
-    occ = gmsh.model.occ
-    t1, t2 = film_thickness, plate_thickness
-    film = occ.addRectangle(0.0, -t1, 0.0, outer_radius, t1)
-    plate = occ.addRectangle(0.0, -t1 - t2, 0.0, outer_radius, t2)
-    occ.fragment([(2, film)], [(2, plate)])
-    occ.synchronize()
-
+def _physical_groups(gmsh, t1: float, t2: float, outer_radius: float, eps: float) -> None:
+    """The physical groups of the synchronised model: the film and plate surfaces (FILM, PLATE) and the curves of
+    TOP, INTERFACE, BOTTOM, AXIS and OUTER, told apart by their end points (within eps)."""
     surfaces = gmsh.model.getEntities(2)
-    eps = 1e-9 * max(outer_radius, t1 + t2)
     film_s = [s for _, s in surfaces if gmsh.model.occ.getCenterOfMass(2, s)[1] > -t1]
     plate_s = [s for _, s in surfaces if gmsh.model.occ.getCenterOfMass(2, s)[1] < -t1]
     gmsh.model.addPhysicalGroup(2, film_s, FILM, "film")
@@ -84,6 +73,10 @@ def build_gmsh_model(film_thickness: float, plate_thickness: float, outer_radius
     for tag, curves in groups.items():
         gmsh.model.addPhysicalGroup(1, curves, tag, names[tag])
 
+
+def _size_fields(gmsh, t1: float, outer_radius: float, eps: float, settings: MeshSettings) -> None:
+    """The background size field (module docstring): contact_size in the fine zone growing at `growth` up to
+    far_size, at most film_thickness / film_layers in the film; the mesh sizes come from it alone."""
     s = settings
     film_size = max(s.contact_size, t1 / s.film_layers)
     field = gmsh.model.mesh.field
@@ -106,8 +99,26 @@ def build_gmsh_model(film_thickness: float, plate_thickness: float, outer_radius
     gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
     gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
     gmsh.option.setNumber("Mesh.Algorithm", 6)
+
+
+def build_gmsh_model(film_thickness: float, plate_thickness: float, outer_radius: float, settings: MeshSettings):
+    """Create the Gmsh model (gmsh must be initialised); returns the gmsh module."""
+    import gmsh
+    if outer_radius <= settings.contact_radius:
+        raise ValueError(f"outer_radius ({outer_radius}) must exceed the fine zone radius ({settings.contact_radius})")
+    gmsh.model.add("coated_plate")
+    occ = gmsh.model.occ
+    t1, t2 = film_thickness, plate_thickness
+    film = occ.addRectangle(0.0, -t1, 0.0, outer_radius, t1)
+    plate = occ.addRectangle(0.0, -t1 - t2, 0.0, outer_radius, t2)
+    occ.fragment([(2, film)], [(2, plate)])
+    occ.synchronize()
+
+    eps = 1e-9 * max(outer_radius, t1 + t2)
+    _physical_groups(gmsh, t1, t2, outer_radius, eps)
+    _size_fields(gmsh, t1, outer_radius, eps, settings)
     gmsh.model.mesh.generate(2)
-    gmsh.model.mesh.setOrder(s.order)
+    gmsh.model.mesh.setOrder(settings.order)
     return gmsh
 
 

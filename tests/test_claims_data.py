@@ -11,7 +11,8 @@ from types import SimpleNamespace
 import pytest
 
 from coatimpact.runs.summary import (CLAIM_FIELDS, FAILS, HOLDS, MEASURED, NOT_AVAILABLE, NOT_CHECKABLE, VERDICTS, caption_figures,
-                                     claim_row, paper_figures, read_summary, section_of, verdict, write_summary)
+                                     JobHeading, claim_row, paper_figures, read_summary, section_of, verdict,
+                                     write_summary)
 
 
 # --- the contract --------------------------------------------------------------------------------------------
@@ -57,7 +58,7 @@ def test_the_verdict_vocabulary_is_one():
 
 
 def test_a_summary_file_round_trips_and_an_older_one_gets_its_figures(tmp_path):
-    path = write_summary(tmp_path, "job", "A job", "make job", "quick",
+    path = write_summary(tmp_path, JobHeading("job", "A job", "make job", "quick"),
                          [dict(file="f.png", caption="Fig. 9: a picture")],
                          [dict(claim="c", where="Sec. 3.2, Fig. 8(a)", paper="p", ours="o", verdict=FAILS)],
                          "h = 1 mm", failures=[], wall_time=1.0)
@@ -158,7 +159,7 @@ def test_reproduce_reads_each_jobs_summary_file(tmp_path):
     assert {j.name: j for j in jobs_for("default", tmp_path, 1)}["calibration"].summary.name == "summary.json"
     job = jobs["fig4"]
     job.out.mkdir(parents=True)
-    write_summary(job.out, "fig4", "Fig. 4", "make verify-fig4", "quick", [],
+    write_summary(job.out, JobHeading("fig4", "Fig. 4", "make verify-fig4", "quick"), [],
                   [dict(claim="c", where="Sec. 3.1, Fig. 4", paper="p", ours="o", verdict=HOLDS)])
     s = job_summary(job)
     assert s["claims"][0]["evidence"] == str(job.out / "report.md") and s["title"] == "Fig. 4"

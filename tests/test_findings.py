@@ -34,7 +34,7 @@ def test_the_generated_blocks_live_in_the_pages_the_generators_write():
     assert "docs/findings.md" in readme
     makefile = (ROOT / "Makefile").read_text()
     assert "\nfindings readme-findings: $(STAMP)\n" in makefile
-    assert "coatimpact.verification.findings --results results --page docs/findings.md" in makefile
+    assert "$(CLI) findings --results results --page docs/findings.md" in makefile
     assert "bench/bench_jobs.py --page docs/jobs.md" in makefile
 
 
@@ -103,9 +103,10 @@ def test_page_analytic_findings_match_a_fresh_computation():
     assert not missing, f"{PAGE} findings are stale (run `make findings`): " + "; ".join(missing[:3])
 
 
-#: A rendered line: a statement, a header naming the command that made the file (a make target or a study's
-#: `python -m coatimpact...`), or a note on a missing / non-default source naming its make target.
-GENERATED = re.compile(r"^(- |\*\*.+\*\* \(`(make |python -m coatimpact\.)|\*`make )")
+#: A rendered line: a statement, a header naming the command that made the file (a make target, a `coatimpact`
+#: subcommand, or the `python -m coatimpact...` of a file written before the studies were subcommands), or a note on
+#: a missing / non-default source naming its make target.
+GENERATED = re.compile(r"^(- |\*\*.+\*\* \(`(make |coatimpact |python -m coatimpact\.)|\*`make )")
 
 
 def assert_generated(section: str) -> None:
@@ -146,19 +147,19 @@ def test_render_shows_study_findings_and_names_every_missing_or_non_default_sour
     from coatimpact.verification.findings import SOURCES
     from coatimpact.verification.studies.common import Summary
     (tmp_path / "fig6").mkdir()
-    write_findings(tmp_path / "fig6", "Fig. 6 (fake test file)", "python -m coatimpact.verification.studies.fig6",
+    write_findings(tmp_path / "fig6", "Fig. 6 (fake test file)", "coatimpact study fig6",
                    ["fake fig6 statement -> **holds**"], preset="default")
     # a coarse run written into the default folder, through the studies' own Summary.write
     out = tmp_path / "fig12"
     out.mkdir()
-    summ = Summary("fig12", "Fig. 12 (fake test file)", "python -m coatimpact.verification.studies.fig12", "coarse", out)
+    summ = Summary("fig12", "Fig. 12 (fake test file)", "coatimpact study fig12", "coarse", out)
     summ.claim("fake fig12 claim", "Fig. 12", "x", "y", "holds")
     assert summ.write(["# fake", ""]) == 0
     assert json.loads((out / "findings.json").read_text())["preset"] == "coarse"
     section = render(tmp_path)
     assert_generated(section)
     assert "- fake fig6 statement -> **holds**" in section
-    assert "**Fig. 6 (fake test file)** (`python -m coatimpact.verification.studies.fig6`, revision" in section
+    assert "**Fig. 6 (fake test file)** (`coatimpact study fig6`, revision" in section
     assert "fake fig12 claim" not in section
     assert f"`{tmp_path / 'fig12' / 'findings.json'}` comes from the coarse preset" in section
     for folder, command in SOURCES:

@@ -14,7 +14,8 @@ from pathlib import Path
 
 import pytest
 
-from coatimpact.runs.summary import FAILS, HOLDS, MEASURED, NOT_AVAILABLE, read_summary, section_of, write_summary
+from coatimpact.runs.summary import (FAILS, HOLDS, MEASURED, NOT_AVAILABLE, JobHeading, read_summary, section_of,
+                                     write_summary)
 
 
 def write_png(path: Path, width: int = 4, height: int = 3) -> None:
@@ -67,7 +68,7 @@ def page(tmp_path):
             write_png(j.out / file)
         for file in evidence:
             (j.out / file).write_text("# evidence\n")
-        write_summary(j.out, j.name, f"title of {j.name}", "make x", "quick",
+        write_summary(j.out, JobHeading(j.name, f"title of {j.name}", "make x", "quick"),
                       [dict(file=f, caption=c, figure=g) for f, c, g in pictures], claims, f"settings of {j.name}",
                       name=name)
         j.code, j.wall, j.status = 0, 3.0, "ok"

@@ -167,7 +167,7 @@ def test_velocity_is_required_for_impact_quantities():
 
 
 def test_cli_predict_runs(capsys):
-    from coatimpact.analytic.cli import main
+    from coatimpact.cli import main
     rc = main(["predict", *LAMBDA06_OPTIONS])
     out = capsys.readouterr().out
     assert rc == 0 and "regime: deep" in out and "5.99" in out  # Table A2: lambda = 0.60

@@ -296,15 +296,13 @@ bad_poisson_text = st.one_of(st.sampled_from(["nan", "inf", "0.5", "-1", "1", ""
 @given(field=st.sampled_from(tuple(FLAGS)), data=st.data(), command=st.sampled_from(["predict", "fem-check"]))
 def test_invalid_cli_option_exits_2_naming_the_option(field, data, command):
     count("invalid")
-    from coatimpact.analytic.cli import main as analytic_main
-    from coatimpact.cli import main as coatimpact_main
+    from coatimpact.cli import main
     text = data.draw(bad_poisson_text if field in POISSON_FIELDS else bad_positive_text)
     flag = FLAGS[field]
     argv = list(LAMBDA06_OPTIONS)
     if flag in argv:                       # drop the valid value, give the bad one as --flag=text
         del argv[argv.index(flag):argv.index(flag) + 2]
     argv.append(f"{flag}={text}")
-    main = analytic_main if command == "predict" and data.draw(st.booleans()) else coatimpact_main
     out, err = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         rc = main([command, *argv])

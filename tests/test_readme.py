@@ -21,12 +21,17 @@ from pathlib import Path
 
 import pytest
 
+from coatimpact.cli import ORDER
+from coatimpact.verification.studies import STUDIES
+
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
 #: The pages of the manual, in manual order: the README, then docs/ by name.
 PAGES = (README, *sorted((ROOT / "docs").glob("*.md")))
 SCRIPT = Path(sys.executable).with_name("coatimpact")
-SUBCOMMANDS = ("predict", "fem-check", "calibrate", "verify-fig4", "reproduce", "export", "show")
+#: Every subcommand of `coatimpact` (coatimpact.cli.ORDER), and every study of `coatimpact study`.
+SUBCOMMANDS = ORDER
+STUDY_COMMANDS = tuple(f"study {name}" for name in STUDIES)
 
 
 def blocks(kind: str) -> list[str]:
@@ -96,11 +101,18 @@ def test_case_file_of_the_readme_loads_and_overrides_its_preset(tmp_path):
     assert case.with_(film_youngs_modulus=base.film_youngs_modulus, impact_velocity=base.impact_velocity) == base
 
 
-@pytest.mark.parametrize("command", SUBCOMMANDS)
+@pytest.mark.parametrize("command", SUBCOMMANDS + STUDY_COMMANDS)
 def test_every_subcommand_help_works_and_has_an_example(command):
-    p = subprocess.run([str(SCRIPT), command, "--help"], capture_output=True, text=True, timeout=120)
+    p = subprocess.run([str(SCRIPT), *command.split(), "--help"], capture_output=True, text=True, timeout=120)
     assert p.returncode == 0, p.stderr
     assert "example:" in p.stdout and f"coatimpact {command}" in p.stdout.split("example:")[1]
+
+
+def test_study_help_lists_every_study():
+    p = subprocess.run([str(SCRIPT), "study", "--help"], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    listed = p.stdout.split("positional arguments:")[1].split("options:")[0]
+    assert all(re.search(rf"^    {name}\b", listed, flags=re.M) for name in STUDIES), listed
 
 
 def test_bad_preset_exits_2_with_the_valid_names():

@@ -214,14 +214,14 @@ def test_the_run_key_covers_the_solver_path_only(tmp_path):
     files = provenance.solver_sources(repo)
     assert "fem/contact.py" in files and "analytic/case.py" in files and "meshing/coated_plate.py" in files
     assert not any(f.startswith(("verification/", "calibration/")) for f in files)
-    assert "analytic/cli.py" not in files and "coatimpact/cli.py" not in files
+    assert "analytic/case_args.py" not in files and "coatimpact/cli.py" not in files
     base = provenance.source_hash.__wrapped__(repo)
 
     def edited(rel):
         (repo / rel).write_text((repo / rel).read_text() + "\n# an edit\n")
         return provenance.source_hash.__wrapped__(repo)
 
-    assert edited("analytic/cli.py") == base
+    assert edited("analytic/case_args.py") == base
     assert edited("verification/fig4.py") == base
     assert edited("coatimpact/cli.py") == base
     after_fem = edited("fem/contact.py")

@@ -12,7 +12,7 @@ import pytest
 from conftest import LAMBDA06_OPTIONS
 
 from coatimpact.analytic.case import table_a1_case
-from coatimpact.analytic.cli import main as predict_main
+from coatimpact.cli import main as predict_main
 from coatimpact.analytic.critical import critical_velocity_numerical
 from coatimpact.analytic.model import predict
 from coatimpact.analytic.validity import ValidityError, ValidityWarning

@@ -6,6 +6,7 @@ analytic report (claims.md) and its summary file (coatimpact.runs.summary, read 
 """
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -79,14 +80,16 @@ def verdict(ok):
     return summary_verdict(ok)
 
 
-def claims(data=None) -> list[dict]:
-    d = sweep() if data is None else data
-    lam = d["lam"]
+def _add(rows: list, claim: str, where: str, paper: str, ours: str, ok) -> None:
+    """Append one claim row of `claims` (claim, where, paper, ours and the verdict of `ok`, `verdict`)."""
+    rows.append(dict(claim=claim, where=where, paper=paper, ours=ours, verdict=verdict(ok)))
+
+
+def _depth_claims(d: dict) -> list[dict]:
+    """The d_m of Eq. 23 and of the HAM orders against the reference ODE (`sweep` data), and Eq. 32 as the
+    first-order HAM solution."""
     rows = []
-
-    def add(claim, where, paper, ours, ok):
-        rows.append(dict(claim=claim, where=where, paper=paper, ours=ours, verdict=verdict(ok)))
-
+    add = functools.partial(_add, rows)
     e23 = max_rel(d["fit_max_depth"], d["ode_max_depth"])
     add("Eq. 23 approximates d_m within 1 % for lambda in [0, 1.3]", "Sec. 2.3, Fig. 3", "< 1 %",
         f"max {100 * e23:.2f} %", e23 < 0.01)
@@ -105,6 +108,13 @@ def claims(data=None) -> list[dict]:
     add("Eq. 32 (printed closed form) is the 1st-order HAM solution of Eqs. 27-30", "Sec. 2.4", "identity",
         # both sides are double-precision evaluations of O(1) expressions: agreement to ~1e-14, bound 1e-12
         f"max |difference| {below(e32, 1e-12)} (lambda = 0, 0.3, 0.6, 1.2)", e32 < 1e-10)
+    return rows
+
+
+def _conservative_claims() -> list[dict]:
+    """lambda = 0 (the conservative impact): F_m, the symmetric force, I_t, e, t_t and t_c."""
+    rows = []
+    add = functools.partial(_add, rows)
     s0 = solve_reference(0.0)
     sym = force_symmetry_error(s0)
     add("lambda = 0: F_m = 1.310, symmetric force, I_t = 2, e = 1", "App. A4, Sec. 3.2",
@@ -115,6 +125,15 @@ def claims(data=None) -> list[dict]:
     add("lambda = 0: t_t = 3.210, t_c = 1.605 (Eqs. 36, 37 at 0)", "App. A4",
         "3.210, 1.605", f"{s0.contact_duration:.4f}, {s0.compression_duration:.4f}",
         round(s0.contact_duration, 3) == 3.210 and round(s0.compression_duration, 3) == 1.605)
+    return rows
+
+
+def _fit_claims(d: dict) -> list[dict]:
+    """The closed fits of Eqs. 35-37, 43 and 55 against the ODE (`sweep` data), the rebound above lambda = 1.2 and
+    the prefactors of Eqs. 56 and 57."""
+    rows = []
+    add = functools.partial(_add, rows)
+    lam = d["lam"]
     for key, eq in (("max_force", "35"), ("contact_duration", "36"), ("compression_duration", "37"),
                     ("total_impulse", "43"), ("restitution", "55")):
         err = max_rel(d[f"fit_{key}"], d[f"ode_{key}"])
@@ -135,6 +154,14 @@ def claims(data=None) -> list[dict]:
     add("Eq. 56 within 5 % of Eq. 54 for lambda <= 0.028", "Sec. 3.3", "< 5 %", f"{100 * e56:.2f} % at 0.028", e56 < 0.05)
     k57 = 3.460 * math.pi / (8 * 3 ** (1 / 6))
     add("Eq. 57 prefactor = 3.460 pi/(8 3^(1/6))", "Sec. 3.3", "1.131", f"{k57:.4f}", round(k57, 3) == 1.131)
+    return rows
+
+
+def _plate_claims() -> list[dict]:
+    """The plate and contact formulas on the Table A2 plates (Eqs. 6, 19, 61), gamma1 of Eq. 63 at its clipping rule
+    and its trend, and the printed lambdas of Table A2."""
+    rows = []
+    add = functools.partial(_add, rows)
     cases = [table_a1_case(h2 * 1e-3, v0) for _, h2, v0 in TABLE_A2]
     eD = max(abs(bending_stiffness(c) / bending_stiffness_exact(c) - 1) for c in cases)
     add("Eq. 6 within 2.6 % of the exact two-layer D (Table A2 plates)", "Sec. 2.2", "< 2.6 %",
@@ -159,6 +186,13 @@ def claims(data=None) -> list[dict]:
         f"and {100 * t2['max_dev_gamma_one']:.4f} % with gamma = 1 (gamma^(1/3) - 1 = "
         f"{100 * t2['gamma_cube_root_shift']:.3f} %): the printed lambdas were computed with gamma = "
         + ("1" if t2["used_gamma_one"] else f"{t2['gamma']:.4f}"), not t2["flagged"])
+    return rows
+
+
+def _shallow_claims() -> list[dict]:
+    """Table 1's shallow fits against the shallow ODE (Eq. 10)."""
+    rows = []
+    add = functools.partial(_add, rows)
     for lam_s in (0.2, 0.5, 1.0):
         s = solve_reference(lam_s, SHALLOW)
         add(f"Table 1 shallow fits reproduce the shallow ODE (Eq. 10 / T*), lambda* = {lam_s}", "Table 1",
@@ -167,6 +201,13 @@ def claims(data=None) -> list[dict]:
             f"e {100 * (fits.shallow_restitution(lam_s) / s.restitution - 1):+.1f} %",
             abs(fits.shallow_restitution(lam_s) / s.restitution - 1) < 0.05)
     return rows
+
+
+def claims(data=None) -> list[dict]:
+    """The rows (claim, where, paper, ours, verdict) of the paper's claims that need no FEM; `data`: `sweep()`
+    (computed when None)."""
+    d = sweep() if data is None else data
+    return _depth_claims(d) + _conservative_claims() + _fit_claims(d) + _plate_claims() + _shallow_claims()
 
 
 def markdown_table(rows) -> str:

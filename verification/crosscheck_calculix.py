@@ -22,7 +22,6 @@ Verdicts are computed from the numbers (the tolerance is stated beside each).
 """
 from __future__ import annotations
 
-import argparse
 import hashlib
 import json
 import math
@@ -37,6 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
+from coatimpact.runs.job import job_main
 from coatimpact.runs.text import jsonable
 
 #: tolerances of the verdicts
@@ -274,91 +274,114 @@ def _table(rows, runs_label) -> list[str]:
     return out
 
 
-def write_report(out: Path, small: list, finite: list, hertz: dict | None, meta: dict) -> Path:
-    L = ["# CalculiX beside dolfinx: static indentation", "",
-         f"ccx {meta['ccx_version']} ({meta['ccx']}), one thread; dolfinx (fem.static.solve_indentation). Written by "
-         "`make crosscheck-calculix` (verification/crosscheck_calculix.py); decks in `decks/`.", "",
-         "Both codes solve the same discrete model: the same Gmsh mesh (CAX6 = our P2 triangles; node and element "
-         "counts checked below), the same penalty law (pressure = k overclosure, k = 100 E1'/h: ccx *SURFACE "
-         "BEHAVIOR, PRESSURE-OVERCLOSURE=LINEAR), the same load steps (ccx: *STATIC, DIRECT, fixed increments), "
-         "bottom fixed, axis u_r = 0. ccx: surface-to-surface contact, slave the film top, master a rigid band "
-         "(*RIGID BODY) whose lower edge is the sphere (or the paraboloid z = r^2/2R); deck units mm, N, MPa; the "
-         "total force is 180 x ccx's printed (2 degree sector) force on the rigid band. F dolfinx is the contact "
-         "integral.", ""]
-    if small:
-        worst = max(float(np.max(np.abs(r["difference"]))) for r in small)
-        L += ["## Small strain", "",
-              f"ccx *ELASTIC without NLGEOM; dolfinx \"small\" kinematics. Tolerance {100 * SMALL_STRAIN_RTOL:g} % at "
-              "every load step.", ""]
-        L += _table(small, "rigid surface / dolfinx gap")
-        L += ["", "| point | surface | largest \\|difference\\| | verdict | ccx time [s] | ccx increments / iterations | "
-                  "dolfinx time [s] | triangles (ccx = dolfinx) | ccx self-check |", "|---|---|---|---|---|---|---|---|---|"]
-        for r in small:
-            m = float(np.max(np.abs(r["difference"])))
-            L.append(f"| ({r['case'].radius_ratio:g}, {r['case'].modulus_ratio:g}) | {r['label']} | {100 * m:.2f} % | "
-                     f"{'within' if m <= SMALL_STRAIN_RTOL else 'OUTSIDE'} {100 * SMALL_STRAIN_RTOL:g} % | "
-                     f"{r['ccx_seconds']:.0f} | {r['ccx_increments']} / {r['ccx_iterations']} | "
-                     f"{r['dolfinx_seconds']:.1f} | {r['dolfinx_cells']} ({'same' if r['same_mesh'] else 'DIFFERENT'}) | "
-                     f"{100 * r['ccx_self_check']:.1e} % |")
-        n_in = sum(float(np.max(np.abs(r["difference"]))) <= SMALL_STRAIN_RTOL for r in small)
-        L += ["", f"{n_in} of {len(small)} comparisons within {100 * SMALL_STRAIN_RTOL:g} %; the largest difference "
-                  f"is {100 * worst:.2f} %. The same mesh in both codes: "
-                  f"{'yes, at every point' if all(r['same_mesh'] for r in small) else 'NO (see the table)'}.", "",
-              "ccx self-check: the largest relative difference between the force on the rigid band, the plate "
-              "bottom's total reaction and the contact pair's total force (CF), over the steps.", "",
-              "Where the two models differ: ccx's contact search works on the deformed surface (x + u) and presses "
-              "along the rigid surface's normal, also without NLGEOM; dolfinx's small-strain contact takes the "
-              "reference radius and a vertical force (fem.contact.penetration). That difference grows with a/R "
-              "(a the contact radius), given per point below; the finite-strain section compares the two codes "
-              "with the same contact kinematics.", ""]
-        L += ["| point | a/R at delta_max (sqrt(2 R delta)/R) |", "|---|---|"]
-        seen = set()
-        for r in small:
-            c = r["case"]
-            if (c.radius_ratio, c.modulus_ratio) in seen:
-                continue
-            seen.add((c.radius_ratio, c.modulus_ratio))
-            L.append(f"| ({c.radius_ratio:g}, {c.modulus_ratio:g}) | "
-                     f"{math.sqrt(2 * c.sphere_radius * r['depth'][-1]) / c.sphere_radius:.3f} |")
-    if finite:
-        L += ["", "## Finite strain (stated, not judged)", "",
-              "ccx NLGEOM with *HYPERELASTIC, NEO HOOKE (Abaqus's form, C10 = mu/2, D1 = 2/K); dolfinx "
-              "\"neo-hookean\" (mu/2 (I1 - 3) - mu ln J + lambda/2 (ln J)^2) with the sphere gap on the current "
-              "radius. The laws agree at small strain only; at small depth the difference is the codes', at "
-              "delta/2h1 = 0.4 mostly the laws'.", ""]
-        L += _table(finite, "ccx / dolfinx law")
-        pairs = [(f, next((r for r in small if r["case"] == f["case"] and r["options"].rigid_shape == "sphere"), None))
-                 for f in finite]
-        pairs = [(f, r) for f, r in pairs if r is not None]
-        if pairs:
-            L += ["", "The contact kinematics at the first load step (small material strain): small strain against "
-                      "finite strain, both codes with the sphere. At finite strain dolfinx also evaluates the gap at "
-                      "the current radius r + u_r with the force along the sphere's normal, as ccx does at both.", "",
-                  "| point | delta/2h1 | small strain: ccx/dolfinx - 1 | finite strain: ccx/dolfinx - 1 |",
-                  "|---|---|---|---|"]
-            for f, r in pairs:
-                L.append(f"| ({f['case'].radius_ratio:g}, {f['case'].modulus_ratio:g}) | "
-                         f"{f['depth'][0] / f['case'].film_thickness:.3f} | {100 * r['difference'][0]:+.2f} % | "
-                         f"{100 * f['difference'][0]:+.2f} % |")
-    if hertz:
-        c = hertz["case"]
-        L += ["", "## Hertz", "",
-              f"Rigid sphere R = {c.sphere_radius * 1e3:g} mm on a homogeneous block (film and plate E = "
-              f"{c.film_youngs_modulus / 1e9:g} GPa, nu = {c.film_poisson_ratio}), block thickness "
-              f"{(c.plate_thickness + c.film_thickness) * 1e3:.3g} mm, outer radius "
-              f"{hertz['settings'].outer_radius * 1e3:.3g} mm, "
-              f"contact element {hertz['settings'].contact_size * 1e6:.3g} um, a/R = {hertz['a_over_R']:.3f} at the "
-              f"last depth; {hertz['deck_counts']['elements'].get('CAX6', 0)} CAX6 elements. Hertz: "
-              "F = 4/3 E1' R^1/2 delta^3/2 (the half-space); what the finite block and the mesh add to it is the "
-              "'dolfinx / Hertz - 1' column (the same block, hertz_case).", "",
-              "| delta [um] | F ccx [N] | F dolfinx [N] | F Hertz [N] | ccx / Hertz - 1 | dolfinx / Hertz - 1 |",
-              "|---|---|---|---|---|---|"]
-        for k in range(len(hertz["depth"])):
-            h = {key: hertz[key][k] for key in ("depth", "force_ccx", "force_dolfinx", "hertz", "diff_ccx", "diff_dolfinx")}
-            L.append(f"| {h['depth'] * 1e6:.3f} | {h['force_ccx']:.5g} | {h['force_dolfinx']:.5g} | {h['hertz']:.5g} | "
-                     f"{100 * h['diff_ccx']:+.2f} % | {100 * h['diff_dolfinx']:+.2f} % |")
-        L += ["", f"Verdict at the last depth: ccx {'matches' if hertz['passed'] else 'does NOT match'} Hertz within "
-                  f"{100 * HERTZ_RTOL:g} % ({100 * hertz['diff_ccx'][-1]:+.2f} %); ccx {hertz['ccx_seconds']:.0f} s."]
+def _intro_lines(meta: dict) -> list[str]:
+    """The report's heading: the two codes and the one discrete model they solve."""
+    return ["# CalculiX beside dolfinx: static indentation", "",
+            f"ccx {meta['ccx_version']} ({meta['ccx']}), one thread; dolfinx (fem.static.solve_indentation). Written by "
+            "`make crosscheck-calculix` (verification/crosscheck_calculix.py); decks in `decks/`.", "",
+            "Both codes solve the same discrete model: the same Gmsh mesh (CAX6 = our P2 triangles; node and element "
+            "counts checked below), the same penalty law (pressure = k overclosure, k = 100 E1'/h: ccx *SURFACE "
+            "BEHAVIOR, PRESSURE-OVERCLOSURE=LINEAR), the same load steps (ccx: *STATIC, DIRECT, fixed increments), "
+            "bottom fixed, axis u_r = 0. ccx: surface-to-surface contact, slave the film top, master a rigid band "
+            "(*RIGID BODY) whose lower edge is the sphere (or the paraboloid z = r^2/2R); deck units mm, N, MPa; the "
+            "total force is 180 x ccx's printed (2 degree sector) force on the rigid band. F dolfinx is the contact "
+            "integral.", ""]
+
+
+def _small_strain_lines(small: list) -> list[str]:
+    """The small-strain comparisons: F at every load step, the verdict per point against SMALL_STRAIN_RTOL, and
+    where the two contact models differ, with a/R per point."""
+    L = []
+    worst = max(float(np.max(np.abs(r["difference"]))) for r in small)
+    L += ["## Small strain", "",
+          f"ccx *ELASTIC without NLGEOM; dolfinx \"small\" kinematics. Tolerance {100 * SMALL_STRAIN_RTOL:g} % at "
+          "every load step.", ""]
+    L += _table(small, "rigid surface / dolfinx gap")
+    L += ["", "| point | surface | largest \\|difference\\| | verdict | ccx time [s] | ccx increments / iterations | "
+              "dolfinx time [s] | triangles (ccx = dolfinx) | ccx self-check |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in small:
+        m = float(np.max(np.abs(r["difference"])))
+        L.append(f"| ({r['case'].radius_ratio:g}, {r['case'].modulus_ratio:g}) | {r['label']} | {100 * m:.2f} % | "
+                 f"{'within' if m <= SMALL_STRAIN_RTOL else 'OUTSIDE'} {100 * SMALL_STRAIN_RTOL:g} % | "
+                 f"{r['ccx_seconds']:.0f} | {r['ccx_increments']} / {r['ccx_iterations']} | "
+                 f"{r['dolfinx_seconds']:.1f} | {r['dolfinx_cells']} ({'same' if r['same_mesh'] else 'DIFFERENT'}) | "
+                 f"{100 * r['ccx_self_check']:.1e} % |")
+    n_in = sum(float(np.max(np.abs(r["difference"]))) <= SMALL_STRAIN_RTOL for r in small)
+    L += ["", f"{n_in} of {len(small)} comparisons within {100 * SMALL_STRAIN_RTOL:g} %; the largest difference "
+              f"is {100 * worst:.2f} %. The same mesh in both codes: "
+              f"{'yes, at every point' if all(r['same_mesh'] for r in small) else 'NO (see the table)'}.", "",
+          "ccx self-check: the largest relative difference between the force on the rigid band, the plate "
+          "bottom's total reaction and the contact pair's total force (CF), over the steps.", "",
+          "Where the two models differ: ccx's contact search works on the deformed surface (x + u) and presses "
+          "along the rigid surface's normal, also without NLGEOM; dolfinx's small-strain contact takes the "
+          "reference radius and a vertical force (fem.contact.penetration). That difference grows with a/R "
+          "(a the contact radius), given per point below; the finite-strain section compares the two codes "
+          "with the same contact kinematics.", ""]
+    L += ["| point | a/R at delta_max (sqrt(2 R delta)/R) |", "|---|---|"]
+    seen = set()
+    for r in small:
+        c = r["case"]
+        if (c.radius_ratio, c.modulus_ratio) in seen:
+            continue
+        seen.add((c.radius_ratio, c.modulus_ratio))
+        L.append(f"| ({c.radius_ratio:g}, {c.modulus_ratio:g}) | "
+                 f"{math.sqrt(2 * c.sphere_radius * r['depth'][-1]) / c.sphere_radius:.3f} |")
+    return L
+
+
+def _finite_strain_lines(finite: list, small: list) -> list[str]:
+    """The finite-strain comparisons (stated, not judged), and the first load step of each beside its
+    small-strain comparison with the sphere."""
+    L = []
+    L += ["", "## Finite strain (stated, not judged)", "",
+          "ccx NLGEOM with *HYPERELASTIC, NEO HOOKE (Abaqus's form, C10 = mu/2, D1 = 2/K); dolfinx "
+          "\"neo-hookean\" (mu/2 (I1 - 3) - mu ln J + lambda/2 (ln J)^2) with the sphere gap on the current "
+          "radius. The laws agree at small strain only; at small depth the difference is the codes', at "
+          "delta/2h1 = 0.4 mostly the laws'.", ""]
+    L += _table(finite, "ccx / dolfinx law")
+    pairs = [(f, next((r for r in small if r["case"] == f["case"] and r["options"].rigid_shape == "sphere"), None))
+             for f in finite]
+    pairs = [(f, r) for f, r in pairs if r is not None]
+    if pairs:
+        L += ["", "The contact kinematics at the first load step (small material strain): small strain against "
+                  "finite strain, both codes with the sphere. At finite strain dolfinx also evaluates the gap at "
+                  "the current radius r + u_r with the force along the sphere's normal, as ccx does at both.", "",
+              "| point | delta/2h1 | small strain: ccx/dolfinx - 1 | finite strain: ccx/dolfinx - 1 |",
+              "|---|---|---|---|"]
+        for f, r in pairs:
+            L.append(f"| ({f['case'].radius_ratio:g}, {f['case'].modulus_ratio:g}) | "
+                     f"{f['depth'][0] / f['case'].film_thickness:.3f} | {100 * r['difference'][0]:+.2f} % | "
+                     f"{100 * f['difference'][0]:+.2f} % |")
+    return L
+
+
+def _hertz_lines(hertz: dict) -> list[str]:
+    """The Hertz deck: ccx and dolfinx against Hertz at every depth, the verdict at the last one (HERTZ_RTOL)."""
+    L = []
+    c = hertz["case"]
+    L += ["", "## Hertz", "",
+          f"Rigid sphere R = {c.sphere_radius * 1e3:g} mm on a homogeneous block (film and plate E = "
+          f"{c.film_youngs_modulus / 1e9:g} GPa, nu = {c.film_poisson_ratio}), block thickness "
+          f"{(c.plate_thickness + c.film_thickness) * 1e3:.3g} mm, outer radius "
+          f"{hertz['settings'].outer_radius * 1e3:.3g} mm, "
+          f"contact element {hertz['settings'].contact_size * 1e6:.3g} um, a/R = {hertz['a_over_R']:.3f} at the "
+          f"last depth; {hertz['deck_counts']['elements'].get('CAX6', 0)} CAX6 elements. Hertz: "
+          "F = 4/3 E1' R^1/2 delta^3/2 (the half-space); what the finite block and the mesh add to it is the "
+          "'dolfinx / Hertz - 1' column (the same block, hertz_case).", "",
+          "| delta [um] | F ccx [N] | F dolfinx [N] | F Hertz [N] | ccx / Hertz - 1 | dolfinx / Hertz - 1 |",
+          "|---|---|---|---|---|---|"]
+    for k in range(len(hertz["depth"])):
+        h = {key: hertz[key][k] for key in ("depth", "force_ccx", "force_dolfinx", "hertz", "diff_ccx", "diff_dolfinx")}
+        L.append(f"| {h['depth'] * 1e6:.3f} | {h['force_ccx']:.5g} | {h['force_dolfinx']:.5g} | {h['hertz']:.5g} | "
+                 f"{100 * h['diff_ccx']:+.2f} % | {100 * h['diff_dolfinx']:+.2f} % |")
+    L += ["", f"Verdict at the last depth: ccx {'matches' if hertz['passed'] else 'does NOT match'} Hertz within "
+              f"{100 * HERTZ_RTOL:g} % ({100 * hertz['diff_ccx'][-1]:+.2f} %); ccx {hertz['ccx_seconds']:.0f} s."]
+    return L
+
+
+def _closing_lines(small: list, finite: list, hertz: dict | None, meta: dict) -> list[str]:
+    """Why the impact is not cross-checked, the settings of every comparison and the run times."""
+    L = []
     L += ["", "## Impact", "",
           "Not cross-checked here. `coatimpact export --kind impact` writes the impact deck (*DYNAMIC, ALPHA, "
           "DIRECT; *MASS on the reference node; *INITIAL CONDITIONS, TYPE=VELOCITY), and ccx 2.20 runs it, but "
@@ -377,17 +400,26 @@ def write_report(out: Path, small: list, finite: list, hertz: dict | None, meta:
     L += ["", f"ccx time in all {ccx_total:.0f} s; this run took {meta['seconds']:.0f} s"
               + (" (ccx results read back from the previous run of the identical decks, --reuse; the ccx times are "
                  "that run's)." if meta.get("reuse") else ".")]
+    return L
+
+
+def write_report(out: Path, small: list, finite: list, hertz: dict | None, meta: dict) -> Path:
+    """Write report.md of the comparisons (`compare`, `hertz_check`); returns its path."""
+    L = _intro_lines(meta)
+    if small:
+        L += _small_strain_lines(small)
+    if finite:
+        L += _finite_strain_lines(finite, small)
+    if hertz:
+        L += _hertz_lines(hertz)
+    L += _closing_lines(small, finite, hertz, meta)
     path = out / "report.md"
     path.write_text("\n".join(L) + "\n")
     return path
 
 
-def main(argv=None) -> int:
-    from coatimpact.calibration.cases import FIG2_PAIRS, static_case
-    from coatimpact.fem.static import StaticSettings
-    from coatimpact.meshing.abaqus_deck import DeckOptions
-    p = argparse.ArgumentParser(prog="crosscheck-calculix", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+def add_arguments(p) -> None:
+    """The options of `coatimpact crosscheck-calculix` (--quick: contact element 2h1/5, the sphere runs only)."""
     p.add_argument("--out", default="results/crosscheck_calculix")
     p.add_argument("--contact-size-factor", type=float, default=10.0,
                    help="contact element h = 2h1 / factor (both codes; default 10, the paper's 0.01 mm)")
@@ -402,34 +434,44 @@ def main(argv=None) -> int:
                    help="read the ccx results of identical decks from a previous run (dolfinx always runs)")
     p.add_argument("--quick", action="store_true",
                    help="coarse: contact element 2h1/5, the sphere runs only (no paraboloid, no finite strain)")
-    args = p.parse_args(argv)
-    if args.quick:
-        args.contact_size_factor, args.paraboloid_points, args.finite_points = 5.0, "", ""
-    exe = ccx_command()
-    if exe is None:
-        print("crosscheck-calculix: ccx not found (apt-get install -y calculix-ccx, or set $CCX)", file=sys.stderr)
-        return 2
-    out = Path(args.out)
-    decks = out / "decks"
-    decks.mkdir(parents=True, exist_ok=True)
-    t0 = time.perf_counter()
 
-    def pair_list(text):
-        return [tuple(float(v) for v in item.split(":")) for item in text.split(",") if item.strip()]
 
-    pairs = pair_list(args.points) if args.points else [tuple(map(float, p)) for p in tuple(FIG2_PAIRS) + EXTRA_PAIRS]
-    runs = [(pr, "sphere") for pr in pairs] + [(pr, "paraboloid") for pr in pair_list(args.paraboloid_points)]
-    runs += [(pr, "finite") for pr in pair_list(args.finite_points)]
+def _pair_list(text: str) -> list[tuple[float, ...]]:
+    """The pairs of "R/2h1:E2/E1,R/2h1:E2/E1,..." as [(R/2h1, E2/E1), ...]."""
+    return [tuple(float(v) for v in item.split(":")) for item in text.split(",") if item.strip()]
+
+
+def _runs(args) -> list[tuple[tuple[float, ...], str]]:
+    """The comparisons to run: ((R/2h1, E2/E1), "sphere" | "paraboloid" | "finite"), in that order."""
+    from coatimpact.calibration.cases import FIG2_PAIRS
+    pairs = _pair_list(args.points) if args.points else [tuple(map(float, p)) for p in tuple(FIG2_PAIRS) + EXTRA_PAIRS]
+    runs = [(pr, "sphere") for pr in pairs] + [(pr, "paraboloid") for pr in _pair_list(args.paraboloid_points)]
+    runs += [(pr, "finite") for pr in _pair_list(args.finite_points)]
+    return runs
+
+
+def _point(rr: float, mr: float, what: str, contact_size_factor: float):
+    """(case, StaticSettings, DeckOptions, name) of one comparison (`_runs`)."""
+    from coatimpact.calibration.cases import static_case
+    from coatimpact.fem.static import StaticSettings
+    from coatimpact.meshing.abaqus_deck import DeckOptions
+    case = static_case(mr, rr)
+    h = case.film_thickness / contact_size_factor
+    name = f"static_R{rr:g}_E{mr:g}_{what}"
+    if what == "finite":
+        s = StaticSettings(kinematics="neo-hookean", gap="sphere", contact_size=h)
+        opts = DeckOptions(rigid_shape="sphere", nlgeom=True, material="neo-hooke", field_output=False)
+    else:
+        s, opts = StaticSettings(gap=what, contact_size=h), DeckOptions(rigid_shape=what, field_output=False)
+    return case, s, opts, name
+
+
+def _compare_points(runs: list, args, decks: Path) -> tuple[list, list, list]:
+    """`compare` at each of `runs`: the small-strain results, the finite-strain ones and the failures (a failed
+    point is reported, the others still run)."""
     small, finite, failures = [], [], []
     for (rr, mr), what in runs:
-        case = static_case(mr, rr)
-        h = case.film_thickness / args.contact_size_factor
-        name = f"static_R{rr:g}_E{mr:g}_{what}"
-        if what == "finite":
-            s = StaticSettings(kinematics="neo-hookean", gap="sphere", contact_size=h)
-            opts = DeckOptions(rigid_shape="sphere", nlgeom=True, material="neo-hooke", field_output=False)
-        else:
-            s, opts = StaticSettings(gap=what, contact_size=h), DeckOptions(rigid_shape=what, field_output=False)
+        case, s, opts, name = _point(rr, mr, what, args.contact_size_factor)
         try:
             r = compare(case, s, opts, decks, name, reuse=args.reuse)
         except Exception as exc:  # a failed point is reported, the others still run
@@ -444,6 +486,11 @@ def main(argv=None) -> int:
             small.append(r)
         print(f"{name}: ccx/dolfinx - 1 = {np.array2string(100 * r['difference'], precision=2)} % "
               f"(ccx {r['ccx_seconds']:.0f} s, dolfinx {r['dolfinx_seconds']:.0f} s)", flush=True)
+    return small, finite, failures
+
+
+def _hertz_point(args, decks: Path, failures: list):
+    """`hertz_check` unless --no-hertz (None then, or when it fails: the failure is added to `failures`)."""
     hertz = None
     if not args.no_hertz:
         try:
@@ -453,6 +500,28 @@ def main(argv=None) -> int:
         except Exception as exc:
             failures.append(f"hertz: {exc}")
             print(f"FAILED hertz: {exc}", file=sys.stderr)
+    return hertz
+
+
+def main(argv=None) -> int:
+    """The cross-check on a parser of its own (tests); the command line is `coatimpact crosscheck-calculix`."""
+    return job_main(sys.modules[__name__], argv)
+
+
+def run(args, ap) -> int:
+    """The cross-check with parsed options (add_arguments); `ap`, its parser, is not needed."""
+    if args.quick:
+        args.contact_size_factor, args.paraboloid_points, args.finite_points = 5.0, "", ""
+    exe = ccx_command()
+    if exe is None:
+        print("crosscheck-calculix: ccx not found (apt-get install -y calculix-ccx, or set $CCX)", file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    decks = out / "decks"
+    decks.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    small, finite, failures = _compare_points(_runs(args), args, decks)
+    hertz = _hertz_point(args, decks, failures)
     meta = dict(ccx=exe, ccx_version=ccx_version(exe), seconds=time.perf_counter() - t0, failures=failures,
                 reuse=args.reuse, contact_size_factor=args.contact_size_factor)
     path = write_report(out, small, finite, hertz, meta)
@@ -464,7 +533,3 @@ def main(argv=None) -> int:
     print(f"report: {path}")
     # the exit code: failed runs or the Hertz check (a test); the small-strain verdicts are in the report
     return 0 if (not failures and (hertz is None or hertz["passed"])) else 1
-
-
-if __name__ == "__main__":
-    sys.exit(main())

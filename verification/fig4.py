@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
 
@@ -20,6 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from coatimpact.runs.job import job_main  # noqa: E402
 from coatimpact.analytic.case import table_a1_case  # noqa: E402
 from coatimpact.analytic.contact import contact_gamma, deep_stiffness  # noqa: E402
 from coatimpact.analytic.deflection import deflection_convolution, deflection_dimensionless  # noqa: E402
@@ -38,11 +40,13 @@ from coatimpact.runs.store import write_group  # noqa: E402
 from coatimpact.runs.convergence import observed_order  # noqa: E402
 from coatimpact.runs.summary import write_findings  # noqa: E402
 from coatimpact.verification.claims import verdict as claim_verdict  # noqa: E402
-from coatimpact.runs.summary import claim_row, write_summary  # noqa: E402
+from coatimpact.runs.summary import JobHeading, claim_row, write_summary  # noqa: E402
 from coatimpact.runs.records import StoredImpact  # noqa: E402
-from coatimpact.runs.sweep import SweepPoint, run_sweep, seed_store  # noqa: E402
+from coatimpact.runs.sweep import SweepOutcome, SweepPoint, run_sweep, seed_store  # noqa: E402
 from coatimpact.runs.text import describe_impact, md_table, rel_percent  # noqa: E402
 from coatimpact.verification import chain  # noqa: E402
+from coatimpact.verification.figures import (HistoryPanel, LambdaPanel, Series, draw_fig4, draw_fig7,  # noqa: E402
+                                             draw_fig8b, draw_fig10, draw_figA5)
 
 FIG4_LAMBDAS = (0.1, 0.3, 0.6, 1.2)
 PROBE_RADII = (1e-3, 2e-3, 4e-3)
@@ -202,96 +206,100 @@ FIGURES = (("fig4.png", "Fig. 4: contact depth by HAM 0-2, the ODE, RK4 and the 
 def write_job_summary(args, out: Path, claims: list[dict], settings: str, failures: list) -> Path:
     """summary.json (coatimpact.runs.summary) of this run: its figures that exist, its claim rows, its settings."""
     figures = [dict(file=f, caption=c, figure=labels) for f, c, labels in FIGURES if (out / f).exists()]
-    return write_summary(out, "fig4", "Fig. 4 verification (dynamic FEM)", "make verify-fig4",
-                         "quick" if args.quick else "default", figures, claims, settings, failures=failures,
-                         kinematics=args.kinematics, gap=args.gap)
+    job = JobHeading("fig4", "Fig. 4 verification (dynamic FEM)", "make verify-fig4",
+                     "quick" if args.quick else "default")
+    return write_summary(out, job, figures, claims, settings, failures=failures, kinematics=args.kinematics,
+                         gap=args.gap)
 
 
-def plot_depth_and_force(out, cases, notes, rigid, th, th0, runs, P: Fig4Points, res_pair, evidence, h5) -> dict:
-    """Fig. 4 (depth histories) and Fig. A5 (force histories), the per-method tables and fig4.h5."""
-    # --- Fig. 4 and Fig. A5 -------------------------------------------------------------
+#: Fig. A5's panels (b)-(d) in the paper's layout ((a) is the film on a rigid base, lambda -> 0).
+A5_TAGS = {0.3: "b", 0.6: "c", 1.2: "d"}
+
+
+def depth_panel(T: dict, case, fine, title: str) -> HistoryPanel:
+    """Fig. 4's panel of one case: the ODE, RK4, the HAM orders and the three depths of the finest FEM run."""
+    fem = ()
+    if fine is not None:
+        tb, dd = fem_dimensionless(fine, case)
+        fem = (Series(tb, dd["depth_plate"], "FEM: s - U (compared)"),
+               Series(tb, dd["film_compression"], "FEM: film compression"),
+               Series(tb, dd["depth_from_force"], "FEM: sqrt(F/k)"))
+    return HistoryPanel(Series(T["t"], T["ref"].depth, "numerical (DOP853)"),
+                        rk4=Series(T["rk4"].t[::25], T["rk4"].depth[::25], "RK4 (dt = 0.01)"),
+                        ham=tuple(Series(T["t"], T[f"ham{n}"], label) for n, label, _ in ORDERS), fem=fem,
+                        title=title, xlim=(0, T["t"][-1]))
+
+
+def force_panel(T: dict, case, run, title: str, labels=("numerical", "FEM")) -> HistoryPanel:
+    """Fig. A5's panel of one case: the force of the ODE and of the HAM orders (the depth squared) and the FEM
+    force, in units of k^(1/3) m_s^(2/3) V0^(4/3); `labels`: the ODE's and the FEM's."""
+    fem = ()
+    if run is not None:
+        kf = deep_stiffness(case) ** (1 / 3) * case.sphere_mass ** (2 / 3) * case.impact_velocity ** (4 / 3)
+        fem = (Series(run.t / time_scale(case), run.history["contact_force"] / kf, labels[1]),)
+    return HistoryPanel(Series(T["t"], np.maximum(T["ref"].depth, 0) ** 2, labels[0]),
+                        ham=tuple(Series(T["t"], np.maximum(T[f"ham{n}"], 0) ** 2, label) for n, label, _ in ORDERS),
+                        fem=fem, title=title, xlim=(0, T["t"][-1]))
+
+
+def method_rows(lam, T, case, levels, res_pair) -> list[tuple]:
+    """The per-method table rows of one Fig. 4 case: d_m, t_t, t_c (units of T, V0 T) and e of the numerical ODE,
+    RK4, the HAM orders and the FEM at each resolution, each against the numerical ODE."""
+    R = T["ref_scalars"]
+    row = [("numerical (DOP853)", R["max_depth"], R["contact_duration"], R["compression_duration"], R["restitution"]),
+           ("RK4 dt = 0.01", T["rk4"].max_depth, T["rk4"].contact_duration, T["rk4"].compression_duration,
+            T["rk4"].restitution)]
+    for n, label, _ in ORDERS:
+        S = T[f"ham{n}_scalars"]
+        row.append((label, S["max_depth"], S["contact_duration"], S["compression_duration"], float("nan")))
+    Tt, v0 = time_scale(case), case.impact_velocity
+    for (h_, n_), res in zip(res_pair, levels):
+        name = f"FEM h = {h_ * 1e3:g} mm, t_t/{n_}"
+        if res is not None:
+            s = res.scalars
+            row.append((name, s.max_depth_plate / (Tt * v0), s.contact_duration / Tt,
+                         s.time_max_depth_plate / Tt, s.restitution))
+    return [(f"{lam}", name, f"{dm:.4f} ({rel_percent(dm, R['max_depth']):+.2f} %)",
+             f"{tt:.4f} ({rel_percent(tt, R['contact_duration']):+.2f} %)",
+             f"{tc:.4f} ({rel_percent(tc, R['compression_duration']):+.2f} %)",
+             "-" if np.isnan(e) else f"{e:.4f} ({rel_percent(e, R['restitution']):+.2f} %)")
+            for name, dm, tt, tc, e in row]
+
+
+def convergence_and_depth_rows(lam, T, case, levels) -> tuple[list, list, list]:
+    """(convergence rows, their |last change|s, the depth-definition row) of one Fig. 4 case run at all three
+    resolutions (observed order with the refinement ratio REFINEMENT)."""
+    conv_rows, conv_changes = [], []
+    for key in ("max_depth_plate", "contact_duration", "restitution", "max_force"):
+        vals = [getattr(res.scalars, key) for res in levels]
+        c = observed_order(*vals, ratio=REFINEMENT)
+        conv_changes.append(abs(c["change"]))
+        conv_rows.append((f"{lam}", key, *(f"{v:.6g}" for v in vals), f"{100 * c['change']:+.3f} %",
+                          "not monotone" if c["order"] is None else f"{c['order']:.2f}",
+                          "-" if c["extrapolated"] is None else f"{c['extrapolated']:.6g}"))
+    s, Tt, v0 = levels[-1].scalars, time_scale(case), case.impact_velocity
+    depth_row = (f"{lam}", *(f"{getattr(s, 'max_' + k) / (Tt * v0):.4f}" for k, _ in DEPTHS),
+                 f"{T['ref_scalars']['max_depth']:.4f}", f"{100 * s.max_film_strain:.0f} %")
+    return conv_rows, conv_changes, [depth_row]
+
+
+def write_case_groups(h5, first: bool, lam, T, case, note, fine) -> None:
+    """fig4.h5: the theory curves of one Fig. 4 case and its finest FEM history (`first`: a new file)."""
+    write_group(h5, f"lambda_{lam}/theory", dict(t=T["t"], depth_ode=T["ref"].depth, force_ode=T["ref"].force,
+                                               **{f"depth_ham{n}": T[f"ham{n}"] for n, _, _ in ORDERS}),
+                dict(lam=lam, case=case.as_dict(), note=note, gamma=contact_gamma(case)),
+                mode="w" if first else "a")
+    if fine is not None:
+        write_group(h5, f"lambda_{lam}/fem", fine.history,
+                    dict(settings=fine.settings, info=fine.info, scalars=fine.scalars.as_dict()))
+
+
+def save_depth_and_force(out, depth_panels, force_panels, evidence) -> None:
+    """fig4.png (Fig. 4) and figA5_fem.png (Fig. A5's layout) from their panels."""
     fig, axes = plt.subplots(2, 2, figsize=(10, 7.5))
     figF, axesF = plt.subplots(2, 2, figsize=(10, 7.5))
-    table_rows, conv_rows, ham_rows, depth_rows, conv_changes = [], [], [], [], []
-    fem_scalars = {}
-    a5_panels = {0.3: (axesF.flat[1], "b"), 0.6: (axesF.flat[2], "c"), 1.2: (axesF.flat[3], "d")}  # paper's A5 layout
-    for k, (lam, ax, tag) in enumerate(zip(FIG4_LAMBDAS, axes.flat, "abcd")):
-        axF, tagF = a5_panels.get(lam, (None, ""))
-        case, T = cases[lam], th[lam]
-        ax.plot(T["t"], T["ref"].depth, "k-", lw=2.2, label="numerical (DOP853)")
-        ax.plot(T["rk4"].t[::25], T["rk4"].depth[::25], "s", ms=3, mfc="none", color="0.4", label="RK4 (dt = 0.01)")
-        for n, label, ls in ORDERS:
-            ax.plot(T["t"], T[f"ham{n}"], ls, label=label)
-        levels = [runs.run(P.impact[lam, (h_, n_)]) for h_, n_ in res_pair]
-        fine = levels[-1]
-        if fine is not None:
-            tb, dd = fem_dimensionless(fine, case)
-            ax.plot(tb, dd["depth_plate"], "r-", lw=1.4, label="FEM: s - U (compared)")
-            ax.plot(tb, dd["film_compression"], "r:", lw=0.9, label="FEM: film compression")
-            ax.plot(tb, dd["depth_from_force"], "m:", lw=0.9, label="FEM: sqrt(F/k)")
-            fem_scalars[lam] = fine.scalars
-        ax.set(xlim=(0, T["t"][-1]), ylim=(-0.05, 1.15), xlabel=r"$\bar t = t/T$", ylabel=r"$\bar\delta = \delta/(TV_0)$",
-               title=rf"({tag}) $\lambda$ = {lam}")
-        if k == 0:
-            ax.legend(fontsize=6.5)
-        if axF is not None:
-            axF.plot(T["t"], np.maximum(T["ref"].depth, 0) ** 2, "k-", lw=2, label="numerical")
-            for n, label, ls in ORDERS:
-                axF.plot(T["t"], np.maximum(T[f"ham{n}"], 0) ** 2, ls, label=label)
-            if fine is not None:
-                kf = deep_stiffness(case) ** (1 / 3) * case.sphere_mass ** (2 / 3) * case.impact_velocity ** (4 / 3)
-                axF.plot(fine.t / time_scale(case), fine.history["contact_force"] / kf, "r-", lw=1.2, label="FEM")
-            axF.set(xlim=(0, T["t"][-1]), xlabel=r"$\bar t$", ylabel=r"$\bar F$", title=rf"({tagF}) $\lambda$ = {lam}")
-        # tables
-        R = T["ref_scalars"]
-        row = [("numerical (DOP853)", R["max_depth"], R["contact_duration"], R["compression_duration"], R["restitution"]),
-               ("RK4 dt = 0.01", T["rk4"].max_depth, T["rk4"].contact_duration, T["rk4"].compression_duration,
-                T["rk4"].restitution)]
-        for n, label, _ in ORDERS:
-            S = T[f"ham{n}_scalars"]
-            row.append((label, S["max_depth"], S["contact_duration"], S["compression_duration"], float("nan")))
-        ham_rows += ham_error_rows(lam, T)
-        Tt, v0 = time_scale(case), case.impact_velocity
-        for (h_, n_), res in zip(res_pair, levels):
-            name = f"FEM h = {h_ * 1e3:g} mm, t_t/{n_}"
-            if res is not None:
-                s = res.scalars
-                row.append((name, s.max_depth_plate / (Tt * v0), s.contact_duration / Tt,
-                             s.time_max_depth_plate / Tt, s.restitution))
-        for name, dm, tt, tc, e in row:
-            table_rows.append((f"{lam}", name, f"{dm:.4f} ({rel_percent(dm, R['max_depth']):+.2f} %)",
-                               f"{tt:.4f} ({rel_percent(tt, R['contact_duration']):+.2f} %)",
-                               f"{tc:.4f} ({rel_percent(tc, R['compression_duration']):+.2f} %)",
-                               "-" if np.isnan(e) else f"{e:.4f} ({rel_percent(e, R['restitution']):+.2f} %)"))
-        if all(res is not None for res in levels):
-            for key in ("max_depth_plate", "contact_duration", "restitution", "max_force"):
-                vals = [getattr(res.scalars, key) for res in levels]
-                c = observed_order(*vals, ratio=REFINEMENT)
-                conv_changes.append(abs(c["change"]))
-                conv_rows.append((f"{lam}", key, *(f"{v:.6g}" for v in vals), f"{100 * c['change']:+.3f} %",
-                                  "not monotone" if c["order"] is None else f"{c['order']:.2f}",
-                                  "-" if c["extrapolated"] is None else f"{c['extrapolated']:.6g}"))
-            s = fine.scalars
-            depth_rows.append((f"{lam}", *(f"{getattr(s, 'max_' + k) / (Tt * v0):.4f}" for k, _ in DEPTHS),
-                               f"{R['max_depth']:.4f}", f"{100 * s.max_film_strain:.0f} %"))
-        write_group(h5, f"lambda_{lam}/theory", dict(t=T["t"], depth_ode=T["ref"].depth, force_ode=T["ref"].force,
-                                                   **{f"depth_ham{n}": T[f"ham{n}"] for n, _, _ in ORDERS}),
-                    dict(lam=lam, case=case.as_dict(), note=notes[lam], gamma=contact_gamma(case)),
-                    mode="w" if k == 0 else "a")
-        if fine is not None:
-            write_group(h5, f"lambda_{lam}/fem", fine.history,
-                        dict(settings=fine.settings, info=fine.info, scalars=fine.scalars.as_dict()))
-    # A5(a): lambda -> 0 (rigid base) against the conservative ODE
-    axF = axesF.flat[0]
-    axF.plot(th0["t"], np.maximum(th0["ref"].depth, 0) ** 2, "k-", lw=2, label="numerical, lambda = 0")
-    for n, label, ls in ORDERS:
-        axF.plot(th0["t"], np.maximum(th0[f"ham{n}"], 0) ** 2, ls, label=label)
-    rb = runs.run(P.rigid_base)
-    if rb is not None:
-        kf = deep_stiffness(rigid) ** (1 / 3) * rigid.sphere_mass ** (2 / 3) * rigid.impact_velocity ** (4 / 3)
-        axF.plot(rb.t / time_scale(rigid), rb.history["contact_force"] / kf, "r-", lw=1.2, label="FEM, film on rigid base")
-    axF.set(xlim=(0, th0["t"][-1]), xlabel=r"$\bar t$", ylabel=r"$\bar F$", title=r"(a) $\lambda$ = 0")
-    axF.legend(fontsize=6.5)
+    draw_fig4(axes.flat, depth_panels)
+    draw_figA5(axesF.flat, force_panels)
     fig.suptitle("Fig. 4: contact depth; " + evidence, fontsize=8)
     figF.suptitle("Fig. A5 layout: contact force; " + evidence, fontsize=8)
     for f_, name in ((fig, "fig4"), (figF, "figA5_fem")):
@@ -299,40 +307,67 @@ def plot_depth_and_force(out, cases, notes, rigid, th, th0, runs, P: Fig4Points,
         f_.savefig(out / f"{name}.png", dpi=130)
         plt.close(f_)
 
+
+def plot_depth_and_force(out, th, th0, runs, P: Fig4Points, res_pair, evidence, h5) -> dict:
+    """Fig. 4 (depth histories) and Fig. A5 (force histories), the per-method tables and fig4.h5."""
+    table_rows, conv_rows, ham_rows, depth_rows, conv_changes = [], [], [], [], []
+    fem_scalars, depth_panels, force_panels = {}, [], []
+    for k, (lam, tag) in enumerate(zip(FIG4_LAMBDAS, "abcd")):
+        case, T = P.cases[lam], th[lam]
+        levels = [runs.run(P.impact[lam, (h_, n_)]) for h_, n_ in res_pair]
+        fine = levels[-1]
+        if fine is not None:
+            fem_scalars[lam] = fine.scalars
+        depth_panels.append(depth_panel(T, case, fine, rf"({tag}) $\lambda$ = {lam}"))
+        if lam in A5_TAGS:
+            force_panels.append(force_panel(T, case, fine, rf"({A5_TAGS[lam]}) $\lambda$ = {lam}"))
+        table_rows += method_rows(lam, T, case, levels, res_pair)
+        ham_rows += ham_error_rows(lam, T)
+        if all(res is not None for res in levels):
+            rows, changes, depth = convergence_and_depth_rows(lam, T, case, levels)
+            conv_rows, conv_changes, depth_rows = conv_rows + rows, conv_changes + changes, depth_rows + depth
+        write_case_groups(h5, k == 0, lam, T, case, P.notes[lam], fine)
+    # A5(a): lambda -> 0 (rigid base) against the conservative ODE
+    rb = runs.run(P.rigid_base)
+    force_panels.insert(0, force_panel(th0, P.rigid, rb, r"(a) $\lambda$ = 0", ("numerical, lambda = 0",
+                                                                               "FEM, film on rigid base")))
+    save_depth_and_force(out, depth_panels, force_panels, evidence)
     return dict(fem_scalars=fem_scalars, table_rows=table_rows, conv_rows=conv_rows, ham_rows=ham_rows,
                 depth_rows=depth_rows, conv_changes=conv_changes, rigid_run=rb)
+
+
+def deflection_curves(cases, th, runs, P: Fig4Points, res_pair) -> list[tuple[Series, Series]]:
+    """Fig. 8(b)'s (FEM, Eq. 47) pairs: the finest run's plate-centre deflection U/(alpha m_s V0) of each Fig. 4
+    case, and the ODE's impulse I(t) (its total after the contact)."""
+    curves = []
+    for lam in FIG4_LAMBDAS:
+        fine = runs.run(P.impact[lam, res_pair[-1]])
+        if fine is None:
+            continue
+        case = cases[lam]
+        a, tb = zener_alpha_eq7(case), fine.t / time_scale(case)
+        ref = solve_reference(lam, t_eval=np.clip(tb, 0, None))
+        scalars = th[lam]["ref_scalars"]
+        curves.append((Series(tb, -fine.history["midplane_displacement_axis"] / (a * case.sphere_mass * case.impact_velocity),
+                              f"FEM lambda={lam}"),
+                       Series(tb, np.where(tb <= scalars["contact_duration"], ref.impulse, scalars["total_impulse"]))))
+    return curves
 
 
 def plot_fig7_8_10(out, cases, th, runs, P: Fig4Points, res_pair, fem_scalars, evidence) -> None:
     """FEM points on Fig. 7 (I_t), Fig. 10b (e) and the plate-centre deflection of Fig. 8b (Eq. 47)."""
     fig, ax = plt.subplots(1, 3, figsize=(13, 3.8))
     lamg = np.linspace(0, 1.3, 60)
-    ode_e = [solve_reference(l).restitution for l in lamg]
-    ax[0].plot(lamg, [1 + e for e in ode_e], "k-", label="numerical")
-    ax[0].plot(lamg, total_impulse_eq43(lamg), "r--", label="Eq. (43)")
-    ax[1].plot(lamg, ode_e, "k-", label="numerical")
-    ax[1].plot(lamg, restitution_eq55(lamg), "r--", label="Eq. (55)")
-    for lam, s in fem_scalars.items():
-        case = cases[lam]
-        ax[0].plot(lam, s.total_impulse / (case.sphere_mass * case.impact_velocity), "bo")
-        ax[1].plot(lam, s.restitution, "bo")
-    ax[0].set(xlabel=r"$\lambda$", ylabel=r"$\bar I_t$", title="Fig. 7 (dots: FEM)")
-    ax[1].set(xlabel=r"$\lambda$", ylabel="e", title="Fig. 10(b) (dots: FEM)")
-    ax[0].legend()
-    # Fig. 8(b): plate-centre deflection U/(alpha m_s V0) against I(t) (Eq. 47)
-    for lam in FIG4_LAMBDAS:
-        fine = runs.run(P.impact[lam, res_pair[-1]])
-        if fine is None:
-            continue
-        case = cases[lam]
-        a, Tt = zener_alpha_eq7(case), time_scale(case)
-        ln = ax[2].plot(fine.t / Tt, -fine.history["midplane_displacement_axis"] / (a * case.sphere_mass * case.impact_velocity),
-                        "-", lw=1, label=f"FEM lambda={lam}")
-        ref = solve_reference(lam, t_eval=np.clip(fine.t / Tt, 0, None))
-        ax[2].plot(fine.t / Tt, np.where(fine.t / Tt <= th[lam]["ref_scalars"]["contact_duration"], ref.impulse,
-                                            th[lam]["ref_scalars"]["total_impulse"]), "--", color=ln[0].get_color())
-    ax[2].set(xlabel=r"$\bar t$", ylabel=r"$\bar U$", title="Fig. 8(b): FEM (solid) vs Eq. 47 (dashed)")
-    ax[2].legend(fontsize=6)
+    ode_e = np.array([solve_reference(l).restitution for l in lamg])
+    lams = list(fem_scalars)
+    impulse = [s.total_impulse / (cases[lam].sphere_mass * cases[lam].impact_velocity) for lam, s in fem_scalars.items()]
+    draw_fig7(ax[0], LambdaPanel(Series(lamg, 1 + ode_e, "numerical"), fit=Series(lamg, total_impulse_eq43(lamg), "Eq. (43)"),
+                                 fem=Series(lams, impulse), title="Fig. 7 (dots: FEM)"))
+    draw_fig10({"restitution": (ax[1], LambdaPanel(Series(lamg, ode_e, "numerical"),
+                                                   fit=Series(lamg, restitution_eq55(lamg), "Eq. (55)"),
+                                                   fem=Series(lams, [s.restitution for s in fem_scalars.values()]),
+                                                   title="Fig. 10(b) (dots: FEM)"))})
+    draw_fig8b(ax[2], deflection_curves(cases, th, runs, P, res_pair), "Fig. 8(b): FEM (solid) vs Eq. 47 (dashed)")
     fig.suptitle(evidence, fontsize=8)
     fig.tight_layout()
     fig.savefig(out / "fig7_8_10_fem.png", dpi=130)
@@ -371,91 +406,146 @@ def plot_fig9(out, case, fine, evidence) -> list:
     return fig9_rows
 
 
-def report(args, t0, out, P: Fig4Points, results, cases, notes, th, res_pair, tables, fig9_rows, failures) -> list[str]:
-    """report.md: verdicts, cases, settings, convergence, depth definitions, Fig. 9, outer radius, rigid base."""
-    points = P.points
-    settings_model = points[0].settings
-    fem_scalars, conv_changes, rb = tables["fem_scalars"], tables["conv_changes"], tables["rigid_run"]
-    table_rows, conv_rows, ham_rows, depth_rows = (tables[k] for k in ("table_rows", "conv_rows", "ham_rows",
-                                                                        "depth_rows"))
-    lines = [f"# Fig. 4 verification ({'QUICK, coarse' if args.quick else 'default resolution'})", ""]
-    if failures:
-        lines += ["**FEM runs that failed:**", ""] + [f"- {label}: {reason}" for label, reason in failures] + [""]
+@dataclass(frozen=True)
+class Fig4Run:
+    """What the report of one run of the job is made from: the parsed options, the start time (time.perf_counter),
+    the output folder, the points, their stored runs, the theory per lambda (`theory`) and the resolutions
+    (h, n: dt = t_t/n), coarse to fine."""
+    args: argparse.Namespace
+    t0: float
+    out: Path
+    P: Fig4Points
+    results: SweepOutcome
+    th: dict
+    res_pair: tuple
+
+
+def fine_mesh_quality(out: Path, cases: dict, res_pair) -> tuple[dict, float]:
+    """The mesh of the lambda = 0.6 case at the finest resolution, written to mesh_lambda0.6.xdmf: its quality
+    summary and its outer radius."""
     from coatimpact.meshing.coated_plate import create_mesh, quality_summary, write_xdmf
     ms06, outer06, _ = impact_mesh_settings(cases[0.6], DynamicSettings(contact_size=res_pair[-1][0]))
     md = create_mesh(cases[0.6].film_thickness, cases[0.6].plate_thickness, outer06, ms06)
     write_xdmf(md, out / "mesh_lambda0.6.xdmf")
-    mq = quality_summary(md.mesh)
+    return quality_summary(md.mesh), outer06
 
+
+def _verdict_section(args, fem_scalars: dict, conv_changes: list, verdict: list, dm_errs: list) -> list[str]:
+    """The verdict: the FEM against the theory per quantity (`verdict`), the range of its d_m error and the peak
+    film strains."""
+    return ["## Verdict", "",
+            "The FEM (finest resolution; its largest change from the middle resolution is "
+            + (f"{100 * max(conv_changes):.2f} %" if conv_changes else "not available")
+            + ", see below) against the paper's theory:", ""] + verdict + [
+            "", f"The maximum depth of the FEM differs from the theory by {min(dm_errs, default=float('nan')):+.1f} to "
+            f"{max(dm_errs, default=float('nan')):+.1f} %. Peak film strains in these runs: "
+            + ", ".join(f"{100 * sf.max_film_strain:.0f} % (lambda = {lam})" for lam, sf in fem_scalars.items())
+            + f" ({args.kinematics} kinematics). The static FEM of `make calibrate-gamma` measures how much the "
+            "contact law's gamma depends on the film's large-strain model at such strains.", ""]
+
+
+def _cases_lines(cases: dict, notes: dict) -> list[str]:
+    """The Fig. 4 cases: how each was made (Table A2), its gamma and T."""
+    return ["## Cases", ""] + [f"- lambda = {lam}: {notes[lam]}; gamma = {contact_gamma(cases[lam]):.4f} "
+                                f"(Eq. 63 at (18, 9)), T = {time_scale(cases[lam]) * 1e6:.4f} us" for lam in FIG4_LAMBDAS]
+
+
+def _method_lines(job: Fig4Run, mq: dict, outer06: float, tables: dict) -> list[str]:
+    """The FEM settings and fine mesh, the tables per method, of the HAM claims, of the convergence and of the depth
+    definitions, and the re-contact."""
+    points, results, res_pair, t0 = job.P.points, job.results, job.res_pair, job.t0
+    settings_model = points[0].settings
+    table_rows, conv_rows, ham_rows, depth_rows = (tables[k] for k in ("table_rows", "conv_rows", "ham_rows",
+                                                                        "depth_rows"))
+    return ["", "## FEM settings", "",
+            f"dolfinx, axisymmetric, {describe_impact(settings_model)} (theory t_t), film bonded to the plate, plate bottom "
+            f"free, outer edge fixed, frictionless contact (one run with friction: see Friction below). Resolutions: "
+            + "; ".join(f"h = {h_ * 1e3:g} mm with dt = t_t/{n_}" for h_, n_ in res_pair)
+            + f" (t_t of Eq. 36; penalty k = {settings_model.penalty_factor:g} E1'/h follows h). "
+            f"Scalars (d_m, t_t, t_c, e, I_t) are read at the first separation. Wall time "
+            f"{time.perf_counter() - t0:.0f} s.", "", run_provenance(points, results), "",
+            f"Fine mesh at lambda = 0.6 (`mesh_lambda0.6.xdmf`, opens in ParaView): {mq['cells']} triangles, edges "
+            f"{mq['min_edge'] * 1e3:.4f}-{mq['max_edge'] * 1e3:.3f} mm, worst aspect {mq['worst_aspect']:.2f}, "
+            f"outer radius {outer06 * 1e3:.1f} mm.", "",
+            "## Depth, durations and restitution per method (dimensionless; in brackets: vs the numerical reference)",
+            "", md_table(table_rows, ["lambda", "method", "d_m", "t_t", "t_c", "e"]), "",
+            "## The paper's HAM error claims on these cases (Sec. 3.1)", "",
+            md_table(ham_rows, ["lambda", "order", "d_m error", "claimed bound", "verdict"]), "",
+            f"## FEM convergence (three resolutions refined by {REFINEMENT:g}; observed order p = "
+            "log(|f1 - f2| / |f2 - f3|) / log 2; Richardson extrapolation with the observed p)", "",
+            md_table(conv_rows, ["lambda", "quantity", *(f"h = {h_ * 1e3:g} mm, t_t/{n_}" for h_, n_ in res_pair),
+                              "last change", "observed order", "Richardson"]), "",
+            "## Re-contact after the first separation", "", recontact_text(points, results), "",
+            "## Which FEM depth is the theory's delta", "",
+            "The theory's delta is the indentation in F = k delta^2 and, in Zener's Eq. (4), delta = x_s - U with U the "
+            "plate (midplane) deflection at the impact centre. The FEM quantity with that definition is the sphere "
+            "displacement minus the plate-midplane deflection at the axis (`depth_plate`); it is the one compared. "
+            "The others (film compression at the axis; sqrt(F/k) with the paper's k) are listed for reference:", "",
+            md_table(depth_rows, ["lambda", *(label for _, label in DEPTHS), "ODE d_m", "peak film strain"]), ""]
+
+
+def _fig9_lines(fig9_rows: list) -> list[str]:
+    """The plate deflection away from the centre (Fig. 9): the FEM against Eqs. (50) and (48)."""
+    return ["## Plate deflection away from the centre (Fig. 9, lambda = 0.6)", "",
+            "Plate-midplane deflection of the FEM against Eq. (50) (constant force I_t/t_t during the contact) "
+            "and Eq. (48) (Sneddon's convolution with the FEM's own force history), over the run "
+            "(max difference relative to the FEM peak):", "",
+            md_table(fig9_rows, ["r [mm]", "FEM peak (dimensionless)", "Eq. (50)", "Eq. (48) with FEM force"]), ""]
+
+
+def _outer_radius_lines(results, P: Fig4Points, res_pair) -> list[str]:
+    """lambda = 0.6 at the coarsest resolution with the larger outer radius against the same run (nothing when
+    either run failed)."""
     h_c, n_c = res_pair[0]
-    fem_lines, dm_errs = fem_theory_lines(fem_scalars, cases, th)
-    verdict = [f"- {label}: {text}" for label, text in fem_lines]
-    lines += ["## Verdict", "",
-              "The FEM (finest resolution; its largest change from the middle resolution is "
-              + (f"{100 * max(conv_changes):.2f} %" if conv_changes else "not available")
-              + ", see below) against the paper's theory:", ""] + verdict + [
-              "", f"The maximum depth of the FEM differs from the theory by {min(dm_errs, default=float('nan')):+.1f} to "
-              f"{max(dm_errs, default=float('nan')):+.1f} %. Peak film strains in these runs: "
-              + ", ".join(f"{100 * sf.max_film_strain:.0f} % (lambda = {lam})" for lam, sf in fem_scalars.items())
-              + f" ({args.kinematics} kinematics). The static FEM of `make calibrate-gamma` measures how much the "
-              "contact law's gamma depends on the film's large-strain model at such strains.", ""]
-    lines += ["## Cases", ""] + [f"- lambda = {lam}: {notes[lam]}; gamma = {contact_gamma(cases[lam]):.4f} "
-                                  f"(Eq. 63 at (18, 9)), T = {time_scale(cases[lam]) * 1e6:.4f} us" for lam in FIG4_LAMBDAS]
-    lines += ["", "## FEM settings", "",
-              f"dolfinx, axisymmetric, {describe_impact(settings_model)} (theory t_t), film bonded to the plate, plate bottom "
-              f"free, outer edge fixed, frictionless contact (one run with friction: see Friction below). Resolutions: "
-              + "; ".join(f"h = {h_ * 1e3:g} mm with dt = t_t/{n_}" for h_, n_ in res_pair)
-              + f" (t_t of Eq. 36; penalty k = {settings_model.penalty_factor:g} E1'/h follows h). "
-              f"Scalars (d_m, t_t, t_c, e, I_t) are read at the first separation. Wall time "
-              f"{time.perf_counter() - t0:.0f} s.", "", run_provenance(points, results), "",
-              f"Fine mesh at lambda = 0.6 (`mesh_lambda0.6.xdmf`, opens in ParaView): {mq['cells']} triangles, edges "
-              f"{mq['min_edge'] * 1e3:.4f}-{mq['max_edge'] * 1e3:.3f} mm, worst aspect {mq['worst_aspect']:.2f}, "
-              f"outer radius {outer06 * 1e3:.1f} mm.", "",
-              "## Depth, durations and restitution per method (dimensionless; in brackets: vs the numerical reference)",
-              "", md_table(table_rows, ["lambda", "method", "d_m", "t_t", "t_c", "e"]), "",
-              "## The paper's HAM error claims on these cases (Sec. 3.1)", "",
-              md_table(ham_rows, ["lambda", "order", "d_m error", "claimed bound", "verdict"]), "",
-              f"## FEM convergence (three resolutions refined by {REFINEMENT:g}; observed order p = "
-              "log(|f1 - f2| / |f2 - f3|) / log 2; Richardson extrapolation with the observed p)", "",
-              md_table(conv_rows, ["lambda", "quantity", *(f"h = {h_ * 1e3:g} mm, t_t/{n_}" for h_, n_ in res_pair),
-                                "last change", "observed order", "Richardson"]), "",
-              "## Re-contact after the first separation", "", recontact_text(points, results), "",
-              "## Which FEM depth is the theory's delta", "",
-              "The theory's delta is the indentation in F = k delta^2 and, in Zener's Eq. (4), delta = x_s - U with U the "
-              "plate (midplane) deflection at the impact centre. The FEM quantity with that definition is the sphere "
-              "displacement minus the plate-midplane deflection at the axis (`depth_plate`); it is the one compared. "
-              "The others (film compression at the axis; sqrt(F/k) with the paper's k) are listed for reference:", "",
-              md_table(depth_rows, ["lambda", *(label for _, label in DEPTHS), "ODE d_m", "peak film strain"]), ""]
-    if fig9_rows:
-        lines += ["## Plate deflection away from the centre (Fig. 9, lambda = 0.6)", "",
-                  "Plate-midplane deflection of the FEM against Eq. (50) (constant force I_t/t_t during the contact) "
-                  "and Eq. (48) (Sneddon's convolution with the FEM's own force history), over the run "
-                  "(max difference relative to the FEM peak):", "",
-                  md_table(fig9_rows, ["r [mm]", "FEM peak (dimensionless)", "Eq. (50)", "Eq. (48) with FEM force"]), ""]
     rr = results.run(P.outer_radius)
     cc = results.run(P.impact[0.6, (h_c, n_c)])
-    if rr is not None and cc is not None:
-        lines += ["## Outer radius", "",
-                  f"lambda = 0.6, coarse: outer radius {cc.info['outer_radius'] * 1e3:.1f} mm -> "
-                  f"{rr.info['outer_radius'] * 1e3:.1f} mm changes d_m by "
-                  f"{rel_percent(rr.scalars.max_depth_plate, cc.scalars.max_depth_plate):+.4f} %, t_t by "
-                  f"{rel_percent(rr.scalars.contact_duration, cc.scalars.contact_duration):+.4f} %, e by "
-                  f"{rel_percent(rr.scalars.restitution, cc.scalars.restitution):+.4f} % "
-                  f"(the paper used 150 mm); the plate-midplane deflection at r = "
-                  + ", ".join(f"{rp * 1e3:g} mm by {100 * np.max(np.abs(wr[:n, j] - wc[:n, j])) / np.max(np.abs(wc[:n, j])):.2f} %"
-                            for wr, wc in [(rr.history['midplane_displacement_probes'],
-                                            cc.history['midplane_displacement_probes'])]
-                            for j, rp in enumerate(PROBE_RADII)
-                            for n in [min(len(rr.t), len(cc.t))])
-                  + " of its peak over the whole run.", ""]
+    if rr is None or cc is None:
+        return []
+    return ["## Outer radius", "",
+            f"lambda = 0.6, coarse: outer radius {cc.info['outer_radius'] * 1e3:.1f} mm -> "
+            f"{rr.info['outer_radius'] * 1e3:.1f} mm changes d_m by "
+            f"{rel_percent(rr.scalars.max_depth_plate, cc.scalars.max_depth_plate):+.4f} %, t_t by "
+            f"{rel_percent(rr.scalars.contact_duration, cc.scalars.contact_duration):+.4f} %, e by "
+            f"{rel_percent(rr.scalars.restitution, cc.scalars.restitution):+.4f} % "
+            f"(the paper used 150 mm); the plate-midplane deflection at r = "
+            + ", ".join(f"{rp * 1e3:g} mm by {100 * np.max(np.abs(wr[:n, j] - wc[:n, j])) / np.max(np.abs(wc[:n, j])):.2f} %"
+                      for wr, wc in [(rr.history['midplane_displacement_probes'],
+                                      cc.history['midplane_displacement_probes'])]
+                      for j, rp in enumerate(PROBE_RADII)
+                      for n in [min(len(rr.t), len(cc.t))])
+            + " of its peak over the whole run.", ""]
+
+
+def _rigid_base_lines(rb) -> list[str]:
+    """The film on a rigid, fixed base (lambda -> 0): e, the energy drift and the peak film strain."""
+    s = rb.scalars
+    return ["## lambda -> 0 (film on a rigid, fixed base)", "",
+            f"e = {s.restitution:.5f}; energy drift {100 * s.energy_drift:.3f} %; peak film strain "
+            f"{100 * s.max_film_strain:.0f} %.", ""]
+
+
+def report(job: Fig4Run, tables: dict, fig9_rows: list, failures: list) -> tuple[list[str], list[str]]:
+    """report.md: verdicts, cases, settings, convergence, depth definitions, Fig. 9, outer radius, rigid base."""
+    args, P, results, res_pair = job.args, job.P, job.results, job.res_pair
+    cases = P.cases
+    fem_scalars, conv_changes, rb = tables["fem_scalars"], tables["conv_changes"], tables["rigid_run"]
+    lines = [f"# Fig. 4 verification ({'QUICK, coarse' if args.quick else 'default resolution'})", ""]
+    if failures:
+        lines += ["**FEM runs that failed:**", ""] + [f"- {label}: {reason}" for label, reason in failures] + [""]
+    mq, outer06 = fine_mesh_quality(job.out, cases, res_pair)
+    fem_lines, dm_errs = fem_theory_lines(fem_scalars, cases, job.th)
+    verdict = [f"- {label}: {text}" for label, text in fem_lines]
+    lines += _verdict_section(args, fem_scalars, conv_changes, verdict, dm_errs)
+    lines += _cases_lines(cases, P.notes)
+    lines += _method_lines(job, mq, outer06, tables)
+    if fig9_rows:
+        lines += _fig9_lines(fig9_rows)
+    lines += _outer_radius_lines(results, P, res_pair)
     fr_lines, fr_verdict = friction_section(results, P, res_pair)
     lines += fr_lines
     verdict += fr_verdict
     if rb is not None:
-        s = rb.scalars
-        lines += ["## lambda -> 0 (film on a rigid, fixed base)", "",
-                  f"e = {s.restitution:.5f}; energy drift {100 * s.energy_drift:.3f} %; peak film strain "
-                  f"{100 * s.max_film_strain:.0f} %.", ""]
+        lines += _rigid_base_lines(rb)
     lines += ["## Outputs", "", "fig4.png, figA5_fem.png, fig7_8_10_fem.png, fig9.png, fig4.h5 (theory curves, FEM "
               "histories, settings, provenance); FEM runs cached per case in runs/ (resumable).", ""]
     return lines, verdict
@@ -474,9 +564,8 @@ def add_arguments(ap) -> None:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__)
-    add_arguments(ap)
-    return run(ap.parse_args(argv), ap)
+    """The job on a parser of its own (tests); the command line is `coatimpact verify-fig4`."""
+    return job_main(sys.modules[__name__], argv)
 
 
 def run(args, ap) -> int:
@@ -496,11 +585,10 @@ def run(args, ap) -> int:
     evidence = (f"FEM h = {res_pair[-1][0] * 1e3:g} mm, dt = t_t/{res_pair[-1][1]}, {describe_impact(points[0].settings)};\n"
                 f"convergence over h = " + " / ".join(f"{h_ * 1e3:g}" for h_, _ in res_pair)
                 + " mm (observed orders in report.md)")
-    tables = plot_depth_and_force(out, cases, notes, rigid, th, theory(0.0), results, P, res_pair, evidence,
-                                  out / "fig4.h5")
+    tables = plot_depth_and_force(out, th, theory(0.0), results, P, res_pair, evidence, out / "fig4.h5")
     plot_fig7_8_10(out, cases, th, results, P, res_pair, tables["fem_scalars"], evidence)
     fig9_rows = plot_fig9(out, cases[0.6], results.run(P.impact[0.6, res_pair[-1]]), evidence)
-    lines, verdict = report(args, t0, out, P, results, cases, notes, th, res_pair, tables, fig9_rows, failures)
+    lines, verdict = report(Fig4Run(args, t0, out, P, results, th, res_pair), tables, fig9_rows, failures)
     chains = {lam: chain.split_errors(cases[lam], results.run(P.static[lam]), tables["fem_scalars"][lam])
               for lam in FIG4_LAMBDAS if results.run(P.static[lam]) and lam in tables["fem_scalars"]}
     chain_lines, chain_verdicts = chain.report_section(chains, f"{args.kinematics}/{args.gap}, nodal contact, "
@@ -678,6 +766,3 @@ def recontact_text(points, results) -> str:
                 f"{s.restitution:.4f}, at the end of the run {s.restitution_end:.4f})"
                 for label, s in hit))
 
-
-if __name__ == "__main__":
-    sys.exit(main())

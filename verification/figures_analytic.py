@@ -1,11 +1,13 @@
-"""`make figures-analytic`: the paper's analytic figures, their data (HDF5) and claim tables.
+"""`coatimpact figures-analytic` (make figures-analytic): the paper's analytic figures, their data (HDF5) and
+claim tables.
 
 Fig. 3 (a, b), Fig. 5, Fig. A4, Fig. A5 (analytic curves), Fig. A6, Fig. A7, Fig. 7,
 Fig. 10 (analytic and fit curves); claims.md and table_a2.md; summary.json (coatimpact.runs.summary).
 """
 from __future__ import annotations
 
-import argparse
+import sys
+from dataclasses import replace
 from pathlib import Path
 
 import matplotlib
@@ -13,14 +15,17 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from coatimpact.runs.job import job_main  # noqa: E402
 from coatimpact.analytic.ham import HAMSolution, power_series_coefficients, small_parameter_expansion  # noqa: E402
 from coatimpact.analytic.ode import solve_reference, solve_rk4  # noqa: E402
 from coatimpact.analytic.table_a2 import table_a2_check, table_a2_summary  # noqa: E402
 from coatimpact.verification.claims import claims, markdown_table, sweep  # noqa: E402
+from coatimpact.verification.figures import (FIGA7_PANELS, HistoryPanel, LambdaPanel, Series,  # noqa: E402
+                                             draw_fig7, draw_fig10, draw_figA5, draw_figA6, draw_figA7)
 from coatimpact.runs.text import save  # noqa: E402
 from coatimpact.runs.summary import write_findings  # noqa: E402
 from coatimpact.runs.store import write_group  # noqa: E402
-from coatimpact.runs.summary import write_summary  # noqa: E402
+from coatimpact.runs.summary import JobHeading, write_summary  # noqa: E402
 
 ORDERS = ((0, "HAM 0th", ":"), (1, "HAM 1st", "--"), (2, "HAM 2nd", "-."))
 #: The job's figures (file, caption) for the summary (coatimpact.runs.summary; the paper figure is the caption's).
@@ -76,68 +81,61 @@ def figA4(out, lam=0.6):
 
 def figA5(out, lams=(0.0, 0.3, 0.6, 1.2)):
     fig, axes = plt.subplots(2, 2, figsize=(9, 6.5))
-    data = {}
-    for ax, lam, tag in zip(axes.flat, lams, "abcd"):
+    data, panels = {}, []
+    for lam, tag in zip(lams, "abcd"):
         ref = solve_reference(lam)
         t = np.linspace(0, ref.contact_duration, 500)
         r = solve_reference(lam, t_eval=t)
         rk = solve_rk4(lam, dt=0.01)
-        ax.plot(t, r.force, "k-", lw=2, label="numerical (DOP853)")
-        ax.plot(rk.t[::20], rk.force[::20], "o", ms=3, mfc="none", label="RK4, dt = 0.01")
-        for n, label, ls in ORDERS:
-            ax.plot(t, np.maximum(HAMSolution(lam, n, t[-1]).depth(t), 0) ** 2, ls, label=label)
-        ax.set(xlabel=r"$\bar t$", ylabel=r"$\bar F$", title=rf"({tag}) $\lambda$ = {lam}")
+        panels.append(HistoryPanel(
+            Series(t, r.force, "numerical (DOP853)"), rk4=Series(rk.t[::20], rk.force[::20], "RK4, dt = 0.01"),
+            ham=tuple(Series(t, np.maximum(HAMSolution(lam, n, t[-1]).depth(t), 0) ** 2, label)
+                      for n, label, _ in ORDERS), title=rf"({tag}) $\lambda$ = {lam}"))
         data[f"lam{lam}"] = dict(t=t, force=r.force)
-    axes[0, 0].legend(fontsize=7)
+    draw_figA5(axes.flat, panels)
     save(fig, out, "figA5")
     return data
+
+
+def lambda_curves(d, key: str, fit_label: str, title: str, ham=()) -> LambdaPanel:
+    """The panel of quantity `key` against lambda: the ODE (d['ode_<key>']), the fit (d['fit_<key>']), `ham`."""
+    lam = d["lam"]
+    return LambdaPanel(Series(lam, d[f"ode_{key}"], "numerical"), fit=Series(lam, d[f"fit_{key}"], fit_label), ham=ham,
+                       title=title)
+
+
+def ham_curves(d, key: str, power: int = 1) -> tuple:
+    """The HAM orders' d['ham<n>_<key>'] ** power against lambda (Fig. A6 draws the force as the depth squared)."""
+    return tuple(Series(d["lam"], d[f"ham{n}_{key}"] ** power, label) for n, label, _ in ORDERS)
 
 
 def figA6_A7_7_10(d, out):
     lam = d["lam"]
     fig, ax = plt.subplots(figsize=(5, 3.6))
-    ax.plot(lam, d["ode_max_force"], "k-", lw=2, label="numerical")
-    ax.plot(lam, d["fit_max_force"], "r--", label="Eq. (35)")
-    for n, label, ls in ORDERS:
-        ax.plot(lam, d[f"ham{n}_max_depth"] ** 2, ls, label=label)
-    ax.set(xlabel=r"$\lambda$", ylabel=r"$\bar F_m$", title="Fig. A6")
-    ax.legend()
+    draw_figA6(ax, lambda_curves(d, "max_force", "Eq. (35)", "Fig. A6", ham_curves(d, "max_depth", 2)))
     save(fig, out, "figA6")
 
     fig, axes = plt.subplots(2, 2, figsize=(9, 6.5))
-    panels = (("contact_duration", r"$\bar t_t$", "Eq. (36)"), ("compression_duration", r"$\bar t_c$", "Eq. (37)"),
-              ("recovery_duration", r"$\bar t_r$", None), ("asymmetry", r"$\eta$", None))
-    for ax, (key, ylabel, fitlabel), tag in zip(axes.flat, panels, "abcd"):
-        ax.plot(lam, d[f"ode_{key}"], "k-", lw=2, label="numerical")
-        if fitlabel:
-            ax.plot(lam, d[f"fit_{key}"], "r--", label=fitlabel)
-        elif key == "recovery_duration":
-            ax.plot(lam, d["fit_contact_duration"] - d["fit_compression_duration"], "r--", label="Eq. (36) - Eq. (37)")
-        else:
-            ax.plot(lam, d["fit_contact_duration"] / d["fit_compression_duration"] - 1, "r--", label="from Eqs. (36), (37)")
-        ax.set(xlabel=r"$\lambda$", ylabel=ylabel, title=f"({tag})")
-        ax.legend(fontsize=7)
+    tt, tc = d["fit_contact_duration"], d["fit_compression_duration"]
+    a7 = [lambda_curves(d, "contact_duration", "Eq. (36)", "(a)"),
+          lambda_curves(d, "compression_duration", "Eq. (37)", "(b)"),
+          LambdaPanel(Series(lam, d["ode_recovery_duration"], "numerical"), fit=Series(lam, tt - tc, "Eq. (36) - Eq. (37)"),
+                      title="(c)"),
+          LambdaPanel(Series(lam, d["ode_asymmetry"], "numerical"), fit=Series(lam, tt / tc - 1, "from Eqs. (36), (37)"),
+                      title="(d)")]
+    draw_figA7({key: (ax, p) for key, ax, p in zip(FIGA7_PANELS, axes.flat, a7)})
     save(fig, out, "figA7")
 
     fig, ax = plt.subplots(figsize=(5, 3.6))
-    ax.plot(lam, d["ode_total_impulse"], "k-", lw=2, label="numerical")
-    ax.plot(lam, d["fit_total_impulse"], "r--", label="Eq. (43)")
-    for n, label, ls in ORDERS:
-        ax.plot(lam, d[f"ham{n}_total_impulse"], ls, label=label)
-    ax.set(xlabel=r"$\lambda$", ylabel=r"$\bar I_t$", title="Fig. 7 (FEM points: make verify-fig4)")
-    ax.legend()
+    draw_fig7(ax, lambda_curves(d, "total_impulse", "Eq. (43)", "Fig. 7 (FEM points: make verify-fig4)",
+                                ham_curves(d, "total_impulse")))
     save(fig, out, "fig7")
 
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
-    axes[0].plot(lam, d["ode_energy_loss"], "k-", lw=2, label="numerical")
-    axes[0].plot(lam, d["fit_energy_loss"], "r--", label="Eq. (54)")
-    axes[0].plot(lam[lam < 0.2], 3.460 * lam[lam < 0.2], "b:", label="Eq. (56)")
-    axes[0].set(xlabel=r"$\lambda$", ylabel=r"$\xi$", title="(a)")
-    axes[0].legend()
-    axes[1].plot(lam, d["ode_restitution"], "k-", lw=2, label="numerical")
-    axes[1].plot(lam, d["fit_restitution"], "r--", label="Eq. (55)")
-    axes[1].set(xlabel=r"$\lambda$", ylabel="e", title="(b)")
-    axes[1].legend()
+    small = lam < 0.2
+    xi = lambda_curves(d, "energy_loss", "Eq. (54)", "(a)")
+    draw_fig10({"energy_loss": (axes[0], replace(xi, small_lambda=Series(lam[small], 3.460 * lam[small], "Eq. (56)"))),
+                "restitution": (axes[1], lambda_curves(d, "restitution", "Eq. (55)", "(b)"))})
     save(fig, out, "fig10")
 
 
@@ -167,10 +165,19 @@ def analytic_findings(rows) -> list[str]:
             for r in rows if r["verdict"] in ("holds", "FAILS")]
 
 
-def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__)
-    p.add_argument("--out", default="results/analytic")
-    out = Path(p.parse_args(argv).out)
+def add_arguments(ap) -> None:
+    """The options of `coatimpact figures-analytic`."""
+    ap.add_argument("--out", default="results/analytic", help="output folder (default results/analytic)")
+
+
+def main(argv=None) -> int:
+    """The job on a parser of its own (tests); the command line is `coatimpact figures-analytic`."""
+    return job_main(sys.modules[__name__], argv)
+
+
+def run(args, ap) -> int:
+    """The job with parsed options (add_arguments); `ap`, its parser, is not needed."""
+    out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     d = sweep()
     fig3(d, out)
@@ -190,12 +197,9 @@ def main(argv=None):
                                    + markdown_table(rows))
     (out / "table_a2.md").write_text(table_a2_markdown())
     write_findings(out, "Analytic claims (results/analytic/claims.md)", "make figures-analytic", analytic_findings(rows))
-    write_summary(out, "analytic", "Analytic figures and claims", "make figures-analytic", "default",
+    write_summary(out, JobHeading("analytic", "Analytic figures and claims", "make figures-analytic", "default"),
                   [dict(file=f, caption=c) for f, c in FIGURES if (out / f).exists()],
                   [dict(r, evidence="claims.md") for r in rows], SETTINGS)
     print(markdown_table(rows))
     print(f"wrote figures, {h5}, claims.md and table_a2.md to {out}/")
-
-
-if __name__ == "__main__":
-    main()
+    return 0

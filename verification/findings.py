@@ -7,10 +7,11 @@ list of one-line markdown statements built from the same numbers as the job's re
 """
 from __future__ import annotations
 
-import argparse
 import json
+import sys
 from pathlib import Path
 
+from coatimpact.runs.job import job_main
 from coatimpact.verification.studies import STUDIES
 
 START, END = "<!-- findings:start -->", "<!-- findings:end -->"
@@ -88,13 +89,21 @@ def replace_section(text: str, section: str) -> str:
     return text[:a] + section + text[b:]
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__)
+def add_arguments(ap) -> None:
+    """The options of `coatimpact findings`."""
     ap.add_argument("--results", default="results")
     ap.add_argument("--page", default=PAGE, help=f"the page whose findings section is rewritten (default: {PAGE})")
     ap.add_argument("--only", nargs="+", choices=[f for f, _ in SOURCES], metavar="SOURCE",
                     help="re-render only these sources' blocks and keep the others as they are")
-    args = ap.parse_args(argv)
+
+
+def main(argv=None) -> int:
+    """The renderer on a parser of its own (tests); the command line is `coatimpact findings`."""
+    return job_main(sys.modules[__name__], argv)
+
+
+def run(args, ap) -> int:
+    """Rewrite the page's findings section (all sources, or those of --only); `ap`, its parser, is not needed."""
     page = Path(args.page)
     text = page.read_text()
     if args.only:
@@ -106,7 +115,3 @@ def main(argv=None):
     print(f"updated the findings section of {page} from {args.results}/*/findings.json"
           + (f" (only {', '.join(args.only)})" if args.only else ""))
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -7,14 +7,13 @@
 - `gamma1_contour` (`calibration.figures`): gamma1 over (E2/E1, R/2h1), log axes: our calibrated Eq. (63) fit,
   the paper's (PAPER_G, Appendix A2) and their difference in %, with the FEM points marked (matplotlib).
 
-Command line: `python -m coatimpact.verification.pictures contact FIELDS_FOLDER OUT.png [--instant K]` and
-`python -m coatimpact.verification.pictures gamma1 OUT.png` (the committed coefficients).
+Command line: `coatimpact pictures contact FIELDS_FOLDER OUT.png [--instant K]` and
+`coatimpact pictures gamma1 OUT.png` (the committed coefficients).
 """
 from __future__ import annotations
 
-import argparse
-import json
 import sys
+import json
 import textwrap
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,6 +23,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from coatimpact.runs.job import job_main  # noqa: E402
 from coatimpact.calibration.figures import gamma1_contour  # noqa: E402
 
 
@@ -169,8 +169,8 @@ def contact_picture(folder, png, instant: int | None = None, zoom: float = 2.0) 
     return png, caption
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+def add_arguments(ap) -> None:
+    """The options of `coatimpact pictures`: what to draw (contact or gamma1) and where."""
     sub = ap.add_subparsers(dest="what", required=True)
     c = sub.add_parser("contact", help="deformed mesh and contact pressure of a run's fields")
     c.add_argument("folder")
@@ -178,7 +178,15 @@ def main(argv=None) -> int:
     c.add_argument("--instant", type=int, default=None)
     g = sub.add_parser("gamma1", help="gamma1 contours: committed fit vs the paper's Eq. (63)")
     g.add_argument("png")
-    args = ap.parse_args(argv)
+
+
+def main(argv=None) -> int:
+    """The pictures on a parser of their own (tests); the command line is `coatimpact pictures`."""
+    return job_main(sys.modules[__name__], argv)
+
+
+def run(args, ap) -> int:
+    """Draw the picture the options name; `ap`, its parser, is not needed."""
     if args.what == "contact":
         png, caption = contact_picture(args.folder, args.png, args.instant)
         print(f"wrote {png}: {caption}")
@@ -187,7 +195,3 @@ def main(argv=None) -> int:
                                    "paper's: G of App. A2.")
         print(f"wrote {png}: {text}")
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,11 +1,13 @@
 """`make reproduce`: every job of the project, then one page for a reviewer.
 
-Jobs, in order (each a subprocess, its output streamed with a prefix and kept in <results>/logs/<job>.log):
-  analytic      verification.figures_analytic      Figs. 3, 5, 7, 10, A4-A7 (theory), claims.md, Table A2
-  calibration   calibration.run [--quick]          Figs. 2, A3, the gamma refit
-  fig4          verification.fig4 [--quick]        Figs. 4, A5, 7, 8b, 9, 10 with the FEM
-  fig6 ... fig13  verification.studies.*           Figs. 6 (a, b), 8a, 7/10/A6/A7 (lambda sweep), 11, 12, Conclusion (2), 13
-  model_errors    verification.studies.model_errors  the three impact models vs FEM over (V0, h2), lambda sweep
+Jobs, in order (each a subprocess `python -m coatimpact <subcommand> ...` of this interpreter, the same command
+line as the `coatimpact` script; its output streamed with a prefix and kept in <results>/logs/<job>.log):
+  analytic        coatimpact figures-analytic        Figs. 3, 5, 7, 10, A4-A7 (theory), claims.md, Table A2
+  calibration     coatimpact calibrate [--quick]     Figs. 2, A3, the gamma refit
+  fig4            coatimpact verify-fig4 [--quick]   Figs. 4, A5, 7, 8b, 9, 10 with the FEM
+  fig6 ... fig13  coatimpact study <name>            Figs. 6 (a, b), 8a, 7/10/A6/A7 (lambda sweep), 11, 12, Conclusion (2), 13
+  model_errors    coatimpact study model_errors      the three impact models vs FEM over (V0, h2), lambda sweep
+  unified         coatimpact unified                 one contact law and the unified impact model vs the Fig. 12 FEM
 Each job writes its figures and claim rows (claim, where in the paper, paper value, ours, computed verdict,
 evidence file, paper figure) to its summary file (coatimpact.runs.summary); this module reads only those. Then
 <results>/table1.md (Table 1 evaluated) and <results>/index.md + index.html (verification.page; the same claims):
@@ -20,7 +22,6 @@ is 1 if any job failed (the page is still written, with the failed jobs marked).
 """
 from __future__ import annotations
 
-import argparse
 import os
 import subprocess
 import sys
@@ -28,6 +29,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from coatimpact.runs.job import job_main
 from coatimpact.verification.page import Page, render_html, render_md, screenshot, unresolved
 from coatimpact.verification.studies import STUDIES
 from coatimpact.meshing.sizing import LADDERS
@@ -82,7 +84,7 @@ def budget_verdict(preset: str, jobs: list, total: float, all_names) -> tuple[st
 @dataclass
 class Job:
     name: str
-    module: str
+    subcommand: list[str]                 # the `coatimpact` subcommand that runs it (coatimpact.cli)
     out: Path
     args: list = field(default_factory=list)
     status: str = "not run"
@@ -95,16 +97,21 @@ class Job:
         return self.out / self.summary_name
 
     def command(self) -> list[str]:
-        return [sys.executable, "-m", self.module, "--out", str(self.out), *self.args]
+        """`python -m coatimpact <subcommand> --out OUT ...` with this interpreter (the `coatimpact` script's CLI)."""
+        return [sys.executable, "-m", "coatimpact", *self.subcommand, "--out", str(self.out), *self.args]
+
+    def command_text(self) -> str:
+        """The command as a user types it: `coatimpact <subcommand> --out OUT ...`."""
+        return " ".join(["coatimpact", *self.command()[3:]])
 
 
 def jobs_for(preset: str, results: Path, workers: int) -> list[Job]:
     q = ["--quick"] if preset != "default" else []
     fig4 = results / ("fig4" if preset == "default" else "fig4-quick")
-    jobs = [Job("analytic", "coatimpact.verification.figures_analytic", results / "analytic"),
-            Job("calibration", "coatimpact.calibration.run", results / "calibration", [*q, "--workers", str(workers)],
+    jobs = [Job("analytic", ["figures-analytic"], results / "analytic"),
+            Job("calibration", ["calibrate"], results / "calibration", [*q, "--workers", str(workers)],
                 summary_name="summary_quick.json" if q else SUMMARY_FILE),
-            Job("fig4", "coatimpact.verification.fig4", fig4, [*q, "--workers", str(workers)])]
+            Job("fig4", ["verify-fig4"], fig4, [*q, "--workers", str(workers)])]
     for name in STUDIES:
         args = ["--preset", preset, "--workers", str(workers)]
         if name == "fig8a" and preset != "coarse":
@@ -113,10 +120,10 @@ def jobs_for(preset: str, results: Path, workers: int) -> list[Job]:
             args += ["--seed", str(fig4 / "runs"), "--seed", str(out_folder("fig8a", preset, results) / "runs")]
         if name == "fig13":
             args += ["--fig12", str(out_folder("fig12", preset, results) / "summary.json")]
-        jobs.append(Job(name, f"coatimpact.verification.studies.{name}", out_folder(name, preset, results), args))
+        jobs.append(Job(name, ["study", name], out_folder(name, preset, results), args))
     # the unified contact law and impact model (its quick fit unless default); it reuses the Fig. 12 runs
     f12 = "coarse" if preset == "coarse" else preset
-    jobs.append(Job("unified", "coatimpact.verification.unified", out_folder("unified", preset, results),
+    jobs.append(Job("unified", ["unified"], out_folder("unified", preset, results),
                     [*(["--quick"] if preset != "default" else []), "--workers", str(workers), "--fig12-preset", f12,
                      "--fig12-out", str(out_folder("fig12", f12, results))]))
     return jobs
@@ -125,7 +132,7 @@ def jobs_for(preset: str, results: Path, workers: int) -> list[Job]:
 def run_job(job: Job, log_dir: Path, index: int, total: int, t_start: float, eta: float) -> None:
     log_dir.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MPLBACKEND="Agg", PYTHONUNBUFFERED="1")
-    print(f"[reproduce {index}/{total}] {job.name}: {' '.join(job.command()[1:])}  (elapsed "
+    print(f"[reproduce {index}/{total}] {job.name}: {job.command_text()}  (elapsed "
           f"{time.perf_counter() - t_start:.0f} s, ETA {eta:.0f} s)", flush=True)
     t0 = time.perf_counter()
     with open(log_dir / f"{job.name}.log", "w") as log:
@@ -236,7 +243,7 @@ def index_page(jobs: list[Job], summaries: dict, preset: str, results: Path, tot
     from coatimpact.runs.provenance import provenance
     prov = provenance()
     command = {"default": "make reproduce", "quick": "make reproduce QUICK=1"}.get(
-        preset, f"python -m coatimpact.verification.reproduce --preset {preset}")
+        preset, f"coatimpact reproduce --preset {preset}")
     a2 = results / "analytic" / "table_a2.md"
     tables = [("Table 1 evaluated (deep and shallow columns, fits vs ODE)", ("link", "table1.md", "table1.md")),
               ("Table A2 recomputed (lambda of every row by Eq. 19)",
@@ -261,7 +268,7 @@ def write_index(jobs: list[Job], preset: str, results: Path, total: float, timin
 
 
 def add_arguments(ap) -> None:
-    """The options of this job (`python -m` and `coatimpact <job>` share them)."""
+    """The options of `coatimpact reproduce`."""
     ap.add_argument("--results", type=Path, default=Path("results"))
     ap.add_argument("--preset", choices=tuple(LADDERS), default="default")
     ap.add_argument("--quick", action="store_true", help="same as --preset quick")
@@ -272,9 +279,8 @@ def add_arguments(ap) -> None:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    add_arguments(ap)
-    return run(ap.parse_args(argv), ap)
+    """The job on a parser of its own (tests); the command line is `coatimpact reproduce`."""
+    return job_main(sys.modules[__name__], argv)
 
 
 def run(args, ap) -> int:
@@ -310,7 +316,3 @@ def run(args, ap) -> int:
     print(f"[reproduce] {f'screenshot of the page top: {shot}' if shot else 'no screenshot (chromium not found)'}",
           flush=True)
     return 1 if failed else 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

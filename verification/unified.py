@@ -1,6 +1,6 @@
 """Report: one contact law from shallow to deep, and the unified impact model against the FEM of Fig. 12.
 
-    python -m coatimpact.verification.unified --out results/unified [--quick] [--workers 1]
+    coatimpact unified --out results/unified [--quick] [--workers 1]
 
 Runs (or resumes) the static FEM sweeps of calibration/unified_fit.py and fits the law (Eqs. U1-U3 of
 analytic.unified) from them, runs a few static checks (mesh convergence and penalty at the Fig. 12 case, the
@@ -22,9 +22,9 @@ quick grid, the coarse Fig. 12 preset; for tests).
 from __future__ import annotations
 
 import argparse
+import sys
 import json
 import math
-import sys
 import time
 from pathlib import Path
 
@@ -33,12 +33,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from coatimpact.runs.job import job_main  # noqa: E402
 from coatimpact.analytic.unified import UnifiedLaw, solve_unified  # noqa: E402
 from coatimpact.calibration import unified_fit as UF  # noqa: E402
 from coatimpact.calibration.cases import static_case  # noqa: E402
 from coatimpact.meshing.sizing import FILM_CELLS, WINDOW_LEVELS, preset_name, window_radius  # noqa: E402
-from coatimpact.verification.studies.common import (Summary, convergence_rows, out_folder,  # noqa: E402
-                                                    settings_text, verdict)
+from coatimpact.verification.studies.common import Summary, convergence_rows, out_folder, verdict  # noqa: E402
 from coatimpact.runs.text import md_table, pct, wrap  # noqa: E402
 
 NAME = "unified"
@@ -367,8 +367,8 @@ def stats_row(name: str, st: dict, params: int) -> tuple:
             f"E2/E1 = {w['modulus_ratio']:.3g}, R/2h1 = {w['radius_ratio']:.3g}, nu1 = {w['nu1']:g}")
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+def add_arguments(ap) -> None:
+    """The options of the job (`coatimpact unified`)."""
     ap.add_argument("--out", default=None, help="output folder (default results/unified, --quick: results/unified-quick)")
     ap.add_argument("--quick", action="store_true", help="coarse preset (tests)")
     ap.add_argument("--workers", type=int, default=1, help="FEM processes (default 1)")
@@ -376,40 +376,33 @@ def main(argv=None) -> int:
     ap.add_argument("--fig12-out", default=None, help="the Fig. 12 study's folder whose runs/ are used (default "
                                                       "results/fig12[-<preset>])")
     ap.add_argument("--small-only", action="store_true", help="no finite-strain law")
-    args = ap.parse_args(argv)
+
+
+def _folders(args) -> tuple[Path, str, Path]:
+    """The job's folder, the Fig. 12 sweep's preset and its folder (whose runs/ are used), both created."""
     quick = args.quick
     out = Path(args.out or ("results/unified-quick" if quick else "results/unified"))
     out.mkdir(parents=True, exist_ok=True)
     f12_preset = args.fig12_preset or ("coarse" if quick else "default")
     f12_out = Path(args.fig12_out) if args.fig12_out else out_folder("fig12", f12_preset)
     f12_out.mkdir(parents=True, exist_ok=True)
-    t0 = time.perf_counter()
-    summary = Summary(NAME, "One contact law, one impact model", "python -m coatimpact.verification.unified",
-                      "coarse" if quick else "default", out)
+    return out, f12_preset, f12_out
 
-    fit_args = argparse.Namespace(out=str(out), quick=quick, workers=args.workers, small_only=args.small_only)
-    sweeps, fitted, data = UF.run(fit_args)
-    t_fit = time.perf_counter() - t0
-    cpts, cres = run_checks(quick, out, args.workers)
-    t_checks = time.perf_counter() - t0 - t_fit
-    curves = {k: UF.own(v) for k, v in fitted["curves"].items()}     # the FEM points of each film model only
-    small = curves["small/paraboloid"]
-    overlap = shallow_overlap(curves)
-    fit = data["settings"]["small/paraboloid"]
-    conv_rows, conv_note = convergence_table(cpts, cres, quick)
-    res_rows, a_over_h_min = resolution_rows(small, quick)
-    lim = limits(data, small)
-    gcheck = committed_gamma_check(data)
-    pl_rows, pl_at = plate_rows(cpts, cres, quick)
-    mono = monotonicity(data, curves)
 
+def _static_caption(small: list[dict], quick: bool, res_rows: list, a_over_h_min: float, conv_note: str) -> str:
+    """The static FEM of the law: its depth windows, load steps, contact element and penalty, the elements across
+    the contact and the convergence (`convergence_table`'s note)."""
     pen = UF.window_settings(small[0]["case"], 0.4, quick, "small", "paraboloid").penalty_factor
     window_level = WINDOW_LEVELS[preset_name(quick)]
-    static_caption = (f"static FEM (fem.static), depth windows delta_max/(2h1) = {', '.join(f'{w:g}' for w in UF.WINDOWS[quick])}, "
-                      f"{window_level.load_steps} uniform load steps each; contact element h = min(a_max/"
-                      f"{window_level.cells_across}, 2h1/{FILM_CELLS}) per window ({min(r[1].split(' to ')[0] for r in res_rows)} to "
-                      f"{max(r[1].split(' to ')[1] for r in res_rows)} x 2h1), penalty {pen:g} E1'/h; at least "
-                      f"{a_over_h_min:.1f} elements across a at the first step of every window; {conv_note}")
+    return (f"static FEM (fem.static), depth windows delta_max/(2h1) = {', '.join(f'{w:g}' for w in UF.WINDOWS[quick])}, "
+            f"{window_level.load_steps} uniform load steps each; contact element h = min(a_max/"
+            f"{window_level.cells_across}, 2h1/{FILM_CELLS}) per window ({min(r[1].split(' to ')[0] for r in res_rows)} to "
+            f"{max(r[1].split(' to ')[1] for r in res_rows)} x 2h1), penalty {pen:g} E1'/h; at least "
+            f"{a_over_h_min:.1f} elements across a at the first step of every window; {conv_note}")
+
+
+def _law_figures(out: Path, curves: dict, data: dict, static_caption: str, summary: Summary) -> None:
+    """The law against the FEM as F/F_Hertz and as F/F_Conway, both film models, as figures of the summary."""
     f_h = law_figure(out, "law_hertz", curves, data, "hertz",
                      wrap("F/F_Hertz against delta/(2h1): FEM (dots) and the unified law (lines); " + static_caption, 170))
     summary.figure(f_h, "F/F_Hertz against delta/(2h1), FEM dots and the law (Eq. U1), both film models; "
@@ -418,32 +411,34 @@ def main(argv=None) -> int:
                      wrap("F/F_Conway (Eq. 1) against delta/(2h1): FEM (dots) and the unified law; " + static_caption, 170))
     summary.figure(f_c, "F/F_Conway (the gamma of Eq. 2) against delta/(2h1), FEM dots and the law; " + static_caption)
 
-    d = impact(f12_preset, f12_out, args.workers, data)
-    t_impact = time.perf_counter() - t0 - t_fit - t_checks
-    rows = d["impact_rows"]
-    complete = len(rows) == len(d["rows"])
-    from coatimpact.verification.studies.fig12 import OUTER_FACTOR, fig12_case
-    s_low = d["points"][0].settings
+
+def _fig12_convergence(d: dict) -> tuple[list, str]:
+    """The convergence rows of the Fig. 12 FEM at its lowest V0 and the note on them for the caption."""
     conv = [d["runs"][p] for p in d["conv_points"]]
     conv12, worst12 = convergence_rows(f"V0 = {d['rows'][0]['v0']:.4g}", conv, (
         ("max_depth_plate", "d_m [m]"), ("contact_duration", "t_t [s]")), d["levels"])
     conv12_note = (f"convergence at the lowest V0 (h and dt refined by 2 twice): last change of d_m and t_t "
                    f"{100 * worst12:.2f} % or less" if len(d["levels"]) >= 2 and np.isfinite(worst12) else
                    "one resolution only at this preset (no convergence evidence)")
+    return conv12, conv12_note
+
+
+def _impact_caption(d: dict, rows: list[dict], f12_preset: str, conv12_note: str) -> str:
+    """The Fig. 12 case and its dynamic FEM (velocities, mesh, time step, penalty, outer radius, convergence) and
+    the three impact models."""
+    from coatimpact.verification.studies.fig12 import OUTER_FACTOR
+    s_low = d["points"][0].settings
     hs = [r["h"] for r in rows]
-    impact_caption = (f"Fig. 12 case (E1 = 6 GPa, E2 = 72 GPa, 2h1 = 0.1 mm, h2 = 0.3 mm, R = 0.9 mm), dynamic FEM at "
-                      f"{len(rows)} velocities from V_cr/20 to 20 V_cr (verification/studies/fig12.py, preset {f12_preset}): "
-                      f"h = {min(hs) * 1e3:.4f} to {max(hs) * 1e3:.4f} mm, dt = t_t/{d['main'][1]}, nodal penalty "
-                      f"{s_low.penalty_factor:g} E1'/h, outer radius {OUTER_FACTOR} r_R; {conv12_note}. Models: ODEs of "
-                      "Eqs. 15 and 10, and Zener's Eq. 4 with the small-strain unified law" if rows else "FEM runs failed")
-    f_i = impact_figure(out, rows, d["vcr"], wrap(impact_caption, 170)) if rows else None
-    if f_i:
-        summary.figure(f_i, "d_m of the deep, shallow and unified impact models against the FEM of Fig. 12 (error on one "
-                            "plot); " + impact_caption)
-    vtext, vok = target_verdict(rows, complete)
-    summary.claim("The unified model is within 3 % of the FEM d_m over V_cr/20 ... 20 V_cr, while the deep and the "
-                  "shallow model each exceed 10 % somewhere", "beyond the paper; Fig. 12, Sec. 3.5",
-                  "target", vtext, verdict(vok))
+    return (f"Fig. 12 case (E1 = 6 GPa, E2 = 72 GPa, 2h1 = 0.1 mm, h2 = 0.3 mm, R = 0.9 mm), dynamic FEM at "
+            f"{len(rows)} velocities from V_cr/20 to 20 V_cr (verification/studies/fig12.py, preset {f12_preset}): "
+            f"h = {min(hs) * 1e3:.4f} to {max(hs) * 1e3:.4f} mm, dt = t_t/{d['main'][1]}, nodal penalty "
+            f"{s_low.penalty_factor:g} E1'/h, outer radius {OUTER_FACTOR} r_R; {conv12_note}. Models: ODEs of "
+            "Eqs. 15 and 10, and Zener's Eq. 4 with the small-strain unified law" if rows else "FEM runs failed")
+
+
+def _limit_claims(summary: Summary, lim: dict, gcheck: dict | None) -> None:
+    """The claims on the law's limits: Hertz as delta -> 0 (at the smallest FEM depth and at delta/2h1 = 1e-3),
+    Eq. 2 with the FEM's gamma at delta/2h1 = 0.4, and the committed gamma1 points."""
     h_rows = lim["hertz"]
     worst_min = max(h_rows, key=lambda r: abs(r["law_at_min"] / r["fem_at_min"] - 1))
     summary.claim("The law reduces to Hertz as delta -> 0 (Phi(0) = 1 by construction); law vs FEM at the smallest "
@@ -470,12 +465,19 @@ def main(argv=None) -> int:
                       f"within {100 * LIMIT_TOL:g} %",
                       f"max {100 * gcheck['max_abs']:.2f} %, rms {100 * gcheck['rms']:.2f} %, {gcheck['within']} of "
                       f"{gcheck['points']} within 1 %", verdict(gcheck["max_abs"] <= LIMIT_TOL))
-    hold = fit.get("statistics_holdout")
 
-    # --- report text
+
+def _statistics_rows(data: dict) -> list[tuple]:
+    """The fit statistics of each law, and of the small-strain law on the hold-out cases when there are any."""
+    hold = data["settings"]["small/paraboloid"].get("statistics_holdout")
     st_rows = [stats_row(k, v["statistics_fit"], sum(len(r) for r in v["theta"])) for k, v in data["settings"].items()]
     if hold:
         st_rows.append(stats_row("small/paraboloid, hold-out (not fitted)", hold, 0))
+    return st_rows
+
+
+def _per_case_rows(data: dict, curves: dict) -> list[tuple]:
+    """Each law's error per case over every FEM point of every window (and the hold-out cases')."""
     per_rows = []
     for name in data["settings"]:
         st = UF.statistics(data, name, curves[name])
@@ -488,20 +490,14 @@ def main(argv=None) -> int:
             per_rows.append(("hold-out (small)", f"{p['modulus_ratio']:.4g}", f"{p['radius_ratio']:.4g}", f"{p['nu1']:g}",
                              f"{p['x_min']:.2g} to {p['x_deep']:.2g}", str(p["points"]),
                              f"{100 * p['max_abs_rel']:.3f} %", f"{100 * p['deep_rel']:+.3f} %"))
-    imp_rows = [(f"{r['v0']:.4g}", f"{r['v0'] / d['vcr']:.3g}", r["regime"], f"{r['x_fem']:.4f}", f"{r['fem'] * 1e6:.4f}",
-                 f"{r['deep_ode'] * 1e6:.4f}", f"{r['shallow_ode'] * 1e6:.4f}", f"{r['unified'] * 1e6:.4f}",
-                 pct(r["err_deep_ode"], 1), pct(r["err_shallow_ode"], 1), pct(r["err_unified"], 2),
-                 pct(r["err_deep"], 1), f"{r['a_fem'] / r['h']:.1f}") for r in rows]
-    hertz_tab = [(f"{r['modulus_ratio']:.3g}", f"{r['radius_ratio']:.3g}", f"{r['nu1']:g}", f"{r['x_min']:.2g}",
-                  f"{r['fem_at_min']:.4f}", f"{r['law_at_min']:.4f}",
-                  "n/a" if not np.isfinite(r["fem_at_1e3"]) else f"{r['fem_at_1e3']:.4f}", f"{r['law_at_1e3']:.4f}",
-                  f"{r['x_1pct']:.2g}") for r in h_rows]
+    return per_rows
+
+
+def _law_lines(quick: bool, summary: Summary, data: dict, mono: dict) -> list[str]:
+    """The report's heading, its claims, and the law (Eqs. U1-U3) with its coefficients."""
+    fit = data["settings"]["small/paraboloid"]
+    window_level = WINDOW_LEVELS[preset_name(quick)]
     ranges = fit["ranges"]
-    wall = time.perf_counter() - t0
-    static_times = [w["time"] for cv in fitted["curves"].values() for c in cv for w in c["windows"]]
-    static_times += [float((r.get("timings") or {}).get("total", 0.0)) for r in cres if r is not None]
-    static_time, static_solves = float(np.nansum(static_times)), len(static_times)
-    dynamic_time = float(sum(r.timings.get("total", 0.0) for r in d["runs"].outcome.runs() if r is not None))
     lines = [f"# One contact law from shallow to deep, one impact model without the delta_cr switch "
              f"({'QUICK, coarse' if quick else 'full resolution'})", "",
              "## Claims and verdicts", ""] + summary.claim_lines() + ["",
@@ -523,12 +519,19 @@ def main(argv=None) -> int:
                   f"its FEM points; below delta/2h1 = {UF.FINITE_STRAIN_WINDOWS[quick][-1] / window_level.load_steps:g} to "
                   "the small-strain points of the same case, see 'Fit against the FEM'):", "",
                   theta_table(data["settings"]["neo-hookean/sphere"]), ""]
-    lines += ["## Fit against the FEM", "",
-              md_table(st_rows, ["law", "cases", "FEM points", "parameters", "COD of F/F_H", "rms |F_law/F_FEM - 1|",
-                                 "max |F_law/F_FEM - 1|", "max at the deepest point", "worst case"]), "",
-              "Per case (every FEM point of every window):", "",
-              md_table(per_rows, ["law", "E2/E1", "R/2h1", "nu1", "delta/2h1", "points", "max |F_law/F_FEM - 1|",
-                                  "error at the deepest point"]), ""]
+    return lines
+
+
+def _fit_lines(data: dict, curves: dict, overlap: dict | None, gcheck: dict | None) -> list[str]:
+    """The fit against the FEM: statistics per law and per case, finite against small strain, the committed gamma1
+    points."""
+    st_rows, per_rows = _statistics_rows(data), _per_case_rows(data, curves)
+    lines = ["## Fit against the FEM", "",
+             md_table(st_rows, ["law", "cases", "FEM points", "parameters", "COD of F/F_H", "rms |F_law/F_FEM - 1|",
+                                "max |F_law/F_FEM - 1|", "max at the deepest point", "worst case"]), "",
+             "Per case (every FEM point of every window):", "",
+             md_table(per_rows, ["law", "E2/E1", "R/2h1", "nu1", "delta/2h1", "points", "max |F_law/F_FEM - 1|",
+                                 "error at the deepest point"]), ""]
     if overlap:
         lines += [f"Finite strain against small strain at the shallowest finite-strain FEM point (delta/2h1 = "
                   f"{overlap['x']:.3g}, {overlap['cases']} cases): max |F_nh/F_small - 1| = {100 * overlap['max']:.2f} % "
@@ -540,70 +543,154 @@ def main(argv=None) -> int:
                   f"values: max |error| {100 * gcheck['max_abs']:.2f} % (at E2/E1 = {gcheck['worst'][0]:.3g}, R/2h1 = "
                   f"{gcheck['worst'][1]:.3g}: FEM {gcheck['worst'][2]:.4f}, law {gcheck['worst'][3]:.4f}), rms "
                   f"{100 * gcheck['rms']:.2f} %.", ""]
-    lines += ["## Resolution", "",
-              f"Each case is solved in depth windows (separate solves, each with its own mesh; fem.static's load steps are "
-              f"uniform and its fine zone follows a_max = sqrt(2 R delta_max)); contact element h = min(a_max/"
-              f"{window_level.cells_across}, 2h1/{FILM_CELLS}). Elements across the FEM contact radius a at the FIRST "
-              "(smallest) load step of each window:", "",
-              md_table(res_rows, ["window delta_max/2h1", "h/(2h1)", "smallest delta/2h1 (first step)",
-                                  "min a/h at the first step", "max a/h at the first step"]), "",
-              f"Smallest depth of the fit: delta/2h1 = {min(r['x_min'] for r in h_rows):.2g}; fewest elements across a at "
-              f"any first step: {a_over_h_min:.1f}.", "",
-              "Convergence and penalty at (E2/E1, R/2h1) = (12, 9) (the Fig. 12 case), small strain: F at the first and "
-              "the last load step of the shallowest and the deepest window, contact element a_max/"
-              + "/".join(str(c) for c in CONVERGENCE_CELLS[quick]) + " (penalty 100 E1'/h follows h):", "",
-              md_table(conv_rows, ["window", "step", "F [N] (coarse / fit / fine)", "a/h", "last change", "observed order",
-                                   "penalty x 10 (at the fit's mesh)"]), "",
-              "## Limits", "",
-              "Hertz as delta -> 0: FEM and law at the smallest FEM depth of each case and at delta/2h1 = 1e-3; the "
-              "depth below which the law is within 1 % of Hertz. The first correction is linear in s = a_H/(2h1) "
-              "(in the FEM points and in the law, Phi = 1 + (a_1 - b_1) s + ...), so at delta/2h1 = 1e-3 "
-              "(s = sqrt(1e-3 R/2h1) = 0.045 to 0.32 over the grid) "
-              "F is several % above Hertz: Hertz to 1 % needs s of about 0.01.", "",
-              md_table(hertz_tab, ["E2/E1", "R/2h1", "nu1", "smallest delta/2h1", "FEM F/F_H there", "law there",
-                                   "FEM F/F_H at 1e-3", "law at 1e-3", "law within 1 % of Hertz below delta/2h1"]), "",
-              "## The unified impact model against the FEM of Fig. 12", "",
-              "Zener's Eq. (4) with the small-strain law (analytic.unified.solve_unified, DOP853, events at d' = 0 and "
-              "d = 0); deep = Eq. (15) and shallow = Eq. (10) solved by the same adaptive integrator (the closed fits of "
-              f"Table 1 are in the last error column). V_cr = {d['vcr']:.5f} m/s (Eq. 61). FEM: {impact_caption}.", "",
-              md_table(imp_rows, ["V0 [m/s]", "V0/V_cr", "regime (Eq. 61)", "FEM d_m/2h1", "FEM d_m [um]", "deep [um]",
-                                  "shallow [um]", "unified [um]", "deep error", "shallow error", "unified error",
-                                  "deep (fit, Eq. 23) error", "FEM a/h"]), "",
-              f"Verdict: {vtext} -> **{verdict(vok)}**.", "",
-              "Where the remaining error comes from: the law is the static F(delta) of a plate 3 a_max thick with its "
-              f"bottom fixed (the calibration's convention, Appendix A1; at this case "
-              f"{static_case(12.0, 9.0).plate_thickness * 1e3:.3g} mm), while the impact FEM's "
-              "depth is the sphere displacement minus the plate-midplane deflection (Zener's Eq. 4). Static FEM at the "
-              f"Fig. 12 case with the Fig. 12 plate ({PLATE_VARIANTS[0] * 1e3:g} mm) and with its upper half "
-              f"({PLATE_VARIANTS[1] * 1e3:g} mm), bottom fixed, against the "
-              "calibration's plate at the same depths (small strain, the fit's mesh):", "",
-              md_table(pl_rows, ["plate [mm]", "calibration plate [mm]", "delta/2h1", "F / F(calibration plate) - 1"]), "",
-              "Convergence of the FEM (lowest speed):", "",
-              md_table(conv12, ["case", "quantity", *(f"{m:g} h0, t_t/{n}" for m, n in d["levels"]), "last change",
-                                "observed order", "Richardson"]), "",
-              d["runs"].provenance(), "",
-              "## Elsewhere", "",
-              "- The error map of the three impact models over (V0, h2), and the checks on the Fig. 4 cases and along "
-              "the lambda sweep: verification/studies/model_errors.py (results/model_errors/report.md); its table is "
-              "what `coatimpact predict` recommends a model from (analytic/recommend.py).",
-              "- Not done: delta/2h1 = 0.6 (the law is fitted to 0.4; beyond it predict warns).", "",
-              "## Run times", "",
-              f"fit sweeps and fit {t_fit:.0f} s, static checks {t_checks:.0f} s, Fig. 12 FEM and impact models "
-              f"{t_impact:.0f} s, total {wall:.0f} s (this invocation; stored runs are reused). The FEM solve times "
-              f"stored in the runs (when they were computed): static {static_time:.0f} s over {static_solves} solves, "
-              f"dynamic {dynamic_time:.0f} s over {len(d['points'])} runs. Static sweeps: " + "; ".join(data["runs"].values()),
-              ""]
+    return lines
+
+
+def _resolution_lines(quick: bool, res_rows: list, a_over_h_min: float, conv_rows: list, h_rows: list) -> list[str]:
+    """The resolution of the static FEM, its convergence and penalty check, and the limits (Hertz as delta -> 0)."""
+    window_level = WINDOW_LEVELS[preset_name(quick)]
+    hertz_tab = [(f"{r['modulus_ratio']:.3g}", f"{r['radius_ratio']:.3g}", f"{r['nu1']:g}", f"{r['x_min']:.2g}",
+                  f"{r['fem_at_min']:.4f}", f"{r['law_at_min']:.4f}",
+                  "n/a" if not np.isfinite(r["fem_at_1e3"]) else f"{r['fem_at_1e3']:.4f}", f"{r['law_at_1e3']:.4f}",
+                  f"{r['x_1pct']:.2g}") for r in h_rows]
+    return ["## Resolution", "",
+            f"Each case is solved in depth windows (separate solves, each with its own mesh; fem.static's load steps are "
+            f"uniform and its fine zone follows a_max = sqrt(2 R delta_max)); contact element h = min(a_max/"
+            f"{window_level.cells_across}, 2h1/{FILM_CELLS}). Elements across the FEM contact radius a at the FIRST "
+            "(smallest) load step of each window:", "",
+            md_table(res_rows, ["window delta_max/2h1", "h/(2h1)", "smallest delta/2h1 (first step)",
+                                "min a/h at the first step", "max a/h at the first step"]), "",
+            f"Smallest depth of the fit: delta/2h1 = {min(r['x_min'] for r in h_rows):.2g}; fewest elements across a at "
+            f"any first step: {a_over_h_min:.1f}.", "",
+            "Convergence and penalty at (E2/E1, R/2h1) = (12, 9) (the Fig. 12 case), small strain: F at the first and "
+            "the last load step of the shallowest and the deepest window, contact element a_max/"
+            + "/".join(str(c) for c in CONVERGENCE_CELLS[quick]) + " (penalty 100 E1'/h follows h):", "",
+            md_table(conv_rows, ["window", "step", "F [N] (coarse / fit / fine)", "a/h", "last change", "observed order",
+                                 "penalty x 10 (at the fit's mesh)"]), "",
+            "## Limits", "",
+            "Hertz as delta -> 0: FEM and law at the smallest FEM depth of each case and at delta/2h1 = 1e-3; the "
+            "depth below which the law is within 1 % of Hertz. The first correction is linear in s = a_H/(2h1) "
+            "(in the FEM points and in the law, Phi = 1 + (a_1 - b_1) s + ...), so at delta/2h1 = 1e-3 "
+            "(s = sqrt(1e-3 R/2h1) = 0.045 to 0.32 over the grid) "
+            "F is several % above Hertz: Hertz to 1 % needs s of about 0.01.", "",
+            md_table(hertz_tab, ["E2/E1", "R/2h1", "nu1", "smallest delta/2h1", "FEM F/F_H there", "law there",
+                                 "FEM F/F_H at 1e-3", "law at 1e-3", "law within 1 % of Hertz below delta/2h1"]), ""]
+
+
+def _impact_lines(d: dict, rows: list[dict], impact_caption: str, vtext: str, vok, pl_rows: list,
+                  conv12: list) -> list[str]:
+    """The unified impact model against the FEM of Fig. 12: the table, the verdict, the plate's share of the error
+    and the FEM's convergence."""
+    imp_rows = [(f"{r['v0']:.4g}", f"{r['v0'] / d['vcr']:.3g}", r["regime"], f"{r['x_fem']:.4f}", f"{r['fem'] * 1e6:.4f}",
+                 f"{r['deep_ode'] * 1e6:.4f}", f"{r['shallow_ode'] * 1e6:.4f}", f"{r['unified'] * 1e6:.4f}",
+                 pct(r["err_deep_ode"], 1), pct(r["err_shallow_ode"], 1), pct(r["err_unified"], 2),
+                 pct(r["err_deep"], 1), f"{r['a_fem'] / r['h']:.1f}") for r in rows]
+    return ["## The unified impact model against the FEM of Fig. 12", "",
+            "Zener's Eq. (4) with the small-strain law (analytic.unified.solve_unified, DOP853, events at d' = 0 and "
+            "d = 0); deep = Eq. (15) and shallow = Eq. (10) solved by the same adaptive integrator (the closed fits of "
+            f"Table 1 are in the last error column). V_cr = {d['vcr']:.5f} m/s (Eq. 61). FEM: {impact_caption}.", "",
+            md_table(imp_rows, ["V0 [m/s]", "V0/V_cr", "regime (Eq. 61)", "FEM d_m/2h1", "FEM d_m [um]", "deep [um]",
+                                "shallow [um]", "unified [um]", "deep error", "shallow error", "unified error",
+                                "deep (fit, Eq. 23) error", "FEM a/h"]), "",
+            f"Verdict: {vtext} -> **{verdict(vok)}**.", "",
+            "Where the remaining error comes from: the law is the static F(delta) of a plate 3 a_max thick with its "
+            f"bottom fixed (the calibration's convention, Appendix A1; at this case "
+            f"{static_case(12.0, 9.0).plate_thickness * 1e3:.3g} mm), while the impact FEM's "
+            "depth is the sphere displacement minus the plate-midplane deflection (Zener's Eq. 4). Static FEM at the "
+            f"Fig. 12 case with the Fig. 12 plate ({PLATE_VARIANTS[0] * 1e3:g} mm) and with its upper half "
+            f"({PLATE_VARIANTS[1] * 1e3:g} mm), bottom fixed, against the "
+            "calibration's plate at the same depths (small strain, the fit's mesh):", "",
+            md_table(pl_rows, ["plate [mm]", "calibration plate [mm]", "delta/2h1", "F / F(calibration plate) - 1"]), "",
+            "Convergence of the FEM (lowest speed):", "",
+            md_table(conv12, ["case", "quantity", *(f"{m:g} h0, t_t/{n}" for m, n in d["levels"]), "last change",
+                              "observed order", "Richardson"]), "",
+            d["runs"].provenance(), ""]
+
+
+def _closing_lines(t0: float, times: tuple, fitted: dict, cres, d: dict, data: dict) -> list[str]:
+    """Where the rest is, and the run times: `times` (fit, static checks, impact) of this invocation since t0, and
+    the FEM solve times stored in the runs."""
+    t_fit, t_checks, t_impact = times
+    wall = time.perf_counter() - t0
+    static_times = [w["time"] for cv in fitted["curves"].values() for c in cv for w in c["windows"]]
+    static_times += [float((r.get("timings") or {}).get("total", 0.0)) for r in cres if r is not None]
+    static_time, static_solves = float(np.nansum(static_times)), len(static_times)
+    dynamic_time = float(sum(r.timings.get("total", 0.0) for r in d["runs"].outcome.runs() if r is not None))
+    return ["## Elsewhere", "",
+            "- The error map of the three impact models over (V0, h2), and the checks on the Fig. 4 cases and along "
+            "the lambda sweep: verification/studies/model_errors.py (results/model_errors/report.md); its table is "
+            "what `coatimpact predict` recommends a model from (analytic/recommend.py).",
+            "- Not done: delta/2h1 = 0.6 (the law is fitted to 0.4; beyond it predict warns).", "",
+            "## Run times", "",
+            f"fit sweeps and fit {t_fit:.0f} s, static checks {t_checks:.0f} s, Fig. 12 FEM and impact models "
+            f"{t_impact:.0f} s, total {wall:.0f} s (this invocation; stored runs are reused). The FEM solve times "
+            f"stored in the runs (when they were computed): static {static_time:.0f} s over {static_solves} solves, "
+            f"dynamic {dynamic_time:.0f} s over {len(d['points'])} runs. Static sweeps: " + "; ".join(data["runs"].values()),
+            ""]
+
+
+def _summary_data(rows: list[dict], fit: dict) -> dict:
+    """The numbers of the job other jobs read: the worst d_m error of each impact model, the law's COD and error."""
+    return dict(unified_max_error=max((abs(r["err_unified"]) for r in rows), default=None),
+                deep_max_error=max((abs(r["err_deep_ode"]) for r in rows), default=None),
+                shallow_max_error=max((abs(r["err_shallow_ode"]) for r in rows), default=None),
+                law_cod=fit["statistics_fit"]["cod_phi"], law_max_error=fit["statistics_fit"]["max_abs_rel"])
+
+
+def main(argv=None) -> int:
+    """The job on a parser of its own (tests); the command line is `coatimpact unified`."""
+    return job_main(sys.modules[__name__], argv)
+
+
+def run(args, ap) -> int:
+    """The job: the law's static sweeps and fit (calibration.unified_fit), its checks, the Fig. 12 impacts, the
+    report and its summary; the exit code of Summary.write. `ap`, its parser, is not needed."""
+    quick = args.quick
+    out, f12_preset, f12_out = _folders(args)
+    t0 = time.perf_counter()
+    summary = Summary(NAME, "One contact law, one impact model", "coatimpact unified",
+                      "coarse" if quick else "default", out)
+
+    fit_args = argparse.Namespace(out=str(out), quick=quick, workers=args.workers, small_only=args.small_only)
+    sweeps, fitted, data = UF.run_fit(fit_args)
+    t_fit = time.perf_counter() - t0
+    cpts, cres = run_checks(quick, out, args.workers)
+    t_checks = time.perf_counter() - t0 - t_fit
+    curves = {k: UF.own(v) for k, v in fitted["curves"].items()}     # the FEM points of each film model only
+    small = curves["small/paraboloid"]
+    overlap = shallow_overlap(curves)
+    fit = data["settings"]["small/paraboloid"]
+    conv_rows, conv_note = convergence_table(cpts, cres, quick)
+    res_rows, a_over_h_min = resolution_rows(small, quick)
+    lim = limits(data, small)
+    gcheck = committed_gamma_check(data)
+    pl_rows, _ = plate_rows(cpts, cres, quick)
+    mono = monotonicity(data, curves)
+    static_caption = _static_caption(small, quick, res_rows, a_over_h_min, conv_note)
+    _law_figures(out, curves, data, static_caption, summary)
+
+    d = impact(f12_preset, f12_out, args.workers, data)
+    t_impact = time.perf_counter() - t0 - t_fit - t_checks
+    rows = d["impact_rows"]
+    conv12, conv12_note = _fig12_convergence(d)
+    impact_caption = _impact_caption(d, rows, f12_preset, conv12_note)
+    f_i = impact_figure(out, rows, d["vcr"], wrap(impact_caption, 170)) if rows else None
+    if f_i:
+        summary.figure(f_i, "d_m of the deep, shallow and unified impact models against the FEM of Fig. 12 (error on one "
+                            "plot); " + impact_caption)
+    vtext, vok = target_verdict(rows, len(rows) == len(d["rows"]))
+    summary.claim("The unified model is within 3 % of the FEM d_m over V_cr/20 ... 20 V_cr, while the deep and the "
+                  "shallow model each exceed 10 % somewhere", "beyond the paper; Fig. 12, Sec. 3.5",
+                  "target", vtext, verdict(vok))
+    _limit_claims(summary, lim, gcheck)
+    lines = (_law_lines(quick, summary, data, mono) + _fit_lines(data, curves, overlap, gcheck)
+             + _resolution_lines(quick, res_rows, a_over_h_min, conv_rows, lim["hertz"])
+             + _impact_lines(d, rows, impact_caption, vtext, vok, pl_rows, conv12)
+             + _closing_lines(t0, (t_fit, t_checks, t_impact), fitted, cres, d, data))
     summary.failures = [f for _, (p, o) in sweeps.items() for f in getattr(o, "failures", [])] \
         + list(getattr(cres, "failures", [])) + list(d["runs"].failures)
     summary.settings = static_caption + "; " + impact_caption
-    summary.data.update(unified_max_error=max((abs(r["err_unified"]) for r in rows), default=None),
-                        deep_max_error=max((abs(r["err_deep_ode"]) for r in rows), default=None),
-                        shallow_max_error=max((abs(r["err_shallow_ode"]) for r in rows), default=None),
-                        law_cod=fit["statistics_fit"]["cod_phi"], law_max_error=fit["statistics_fit"]["max_abs_rel"])
+    summary.data.update(_summary_data(rows, fit))
     (out / "impact_rows.json").write_text(json.dumps([{k: v for k, v in r.items() if k != "run"} for r in rows],
                                                      indent=1, default=str) + "\n")
     return summary.write(lines)
-
-
-if __name__ == "__main__":
-    sys.exit(main())

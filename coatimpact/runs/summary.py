@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import json
 import re
+from dataclasses import dataclass
 from pathlib import Path
 
 from coatimpact.runs.provenance import provenance
@@ -99,15 +100,24 @@ def figure_entry(file: str, caption: str, figure: list[str] | str | None = None)
     return dict(file=file, caption=caption, figure=list(figure))
 
 
-def write_summary(out: str | Path, study: str, title: str, command: str, preset: str, figures=(), claims=(),
-                  settings: str = "", name: str = SUMMARY_FILE, **extra) -> Path:
-    """Write `<out>/<name>` (summary.json): the claims as claim rows and the figures as figure entries (a row or
-    entry without its `figure` gets it from `where` or the caption), the code revision and the date of this
-    invocation; `extra`: wall_time, failures, data, ... Returns the path."""
+@dataclass(frozen=True)
+class JobHeading:
+    """Which job a summary file is of: its study (the job's name), title, the command that runs it and its preset."""
+    study: str
+    title: str
+    command: str
+    preset: str
+
+
+def write_summary(out: str | Path, job: JobHeading, figures=(), claims=(), settings: str = "",
+                  name: str = SUMMARY_FILE, **extra) -> Path:
+    """Write `<out>/<name>` (summary.json): the job's heading, the claims as claim rows and the figures as figure
+    entries (a row or entry without its `figure` gets it from `where` or the caption), the code revision and the
+    date of this invocation; `extra`: wall_time, failures, data, ... Returns the path."""
     prov = provenance()
     extra = dict(dict(code_revision=prov["code_revision"], date=prov["date"]), **extra)
     path = Path(out) / name
-    body = dict(study=study, title=title, command=command, preset=preset,
+    body = dict(study=job.study, title=job.title, command=job.command, preset=job.preset,
                 figures=[figure_entry(**f) for f in figures], claims=[claim_row(**c) for c in claims],
                 settings=settings, **extra)
     path.write_text(json.dumps(body, indent=1, default=str) + "\n")

@@ -21,7 +21,7 @@ Backends (`run_sweep(..., backend=)`, else the environment variable COATIMPACT_S
   ...), so each initialises MPI as a singleton instead of failing to join the job.
 - "mpi": the worker ranks of an mpi4py.futures job,
 
-      mpiexec -n N python -m mpi4py.futures -m coatimpact.calibration.run --workers W ...
+      mpiexec -n N python -m mpi4py.futures -m coatimpact calibrate --workers W ...
 
   Rank 0 runs the driver and the store (lock, resume, HDF5 writes, checksums: all as for "local"); ranks
   1..N-1 solve cases, each one case at a time on MPI.COMM_SELF. `workers` caps the cases in flight (default,
@@ -33,7 +33,7 @@ Backends (`run_sweep(..., backend=)`, else the environment variable COATIMPACT_S
   then renamed), a half-written temporary is removed by the next run, and rerunning the same command resumes.
   A rank that crashes (SIGSEGV, out of memory) ends the job the same way.
 - "auto": "mpi" when this process is the root of `python -m mpi4py.futures` with at least one worker rank,
-  else "local". MPI processes started without mpi4py.futures (`mpiexec -n 4 python -m coatimpact.calibration.run`) would
+  else "local". MPI processes started without mpi4py.futures (`mpiexec -n 4 coatimpact calibrate`) would
   each run the whole sweep: "auto" and "mpi" refuse that with SweepError (saying how to launch).
 
 PETSc under mpi4py.futures: PetscInitialize is collective over PETSC_COMM_WORLD (MPI.COMM_WORLD by default),
@@ -633,7 +633,7 @@ def run_sweep(points: list[SweepPoint], directory: str | Path, workers: int | No
             + (f" ({where})" if runs else "")
             + (f" ({stale} case files of other inputs or older solver code are ignored)" if stale else ""))
         if runs:
-            rec = _Recorder(points, directory, runs, log, tag, results, status, reasons, kind)
+            rec = _Recorder(points, directory, runs, log, tag, _PointStates(results, status, reasons), kind)
             with count_progress(f"{tag} cases", len(runs)) as bar:   # drawn on a terminal only
                 rec.on_done = bar
                 (_run_mpi if kind == "mpi" else _run_local)(rec, size)
@@ -642,12 +642,21 @@ def run_sweep(points: list[SweepPoint], directory: str | Path, workers: int | No
     return outcome
 
 
+@dataclass(frozen=True)
+class _PointStates:
+    """What a sweep knows of each of its points (index i), filled in as its cases finish: results[i] (the stored run,
+    None until there is one), status[i] ("reused", "computed" or "failed") and reasons[i] (why it failed)."""
+    results: list
+    status: list
+    reasons: dict
+
+
 class _Recorder:
     """Stores the finished cases of one sweep run (the root/parent side, whatever the backend)."""
 
-    def __init__(self, points, directory, runs, log, tag, results, status, reasons, backend):
+    def __init__(self, points, directory, runs, log, tag, states: _PointStates, backend):
         self.points, self.directory, self.runs, self.log, self.tag = points, directory, runs, log, tag
-        self.results, self.status, self.reasons, self.backend = results, status, reasons, backend
+        self.results, self.status, self.reasons, self.backend = states.results, states.status, states.reasons, backend
         self.t0, self.done, self.n_runs = time.perf_counter(), 0, len(runs)
         self.code = provenance.source_hash()
         self.on_done = lambda done: None      # the progress bar's callback (coatimpact.runs.progress)

@@ -24,3 +24,14 @@ resolutions refined by 2 for the convergence evidence).
 
 #: The studies in the order `make reproduce` runs them (module names under verification.studies).
 STUDIES = ("fig6", "fig8a", "lambda_sweep", "fig11", "fig12", "conclusion2", "fig13", "model_errors")
+#: What each study measures, one line (`coatimpact study --help`; the table above).
+ABOUT = {
+    "fig6": "Fig. 6, Eq. 38: the plate radius in each wave band, coated and bare plate (lambda = 0.6)",
+    "fig8a": "Fig. 8: sphere velocity, FEM vs the ODE and HAM 0-2 (the Fig. 4 runs); centre deflection vs HAM 1st",
+    "lambda_sweep": "Figs. 7, 10, A6, A7: the FEM at 18 values of lambda in [0, 1.3] (Table A2 rows)",
+    "fig11": "Fig. 11, Eqs. 48-50, Table 1: low-speed (shallow) plate deflection at r = 1, 2, 4 mm",
+    "fig12": "Fig. 12, Eqs. 58-61: d_m against V0 from V_cr/20 to 20 V_cr, deep vs shallow model vs FEM",
+    "conclusion2": "Sec. 3.3, Eq. 57, Conclusion (2): xi ~ V0^(1/3) (coated) vs V0^(1/5) (bare) near lambda -> 0",
+    "fig13": "Fig. 13: the deep/shallow regime map with the validity bounds (analytic)",
+    "model_errors": "beyond the paper: the deep, shallow and unified models vs FEM over (V0, h2) and the lambda sweep",
+}

@@ -20,7 +20,8 @@ from coatimpact.analytic.case import CoatedPlateCase
 from coatimpact.meshing.sizing import FILM_CELLS, LADDERS, REFINEMENT, Level, contact_fields
 from coatimpact.runs.convergence import observed_order
 from coatimpact.runs.summary import write_findings
-from coatimpact.runs.summary import NOT_AVAILABLE, claim_row, figure_entry, verdict as summary_verdict, write_summary
+from coatimpact.runs.summary import (NOT_AVAILABLE, JobHeading, claim_row, figure_entry, verdict as summary_verdict,
+                                     write_summary)
 from coatimpact.runs.text import describe_impact, md_table
 
 def out_folder(name: str, preset: str, root: str | Path = "results") -> Path:
@@ -186,8 +187,8 @@ class Summary:
             lines[1:1] = ["", "**FEM runs that failed:**", ""] + [f"- {a}: {b}" for a, b in self.failures]
         lines += ["", f"Wall time of this invocation: {wall:.0f} s (preset {self.preset}).", ""]
         (self.out / "report.md").write_text("\n".join(lines) + "\n")
-        write_summary(self.out, self.study, self.title, self.command, self.preset, self.figures, self.claims,
-                      self.settings, wall_time=wall, failures=self.failures, data=self.data)
+        write_summary(self.out, JobHeading(self.study, self.title, self.command, self.preset), self.figures,
+                      self.claims, self.settings, wall_time=wall, failures=self.failures, data=self.data)
         statements = [f"{c['claim']} ({c['where']}; paper: {c['paper']}): ours {c['ours']} -> **{c['verdict']}**"
                       for c in self.claims] + self.statements
         tag = "" if self.preset == "default" else f", {LADDERS[self.preset].label}"
@@ -201,19 +202,20 @@ class Summary:
         return 0
 
 
-def parser(description: str, name: str) -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(description=description, formatter_class=argparse.RawDescriptionHelpFormatter)
+def add_study_arguments(ap: argparse.ArgumentParser, name: str) -> None:
+    """The options every study has (`coatimpact study <name>`): --out, --preset, --quick, --workers."""
     ap.add_argument("--out", default=None, help=f"output folder (default results/{name}[-<preset>])")
     ap.add_argument("--preset", choices=tuple(LADDERS), default="default")
     ap.add_argument("--quick", action="store_true", help="same as --preset quick")
     ap.add_argument("--workers", type=int, default=1, help="FEM processes (default 1)")
-    return ap
 
 
-def parse(ap: argparse.ArgumentParser, argv, name: str):
-    args = ap.parse_args(argv)
+def prepared(args, name: str):
+    """The parsed options of a study with --quick applied and its output folder made (default
+    results/<name>[-<preset>], common.out_folder)."""
     if args.quick:
         args.preset = "quick"
     args.out = Path(args.out) if args.out else out_folder(name, args.preset)
     args.out.mkdir(parents=True, exist_ok=True)
     return args
+

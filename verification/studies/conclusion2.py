@@ -41,8 +41,9 @@ from coatimpact.analytic.ode import DEEP, SHALLOW, solve_reference  # noqa: E402
 from coatimpact.analytic.plate import (bending_stiffness_exact, dissipation_factor, shallow_time_scale,  # noqa: E402
                             zener_alpha)
 from coatimpact.meshing.sizing import preset_levels  # noqa: E402
-from coatimpact.verification.studies.common import (Summary, contact_settings, convergence_rows, parse,  # noqa: E402
-                                         parser, run_points, settings_text, verdict)
+from coatimpact.verification.studies.common import (Summary, contact_settings, convergence_rows,  # noqa: E402
+                                         add_study_arguments, prepared, run_points, settings_text, verdict)
+from coatimpact.runs.job import job_main  # noqa: E402
 from coatimpact.runs.text import md_table, save, wrap  # noqa: E402
 from coatimpact.runs.sweep import SweepPoint  # noqa: E402
 from coatimpact.runs.summary import MEASURED  # noqa: E402
@@ -240,10 +241,15 @@ def report(d: dict, summary: Summary) -> list[str]:
     return lines
 
 
-def main(argv=None) -> int:
-    args = parse(parser(__doc__, NAME), argv, NAME)
+def add_arguments(ap) -> None:
+    add_study_arguments(ap, NAME)
+
+
+def run(args, ap) -> int:
+    """The study with parsed options (add_arguments); `ap`, its parser, is not needed."""
+    args = prepared(args, NAME)
     summary = Summary(NAME, "Conclusion (2): xi ~ V0^(1/3) coated vs V0^(1/5) bare",
-                      f"python -m coatimpact.verification.studies.{NAME}", args.preset, args.out)
+                      f"coatimpact study {NAME}", args.preset, args.out)
     d = compute(args.preset, args.out, args.workers)
     summary.failures = d["runs"].failures
     fig, cap = plot(d, args.out)
@@ -252,5 +258,6 @@ def main(argv=None) -> int:
     return summary.write(report(d, summary))
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def main(argv=None) -> int:
+    """The study on a parser of its own (tests); the command line is `coatimpact study conclusion2`."""
+    return job_main(sys.modules[__name__], argv)

@@ -34,8 +34,9 @@ from coatimpact.analytic.plate import (bending_stiffness, shallow_dissipation_fa
 from coatimpact.verification.fig4 import PROBE_RADII  # noqa: E402
 from coatimpact.meshing.sizing import CELLS_ACROSS, predicted_contact, preset_levels  # noqa: E402
 from coatimpact.verification.studies.common import (Summary, contact_settings, convergence_rows,  # noqa: E402
-                                         parse, parser, quiet_predict,
+                                         add_study_arguments, prepared, quiet_predict,
                                          run_points, settings_text, verdict)
+from coatimpact.runs.job import job_main  # noqa: E402
 from coatimpact.runs.text import md_table, pct, rel_fraction, save, wrap  # noqa: E402
 from coatimpact.runs.sweep import SweepPoint  # noqa: E402
 from coatimpact.runs.summary import MEASURED  # noqa: E402
@@ -123,9 +124,9 @@ def plot(d: dict, out: Path) -> tuple[str, str]:
     return save(fig, out, "fig11", wrap(caption, 130)), caption
 
 
-def report(d: dict, summary: Summary) -> list[str]:
-    case, pc, p, fine = d["case"], d["contact"], d["pred"], d["fine"]
-    s_main = d["at_level"][d["main"]].settings
+def _claims(d: dict, summary: Summary) -> None:
+    """The job's claims: Eq. 50 (shallow Table 1) against the FEM deflection, the valley depth against r, and
+    Eq. 48 with the FEM force."""
     curves = d.get("curves", [])
     ok50 = all(c["err50"] <= AGREE_TOL for c in curves) if len(curves) == len(PROBE_RADII) else None
     summary.claim(f"Fig. 11: the shallow theory (Eq. 49/50 with Table 1's starred I*_t, t*_t) agrees well with the "
@@ -146,34 +147,61 @@ def report(d: dict, summary: Summary) -> list[str]:
                   "Sec. 3.2, Eq. 48", "(basis of Eqs. 49, 50)",
                   ", ".join(f"r = {c['r'] * 1e3:g} mm: {100 * c['err48']:.1f} % of the peak" for c in curves)
                   or "run failed", MEASURED if curves else verdict(None))
-    rows, res_rows = [], []
-    if fine is not None:
-        s = fine.scalars
-        for label, key, dk, sk in (("d_m [m]", "max_depth_plate", "max_depth", "max_depth"),
-                                   ("t_t [s]", "contact_duration", "contact_duration", "contact_duration"),
-                                   ("e", "restitution", "restitution", "restitution"),
-                                   ("F_m [N]", "max_force", "max_force", "max_force")):
-            fem = getattr(s, key)
-            sh, dp = p["shallow"][f"{sk}_fit"], p["deep"][f"{dk}_fit"]
-            rows.append((label, f"{fem:.5g}", f"{sh:.5g} ({pct(rel_fraction(sh, fem), 1)})",
-                         f"{dp:.5g} ({pct(rel_fraction(dp, fem), 1)})",
-                         f"{p['shallow'][sk + '_ode']:.5g}"))
-        a_fem = s.max_contact_radius
-        summary.statements.append(
-            f"Fig. 11 contact: predicted a_m = sqrt(2 R d*_m) = {pc['a_m'] * 1e6:.1f} um (Hertz radius sqrt(R d*_m) = "
-            f"{np.sqrt(case.sphere_radius * p['shallow']['max_depth_fit']) * 1e6:.1f} um), FEM contact radius "
-            f"{a_fem * 1e6:.1f} um = {a_fem / s_main.contact_size:.1f} elements of {s_main.contact_size * 1e6:.2f} um.")
-        res_rows = [("predicted a_m = sqrt(2 R d*_m)", f"{pc['a_m'] * 1e6:.2f} um",
-                     f"{pc['a_m'] / s_main.contact_size:.1f}"),
-                    ("Hertz contact radius sqrt(R d*_m)", f"{np.sqrt(case.sphere_radius * p['shallow']['max_depth_fit']) * 1e6:.2f} um",
-                     f"{np.sqrt(case.sphere_radius * p['shallow']['max_depth_fit']) / s_main.contact_size:.1f}"),
-                    ("FEM contact radius (max over the contact)", f"{a_fem * 1e6:.2f} um", f"{a_fem / s_main.contact_size:.1f}")]
+
+
+def _scalar_rows(p: dict, fine) -> list[tuple]:
+    """d_m, t_t, e, F_m of the FEM (its finest run `fine`) against the shallow and deep fits of Table 1 and the
+    shallow ODE (`p`: analytic.model.predict)."""
+    rows = []
+    s = fine.scalars
+    for label, key, dk, sk in (("d_m [m]", "max_depth_plate", "max_depth", "max_depth"),
+                               ("t_t [s]", "contact_duration", "contact_duration", "contact_duration"),
+                               ("e", "restitution", "restitution", "restitution"),
+                               ("F_m [N]", "max_force", "max_force", "max_force")):
+        fem = getattr(s, key)
+        sh, dp = p["shallow"][f"{sk}_fit"], p["deep"][f"{dk}_fit"]
+        rows.append((label, f"{fem:.5g}", f"{sh:.5g} ({pct(rel_fraction(sh, fem), 1)})",
+                     f"{dp:.5g} ({pct(rel_fraction(dp, fem), 1)})",
+                     f"{p['shallow'][sk + '_ode']:.5g}"))
+    return rows
+
+
+def _contact_rows(d: dict, summary: Summary) -> list[tuple]:
+    """The predicted, Hertz and FEM contact radii and the elements across each (and the statement of them)."""
+    case, pc, p, s = d["case"], d["contact"], d["pred"], d["fine"].scalars
+    s_main = d["at_level"][d["main"]].settings
+    a_fem = s.max_contact_radius
+    summary.statements.append(
+        f"Fig. 11 contact: predicted a_m = sqrt(2 R d*_m) = {pc['a_m'] * 1e6:.1f} um (Hertz radius sqrt(R d*_m) = "
+        f"{np.sqrt(case.sphere_radius * p['shallow']['max_depth_fit']) * 1e6:.1f} um), FEM contact radius "
+        f"{a_fem * 1e6:.1f} um = {a_fem / s_main.contact_size:.1f} elements of {s_main.contact_size * 1e6:.2f} um.")
+    return [("predicted a_m = sqrt(2 R d*_m)", f"{pc['a_m'] * 1e6:.2f} um",
+             f"{pc['a_m'] / s_main.contact_size:.1f}"),
+            ("Hertz contact radius sqrt(R d*_m)", f"{np.sqrt(case.sphere_radius * p['shallow']['max_depth_fit']) * 1e6:.2f} um",
+             f"{np.sqrt(case.sphere_radius * p['shallow']['max_depth_fit']) / s_main.contact_size:.1f}"),
+            ("FEM contact radius (max over the contact)", f"{a_fem * 1e6:.2f} um", f"{a_fem / s_main.contact_size:.1f}")]
+
+
+def _convergence_rows(d: dict) -> list[tuple]:
+    """The scalars and the peak deflection at each probe radius over the resolutions."""
     conv = [d["runs"][d["at_level"][lv]] for lv in d["levels"]]
     conv_rows, _ = convergence_rows(f"V0 = {V0}", conv, (
         ("max_depth_plate", "d_m [m]"), ("contact_duration", "t_t [s]"), ("restitution", "e"), ("max_force", "F_m [N]"),
         ("max_contact_radius", "contact radius [m]"),
         *[((lambda r, j=j: np.max(-r.history["midplane_displacement_probes"][:, j])), f"peak deflection r = {rp * 1e3:g} mm [m]")
           for j, rp in enumerate(PROBE_RADII)]), d["levels"])
+    return conv_rows
+
+
+def report(d: dict, summary: Summary) -> list[str]:
+    """report.md of the job (its claims added to `summary` first)."""
+    case, p, fine = d["case"], d["pred"], d["fine"]
+    s_main = d["at_level"][d["main"]].settings
+    _claims(d, summary)
+    rows = _scalar_rows(p, fine) if fine is not None else []
+    res_rows = _contact_rows(d, summary) if fine is not None else []
+    conv_rows = _convergence_rows(d)
+    curves = d.get("curves", [])
     h0 = d["points"][0].settings.contact_size / max(d["levels"][0][0], 1)
     lines = [f"# Fig. 11: plate deflection under a shallow impact (V0 = {V0} m/s) -- {summary.preset} preset", "",
              f"Regime: {p['regime']} (V_cr = {p['critical_velocity']:.4f} m/s by Eq. 61; delta_cr = "
@@ -206,9 +234,14 @@ def report(d: dict, summary: Summary) -> list[str]:
     return lines
 
 
-def main(argv=None) -> int:
-    args = parse(parser(__doc__, NAME), argv, NAME)
-    summary = Summary(NAME, "Fig. 11: shallow-impact plate deflection", f"python -m coatimpact.verification.studies.{NAME}",
+def add_arguments(ap) -> None:
+    add_study_arguments(ap, NAME)
+
+
+def run(args, ap) -> int:
+    """The study with parsed options (add_arguments); `ap`, its parser, is not needed."""
+    args = prepared(args, NAME)
+    summary = Summary(NAME, "Fig. 11: shallow-impact plate deflection", f"coatimpact study {NAME}",
                       args.preset, args.out)
     d = compute(args.preset, args.out, args.workers)
     summary.failures = d["runs"].failures
@@ -218,5 +251,6 @@ def main(argv=None) -> int:
     return summary.write(report(d, summary))
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def main(argv=None) -> int:
+    """The study on a parser of its own (tests); the command line is `coatimpact study fig11`."""
+    return job_main(sys.modules[__name__], argv)

@@ -31,9 +31,10 @@ from coatimpact.analytic.case import table_a1_case  # noqa: E402
 from coatimpact.analytic.critical import critical_depth, critical_velocity_eq61  # noqa: E402
 from coatimpact.analytic.waves import minimum_plate_radii  # noqa: E402
 from coatimpact.meshing.sizing import predicted_contact, preset_levels  # noqa: E402
-from coatimpact.verification.studies.common import (Summary, contact_settings, convergence_rows, parse,  # noqa: E402
-                                         parser, quiet_predict,
+from coatimpact.verification.studies.common import (Summary, contact_settings, convergence_rows,  # noqa: E402
+                                         add_study_arguments, prepared, quiet_predict,
                                          run_points, settings_text, verdict)
+from coatimpact.runs.job import job_main  # noqa: E402
 from coatimpact.runs.text import md_table, pct, rel_fraction, save, wrap  # noqa: E402
 from coatimpact.runs.sweep import SweepPoint  # noqa: E402
 from coatimpact.runs.summary import MEASURED  # noqa: E402
@@ -208,9 +209,14 @@ def report(d: dict, summary: Summary) -> list[str]:
     return lines
 
 
-def main(argv=None) -> int:
-    args = parse(parser(__doc__, NAME), argv, NAME)
-    summary = Summary(NAME, "Fig. 12: deep vs shallow model", f"python -m coatimpact.verification.studies.{NAME}", args.preset,
+def add_arguments(ap) -> None:
+    add_study_arguments(ap, NAME)
+
+
+def run(args, ap) -> int:
+    """The study with parsed options (add_arguments); `ap`, its parser, is not needed."""
+    args = prepared(args, NAME)
+    summary = Summary(NAME, "Fig. 12: deep vs shallow model", f"coatimpact study {NAME}", args.preset,
                       args.out)
     d = compute(args.preset, args.out, args.workers)
     summary.failures = d["runs"].failures
@@ -220,5 +226,6 @@ def main(argv=None) -> int:
     return summary.write(report(d, summary))
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def main(argv=None) -> int:
+    """The study on a parser of its own (tests); the command line is `coatimpact study fig12`."""
+    return job_main(sys.modules[__name__], argv)

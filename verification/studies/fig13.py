@@ -32,7 +32,9 @@ from coatimpact.analytic.plate import (dissipation_factor, shallow_dissipation_f
                             velocity_for_dissipation_factor)
 from coatimpact.analytic.table_a2 import TABLE_A2  # noqa: E402
 from coatimpact.analytic.validity import GAMMA_DEPTH_RATIO, LAMBDA_RANGE, SHALLOW_LAMBDA_RANGE  # noqa: E402
-from coatimpact.verification.studies.common import Summary, out_folder, parse, parser, verdict  # noqa: E402
+from coatimpact.verification.studies.common import (Summary, add_study_arguments, out_folder, prepared,  # noqa: E402
+                                                    verdict)
+from coatimpact.runs.job import job_main  # noqa: E402
 from coatimpact.runs.text import md_table, save, wrap  # noqa: E402
 from coatimpact.runs.summary import MEASURED, NOT_CHECKABLE  # noqa: E402
 
@@ -181,11 +183,15 @@ def report(d: dict, summary: Summary, fig12: dict | None) -> list[str]:
     return lines
 
 
-def main(argv=None) -> int:
-    ap = parser(__doc__, NAME)
+def add_arguments(ap) -> None:
+    add_study_arguments(ap, NAME)
     ap.add_argument("--fig12", type=Path, default=None, help="fig12's summary.json (default results/fig12[-preset])")
-    args = parse(ap, argv, NAME)
-    summary = Summary(NAME, "Fig. 13: regime map", f"python -m coatimpact.verification.studies.{NAME}", args.preset, args.out)
+
+
+def run(args, ap) -> int:
+    """The study with parsed options (add_arguments); `ap`, its parser, is not needed."""
+    args = prepared(args, NAME)
+    summary = Summary(NAME, "Fig. 13: regime map", f"coatimpact study {NAME}", args.preset, args.out)
     path = args.fig12 or out_folder("fig12", args.preset) / "summary.json"
     fig12 = json.loads(Path(path).read_text()).get("data") if Path(path).exists() else None
     d = compute()
@@ -196,5 +202,6 @@ def main(argv=None) -> int:
     return summary.write(report(d, summary, fig12))
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def main(argv=None) -> int:
+    """The study on a parser of its own (tests); the command line is `coatimpact study fig13`."""
+    return job_main(sys.modules[__name__], argv)

@@ -47,8 +47,9 @@ from coatimpact.fem.dynamic import DynamicSettings, depth_candidates  # noqa: E4
 from coatimpact.verification.fig4 import fig4_case  # noqa: E402
 from coatimpact.meshing.sizing import preset_levels  # noqa: E402
 from coatimpact.verification.studies.common import (Runs, Summary, contact_settings, convergence_rows,  # noqa: E402
-                                                    parse, parser, run_points,
+                                                    add_study_arguments, prepared, run_points,
                                                     settings_text, verdict, without_film)
+from coatimpact.runs.job import job_main  # noqa: E402
 from coatimpact.runs.text import md_table, pct, rel_fraction, save, wrap  # noqa: E402
 from coatimpact.verification.studies.conclusion2 import theory_lambda  # noqa: E402
 from coatimpact.runs.sweep import SweepPoint  # noqa: E402
@@ -410,10 +411,15 @@ def report(d: dict, c: dict, summary: Summary) -> list[str]:
     return lines
 
 
-def main(argv=None) -> int:
-    args = parse(parser(__doc__, NAME), argv, NAME)
+def add_arguments(ap) -> None:
+    add_study_arguments(ap, NAME)
+
+
+def run(args, ap) -> int:
+    """The study with parsed options (add_arguments); `ap`, its parser, is not needed."""
+    args = prepared(args, NAME)
     summary = Summary(NAME, "Fig. 6: plate radius and wave reflections, coated and bare plate",
-                      f"python -m coatimpact.verification.studies.{NAME}", args.preset, args.out)
+                      f"coatimpact study {NAME}", args.preset, args.out)
     d = compute(args.preset, args.out, args.workers)
     c = compare(d)
     summary.failures = d["runs"].failures
@@ -424,5 +430,6 @@ def main(argv=None) -> int:
     return summary.write(report(d, c, summary))
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def main(argv=None) -> int:
+    """The study on a parser of its own (tests); the command line is `coatimpact study fig6`."""
+    return job_main(sys.modules[__name__], argv)

@@ -25,8 +25,10 @@ from coatimpact.analytic.ham import HAMSolution  # noqa: E402
 from coatimpact.analytic.ode import solve_reference  # noqa: E402
 from coatimpact.analytic.plate import time_scale, zener_alpha_eq7  # noqa: E402
 from coatimpact.verification.fig4 import FIG4_LAMBDAS, ORDERS, fig4_case, fig4_points, resolutions  # noqa: E402
-from coatimpact.verification.studies.common import (Summary, convergence_rows, out_folder, parse, parser,  # noqa: E402
-                                         run_points, settings_text, verdict)
+from coatimpact.verification.figures import Series, draw_fig8b  # noqa: E402
+from coatimpact.verification.studies.common import (Summary, convergence_rows, out_folder,  # noqa: E402
+                                         add_study_arguments, prepared, run_points, settings_text, verdict)
+from coatimpact.runs.job import job_main  # noqa: E402
 from coatimpact.runs.records import StoredImpact  # noqa: E402
 from coatimpact.runs.text import md_table, save, wrap  # noqa: E402
 from coatimpact.runs.sweep import SweepPoint  # noqa: E402,F401  (type of the points)
@@ -152,15 +154,10 @@ def plot(d: dict, out: Path) -> list[tuple[str, str]]:
     f1 = save(fig, out, "fig8a", wrap(caption))
 
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    for lam in lams:
-        it = d["per"][lam]
-        if "t" not in it:
-            continue
-        ln = ax.plot(it["t"], it["u_fem"], "-", lw=1.2, label=f"FEM lambda = {lam}")
-        ax.plot(it["t"], it["u_ham1"], "--", color=ln[0].get_color(), lw=1, label=f"HAM 1st, lambda = {lam}")
-    ax.set(xlabel=r"$\bar t$", ylabel=r"$\bar U = U/(\alpha m_s V_0)$",
-           title="Fig. 8(b): plate-centre deflection, FEM (solid) vs HAM 1st order (Eq. 47)")
-    ax.legend(fontsize=6)
+    per = [(lam, d["per"][lam]) for lam in lams if "t" in d["per"][lam]]
+    draw_fig8b(ax, [(Series(it["t"], it["u_fem"], f"FEM lambda = {lam}"),
+                     Series(it["t"], it["u_ham1"], f"HAM 1st, lambda = {lam}")) for lam, it in per],
+               "Fig. 8(b): plate-centre deflection, FEM (solid) vs HAM 1st order (Eq. 47)")
     caption_b = f"Fig. 8(b): centre deflection, FEM vs the 1st-order HAM impulse (Eq. 47). FEM {settings_text(s)}"
     f2 = save(fig, out, "fig8b_ham1", wrap(caption_b))
     return [(f1, caption), (f2, caption_b)]
@@ -220,12 +217,16 @@ def report(d: dict, summary: Summary) -> list[str]:
     return lines
 
 
-def main(argv=None) -> int:
-    ap = parser(__doc__, NAME)
+def add_arguments(ap) -> None:
+    add_study_arguments(ap, NAME)
     ap.add_argument("--fig4-runs", type=Path, default=None,
                     help="verify-fig4's run folder to reuse (default results/fig4[-quick]/runs)")
-    args = parse(ap, argv, NAME)
-    summary = Summary(NAME, "Fig. 8: sphere velocity and centre deflection", f"python -m coatimpact.verification.studies.{NAME}",
+
+
+def run(args, ap) -> int:
+    """The study with parsed options (add_arguments); `ap`, its parser, is not needed."""
+    args = prepared(args, NAME)
+    summary = Summary(NAME, "Fig. 8: sphere velocity and centre deflection", f"coatimpact study {NAME}",
                       args.preset, args.out)
     d = compute(args.preset, args.out, args.workers, args.fig4_runs)
     summary.failures = d["runs"].failures
@@ -235,5 +236,6 @@ def main(argv=None) -> int:
     return summary.write(report(d, summary))
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def main(argv=None) -> int:
+    """The study on a parser of its own (tests); the command line is `coatimpact study fig8a`."""
+    return job_main(sys.modules[__name__], argv)

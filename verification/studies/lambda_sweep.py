@@ -20,6 +20,7 @@ for lambda > 1.2 (Sec. 3.2); Fig. 7's ranking of the HAM orders; I_t = 2 at lamb
 from __future__ import annotations
 
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import matplotlib
@@ -37,9 +38,12 @@ from coatimpact.fem.dynamic import DynamicSettings, depth_candidates  # noqa: E4
 from coatimpact.fem.elasticity import KINEMATICS  # noqa: E402
 from coatimpact.verification.claims import ham_scalars  # noqa: E402
 from coatimpact.verification.fig4 import PROBE_RADII, fig4_case  # noqa: E402
+from coatimpact.verification.figures import (FIGA7_PANELS, LambdaPanel, Series, draw_fig7, draw_fig10,  # noqa: E402
+                                             draw_figA6, draw_figA7)
 from coatimpact.meshing.sizing import preset_levels  # noqa: E402
 from coatimpact.verification.studies.common import (Summary, contact_settings, convergence_rows,  # noqa: E402
-                                         out_folder, parse, parser, peak_time, run_points, settings_text, verdict)
+                                         out_folder, add_study_arguments, prepared, peak_time, run_points, settings_text, verdict)
+from coatimpact.runs.job import job_main  # noqa: E402
 from coatimpact.runs.records import StoredImpact  # noqa: E402
 from coatimpact.runs.text import md_table, pct, save, wrap  # noqa: E402
 from coatimpact.runs.sweep import SweepPoint  # noqa: E402
@@ -193,52 +197,46 @@ FITS = dict(total_impulse=(fits.total_impulse_eq43, "Eq. (43)"), restitution=(fi
                        "from Eqs. (36), (37)"))
 
 
-def plot(d: dict, out: Path, caption_settings: str) -> list[tuple[str, str]]:
-    c = curves()
+def sweep_panel(d: dict, c: dict, key: str, title: str) -> LambdaPanel:
+    """The panel of quantity `key`: the ODE on the grid of `curves()` (c), its fit (FITS), the sweep's FEM points
+    and the FEM run of the film on a rigid base at lambda = 0."""
     pts = [r for r in d["rows"] if "fem" in r]
-    x = np.array([r["lam"] for r in pts])
+    f, flabel = FITS[key]
     rigid = d["rigid"]
+    return LambdaPanel(Series(c["lam"], c[key], "numerical (ODE)"), fit=Series(c["lam"], f(c["lam"]), flabel),
+                       fem=Series(np.array([r["lam"] for r in pts]), [r["fem"][key] for r in pts], "FEM"),
+                       rigid=None if rigid is None else Series(0.0, rigid["fem"][key], "FEM, rigid base"), title=title)
+
+
+def plot(d: dict, out: Path, caption_settings: str) -> list[tuple[str, str]]:
+    """Figs. 7, 10, A6 and A7 with the sweep's FEM points (verification.figures draws them)."""
+    c = curves()
+    lam = np.array([r["lam"] for r in d["rows"]])
+    ham = tuple(Series(lam, [r["ham"][k]["total_impulse"] for r in d["rows"]], f"HAM order {k} (at the FEM lambdas)")
+                for k in (0, 1, 2))
+    impulse = replace(sweep_panel(d, c, "total_impulse", "Fig. 7"), ham=ham)
+    rebound = replace(sweep_panel(d, c, "restitution", "(b)"), bound=(REBOUND_BOUND, REBOUND_FROM))
+    specs = (("fig7_fem", "Fig. 7: total impulse", (1, 1), lambda axes: draw_fig7(axes[0], impulse)),
+             ("fig10_fem", "Fig. 10: energy loss and restitution", (1, 2),
+              lambda axes: draw_fig10({"energy_loss": (axes[0], sweep_panel(d, c, "energy_loss", "(a)")),
+                                       "restitution": (axes[1], rebound)})),
+             ("figA6_fem", "Fig. A6: maximum contact force", (1, 1),
+              lambda axes: draw_figA6(axes[0], sweep_panel(d, c, "max_force", "Fig. A6"))),
+             ("figA7_fem", "Fig. A7: durations", (2, 2),
+              lambda axes: draw_figA7({k: (ax, sweep_panel(d, c, k, f"({tag})"))
+                                       for k, ax, tag in zip(FIGA7_PANELS, axes, "abcd")})))
+    n = len([r for r in d["rows"] if "fem" in r])
     figs = []
-
-    def panel(ax, key, ylabel, title):
-        ax.plot(c["lam"], c[key], "k-", lw=2, label="numerical (ODE)")
-        f, flabel = FITS[key]
-        ax.plot(c["lam"], f(c["lam"]), "r--", label=flabel)
-        ax.plot(x, [r["fem"][key] for r in pts], "bo", ms=4, label="FEM")
-        if rigid is not None:
-            ax.plot(0.0, rigid["fem"][key], "bs", mfc="none", ms=6, label="FEM, rigid base")
-        ax.set(xlabel=r"$\lambda$", ylabel=ylabel, title=title)
-
-    specs = (("fig7_fem", "Fig. 7: total impulse", ((("total_impulse", r"$\bar I_t$", "Fig. 7")),)),
-             ("fig10_fem", "Fig. 10: energy loss and restitution", (("energy_loss", r"$\xi$", "(a)"),
-                                                                     ("restitution", "e", "(b)"))),
-             ("figA6_fem", "Fig. A6: maximum contact force", (("max_force", r"$\bar F_m$", "Fig. A6"),)),
-             ("figA7_fem", "Fig. A7: durations", (("contact_duration", r"$\bar t_t$", "(a)"),
-                                                  ("compression_duration", r"$\bar t_c$", "(b)"),
-                                                  ("recovery_duration", r"$\bar t_r$", "(c)"),
-                                                  ("asymmetry", r"$\eta$", "(d)"))))
-    for name, title, panels in specs:
-        shape = {1: (1, 1), 2: (1, 2), 4: (2, 2)}[len(panels)]
+    for name, title, shape, draw in specs:
         fig, axes = plt.subplots(*shape, figsize=(5.2 * shape[1], 3.9 * shape[0]), squeeze=False)
-        for ax, (key, ylabel, tag) in zip(axes.flat, panels):
-            panel(ax, key, ylabel, tag)
-        if name == "fig7_fem":
-            lam = np.array([r["lam"] for r in d["rows"]])
-            for k, ls in ((0, ":"), (1, "--"), (2, "-.")):
-                axes.flat[0].plot(lam, [r["ham"][k]["total_impulse"] for r in d["rows"]], ls, lw=1,
-                                  label=f"HAM order {k} (at the FEM lambdas)")
-        if name == "fig10_fem":
-            axes.flat[1].axhline(REBOUND_BOUND, color="0.5", lw=0.6, ls=":")
-            axes.flat[1].axvline(REBOUND_FROM, color="0.5", lw=0.6, ls=":")
-        for ax in axes.flat:
-            ax.legend(fontsize=6.5)
-        caption = f"{title} with the FEM points of the lambda sweep ({len(pts)} cases). FEM {caption_settings}"
+        draw(list(axes.flat))
+        caption = f"{title} with the FEM points of the lambda sweep ({n} cases). FEM {caption_settings}"
         figs.append((save(fig, out, name, wrap(caption, 120)), caption))
     return figs
 
 
-def report(d: dict, summary: Summary) -> list[str]:
-    rows = [r for r in d["rows"] if "fem" in r]
+def _point_rows(rows: list[dict]) -> list[tuple]:
+    """The table of the FEM points: I_t, e, F_m, t_t, t_c against the ODE at the same lambda, eta, re-contact."""
     table = []
     for r in rows:
         f, o = r["fem"], r["ode"]
@@ -246,6 +244,11 @@ def report(d: dict, summary: Summary) -> list[str]:
                       *(f"{f[k]:.4f} ({pct(f[k] / o[k] - 1, 1)})" for k in
                         ("total_impulse", "restitution", "max_force", "contact_duration", "compression_duration")),
                       f"{f['asymmetry']:.3f}", "yes" if r["recontact"] else "no"))
+    return table
+
+
+def _rebound_claims(d: dict, rows: list[dict], summary: Summary) -> None:
+    """The claims on e: Eq. 55 within 5 % of the FEM above lambda = 0.2, and the rebound above lambda = 1.2."""
     above = [r for r in rows if r["lam"] > E55_FROM]
     e55 = [(r["lam"], float(fits.restitution_eq55(r["lam"])) / r["fem"]["restitution"] - 1) for r in above]
     worst = max(e55, key=lambda x: abs(x[1])) if e55 else None
@@ -260,6 +263,11 @@ def report(d: dict, summary: Summary) -> list[str]:
                   "; ".join(f"lambda = {r['lam']:.3f}: e = {r['fem']['restitution']:.4f}, xi = "
                             f"{r['fem']['energy_loss']:.4f}" for r in big) or "no FEM point above 1.2",
                   verdict(all(r["fem"]["restitution"] < REBOUND_BOUND for r in big) if big else None))
+
+
+def _impulse_and_fit_claims(d: dict, rows: list[dict], summary: Summary) -> None:
+    """The claims on I_t (Fig. 7's HAM orders, I_t = 2 at lambda = 0) and the fits of Eqs. 35-37 and 43 against
+    the FEM."""
     ham_err = {k: max(abs(r["ham"][k]["total_impulse"] / r["fem"]["total_impulse"] - 1) for r in rows) for k in (0, 1, 2)}
     if rows:
         summary.claim("Fig. 7: the 0th-order HAM has a relatively large I_t error; the 1st and 2nd orders agree well "
@@ -282,6 +290,14 @@ def report(d: dict, summary: Summary) -> list[str]:
                           "'agrees well' (no number)",
                           f"max {100 * abs(float(FITS[key][0](dev['lam'])) / dev['fem'][key] - 1):.2f} % at lambda = "
                           f"{dev['lam']:.3f}", MEASURED, figure=[figure])
+
+
+def report(d: dict, summary: Summary) -> list[str]:
+    """report.md of the job (its claims added to `summary` first)."""
+    rows = [r for r in d["rows"] if "fem" in r]
+    table = _point_rows(rows)
+    _rebound_claims(d, rows, summary)
+    _impulse_and_fit_claims(d, rows, summary)
     small = [r for r in rows if r["lam"] < 0.12]
     if small:
         summary.statements.append("xi near the origin (Eq. 56: xi = 3.460 lambda): " + ", ".join(
@@ -312,19 +328,23 @@ def report(d: dict, summary: Summary) -> list[str]:
     return lines
 
 
-def main(argv=None) -> int:
-    ap = parser(__doc__, NAME)
+def add_arguments(ap) -> None:
+    add_study_arguments(ap, NAME)
     ap.add_argument("--seed", type=Path, action="append", default=[],
                     help="run folders to reuse stored runs from (default: verify-fig4's folder of the same preset, "
                          "kinematics and gap, results/fig4[-quick][-<kinematics>-<gap>]/runs, and fig8a's)")
     ap.add_argument("--kinematics", default="small", choices=KINEMATICS, help="film and plate kinematics")
     ap.add_argument("--gap", default="paraboloid", choices=GAPS, help="sphere gap: paraboloid or exact sphere")
-    known = ap.parse_known_args(argv)[0]
-    suffix = model_suffix(known.kinematics, known.gap)
-    args = parse(ap, argv, NAME + suffix)
+
+
+def run(args, ap) -> int:
+    """The study with parsed options (add_arguments); its default output folder names a film model other than
+    small strain with the paraboloid gap (model_suffix). `ap`, its parser, is not needed."""
+    suffix = model_suffix(args.kinematics, args.gap)
+    args = prepared(args, NAME + suffix)
     options = f" --kinematics {args.kinematics} --gap {args.gap}" if suffix else ""
     title = "lambda sweep (Figs. 7, 10, A6, A7)" + (f", {args.kinematics}/{args.gap}" if suffix else "")
-    summary = Summary(NAME + suffix, title, f"python -m coatimpact.verification.studies.{NAME}{options}",
+    summary = Summary(NAME + suffix, title, f"coatimpact study {NAME}{options}",
                       args.preset, args.out)
     d = compute(args.preset, args.out, args.workers, args.seed, args.kinematics, args.gap)
     summary.failures = d["runs"].failures
@@ -334,5 +354,6 @@ def main(argv=None) -> int:
     return summary.write(report(d, summary))
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def main(argv=None) -> int:
+    """The study on a parser of its own (tests); the command line is `coatimpact study lambda_sweep`."""
+    return job_main(sys.modules[__name__], argv)

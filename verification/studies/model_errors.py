@@ -2,7 +2,7 @@
 the contact law U1, analytic.unified) models against the dynamic FEM over (V0, h2), on the Fig. 4 cases and along
 the lambda sweep; the table `coatimpact predict` recommends a model from (analytic.recommend).
 
-    python -m coatimpact.verification.studies.model_errors [--preset coarse|quick|default] [--workers N] [--promote]
+    coatimpact study model_errors [--preset coarse|quick|default] [--workers N] [--promote]
 
 The map: the Fig. 12 material (E1 = 6 GPa, E2 = 72 GPa, 2h1 = 0.1 mm, R = 0.9 mm, Table A1 otherwise) on plates
 h2 = 0.15, 0.3, 0.6 and 1.2 mm, at five velocities per plate log-spaced from V_cr/20 to 20 V_cr (V_cr of Eq. 61 for
@@ -40,9 +40,10 @@ from coatimpact.analytic.plate import dissipation_factor  # noqa: E402
 from coatimpact.analytic.unified import DEFAULT_LAW, law_path, load_law, solve_unified  # noqa: E402
 from coatimpact.verification.studies import fig12, lambda_sweep  # noqa: E402
 from coatimpact.meshing.sizing import preset_levels  # noqa: E402
-from coatimpact.verification.studies.common import (Summary, convergence_rows, out_folder, parse,  # noqa: E402
-                                                    parser, quiet_predict, run_points,
+from coatimpact.verification.studies.common import (Summary, convergence_rows, out_folder,  # noqa: E402
+                                                    add_study_arguments, prepared, quiet_predict, run_points,
                                                     settings_text, verdict)
+from coatimpact.runs.job import job_main  # noqa: E402
 from coatimpact.runs.records import StoredImpact  # noqa: E402
 from coatimpact.runs.text import md_table, pct, save, wrap  # noqa: E402
 from coatimpact.runs.sweep import SweepPoint  # noqa: E402
@@ -223,7 +224,9 @@ def best_counts(points) -> dict:
     return out
 
 
-def report(d: dict, summary: Summary, map_caption: str, lam_caption: str) -> list[str]:
+def _claims(d: dict, summary: Summary) -> None:
+    """The claims on the unified model over the map, the Fig. 4 cases and the lambda sweep, the best model per
+    point (a statement) and the worst errors (the summary's data)."""
     pts, lam = d["table"], d["lam_rows"]
     complete_map = len(pts) == d["expected"]
     complete_lam = len(lam) == len(d["lam"]["rows"])
@@ -255,17 +258,26 @@ def report(d: dict, summary: Summary, map_caption: str, lam_caption: str) -> lis
     summary.data.update(unified_max_error_map=wu, deep_max_error_map=wd, shallow_max_error_map=ws,
                         unified_max_error_lambda=worst(lam, "unified"), best_counts_map=counts)
 
-    def row(p, extra=()):
-        return (*extra, f"{p['velocity_ratio']:.3g}", f"{p['impact_velocity']:.4g}", f"{p['lam']:.3g}", p["regime"],
-                f"{p['fem']['max_depth'] * 1e6:.4f}", *(pct(p["errors"][m]["max_depth"], 2) if p["errors"][m] else "n/a"
-                                                        for m in MODELS),
-                f"{p['fem']['restitution']:.4f}", *(pct(p["errors"][m]["restitution"], 2) if p["errors"][m] else "n/a"
-                                                    for m in MODELS))
+
+def _error_row(p: dict, extra=()) -> tuple:
+    """One row of the error tables: `extra` (the first columns), V0/V_cr, V0, lambda, regime, the FEM d_m and each
+    model's d_m error, the FEM e and each model's e error."""
+    return (*extra, f"{p['velocity_ratio']:.3g}", f"{p['impact_velocity']:.4g}", f"{p['lam']:.3g}", p["regime"],
+            f"{p['fem']['max_depth'] * 1e6:.4f}", *(pct(p["errors"][m]["max_depth"], 2) if p["errors"][m] else "n/a"
+                                                    for m in MODELS),
+            f"{p['fem']['restitution']:.4f}", *(pct(p["errors"][m]["restitution"], 2) if p["errors"][m] else "n/a"
+                                                for m in MODELS))
+
+
+def report(d: dict, summary: Summary, map_caption: str, lam_caption: str) -> list[str]:
+    """report.md of the job (its claims added to `summary` first)."""
+    pts, lam = d["table"], d["lam_rows"]
+    _claims(d, summary)
     head = ["V0/V_cr", "V0 [m/s]", "lambda (Eq. 19)", "regime", "FEM d_m [um]", "deep d_m", "shallow d_m", "unified d_m",
             "FEM e", "deep e", "shallow e", "unified e"]
-    map_rows = [row(p, (f"{p['plate_half_thickness'] * 1e3:g}",)) for p in
+    map_rows = [_error_row(p, (f"{p['plate_half_thickness'] * 1e3:g}",)) for p in
                 sorted(pts, key=lambda p: (p["plate_half_thickness"], p["velocity_ratio"]))]
-    lam_rows = [row(p, (f"{p['printed_lambda']:g}" + (" (Fig. 4)" if p.get("fig4") else ""),)) for p in
+    lam_rows = [_error_row(p, (f"{p['printed_lambda']:g}" + (" (Fig. 4)" if p.get("fig4") else ""),)) for p in
                 sorted(lam, key=lambda p: p["lam"])]
     conv = [d["runs"][p] for p in d["conv_points"]]
     conv_rows, _ = convergence_rows(d["conv_points"][-1].label.rsplit(" ", 1)[0], conv, (
@@ -298,7 +310,7 @@ def write_table(d: dict, out: Path, preset: str, settings: str) -> Path:
                             "models against the dynamic FEM (small strain, paraboloid gap, nodal penalty): the (V0, h2) "
                             "map of the Fig. 12 material and the lambda sweep (Table A2 cases). errors: model/FEM - 1.",
                 provenance=dict(code_revision=prov["code_revision"], date=prov["date"], preset=preset,
-                                command=f"python -m coatimpact.verification.studies.{NAME} --preset {preset}",
+                                command=f"coatimpact study {NAME} --preset {preset}",
                                 fem_settings=settings, law_file=d["law_file"],
                                 law_revision=d["law"].get("provenance", {}).get("code_revision"),
                                 versions={k: prov[k] for k in prov if k.startswith("version_")}),
@@ -308,13 +320,17 @@ def write_table(d: dict, out: Path, preset: str, settings: str) -> Path:
     return path
 
 
-def main(argv=None) -> int:
-    ap = parser(__doc__, NAME)
+def add_arguments(ap) -> None:
+    add_study_arguments(ap, NAME)
     ap.add_argument("--law", default=None, help="unified law file (default: the committed analytic/data/unified_law.json)")
     ap.add_argument("--promote", action="store_true", help="copy model_errors.json to the package data "
                                                            "(default preset, every run complete)")
-    args = parse(ap, argv, NAME)
-    summary = Summary(NAME, "Where each impact model holds", f"python -m coatimpact.verification.studies.{NAME}",
+
+
+def run(args, ap) -> int:
+    """The study with parsed options (add_arguments); `ap`, its parser, is not needed."""
+    args = prepared(args, NAME)
+    summary = Summary(NAME, "Where each impact model holds", f"coatimpact study {NAME}",
                       args.preset, args.out)
     d = compute(args.preset, args.out, args.workers, args.law)
     summary.failures = d["failures"]
@@ -353,5 +369,6 @@ def main(argv=None) -> int:
     return summary.write(lines)
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def main(argv=None) -> int:
+    """The study on a parser of its own (tests); the command line is `coatimpact study model_errors`."""
+    return job_main(sys.modules[__name__], argv)
