@@ -73,6 +73,7 @@ import numpy as np
 from coatimpact.analytic.case import CoatedPlateCase
 from coatimpact.analytic.contact import conway_force
 from coatimpact.meshing.coated_plate import BOTTOM, MeshSettings
+from coatimpact.meshing.sizing import STATIC_ZONE_FACTOR, check_static_contact_size, static_contact_size
 from .condensed import CondensedStep, FrozenTangent
 from .contact import ContactDofs, GaussContact, NodalContact
 from .errors import ConvergenceError
@@ -101,7 +102,7 @@ class StaticSettings(ModelSettings):
     max_depth_ratio: float = 0.4       # delta_max / (2h1)
     load_steps: int = 8
     outer_radius: float = 6e-3         # Appendix A1: 6 mm
-    contact_zone_factor: float = 1.5   # fine zone radius / a_max, a_max = sqrt(2 R delta_max)
+    contact_zone_factor: float = STATIC_ZONE_FACTOR   # fine zone radius / a_max, a_max = sqrt(2 R delta_max)
     far_size_factor: float = 0.2       # far element size / (plate thickness + film thickness)
     contact_quadrature_degree: int = 6
     snes_rtol: float = 1e-9            # SNES, condensed: ||R|| <= snes_rtol ||R_0|| (R_0: the step's predicted state) ...
@@ -131,7 +132,7 @@ class StaticSettings(ModelSettings):
                              "path with Gauss-point contact has no friction)")
 
     def mesh_settings(self, case: CoatedPlateCase) -> MeshSettings:
-        h = self.contact_size or case.film_thickness / 10
+        h = static_contact_size(case, self.contact_size)
         a_max = math.sqrt(2 * case.sphere_radius * self.max_depth(case))
         far = max(h, self.far_size_factor * (case.plate_thickness + case.film_thickness))
         return MeshSettings(contact_size=h, contact_radius=self.contact_zone_factor * a_max, far_size=far,
@@ -306,12 +307,8 @@ class Indentation:
 
 
 def check_resolution(case: CoatedPlateCase, settings: StaticSettings, ms: MeshSettings) -> None:
-    a_max = math.sqrt(2 * case.sphere_radius * settings.max_depth(case))
-    if ms.contact_size > a_max / 4:
-        raise ValueError(f"mesh too coarse for the contact: contact_size {ms.contact_size:.3g} m > a_max/4 "
-                         f"= {a_max / 4:.3g} m (a_max = sqrt(2 R delta_max)) for the case R = {case.sphere_radius:.3g} m, "
-                         f"2h1 = {case.film_thickness:.3g} m, E2/E1 = {case.modulus_ratio:.3g}; reduce "
-                         "StaticSettings.contact_size")
+    """meshing.sizing.check_static_contact_size at the deepest load step."""
+    check_static_contact_size(case, settings.max_depth(case), ms.contact_size)
 
 
 def _mpi():

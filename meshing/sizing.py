@@ -57,6 +57,10 @@ RADIUS_SAFETY = 2.0
 OUTER_MIN_ZONES = 3
 #: A time step longer than t_t/MIN_STEPS_PER_CONTACT is refused (`impact_time_step`).
 MIN_STEPS_PER_CONTACT = 20
+#: Static indentation: fine-zone radius / a_max, a_max = sqrt(2 R delta_max) (fem.static.StaticSettings's default).
+STATIC_ZONE_FACTOR = 1.5
+#: Static indentation: a contact element larger than a_max/STATIC_ZONE_CELLS is refused (`check_static_contact_size`).
+STATIC_ZONE_CELLS = 4
 
 
 # --- the rule -------------------------------------------------------------------------------------------------
@@ -317,3 +321,19 @@ class WindowLevel:
 
 #: Preset -> the unified fit's window resolution (quick: CELLS_ACROSS across a_max, as the impact runs).
 WINDOW_LEVELS = {"quick": WindowLevel(CELLS_ACROSS, 5), "default": WindowLevel(30, 8)}
+
+
+def static_contact_size(case: CoatedPlateCase, contact_size: float | None) -> float:
+    """The static indentation's contact element [m]: `contact_size` if given, else 2h1/FILM_CELLS."""
+    return contact_size or case.film_thickness / FILM_CELLS
+
+
+def check_static_contact_size(case: CoatedPlateCase, max_depth: float, contact_size: float) -> None:
+    """Refuse a static mesh whose contact element exceeds a_max/STATIC_ZONE_CELLS, a_max = sqrt(2 R delta_max)
+    (the contact radius at the deepest load step, Hertz's a^2 = R delta)."""
+    a_max = math.sqrt(2 * case.sphere_radius * max_depth)
+    if contact_size > a_max / STATIC_ZONE_CELLS:
+        raise ValueError(f"mesh too coarse for the contact: contact_size {contact_size:.3g} m > a_max/{STATIC_ZONE_CELLS} "
+                         f"= {a_max / STATIC_ZONE_CELLS:.3g} m (a_max = sqrt(2 R delta_max)) for the case R = "
+                         f"{case.sphere_radius:.3g} m, 2h1 = {case.film_thickness:.3g} m, E2/E1 = "
+                         f"{case.modulus_ratio:.3g}; reduce StaticSettings.contact_size")

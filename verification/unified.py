@@ -27,6 +27,7 @@ import json
 import math
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 import matplotlib
 matplotlib.use("Agg")
@@ -55,12 +56,21 @@ CONVERGENCE_CELLS = {quick: WINDOW_LEVELS[preset_name(quick)].convergence_cells(
 
 # --- static checks ---------------------------------------------------------------------------------------------
 
-def check_points(quick: bool):
+class CheckPoints(NamedTuple):
+    """The static check points (`points`, in sweep order) and which check each is: `convergence[window, cells]`,
+    `penalty[window]` (penalty x 10), `plate[thickness, window]` (the Fig. 12 plate and its upper half)."""
+    points: list
+    convergence: dict
+    penalty: dict
+    plate: dict
+
+
+def check_points(quick: bool) -> CheckPoints:
     """Static checks (small strain): mesh convergence and penalty x 10 at the Fig. 12 case (E2/E1 = 12, R/2h1 = 9)
     in the shallowest and the deepest window; the Fig. 12 plate and its upper half against the calibration's."""
     from dataclasses import replace
     from coatimpact.runs.sweep import SweepPoint
-    pts = []
+    pts, convergence, penalty, plate = [], {}, {}, {}
     case = static_case(12.0, 9.0)
     windows = (min(UF.WINDOWS[quick]), max(UF.WINDOWS[quick]))
     for w in windows:
@@ -69,9 +79,11 @@ def check_points(quick: bool):
         for cells in CONVERGENCE_CELLS[quick]:
             h = WINDOW_LEVELS[preset_name(quick)].convergence_size(a_max, case.film_thickness, cells)
             pts.append(SweepPoint(case, replace(base, contact_size=h), f"convergence window {w:g} cells {cells}"))
+            convergence[w, cells] = pts[-1]
         # a 10x stiffer penalty needs a tighter linear-solve tolerance (the Schur step's residual test, fem.static)
         pts.append(SweepPoint(case, replace(base, penalty_factor=10 * base.penalty_factor, schur_rtol=1e-8),
                               f"penalty x10 window {w:g}"))
+        penalty[w] = pts[-1]
     # the plate of the Fig. 12 FEM (2h2 = 0.6 mm) and its upper half (0.3 mm: the FEM's depth is measured from the
     # plate midplane), bottom fixed, against the calibration's plate (3 a_max): what the law's plate convention costs
     for thickness in PLATE_VARIANTS:
@@ -79,24 +91,30 @@ def check_points(quick: bool):
         for w in (0.4, 0.04):
             pts.append(SweepPoint(pc, UF.window_settings(pc, w, quick, "small", "paraboloid"),
                                   f"plate {thickness * 1e3:g} mm window {w:g}"))
-    return pts
+            plate[thickness, w] = pts[-1]
+    return CheckPoints(pts, convergence, penalty, plate)
 
 
 def run_checks(quick: bool, out: Path, workers: int):
     from coatimpact.runs.sweep import run_sweep
-    pts = check_points(quick)
-    res = run_sweep(pts, out / f"sweep_{'quick' if quick else 'full'}_checks", workers)
-    return pts, res
+    P = check_points(quick)
+    res = run_sweep(P.points, out / f"sweep_{'quick' if quick else 'full'}_checks", workers)
+    return P, res
 
 
-def convergence_table(pts, res, quick: bool) -> tuple[list, str]:
+def by_point(P: CheckPoints, res) -> dict:
+    """point key -> (point, stored record or None): the check runs found by their inputs (SweepPoint.key)."""
+    return {p.key(): (p, r) for p, r in zip(P.points, res)}
+
+
+def convergence_table(P: CheckPoints, res, quick: bool) -> tuple[list, str]:
     """F at the first and the last load step of the two windows, three resolutions and penalty x 10."""
     from coatimpact.runs.convergence import observed_order
-    by = {p.label: (p, r) for p, r in zip(pts, res)}
+    by = by_point(P, res)
     rows, notes = [], []
     for w in (min(UF.WINDOWS[quick]), max(UF.WINDOWS[quick])):
-        runs = [by.get(f"convergence window {w:g} cells {c}") for c in CONVERGENCE_CELLS[quick]]
-        pen = by.get(f"penalty x10 window {w:g}")
+        runs = [by.get(P.convergence[w, c].key()) for c in CONVERGENCE_CELLS[quick]]
+        pen = by.get(P.penalty[w].key())
         if any(r is None or r[1] is None for r in runs):
             rows.append((f"{w:g}", "failed", "", "", "", "", ""))
             continue
@@ -214,14 +232,15 @@ def monotonicity(data: dict, curves: dict) -> dict:
     return out
 
 
-def plate_rows(pts, res, quick: bool) -> tuple[list, dict]:
+def plate_rows(P: CheckPoints, res, quick: bool) -> tuple[list, dict]:
     """F with the Fig. 12 plate and its upper half against the calibration's plate (3 a_max), same depths."""
-    by = {p.label: (p, r) for p, r in zip(pts, res)}
-    base = {w: by.get(f"convergence window {w:g} cells {CONVERGENCE_CELLS[quick][1]}") for w in (0.4, 0.04)}
+    by = by_point(P, res)
+    base = {w: by.get(P.convergence[w, CONVERGENCE_CELLS[quick][1]].key()) if (w, CONVERGENCE_CELLS[quick][1])
+            in P.convergence else None for w in (0.4, 0.04)}
     rows, at = [], {}
     for thickness in PLATE_VARIANTS:
         for w in (0.04, 0.4):
-            v, b = by.get(f"plate {thickness * 1e3:g} mm window {w:g}"), base.get(w)
+            v, b = by.get(P.plate[thickness, w].key()), base.get(w)
             if v is None or b is None or v[1] is None or b[1] is None:
                 continue
             for j in (0, len(v[1]["depth"]) // 2, len(v[1]["depth"]) - 1):
