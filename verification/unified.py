@@ -102,28 +102,22 @@ def run_checks(quick: bool, out: Path, workers: int):
     return P, res
 
 
-def by_point(P: CheckPoints, res) -> dict:
-    """point key -> (point, stored record or None): the check runs found by their inputs (SweepPoint.key)."""
-    return {p.key(): (p, r) for p, r in zip(P.points, res)}
-
-
 def convergence_table(P: CheckPoints, res, quick: bool) -> tuple[list, str]:
     """F at the first and the last load step of the two windows, three resolutions and penalty x 10."""
     from coatimpact.runs.convergence import observed_order
-    by = by_point(P, res)
     rows, notes = [], []
     for w in (min(UF.WINDOWS[quick]), max(UF.WINDOWS[quick])):
-        runs = [by.get(P.convergence[w, c].key()) for c in CONVERGENCE_CELLS[quick]]
-        pen = by.get(P.penalty[w].key())
-        if any(r is None or r[1] is None for r in runs):
+        points = [P.convergence[w, c] for c in CONVERGENCE_CELLS[quick]]
+        runs, pen = [res.run(q) for q in points], res.run(P.penalty[w])
+        if any(r is None for r in runs):
             rows.append((f"{w:g}", "failed", "", "", "", "", ""))
             continue
         for step, name in ((0, "first step"), (-1, "last step")):
-            vals = [float(r[1]["force_contact"][step]) for r in runs]
+            vals = [float(r.force_contact[step]) for r in runs]
             c = observed_order(*vals)
-            x = float(runs[1][1]["depth"][step]) / runs[1][0].case.film_thickness
-            penalty = (float(pen[1]["force_contact"][step]) / vals[1] - 1) if pen and pen[1] is not None else float("nan")
-            a_h = [float(r[1]["contact_radius"][step]) / r[0].settings.contact_size for r in runs]
+            x = float(runs[1].depth[step]) / points[1].case.film_thickness
+            penalty = (float(pen.force_contact[step]) / vals[1] - 1) if pen is not None else float("nan")
+            a_h = [float(r.contact_radius[step]) / q.settings.contact_size for r, q in zip(runs, points)]
             rows.append((f"{w:g}", f"{name} (delta/2h1 = {x:.3g})", " / ".join(f"{v:.6g}" for v in vals),
                          " / ".join(f"{v:.1f}" for v in a_h), f"{100 * c['change']:+.3f} %",
                          "not monotone" if c["order"] is None else f"{c['order']:.2f}", pct(penalty, 3)))
@@ -234,19 +228,19 @@ def monotonicity(data: dict, curves: dict) -> dict:
 
 def plate_rows(P: CheckPoints, res, quick: bool) -> tuple[list, dict]:
     """F with the Fig. 12 plate and its upper half against the calibration's plate (3 a_max), same depths."""
-    by = by_point(P, res)
-    base = {w: by.get(P.convergence[w, CONVERGENCE_CELLS[quick][1]].key()) if (w, CONVERGENCE_CELLS[quick][1])
-            in P.convergence else None for w in (0.4, 0.04)}
+    cells = CONVERGENCE_CELLS[quick][1]
+    base = {w: P.convergence.get((w, cells)) for w in (0.4, 0.04)}    # the calibration's plate, middle resolution
     rows, at = [], {}
     for thickness in PLATE_VARIANTS:
         for w in (0.04, 0.4):
-            v, b = by.get(P.plate[thickness, w].key()), base.get(w)
-            if v is None or b is None or v[1] is None or b[1] is None:
+            vp, bp = P.plate[thickness, w], base.get(w)
+            v, b = res.run(vp), res.run(bp) if bp is not None else None
+            if v is None or b is None:
                 continue
-            for j in (0, len(v[1]["depth"]) // 2, len(v[1]["depth"]) - 1):
-                x = float(v[1]["depth"][j]) / v[0].case.film_thickness
-                ratio = float(v[1]["force_contact"][j]) / float(b[1]["force_contact"][j]) - 1
-                rows.append((f"{thickness * 1e3:g}", f"{b[0].case.plate_thickness * 1e3:.3g}", f"{x:.3g}", pct(ratio, 2)))
+            for j in (0, len(v.depth) // 2, len(v.depth) - 1):
+                x = float(v.depth[j]) / vp.case.film_thickness
+                ratio = float(v.force_contact[j]) / float(b.force_contact[j]) - 1
+                rows.append((f"{thickness * 1e3:g}", f"{bp.case.plate_thickness * 1e3:.3g}", f"{x:.3g}", pct(ratio, 2)))
                 at[(thickness, round(x, 6))] = ratio
     return rows, at
 
