@@ -19,6 +19,8 @@ from .errors import ValidityWarning
 
 #: G1..G6 of Eq. (63) as printed in Appendix A2.
 PAPER_G = (5.9798, -283.54876, -4.60697, 283.17337, -0.41051, -0.00146)
+#: The coefficients of determination the paper gives for its fits (App. A2): Eq. 63 (gamma1) and Eq. 64 (gamma2).
+PAPER_GAMMA1_COD, PAPER_GAMMA2_COD = 0.9965, 0.9999
 
 #: Fitted range of Eq. (63) (Appendix A1): E2/E1 in [6, 100], R/(2h1) in [2, 100].
 MODULUS_RATIO_RANGE = (6.0, 100.0)

@@ -18,8 +18,8 @@ import numpy as np
 
 from coatimpact.runs.job import job_main
 from coatimpact.analytic.case import table_a1_case
-from coatimpact.analytic.contact import (DEFAULT_COEFFICIENTS, PAPER_G, gamma1, gamma1_formula, gamma2_formula,
-                              gamma_source, hertz_force, conway_force)
+from coatimpact.analytic.contact import (DEFAULT_COEFFICIENTS, PAPER_G, PAPER_GAMMA1_COD, PAPER_GAMMA2_COD, gamma1,
+                                         gamma1_formula, gamma2_formula, gamma_source, hertz_force, conway_force)
 from coatimpact.calibration.cases import (DEPTH_RATIO, FIG2_PAIRS, FILM_MODULUS, FILM_THICKNESS, PLATE_DEPTH_FACTOR, gamma1_grid,
                                           max_contact_radius,
                                gamma2_grid, static_case)
@@ -175,7 +175,7 @@ def setting_section(sweeps: dict, paper_rms: float) -> tuple[list[str], list[str
     lines = ["## Which setting reproduces the paper's gamma? (film model x plate thickness)", "",
              f"FEM gamma (sphere minus bottom, delta/2h1 = {DEPTH_RATIO}) against the paper's Eq. (63) at each point "
              f"(R/2h1, E2/E1); 'reproduces' = every point within the paper's own fitting error "
-             f"({100 * paper_rms:.1f} %, the rms residual its COD 0.9965 implies). Small strain with the paraboloid "
+             f"({100 * paper_rms:.1f} %, the rms residual its COD {PAPER_GAMMA1_COD} implies). Small strain with the paraboloid "
              "gap, finite strain with the exact sphere; other settings as the baseline.", "",
              md_table(rows, ["film model / plate", *(f"R/2h1={k.replace(' E2/E1=', ', E2/E1=')}" for k in pair_names),
                           "max |dev|", "reproduces"], escape=False), ""]
@@ -295,7 +295,7 @@ def fit_gamma1_sweeps(sweeps: dict, quick: bool) -> dict:
         f["paper_fit_max_dev"] = float(np.max(np.abs(gam / paper - 1)))
         f["paper_fit_rms"] = float(np.sqrt(np.mean((gam - paper) ** 2)))
         # the paper's own fitting error, from its COD on its own surface: rms = sqrt((1 - COD) var(gamma1))
-        f["paper_own_rms"] = float(np.sqrt((1 - 0.9965) * np.var(paper)))
+        f["paper_own_rms"] = float(np.sqrt((1 - PAPER_GAMMA1_COD) * np.var(paper)))
         f["reproduces_paper"] = f["paper_fit_rms"] <= f["paper_own_rms"]
         f["wellposed"] = fit_gamma1_wellposed(x, y, gam)
         # bootstrap over the points: the fitted gamma1's spread at the points and at the Fig. 4 case (18, 9)
@@ -472,10 +472,10 @@ def calibration_claims(trend: dict | None, reproducing: list[str], gamma2_cod: f
         claims.append(claim_row(f"App. A2: {TREND_CLAIM} (on our static FEM points)", "App. A2, Fig. A3(a)",
                                 "tends to 1", trend["text"], claim_verdict(trend["holds"]), evidence))
     claims.append(claim_row("Eq. 63 (the paper's gamma1 fit) reproduces the static FEM within its fitting error "
-                            "(COD 0.9965)", "App. A2, Fig. A3(a)", "COD 0.9965",
+                            f"(COD {PAPER_GAMMA1_COD})", "App. A2, Fig. A3(a)", f"COD {PAPER_GAMMA1_COD}",
                             "reproduced for: " + (", ".join(reproducing) or "no setting"),
                             claim_verdict(bool(reproducing)), evidence))
-    claims.append(claim_row("Eq. 64 (gamma2) fits the static FEM", "App. A2, Fig. A3(b)", "COD 0.9999",
+    claims.append(claim_row("Eq. 64 (gamma2) fits the static FEM", "App. A2, Fig. A3(b)", f"COD {PAPER_GAMMA2_COD}",
                             f"refit COD {gamma2_cod:.5f}", claim_verdict(None), evidence))
     return claims
 
@@ -502,13 +502,13 @@ def calibration_findings(fits, fit2, sweeps) -> list[str]:
     for k, v in fits.items():
         out.append(f"{k[0]}/{k[1]}: our gamma1 is on average {v['paper_fit_mean_ratio']:.3f} x the paper's fit "
                    f"(max deviation {100 * v['paper_fit_max_dev']:.1f} %); the paper's fit scores COD "
-                   f"{v['paper_fit_cod']:.3f} on our {v['points']} points (its own: 0.9965), our refit {v['cod']:.4f}"
+                   f"{v['paper_fit_cod']:.3f} on our {v['points']} points (its own: {PAPER_GAMMA1_COD}), our refit {v['cod']:.4f}"
                    + ("; within the paper's fitting error" if v["reproduces_paper"] else "; beyond the paper's fitting error")
                    + ".")
     c = fits[COMMITTED]
     out.append(f"Eq. (63) is ill-conditioned: cond(J) = {c['cond']:.1e}, and G printed to 5 significant figures moves "
                f"gamma1 by up to {100 * c['rounding_5_significant']:.1f} % ({COMMITTED[0]}/{COMMITTED[1]} fit).")
-    out.append(f"gamma2 (Eq. 64) refit: COD {fit2['cod']:.5f} (paper: 0.9999).")
+    out.append(f"gamma2 (Eq. 64) refit: COD {fit2['cod']:.5f} (paper: {PAPER_GAMMA2_COD}).")
     out += setting_section(sweeps, fits[COMMITTED]["paper_own_rms"])[1]
     return out
 
@@ -623,7 +623,7 @@ def paper_verdict(fits: dict, chosen: dict, pts_s, res_s) -> str:
             + ("between" if lo <= paper_18_9 <= hi else "outside")
             + f" the film models of the sensitivity table ({lo:.3f} to {hi:.3f}); the nearest is {nearest} "
             f"({kin_runs[nearest]:.3f}, {100 * (kin_runs[nearest] / paper_18_9 - 1):+.1f} %). Over the grid, the "
-            "paper's fit reproduces our FEM within its own fitting error (rms residual of COD 0.9965, estimated as "
+            f"paper's fit reproduces our FEM within its own fitting error (rms residual of COD {PAPER_GAMMA1_COD}, estimated as "
             f"{chosen['paper_own_rms']:.4f}) for: " + (", ".join(reproducing) if reproducing else "no setting")
             + ". Mean FEM/paper ratio per setting: " + ", ".join(f"{k} {v:.3f}" for k, v in spread.items())
             + f"; the spread between the film models ({100 * (max(spread.values()) / min(spread.values()) - 1):.0f} %)"
@@ -673,7 +673,7 @@ def _gamma1_lines(fits: dict, chosen: dict, unc: dict, contour_text: str) -> lis
             + ", ".join(f"{c:.3g}" for c in chosen["coefficient_std"]) + "). The terms of Eq. (63) cancel: "
             "coefficients printed to 5 significant figures move gamma1 by up to "
             f"{100 * chosen['rounding_5_significant']:.2f} %, so use the JSON file's values.", "",
-            f"Paper (App. A2): COD = 0.9965 with G = {PAPER_G}.", "",
+            f"Paper (App. A2): COD = {PAPER_GAMMA1_COD} with G = {PAPER_G}.", "",
             f"gamma1 over (E2/E1, R/2h1), log axes (`gamma1_contour.png`): our {'/'.join(COMMITTED)} fit, the paper's "
             f"Eq. (63) and {contour_text}; the FEM points are marked.", "",
             "## gamma1: a well-posed form and the uncertainty", "",
@@ -699,7 +699,7 @@ def _gamma1_lines(fits: dict, chosen: dict, unc: dict, contour_text: str) -> lis
 def _gamma2_lines(fit2: dict, g2_data) -> list[str]:
     """The gamma2 fit of Eq. (64) at (18, 9) and its table."""
     return ["## gamma2 fit (Eq. 64), at (E2/E1, R/2h1) = (18, 9), setting " + "/".join(COMMITTED), "",
-            f"g1..g10 = {', '.join(repr(c) for c in fit2['g'])}; COD = {fit2['cod']:.5f} (paper: 0.9999); "
+            f"g1..g10 = {', '.join(repr(c) for c in fit2['g'])}; COD = {fit2['cod']:.5f} (paper: {PAPER_GAMMA2_COD}); "
             f"cond(J) = {fit2['cond']:.2e}; gamma2(0.21, 0.21) = {fit2['value_at_reference']:.4f}; "
             f"max |residual| = {fit2['max_abs_residual']:.4f}.", "",
             md_table([(f"{a}", f"{b}", f"{c:.4f}", f"{float(gamma2_formula(a, b, fit2['g'])):.4f}") for a, b, c in g2_data],

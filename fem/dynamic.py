@@ -11,8 +11,8 @@ sphere and the solid are solved monolithically.
 Sizes from the theory (`meshing.sizing`: `theory_scales`, `impact_mesh_settings`): above the critical velocity V_cr
 (Eq. 61) the deep model (d_m of Eq. 23, t_t of Eq. 36, T of Eq. 14), below it the shallow
 (Hertz/Zener) model of Table 1 (d*_m, t*_t, T*). The fine zone is contact_zone_factor * a_m,
-a_m = sqrt(2 R d_m) (d_m capped at 0.8 * 2h1), its element size min(2h1/10, a_m/12) unless given,
-dt = t_t / steps_per_contact, the outer radius radius_safety * r_R (Eq. 38) of that t_t.
+a_m = sqrt(2 R d_m) (d_m capped at DEPTH_CAP * 2h1), its element size min(2h1/FILM_CELLS, a_m/CELLS_ACROSS)
+unless given (the constants of meshing.sizing), dt = t_t / steps_per_contact, the outer radius radius_safety * r_R (Eq. 38) of that t_t.
 
 Step solvers (`DynamicSettings.solver`, `fem.settings`), all for the same step equations:
 - "schur" (small strain + paraboloid gap) and "condensed" (any model): the contact DOFs and the
@@ -53,7 +53,7 @@ from .condensed import CondensedStep, FrozenTangent, SphereEquation, StepSolutio
 from .contact import ContactDofs, NodalContact
 from .errors import ConvergenceError
 from .friction import FrictionalNodalContact
-from .impact_scalars import FORCE_ROUNDOFF_RTOL, ImpactScalars, depth_candidates, impact_scalars  # noqa: F401
+from .impact_scalars import FORCE_ROUNDOFF_RTOL, ImpactScalars, impact_scalars
 from .linalg import DirectSolver
 from .problem import CoatedPlateProblem, ElasticModel, to_scipy
 from .protocols import NodalContactModel, Tolerance
@@ -68,7 +68,7 @@ class DynamicSettings(ModelSettings):
     ||R||_2 <= newton_tol * m_s V0 / dt + newton_atol_factor * F_c(0.4 * 2h1); otherwise the Newton
     iteration continues, up to max_newton updates, then ConvergenceError. The final ||R|| [N] and the
     number of updates of every step are in the history (`newton_residual`, `newton_iterations`).
-    contact_size None: min(2h1/10, a_m/12), a_m = sqrt(2 R d_m) of the predicted d_m (module docstring)."""
+    contact_size None: min(2h1/FILM_CELLS, a_m/CELLS_ACROSS) (meshing.sizing), a_m = sqrt(2 R d_m) of the predicted d_m."""
     REFERENCE: ClassVar[str] = "newton"
 
     contact_zone_factor: float = ZONE_FACTOR  # fine zone radius / a_max (a_max from the theory's d_m)
@@ -380,7 +380,7 @@ class Impact:
         self.case, self.settings = case, settings
         self.v0 = case.require_velocity()
         self.mesh_settings, self.outer_radius, self.scales = ms, outer, sc = impact_mesh_settings(case, settings)
-        self.dt = impact_time_step(settings, sc, case)       # refuses dt > t_t/20 (meshing.sizing)
+        self.dt = impact_time_step(settings, sc, case)       # refuses dt > t_t/MIN_STEPS_PER_CONTACT (meshing.sizing)
         self.hht = HHT(settings.alpha, self.dt)
         supports = ("axis", "outer") + (("bottom",) if settings.fixed_bottom else ())
         self.problem = p = CoatedPlateProblem(case, ms, outer, ElasticModel.of(settings), supports=supports, mass=True)

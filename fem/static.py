@@ -96,7 +96,7 @@ class StaticSettings(ModelSettings):
     docstring): SNES and condensed ||R|| <= max(snes_rtol ||R_0||, residual_atol_factor F_c(delta_max)); Schur
     ||R|| <= schur_rtol F_c(delta) + residual_atol_factor F_c(delta_max); F_c of Eq. (1). Not met
     in max_newton iterations: the increment is halved (max_bisections times), then ConvergenceError.
-    contact_size None: 2h1/10 (the paper's 0.01 mm)."""
+    contact_size None: 2h1/FILM_CELLS (meshing.sizing.static_contact_size; the paper's 0.01 mm)."""
     REFERENCE: ClassVar[str] = "snes"
 
     max_depth_ratio: float = 0.4       # delta_max / (2h1)

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from coatimpact.analytic.case import CoatedPlateCase
-from coatimpact.analytic.critical import critical_velocity_eq61
+from coatimpact.analytic.critical import regime
 from coatimpact.analytic.fits import contact_duration_eq36, max_depth_eq23, shallow_contact_duration, shallow_max_depth
 from coatimpact.analytic.plate import dissipation_factor, shallow_dissipation_factor, shallow_time_scale, time_scale
 from coatimpact.analytic.waves import minimum_plate_radii
@@ -95,11 +95,6 @@ def contact_radius(case: CoatedPlateCase, max_depth: float) -> float:
 def window_radius(case: CoatedPlateCase, depth_ratio: float) -> float:
     """a_max = sqrt(2 R delta_max) [m] of a static indentation to delta_max = depth_ratio * 2h1 (uncapped)."""
     return math.sqrt(2.0 * case.sphere_radius * depth_ratio * case.film_thickness)
-
-
-def regime(case: CoatedPlateCase, gamma: float | None = None) -> str:
-    """'deep' above the critical velocity V_cr (Eq. 61), else 'shallow'."""
-    return "deep" if case.require_velocity() > critical_velocity_eq61(case, gamma) else "shallow"
 
 
 def model_scales(case: CoatedPlateCase, model: str, gamma: float | None = None) -> dict:

@@ -20,6 +20,7 @@ from coatimpact.analytic.plate import bending_stiffness, bending_stiffness_exact
 from coatimpact.analytic.table_a2 import TABLE_A2, table_a2_summary
 from coatimpact.calibration.fit import approach_to_one
 from coatimpact.runs.summary import verdict as summary_verdict
+from coatimpact.runs.text import md_table
 
 LAMBDAS = np.linspace(0.0, 1.3, 53)
 #: The ranges of Eq. (63) (Appendix A1), sampled log-uniformly for the trend claims.
@@ -211,6 +212,6 @@ def claims(data=None) -> list[dict]:
 
 
 def markdown_table(rows) -> str:
-    lines = ["| claim | where | paper | ours | verdict |", "|---|---|---|---|---|"]
-    lines += [f"| {r['claim']} | {r['where']} | {r['paper']} | {r['ours']} | {r['verdict']} |" for r in rows]
-    return "\n".join(lines) + "\n"
+    """The claims as a markdown table (coatimpact.runs.text.md_table: a '|' inside a cell is escaped)."""
+    return md_table([(r["claim"], r["where"], r["paper"], r["ours"], r["verdict"]) for r in rows],
+                    ["claim", "where", "paper", "ours", "verdict"]) + "\n"

@@ -33,7 +33,8 @@ from coatimpact.analytic.plate import (bending_stiffness, dissipation_factor_eq1
 from coatimpact.analytic.table_a2 import TABLE_A2  # noqa: E402
 from coatimpact.fem.contact import GAPS  # noqa: E402
 from coatimpact.fem.elasticity import KINEMATICS  # noqa: E402
-from coatimpact.fem.dynamic import DynamicSettings, depth_candidates  # noqa: E402
+from coatimpact.fem.dynamic import DynamicSettings  # noqa: E402
+from coatimpact.fem.impact_scalars import depth_candidates  # noqa: E402
 from coatimpact.meshing.sizing import (LADDERS, PAPER_CONTACT_SIZE, REFINEMENT, impact_mesh_settings,  # noqa: E402
                                        preset_name)
 from coatimpact.runs.store import write_group  # noqa: E402

@@ -19,6 +19,7 @@ from coatimpact.runs.job import job_main  # noqa: E402
 from coatimpact.analytic.ham import HAMSolution, power_series_coefficients, small_parameter_expansion  # noqa: E402
 from coatimpact.analytic.ode import solve_reference, solve_rk4  # noqa: E402
 from coatimpact.analytic.table_a2 import table_a2_check, table_a2_summary  # noqa: E402
+from coatimpact.runs.summary import FAILS, HOLDS  # noqa: E402
 from coatimpact.verification.claims import claims, markdown_table, sweep  # noqa: E402
 from coatimpact.verification.figures import (FIGA7_PANELS, HistoryPanel, LambdaPanel, Series,  # noqa: E402
                                              draw_fig7, draw_fig10, draw_figA5, draw_figA6, draw_figA7)
@@ -162,7 +163,7 @@ def table_a2_markdown():
 def analytic_findings(rows) -> list[str]:
     """One statement per claim with a verdict (the measured-only rows stay in claims.md)."""
     return [f"{r['claim']} ({r['where']}; paper: {r['paper']}): ours {r['ours']} -> **{r['verdict']}**"
-            for r in rows if r["verdict"] in ("holds", "FAILS")]
+            for r in rows if r["verdict"] in (HOLDS, FAILS)]
 
 
 def add_arguments(ap) -> None:

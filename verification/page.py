@@ -205,7 +205,7 @@ def md_link(c) -> str:
     return f"[{c[1]}]({c[2]})" if isinstance(c, tuple) and c[0] == "link" else c
 
 
-def md_table(header, rows) -> list[str]:
+def md_lines(header, rows) -> list[str]:
     """The lines of a markdown table (coatimpact.runs.text.md_table: '|' in a cell escaped) and a blank line."""
     return common_md_table([[md_link(c) for c in r] for r in rows], header).splitlines() + [""]
 
@@ -226,7 +226,7 @@ def render_md(page: Page) -> str:
     lines = [f"# {page.title}", "", page.meta, "",
              f"**{len(page.claims)} claims**: {count_text(total)}. {page.note}", "", "## At a glance", ""]
     shown = [k for k, v in total.items() if v]
-    lines += md_table(["figure or section", "claims", *(f"{WORD.get(k, k)} (n)" for k in shown), "picture"],
+    lines += md_lines(["figure or section", "claims", *(f"{WORD.get(k, k)} (n)" for k in shown), "picture"],
                       [(g.key, str(len(g.claims)), *(str(counts(g.claims).get(k, 0)) for k in shown),
                         ("link", Path(g.thumbnail["file"]).name, g.thumbnail["src"]) if g.thumbnail else "-")
                        for g in page.groups])
@@ -234,7 +234,7 @@ def render_md(page: Page) -> str:
     for g in page.groups:
         if g.claims:
             lines += [f"### {g.key} ({count_text(counts(g.claims))})", ""]
-            lines += md_table(["verdict", "claim", "where", "paper", "ours", "figure", "evidence"],
+            lines += md_lines(["verdict", "claim", "where", "paper", "ours", "figure", "evidence"],
                               [(c["verdict"], c["claim"], c["where"], c["paper"], c["ours"], md_figure_cell(c, by_key),
                                 ("link", c["href"], c["href"]) if c["href"] else "missing") for c in g.claims])
     lines += ["## Figures", ""]
@@ -248,9 +248,9 @@ def render_md(page: Page) -> str:
                 lines += [f"Settings: {p['settings']}", ""]
         if g.also:
             lines += ["Also in: " + ", ".join(md_link(("link", Path(p["file"]).name, p["src"])) for p in g.also), ""]
-    lines += ["## Tables", ""] + md_table(["table", "file"], page.tables)
+    lines += ["## Tables", ""] + md_lines(["table", "file"], page.tables)
     lines += ["## Run times", ""] + ([f"Wall-time budget: {page.timing}", ""] if page.timing else [])
-    lines += md_table(*page.runs)
+    lines += md_lines(*page.runs)
     return "\n".join(lines)
 
 

@@ -240,10 +240,9 @@ def page_pictures(jobs: list[Job], summaries: dict, results: Path) -> list[dict]
 def index_page(jobs: list[Job], summaries: dict, preset: str, results: Path, total: float,
                timing: str | None = None) -> Page:
     """The page (verification.page) of these jobs' summaries. `timing`: the budget verdict (budget_verdict)."""
-    from coatimpact.runs.provenance import provenance
-    prov = provenance()
-    command = {"default": "make reproduce", "quick": "make reproduce QUICK=1"}.get(
-        preset, f"coatimpact reproduce --preset {preset}")
+    from coatimpact.runs.provenance import stamp
+    prov = stamp()
+    command = BUDGET_COMMAND.get(preset, f"coatimpact reproduce --preset {preset}")
     a2 = results / "analytic" / "table_a2.md"
     tables = [("Table 1 evaluated (deep and shallow columns, fits vs ODE)", ("link", "table1.md", "table1.md")),
               ("Table A2 recomputed (lambda of every row by Eq. 19)",

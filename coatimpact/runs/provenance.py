@@ -144,10 +144,15 @@ def library_versions() -> dict:
     return versions
 
 
+def stamp() -> dict:
+    """Code revision and date (UTC): what a job's summary and findings record (no solver hash, no FEM imports)."""
+    return {"code_revision": code_revision(), "date": _dt.datetime.now(_dt.timezone.utc).isoformat()}
+
+
 def provenance(**extra) -> dict:
     """Code revision, solver source hash, date, host and library versions (`version_<name>`), plus `extra`."""
-    out = {"code_revision": code_revision(), "code_source_hash": source_hash(),
-           "date": _dt.datetime.now(_dt.timezone.utc).isoformat(),
+    s = stamp()
+    out = {"code_revision": s["code_revision"], "code_source_hash": source_hash(), "date": s["date"],
            "host": platform.node(), **{f"version_{k}": v for k, v in library_versions().items()}}
     out.update(extra)
     return out

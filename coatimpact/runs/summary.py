@@ -24,7 +24,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from coatimpact.runs.provenance import provenance
+from coatimpact.runs.provenance import stamp
 
 CLAIM_FIELDS = ("claim", "where", "paper", "ours", "verdict", "evidence", "figure")
 SUMMARY_FILE = "summary.json"
@@ -114,7 +114,7 @@ def write_summary(out: str | Path, job: JobHeading, figures=(), claims=(), setti
     """Write `<out>/<name>` (summary.json): the job's heading, the claims as claim rows and the figures as figure
     entries (a row or entry without its `figure` gets it from `where` or the caption), the code revision and the
     date of this invocation; `extra`: wall_time, failures, data, ... Returns the path."""
-    prov = provenance()
+    prov = stamp()
     extra = dict(dict(code_revision=prov["code_revision"], date=prov["date"]), **extra)
     path = Path(out) / name
     body = dict(study=job.study, title=job.title, command=job.command, preset=job.preset,
@@ -140,7 +140,7 @@ def write_findings(out: str | Path, job: str, command: str, statements: list[str
     """Write `<out>/findings.json` for one job; `preset` (the studies' presets) is recorded when given, and the
     findings page (docs/findings.md) shows only default-preset findings (verification.findings.render)."""
     path = Path(out) / "findings.json"
-    prov = provenance()
+    prov = stamp()
     data = dict(job=job, command=command, statements=list(statements), code_revision=prov["code_revision"],
                 date=prov["date"])
     if preset is not None:

@@ -17,12 +17,26 @@ from pathlib import Path
 import numpy as np
 
 from coatimpact.analytic.case import CoatedPlateCase
-from coatimpact.meshing.sizing import FILM_CELLS, LADDERS, REFINEMENT, Level, contact_fields
+from coatimpact.meshing.sizing import (CELLS_ACROSS, FILM_CELLS, LADDERS, PAPER_CONTACT_SIZE, REFINEMENT, Level,
+                                      contact_fields)
 from coatimpact.runs.convergence import observed_order
 from coatimpact.runs.summary import write_findings
 from coatimpact.runs.summary import (NOT_AVAILABLE, JobHeading, claim_row, figure_entry, verdict as summary_verdict,
                                      write_summary)
 from coatimpact.runs.text import describe_impact, md_table
+
+
+#: contact_settings' element rule as the reports print it (meshing.sizing's constants).
+H0_RULE = f"min(2h1/{FILM_CELLS}, a_m/{CELLS_ACROSS})"
+#: The paper's contact element as the reports print it.
+PAPER_H0_TEXT = f"{PAPER_CONTACT_SIZE * 1e3:g} mm"
+
+
+def levels_text(levels) -> str:
+    """'three resolutions refined by 2' for the convergence evidence of `levels` (meshing.sizing.REFINEMENT)."""
+    n = len(levels)
+    count = {1: "one resolution", 2: "two resolutions", 3: "three resolutions"}.get(n, f"{n} resolutions")
+    return count if n == 1 else f"{count} refined by {REFINEMENT:g}"
 
 def out_folder(name: str, preset: str, root: str | Path = "results") -> Path:
     """results/<name> (default preset) or results/<name>-<preset>."""

@@ -41,7 +41,7 @@ from coatimpact.analytic.ode import DEEP, SHALLOW, solve_reference  # noqa: E402
 from coatimpact.analytic.plate import (bending_stiffness_exact, dissipation_factor, shallow_time_scale,  # noqa: E402
                             zener_alpha)
 from coatimpact.meshing.sizing import preset_levels  # noqa: E402
-from coatimpact.verification.studies.common import (Summary, contact_settings, convergence_rows,  # noqa: E402
+from coatimpact.verification.studies.common import (H0_RULE, levels_text, Summary, contact_settings, convergence_rows,  # noqa: E402
                                          add_study_arguments, prepared, run_points, settings_text, verdict)
 from coatimpact.runs.job import job_main  # noqa: E402
 from coatimpact.runs.text import md_table, save, wrap  # noqa: E402
@@ -175,7 +175,7 @@ def plot(d: dict, out: Path) -> tuple[str, str]:
     s = d["points"][0].settings
     caption = (f"Conclusion (2): xi against V0 on the coated plate (2h2 = 1.6 mm, 2h1 = 0.1 mm, Table A1) and on the bare "
                f"1.6 mm plate (Hertz on the plate material). FEM at level {d['main'][0]:g} h0, t_t/{d['main'][1]}, "
-               f"h0 = min(2h1/10, a_m/12); coated at 2 m/s: {settings_text(s, coated_case(d['vs'][0]))}")
+               f"h0 = {H0_RULE}; coated at 2 m/s: {settings_text(s, coated_case(d['vs'][0]))}")
     return save(fig, out, "conclusion2", wrap(caption, 140)), caption
 
 
@@ -223,7 +223,7 @@ def report(d: dict, summary: Summary) -> list[str]:
              "a 'film' of plate material, i.e. no interface), so the contact is Hertz's with E2'. Theory: lambda (Eq. 17) "
              "and the deep ODE (Eq. 15) for the coated plate; Zener's lambda* with the homogeneous plate's alpha, D "
              "(Eq. 5) and the shallow ODE (Eq. 10) for the bare plate.", "",
-             f"FEM: level {d['main'][0]:g} h0, t_t/{d['main'][1]}, h0 = min(2h1/10, a_m/12) (contact_settings). "
+             f"FEM: level {d['main'][0]:g} h0, t_t/{d['main'][1]}, h0 = {H0_RULE} (contact_settings). "
              f"Coated at {d['vs'][0]:g} m/s: {settings_text(d['points'][0].settings, coated_case(d['vs'][0]))}. Bare at "
              f"{d['vs'][0]:g} m/s: {settings_text(d['points'][len(d['vs'])].settings, bare_case(d['vs'][0]))}.", "",
              "## Claims", ""] + summary.claim_lines() + ["",
@@ -233,7 +233,7 @@ def report(d: dict, summary: Summary) -> list[str]:
              "## Points", "",
              md_table(rows, ["plate", "V0 [m/s]", "lambda or lambda*", "e FEM", "xi FEM", "xi theory (ODE)",
                              "FEM vs theory", "re-contact"]), "",
-             f"## Convergence (V0 = {d['vmid']:.4g} m/s on each plate, three resolutions refined by 2)", "",
+             f"## Convergence (V0 = {d['vmid']:.4g} m/s on each plate, {levels_text(d['levels'])})", "",
              md_table(D["coated"]["conv_rows"] + D["bare"]["conv_rows"],
                       ["plate", "quantity", *(f"{m:g} h0, t_t/{n}" for m, n in d["levels"]), "last change",
                        "observed order", "Richardson"]), "",

@@ -33,7 +33,7 @@ from coatimpact.analytic.plate import (bending_stiffness, shallow_dissipation_fa
                             zener_alpha_eq7)
 from coatimpact.verification.fig4 import PROBE_RADII  # noqa: E402
 from coatimpact.meshing.sizing import CELLS_ACROSS, predicted_contact, preset_levels  # noqa: E402
-from coatimpact.verification.studies.common import (Summary, contact_settings, convergence_rows,  # noqa: E402
+from coatimpact.verification.studies.common import (levels_text, Summary, contact_settings, convergence_rows,  # noqa: E402
                                          add_study_arguments, prepared, quiet_predict,
                                          run_points, settings_text, verdict)
 from coatimpact.runs.job import job_main  # noqa: E402
@@ -225,7 +225,7 @@ def report(d: dict, summary: Summary) -> list[str]:
                        "Eq. 48 (FEM force)", "valley FEM", "valley Eq. 50"]), "",
              "Eq. 49 takes the force constant (I*_t/t*_t) during the contact (Medick); the column 'after the contact' "
              "(t > t*_t) isolates the total impulse of the shallow model from that assumption.", "",
-             "## Convergence (three resolutions refined by 2)", "",
+             f"## Convergence ({levels_text(d['levels'])})", "",
              "The contact radius is where the penalty penetration changes sign between two top-surface nodes (linear "
              "interpolation); with the penalty stiffness following h it is the least converged quantity.", "",
              md_table(conv_rows, ["case", "quantity", *(f"{m:g} h0, t*_t/{n}" for m, n in d["levels"]),

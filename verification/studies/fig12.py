@@ -31,7 +31,7 @@ from coatimpact.analytic.case import table_a1_case  # noqa: E402
 from coatimpact.analytic.critical import critical_depth, critical_velocity_eq61  # noqa: E402
 from coatimpact.analytic.waves import minimum_plate_radii  # noqa: E402
 from coatimpact.meshing.sizing import predicted_contact, preset_levels  # noqa: E402
-from coatimpact.verification.studies.common import (Summary, contact_settings, convergence_rows,  # noqa: E402
+from coatimpact.verification.studies.common import (H0_RULE, levels_text, Summary, contact_settings, convergence_rows,  # noqa: E402
                                          add_study_arguments, prepared, quiet_predict,
                                          run_points, settings_text, verdict)
 from coatimpact.runs.job import job_main  # noqa: E402
@@ -194,7 +194,7 @@ def report(d: dict, summary: Summary) -> list[str]:
     lines = [f"# Fig. 12: deep vs shallow model vs FEM -- {summary.preset} preset", "",
              f"Case: Table A1 with E1 = {FILM_MODULUS / 1e9:g} GPa, h2 = 0.3 mm. V_cr = {vcr:.5f} m/s (Eq. 61), delta_cr "
              f"= {dcr * 1e6:.4f} um (Eq. 58).", "",
-             f"FEM: level {d['main'][0]:g} h0 and t_t/{d['main'][1]}, h0 = min(2h1/10, a_m/12) "
+             f"FEM: level {d['main'][0]:g} h0 and t_t/{d['main'][1]}, h0 = {H0_RULE} "
              "(verification.studies.common.contact_settings), outer radius "
              f"{OUTER_FACTOR} r_R; lowest speed: {settings_text(d['points'][0].settings, fig12_case(d['rows'][0]['v0']))}.",
              "", "## Claims", ""] + summary.claim_lines() + ["",
@@ -202,7 +202,7 @@ def report(d: dict, summary: Summary) -> list[str]:
              md_table(table, ["V0 [m/s]", "V0/V_cr", "regime (Eq. 61)", "FEM d_m [um]", "deep [um]", "shallow [um]",
                               "deep error", "shallow error", "deep ODE error", "shallow ODE error", "better",
                               "FEM contact radius [um] / elements"]), "",
-             "## Convergence (lowest speed, three resolutions refined by 2)", "",
+             f"## Convergence (lowest speed, {levels_text(d['levels'])})", "",
              md_table(conv_rows, ["case", "quantity", *(f"{m:g} h0, t_t/{n}" for m, n in d["levels"]), "last change",
                                   "observed order", "Richardson"]), "",
              "## Re-contact", "", d["runs"].recontact(), "", d["runs"].provenance(), ""]

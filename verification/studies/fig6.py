@@ -43,10 +43,11 @@ from coatimpact.analytic.ode import DEEP, SHALLOW, solve_reference  # noqa: E402
 from coatimpact.analytic.plate import dissipation_factor, shallow_time_scale, time_scale  # noqa: E402
 from coatimpact.analytic.waves import (longitudinal_wave_speed, minimum_plate_radii, rayleigh_wave_speed,  # noqa: E402
                                        shear_wave_speed)
-from coatimpact.fem.dynamic import DynamicSettings, depth_candidates  # noqa: E402
+from coatimpact.fem.dynamic import DynamicSettings  # noqa: E402
+from coatimpact.fem.impact_scalars import depth_candidates  # noqa: E402
 from coatimpact.verification.fig4 import fig4_case  # noqa: E402
 from coatimpact.meshing.sizing import preset_levels  # noqa: E402
-from coatimpact.verification.studies.common import (Runs, Summary, contact_settings, convergence_rows,  # noqa: E402
+from coatimpact.verification.studies.common import (H0_RULE, PAPER_H0_TEXT, levels_text, Runs, Summary, contact_settings, convergence_rows,  # noqa: E402
                                                     add_study_arguments, prepared, run_points,
                                                     settings_text, verdict, without_film)
 from coatimpact.runs.job import job_main  # noqa: E402
@@ -403,7 +404,7 @@ def report(d: dict, c: dict, summary: Summary) -> list[str]:
                   f"FEM: {settings_text(P['points'][0].settings, P['case'])} (outer radius set per run; the edge is "
                   f"fixed); agreement tolerance {100 * cp['tol']:.2f} %.", "",
                   "Runs against the largest radius:", "", run_table(cp["rows"]), ""]
-    lines += ["## Convergence (three resolutions refined by 2; coated h0 = 0.01 mm, bare h0 = min(2h1/10, a_m/12))", "",
+    lines += [f"## Convergence ({levels_text(d['levels'])}; coated h0 = {PAPER_H0_TEXT}, bare h0 = {H0_RULE})", "",
               md_table(c["coated"]["conv_rows"] + c["bare"]["conv_rows"],
                        ["case", "quantity", *(f"{mm:g} h0, t_t/{nn}" for mm, nn in d["levels"]), "last change",
                         "observed order", "Richardson"]), "",

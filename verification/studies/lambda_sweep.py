@@ -34,14 +34,16 @@ from coatimpact.analytic.contact import deep_stiffness  # noqa: E402
 from coatimpact.analytic.ode import solve_reference  # noqa: E402
 from coatimpact.analytic.plate import dissipation_factor, time_scale, velocity_for_dissipation_factor  # noqa: E402
 from coatimpact.fem.contact import GAPS  # noqa: E402
-from coatimpact.fem.dynamic import DynamicSettings, depth_candidates  # noqa: E402
+from coatimpact.fem.dynamic import DynamicSettings  # noqa: E402
+from coatimpact.fem.impact_scalars import depth_candidates  # noqa: E402
+from coatimpact.meshing.sizing import PAPER_CONTACT_SIZE  # noqa: E402
 from coatimpact.fem.elasticity import KINEMATICS  # noqa: E402
 from coatimpact.verification.claims import ham_scalars  # noqa: E402
 from coatimpact.verification.fig4 import PROBE_RADII, fig4_case  # noqa: E402
 from coatimpact.verification.figures import (FIGA7_PANELS, LambdaPanel, Series, draw_fig7, draw_fig10,  # noqa: E402
                                              draw_figA6, draw_figA7)
 from coatimpact.meshing.sizing import preset_levels  # noqa: E402
-from coatimpact.verification.studies.common import (Summary, contact_settings, convergence_rows,  # noqa: E402
+from coatimpact.verification.studies.common import (PAPER_H0_TEXT, levels_text, Summary, contact_settings, convergence_rows,  # noqa: E402
                                          out_folder, add_study_arguments, prepared, peak_time, run_points, settings_text, verdict)
 from coatimpact.runs.job import job_main  # noqa: E402
 from coatimpact.runs.records import StoredImpact  # noqa: E402
@@ -58,7 +60,7 @@ CONVERGENCE_LAMBDA = 1.30
 #: Sec. 3.3: "relative error less than 5 % when lambda > 0.2" (Fig. 10); Sec. 3.2: e < 0.1 for lambda > 1.2.
 E55_BOUND, E55_FROM = 0.05, 0.2
 REBOUND_BOUND, REBOUND_FROM = 0.1, 1.2
-H0 = 1e-5                       # verify-fig4's finest contact element (2h1/10)
+H0 = PAPER_CONTACT_SIZE         # verify-fig4's finest contact element (2h1/10)
 RIGID = "rigid base (lambda -> 0)"
 
 
@@ -307,7 +309,7 @@ def report(d: dict, summary: Summary) -> list[str]:
     conv_rows, worst_c = convergence_rows(f"{CONVERGENCE_LAMBDA}", conv, QUANTITIES, d["levels"]) if conv else ([], 0)
     m, n = d["main"]
     lines = [f"# lambda sweep: FEM points of Figs. 7, 10, A6, A7 -- {summary.preset} preset", "",
-             f"FEM: {settings_text(d['points'][0].settings)} (verify-fig4's settings; level {m:g} x 0.01 mm, "
+             f"FEM: {settings_text(d['points'][0].settings)} (verify-fig4's settings; level {m:g} x {PAPER_H0_TEXT}, "
              f"t_t/{n}). Dimensionless as the paper: I/(m_s V0), F/(k^(1/3) m_s^(2/3) V0^(4/3)), t/T; lambda of "
              "Eq. 17 for each case. Scalars at the first separation.", "",
              "## Claims", ""] + summary.claim_lines() + ["",
@@ -316,7 +318,7 @@ def report(d: dict, summary: Summary) -> list[str]:
                               "t_c", "eta", "re-contact"]), "",
              "Cases: " + "; ".join(f"{r['printed']:.2f}: {r['note']}" for r in d["rows"]
                                    if "recomputed" in r["note"] or "beyond" in r["note"]) + ".", "",
-             f"## Convergence (lambda = {CONVERGENCE_LAMBDA}, three resolutions refined by 2; h0 = 0.01 mm)", "",
+             f"## Convergence (lambda = {CONVERGENCE_LAMBDA}, {levels_text(d['levels'])}; h0 = {PAPER_H0_TEXT})", "",
              md_table(conv_rows, ["lambda", "quantity", *(f"{mm:g} h0, t_t/{nn}" for mm, nn in d["levels"]),
                                   "last change", "observed order", "Richardson"]) if conv_rows else "(not run)", "",
              "## Re-contact", "", d["runs"].recontact(), "", d["runs"].provenance(), ""]

@@ -40,7 +40,7 @@ from coatimpact.analytic.plate import dissipation_factor  # noqa: E402
 from coatimpact.analytic.unified import DEFAULT_LAW, law_path, load_law, solve_unified  # noqa: E402
 from coatimpact.verification.studies import fig12, lambda_sweep  # noqa: E402
 from coatimpact.meshing.sizing import preset_levels  # noqa: E402
-from coatimpact.verification.studies.common import (Summary, convergence_rows, out_folder,  # noqa: E402
+from coatimpact.verification.studies.common import (H0_RULE, Summary, convergence_rows, out_folder,  # noqa: E402
                                                     add_study_arguments, prepared, quiet_predict, run_points,
                                                     settings_text, verdict)
 from coatimpact.runs.job import job_main  # noqa: E402
@@ -342,7 +342,7 @@ def run(args, ap) -> int:
     map_caption = (f"(V0, h2) map: E1 = {c0.film_youngs_modulus / 1e9:g} GPa, E2 = {c0.plate_youngs_modulus / 1e9:g} GPa, "
                    f"2h1 = {c0.film_thickness * 1e3:g} mm, R = {c0.sphere_radius * 1e3:g} mm, h2 = "
                    + ", ".join(f"{h * 1e3:g}" for h in d["plates"]) + f" mm, V0/V_cr from {vr[0]:.3g} to {vr[-1]:.3g}. FEM "
-                   f"(fig12.settings_for): h = {min(hs) * 1e3:.4f} to {max(hs) * 1e3:.4f} mm (min(2h1/10, a_m/12) x "
+                   f"(fig12.settings_for): h = {min(hs) * 1e3:.4f} to {max(hs) * 1e3:.4f} mm ({H0_RULE} x "
                    f"{d['main'][0]:g}), dt = t_t/{d['main'][1]}, penalty {s0.settings.penalty_factor:g} E1'/h, outer radius "
                    f"{fig12.OUTER_FACTOR} r_R; convergence at h2 = {d['plates'][-1] * 1e3:g} mm, lowest V0, levels "
                    + ", ".join(f"{m:g} h0 / t_t/{n}" for m, n in d["levels"]) + " (report.md)")
