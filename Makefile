@@ -14,7 +14,7 @@ PYTHON ?= $(shell for p in python3.13 python3.12 python3 /root/.pyenv/versions/3
 
 QUICK ?= 0
 
-.PHONY: help venv lock test test-full figures-analytic calibrate-gamma verify-fig4 lambda-sweep reproduce unified crosscheck-calculix findings readme-findings bench clean
+.PHONY: help venv lock test test-full figures-analytic calibrate-gamma verify-fig4 lambda-sweep reproduce unified plate-kernel crosscheck-calculix findings readme-findings bench clean
 
 help:
 	@echo "make test              analytic suite + coarse FEM checks (what CI runs), in a random order (seed printed)"
@@ -25,8 +25,10 @@ help:
 	@echo "make verify-fig4       Fig. 4 cases: HAM, ODE, FEM, report (QUICK=1: coarse; KINEMATICS=neo-hookean or abaqus-nlgeom GAP=sphere: finite strain)"
 	@echo "make lambda-sweep      the lambda sweep's FEM points (Figs. 7, 10, A6, A7) alone (KINEMATICS=abaqus-nlgeom GAP=sphere: that film model; QUICK=1)"
 	@echo "make reproduce         every job + the paper's studies -> results/index.md, index.html (QUICK=1: quick presets)"
+	@echo "make plate-kernel      the plate's step response by FEM, the unified model's table -> results/plate_kernel/ (PROMOTE=1: the package data)"
 	@echo "make unified           one contact law (static FEM fit) and the unified impact model vs the Fig. 12 FEM -> results/unified/ (QUICK=1: coarse)"
 	@echo "make crosscheck-calculix static F(delta) in CalculiX vs dolfinx (same mesh), Hertz check -> results/crosscheck_calculix (installs calculix-ccx if missing)"
+	@echo "                       IMPACT=1: also the impact (Fig. 12 case, V0 = 0.1, 0.86, 8.6 m/s, elastic sphere in ccx; tens of minutes, not run by CI)"
 	@echo "make findings          rewrite docs/findings.md's 'What we found' from results/*/findings.json (ONLY='analytic fig4': just those blocks)"
 	@echo "                       and docs/jobs.md's timings from results/bench/jobs.json (make readme-findings: the same target)"
 	@echo "make bench             speed tables (bench/)"
@@ -74,10 +76,10 @@ calibrate-gamma: $(STAMP)
 
 KINEMATICS ?= small
 GAP ?= paraboloid
-FIG4_OUT = results/fig4$(if $(filter 1,$(QUICK)),-quick,)$(if $(filter-out small,$(KINEMATICS)),-$(KINEMATICS)-$(GAP),)$(if $(filter 1,$(SIDE_BY_SIDE)),-side-by-side,)
-
+# the output folder: results/fig4[-quick][-<kinematics>-<gap>][-side-by-side], the film model named unless small
+# strain with the paraboloid gap (verification.folders.fig4_out: `coatimpact verify-fig4` names it, no --out here)
 verify-fig4: $(STAMP)
-	$(CLI) verify-fig4 --out $(FIG4_OUT) --kinematics $(KINEMATICS) --gap $(GAP) $(if $(filter 1,$(QUICK)),--quick,) $(if $(filter 1,$(SIDE_BY_SIDE)),--side-by-side,)
+	$(CLI) verify-fig4 --kinematics $(KINEMATICS) --gap $(GAP) $(if $(filter 1,$(QUICK)),--quick,) $(if $(filter 1,$(SIDE_BY_SIDE)),--side-by-side,)
 
 REPRODUCE_WORKERS ?= 2
 # reuses verify-fig4's runs of the same film model and preset from results/fig4[-quick][-<kinematics>-<gap>]
@@ -91,9 +93,12 @@ reproduce: $(STAMP)
 unified: $(STAMP)
 	$(CLI) unified --out results/unified $(if $(filter 1,$(QUICK)),--quick,)
 
+plate-kernel: $(STAMP)
+	$(CLI) plate-kernel $(if $(filter 1,$(QUICK)),--quick --out results/plate_kernel-quick,--out results/plate_kernel) $(if $(filter 1,$(PROMOTE)),--promote,)
+
 crosscheck-calculix: $(STAMP)
 	@command -v ccx >/dev/null 2>&1 || { apt-get update && apt-get install -y calculix-ccx; }
-	$(CLI) crosscheck-calculix --out results/crosscheck_calculix$(if $(filter 1,$(QUICK)),-quick --quick,)
+	$(CLI) crosscheck-calculix --out results/crosscheck_calculix$(if $(filter 1,$(QUICK)),-quick --quick,) $(if $(filter 1,$(IMPACT)),--impact,)
 
 # the generated blocks of the manual (docs/); readme-findings is its old name, kept so that old instructions work
 findings readme-findings: $(STAMP)
@@ -111,7 +116,7 @@ bench: $(STAMP)
 
 clean:
 	rm -rf $(VENV) .lock-venv results/analytic results/fig4* results/index.* results/table1.md results/logs results/fig6* results/fig8a* \
-	  results/lambda_sweep* results/fig11* results/fig12* results/conclusion2* results/fig13* results/crosscheck_calculix* build *.egg-info
+	  results/lambda_sweep* results/fig11* results/fig12* results/conclusion2* results/fig13* results/crosscheck_calculix* results/plate_kernel* results/identify* build *.egg-info
 
 # Chromium, installed when missing (as crosscheck-calculix installs ccx): `make reproduce` renders a screenshot of the
 # page's top with it (results/index.png), `make test-full` loads the page in it (tests/test_page_browser.py; with

@@ -25,6 +25,20 @@ def check_poisson(name: str, value: float) -> None:
         raise ValueError(f"{name} must lie in the open interval (-1, 0.5), got {value!r}")
 
 
+def conway_contact_radius(sphere_radius: float, depth: float) -> float:
+    """a = sqrt(2 R delta) [m], the contact radius of the deep model (Eq. 1, Conway et al., 1970; paper Fig. 1) at
+    the depth delta [m] of a sphere of radius R [m].
+
+    The thin film of Eq. (1) is pressed only where the sphere reaches it: the pressure E1' (delta - r^2/2R)/(2h1)
+    under the paraboloid sphere vanishes where it leaves the undeformed surface, r = a = sqrt(2 R delta), and its
+    integral over r < a is Eq. (1)'s F = pi E1' R delta^2/(2h1) (docs/ERRATA.md: E1', not E1^2). A half-space
+    sinks around the contact instead: Hertz's a^2 = R delta."""
+    check_positive("sphere_radius", sphere_radius)
+    if not (isinstance(depth, (int, float)) and math.isfinite(depth) and depth >= 0):
+        raise ValueError(f"depth must be a finite number >= 0 [m], got {depth!r}")
+    return math.sqrt(2.0 * sphere_radius * depth)
+
+
 @dataclass(frozen=True)
 class CoatedPlateCase:
     """A rigid sphere hitting a plate coated with a soft film (paper Fig. 1).

@@ -28,6 +28,8 @@ from .ode import check_lambda
 
 A_SHIFT = 0.125  # A = lam - 0.125, Eq. (67)
 B_COEF = 0.8     # Eq. (68)
+#: Chebyshev-Lobatto intervals of `HAMSolution`'s Clenshaw-Curtis quadrature (nodes + 1 points).
+HAM_NODES = 192
 
 
 def ham_parameters(lam: float) -> tuple[float, float, float, float]:
@@ -52,7 +54,7 @@ def forcing(i, lam, a, b, d, dd):
 class HAMSolution:
     """n-th order HAM solution by cumulative Clenshaw-Curtis quadrature of Eq. (29)."""
 
-    def __init__(self, lam: float, order: int, t_end: float, nodes: int = 192):
+    def __init__(self, lam: float, order: int, t_end: float, nodes: int = HAM_NODES):
         if order < 0 or int(order) != order:
             raise ValueError(f"HAM order must be an integer >= 0, got {order!r}")
         if not t_end > 0:

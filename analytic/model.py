@@ -1,5 +1,6 @@
-"""The model's answer for one physical case, deep (Eq. 2 / Eq. 15), shallow (Hertz / Eq. 10) and unified
-(Zener's Eq. 4 with one contact law from Hertz to Eq. 2, analytic.unified)."""
+"""The model's answer for one physical case, deep (Eq. 2 / Eq. 15), shallow (Hertz / Eq. 10), unified (one contact
+law from Hertz to Eq. 2 on the plate's FEM-tabulated response, analytic.unified_plate) and unified-zener (that law in Zener's Eq. 4,
+analytic.unified)."""
 from __future__ import annotations
 
 import math
@@ -56,19 +57,26 @@ def model_row(case: CoatedPlateCase, m: dict, v0: float) -> dict:
     )
 
 
+def unified_rows() -> dict:
+    """{model name: its prediction_row}: 'unified' (the unified law on the plate's own response with the compliance split,
+    analytic.unified_plate) and 'unified-zener' (the unified law in Zener's Eq. 4, analytic.unified)."""
+    from . import unified, unified_plate
+    return {"unified": unified_plate.prediction_row, "unified-zener": unified.prediction_row}
+
+
 def unified_entry(case: CoatedPlateCase) -> dict:
-    """{'unified': the unified model's row} (no regime, no switch), or {'unified': None, 'unified_error': why} when
-    it cannot be evaluated (no law file, its ODE fails, or a value that is not finite)."""
+    """{'unified': row, 'unified-zener': row} (no regime, no switch); a model that cannot be evaluated (no law
+    file, its solver fails, or a value that is not finite) is None with '<name>_error' saying why."""
     out = {}
-    try:
-        from .unified import prediction_row
-        out["unified"] = prediction_row(case)
-        bad = [k for k, v in out["unified"].items() if isinstance(v, float) and not math.isfinite(v)]
-        if bad:     # an optional model: its failure is its own, not the prediction's
-            raise RuntimeError(f"the unified model gave {bad[0]} = {out['unified'][bad[0]]} at {ratio_text(case)} "
-                               "(its law, Eq. U3, extrapolated far beyond the range it was fitted on)")
-    except (ValueError, RuntimeError) as exc:
-        out["unified"], out["unified_error"] = None, str(exc)
+    for name, row in unified_rows().items():
+        try:
+            out[name] = row(case)
+            bad = [k for k, v in out[name].items() if isinstance(v, float) and not math.isfinite(v)]
+            if bad:     # an optional model: its failure is its own, not the prediction's
+                raise RuntimeError(f"the {name} model gave {bad[0]} = {out[name][bad[0]]} at {ratio_text(case)} "
+                                   "(its law, Eq. U3, extrapolated far beyond the range it was fitted on)")
+        except (ValueError, RuntimeError) as exc:
+            out[name], out[f"{name}_error"] = None, str(exc)
     return out
 
 
@@ -92,9 +100,10 @@ def predict(case: CoatedPlateCase, strict: bool = False, model: str = "auto") ->
     'fit' values use the closed fits (Eqs. 23, 36, 55 and Table 1); 'ode' values
     the adaptive solution of the dimensionless ODE (Eq. 15 deep, Eq. 10 shallow).
     r['regime'] is the model that applies (V0 against V_cr, Eq. 61); both are kept. r['unified'] is the unified
-    model's row (analytic.unified.prediction_row: Zener's Eq. 4 with the contact law of Eq. U1, solved numerically;
-    the same keys, its 'fit' entries are its ODE values), or None (r['unified_error'] says why) when no law file
-    exists or its ODE fails; it has no regime and is used (model='unified') only when asked for.
+    model's row (analytic.unified_plate.prediction_row: the contact law of Eq. U1 on the plate's own response
+    with the compliance split; the same keys, its 'fit' entries are its solution's values), r['unified-zener'] the same law in
+    Zener's Eq. 4 (analytic.unified.prediction_row); either is None (r['<name>_error'] says why) when no law file
+    exists or its solver fails; they have no regime and are used (model='unified', 'unified-zener') only when asked.
     r['recommendation'] is the model recommended for the case and why (analytic.recommend.recommend: the worst
     |d_m error| against the FEM at the nearest validated points of analytic/data/model_errors.json), or None
     (r['recommendation_error'] says why) when there is no such table or it cannot be used; it changes nothing else.

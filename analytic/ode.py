@@ -19,6 +19,9 @@ from scipy.integrate import solve_ivp
 
 DEEP = 2.0
 SHALLOW = 1.5
+#: Relative and absolute tolerances of the adaptive DOP853 reference (`solve_reference`).
+REFERENCE_RTOL = 1e-12
+REFERENCE_ATOL = 1e-13
 
 
 def check_lambda(lam: float) -> None:
@@ -119,7 +122,7 @@ def impact_events():
     return peak, separation
 
 
-def solve_reference(lam: float, exponent: float = DEEP, t_eval=None, rtol=1e-12, atol=1e-13,
+def solve_reference(lam: float, exponent: float = DEEP, t_eval=None, rtol=REFERENCE_RTOL, atol=REFERENCE_ATOL,
                     t_max: float = 200.0) -> ImpactSolution:
     """Adaptive high-order reference (DOP853) with event detection of the maximum depth
     (d' = 0) and of separation (d = 0, decreasing)."""

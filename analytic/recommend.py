@@ -1,7 +1,8 @@
 """Which impact model to use for a case, and why: its error against the FEM in the nearest validated region.
 
-`predict` gives three models for one case: deep (Eq. 2 / Eq. 15), shallow (Hertz / Eq. 10) and unified
-(analytic.unified: Zener's Eq. 4 with one contact law from Hertz to Eq. 2). Section 3.5 chooses between the first
+`predict` gives four models for one case: deep (Eq. 2 / Eq. 15), shallow (Hertz / Eq. 10), unified
+(analytic.unified_plate: one contact law from Hertz to Eq. 2 on the plate's own response) and unified-zener (that
+law in Zener's Eq. 4, analytic.unified). Section 3.5 chooses between the first
 two by V0 against V_cr (Eq. 61); that switch says which law the paper derived for the regime, not how far each
 model is from the FEM at this case. This module answers the second question from a table of FEM comparisons:
 
@@ -53,7 +54,7 @@ DEFAULT_TABLE = Path(__file__).parent / "data" / "model_errors.json"
 #: The environment variable that points to another table.
 TABLE_ENV = "COATIMPACT_MODEL_ERRORS"
 #: The models of `predict` a table can compare.
-MODELS = ("deep", "shallow", "unified")
+MODELS = ("deep", "shallow", "unified", "unified-zener")
 #: The descriptors of Eq. (R1): their names and the keys of a table point holding the ratios (not logarithms).
 DESCRIPTOR_NAMES = ("V0/V_cr", "E2/E1", "R/2h1", "h2/2h1")
 POINT_KEYS = ("velocity_ratio", "modulus_ratio", "radius_ratio", "plate_ratio")
@@ -160,6 +161,8 @@ def _worst_errors(near: list[dict]) -> tuple[dict, dict, dict]:
     comparison} of the others (Eq. R3)."""
     errors, restitution, missing = {}, {}, {}
     for m in MODELS:
+        if all(m not in p.get("errors", {}) for p in near):
+            continue            # a model the table does not know (written before the model existed)
         dm = [_error(p, m, "max_depth") for p in near]
         if any(v is None for v in dm):
             missing[m] = [str(p.get("label", "")) for p, v in zip(near, dm) if v is None]
@@ -199,7 +202,7 @@ def recommend(case: CoatedPlateCase, table: dict | None = None, k: int = 3) -> d
     file at `table_path()`).
 
     k: the number of nearest validated points (>= 1; a table with fewer points uses all of them).
-    Returns dict(model = 'deep' | 'shallow' | 'unified' (None if no model was compared at all k points),
+    Returns dict(model = 'deep' | 'shallow' | 'unified' | 'unified-zener' (None if no model was compared at all k points),
     errors = {model: worst |d_m error|}, restitution_errors = {model: worst |e error| or None}, over the k points,
     for the eligible models; missing = {model: labels of the points without its comparison};
     nearest = [dict(label, source, descriptors (Eq. R1), ratios {name: value}, distance)], nearest first;

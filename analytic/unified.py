@@ -40,6 +40,7 @@ Pure numpy/scipy; imports nothing from fem/.
 """
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -67,16 +68,24 @@ def law_path(path: str | os.PathLike | None = None) -> Path:
     return Path(path or os.environ.get("COATIMPACT_UNIFIED_LAW", DEFAULT_LAW))
 
 
+@functools.lru_cache(maxsize=8)
+def _read_law(path: str, modified_ns: int, size: int) -> dict:
+    """The parsed law file, read once per (path, modification time, size): a model solve costs ~10 ms, parsing the
+    240 kB file ~4 ms."""
+    with open(path) as fh:
+        data = json.load(fh)
+    if "settings" not in data:
+        raise ValueError(f"{path}: expected a 'settings' table of fitted laws")
+    return data
+
+
 def load_law(path: str | os.PathLike | None = None) -> dict | None:
-    """The law file (JSON), or None if there is none."""
+    """The law file (JSON), or None if there is none. The dict is shared between calls: read it, do not modify it."""
     p = law_path(path)
     if not p.exists():
         return None
-    with open(p) as fh:
-        data = json.load(fh)
-    if "settings" not in data:
-        raise ValueError(f"{p}: expected a 'settings' table of fitted laws")
-    return data
+    st = p.stat()
+    return _read_law(str(p.resolve()), st.st_mtime_ns, st.st_size)
 
 
 def law_for(setting: str | None = None, law: dict | None = None) -> dict:
@@ -160,6 +169,7 @@ class UnifiedLaw:
         self.a, self.b = np.asarray(a, float).ravel(), np.asarray(b, float).ravel()
         self.k_hertz = hertz_stiffness(case)
         self.c = math.sqrt(case.sphere_radius) / case.film_thickness     # s = c sqrt(delta)
+        self._a, self._b = [float(x) for x in self.a], [float(x) for x in self.b]
 
     def ratio(self, depth):
         """F/F_H = Phi(s)."""
@@ -177,6 +187,14 @@ class UnifiedLaw:
         s = self.c * np.sqrt(d)
         phi, dphi = shape(s, self.a, self.b)
         return self.k_hertz * np.sqrt(d) * (1.5 * phi + 0.5 * s * dphi)
+
+    def force_and_stiffness(self, depth: float) -> tuple[float, float]:
+        """(F, dF/d delta) at one depth in scalar arithmetic (the numbers of `force` and `stiffness`, without numpy's
+        per-call overhead: the time-stepping solvers call it every step)."""
+        d = max(float(depth), 0.0)
+        sq = math.sqrt(d)
+        phi, dphi = _shape_scalar(self.c * sq, self._a, self._b)
+        return self.k_hertz * d * sq * phi, self.k_hertz * sq * (1.5 * phi + 0.5 * self.c * sq * dphi)
 
     def work(self, depth: float) -> float:
         """int_0^delta F d delta [J]."""
@@ -216,6 +234,7 @@ class UnifiedImpact:
     depth: np.ndarray
     depth_rate: np.ndarray
     impulse: np.ndarray
+    plate: str = "zener"         # the plate model: "zener" (Eq. 4), or analytic.unified_plate's "table", "mindlin", ...
 
     @property
     def energy_loss(self) -> float:
@@ -325,11 +344,15 @@ def conservative_max_depth(case: CoatedPlateCase, setting: str | None = None) ->
 
 
 def prediction_row(case: CoatedPlateCase, setting: str | None = None) -> dict:
-    """The unified model's row of analytic.model.predict (SI units; the same keys as the deep and shallow rows;
-    no closed fits exist for it, so the 'fit' entries are the ODE values)."""
+    """The unified-zener model's row of analytic.model.predict (`impact_row` of its solution)."""
+    return impact_row(case, solve_unified(case, setting))
+
+
+def impact_row(case: CoatedPlateCase, u: UnifiedImpact) -> dict:
+    """A row of analytic.model.predict from a UnifiedImpact (SI units; the same keys as the deep and shallow rows;
+    no closed fits exist for the unified models, so the 'fit' entries are their solutions' values)."""
     from .waves import minimum_plate_radii
-    u = solve_unified(case, setting)
-    return dict(lam=u.lam, T=u.T, setting=u.setting,
+    return dict(lam=u.lam, T=u.T, setting=u.setting, plate=u.plate,
                 max_depth_fit=u.max_depth_si, max_depth_ode=u.max_depth_si,
                 max_force_fit=u.max_force_si, max_force_ode=u.max_force_si,
                 contact_duration_fit=u.contact_duration_si, contact_duration_ode=u.contact_duration_si,

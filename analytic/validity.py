@@ -47,7 +47,7 @@ from __future__ import annotations
 import math
 import warnings
 
-from .case import CoatedPlateCase
+from .case import CoatedPlateCase, conway_contact_radius
 from .contact import (MODULUS_RATIO_RANGE, RADIUS_RATIO_RANGE, contact_gamma, gamma1, gamma2, gamma2_ranges,
                       load_coefficients)
 from .errors import ValidityError, ValidityWarning, number_text, range_text
@@ -65,7 +65,7 @@ PLATE_CONTACT_RATIO = 2.0
 #: The largest lambda (Eq. 19) and lambda* (Table 1) at which the model is evaluated (an error beyond).
 LAMBDA_LIMIT = 20.0
 
-MODELS = ("deep", "shallow", "unified")
+MODELS = ("deep", "shallow", "unified", "unified-zener")
 
 
 def _outside(value, valid_range) -> bool:
@@ -211,8 +211,10 @@ def check_prediction(case: CoatedPlateCase, r: dict, model: str = "auto") -> lis
                 "maximum depth d_m", dm, (0.0, film), name, "the sphere would pass through the film",
                 f"d_m/(2h1) = {dm / film:.3g} >= 1 is impossible for a film 2h1 = {film:.4g} m thick",
                 range_label=f"[0, 2h1 = {film:.4g} m)")
-    if used == "unified":
-        return check_unified(case, r) + _plate_check(case, r["unified"], used)
+    if used == "unified":          # the plate under the distributed load: no point-force assumption
+        return check_unified(case, r, used)
+    if used == "unified-zener":
+        return check_unified(case, r, used) + _plate_check(case, r[used], used)
     out = check_case(case)
     m = r[used]
     ratio = m["max_depth_ode"] / film
@@ -241,7 +243,7 @@ def check_prediction(case: CoatedPlateCase, r: dict, model: str = "auto") -> lis
 
 def _plate_check(case: CoatedPlateCase, m: dict, used: str) -> list[ValidityWarning]:
     """2h2 >= 2 a_m, a_m = sqrt(2 R d_m) (Appendix A1; Zener's point force, Eqs. 4-7)."""
-    a_m = math.sqrt(2.0 * case.sphere_radius * m["max_depth_ode"])
+    a_m = conway_contact_radius(case.sphere_radius, m["max_depth_ode"])
     limit = case.plate_thickness / PLATE_CONTACT_RATIO
     if a_m <= limit:
         return []
@@ -252,13 +254,14 @@ def _plate_check(case: CoatedPlateCase, m: dict, used: str) -> list[ValidityWarn
         "plate (Zener's point force, Eqs. 4-7)", range_label=f"[0, 2h2/2 = {limit:.4g} m]")]
 
 
-def check_unified(case: CoatedPlateCase, r: dict) -> list[ValidityWarning]:
-    """The unified model's ranges: the inputs and the depth its contact law (analytic.unified, Eq. U1)
-    was fitted on, read from the law file. r['unified'] is its prediction row (or None: no law file)."""
-    row = r.get("unified")
+def check_unified(case: CoatedPlateCase, r: dict, used: str = "unified") -> list[ValidityWarning]:
+    """The unified models' ranges: the inputs and the depth their contact law (analytic.unified, Eq. U1)
+    was fitted on, read from the law file. r[used] is the row of 'unified' or 'unified-zener' (None: no law file
+    or its solver failed)."""
+    row = r.get(used)
     if row is None:
-        raise ValidityError("unified contact law", math.nan, (0.0, 0.0), "unified", "analytic/data/unified_law.json",
-                            r.get("unified_error", "no unified law"), range_label="a fitted law")
+        raise ValidityError("unified contact law", math.nan, (0.0, 0.0), used, "analytic/data/unified_law.json",
+                            r.get(f"{used}_error", "no unified law"), range_label="a fitted law")
     rng = law_ranges(row.get("setting"))
     source = f"fitted range of the unified contact law ({row.get('setting')}), analytic/data/unified_law.json"
     out = []
@@ -266,10 +269,10 @@ def check_unified(case: CoatedPlateCase, r: dict) -> list[ValidityWarning]:
                                  ("R/(2h1)", case.radius_ratio, "radius_ratio"),
                                  ("nu1", case.film_poisson_ratio, "nu1")):
         if _outside(value, rng[key]):
-            out.append(ValidityWarning(quantity, value, rng[key], "unified", source, "the law (Eq. U3) is extrapolated"))
+            out.append(ValidityWarning(quantity, value, rng[key], used, source, "the law (Eq. U3) is extrapolated"))
     ratio = row["max_depth_ode"] / case.film_thickness
     if _outside(ratio, rng["depth_ratio"]):
-        out.append(ValidityWarning("d_m/(2h1)", ratio, rng["depth_ratio"], "unified",
+        out.append(ValidityWarning("d_m/(2h1)", ratio, rng["depth_ratio"], used,
                                    "depth range of the static FEM curves the law was fitted to",
                                    "the law is extrapolated to this depth"))
     return out

@@ -1,11 +1,9 @@
 """The static cases of Appendix A1/A2 and the sweep grids."""
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from coatimpact.analytic.case import CoatedPlateCase
+from coatimpact.analytic.case import CoatedPlateCase, conway_contact_radius
 
 FILM_THICKNESS = 0.1e-3   # 2h1 = 0.1 mm (Appendix A1)
 FILM_MODULUS = 4e9        # E1 = 4 GPa
@@ -17,8 +15,9 @@ FIG2_PAIRS = ((2, 6), (15, 30), (50, 50), (100, 100))
 
 
 def max_contact_radius(radius_ratio: float, depth_ratio: float = DEPTH_RATIO) -> float:
-    """a_max = sqrt(2 R delta_max) [m] for R = radius_ratio * 2h1, delta_max = depth_ratio * 2h1."""
-    return math.sqrt(2 * radius_ratio * depth_ratio) * FILM_THICKNESS
+    """a_max = sqrt(2 R delta_max) [m] (`conway_contact_radius`) for R = radius_ratio * 2h1,
+    delta_max = depth_ratio * 2h1."""
+    return conway_contact_radius(radius_ratio * FILM_THICKNESS, depth_ratio * FILM_THICKNESS)
 
 
 def static_case(modulus_ratio: float, radius_ratio: float, nu1: float = 0.21, nu2: float = 0.21,

@@ -5,6 +5,11 @@ Eq. (63) is ill-conditioned: its terms G2 x^G5 and G4 x^G5 y^G6 are thousands in
 double precision), the condition number of the Jacobian, the coefficients' standard errors, the standard error of
 the fitted gamma1 at each point (delta method), and how far gamma1 moves when the coefficients are rounded to
 the five significant figures a report prints.
+
+A Levenberg-Marquardt search (MINPACK, scipy's method "lm") tries steps it may reject; a trial exponent can be so
+large that x^p overflows (an unidentified exponent: a bootstrap resample with only two distinct E2/E1). Such a trial
+gets the residual OVERFLOW_RESIDUAL, large and finite, so that the search rejects it as it rejects any step that does
+not decrease the residual norm (the same path as with the inf, without the RuntimeWarning or a NaN from inf - inf).
 """
 from __future__ import annotations
 
@@ -12,6 +17,36 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from coatimpact.analytic.contact import PAPER_G, gamma1_formula, gamma1_wellposed, gamma2_formula
+
+
+#: The residual of a trial point at which the model overflows (see the module docstring).
+OVERFLOW_RESIDUAL = 1e100
+
+
+def residual_of(model, data):
+    """c -> model(c) - data, OVERFLOW_RESIDUAL where that is not finite (no overflow RuntimeWarning)."""
+    def residual(c):
+        with np.errstate(over="ignore", invalid="ignore"):
+            r = np.asarray(model(c), float) - data
+        return np.where(np.isfinite(r), r, OVERFLOW_RESIDUAL)
+    return residual
+
+
+def guarded_least_squares(model, data, x0, **options):
+    """scipy.optimize.least_squares of model(c) - data from x0 (`options` passed on), a trial point where the model
+    overflows rejected (residual_of); RuntimeError if the solution is such a point."""
+    sol = least_squares(residual_of(model, data), x0, **options)
+    if not np.all(np.abs(sol.fun) < OVERFLOW_RESIDUAL):
+        raise RuntimeError(f"least squares ended where the model overflows (coefficients {sol.x.tolist()})")
+    return sol
+
+
+def positive_ratios(modulus_ratio, radius_ratio) -> tuple[np.ndarray, np.ndarray]:
+    """E2/E1 and R/(2h1) as arrays; ValueError unless every one is > 0 (x^p and ln y need them positive)."""
+    x, y = np.asarray(modulus_ratio, float), np.asarray(radius_ratio, float)
+    if not (np.all(x > 0) and np.all(y > 0)):
+        raise ValueError("modulus_ratio E2/E1 and radius_ratio R/(2h1) must be > 0")
+    return x, y
 
 
 def coefficient_of_determination(y, y_fit) -> float:
@@ -48,14 +83,13 @@ def fit_statistics(sol, model, data) -> dict:
 
 def fit_gamma1(modulus_ratio, radius_ratio, gamma, start=PAPER_G) -> dict:
     """G1..G6 of Eq. (63) by least squares from the paper's values (and a neutral start); the better wins."""
-    x, y, g = map(np.asarray, (modulus_ratio, radius_ratio, gamma))
+    (x, y), g = positive_ratios(modulus_ratio, radius_ratio), np.asarray(gamma)
     if x.size < 6:
         raise ValueError(f"fit_gamma1 needs at least 6 points for the 6 coefficients of Eq. (63), got {x.size}")
     model = lambda c: gamma1_formula(x, y, c)  # noqa: E731
     best = None
     for x0 in (np.asarray(start, float), np.array([1.0, -1.0, -1.0, 1.0, -0.5, -0.5])):
-        sol = least_squares(lambda c: model(c) - g, x0, method="lm", max_nfev=20000, xtol=1e-15, ftol=1e-15,
-                            gtol=1e-15)
+        sol = guarded_least_squares(model, g, x0, method="lm", max_nfev=20000, xtol=1e-15, ftol=1e-15, gtol=1e-15)
         if best is None or sol.cost < best.cost:
             best = sol
     fit = model(best.x)
@@ -69,9 +103,10 @@ def fit_gamma1(modulus_ratio, radius_ratio, gamma, start=PAPER_G) -> dict:
 def fit_gamma1_wellposed(modulus_ratio, radius_ratio, gamma) -> dict:
     """(A, B, C, D, p) of `analytic.contact.gamma1_wellposed` by variable projection: for each exponent p the
     model is linear in A..D (ordinary least squares); p minimises the residual (bounded scalar search), then a
-    joint least-squares polish gives the Jacobian for the statistics."""
+    joint least-squares polish gives the Jacobian for the statistics (its trial steps may try any exponent:
+    guarded_least_squares)."""
     from scipy.optimize import minimize_scalar
-    x, y, g = map(np.asarray, (modulus_ratio, radius_ratio, gamma))
+    (x, y), g = positive_ratios(modulus_ratio, radius_ratio), np.asarray(gamma)
     if x.size < 5:
         raise ValueError(f"fit_gamma1_wellposed needs at least 5 points, got {x.size}")
     ly = np.log(y)
@@ -85,7 +120,7 @@ def fit_gamma1_wellposed(modulus_ratio, radius_ratio, gamma) -> dict:
                         options={"xatol": 1e-12}).x
     c0 = np.r_[linear(p)[0], p]
     model = lambda c: gamma1_wellposed(x, y, c)  # noqa: E731
-    sol = least_squares(lambda c: model(c) - g, c0, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
+    sol = guarded_least_squares(model, g, c0, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15)
     fit = model(sol.x)
     return dict(coefficients=sol.x.tolist(), cod=coefficient_of_determination(g, fit),
                 rms=float(np.sqrt(np.mean((fit - g) ** 2))), max_abs_residual=float(np.max(np.abs(fit - g))),
@@ -95,7 +130,7 @@ def fit_gamma1_wellposed(modulus_ratio, radius_ratio, gamma) -> dict:
 def bootstrap_gamma1(modulus_ratio, radius_ratio, gamma, at, n: int = 200, seed: int = 0) -> dict:
     """Bootstrap over the FEM points (resample with replacement, refit): the standard deviation of the fitted
     gamma1 at the points `at` = (x, y) arrays, for Eq. (63) and for the well-posed form."""
-    x, y, g = map(np.asarray, (modulus_ratio, radius_ratio, gamma))
+    (x, y), g = positive_ratios(modulus_ratio, radius_ratio), np.asarray(gamma)
     ax, ay = map(np.atleast_1d, at)
     rng = np.random.default_rng(seed)
     base63 = fit_gamma1(x, y, g)["G"]
@@ -104,7 +139,8 @@ def bootstrap_gamma1(modulus_ratio, radius_ratio, gamma, at, n: int = 200, seed:
         i = rng.integers(0, x.size, x.size)
         if np.unique(np.c_[x[i], y[i]], axis=0).shape[0] < 6:
             continue
-        sol = least_squares(lambda c: gamma1_formula(x[i], y[i], c) - g[i], base63, method="lm", max_nfev=20000)
+        sol = guarded_least_squares(lambda c: gamma1_formula(x[i], y[i], c), g[i], base63, method="lm",
+                                    max_nfev=20000)
         vals["eq63"].append(gamma1_formula(ax, ay, sol.x))
         vals["wellposed"].append(gamma1_wellposed(ax, ay, fit_gamma1_wellposed(x[i], y[i], g[i])["coefficients"]))
     return {k: dict(std=np.std(np.array(v), axis=0, ddof=1).tolist(), samples=len(v)) for k, v in vals.items()}

@@ -9,6 +9,7 @@ any FEM case failed (the report and the figures are still written from the cases
 from __future__ import annotations
 
 import json
+import math
 import shutil
 import sys
 import time
@@ -132,6 +133,29 @@ def thickness_label(thickness) -> str:
     return thickness if isinstance(thickness, str) else f"{thickness * 1e3:g} mm"
 
 
+def plate_thickness_of(case):
+    """The entry of PLATE_THICKNESSES_FULL (the quick ones are among them) a setting-sweep case's plate was built
+    from (setting_points: plate_depth_factor = plate_factor(entry, R/2h1)); ValueError for another plate."""
+    for th in PLATE_THICKNESSES_FULL:
+        built = plate_factor(th, case.radius_ratio) * max_contact_radius(case.radius_ratio)
+        if math.isclose(case.plate_thickness, built, rel_tol=1e-9):
+            return th
+    raise ValueError(f"plate thickness {case.plate_thickness:.6g} m is none of the setting sweep's "
+                     f"{', '.join(map(thickness_label, PLATE_THICKNESSES_FULL))}")
+
+
+def setting_group(point: SweepPoint) -> str:
+    """The film model and plate of a setting-sweep point, from its settings and case ('small/paraboloid plate
+    2 a_max')."""
+    s = point.settings
+    return f"{s.kinematics}/{s.gap} plate {thickness_label(plate_thickness_of(point.case))}"
+
+
+def ratio_pair(point: SweepPoint) -> tuple[str, str]:
+    """(R/2h1, E2/E1) of a point's case, as the report prints them."""
+    return f"{point.case.radius_ratio:g}", f"{point.case.modulus_ratio:g}"
+
+
 def setting_points(quick: bool) -> list[SweepPoint]:
     """Every film model of the solvers (fem.elasticity.KINEMATICS; small strain with the paraboloid gap, finite
     strain with the exact sphere) x plate thickness, at (18, 9) and the Fig. 2 points: which setting reproduces the
@@ -156,17 +180,16 @@ def setting_section(sweeps: dict, paper_rms: float) -> tuple[list[str], list[str
         return [], []
     pts, res = sweeps[("setting",)]
     groups: dict = {}
-    for p, r in zip(pts, res):
-        name, _, pair = p.label.removeprefix("setting ").rpartition(" R/2h1=")
-        groups.setdefault(name, []).append((p, r))
-    pair_names = list(dict.fromkeys(p.label.rpartition(" R/2h1=")[2] for p in pts))
+    for p in pts:
+        groups.setdefault(setting_group(p), []).append((p, res.run(p)))
+    pair_names = list(dict.fromkeys(map(ratio_pair, pts)))
     rows, hits = [], []
     for name, members in groups.items():
         devs = {}
         for p, r in members:
             if r is not None:
                 paper = float(gamma1_formula(p.case.modulus_ratio, p.case.radius_ratio, PAPER_G))
-                devs[p.label.rpartition(" R/2h1=")[2]] = r["gamma_final"] / paper - 1
+                devs[ratio_pair(p)] = r.gamma_final / paper - 1
         ok = len(devs) == len(members) and all(abs(d) <= paper_rms for d in devs.values())
         if ok:
             hits.append(name)
@@ -177,7 +200,7 @@ def setting_section(sweeps: dict, paper_rms: float) -> tuple[list[str], list[str
              f"(R/2h1, E2/E1); 'reproduces' = every point within the paper's own fitting error "
              f"({100 * paper_rms:.1f} %, the rms residual its COD {PAPER_GAMMA1_COD} implies). Small strain with the paraboloid "
              "gap, finite strain with the exact sphere; other settings as the baseline.", "",
-             md_table(rows, ["film model / plate", *(f"R/2h1={k.replace(' E2/E1=', ', E2/E1=')}" for k in pair_names),
+             md_table(rows, ["film model / plate", *(f"R/2h1={r}, E2/E1={m}" for r, m in pair_names),
                           "max |dev|", "reproduces"], escape=False), ""]
     finding = ("Film model x plate thickness (2 a_max to 10 mm) at (18, 9) and the Fig. 2 points: "
                + (f"{', '.join(hits)} reproduce the paper's Eq. (63) within its fitting error"
@@ -202,7 +225,7 @@ def figure2(out, curves, fit_G, caption=""):
         for (kin, gap), res in curves[(r_ratio, m_ratio)].items():
             if res is None:
                 continue
-            ax.plot(res["depth"] / case.film_thickness, res["force_contact"], "o-", ms=3, label=f"FEM {kin}/{gap}")
+            ax.plot(res.depth / case.film_thickness, res.force_contact, "o-", ms=3, label=f"FEM {kin}/{gap}")
         d = np.linspace(0, DEPTH_RATIO * case.film_thickness, 100)
         ax.plot(d / case.film_thickness, gamma1(m_ratio, r_ratio) * conway_force(case, d), "k--",
                 label=f"Eq. (2), paper gamma = {gamma1(m_ratio, r_ratio):.3f}")
@@ -283,7 +306,7 @@ def fit_gamma1_sweeps(sweeps: dict, quick: bool) -> dict:
     for key, (pts, res) in sweeps.items():
         if key[0] != "gamma1":
             continue
-        data = [(*ratios(p), r["gamma_final"]) for p, r in zip(pts[:n_grid], res[:n_grid]) if r is not None]
+        data = [(*ratios(p), r.gamma_final) for p in pts[:n_grid] if (r := res.run(p)) is not None]
         if len(data) < 6:
             raise RuntimeError(f"gamma1 sweep {key[1]}/{key[2]}: only {len(data)} of {n_grid} points succeeded; "
                                "Eq. (63) has 6 coefficients")
@@ -308,14 +331,19 @@ def fit_gamma1_sweeps(sweeps: dict, quick: bool) -> dict:
     return fits
 
 
+def gamma_reference(pts, res) -> float | None:
+    """gamma of the gamma2 sweep's reference point nu1 = nu2 = 0.21 (None if it failed), which gamma2 divides by."""
+    return next((r.gamma_final for p in pts if p.case.film_poisson_ratio == 0.21 and p.case.plate_poisson_ratio == 0.21
+                 and (r := res.run(p)) is not None), None)
+
+
 def fit_gamma2_sweep(sweeps: dict) -> tuple[list, dict]:
     pts, res = sweeps[("gamma2",) + COMMITTED]
-    ref = next((r["gamma_final"] for p, r in zip(pts, res)
-                if r is not None and p.case.film_poisson_ratio == 0.21 and p.case.plate_poisson_ratio == 0.21), None)
+    ref = gamma_reference(pts, res)
     if ref is None:
         raise RuntimeError("gamma2 sweep: the reference point nu1 = nu2 = 0.21 failed; cannot normalise gamma2")
-    data = [(p.case.film_poisson_ratio, p.case.plate_poisson_ratio, r["gamma_final"] / ref)
-            for p, r in zip(pts, res) if r is not None]
+    data = [(p.case.film_poisson_ratio, p.case.plate_poisson_ratio, r.gamma_final / ref)
+            for p in pts if (r := res.run(p)) is not None]
     n1, n2, g2v = (np.array(v) for v in zip(*data))
     return data, fit_gamma2(n1, n2, g2v)
 
@@ -367,8 +395,7 @@ def coefficient_record(quick: bool, fits: dict, g2_data: list, fit2: dict, sweep
         "g": fit2["g"], "g_std": fit2["coefficient_std"], "gamma2_cod": fit2["cod"],
         "gamma2_jacobian_condition": fit2["cond"],
         "gamma2_points": [dict(nu1=a, nu2=b, gamma2_fem=c) for a, b, c in g2_data],
-        "gamma_reference_point": next(r["gamma_final"] for p, r in zip(pts, res) if r is not None
-                                      and p.case.film_poisson_ratio == 0.21 and p.case.plate_poisson_ratio == 0.21),
+        "gamma_reference_point": gamma_reference(pts, res),
         "nu1_range": [0.0, 0.49], "nu2_range": [0.1, 0.45], "quick": quick, "provenance": provenance(),
     }
 
@@ -526,8 +553,8 @@ def depth_definition_section(sweeps: dict) -> list[str]:
     for key, (pts, res) in sweeps.items():
         if key[0] != "gamma1":
             continue
-        diffs = [(p.case.modulus_ratio, p.case.radius_ratio, r["gamma_final"], r["gamma_midplane_final"])
-                 for p, r in zip(pts, res) if r is not None and "gamma_midplane_final" in r]
+        diffs = [(p.case.modulus_ratio, p.case.radius_ratio, r.gamma_final, r.gamma_midplane_final)
+                 for p in pts if (r := res.run(p)) is not None and r.gamma_midplane_final is not None]
         if not diffs:
             continue
         rel = [100 * (gm / gb - 1) for _, _, gb, gm in diffs]
@@ -553,9 +580,9 @@ def fig2_curves(sweeps: dict, n_grid: int) -> dict:
         for key, (pts, res) in sweeps.items():
             if key[0] != "gamma1":
                 continue
-            for p, r in zip(pts[n_grid:], res[n_grid:]):
+            for p in pts[n_grid:]:
                 if abs(p.case.radius_ratio - r_ratio) < 1e-9 and abs(p.case.modulus_ratio - m_ratio) < 1e-9:
-                    curves[(r_ratio, m_ratio)][key[1:]] = r
+                    curves[(r_ratio, m_ratio)][key[1:]] = res.run(p)
     return curves
 
 

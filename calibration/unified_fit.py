@@ -127,23 +127,30 @@ def run_sweeps(quick: bool, out: Path, workers: int | None, settings=SETTINGS) -
     return sweeps
 
 
+def window_record(point, run) -> dict:
+    """One depth window of a case, from its stored indentation (coatimpact.runs.records.StoredIndentation): the
+    window delta_max/(2h1), depth, contact force, contact radius a, contact element size h, reaction force, DOFs
+    (0 if not recorded) and the solve's wall time (NaN if not recorded)."""
+    return dict(window=point.settings.max_depth_ratio, depth=np.asarray(run.depth, float),
+                force=np.asarray(run.force_contact, float), a=np.asarray(run.contact_radius, float),
+                h=point.settings.contact_size, reaction=np.asarray(run.force_reaction, float), dofs=int(run.dofs or 0),
+                time=float((run.timings or {}).get("total", float("nan"))))
+
+
 def curves(pts, results) -> list[dict]:
     """One record per case: the FEM points of all its windows, sorted by depth, with x = delta/(2h1),
-    s = sqrt(R delta)/(2h1), F/F_H, F/F_C (F_C: Eq. 1), the contact radius over the element size and the window."""
+    s = sqrt(R delta)/(2h1), F/F_H, F/F_C (F_C: Eq. 1), the contact radius over the element size and the window.
+    `results`: the sweep's outcome (coatimpact.runs.sweep.SweepOutcome; its runs found by point)."""
     by_case: dict = {}
-    for p, r in zip(pts, results):
+    for p in pts:
         c = p.case
         key = (c.modulus_ratio, c.radius_ratio, c.film_poisson_ratio)
         rec = by_case.setdefault(key, dict(case=c, windows=[], failed=[]))
-        if r is None:
+        run = results.run(p)
+        if run is None:
             rec["failed"].append(p.settings.max_depth_ratio)
             continue
-        d = np.asarray(r["depth"], float)
-        f = np.asarray(r["force_contact"], float)
-        rec["windows"].append(dict(window=p.settings.max_depth_ratio, depth=d, force=f,
-                                   a=np.asarray(r["contact_radius"], float), h=p.settings.contact_size,
-                                   reaction=np.asarray(r["force_reaction"], float), dofs=int(r.get("dofs", 0)),
-                                   time=float((r.get("timings") or {}).get("total", float("nan")))))
+        rec["windows"].append(window_record(p, run))
     out = []
     for (m, rr, nu), rec in by_case.items():
         c = rec["case"]

@@ -1,6 +1,7 @@
 """`coatimpact`: one command line for every job of the project.
 
   predict              the model's answer for one coated plate (deep, Eq. 2 / Eq. 15, and shallow, Hertz / Eq. 10)
+  identify             the film (2h1 and/or E1) from measured impact quantities, with a confidence interval
   fem-check            the prediction plus dynamic FEM runs at three resolutions, with the observed order
   export               the FEM model as a CalculiX/Abaqus .inp deck
   show                 the summary of a stored run (an FEM run record .h5, or a folder of them)
@@ -59,6 +60,10 @@ DRIVERS = {
     "unified-fit": Driver("coatimpact.calibration.unified_fit",
                           "the unified contact law's fit to static FEM curves alone (--promote: replace the package "
                           "data)", "coatimpact unified-fit --quick --out results/unified-quick"),
+    "plate-kernel": Driver("coatimpact.calibration.plate_kernel",
+                           "the plate's step response under a distributed load by the dynamic FEM, tabulated for the "
+                           "unified model (--promote: the package data)",
+                           "coatimpact plate-kernel --quick --out results/plate_kernel-quick"),
     "crosscheck-calculix": Driver("coatimpact.verification.crosscheck_calculix",
                                   "static F(delta) by CalculiX (ccx) against dolfinx on the same mesh, and a Hertz "
                                   "check", "coatimpact crosscheck-calculix --quick --out results/crosscheck_calculix-quick"),
@@ -70,6 +75,14 @@ DRIVERS = {
     "pictures": Driver("coatimpact.verification.pictures",
                        "a picture of a run's fields near the contact, or of the gamma1 fit against the paper's",
                        "coatimpact pictures gamma1 gamma1.png"),
+    "identify": Driver("coatimpact.analytic.identify_args",
+                       "the film thickness 2h1 (and/or E1) from measured impact quantities, with a confidence interval "
+                       "(weighted least squares through the forward model, analytic.identify)",
+                       "coatimpact identify --preset fig12 --impact-velocity 3.8 --max-depth 8.07e-6 "
+                       "--max-depth-sd 0.08e-6\n"
+                       "  coatimpact identify --preset fig12 --impact-velocity 3.8 --max-depth 8.07e-6 "
+                       "--max-depth-sd 0.08e-6 --restitution 0.608 --restitution-sd 0.005 --unknown film_thickness "
+                       "--unknown film_youngs_modulus --json"),
 }
 #: `coatimpact study NAME`: the paper's studies (verification/studies), each a driver like those above.
 STUDY = "study"
@@ -89,8 +102,8 @@ HELP = {
     "show": "the summary of a stored FEM run (.h5 record) or of a folder of runs",
     STUDY: "one of the paper's studies by FEM (verification/studies): its runs, figures, report and findings",
 }
-ORDER = ("predict", "fem-check", "export", "show", "figures-analytic", "calibrate", "verify-fig4", STUDY, "unified",
-         "unified-fit", "crosscheck-calculix", "reproduce", "findings", "pictures")
+ORDER = ("predict", "identify", "fem-check", "export", "show", "figures-analytic", "calibrate", "verify-fig4", STUDY,
+         "unified", "unified-fit", "plate-kernel", "crosscheck-calculix", "reproduce", "findings", "pictures")
 
 
 class Parser(argparse.ArgumentParser):
@@ -175,6 +188,25 @@ def add_driver(sp, name: str, module_name: str) -> None:
     module.add_arguments(sp)
     sp.add_argument("--debug", action="store_true", help="show the traceback of an error")
     sp.set_defaults(run=module.run, parser=sp)
+    if name == "verify-fig4":
+        sp.set_defaults(out=None, run=with_fig4_out(module.run))
+
+
+def fig4_out_of(args) -> str:
+    """verify-fig4's output folder: --out, else verification.folders.fig4_out of its preset, film model and
+    --side-by-side (the one naming rule of its folders: `make verify-fig4` and the lambda sweep's seeds use it)."""
+    if args.out is not None:
+        return args.out
+    from coatimpact.verification.folders import fig4_out
+    return str(fig4_out(args.quick, args.kinematics, args.gap, args.side_by_side))
+
+
+def with_fig4_out(run):
+    """verify-fig4's run with its output folder fig4_out_of(args)."""
+    def run_fig4(args, ap):
+        args.out = fig4_out_of(args)
+        return run(args, ap)
+    return run_fig4
 
 
 def add_studies(sp, study: str | None) -> None:
@@ -318,13 +350,14 @@ def print_fem(r, runs):
     print(f"\nFEM ({settings_text(s)}, outer radius {runs[0]['outer_radius'] * 1e3:.2f} mm); depth = sphere "
           f"displacement - plate midplane deflection at the axis")
     print(f"{'quantity':22s}" + "".join(f"{'h=%.3g mm, t_t/%d' % (x['h'] * 1e3, x['n']):>24s}" for x in runs)
-          + f"{'last change':>12s}{'order':>8s}{'deep ODE':>14s}{'shallow ODE':>14s}")
+          + f"{'last change':>12s}{'order':>8s}" + "".join(f"{m:>16s}" for m in FEM_MODELS))
     for label, key, ode in FEM_ROWS:
         vals = [x[key] for x in runs]
         c = observed_order(*vals)
         order = "-" if c["order"] is None else f"{c['order']:.2f}"
+        models = ["-" if r.get(m) is None else f"{r[m][ode]:.4e}" for m in FEM_MODELS]
         print(f"{label:22s}" + "".join(f"{v:24.4e}" for v in vals)
-              + f"{100 * c['change']:+11.3f}%{order:>8s}{r['deep'][ode]:14.4e}{r['shallow'][ode]:14.4e}")
+              + f"{100 * c['change']:+11.3f}%{order:>8s}" + "".join(f"{v:>16s}" for v in models))
     fine = runs[-1]
     print(f"peak film strain {100 * fine['max_film_strain']:.0f} %, energy drift "
           f"{100 * fine['energy_drift']:.3f} %, DOFs {fine['dofs']}"
@@ -344,22 +377,26 @@ def print_prediction(case, r):
           f"the {other} column (*) is outside its regime")
     heads = {"deep": "deep (Eq. 2)", "shallow": "shallow (Hertz)"}
     heads[other] += " *"
-    uni = r.get("unified")
-    print(f"{'quantity':28s}{heads['deep']:>16s}{heads['shallow']:>18s}{'unified (Eq. U1)':>18s}")
+    unis = {name: r.get(name) for name in ("unified", "unified-zener")}
+    print(f"{'quantity':28s}{heads['deep']:>16s}{heads['shallow']:>18s}{'unified':>14s}{'unified-zener':>16s}")
     rows = [("lambda [-]", "lam"), ("T [s]", "T"), ("d_m fit [m]", "max_depth_fit"), ("d_m ODE [m]", "max_depth_ode"),
             ("F_m fit [N]", "max_force_fit"), ("F_m ODE [N]", "max_force_ode"),
             ("t_t fit [s]", "contact_duration_fit"), ("t_t ODE [s]", "contact_duration_ode"),
             ("e fit [-]", "restitution_fit"), ("e ODE [-]", "restitution_ode"), ("r_R (Eq. 38) [m]", "rayleigh_radius")]
     for label, key in rows:
-        # the unified model has no closed fits: its 'fit' rows are left empty
-        u = "-" if uni is None or key.endswith("_fit") else f"{uni[key]:.4e}"
-        print(f"{label:28s}{r['deep'][key]:16.4e}{r['shallow'][key]:18.4e}{u:>18s}")
-    if uni is None:
-        print(f"unified model: not available ({r.get('unified_error', 'no law')})")
-    else:
-        from coatimpact.analytic.unified import law_path
-        print(f"unified model: Zener's Eq. (4) with one contact law from Hertz to Eq. (2) ({uni['setting']} film, "
-              f"{law_path()}); no regime, no delta_cr switch")
+        # the unified models have no closed fits: their 'fit' rows are left empty
+        u = ["-" if row is None or key.endswith("_fit") else f"{row[key]:.4e}" for row in unis.values()]
+        print(f"{label:28s}{r['deep'][key]:16.4e}{r['shallow'][key]:18.4e}{u[0]:>14s}{u[1]:>16s}")
+    from coatimpact.analytic.unified import law_path
+    plates = {"table": "the plate's FEM-tabulated response", "mindlin": "Mindlin's plate (outside the FEM table)"}
+    for name, row in unis.items():
+        if row is None:
+            print(f"{name} model: not available ({r.get(f'{name}_error', 'no law')})")
+            continue
+        about = ("the same law in Zener's Eq. (4)" if name == "unified-zener" else
+                 f"one contact law from Hertz to Eq. (2) on {plates.get(row['plate'], row['plate'])}, with the "
+                 "compliance split")
+        print(f"{name} model: {about} ({row['setting']} film, {law_path()}); no regime, no delta_cr switch")
     rec = r.get("recommendation")
     if rec is None or rec.get("model") is None:
         why = rec["reason"] if rec is not None else r.get("recommendation_error", "no table of FEM errors")
@@ -437,6 +474,7 @@ def fem_check(case, resolution: str, kinematics: str, gap: str, out: str | None 
     case file, with provenance) and a valid stored run with the same inputs and code is reused."""
     from coatimpact.fem.dynamic import solve_impact
     from coatimpact.runs.progress import impact_progress
+    from coatimpact.runs.records import load_impact
     from coatimpact.runs.sweep import SweepPoint, case_file, check_point, dynamic_record, write_point
     runs = []
     settings = fem_settings(case, resolution, kinematics, gap)
@@ -456,10 +494,13 @@ def fem_check(case, resolution: str, kinematics: str, gap: str, out: str | None 
             if path:
                 Path(out).mkdir(parents=True, exist_ok=True)
                 write_point(path, point, stored)
-        a = stored.get("attrs", stored)     # a fresh record {"arrays", "attrs"}, or a stored one (flat)
-        runs.append(dict(h=s.contact_size, n=s.steps_per_contact, settings=s, **a["scalars"],
-                         dofs=a["info"]["dofs"], outer_radius=a["info"]["outer_radius"],
-                         contact_cells=a["info"].get("contact_cells"), contact_radius=a["info"].get("contact_radius_predicted"),
+        if "attrs" in stored:       # a fresh record {"arrays", "attrs"}: flat, with its point's inputs, as stored
+            stored = {**stored["arrays"], **stored["attrs"], "key": point.key(), "label": label,
+                      "case": case.as_dict(), "settings": s.as_dict()}
+        run = load_impact(stored)
+        runs.append(dict(h=s.contact_size, n=s.steps_per_contact, settings=s, **run.scalars.as_dict(),
+                         dofs=run.dofs, outer_radius=run.info["outer_radius"],
+                         contact_cells=run.info.get("contact_cells"), contact_radius=run.info.get("contact_radius_predicted"),
                          record=str(path) if path else None))
     return runs
 
@@ -500,6 +541,8 @@ def fem_check_command(args) -> int:
 FEM_ROWS = (("d_m [m]", "max_depth_plate", "max_depth_ode"), ("F_m [N]", "max_force", "max_force_ode"),
             ("t_t [s]", "contact_duration", "contact_duration_ode"), ("e [-]", "restitution", "restitution_ode"))
 FEM_QUANTITIES = tuple(k for _, k, _ in FEM_ROWS)
+#: The models fem-check prints beside the FEM (their ODE or time-stepped values; '-' where a model failed).
+FEM_MODELS = ("deep", "shallow", "unified", "unified-zener")
 
 
 def show(args) -> int:

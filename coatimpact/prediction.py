@@ -32,9 +32,10 @@ class Prediction:
     @property
     def applicable(self) -> dict:
         """The row of the model that applies (dissipation factor, T, and the ODE and fit values); with
-        model="unified", the unified model's row."""
-        if self.data.get("validity_model") == "unified" and self.data.get("unified") is not None:
-            return self.data["unified"]
+        model="unified" or "unified-zener", that model's row."""
+        used = self.data.get("validity_model")
+        if used in ("unified", "unified-zener") and self.data.get(used) is not None:
+            return self.data[used]
         return self.data[self.regime]
 
     @property
@@ -47,10 +48,16 @@ class Prediction:
 
     @property
     def unified(self) -> dict | None:
-        """The unified model's row (Zener's Eq. 4 with one contact law from Hertz to Eq. 2, no regime
-        switch; analytic.unified), or None when no law file exists. `predict(case, model="unified")` checks its
-        validity range."""
+        """The unified model's row (one contact law from Hertz to Eq. 2 on the plate's own response, with the
+        compliance split; no regime switch; analytic.unified_plate), or None when no law file exists or its solver
+        fails.
+        `predict(case, model="unified")` checks its validity range."""
         return self.data.get("unified")
+
+    @property
+    def unified_zener(self) -> dict | None:
+        """The same law in Zener's Eq. (4) (analytic.unified), or None; `predict(case, model="unified-zener")`."""
+        return self.data.get("unified-zener")
 
     @property
     def recommendation(self) -> dict | None:

@@ -56,8 +56,14 @@ PHI_ROUNDOFF = 1e-9
 NONMONOTONE_MEMORY = 2
 #: The monotone retry of a frictional contact solve gets this many times the iterations (`solve_contact`).
 FRICTION_RETRY_FACTOR = 3
-#: First estimate of (one column of a multi-right-hand-side solve) / (one solve), before it is measured.
-COLUMN_COST_GUESS = 0.15
+#: Price of one column Z_j = A0^-1 e_j (of a multi-right-hand-side solve) in back-substitution solves, in
+#: `FrozenTangent`'s counted ski rental (no clock decides). Measured on 1 core, the neo-Hookean impact (lambda = 0.6,
+#: 20 um, t_t/200; 1100 back-substitutions): a column of a batch of 26-52 costs 0.24-0.35 solve, but buying earlier
+#: pays: CPU time in the back-substitutions 0.95-1.09 s at 0.05, 1.10-1.21 s at 0.15, 1.41 s at 0.3, 1.85-1.90 s
+#: at 0.6 (the timed rule it replaces: 1.50-1.66 s); at 0.05 the neo-Hookean indentation (18, 9) at 10 um buys a
+#: column it then uses once (0.30 s against 0.17-0.23 s with solves only). 0.15: faster than the timed rule on the
+#: impact, solves only in the static load steps.
+COLUMN_COST_IN_SOLVES = 0.15
 
 
 @dataclass(frozen=True)
@@ -358,13 +364,17 @@ class FrozenTangent:
     force (f_j != 0), or by a solve:
     - "solve": always a solve;
     - "all": all columns at once (a linear bulk, never refreshed: every update is a product);
-    - "auto": columns bought as in ski rental: solves until their time since the last refresh exceeds the
-      measured cost of the missing columns, then the columns (kept until the next refresh). Few updates per
-      factorisation (static load steps) stay with solves, many (time steps) move to products; never more than
-      twice the better of the two.
+    - "auto": columns bought as in ski rental, by counts: solves until their number since the last refresh
+      reaches COLUMN_COST_IN_SOLVES times the number of missing columns of the loaded DOFs, then the columns (kept
+      until the next refresh). Few updates per factorisation (static load steps) stay with solves, many (time
+      steps) move to products; with a column's cost in solves as priced, never more than twice the better of the
+      two (the break-even rule of ski rental: Karlin, Manasse, Rudolph, Sleator, Algorithmica 3 (1988) 79-119).
+      The choice reads no clock: the same run takes the same path on any machine (the two paths differ at
+      round-off).
     The columns are the fast path (`back_by_columns`), the solve the plain one (`back_by_solve`); COLUMNS = False
     makes every FrozenTangent "solve" (S then from `DirectSolver.compliance`, also for "all"). `back_products` and
-    `back_solves` count the back-substitutions of each kind."""
+    `back_solves` count the back-substitutions of each kind, `rent` the solves since the last refresh; `time` is the
+    measured time of the factorisations and columns [s] (reported, never decides)."""
 
     BACK_SUBSTITUTIONS = ("solve", "auto", "all")
     #: Back-substitute from the columns Z as `back_substitution` says; False: always by a solve (the plain path).
@@ -384,7 +394,6 @@ class FrozenTangent:
         self.solver = DirectSolver(self.A, factorisation)
         self.Z = np.zeros((self.A.getSize()[0], len(dofs) if back_substitution != "solve" else 0), order="F")
         self._x, self._y = self.A.createVecs()
-        self.column_cost = None     # measured time of one unit solve in a batch [s]
         self._compliance()
         self.reference = np.array(U, dtype=float)    # the state A0 is the tangent at
         self.refreshes, self.refused = 0, 0
@@ -393,7 +402,7 @@ class FrozenTangent:
 
     def _compliance(self):
         self.have = np.zeros(len(self.dofs), dtype=bool)
-        self.rent = 0.0             # time of back-substitution solves since the last refresh [s]
+        self.rent = 0               # back-substitution solves since the last refresh
         if self.unit_solutions:
             self._columns(np.arange(len(self.dofs)))
             self.S = self.Z[self.dofs, :].copy()
@@ -414,10 +423,8 @@ class FrozenTangent:
         self.S_inverse, self.symmetric_part = S_sym_inverse, None
 
     def _columns(self, idx):
-        t0 = time.perf_counter()
         self.Z[:, idx] = self.solver.solve_unit(self.dofs[idx])
         self.have[idx] = True
-        self.column_cost = (time.perf_counter() - t0) / len(idx)
 
     def refresh(self, U: np.ndarray) -> bool:
         """Refactorise A0 at U; True if A0 is now the tangent at U.
@@ -464,20 +471,17 @@ class FrozenTangent:
         return self.back_by_solve(fC)
 
     def _columns_pay(self, loaded: np.ndarray) -> bool:
-        """The ski-rental test: no column of the loaded DOFs is missing, or the missing ones' measured cost is at most
-        the time of the solves since the last refresh (`rent`)."""
+        """The counted ski-rental test: no column of the loaded DOFs is missing, or the missing ones' cost,
+        COLUMN_COST_IN_SOLVES solves each, is at most the solves since the last refresh (`rent`)."""
         missing = np.count_nonzero(~self.have[loaded])
-        return missing == 0 or (self.column_cost is not None and self.rent >= missing * self.column_cost)
+        return missing == 0 or (self.back_substitution == "auto" and self.rent >= COLUMN_COST_IN_SOLVES * missing)
 
     def back_by_solve(self, fC: np.ndarray) -> np.ndarray:
-        """A0^-1 P^T fC by one solve (the plain path); its time adds to `rent`."""
-        t0 = time.perf_counter()
+        """A0^-1 P^T fC by one solve (the plain path); it adds one to `rent`."""
         rhs = np.zeros(self.A.getSize()[0])
         rhs[self.dofs] = fC
         out = self.solver.solve(rhs)
-        self.rent += time.perf_counter() - t0
-        if self.column_cost is None and self.back_substitution == "auto":
-            self.column_cost = COLUMN_COST_GUESS * (time.perf_counter() - t0)
+        self.rent += 1
         self.back_solves += 1
         return out
 

@@ -24,7 +24,9 @@ def jit_options(extra: dict | None = None) -> dict:
 
 
 def compile_form(form, what: str = "form", kinematics: str | None = None, extra_jit_options: dict | None = None):
-    """dolfinx.fem.form(form) with the project's JIT options; a RuntimeError of one line if UFL runs out of stack."""
+    """dolfinx.fem.form(form) with the project's JIT options (updated with `extra_jit_options`: the tests compile in
+    a fresh cache_dir, where a warm cache would skip UFL's processing); a RuntimeError of one line if UFL runs out
+    of stack."""
     from dolfinx import fem
     try:
         return fem.form(form, jit_options=jit_options(extra_jit_options))
@@ -36,7 +38,7 @@ def compile_form(form, what: str = "form", kinematics: str | None = None, extra_
                        f"(sys.setrecursionlimit)") from None
 
 
-def compile_expression(expr, points, extra_jit_options: dict | None = None):
+def compile_expression(expr, points):
     """dolfinx.fem.Expression(expr, points) with the project's JIT options."""
     from dolfinx import fem
-    return fem.Expression(expr, points, jit_options=jit_options(extra_jit_options))
+    return fem.Expression(expr, points, jit_options=jit_options())

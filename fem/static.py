@@ -63,14 +63,13 @@ it on MPI.COMM_SELF (`use_petsc_comm_self`, under mpi4py.futures), else ValueErr
 """
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
 
-from coatimpact.analytic.case import CoatedPlateCase
+from coatimpact.analytic.case import CoatedPlateCase, conway_contact_radius
 from coatimpact.analytic.contact import conway_force
 from coatimpact.meshing.coated_plate import BOTTOM, MeshSettings
 from coatimpact.meshing.sizing import STATIC_ZONE_FACTOR, check_static_contact_size, static_contact_size
@@ -133,7 +132,7 @@ class StaticSettings(ModelSettings):
 
     def mesh_settings(self, case: CoatedPlateCase) -> MeshSettings:
         h = static_contact_size(case, self.contact_size)
-        a_max = math.sqrt(2 * case.sphere_radius * self.max_depth(case))
+        a_max = conway_contact_radius(case.sphere_radius, self.max_depth(case))
         far = max(h, self.far_size_factor * (case.plate_thickness + case.film_thickness))
         return MeshSettings(contact_size=h, contact_radius=self.contact_zone_factor * a_max, far_size=far,
                             growth=self.growth)

@@ -28,8 +28,15 @@ Two dialects, because the codes differ in a few places (each difference is a com
   (ROT NODE), fixed. *FRICTION takes a stick slope. ccx prints no reaction at a rigid body's
   reference node: the deck also prints the total force on the rigid band's nodes and the contact
   pair's CF. Deck units mm, N, MPa (see UNITS: ccx's absolute Jacobian threshold). The static deck is
-  cross-checked against dolfinx (verification/crosscheck_calculix.py); ccx 2.20 runs the impact deck
-  but its contact force did not decelerate the rigid sphere there (the deck's comments);
+  cross-checked against dolfinx (verification/crosscheck_calculix.py); ccx 2.20 runs the rigid-sphere
+  impact deck (`impact_deck`) but its contact force did not decelerate the rigid sphere there (the
+  deck's comments). The impact cross-check uses `elastic_sphere_impact_deck` instead: the sphere an
+  elastic CAX4 body (ElasticSphereDeck: E = 1000 E2, density such that its mass is m_s), its initial
+  velocity through a nodal surface (*SURFACE, TYPE=NODE: ccx ignores it on CAX nodes otherwise), one
+  decoupled C3D8 brick whose kinetic energy fixes the scale of ccx's energy-based impact rules (else
+  they cut back the first contact increment, which *DYNAMIC, DIRECT turns into a stop), the slave
+  surface the film top over the fine zone, the plate's axis probes as nodes and edge weights
+  (`axis_probe`);
 - "abaqus": concentrated values per full ring (2 pi), the total: m_s itself; no ROT NODE (DOF 6 of
   the reference node fixed), *FRICTION with mu only. Not run here (no Abaqus licence).
 
@@ -299,6 +306,16 @@ def _mesh_block(mesh: PlateMesh, band_points, band_quads, extra_points, length: 
 
 def _materials(case, opts: DeckOptions, sphere_density: float) -> list[str]:
     """*MATERIAL blocks of the film, the plate and the rigid band (in the deck's units)."""
+    out = _layer_materials(case, opts)
+    # the rigid band: any stiffness (the rigid body overrides it), a negligible density (the mass is on *MASS)
+    S, D = opts.scale["stress"], opts.scale["density"]
+    out += ["*MATERIAL, NAME=RIGID_BAND", "*ELASTIC", f"{_fmt(1e3 * case.plate_youngs_modulus * S)}, 0.3",
+            "*DENSITY", _fmt(sphere_density * D)]
+    return out
+
+
+def _layer_materials(case, opts: DeckOptions) -> list[str]:
+    """*MATERIAL blocks of the film and the plate (in the deck's units)."""
     S, D = opts.scale["stress"], opts.scale["density"]
     out = []
     for name, E, nu, rho in (("FILM", case.film_youngs_modulus, case.film_poisson_ratio, case.film_density),
@@ -311,9 +328,6 @@ def _materials(case, opts: DeckOptions, sphere_density: float) -> list[str]:
             out += [f"** neo-Hooke (Abaqus form): C10 = mu/2, D1 = 2/K; mu = {mu:.6e} Pa, K = {K:.6e} Pa",
                     "*HYPERELASTIC, NEO HOOKE", f"{_fmt(mu / 2 * S)}, {_fmt(2 / (K * S))}"]
         out += ["*DENSITY", _fmt(rho * D)]
-    # the rigid band: any stiffness (the rigid body overrides it), a negligible density (the mass is on *MASS)
-    out += ["*MATERIAL, NAME=RIGID_BAND", "*ELASTIC", f"{_fmt(1e3 * case.plate_youngs_modulus * S)}, 0.3",
-            "*DENSITY", _fmt(sphere_density * D)]
     return out
 
 
@@ -618,3 +632,319 @@ def deck_counts(blocks) -> dict:
         elif key == "SURFACE":
             surfaces[params["NAME"]] = len(data)
     return dict(nodes=nodes, elements=elements, nsets=nsets, elsets=elsets, surfaces=surfaces)
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# the impact cross-check deck: an elastic sphere (ccx 2.20)
+
+
+@dataclass(frozen=True)
+class ElasticSphereDeck:
+    """The settings of the ccx impact deck with an elastic sphere (`elastic_sphere_impact_deck`), the ones the dolfinx
+    run (fem.dynamic.DynamicSettings) does not have.
+
+    ccx 2.20 ignores the contact of a rigid body in *DYNAMIC: the sphere is an elastic body of modulus
+    modulus_factor x E2 (Poisson ratio poisson_ratio), meshed with CAX4 quadrilaterals (Gmsh, recombined), its
+    element size surface_factor x the plate's contact element along its contact arc (the arc over the fine zone,
+    the master surface), growing at `growth` per unit distance to far_factor x R; its density makes its mass m_s.
+    The decoupled brick (one C3D8, no contact, no boundary condition, moving at V0 along x) carries
+    brick_energy_factor x the sphere's kinetic energy (brick_distance_factor x the outer radius away from the
+    axis): it fixes the energy scale of ccx's impact increment rules. total_time None: time_factor x the theory's
+    t_t, else that (both rounded up to whole increments)."""
+    modulus_factor: float = 1000.0
+    poisson_ratio: float = 0.21
+    surface_factor: float = 0.5
+    far_factor: float = 0.125
+    growth: float = 0.3
+    brick_energy_factor: float = 1e6
+    brick_distance_factor: float = 2.0
+    time_factor: float = 1.5
+    total_time: float | None = None
+
+    def __post_init__(self):
+        for name in ("modulus_factor", "surface_factor", "far_factor", "growth", "brick_energy_factor",
+                     "brick_distance_factor", "time_factor"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"ElasticSphereDeck.{name} must be > 0, got {getattr(self, name)!r}")
+        if not -1.0 < self.poisson_ratio < 0.5:
+            raise ValueError(f"ElasticSphereDeck.poisson_ratio must lie in (-1, 0.5), got {self.poisson_ratio}")
+        if self.total_time is not None and not self.total_time > 0:
+            raise ValueError(f"ElasticSphereDeck.total_time must be > 0 (or None), got {self.total_time}")
+
+    def as_dict(self):
+        return asdict(self)
+
+
+@dataclass
+class SphereMesh:
+    """The elastic sphere's CAX4 mesh (r, z; 0-based): the bottom pole at the origin, the centre at (0, R).
+    quads counter-clockwise; axis: the nodes on r = 0; centre: the centre node; faces: (quad, 'S1'..'S4') on the
+    contact arc."""
+    points: np.ndarray
+    quads: np.ndarray
+    axis: np.ndarray
+    centre: int
+    faces: list
+
+
+def _sphere_geometry(gmsh, R: float, cap: float) -> int:
+    """The half disc r >= 0 of radius R centred at (0, R), its boundary arc split at the cap radius (the contact
+    arc) and at the equator, the axis split at the centre; returns the contact arc's curve tag."""
+    occ = gmsh.model.occ
+    theta = math.asin(cap / R)
+    pole, centre, top = occ.addPoint(0, 0, 0), occ.addPoint(0, R, 0), occ.addPoint(0, 2 * R, 0)
+    cap_point = occ.addPoint(R * math.sin(theta), R - R * math.cos(theta), 0)
+    equator = occ.addPoint(R, R, 0)
+    arc = occ.addCircleArc(pole, centre, cap_point)
+    curves = [arc, occ.addCircleArc(cap_point, centre, equator), occ.addCircleArc(equator, centre, top),
+              occ.addLine(top, centre), occ.addLine(centre, pole)]
+    occ.addPlaneSurface([occ.addCurveLoop(curves)])
+    occ.synchronize()
+    return arc
+
+
+def _sphere_size_field(gmsh, arc: int, size: float, far: float, growth: float) -> None:
+    """Element size `size` within 2 sizes of the contact arc, growing at `growth` per unit distance up to `far`."""
+    f = gmsh.model.mesh.field
+    d = f.add("Distance")
+    f.setNumbers(d, "CurvesList", [arc])
+    f.setNumber(d, "Sampling", 400)
+    t = f.add("Threshold")
+    for key, value in (("InField", d), ("SizeMin", size), ("SizeMax", far), ("DistMin", 2 * size),
+                       ("DistMax", 2 * size + (far - size) / growth)):
+        f.setNumber(t, key, value)
+    f.setAsBackgroundMesh(t)
+    for key, value in (("Mesh.MeshSizeExtendFromBoundary", 0), ("Mesh.MeshSizeFromPoints", 0),
+                       ("Mesh.MeshSizeFromCurvature", 0), ("Mesh.Algorithm", 8), ("Mesh.RecombineAll", 1),
+                       ("Mesh.RecombinationAlgorithm", 1)):
+        gmsh.option.setNumber(key, value)
+
+
+def sphere_mesh(sphere_radius: float, cap_radius: float, size: float, far_size: float,
+                growth: float = 0.3) -> SphereMesh:
+    """The elastic sphere's CAX4 mesh (SphereMesh): the half disc of radius R (a full sphere when revolved), element
+    size `size` along the contact arc r <= cap_radius, growing to far_size; all quadrilaterals (Gmsh's Blossom
+    recombination; a leftover triangle raises)."""
+    import gmsh
+    if not 0 < cap_radius < sphere_radius:
+        raise ValueError(f"cap_radius must lie in (0, R = {sphere_radius:.3g} m), got {cap_radius!r}")
+    if not 0 < size <= far_size:
+        raise ValueError(f"need 0 < size <= far_size, got size {size!r}, far_size {far_size!r}")
+    with _plate_mesh.gmsh_session():
+        arc = _sphere_geometry(gmsh, sphere_radius, cap_radius)
+        _sphere_size_field(gmsh, arc, size, far_size, growth)
+        gmsh.model.mesh.generate(2)
+        tags, xyz, _ = gmsh.model.mesh.getNodes()
+        types, _, conn = gmsh.model.mesh.getElements(2)
+        if list(types) != [3]:
+            raise RuntimeError(f"the sphere mesh is not all quadrilaterals (Gmsh element types {list(types)})")
+        arc_nodes = gmsh.model.mesh.getNodes(1, arc, includeBoundary=True)[0]
+    index = {int(t): i for i, t in enumerate(tags)}
+    points = xyz.reshape(-1, 3)[:, :2].copy()
+    quads = np.array([index[int(n)] for n in conn[0]], dtype=np.int64).reshape(-1, 4)
+    quads = _quads_counter_clockwise(points, quads)
+    on_arc = np.zeros(len(points), dtype=bool)
+    on_arc[[index[int(n)] for n in arc_nodes]] = True
+    faces = sorted((int(e), f"S{k + 1}") for k in range(4)
+                   for e in np.flatnonzero(on_arc[quads[:, k]] & on_arc[quads[:, (k + 1) % 4]]))
+    tol = 1e-9 * sphere_radius
+    axis = np.flatnonzero(np.abs(points[:, 0]) < tol)
+    centre = int(np.argmin(np.hypot(points[:, 0], points[:, 1] - sphere_radius)))
+    return SphereMesh(points, quads, axis, centre, faces)
+
+
+def _quads_counter_clockwise(points, quads):
+    """Reverse the quadrilaterals of negative signed area in the (r, z) plane (shoelace formula)."""
+    p = points[quads]
+    area2 = np.sum(p[:, :, 0] * np.roll(p[:, :, 1], -1, axis=1) - np.roll(p[:, :, 0], -1, axis=1) * p[:, :, 1], axis=1)
+    out = quads.copy()
+    out[area2 < 0] = quads[area2 < 0][:, ::-1]
+    return out
+
+
+def revolved_volume(points, quads) -> float:
+    """The volume [m^3] of the straight-edged quadrilaterals revolved about r = 0: sum 2 pi A_e r_e (Pappus), A_e and
+    the centroid r_e of each polygon by the shoelace formulas."""
+    p = points[quads]
+    x, y = p[:, :, 0], p[:, :, 1]
+    xn, yn = np.roll(x, -1, axis=1), np.roll(y, -1, axis=1)
+    cross = x * yn - xn * y
+    # 2 pi A r_c = 2 pi (1/6) sum (x_i + x_i+1) cross_i
+    return float(2 * math.pi * np.sum((x + xn) * cross) / 6.0)
+
+
+def axis_probe(mesh: PlateMesh, z: float) -> tuple[np.ndarray, np.ndarray]:
+    """(nodes, weights) that give the displacement at (0, z) from the axis nodes: the Lagrange interpolation on the
+    axis edge that holds z (its 3 nodes for CAX6, 2 for CAX3): the trace of the P2 (P1) field on that edge, which
+    is what dolfinx evaluates there."""
+    axis = mesh.node_sets["AXIS"]
+    axis = axis[np.argsort(mesh.points[axis, 1])]
+    zs = mesh.points[axis, 1]
+    if not zs[0] - 1e-12 <= z <= zs[-1] + 1e-12:
+        raise ValueError(f"z = {z!r} m lies outside the axis [{zs[0]:.4g}, {zs[-1]:.4g}] m")
+    step = mesh.order                                  # corner to corner along the sorted axis nodes
+    k = min(int(np.searchsorted(zs[::step], z, side="right")) - 1, (len(zs) - 1) // step - 1)
+    nodes = axis[step * k: step * k + step + 1]
+    zn = mesh.points[nodes, 1]
+    weights = np.array([np.prod([(z - zn[j]) / (zn[i] - zn[j]) for j in range(len(zn)) if j != i])
+                        for i in range(len(zn))])
+    return nodes, weights
+
+
+@dataclass(frozen=True)
+class _ImpactParts:
+    """What the impact deck's writers share: the case, the dolfinx run's sizes, the deck's settings, the meshes."""
+    case: object
+    mesh_settings: object
+    outer_radius: float
+    sphere_deck: ElasticSphereDeck
+    opts: DeckOptions
+    plate: PlateMesh
+    sphere: SphereMesh
+
+
+def _sphere_material(parts: _ImpactParts) -> tuple[list[str], dict]:
+    """The sphere's *MATERIAL (modulus_factor x E2, its density such that the meshed sphere's mass is m_s) and the
+    decoupled brick's; returns (lines, the numbers in SI)."""
+    case, sd, U = parts.case, parts.sphere_deck, parts.opts.scale
+    volume = revolved_volume(parts.sphere.points, parts.sphere.quads)
+    density = case.sphere_mass / volume
+    modulus = sd.modulus_factor * case.plate_youngs_modulus
+    side = case.sphere_radius
+    brick_mass = sd.brick_energy_factor * case.sphere_mass / parts.opts.sector_factor   # same speed V0: energy ratio
+    brick_density = brick_mass / side**3
+    lines = [f"** the sphere: elastic, E = {sd.modulus_factor:g} x E2, its density makes its mass m_s = "
+             f"{case.sphere_mass:.6e} kg (meshed volume {volume:.6e} m^3; ccx's 2 degree sector holds 1/180 of it)",
+             "*MATERIAL, NAME=SPHERE", "*ELASTIC", f"{_fmt(modulus * U['stress'])}, {sd.poisson_ratio}",
+             "*DENSITY", _fmt(density * U["density"]),
+             "*MATERIAL, NAME=BRICK", "*ELASTIC", f"{_fmt(case.plate_youngs_modulus * U['stress'])}, 0.3",
+             "*DENSITY", _fmt(brick_density * U["density"])]
+    return lines, dict(sphere_volume=volume, sphere_density=density, sphere_modulus=modulus,
+                       sphere_mass_deck=density * volume, brick_side=side, brick_mass=brick_mass)
+
+
+def _brick_lines(parts: _ImpactParts, node0: int, element: int) -> list[str]:
+    """One C3D8 brick (side R, nodes node0 + 1 ... node0 + 8, element `element`), brick_distance_factor x the outer
+    radius from the axis: no contact, no boundary condition (its initial velocity is in the step's data)."""
+    L = parts.opts.scale["length"]
+    side = parts.case.sphere_radius
+    x0 = parts.sphere_deck.brick_distance_factor * parts.outer_radius
+    corners = [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)]
+    out = ["** a decoupled brick (no contact, no boundary condition, constant velocity): its kinetic energy fixes the",
+           "** energy scale of ccx's impact increment rules (else they cut the first contact increment back)",
+           "*NODE, NSET=BRICK_NODES"]
+    out += [f"{node0 + i + 1}, {_fmt(L * (x0 + side * a))}, {_fmt(L * side * b)}, {_fmt(L * side * c)}"
+            for i, (a, b, c) in enumerate(corners)]
+    out += ["*ELEMENT, TYPE=C3D8, ELSET=BRICK", f"{element}, " + ", ".join(str(node0 + i + 1) for i in range(8))]
+    return out
+
+
+def _zone_faces(parts: _ImpactParts) -> list:
+    """The film-top faces within the fine zone (r <= contact_radius at both corners): the slave surface, the nodes
+    that fem.dynamic's nodal contact holds."""
+    mesh, zone = parts.plate, parts.mesh_settings.contact_radius * (1 + 1e-9)
+    out = []
+    for e, label in mesh.top_faces:
+        k = int(label[1]) - 1
+        a, b = mesh.cells[e, k], mesh.cells[e, (k + 1) % 3]
+        if mesh.points[a, 0] <= zone and mesh.points[b, 0] <= zone:
+            out.append((e, label))
+    return out
+
+
+def _impact_sets(parts: _ImpactParts, ids: dict, probes: dict) -> list[str]:
+    """Node sets (sphere centre and axis, the plate's axis probes), the surfaces (slave: the film top in the fine
+    zone; master: the sphere's contact arc; the sphere's nodal surface that makes ccx apply its initial velocity)."""
+    s0, e0 = ids["band_node0"] + 1, ids["band_elem0"] + 1
+    probe_nodes = sorted({int(n) for nodes, _ in probes.values() for n in nodes})
+    L = ["*NSET, NSET=SPHERE_CENTRE", str(s0 + parts.sphere.centre),
+         "*NSET, NSET=SPHERE_AXIS", *_lines(s0 + parts.sphere.axis),
+         "*NSET, NSET=AXIS_PROBE", *_lines(probe_nodes)]
+    L += ["** slave: the film top within the fine zone", "*SURFACE, NAME=TOP_SURFACE, TYPE=ELEMENT"]
+    L += [f"{e + 1}, {s}" for e, s in _zone_faces(parts)]
+    L += ["** master: the sphere's contact arc", "*SURFACE, NAME=SPHERE_SURFACE, TYPE=ELEMENT"]
+    L += [f"{e0 + e}, {s}" for e, s in parts.sphere.faces]
+    L += ["** ccx 2.20 applies an initial velocity to axisymmetric nodes only if they are in a nodal surface",
+          "*SURFACE, NAME=SPHERE_VELOCITY, TYPE=NODE", "SPHERE_NODES"]
+    return L
+
+
+def _impact_probes(parts: _ImpactParts) -> dict:
+    """The plate's axis probes of fem.dynamic (top z = 0, interface z = -2h1, midplane z = -2h1 - h2) as
+    (1-based nodes, weights) of `axis_probe`."""
+    c = parts.case
+    out = {}
+    for name, z in (("top", 0.0), ("interface", -c.film_thickness), ("midplane", -c.film_thickness - c.h2)):
+        nodes, weights = axis_probe(parts.plate, z)
+        out[name] = (nodes + 1, weights)
+    return out
+
+
+def _elastic_impact_step(parts: _ImpactParts, time_step: float, total_time: float, alpha: float) -> list[str]:
+    """The supports (axis u_r = 0 for the plate and the sphere, the outer edge fixed), the initial velocities (the
+    sphere V0 downwards, the brick V0 along x) and the implicit HHT step in fixed increments, with its output: the
+    sphere centre's U and V, the axis probes' U, the contact pair's total force (CF)."""
+    U, v0 = parts.opts.scale, parts.case.require_velocity()
+    vel = v0 * U["length"] / U["time"]
+    L = ["*BOUNDARY", "AXIS, 1, 1, 0.0", "OUTER, 1, 2, 0.0", "SPHERE_AXIS, 1, 1, 0.0",
+         "*INITIAL CONDITIONS, TYPE=VELOCITY", f"SPHERE_NODES, 2, {_fmt(-vel)}", f"BRICK_NODES, 1, {_fmt(vel)}"]
+    L += ["*STEP, INC=1000000",
+          f"** implicit HHT, alpha = {alpha}, fixed increments dt = {time_step:.6e} s (the dolfinx run's)",
+          f"*DYNAMIC, ALPHA={alpha}, DIRECT", f"{time_step * U['time']:.10e}, {total_time * U['time']:.10e}",
+          "*NODE PRINT, NSET=SPHERE_CENTRE", "U, V", "*NODE PRINT, NSET=AXIS_PROBE", "U",
+          "*CONTACT PRINT, SLAVE=TOP_SURFACE, MASTER=SPHERE_SURFACE", "CF", "*END STEP"]
+    return L
+
+
+def _impact_length(case, dt: float, sphere_deck: ElasticSphereDeck, tt: float) -> float:
+    """The step's length [s]: sphere_deck.total_time or time_factor x t_t, rounded up to whole increments dt."""
+    total = sphere_deck.total_time if sphere_deck.total_time is not None else sphere_deck.time_factor * tt
+    return dt * math.ceil(total / dt - 1e-9)
+
+
+def elastic_sphere_impact_deck(case, settings, sphere_deck: ElasticSphereDeck = ElasticSphereDeck(),
+                               opts: DeckOptions = DeckOptions(field_output=False)) -> Deck:
+    """The impact of fem.dynamic.solve_impact(case, settings) as a ccx 2.20 deck with an elastic sphere
+    (ElasticSphereDeck): the plate's Gmsh mesh, outer radius and dt of `meshing.sizing` (impact_mesh_settings,
+    impact_time_step) as solve_impact has them, CAX6 for P2 (CAX3 for P1), the sphere CAX4, frictionless
+    surface-to-surface penalty contact k = penalty_factor E1'/h, *DYNAMIC, DIRECT with the run's HHT alpha. Small
+    strain only (no NLGEOM): the dolfinx run's kinematics must be "small", its friction 0."""
+    if opts.dialect != "ccx" or opts.nlgeom or opts.material != "elastic":
+        raise ValueError("the elastic-sphere impact deck is a small-strain ccx deck: need DeckOptions(dialect='ccx', "
+                         "nlgeom=False, material='elastic')")
+    if settings.kinematics != "small" or settings.friction > 0 or settings.fixed_bottom:
+        raise ValueError("the elastic-sphere impact deck models a frictionless small-strain run with the plate bottom "
+                         f"free; got kinematics={settings.kinematics!r}, friction={settings.friction}, "
+                         f"fixed_bottom={settings.fixed_bottom}")
+    ms, outer, sc = impact_mesh_settings(case, settings)
+    dt = impact_time_step(settings, sc, case)
+    total = _impact_length(case, dt, sphere_deck, sc["tt"])
+    h = ms.contact_size
+    sphere = sphere_mesh(case.sphere_radius, ms.contact_radius, sphere_deck.surface_factor * h,
+                         sphere_deck.far_factor * case.sphere_radius, sphere_deck.growth)
+    plate = plate_mesh(case.film_thickness, case.plate_thickness, outer, ms, order=_order(settings.degree))
+    parts = _ImpactParts(case, ms, outer, sphere_deck, opts, plate, sphere)
+    block, ids = _mesh_block(plate, sphere.points, sphere.quads, np.zeros((0, 2)), opts.scale["length"])
+    probes = _impact_probes(parts)
+    penalty = settings.penalty_factor * case.film_effective_modulus / h
+    spec = DeckSpec("impact", ms, outer, order=_order(settings.degree), penalty_factor=settings.penalty_factor,
+                    time_step=dt, total_time=total, alpha=settings.alpha, fixed_bottom=False,
+                    title=f"impact of an elastic sphere, V0 = {case.impact_velocity} m/s")
+    materials, numbers = _sphere_material(parts)
+    node0, element = ids["band_node0"] + len(sphere.points), ids["band_elem0"] + len(sphere.quads) + 1
+    L = _heading(case, spec, opts) + [f"** sphere deck: {sphere_deck.as_dict()}", block.rstrip("\n")]
+    L += _brick_lines(parts, node0, element) + _impact_sets(parts, ids, probes) + _layer_materials(case, opts)
+    L += materials + ["*SOLID SECTION, ELSET=FILM, MATERIAL=FILM", "*SOLID SECTION, ELSET=PLATE, MATERIAL=PLATE",
+                      "*SOLID SECTION, ELSET=SPHERE, MATERIAL=SPHERE", "*SOLID SECTION, ELSET=BRICK, MATERIAL=BRICK"]
+    L += _contact(case, opts, penalty) + _elastic_impact_step(parts, dt, total, settings.alpha)
+    text = "\n".join(L) + "\n"
+    counts = deck_counts(parse_deck(text))
+    counts.update(nodes_plate=len(plate.points), elements_plate=len(plate.cells), top_faces=len(_zone_faces(parts)),
+                  sphere_faces=len(sphere.faces))
+    model = dict(penalty=penalty, order=plate.order, mesh_settings=ms.as_dict(), outer_radius=outer,
+                 sector_factor=opts.sector_factor, penalty_factor=settings.penalty_factor, units=opts.units,
+                 scale=dict(opts.scale), time_step=dt, total_time=total, alpha=settings.alpha,
+                 velocity=case.impact_velocity, sphere_mass=case.sphere_mass, theory_tt=sc["tt"],
+                 probes={k: (n.tolist(), w.tolist()) for k, (n, w) in probes.items()},
+                 sphere_centre=ids["band_node0"] + 1 + sphere.centre, sphere_deck=sphere_deck.as_dict(), **numbers)
+    return Deck(text, "impact", opts, model["sphere_centre"], counts, model)

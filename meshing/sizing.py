@@ -22,11 +22,10 @@ the studies, calibrate-gamma and the unified fit. Pure formulas on coatimpact.an
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from coatimpact.analytic.case import CoatedPlateCase
+from coatimpact.analytic.case import CoatedPlateCase, conway_contact_radius
 from coatimpact.analytic.critical import regime
 from coatimpact.analytic.fits import contact_duration_eq36, max_depth_eq23, shallow_contact_duration, shallow_max_depth
 from coatimpact.analytic.plate import dissipation_factor, shallow_dissipation_factor, shallow_time_scale, time_scale
@@ -89,12 +88,12 @@ def check_contact_size(contact_size: float, zone_radius: float, case: CoatedPlat
 
 def contact_radius(case: CoatedPlateCase, max_depth: float) -> float:
     """The contact radius a = sqrt(2 R d_m) [m] of a predicted maximum depth d_m [m], d_m capped at DEPTH_CAP * 2h1."""
-    return math.sqrt(2 * case.sphere_radius * min(max_depth, DEPTH_CAP * case.film_thickness))
+    return conway_contact_radius(case.sphere_radius, min(max_depth, DEPTH_CAP * case.film_thickness))
 
 
 def window_radius(case: CoatedPlateCase, depth_ratio: float) -> float:
     """a_max = sqrt(2 R delta_max) [m] of a static indentation to delta_max = depth_ratio * 2h1 (uncapped)."""
-    return math.sqrt(2.0 * case.sphere_radius * depth_ratio * case.film_thickness)
+    return conway_contact_radius(case.sphere_radius, depth_ratio * case.film_thickness)
 
 
 def model_scales(case: CoatedPlateCase, model: str, gamma: float | None = None) -> dict:
@@ -325,8 +324,8 @@ def static_contact_size(case: CoatedPlateCase, contact_size: float | None) -> fl
 
 def check_static_contact_size(case: CoatedPlateCase, max_depth: float, contact_size: float) -> None:
     """Refuse a static mesh whose contact element exceeds a_max/STATIC_ZONE_CELLS, a_max = sqrt(2 R delta_max)
-    (the contact radius at the deepest load step, Hertz's a^2 = R delta)."""
-    a_max = math.sqrt(2 * case.sphere_radius * max_depth)
+    (the contact radius at the deepest load step, `conway_contact_radius`)."""
+    a_max = conway_contact_radius(case.sphere_radius, max_depth)
     if contact_size > a_max / STATIC_ZONE_CELLS:
         raise ValueError(f"mesh too coarse for the contact: contact_size {contact_size:.3g} m > a_max/{STATIC_ZONE_CELLS} "
                          f"= {a_max / STATIC_ZONE_CELLS:.3g} m (a_max = sqrt(2 R delta_max)) for the case R = "

@@ -159,12 +159,12 @@ def test_a_negative_poisson_plate_has_a_positive_rayleigh_radius():
 
 
 def test_the_unified_ode_has_a_bounded_cost(monkeypatch):
-    # a bounded number of right-hand side evaluations: past it, the unified row is None and says why
+    # a bounded number of right-hand side evaluations: past it, the unified-zener row is None and says why
     import coatimpact.analytic.unified as unified
     from coatimpact.analytic.model import predict
     monkeypatch.setattr(unified, "MAX_RHS_EVALUATIONS", 10)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         r = predict(table_a1_case(0.3e-3, V0))
-    assert r["unified"] is None and "10 right-hand side evaluations" in r["unified_error"]
+    assert r["unified-zener"] is None and "10 right-hand side evaluations" in r["unified-zener_error"]
     assert r["regime"] == "deep" and r["deep"]["max_depth_ode"] > 0

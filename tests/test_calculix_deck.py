@@ -229,3 +229,215 @@ def test_cli_export(tmp_path, capsys):
     assert "*CONTACT PAIR" in text and "TYPE=CAX6" in text
     assert "wrote" in capsys.readouterr().out
     assert main(["export", *LAMBDA06_OPTIONS, "--kind", "static", "--out", str(out), "--friction", "-1"]) == 2
+
+
+# --- the impact deck with an elastic sphere (the ccx impact cross-check) ------------------------------------------
+
+from coatimpact.meshing.abaqus_deck import (ElasticSphereDeck, PlateMesh, axis_probe,  # noqa: E402
+                                            elastic_sphere_impact_deck, revolved_volume, sphere_mesh)
+from coatimpact.meshing.sizing import Level  # noqa: E402
+
+
+def _impact_setup(v0=8.6, level=Level(4, 25), **fields):
+    """A coarse Fig. 12 impact (E1 = 6 GPa, 2h1 = 0.1 mm, 2h2 = 0.6 mm, R = 0.9 mm) and its dolfinx settings."""
+    from coatimpact.verification.crosscheck_calculix import impact_case, impact_settings
+    case = impact_case(v0)
+    s = impact_settings(case, level)
+    return case, (replace_settings(s, **fields) if fields else s)
+
+
+def replace_settings(s, **fields):
+    from dataclasses import replace
+    return replace(s, **fields)
+
+
+@pytest.fixture(scope="module")
+def impact():
+    case, s = _impact_setup()
+    d = elastic_sphere_impact_deck(case, s)
+    return case, s, d, parse_deck(d.text)
+
+
+def _nodes(blocks):
+    return {int(r[0]): np.array([float(v) for v in r[1:]]) for r in block(blocks, "NODE")}
+
+
+def _material_value(blocks, name, key):
+    i = next(i for i, (k, p, _) in enumerate(blocks) if k == "MATERIAL" and p["NAME"] == name)
+    j = next(j for j in range(i + 1, len(blocks)) if blocks[j][0] == key)
+    return [float(v) for v in blocks[j][2][0]]
+
+
+def test_impact_deck_sphere_mass_is_the_case_mass(impact):
+    """The deck's sphere (its CAX4 elements revolved, times the deck's density) weighs m_s; the mesh is a sphere."""
+    case, _, d, b = impact
+    nodes = _nodes(b)
+    quads = np.array([[int(v) for v in r[1:5]] for r in block(b, "ELEMENT", type="CAX4")])
+    volume = 0.0
+    for q in quads:                                   # each quad as two triangles: 2 pi A r_centroid (Pappus)
+        p = np.array([nodes[n][:2] for n in q]) / 1e3
+        for tri in (p[[0, 1, 2]], p[[0, 2, 3]]):
+            area = 0.5 * ((tri[1, 0] - tri[0, 0]) * (tri[2, 1] - tri[0, 1])
+                          - (tri[2, 0] - tri[0, 0]) * (tri[1, 1] - tri[0, 1]))
+            assert area > 0
+            volume += 2 * np.pi * area * tri[:, 0].mean()
+    density = _material_value(b, "SPHERE", "DENSITY")[0] * 1e12          # t/mm^3 -> kg/m^3
+    assert density * volume == pytest.approx(case.sphere_mass, rel=1e-9)
+    # an inscribed polygon of chords <= far_factor R: each face lies within R (1 - cos(theta/2)) of the sphere
+    sag = 3 * ElasticSphereDeck().far_factor**2 / 8
+    assert volume == pytest.approx(4 / 3 * np.pi * case.sphere_radius**3, rel=sag)
+    assert _material_value(b, "SPHERE", "ELASTIC")[0] == pytest.approx(1e3 * case.plate_youngs_modulus * 1e-6)
+
+
+def test_impact_deck_initial_velocity_through_a_nodal_surface(impact):
+    case, _, d, b = impact
+    ic = block(b, "INITIAL CONDITIONS", type="VELOCITY")
+    assert ["SPHERE_NODES", "2", f"{-case.impact_velocity * 1e3:.10e}"] in ic
+    assert any(k == "SURFACE" and p.get("TYPE") == "NODE" and data == [["SPHERE_NODES"]] for k, p, data in b)
+    sphere_nodes = {int(v) for r in block(b, "NSET", nset="SPHERE_NODES") for v in r}
+    used = {int(v) for r in block(b, "ELEMENT", type="CAX4") for v in r[1:]}
+    assert used == sphere_nodes
+
+
+def test_impact_deck_brick_is_decoupled(impact):
+    """The C3D8 brick shares no node with another element, has no support, no contact, and carries much more
+    kinetic energy than the sphere's 2 degree sector."""
+    case, _, d, b = impact
+    brick = [int(v) for v in block(b, "ELEMENT", type="C3D8")[0][1:]]
+    others = {int(v) for t in ("CAX6", "CAX4") for r in block(b, "ELEMENT", type=t) for v in r[1:]}
+    assert len(set(brick)) == 8 and not set(brick) & others
+    assert not any(r[0] in ("BRICK_NODES", *map(str, brick)) for r in block(b, "BOUNDARY"))
+    names = {r[0] for k, p, data in b if k == "SURFACE" for r in data}
+    assert "BRICK" not in names and not {str(n) for n in brick} & names
+    nodes = _nodes(b)
+    x = np.array([nodes[n] for n in brick]) / 1e3
+    assert x[:, 0].min() > 1.5 * d.model["outer_radius"]                     # far from the model
+    volume = np.prod(x.max(axis=0) - x.min(axis=0))
+    v_brick = float(next(r for r in block(b, "INITIAL CONDITIONS") if r[0] == "BRICK_NODES")[2]) / 1e3
+    brick_energy = 0.5 * _material_value(b, "BRICK", "DENSITY")[0] * 1e12 * volume * v_brick**2
+    sphere_energy = 0.5 * case.sphere_mass / CCX_SECTOR_FACTOR * case.impact_velocity**2
+    assert brick_energy > 1e3 * sphere_energy
+
+
+def test_impact_deck_same_mesh_and_time_step_as_solve_impact(impact):
+    """The dt of the *DYNAMIC step and the CAX6 count are those of fem.dynamic's Impact for the same settings."""
+    from coatimpact.fem.dynamic import Impact
+    case, s, d, b = impact
+    imp = Impact(case, s)
+    dt, total = (float(v) for v in block(b, "DYNAMIC")[0])
+    assert dt == pytest.approx(imp.dt, rel=1e-9)
+    assert total / dt == pytest.approx(round(total / dt), abs=1e-6)
+    assert d.counts["elements"]["CAX6"] == imp.problem.mesh.topology.index_map(2).size_local
+    assert any(k == "DYNAMIC" and "DIRECT" in p and float(p["ALPHA"]) == s.alpha for k, p, _ in b)
+    k = s.penalty_factor * case.film_effective_modulus / s.contact_size
+    assert float(block(b, "SURFACE BEHAVIOR")[0][0]) == pytest.approx(k * 1e-9)
+
+
+def test_impact_deck_refuses_what_it_does_not_model():
+    case, s = _impact_setup()
+    for fields in (dict(kinematics="neo-hookean"), dict(friction=0.01), dict(fixed_bottom=True)):
+        with pytest.raises(ValueError, match="elastic-sphere impact deck"):
+            elastic_sphere_impact_deck(case, replace_settings(s, **fields))
+    with pytest.raises(ValueError, match="brick_energy_factor"):
+        ElasticSphereDeck(brick_energy_factor=0)
+
+
+def test_sphere_mesh_and_revolved_volume():
+    R = 1e-3
+    m = sphere_mesh(R, 0.2e-3, 5e-6, R / 8)
+    assert np.allclose(m.points[m.centre], [0, R])
+    assert np.all(np.abs(m.points[m.axis, 0]) < 1e-15)
+    # the contact faces lie on the sphere's lower arc, r <= the cap radius
+    face_nodes = np.array([m.quads[e][[int(f[1]) - 1, int(f[1]) % 4]] for e, f in m.faces]).ravel()
+    p = m.points[face_nodes]
+    assert np.allclose(np.hypot(p[:, 0], p[:, 1] - R), R) and p[:, 0].max() == pytest.approx(0.2e-3)
+    # a rectangle a <= r <= b, 0 <= z <= h revolved: pi (b^2 - a^2) h
+    pts = np.array([[1.0, 0.0], [3.0, 0.0], [3.0, 2.0], [1.0, 2.0]])
+    assert revolved_volume(pts, np.array([[0, 1, 2, 3]])) == pytest.approx(np.pi * (9 - 1) * 2)
+    assert revolved_volume(m.points, m.quads) == pytest.approx(4 / 3 * np.pi * R**3, rel=3 / 8 / 8**2)
+
+
+def test_axis_probe_is_the_edge_interpolation():
+    """On a P2 axis (corner, midside, corner, ...) the weights reproduce a quadratic in z exactly."""
+    z = np.array([0.0, -0.5, -1.0, -1.75, -2.5, -2.75, -3.0])
+    pts = np.column_stack([np.zeros_like(z), z])
+    mesh = PlateMesh(pts, np.zeros((0, 6), dtype=int), np.zeros(0), {"AXIS": np.arange(len(z))})
+    for zq in (0.0, -0.3, -1.0, -2.2, -3.0):
+        nodes, w = axis_probe(mesh, zq)
+        u = 2 * z**2 - z + 1
+        assert w.sum() == pytest.approx(1.0)
+        assert u[nodes] @ w == pytest.approx(2 * zq**2 - zq + 1)
+    with pytest.raises(ValueError, match="outside the axis"):
+        axis_probe(mesh, 0.1)
+
+
+IMPACT_DAT = """
+ displacements (vx,vy,vz) for set SPHERE_CENTRE and time  0.1000000E-06
+
+        7  0.000000E+00 -1.000000E-03  0.000000E+00
+
+ velocities (vx,vy,vz) for set SPHERE_CENTRE and time  0.1000000E-06
+
+        7  0.000000E+00 -8.000000E+03  0.000000E+00
+
+ displacements (vx,vy,vz) for set AXIS_PROBE and time  0.1000000E-06
+
+         1  0.000000E+00 -2.000000E-04  0.000000E+00
+         2  0.000000E+00 -4.000000E-04  0.000000E+00
+
+ statistics for slave set TOP_SURFACE, master set SPHERE_SURFACE and time  0.1000000E-06
+
+   total surface force (fx,fy,fz) and moment about the origin (mx,my,mz)
+
+    1.000000E-03 -5.000000E-02  0.000000E+00  0.0E+00  0.0E+00  0.0E+00
+"""
+
+
+def test_impact_history_reader():
+    """Signs (s, v_s downwards positive; u_z as printed), units (mm -> m) and the sector (x 180), t = 0 prepended."""
+    from coatimpact.verification.crosscheck_calculix import CcxRun, impact_history, parse_dat
+
+    class Fake:
+        model = dict(scale=dict(length=1e3, time=1.0, force=1.0), sector_factor=CCX_SECTOR_FACTOR, velocity=8.6,
+                     sphere_mass=1e-5, sphere_centre=7,
+                     probes=dict(top=([1], [1.0]), interface=([2], [1.0]), midplane=([1, 2], [0.25, 0.75])))
+
+    h = impact_history(CcxRun("x", None, 0.0, parse_dat(IMPACT_DAT), 1, 1), Fake)
+    assert h["t"] == pytest.approx([0.0, 1e-7])
+    assert h["sphere_displacement"] == pytest.approx([0.0, 1e-6])
+    assert h["sphere_velocity"] == pytest.approx([8.6, 8.0])
+    assert h["midplane_displacement_axis"] == pytest.approx([0.0, -(0.25 * 2e-7 + 0.75 * 4e-7)])
+    assert h["contact_force"] == pytest.approx([0.0, 180 * 0.05])
+
+
+@pytest.mark.full
+def test_ccx_impact_short_run(tmp_path):
+    """ccx runs the deck: a coarse V0 = 8.6 m/s impact on a small plate for 8 increments; the sphere is pressed
+    (force > 0) and decelerated, by the impulse of the printed force (momentum balance of the sphere, to the
+    increments' trapezoid rule)."""
+    from coatimpact.verification.crosscheck_calculix import ccx_command, impact_history, run_ccx
+    if ccx_command() is None:
+        pytest.skip("ccx not installed (apt-get install -y calculix-ccx)")
+    case, s = _impact_setup(outer_radius=1.5e-3)
+    dt = elastic_sphere_impact_deck(case, s).model["time_step"]
+    d = elastic_sphere_impact_deck(case, s, ElasticSphereDeck(total_time=8 * dt))
+    h = impact_history(run_ccx(d, tmp_path, "impact"), d)
+    assert len(h["t"]) == 9 and h["contact_force"][-1] > 0
+    impulse = np.trapezoid(h["contact_force"], h["t"])
+    dv = case.impact_velocity - h["sphere_velocity"][-1]
+    assert dv > 0
+    assert case.sphere_mass * dv == pytest.approx(impulse, rel=0.1)
+
+
+def test_impact_differences_and_verdicts():
+    """Relative differences for d_m, t_t, F_m, absolute for e, against the stated targets (F_m: none)."""
+    from coatimpact.verification.crosscheck_calculix import (IMPACT_DEPTH_RTOL, IMPACT_RESTITUTION_ATOL,
+                                                              impact_differences)
+    ours = dict(max_depth_plate=1e-5, contact_duration=6e-6, restitution=0.5, max_force=30.0)
+    ccx = dict(max_depth_plate=1e-5 * (1 + 2 * IMPACT_DEPTH_RTOL), contact_duration=6e-6 * 0.995,
+               restitution=0.5 - 0.8 * IMPACT_RESTITUTION_ATOL, max_force=33.0)
+    d = impact_differences(ccx, ours)
+    assert d["d_m"][0] == pytest.approx(2 * IMPACT_DEPTH_RTOL) and d["d_m"][2] is False
+    assert d["t_t"][0] == pytest.approx(-0.005) and d["t_t"][2] is True
+    assert d["e"][0] == pytest.approx(-0.8 * IMPACT_RESTITUTION_ATOL) and d["e"][2] is True
+    assert d["F_m"] == (pytest.approx(0.1), None, None)

@@ -124,20 +124,60 @@ def test_every_study_is_a_findings_source_at_its_default_folder():
     # Against verification.studies.STUDIES and common.out_folder (where `make reproduce` writes a study's default
     # run): every study is a source of the findings block, read from results/<name>, after the three existing jobs;
     # then the unified report (make unified) and the Abaqus-equivalent film model's Fig. 4 and lambda sweep, read
-    # from the folders the Makefile and the sweep name (results/<job>-<kinematics>-<gap>)
+    # from the folders verify-fig4 and the sweep name (verification.folders: results/<job>-<kinematics>-<gap>)
     from coatimpact.verification.findings import SOURCES
+    from coatimpact.verification.folders import fig4_out, model_suffix
     from coatimpact.verification.studies import STUDIES
     from coatimpact.verification.studies.common import out_folder
-    from coatimpact.verification.studies.lambda_sweep import model_suffix
     folders = [f for f, _ in SOURCES]
-    assert folders[:3] == ["analytic", "calibration", "fig4"]
+    assert folders[:3] == ["analytic", "calibration", fig4_out(False).name]
     assert folders[3:3 + len(STUDIES)] == list(STUDIES)
     suffix = model_suffix("abaqus-nlgeom", "sphere")
-    assert folders[3 + len(STUDIES):] == ["unified", f"fig4{suffix}", f"lambda_sweep{suffix}"]
-    makefile = (Path(__file__).parents[1] / "Makefile").read_text()
-    assert "FIG4_OUT = results/fig4$(if $(filter 1,$(QUICK)),-quick,)$(if $(filter-out small,$(KINEMATICS)),-$(KINEMATICS)-$(GAP)" in makefile
+    assert folders[3 + len(STUDIES):] == ["unified", fig4_out(False, "abaqus-nlgeom", "sphere").name,
+                                          f"lambda_sweep{suffix}"]
     for name in STUDIES:
         assert out_folder(name, "default", "results") == Path("results") / name
+
+
+def make_fig4_folder(quick: bool, kinematics: str, gap: str, side_by_side: bool = False) -> Path:
+    """The folder `make verify-fig4` writes with these variables: its recipe as make expands it (make -n), parsed
+    by the coatimpact CLI, whose verify-fig4 names the folder when the recipe gives no --out (cli.fig4_out_of)."""
+    import shlex
+    import subprocess
+    from coatimpact.cli import build_parser, fig4_out_of, words_of
+    # (PYTHON given: make need not probe for an interpreter; the recipe does not use it)
+    variables = [f"QUICK={int(quick)}", f"KINEMATICS={kinematics}", f"GAP={gap}", f"SIDE_BY_SIDE={int(side_by_side)}",
+                 "PYTHON=python3"]
+    out = subprocess.run(["make", "-n", "--no-print-directory", "-C", str(ROOT), "verify-fig4", *variables],
+                         capture_output=True, text=True, check=True).stdout
+    lines = [line for line in out.splitlines() if "coatimpact verify-fig4" in line]
+    assert len(lines) == 1, out
+    argv = shlex.split(lines[0].split("coatimpact", 1)[1])
+    return Path(fig4_out_of(build_parser(words_of(argv)).parse_args(argv)))
+
+
+@pytest.mark.parametrize("quick", (False, True))
+def test_make_verify_fig4_and_the_lambda_sweeps_seeds_name_the_same_folder(quick):
+    # For every film model (fem.elasticity.KINEMATICS x fem.contact.GAPS; small/sphere included) and both of
+    # verify-fig4's presets: the folder the Makefile's verify-fig4 target writes (its recipe as make expands it) is
+    # the lambda sweep's default seed of the same preset and film model; the default film model's is results/fig4
+    # (docs/jobs.md, the findings page), every other names its model (small/sphere too), and SIDE_BY_SIDE=1 adds
+    # -side-by-side (docs/jobs.md: results/fig4-side-by-side/)
+    from coatimpact.fem.contact import GAPS
+    from coatimpact.fem.elasticity import KINEMATICS
+    from coatimpact.verification.studies.lambda_sweep import default_seeds
+    preset = "quick" if quick else "default"
+    base = "results/fig4" + ("-quick" if quick else "")
+    folders = {}
+    for kinematics in KINEMATICS:
+        for gap in GAPS:
+            folders[kinematics, gap] = make_fig4_folder(quick, kinematics, gap)
+            assert folders[kinematics, gap] == default_seeds(preset, kinematics, gap)[0].parent
+    assert folders["small", "paraboloid"] == Path(base)
+    assert folders["small", "sphere"] == Path(base + "-small-sphere")
+    assert folders["abaqus-nlgeom", "sphere"] == Path(base + "-abaqus-nlgeom-sphere")
+    assert len(set(folders.values())) == len(folders)
+    assert make_fig4_folder(quick, "small", "paraboloid", side_by_side=True) == Path(base + "-side-by-side")
 
 
 def test_render_shows_study_findings_and_names_every_missing_or_non_default_source(tmp_path):

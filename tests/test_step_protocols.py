@@ -24,7 +24,7 @@ import dolfinx_solver  # noqa: E402,F401  (a missing FEM stack fails the run; it
 from coatimpact.analytic.contact import conway_force  # noqa: E402
 from coatimpact.analytic.table_a2 import table_a2_case  # noqa: E402
 from coatimpact.calibration.cases import static_case  # noqa: E402
-from coatimpact.fem.condensed import FrozenTangent  # noqa: E402
+from coatimpact.fem.condensed import COLUMN_COST_IN_SOLVES, FrozenTangent  # noqa: E402
 from coatimpact.fem.contact import ContactDofs, NodalContact, SparseTangent  # noqa: E402
 from coatimpact.fem.dynamic import DynamicSettings, Impact  # noqa: E402
 from coatimpact.fem.friction import FrictionalNodalContact  # noqa: E402
@@ -135,16 +135,55 @@ def sphere_agreement(imp, fast, plain) -> float:
     return float(np.max(ds) / (imp.v0 * imp.dt))
 
 
+def record_back_substitutions(monkeypatch) -> list:
+    """Wrap FrozenTangent.back: each call appends (tangent, its refresh count, the loaded contact DOFs, whether it
+    took the columns)."""
+    calls, back = [], FrozenTangent.back
+
+    def recorded(self, fC):
+        key, products = self.refreshes + self.refused, self.back_products
+        out = back(self, fC)
+        calls.append((self, key, np.nonzero(fC)[0], self.back_products > products))
+        return out
+    monkeypatch.setattr(FrozenTangent, "back", recorded)
+    return calls
+
+
+def replay_column_rule(calls, tangent) -> int:
+    """Replay the counted ski rental (FrozenTangent, "auto") on the recorded calls of `tangent`, from the loaded DOFs
+    and refreshes alone: assert it takes the path the run took at every call; the number of stored columns it ends
+    with."""
+    stored, key, rent = set(), None, 0
+    for owner, refreshes, loaded, took_columns in calls:
+        if owner is not tangent or len(loaded) == 0:
+            continue
+        if refreshes != key:      # a refresh (accepted or refused) drops the columns and the solves' count
+            stored, key, rent = set(), refreshes, 0
+        missing = len(set(loaded.tolist()) - stored)
+        columns = missing == 0 or rent >= COLUMN_COST_IN_SOLVES * missing
+        assert took_columns == columns
+        if columns:
+            stored |= set(loaded.tolist())
+        else:
+            rent += 1
+    return len(stored)
+
+
 @pytest.mark.fem
 def test_back_substitution_from_columns_equals_a_solve_per_update(monkeypatch):
-    # (a) linear bulk: "all" columns at once, every back-substitution a product (deterministic); nonlinear bulk:
-    # "auto", columns bought by measured time (FrozenTangent)
+    # (a) linear bulk: "all" columns at once, every back-substitution a product; nonlinear bulk: "auto", columns
+    # bought by counts (FrozenTangent: after COLUMN_COST_IN_SOLVES solves per missing column since the last refresh)
     for model in (("small", "paraboloid"), ("neo-hookean", "sphere")):
         monkeypatch.setattr(FrozenTangent, "COLUMNS", True)
+        calls = record_back_substitutions(monkeypatch)
         imp, fast = impact_steps(*model)
         tangent = imp.stepper.tangent
         counts = (tangent.back_products, tangent.back_solves)
-        assert counts[0] > 0 and (counts[1] == 0 or model[0] != "small")    # measured (54, 13) for neo-Hookean
+        if model[0] == "small":
+            assert counts[0] == len(calls) > 0 and counts[1] == 0
+        else:     # the rule's outcome: both paths taken, and the columns stored at the end are those it buys
+            assert counts[0] > 0 and counts[1] > 0
+            assert tangent.have.sum() == replay_column_rule(calls, tangent) > 0
         monkeypatch.setattr(FrozenTangent, "COLUMNS", False)
         imp_plain, plain = impact_steps(*model)
         assert imp_plain.stepper.tangent.back_products == 0 and imp_plain.stepper.tangent.back_solves > 0

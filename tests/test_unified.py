@@ -173,7 +173,8 @@ def test_cli_model_unified(capsys):
     from coatimpact.cli import main
     assert main(["predict", *LAMBDA06_OPTIONS, "--impact-velocity", "1.0", "--model", "unified"]) == 0
     out = capsys.readouterr().out
-    assert "unified (Eq. U1)" in out and "no delta_cr switch" in out
+    assert "unified model: one contact law from Hertz to Eq. (2) on the plate's FEM-tabulated response" in out
+    assert "unified-zener model: the same law in Zener's Eq. (4)" in out and "no delta_cr switch" in out
 
 
 @pytest.mark.fem

@@ -155,7 +155,7 @@ def test_gamma_input_ranges_warn_once():
     r, _ = findings(table_a1_case(0.3e-3, 1.0, film_thickness=6e-6))
     assert any(w.quantity == "R/(2h1)" and w.valid_range == (2.0, 100.0) for w in r["validity"])
     # nu2 outside the calibrated range of the coefficient file
-    coeffs = json.loads((__import__("analytic.contact", fromlist=["x"]).DEFAULT_COEFFICIENTS).read_text())
+    coeffs = json.loads((__import__("coatimpact.analytic.contact", fromlist=["x"]).DEFAULT_COEFFICIENTS).read_text())
     lo2 = coeffs["nu2_range"][0]
     r, _ = findings(table_a1_case(0.3e-3, 16.118, plate_poisson_ratio=lo2 / 2))
     w = [w for w in r["validity"] if w.quantity == "nu2"]

@@ -18,6 +18,17 @@ into a 2 degree sector, so the total force is 180 x the printed one. The contact
 nodal force on the rigid band (ccx prints no reaction at a rigid body's reference node); the plate
 bottom's total reaction and the contact pair's own total force (CF) are checked against it.
 
+The impact (--impact, `make crosscheck-calculix IMPACT=1`; --impact-only without the static part): the Fig. 12
+case (E1 = 6 GPa, 2h1 = 0.1 mm, 2h2 = 0.6 mm, R = 0.9 mm) at V0 = 0.1, 0.86 and 8.6 m/s. fem.dynamic.solve_impact
+(small strain, the sphere gap) runs first on the mesh and time step of meshing.sizing.contact_fields at
+--impact-size-factor x h0 and t_t/--impact-steps; ccx then runs meshing.abaqus_deck.elastic_sphere_impact_deck of
+the same case and settings (the same Gmsh mesh in CAX6, the same dt in fixed increments, the same HHT alpha) over
+the dolfinx run's time span, with the sphere an elastic body (ccx 2.20 ignores a rigid body's contact in
+*DYNAMIC). Both histories go through fem.impact_scalars.impact_scalars; d_m and t_t must agree within
+IMPACT_DEPTH_RTOL and IMPACT_DURATION_RTOL, e within IMPACT_RESTITUTION_ATOL, F_m is stated. The wall time of each
+code for each run (static and impact) is tabulated side by side; the impact histories of both codes go to
+impact_histories.h5.
+
 Verdicts are computed from the numbers (the tolerance is stated beside each).
 """
 from __future__ import annotations
@@ -42,6 +53,15 @@ from coatimpact.runs.text import jsonable
 #: tolerances of the verdicts
 SMALL_STRAIN_RTOL = 0.02      # ccx vs dolfinx, small strain, at every load step
 HERTZ_RTOL = 0.01             # ccx vs Hertz at the Hertz deck's final depth
+IMPACT_DEPTH_RTOL = 0.01      # impact: ccx vs dolfinx, d_m (relative)
+IMPACT_DURATION_RTOL = 0.01   # impact: t_t (relative)
+IMPACT_RESTITUTION_ATOL = 0.005  # impact: e (absolute)
+#: the impact runs' absolute Newton tolerance / F_c(0.4 2h1) (fem.dynamic.DynamicSettings.newton_atol_factor): at
+#: dt = t_t/50, V0 = 0.86 m/s the default 1e-12 lies below the condensed contact Newton's round-off floor (~1e-8 N:
+#: the step did not converge); 1e-9 x 284 N bounds the residual to ~3e-7 N, ~1e-7 of F_m, far below the 1 % targets
+IMPACT_NEWTON_ATOL_FACTOR = 1e-9
+#: the impact cross-check's speeds [m/s] (the Fig. 12 case): below, near and above V_cr (Eq. 61, 0.858 m/s)
+IMPACT_VELOCITIES = (0.1, 0.86, 8.6)
 #: the gamma points: Fig. 2's four (R/2h1, E2/E1) pairs (calibration.cases.FIG2_PAIRS) and App. A2's (9, 18)
 EXTRA_PAIRS = ((9, 18),)
 
@@ -252,6 +272,130 @@ def hertz_check(workdir, name="hertz", reuse: bool = False) -> dict:
 
 
 # ---------------------------------------------------------------------------------------------------------------
+# the impact: an elastic sphere in ccx beside solve_impact's rigid sphere, on the same mesh and time step
+
+
+def node_series(dat: dict, quantity: str, name: str, node: int, column: int) -> tuple[np.ndarray, np.ndarray]:
+    """(times, values) of one node's column in the parsed .dat (the rows keep the node number in column 0)."""
+    block = dat.get((quantity, name), {})
+    times = np.array(sorted(block))
+    values = []
+    for t in times:
+        rows = block[t][block[t][:, 0] == node]
+        if len(rows) != 1:
+            raise CcxError(f"node {node} is not printed once in {quantity} of {name} at t = {t:g}")
+        values.append(rows[0, column])
+    return times, np.array(values)
+
+
+def _contact_force_at(dat: dict, times: np.ndarray) -> np.ndarray:
+    """The contact pair's total force (y, the printed CF) at `times`; 0 where ccx printed no statistics (no contact)."""
+    block = dat.get(("contact force", "TOP_SURFACE/SPHERE_SURFACE"), {})
+    return np.array([block[t][0, 1] if t in block else 0.0 for t in times])
+
+
+def impact_history(run: CcxRun, deck) -> dict:
+    """The ccx impact histories in SI and fem.dynamic's keys and signs (s and v_s positive downwards, the plate's
+    axis probes u_z), t = 0 (s = 0, v_s = V0, no force) prepended: the sphere's centre node for s and v_s, the
+    axis probes by the deck's Lagrange weights (meshing.abaqus_deck.axis_probe), the force = 180 x the printed CF.
+    ccx prints no energies or contact radius here: those keys are NaN (impact_scalars' energy_drift and
+    max_contact_radius are then NaN and not reported)."""
+    m = deck.model
+    L, V = m["scale"]["length"], m["scale"]["length"] / m["scale"]["time"]
+    centre = m["sphere_centre"]
+    t, uy = node_series(run.dat, "displacements", "SPHERE_CENTRE", centre, 2)
+    _, vy = node_series(run.dat, "velocities", "SPHERE_CENTRE", centre, 2)
+    h = dict(t=np.r_[0.0, t], sphere_displacement=np.r_[0.0, -uy / L], sphere_velocity=np.r_[m["velocity"], -vy / V])
+    for key, name in (("top_displacement_axis", "top"), ("interface_displacement_axis", "interface"),
+                      ("midplane_displacement_axis", "midplane")):
+        nodes, weights = m["probes"][name]
+        u = sum(w * node_series(run.dat, "displacements", "AXIS_PROBE", n, 2)[1] for n, w in zip(nodes, weights))
+        h[key] = np.r_[0.0, u / L]
+    h["contact_force"] = np.r_[0.0, -m["sector_factor"] / m["scale"]["force"] * _contact_force_at(run.dat, t)]
+    h["energy_sphere"] = 0.5 * m["sphere_mass"] * h["sphere_velocity"] ** 2
+    nan = np.full(len(h["t"]), np.nan)
+    h.update(energy_kinetic_solid=nan, energy_strain=nan, energy_penalty=nan, contact_radius=nan)
+    return h
+
+
+def impact_case(v0: float):
+    """The Fig. 12 case (E1 = 6 GPa, E2 = 72 GPa, 2h1 = 0.1 mm, 2h2 = 0.6 mm, R = 0.9 mm) at V0 [m/s]."""
+    from coatimpact.verification.studies.fig12 import fig12_case
+    return fig12_case(v0)
+
+
+def impact_settings(case, level):
+    """solve_impact's settings of the cross-check: small strain, the sphere gap (the ccx sphere is a sphere), mesh,
+    fine zone and time step by meshing.sizing.contact_fields at `level` (a meshing.sizing.Level), the Newton
+    residual's absolute part IMPACT_NEWTON_ATOL_FACTOR x F_c(0.4 2h1)."""
+    from coatimpact.fem.dynamic import DynamicSettings
+    from coatimpact.meshing.sizing import contact_fields
+    return DynamicSettings(gap="sphere", newton_atol_factor=IMPACT_NEWTON_ATOL_FACTOR, **contact_fields(case, level))
+
+
+def sphere_compliance_effect(case, sphere_deck) -> float:
+    """The elastic sphere's own effect on d_m, estimated by Hertz's impact of two elastic bodies (Johnson, Contact
+    Mechanics, 1985, Sec. 11.4: d_m = (15 m V0^2 / (16 E* R^1/2))^(2/5), 1/E* = 1/E1' + 1/Es'): d_m(elastic
+    sphere) / d_m(rigid sphere) - 1 = (1 + E1'/Es')^(2/5) - 1, E' = E/(1 - nu^2)."""
+    e_film = case.film_effective_modulus
+    e_sphere = sphere_deck.modulus_factor * case.plate_youngs_modulus / (1 - sphere_deck.poisson_ratio ** 2)
+    return (1 + e_film / e_sphere) ** 0.4 - 1
+
+
+#: the impact scalars compared: (key of ImpactScalars, label, unit factor, unit, target, "rel" or "abs")
+IMPACT_SCALARS = (("max_depth_plate", "d_m", 1e6, "um", IMPACT_DEPTH_RTOL, "rel"),
+                  ("contact_duration", "t_t", 1e6, "us", IMPACT_DURATION_RTOL, "rel"),
+                  ("restitution", "e", 1.0, "", IMPACT_RESTITUTION_ATOL, "abs"),
+                  ("max_force", "F_m", 1.0, "N", None, "rel"))
+
+
+def impact_differences(ccx: dict, ours: dict) -> dict:
+    """{label: (difference, target or None, within or None)} of IMPACT_SCALARS: relative (ccx/ours - 1) or absolute
+    (ccx - ours) as each row says; F_m has no target (stated)."""
+    out = {}
+    for key, label, _, _, target, kind in IMPACT_SCALARS:
+        d = ccx[key] / ours[key] - 1 if kind == "rel" else ccx[key] - ours[key]
+        out[label] = (float(d), target, None if target is None else bool(abs(d) <= target))
+    return out
+
+
+def dolfinx_impact(case, settings):
+    """solve_impact(case, settings) on one thread and its wall time [s] (mesh included)."""
+    from coatimpact.fem.dynamic import solve_impact
+    t0 = time.perf_counter()
+    run = solve_impact(case, settings)
+    return run, time.perf_counter() - t0
+
+
+def compare_impact(v0: float, level, workdir, sphere_deck=None, reuse: bool = False) -> dict:
+    """One impact: solve_impact first (its end time is the ccx step's length, so both codes run the same time span
+    in the same increments), then the elastic-sphere ccx deck of the same case and settings; the scalars of both by
+    fem.impact_scalars.impact_scalars."""
+    from dataclasses import replace
+    from coatimpact.fem.impact_scalars import impact_scalars
+    from coatimpact.meshing.abaqus_deck import ElasticSphereDeck, elastic_sphere_impact_deck
+    case = impact_case(v0)
+    settings = impact_settings(case, level)
+    ours, seconds = dolfinx_impact(case, settings)
+    sd = replace(sphere_deck or ElasticSphereDeck(), total_time=float(ours.history["t"][-1]))
+    deck = elastic_sphere_impact_deck(case, settings, sd)
+    name = f"impact_V{v0:g}"
+    run = run_ccx(deck, workdir, name, reuse=reuse)
+    h = impact_history(run, deck)
+    ccx = impact_scalars(h, case).as_dict()
+    mine = ours.scalars
+    return dict(name=name, v0=v0, case=case, settings=settings, sphere_deck=sd, level=tuple(level),
+                ccx=ccx, dolfinx=mine, differences=impact_differences(ccx, mine),
+                same_mesh=bool(deck.counts["elements"].get("CAX6") == ours.info["mesh"]["cells"]),
+                same_time_step=bool(math.isclose(deck.model["time_step"], ours.info["dt"], rel_tol=1e-12)),
+                dt=ours.info["dt"], increments_dolfinx=len(ours.history["t"]) - 1, ccx_seconds=run.seconds,
+                ccx_increments=run.increments, ccx_iterations=run.iterations, dolfinx_seconds=seconds,
+                deck_counts=deck.counts, deck_model={k: v for k, v in deck.model.items() if k != "probes"},
+                compliance=sphere_compliance_effect(case, sd), regime=ours.info["theory"]["regime"],
+                history_ccx=h, history_dolfinx={k: ours.history[k] for k in h if k in ours.history})
+
+
+# ---------------------------------------------------------------------------------------------------------------
 # the report
 
 
@@ -274,12 +418,17 @@ def _table(rows, runs_label) -> list[str]:
     return out
 
 
-def _intro_lines(meta: dict) -> list[str]:
-    """The report's heading: the two codes and the one discrete model they solve."""
-    return ["# CalculiX beside dolfinx: static indentation", "",
-            f"ccx {meta['ccx_version']} ({meta['ccx']}), one thread; dolfinx (fem.static.solve_indentation). Written by "
-            "`make crosscheck-calculix` (verification/crosscheck_calculix.py); decks in `decks/`.", "",
-            "Both codes solve the same discrete model: the same Gmsh mesh (CAX6 = our P2 triangles; node and element "
+def _intro_lines(meta: dict, static: bool = True) -> list[str]:
+    """The report's heading: the two codes and the one discrete model they solve (the static one's with `static`)."""
+    head = ["# CalculiX beside dolfinx: static indentation and impact", "",
+            f"ccx {meta['ccx_version']} ({meta['ccx']}), one thread; dolfinx (fem.static.solve_indentation, "
+            "fem.dynamic.solve_impact), one thread. Written by "
+            "`make crosscheck-calculix` (verification/crosscheck_calculix.py; the impact part with IMPACT=1); decks "
+            "in `decks/`.", ""]
+    if not static:
+        return head
+    return head + [
+            "Static indentation: both codes solve the same discrete model: the same Gmsh mesh (CAX6 = our P2 triangles; node and element "
             "counts checked below), the same penalty law (pressure = k overclosure, k = 100 E1'/h: ccx *SURFACE "
             "BEHAVIOR, PRESSURE-OVERCLOSURE=LINEAR), the same load steps (ccx: *STATIC, DIRECT, fixed increments), "
             "bottom fixed, axis u_r = 0. ccx: surface-to-surface contact, slave the film top, master a rigid band "
@@ -379,39 +528,122 @@ def _hertz_lines(hertz: dict) -> list[str]:
     return L
 
 
+def _impact_value(r: dict, key: str, factor: float) -> str:
+    return f"{r['ccx'][key] * factor:.5g} / {r['dolfinx'][key] * factor:.5g}"
+
+
+def _impact_rows(impact: list) -> list[str]:
+    """One row per speed: each scalar of IMPACT_SCALARS in both codes, its difference and verdict."""
+    head = "| V0 [m/s] | regime |"
+    for _, label, _, unit, target, kind in IMPACT_SCALARS:
+        head += f" {label} ccx / dolfinx{f' [{unit}]' if unit else ''} | {label} {'ccx/dolfinx - 1' if kind == 'rel' else 'ccx - dolfinx'} |"
+    L = [head, "|---|---|" + "---|---|" * len(IMPACT_SCALARS)]
+    for r in impact:
+        row = f"| {r['v0']:g} | {r['regime']} |"
+        for key, label, factor, _, target, kind in IMPACT_SCALARS:
+            d, _, ok = r["differences"][label]
+            text = f"{100 * d:+.2f} %" if kind == "rel" else f"{d:+.4f}"
+            verdict = "" if ok is None else (" within" if ok else " OUTSIDE")
+            row += f" {_impact_value(r, key, factor)} | {text}{verdict} |"
+        L.append(row)
+    return L
+
+
+def _impact_lines(impact: list, failures: list) -> list[str]:
+    """The impact cross-check: the model of each code, the scalars with their verdicts, the counts and the sphere's
+    compliance estimate."""
+    targets = (f"d_m within {100 * IMPACT_DEPTH_RTOL:g} %, t_t within {100 * IMPACT_DURATION_RTOL:g} %, e within "
+               f"{IMPACT_RESTITUTION_ATOL:g}")
+    levels = sorted({(r["level"][0], r["level"][1]) for r in impact})
+    level_text = "; ".join(f"contact element {m:g} h0 (meshing.sizing), dt = t_t/{n}" for m, n in levels)
+    L = ["", "## Impact", "",
+         "The Fig. 12 case (E1 = 6 GPa, E2 = 72 GPa, 2h1 = 0.1 mm, 2h2 = 0.6 mm, R = 0.9 mm, Table A1 otherwise), "
+         "small strain, frictionless, plate bottom free, outer edge fixed. dolfinx: fem.dynamic.solve_impact, rigid "
+         "sphere with the exact sphere gap, nodal penalty k = 100 E1'/h. ccx (meshing.abaqus_deck."
+         "elastic_sphere_impact_deck): the same Gmsh mesh (CAX6), the same dt in fixed increments (*DYNAMIC, DIRECT, "
+         "the same HHT alpha) over the same time span (the dolfinx run's), the sphere an elastic body of CAX4 "
+         "elements (ccx 2.20 ignores a rigid body's contact in *DYNAMIC), surface-to-surface penalty contact with the "
+         "same k, slave the film top over the fine zone. d_m, t_t, e, F_m are read from both histories by the same "
+         "function (fem.impact_scalars.impact_scalars): ccx's sphere displacement and velocity are its centre "
+         "node's, the plate's axis deflection is interpolated from the axis nodes by the CAX6 edge's shape "
+         "functions, the force is 180 x the printed contact force (CF).", "",
+         f"Resolution (both codes): {level_text or 'none ran'} (the default preset is h0, t_t/400). "
+         f"Targets: {targets}; F_m stated.", ""]
+    L += _impact_rows(impact) if impact else ["(no impact run completed)"]
+    n_in = sum(all(ok is not False for _, _, ok in r["differences"].values()) for r in impact)
+    L += ["", f"{n_in} of {len(impact)} speeds within every target"
+              + (f"; {len(failures)} impact run(s) failed (below)." if failures else "."), ""]
+    L += ["| V0 [m/s] | h [um] | dt [ns] | increments (ccx = dolfinx) | triangles (ccx = dolfinx) | sphere CAX4 | "
+          "sphere mass in the deck / m_s - 1 | sphere compliance: Hertz d_m change |", "|---|---|---|---|---|---|---|---|"]
+    for r in impact:
+        m = r["deck_model"]
+        L.append(f"| {r['v0']:g} | {m['mesh_settings']['contact_size'] * 1e6:.3g} | {r['dt'] * 1e9:.4g} | "
+                 f"{r['ccx_increments']} / {r['increments_dolfinx']} | {r['deck_counts']['elements']['CAX6']} "
+                 f"({'same' if r['same_mesh'] else 'DIFFERENT'}) | {r['deck_counts']['elements']['CAX4']} | "
+                 f"{m['sphere_mass_deck'] / m['sphere_mass'] - 1:+.1e} | {100 * r['compliance']:+.4f} % |")
+    if impact:
+        sd = impact[0]["sphere_deck"]
+        L += ["", f"The ccx sphere: E = {sd.modulus_factor:g} E2, nu = {sd.poisson_ratio}, its density such that its "
+                  "mass is m_s; its own compliance changes d_m by the last column (Hertz, two elastic bodies: "
+                  "(1 + E1'/Es')^(2/5) - 1), far below the targets. A decoupled C3D8 brick (no contact, no support, "
+                  f"kinetic energy {sd.brick_energy_factor:g} x the sphere's) fixes the energy scale of ccx's impact "
+                  "increment rules; the sphere's initial velocity is applied through a nodal surface (ccx ignores it "
+                  "on CAX nodes otherwise)."]
+    return L
+
+
+def _wall_time_lines(small: list, finite: list, hertz: dict | None, impact: list) -> list[str]:
+    """The wall time of each code for the same run, side by side (one thread each)."""
+    L = ["", "## Wall times (same run, same mesh, one thread each)", "",
+         "| run | ccx [s] | dolfinx [s] | ccx / dolfinx |", "|---|---|---|---|"]
+    runs = [(r["name"], r["ccx_seconds"], r["dolfinx_seconds"]) for r in small + finite + impact]
+    if hertz:
+        runs.append(("hertz", hertz["ccx_seconds"], hertz["dolfinx_seconds"]))
+    for name, c, d in runs:
+        L.append(f"| {name} | {c:.1f} | {d:.1f} | {c / d:.2g} |")
+    return L
+
+
 def _closing_lines(small: list, finite: list, hertz: dict | None, meta: dict) -> list[str]:
-    """Why the impact is not cross-checked, the settings of every comparison and the run times."""
+    """The settings of every comparison and the run times."""
     L = []
-    L += ["", "## Impact", "",
-          "Not cross-checked here. `coatimpact export --kind impact` writes the impact deck (*DYNAMIC, ALPHA, "
-          "DIRECT; *MASS on the reference node; *INITIAL CONDITIONS, TYPE=VELOCITY), and ccx 2.20 runs it, but "
-          "while the deck was written (not re-measured by this target) ccx did not decelerate the rigid sphere by "
-          "the contact force (its velocity stayed V0 while the printed contact force grew to hundreds of N), and "
-          "the nodal-surface workaround for the initial velocity stops ccx on the rigid body's MPC at the axis "
-          "node. The deck's comments say so.", ""]
-    L += ["## Settings", ""]
+    L += ["", "## Settings", ""]
     shown = ("nlgeom", "material", "rigid_shape", "contact", "contact_type", "friction")
     for r in small + finite:
         opts = {k: v for k, v in r["options"].as_dict().items() if k in shown}
         L.append(f"- {r['name']}: dolfinx {_settings_line(r['settings'])}, step solver {r['dolfinx_solver']}; "
                  f"ccx deck options {opts}, deck {r['deck_counts']['nodes']} nodes, elements "
                  f"{r['deck_counts']['elements']}, penalty {r['deck_model']['penalty']:.4e} Pa/m")
-    ccx_total = sum(r["ccx_seconds"] for r in small + finite) + (hertz["ccx_seconds"] if hertz else 0.0)
+    for r in meta.get("impact_runs", []):
+        L.append(f"- {r['name']}: dolfinx {r['settings']}; ccx sphere deck {r['sphere_deck'].as_dict()}, deck "
+                 f"{r['deck_counts']['nodes']} nodes, elements {r['deck_counts']['elements']}, penalty "
+                 f"{r['deck_model']['penalty']:.4e} Pa/m, level (element factor, steps per t_t) {r['level']}")
+    ccx_total = sum(r["ccx_seconds"] for r in small + finite + meta.get("impact_runs", []))
+    ccx_total += hertz["ccx_seconds"] if hertz else 0.0
+    prov = meta.get("provenance", {})
+    if prov:
+        L += ["", f"Code revision {prov.get('code_revision')}, {prov.get('date')}, host {prov.get('host')}; "
+                  f"dolfinx {prov.get('version_dolfinx')}, gmsh {prov.get('version_gmsh')}; ccx {meta['ccx_version']}."]
     L += ["", f"ccx time in all {ccx_total:.0f} s; this run took {meta['seconds']:.0f} s"
               + (" (ccx results read back from the previous run of the identical decks, --reuse; the ccx times are "
                  "that run's)." if meta.get("reuse") else ".")]
     return L
 
 
-def write_report(out: Path, small: list, finite: list, hertz: dict | None, meta: dict) -> Path:
-    """Write report.md of the comparisons (`compare`, `hertz_check`); returns its path."""
-    L = _intro_lines(meta)
+def write_report(out: Path, small: list, finite: list, hertz: dict | None, meta: dict, impact: list = ()) -> Path:
+    """Write report.md of the comparisons (`compare`, `hertz_check`, `compare_impact`); returns its path."""
+    impact = list(impact)
+    meta = dict(meta, impact_runs=impact)
+    L = _intro_lines(meta, bool(small or finite or hertz))
     if small:
         L += _small_strain_lines(small)
     if finite:
         L += _finite_strain_lines(finite, small)
     if hertz:
         L += _hertz_lines(hertz)
+    if meta.get("impact_requested"):
+        L += _impact_lines(impact, [f for f in meta["failures"] if f.startswith("impact")])
+    L += _wall_time_lines(small, finite, hertz, impact)
     L += _closing_lines(small, finite, hertz, meta)
     path = out / "report.md"
     path.write_text("\n".join(L) + "\n")
@@ -434,6 +666,16 @@ def add_arguments(p) -> None:
                    help="read the ccx results of identical decks from a previous run (dolfinx always runs)")
     p.add_argument("--quick", action="store_true",
                    help="coarse: contact element 2h1/5, the sphere runs only (no paraboloid, no finite strain)")
+    p.add_argument("--impact", action="store_true",
+                   help="also the impact (the Fig. 12 case at --impact-velocities; minutes per ccx run)")
+    p.add_argument("--impact-only", action="store_true", help="the impact part alone (no static point, no Hertz)")
+    p.add_argument("--impact-velocities", default=",".join(f"{v:g}" for v in IMPACT_VELOCITIES),
+                   help="V0 [m/s] of the impact runs, comma separated")
+    p.add_argument("--impact-size-factor", type=float, default=1.0,
+                   help="the impact's contact element / h0 of meshing.sizing (1: the default mesh)")
+    p.add_argument("--impact-steps", type=int, default=100,
+                   help="time steps per predicted contact duration, both codes (meshing.sizing's default preset: "
+                        "400; 100 keeps a ccx run to minutes)")
 
 
 def _pair_list(text: str) -> list[tuple[float, ...]]:
@@ -508,6 +750,40 @@ def main(argv=None) -> int:
     return job_main(sys.modules[__name__], argv)
 
 
+def _impact_points(args, decks: Path, failures: list) -> list:
+    """`compare_impact` at each of --impact-velocities (none without --impact/--impact-only); a failed speed is
+    added to `failures`, the others still run."""
+    from coatimpact.meshing.sizing import Level
+    if not (args.impact or args.impact_only):
+        return []
+    level = Level(args.impact_size_factor, args.impact_steps)
+    out = []
+    for v0 in (float(v) for v in args.impact_velocities.split(",") if v.strip()):
+        try:
+            r = compare_impact(v0, level, decks, reuse=args.reuse)
+        except Exception as exc:  # a failed speed is reported, the others still run
+            failures.append(f"impact V0 = {v0:g} m/s: {exc}")
+            print(f"FAILED impact V0 = {v0:g}: {exc}", file=sys.stderr, flush=True)
+            continue
+        out.append(r)
+        diffs = ", ".join(f"{k} {d:+.4f}" for k, (d, _, _) in r["differences"].items())
+        print(f"impact V0 = {v0:g}: {diffs} (ccx {r['ccx_seconds']:.0f} s, dolfinx {r['dolfinx_seconds']:.0f} s)",
+              flush=True)
+    return out
+
+
+def write_histories(path: Path, impact: list) -> Path:
+    """The impact histories of both codes (SI) to an HDF5 file: /<run name>/<code>/<key>."""
+    import h5py
+    with h5py.File(path, "w") as f:
+        for r in impact:
+            for code in ("ccx", "dolfinx"):
+                g = f.create_group(f"{r['name']}/{code}")
+                for key, values in r[f"history_{code}"].items():
+                    g.create_dataset(key, data=np.asarray(values, dtype=float))
+    return path
+
+
 def run(args, ap) -> int:
     """The cross-check with parsed options (add_arguments); `ap`, its parser, is not needed."""
     if args.quick:
@@ -520,16 +796,24 @@ def run(args, ap) -> int:
     decks = out / "decks"
     decks.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    small, finite, failures = _compare_points(_runs(args), args, decks)
-    hertz = _hertz_point(args, decks, failures)
+    static_runs = [] if args.impact_only else _runs(args)
+    small, finite, failures = _compare_points(static_runs, args, decks)
+    hertz = None if args.impact_only else _hertz_point(args, decks, failures)
+    impact = _impact_points(args, decks, failures)
+    from coatimpact.runs.provenance import provenance
     meta = dict(ccx=exe, ccx_version=ccx_version(exe), seconds=time.perf_counter() - t0, failures=failures,
-                reuse=args.reuse, contact_size_factor=args.contact_size_factor)
-    path = write_report(out, small, finite, hertz, meta)
+                reuse=args.reuse, contact_size_factor=args.contact_size_factor,
+                impact_requested=bool(args.impact or args.impact_only), provenance=provenance(),
+                impact_level=[args.impact_size_factor, args.impact_steps])
+    path = write_report(out, small, finite, hertz, meta, impact)
     if failures:
         with open(path, "a") as fh:
             fh.write("\n## Failed runs\n\n" + "\n".join(f"- {f}" for f in failures) + "\n")
-    (out / "results.json").write_text(json.dumps(jsonable(dict(small=small, finite=finite, hertz=hertz, meta=meta), keep_nonfinite=True),
-                                                 indent=1, default=str))
+    if impact:
+        write_histories(out / "impact_histories.h5", impact)
+    summary = [{k: v for k, v in r.items() if not k.startswith("history_")} for r in impact]
+    (out / "results.json").write_text(json.dumps(jsonable(dict(small=small, finite=finite, hertz=hertz, impact=summary,
+                                                               meta=meta), keep_nonfinite=True), indent=1, default=str))
     print(f"report: {path}")
-    # the exit code: failed runs or the Hertz check (a test); the small-strain verdicts are in the report
+    # the exit code: failed runs or the Hertz check (a test); the small-strain and impact verdicts are in the report
     return 0 if (not failures and (hertz is None or hertz["passed"])) else 1

@@ -46,15 +46,17 @@ from coatimpact.runs.records import StoredImpact  # noqa: E402
 from coatimpact.runs.sweep import SweepOutcome, SweepPoint, run_sweep, seed_store  # noqa: E402
 from coatimpact.runs.text import describe_impact, md_table, rel_percent  # noqa: E402
 from coatimpact.verification import chain  # noqa: E402
+from coatimpact.verification.figures_analytic import ORDERS, ORDERS_TEXT, RK4_STEP  # noqa: E402
 from coatimpact.verification.figures import (HistoryPanel, LambdaPanel, Series, draw_fig4, draw_fig7,  # noqa: E402
                                              draw_fig8b, draw_fig10, draw_figA5)
 
 FIG4_LAMBDAS = (0.1, 0.3, 0.6, 1.2)
 PROBE_RADII = (1e-3, 2e-3, 4e-3)
+#: The Fig. 4 case whose plate deflection away from the centre is Fig. 9.
+FIG9_LAMBDA = 0.6
 #: The paper's tangential penalty friction (Appendix A1: mu = 0.01; fem.friction), run on one impact.
 FRICTION = 0.01
 FRICTION_LABEL = f"lambda=0.6 friction={FRICTION:g}"
-ORDERS = ((0, "HAM 0th", ":"), (1, "HAM 1st", "--"), (2, "HAM 2nd", "-."))
 DEPTHS = (("depth_plate", "s - U (sphere minus plate midplane)"), ("film_compression", "film compression at axis"),
           ("depth_from_force", "sqrt(F/k)"))
 
@@ -83,7 +85,7 @@ def resolutions(preset: str) -> tuple[tuple[float, int], ...]:
 def theory(lam: float):
     ref = solve_reference(lam)
     t = np.linspace(0, 1.25 * ref.contact_duration, 800)
-    out = dict(t=t, ref=solve_reference(lam, t_eval=t), ref_scalars=ref.scalars(), rk4=solve_rk4(lam, dt=0.01))
+    out = dict(t=t, ref=solve_reference(lam, t_eval=t), ref_scalars=ref.scalars(), rk4=solve_rk4(lam, dt=RK4_STEP))
     for n, _, _ in ORDERS:
         h = HAMSolution(lam, n, t[-1])
         tc, dm = h.max_depth()
@@ -196,12 +198,13 @@ def fig4_claims(ham_rows: list[tuple], fem_lines: list[tuple[str, str]], evidenc
 
 
 #: The job's figures: (file, caption, the paper figures it shows).
-FIGURES = (("fig4.png", "Fig. 4: contact depth by HAM 0-2, the ODE, RK4 and the FEM (lambda = 0.1, 0.3, 0.6, 1.2)",
-            ["Fig. 4"]),
+FIGURES = (("fig4.png", f"Fig. 4: contact depth by HAM {ORDERS_TEXT}, the ODE, RK4 and the FEM (lambda = "
+            + ", ".join(f"{lam:g}" for lam in FIG4_LAMBDAS) + ")", ["Fig. 4"]),
            ("figA5_fem.png", "Fig. A5 layout: contact force with the FEM", ["Fig. A5"]),
            ("fig7_8_10_fem.png", "Figs. 7, 10(b) with the FEM points of the Fig. 4 cases, Fig. 8(b)",
             ["Fig. 7", "Fig. 10", "Fig. 8"]),
-           ("fig9.png", "Fig. 9: plate deflection at r = 1, 2, 4 mm (lambda = 0.6)", ["Fig. 9"]))
+           ("fig9.png", "Fig. 9: plate deflection at r = " + ", ".join(f"{r * 1e3:g}" for r in PROBE_RADII)
+            + f" mm (lambda = {FIG9_LAMBDA:g})", ["Fig. 9"]))
 
 
 def write_job_summary(args, out: Path, claims: list[dict], settings: str, failures: list) -> Path:
@@ -226,7 +229,7 @@ def depth_panel(T: dict, case, fine, title: str) -> HistoryPanel:
                Series(tb, dd["film_compression"], "FEM: film compression"),
                Series(tb, dd["depth_from_force"], "FEM: sqrt(F/k)"))
     return HistoryPanel(Series(T["t"], T["ref"].depth, "numerical (DOP853)"),
-                        rk4=Series(T["rk4"].t[::25], T["rk4"].depth[::25], "RK4 (dt = 0.01)"),
+                        rk4=Series(T["rk4"].t[::25], T["rk4"].depth[::25], f"RK4 (dt = {RK4_STEP:g})"),
                         ham=tuple(Series(T["t"], T[f"ham{n}"], label) for n, label, _ in ORDERS), fem=fem,
                         title=title, xlim=(0, T["t"][-1]))
 
@@ -248,7 +251,7 @@ def method_rows(lam, T, case, levels, res_pair) -> list[tuple]:
     RK4, the HAM orders and the FEM at each resolution, each against the numerical ODE."""
     R = T["ref_scalars"]
     row = [("numerical (DOP853)", R["max_depth"], R["contact_duration"], R["compression_duration"], R["restitution"]),
-           ("RK4 dt = 0.01", T["rk4"].max_depth, T["rk4"].contact_duration, T["rk4"].compression_duration,
+           (f"RK4 dt = {RK4_STEP:g}", T["rk4"].max_depth, T["rk4"].contact_duration, T["rk4"].compression_duration,
             T["rk4"].restitution)]
     for n, label, _ in ORDERS:
         S = T[f"ham{n}_scalars"]
@@ -487,7 +490,7 @@ def _method_lines(job: Fig4Run, mq: dict, outer06: float, tables: dict) -> list[
 
 def _fig9_lines(fig9_rows: list) -> list[str]:
     """The plate deflection away from the centre (Fig. 9): the FEM against Eqs. (50) and (48)."""
-    return ["## Plate deflection away from the centre (Fig. 9, lambda = 0.6)", "",
+    return [f"## Plate deflection away from the centre (Fig. 9, lambda = {FIG9_LAMBDA:g})", "",
             "Plate-midplane deflection of the FEM against Eq. (50) (constant force I_t/t_t during the contact) "
             "and Eq. (48) (Sneddon's convolution with the FEM's own force history), over the run "
             "(max difference relative to the FEM peak):", "",
@@ -588,7 +591,7 @@ def run(args, ap) -> int:
                 + " mm (observed orders in report.md)")
     tables = plot_depth_and_force(out, th, theory(0.0), results, P, res_pair, evidence, out / "fig4.h5")
     plot_fig7_8_10(out, cases, th, results, P, res_pair, tables["fem_scalars"], evidence)
-    fig9_rows = plot_fig9(out, cases[0.6], results.run(P.impact[0.6, res_pair[-1]]), evidence)
+    fig9_rows = plot_fig9(out, cases[FIG9_LAMBDA], results.run(P.impact[FIG9_LAMBDA, res_pair[-1]]), evidence)
     lines, verdict = report(Fig4Run(args, t0, out, P, results, th, res_pair), tables, fig9_rows, failures)
     chains = {lam: chain.split_errors(cases[lam], results.run(P.static[lam]), tables["fem_scalars"][lam])
               for lam in FIG4_LAMBDAS if results.run(P.static[lam]) and lam in tables["fem_scalars"]}

@@ -16,8 +16,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from coatimpact.runs.job import job_main  # noqa: E402
-from coatimpact.analytic.ham import HAMSolution, power_series_coefficients, small_parameter_expansion  # noqa: E402
-from coatimpact.analytic.ode import solve_reference, solve_rk4  # noqa: E402
+from coatimpact.analytic.fits import energy_loss_eq56  # noqa: E402
+from coatimpact.analytic.ham import HAM_NODES, HAMSolution, power_series_coefficients, small_parameter_expansion  # noqa: E402
+from coatimpact.analytic.ode import REFERENCE_RTOL, solve_reference, solve_rk4  # noqa: E402
 from coatimpact.analytic.table_a2 import table_a2_check, table_a2_summary  # noqa: E402
 from coatimpact.runs.summary import FAILS, HOLDS  # noqa: E402
 from coatimpact.verification.claims import claims, markdown_table, sweep  # noqa: E402
@@ -28,17 +29,29 @@ from coatimpact.runs.summary import write_findings  # noqa: E402
 from coatimpact.runs.store import write_group  # noqa: E402
 from coatimpact.runs.summary import JobHeading, write_summary  # noqa: E402
 
+#: The HAM orders the paper draws (Figs. 4, 5, 7, 8, A4-A6): (order, label, matplotlib line style); the one table of
+#: the analytic figures, verify-fig4 and the Fig. 8(a) study.
 ORDERS = ((0, "HAM 0th", ":"), (1, "HAM 1st", "--"), (2, "HAM 2nd", "-."))
+#: "0-2": the orders of ORDERS, for captions.
+ORDERS_TEXT = f"{ORDERS[0][0]}-{ORDERS[-1][0]}"
+#: The time step of the RK4 curves of the figures (dimensionless, units of T), as the paper's 'numerical solution'.
+RK4_STEP = 0.01
+#: Fig. A4's case, and the orders of its power series and small-parameter expansion.
+FIGA4_LAMBDA = 0.6
+POWER_SERIES_ORDER = 100
+SMALL_PARAMETER_ORDER = 50
 #: The job's figures (file, caption) for the summary (coatimpact.runs.summary; the paper figure is the caption's).
 FIGURES = (("fig3.png", "Fig. 3: d_m against lambda, ODE vs Eq. 23, and its relative error"),
-           ("fig5.png", "Fig. 5: relative error of the HAM orders 0-2 in d_m"),
-           ("figA4.png", "Fig. A4: power series, small-parameter expansion and HAM (lambda = 0.6)"),
+           ("fig5.png", f"Fig. 5: relative error of the HAM orders {ORDERS_TEXT} in d_m"),
+           ("figA4.png", f"Fig. A4: power series, small-parameter expansion and HAM (lambda = {FIGA4_LAMBDA:g})"),
            ("figA5.png", "Fig. A5: contact force histories (analytic)"),
            ("figA6.png", "Fig. A6: F_m against lambda (analytic)"),
            ("figA7.png", "Fig. A7: t_t, t_c, t_r, eta against lambda (analytic)"),
            ("fig7.png", "Fig. 7: I_t against lambda (analytic)"),
            ("fig10.png", "Fig. 10: xi and e against lambda (analytic)"))
-SETTINGS = "analytic: DOP853 (rtol 1e-12), RK4, HAM by Clenshaw-Curtis (192 nodes)"
+ODE_SETTINGS = f"DOP853 (rtol {REFERENCE_RTOL:g})"
+HAM_SETTINGS = f"Clenshaw-Curtis ({HAM_NODES} nodes)"
+SETTINGS = f"analytic: {ODE_SETTINGS}, RK4, HAM by {HAM_SETTINGS}"
 
 
 def fig3(d, out):
@@ -62,16 +75,16 @@ def fig5(d, out):
     save(fig, out, "fig5")
 
 
-def figA4(out, lam=0.6):
+def figA4(out, lam=FIGA4_LAMBDA):
     ref = solve_reference(lam)
     t = np.linspace(0, ref.contact_duration, 600)
     r = solve_reference(lam, t_eval=t)
-    ps = np.polynomial.Polynomial(power_series_coefficients(lam, 100))
-    sp = small_parameter_expansion(lam, 50)
+    ps = np.polynomial.Polynomial(power_series_coefficients(lam, POWER_SERIES_ORDER))
+    sp = small_parameter_expansion(lam, SMALL_PARAMETER_ORDER)
     fig, ax = plt.subplots(figsize=(5.5, 3.8))
     ax.plot(t, r.depth, "k-", lw=2, label="numerical")
-    ax.plot(t, ps(t), label="power series, 100th order")
-    ax.plot(t, sp(t), label="small parameter, 50th order")
+    ax.plot(t, ps(t), label=f"power series, {POWER_SERIES_ORDER}th order")
+    ax.plot(t, sp(t), label=f"small parameter, {SMALL_PARAMETER_ORDER}th order")
     for n, label, ls in ORDERS:
         ax.plot(t, HAMSolution(lam, n, t[-1]).depth(t), ls, label=label)
     ax.set(ylim=(-0.2, 1.2), xlabel=r"$\bar t$", ylabel=r"$\bar\delta$", title=rf"Fig. A4, $\lambda$ = {lam}")
@@ -87,9 +100,9 @@ def figA5(out, lams=(0.0, 0.3, 0.6, 1.2)):
         ref = solve_reference(lam)
         t = np.linspace(0, ref.contact_duration, 500)
         r = solve_reference(lam, t_eval=t)
-        rk = solve_rk4(lam, dt=0.01)
+        rk = solve_rk4(lam, dt=RK4_STEP)
         panels.append(HistoryPanel(
-            Series(t, r.force, "numerical (DOP853)"), rk4=Series(rk.t[::20], rk.force[::20], "RK4, dt = 0.01"),
+            Series(t, r.force, "numerical (DOP853)"), rk4=Series(rk.t[::20], rk.force[::20], f"RK4, dt = {RK4_STEP:g}"),
             ham=tuple(Series(t, np.maximum(HAMSolution(lam, n, t[-1]).depth(t), 0) ** 2, label)
                       for n, label, _ in ORDERS), title=rf"({tag}) $\lambda$ = {lam}"))
         data[f"lam{lam}"] = dict(t=t, force=r.force)
@@ -135,7 +148,7 @@ def figA6_A7_7_10(d, out):
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
     small = lam < 0.2
     xi = lambda_curves(d, "energy_loss", "Eq. (54)", "(a)")
-    draw_fig10({"energy_loss": (axes[0], replace(xi, small_lambda=Series(lam[small], 3.460 * lam[small], "Eq. (56)"))),
+    draw_fig10({"energy_loss": (axes[0], replace(xi, small_lambda=Series(lam[small], energy_loss_eq56(lam[small]), "Eq. (56)"))),
                 "restitution": (axes[1], lambda_curves(d, "restitution", "Eq. (55)", "(b)"))})
     save(fig, out, "fig10")
 
@@ -188,13 +201,14 @@ def run(args, ap) -> int:
     figA6_A7_7_10(d, out)
     h5 = out / "analytic.h5"
     write_group(h5, "lambda_sweep", d, {"description": "reference ODE, fits and HAM scalars vs lambda",
-                                        "ode": "DOP853 rtol=1e-12", "ham": "Clenshaw-Curtis, 192 nodes"}, mode="w")
-    write_group(h5, "figA4", a4, {"lam": 0.6})
+                                        "ode": ODE_SETTINGS, "ham": HAM_SETTINGS}, mode="w")
+    write_group(h5, "figA4", a4, {"lam": FIGA4_LAMBDA})
     for k, v in a5.items():
         write_group(h5, f"figA5/{k}", v, {})
     rows = claims(d)
     (out / "claims.md").write_text("# The paper's FEM-free claims, measured\n\n"
-                                   "Reference: adaptive DOP853 solution of Eq. (15) (rtol 1e-12) with event detection.\n\n"
+                                   f"Reference: adaptive DOP853 solution of Eq. (15) (rtol {REFERENCE_RTOL:g}) with event "
+                                   "detection.\n\n"
                                    + markdown_table(rows))
     (out / "table_a2.md").write_text(table_a2_markdown())
     write_findings(out, "Analytic claims (results/analytic/claims.md)", "make figures-analytic", analytic_findings(rows))

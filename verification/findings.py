@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from coatimpact.runs.job import job_main
+from coatimpact.runs.provenance import short_revision
 from coatimpact.verification.studies import STUDIES
 
 START, END = "<!-- findings:start -->", "<!-- findings:end -->"
@@ -26,11 +27,6 @@ SOURCES = (("analytic", "make figures-analytic"), ("calibration", "make calibrat
     ("unified", "make unified"),
     ("fig4-abaqus-nlgeom-sphere", "make verify-fig4 KINEMATICS=abaqus-nlgeom GAP=sphere"),
     ("lambda_sweep-abaqus-nlgeom-sphere", "make lambda-sweep KINEMATICS=abaqus-nlgeom GAP=sphere"))
-
-
-def short_revision(revision: str) -> str:
-    """The first 12 hex digits of a revision, keeping a '+dirty' mark."""
-    return revision[:12] + ("+dirty" if revision.endswith("+dirty") else "")
 
 
 def render_source(results: str | Path, folder: str, command: str) -> list[str]:

@@ -23,6 +23,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from coatimpact.analytic.case import conway_contact_radius  # noqa: E402
 from coatimpact.runs.job import job_main  # noqa: E402
 from coatimpact.calibration.figures import gamma1_contour  # noqa: E402
 
@@ -128,7 +129,8 @@ def contact_picture(folder, png, instant: int | None = None, zoom: float = 2.0) 
     if not 0 <= k < len(f.steps):
         raise ValueError(f"instant must lie in [0, {len(f.steps) - 1}], got {instant}")
     inst, case = f.index["instants"][k], f.index["case"]
-    a = inst["contact_radius"] or np.sqrt(2 * case["sphere_radius"] * max(inst["depth"], case["film_thickness"] / 10))
+    a = inst["contact_radius"] or conway_contact_radius(case["sphere_radius"],
+                                                        max(inst["depth"], case["film_thickness"] / 10))
     width = zoom * a
     window = (0.0, width, -0.5 * width, 0.08 * width)
     x = f.points[f.triangles, :2].mean(axis=1)

@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
+from coatimpact.runs.provenance import short_revision
+from coatimpact.runs.records import IMPACT_KIND, INDENTATION_KIND, StoredImpact, StoredIndentation, load_run
 from coatimpact.runs.store import read_record
 
 #: Impact scalars shown (key, label, unit).
@@ -39,6 +41,7 @@ def records_in(path: Path) -> list[tuple[Path, dict]]:
 
 
 def _case_text(case: dict) -> str:
+    """The case's geometry and materials in mm, GPa (`CoatedPlateCase.as_dict()`)."""
     return (f"R = {case['sphere_radius'] * 1e3:.4g} mm, 2h1 = {case['film_thickness'] * 1e3:.4g} mm, "
             f"E1 = {case['film_youngs_modulus'] / 1e9:.4g} GPa, nu1 = {case['film_poisson_ratio']:g}, "
             f"2h2 = {case['plate_thickness'] * 1e3:.4g} mm, E2 = {case['plate_youngs_modulus'] / 1e9:.4g} GPa, "
@@ -58,24 +61,36 @@ def _settings_text(s: dict) -> str:
     return text
 
 
+def _result_text(run: StoredImpact | StoredIndentation) -> str:
+    """The result line of a typed stored run: gamma at the last load step (indentation), the impact scalars, or
+    where an incomplete impact stopped."""
+    if isinstance(run, StoredIndentation):
+        strain = "n/a" if run.max_film_strain is None else f"{100 * run.max_film_strain:.1f} %"
+        return (f"gamma = {run.gamma_final:.6g} at delta = {np.asarray(run.depth)[-1] * 1e6:.4g} um "
+                f"(F = {np.asarray(run.force_contact)[-1]:.4g} N), peak film strain {strain}")
+    sc = run.scalars
+    if sc is not None:
+        return (", ".join(f"{lab} = {getattr(sc, k):.5g} {u}" for k, lab, u in IMPACT_ROWS
+                          if getattr(sc, k) is not None)
+                + ("; RE-CONTACT after the first separation" if sc.recontact else ""))
+    return f"none (the run stopped at t = {run.t[-1]:.4g} s)" if "t" in run.history else "none"
+
+
 def summary_lines(records: list[tuple[Path, dict]]) -> list[str]:
+    """The summary of each record (records_in), read as its typed stored run (coatimpact.runs.records.load_run);
+    ValueError naming the file for a record of another kind."""
     lines = []
-    for path, r in records:
-        lines += [f"{path}: {r.get('label') or r['key']} ({r['kind']}{'' if r['complete'] else ', INCOMPLETE'})",
-                  f"  case:     {_case_text(r['case'])}",
-                  f"  settings: {_settings_text(r['settings'])}, {r.get('dofs', '?')} DOFs"]
-        if r["kind"] == "StaticSettings":
-            depth, force = np.asarray(r["depth"]), np.asarray(r["force_contact"])
-            lines.append(f"  result:   gamma = {r['gamma_final']:.6g} at delta = {depth[-1] * 1e6:.4g} um "
-                         f"(F = {force[-1]:.4g} N), peak film strain {100 * r['max_film_strain']:.1f} %")
-        elif r.get("scalars"):
-            sc = r["scalars"]
-            lines.append("  result:   " + ", ".join(f"{lab} = {sc[k]:.5g} {u}" for k, lab, u in IMPACT_ROWS
-                                                      if sc.get(k) is not None)
-                         + ("; RE-CONTACT after the first separation" if sc.get("recontact") else ""))
-        else:
-            lines.append(f"  result:   none (the run stopped at t = {np.asarray(r['t'])[-1]:.4g} s)"
-                         if "t" in r else "  result:   none")
-        lines.append(f"  made by:  {r['code_revision'][:12]} on {r['host']}, {r['date'][:19]}, dolfinx "
-                     f"{r.get('version_dolfinx', '?')}, PETSc {r.get('version_petsc', '?')}")
+    for path, rec in records:
+        try:
+            r = load_run(rec)
+        except ValueError as exc:
+            raise ValueError(f"{path}: {exc}") from None
+        kind = INDENTATION_KIND if isinstance(r, StoredIndentation) else IMPACT_KIND
+        prov = r.provenance
+        lines += [f"{path}: {r.label or r.key} ({kind}{'' if r.complete else ', INCOMPLETE'})",
+                  f"  case:     {_case_text(r.case.as_dict())}",
+                  f"  settings: {_settings_text(r.settings)}, {'?' if r.dofs is None else r.dofs} DOFs",
+                  f"  result:   {_result_text(r)}",
+                  f"  made by:  {short_revision(prov['code_revision'])} on {prov['host']}, {prov['date'][:19]}, dolfinx "
+                  f"{prov.get('version_dolfinx', '?')}, PETSc {prov.get('version_petsc', '?')}"]
     return lines

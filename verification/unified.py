@@ -36,8 +36,9 @@ import numpy as np  # noqa: E402
 
 from coatimpact.runs.job import job_main  # noqa: E402
 from coatimpact.analytic.unified import UnifiedLaw, solve_unified  # noqa: E402
+from coatimpact.analytic.unified_plate import solve_unified_plate  # noqa: E402
 from coatimpact.calibration import unified_fit as UF  # noqa: E402
-from coatimpact.calibration.cases import static_case  # noqa: E402
+from coatimpact.calibration.cases import DEPTH_RATIO, PLATE_DEPTH_FACTOR, static_case  # noqa: E402
 from coatimpact.meshing.sizing import FILM_CELLS, WINDOW_LEVELS, preset_name, window_radius  # noqa: E402
 from coatimpact.verification.studies.common import Summary, convergence_rows, out_folder, verdict  # noqa: E402
 from coatimpact.runs.text import md_table, pct, wrap  # noqa: E402
@@ -48,8 +49,35 @@ UNIFIED_TOL = 0.03
 OTHERS_EXCEED = 0.10
 #: The tests' tolerances for the law's limits (tests/test_unified.py).
 LIMIT_TOL = 0.01
+#: delta/(2h1) of the check 'Hertz to LIMIT_TOL' (the target first set for the law).
+HERTZ_CHECK_DEPTH = 1e-3
+#: delta/(2h1) range of the law's monotonicity check (`monotonicity`).
+MONOTONE_DEPTHS = (1e-7, 0.8)
+#: (E2/E1, R/2h1) of the Fig. 12 case (verification/studies/fig12.py: E2 = 72 GPa, E1 = 6 GPa, R = 0.9 mm,
+#: 2h1 = 0.1 mm): the static checks' case.
+FIG12_STATIC_PAIR = (12.0, 9.0)
+
+
+def pair_text(pair: tuple[float, float]) -> str:
+    """'(12, 9)': an (E2/E1, R/2h1) pair for the report."""
+    return "(" + ", ".join(f"{v:g}" for v in pair) + ")"
+
+
+def depth_text(ratio: float) -> str:
+    """'1e-3', '0.4': a delta/(2h1) for the report (below 0.01 as mantissa and power of ten)."""
+    if 0 < ratio < 0.01:
+        mantissa, exponent = f"{ratio:.3e}".split("e")
+        return f"{float(mantissa):g}e{int(exponent)}"
+    return f"{ratio:g}"
+
+
+def percent(fraction: float) -> str:
+    """'3 %': a tolerance (a fraction) for the report."""
+    return f"{100 * fraction:g} %"
 #: Plate thicknesses of the plate-convention check at the Fig. 12 case: its plate 2h2 and the half above the midplane.
 PLATE_VARIANTS = (0.6e-3, 0.3e-3)
+#: The depth windows delta_max/(2h1) of the plate-convention check.
+PLATE_WINDOWS = (0.4, 0.04)
 #: Convergence at the Fig. 12 static case: elements across a_max, coarse to fine (the middle one is the fit's).
 CONVERGENCE_CELLS = {quick: WINDOW_LEVELS[preset_name(quick)].convergence_cells() for quick in (False, True)}
 
@@ -71,7 +99,7 @@ def check_points(quick: bool) -> CheckPoints:
     from dataclasses import replace
     from coatimpact.runs.sweep import SweepPoint
     pts, convergence, penalty, plate = [], {}, {}, {}
-    case = static_case(12.0, 9.0)
+    case = static_case(*FIG12_STATIC_PAIR)
     windows = (min(UF.WINDOWS[quick]), max(UF.WINDOWS[quick]))
     for w in windows:
         base = UF.window_settings(case, w, quick, "small", "paraboloid")
@@ -88,7 +116,7 @@ def check_points(quick: bool) -> CheckPoints:
     # plate midplane), bottom fixed, against the calibration's plate (3 a_max): what the law's plate convention costs
     for thickness in PLATE_VARIANTS:
         pc = case.with_(plate_thickness=thickness)
-        for w in (0.4, 0.04):
+        for w in PLATE_WINDOWS:
             pts.append(SweepPoint(pc, UF.window_settings(pc, w, quick, "small", "paraboloid"),
                                   f"plate {thickness * 1e3:g} mm window {w:g}"))
             plate[thickness, w] = pts[-1]
@@ -123,7 +151,8 @@ def convergence_table(P: CheckPoints, res, quick: bool) -> tuple[list, str]:
                          "not monotone" if c["order"] is None else f"{c['order']:.2f}", pct(penalty, 3)))
             notes.append(abs(c["change"]))
     worst = max(notes) if notes else float("nan")
-    return rows, (f"static convergence at (E2/E1, R/2h1) = (12, 9): last change of F {100 * worst:.2f} % or less "
+    return rows, (f"static convergence at (E2/E1, R/2h1) = {pair_text(FIG12_STATIC_PAIR)}: last change of F "
+                  f"{100 * worst:.2f} % or less "
                   f"(contact element a_max/{CONVERGENCE_CELLS[quick][1]} -> a_max/{CONVERGENCE_CELLS[quick][2]}, "
                   "penalty following h)" if notes else "static convergence runs failed")
 
@@ -158,7 +187,7 @@ def committed_gamma_check(data: dict) -> dict | None:
     coef = load_coefficients()
     if coef is None or "neo-hookean/sphere" not in data["settings"]:
         return None
-    depth_ratio = coef["model"].get("depth_ratio", 0.4)
+    depth_ratio = coef["model"].get("depth_ratio", DEPTH_RATIO)
     errs = []
     for p in coef["gamma1_points"]:
         case = static_case(p["modulus_ratio"], p["radius_ratio"])
@@ -197,15 +226,18 @@ def limits(data: dict, cvs: list[dict]) -> dict:
     for c in cvs:
         law = UnifiedLaw(c["case"], "small/paraboloid", data)
         h = c["case"].film_thickness
-        # the depth where the law is 1 % above Hertz, and the FEM and the law at delta/(2h1) = 1e-3
+        # the depth where the law is LIMIT_TOL above Hertz, and the FEM and the law at delta/(2h1) = HERTZ_CHECK_DEPTH
         from scipy.optimize import brentq
         s1 = brentq(lambda s: float(law.ratio((s * h) ** 2 / c["case"].sphere_radius)) - 1.0 - LIMIT_TOL, 1e-8, 10.0)
         x1 = s1**2 / c["radius_ratio"]
-        fem_1e3 = float(np.interp(np.log(1e-3), np.log(c["x"]), c["hertz_ratio"])) if c["x"][0] <= 1e-3 else float("nan")
+        x_check = HERTZ_CHECK_DEPTH
+        fem_1e3 = (float(np.interp(np.log(x_check), np.log(c["x"]), c["hertz_ratio"])) if c["x"][0] <= x_check
+                   else float("nan"))
         out["hertz"].append(dict(modulus_ratio=c["modulus_ratio"], radius_ratio=c["radius_ratio"], nu1=c["nu1"],
                                  x_min=float(c["x"][0]), fem_at_min=float(c["hertz_ratio"][0]),
                                  law_at_min=float(law.ratio(c["x"][0] * h)), fem_at_1e3=fem_1e3,
-                                 law_at_1e3=float(law.ratio(1e-3 * h)), s_1pct=s1, x_1pct=x1))
+                                 law_at_1e3=float(law.ratio(x_check * h)), s_1pct=s1, x_1pct=x1,
+                                 s_check=math.sqrt(x_check * c["radius_ratio"])))
         out["deep"].append(dict(modulus_ratio=c["modulus_ratio"], radius_ratio=c["radius_ratio"], nu1=c["nu1"],
                                 x=float(c["x"][-1]), gamma_fem=float(c["conway_ratio"][-1]),
                                 gamma_law=float(law.gamma(c["x"][-1] * h))))
@@ -214,13 +246,13 @@ def limits(data: dict, cvs: list[dict]) -> dict:
 
 
 def monotonicity(data: dict, curves: dict) -> dict:
-    """min of d ln F/d ln delta = delta F'/F over the fitted cases of each law, delta/(2h1) from 1e-7 to 0.8."""
+    """min of d ln F/d ln delta = delta F'/F over the fitted cases of each law, delta/(2h1) over MONOTONE_DEPTHS."""
     out = {}
     for name in data["settings"]:
         worst = math.inf
         for c in curves.get(name, []):
             law = UnifiedLaw(c["case"], name, data)
-            d = np.geomspace(1e-7, 0.8, 400) * c["case"].film_thickness
+            d = np.geomspace(*MONOTONE_DEPTHS, 400) * c["case"].film_thickness
             worst = min(worst, float(np.min(d * law.stiffness(d) / law.force(d))))
         out[name] = dict(min=worst, cases=len(curves.get(name, [])))
     return out
@@ -229,10 +261,10 @@ def monotonicity(data: dict, curves: dict) -> dict:
 def plate_rows(P: CheckPoints, res, quick: bool) -> tuple[list, dict]:
     """F with the Fig. 12 plate and its upper half against the calibration's plate (3 a_max), same depths."""
     cells = CONVERGENCE_CELLS[quick][1]
-    base = {w: P.convergence.get((w, cells)) for w in (0.4, 0.04)}    # the calibration's plate, middle resolution
+    base = {w: P.convergence.get((w, cells)) for w in PLATE_WINDOWS}    # the calibration's plate, middle resolution
     rows, at = [], {}
     for thickness in PLATE_VARIANTS:
-        for w in (0.04, 0.4):
+        for w in sorted(PLATE_WINDOWS):
             vp, bp = P.plate[thickness, w], base.get(w)
             v, b = res.run(vp), res.run(bp) if bp is not None else None
             if v is None or b is None:
@@ -308,13 +340,15 @@ def impact_figure(out: Path, rows: list[dict], vcr: float, caption: str) -> str:
     v = np.array([r["v0"] for r in rows])
     ax[0].loglog(v, [r["fem"] * 1e6 for r in rows], "ko", ms=5, label="FEM (Fig. 12 sweep)")
     for key, st, lab in (("deep_ode", "b-", "deep (Eq. 15)"), ("shallow_ode", "g--", "shallow (Eq. 10)"),
-                         ("unified", "r-", "unified (Eq. 4 with Eq. U1)")):
+                         ("unified", "r-", "unified (Eq. U1, FEM-tabulated plate)"),
+                         ("unified_zener", "m:", "unified-zener (Eq. 4 with Eq. U1)")):
         ax[0].loglog(v, [r[key] * 1e6 for r in rows], st, label=lab)
     ax[0].axvline(vcr, color="0.5", ls=":", lw=0.8)
     ax[0].set(xlabel="V0 [m/s]", ylabel=r"$\delta_m$ [um]", title="(a) maximum depth")
     ax[0].legend(fontsize=7)
     for key, st, lab in (("err_deep_ode", "bo-", "deep (Eq. 15)"), ("err_shallow_ode", "gs--", "shallow (Eq. 10)"),
-                         ("err_unified", "r^-", "unified (Eq. 4 with Eq. U1)")):
+                         ("err_unified", "r^-", "unified (Eq. U1, FEM-tabulated plate)"),
+                         ("err_unified_zener", "mv:", "unified-zener (Eq. 4 with Eq. U1)")):
         ax[1].semilogx(v / vcr, [100 * r[key] for r in rows], st, ms=4, label=lab)
     for y in (-100 * UNIFIED_TOL, 100 * UNIFIED_TOL):
         ax[1].axhline(y, color="r", lw=0.6, ls=":")
@@ -323,7 +357,7 @@ def impact_figure(out: Path, rows: list[dict], vcr: float, caption: str) -> str:
     ax[1].axhline(0, color="0.3", lw=0.6)
     ax[1].axvline(1.0, color="0.5", ls=":", lw=0.8)
     ax[1].set(xlabel=r"$V_0/V_{cr}$ (Eq. 61)", ylabel="(model - FEM)/FEM [%]",
-              title=f"(b) d_m error of the three impact models (dotted: +-{100 * UNIFIED_TOL:g} %, +-{100 * OTHERS_EXCEED:g} %)")
+              title=f"(b) d_m error of the four impact models (dotted: +-{100 * UNIFIED_TOL:g} %, +-{100 * OTHERS_EXCEED:g} %)")
     ax[1].legend(fontsize=7)
     fig.suptitle(caption, fontsize=7)
     fig.tight_layout()
@@ -336,7 +370,8 @@ def impact_figure(out: Path, rows: list[dict], vcr: float, caption: str) -> str:
 
 def impact(preset: str, fig12_out: Path, workers: int, data: dict) -> dict:
     """The FEM delta_m(V0) sweep of Fig. 12 (verification.studies.fig12.compute: its points, its run store) and the
-    three impact models at each FEM velocity (ODEs: Eq. 15 deep, Eq. 10 shallow, Eq. 4 with U1 unified)."""
+    four impact models at each FEM velocity (ODEs: Eq. 15 deep, Eq. 10 shallow, Eq. 4 with U1 unified-zener; the
+    unified model: U1 on the FEM-tabulated plate, analytic.unified_plate)."""
     from coatimpact.verification.studies import fig12
     d = fig12.compute(preset, fig12_out, workers)
     rows = []
@@ -344,8 +379,9 @@ def impact(preset: str, fig12_out: Path, workers: int, data: dict) -> dict:
         if "fem" not in r:
             continue
         case = fig12.fig12_case(r["v0"])
-        u = solve_unified(case, law=data)
-        rows.append(dict(r, unified=u.max_depth_si, unified_e=u.restitution, unified_lam=u.lam,
+        u, z = solve_unified_plate(case, law=data), solve_unified(case, law=data)
+        rows.append(dict(r, unified=u.max_depth_si, unified_e=u.restitution, unified_lam=u.lam, unified_plate=u.plate,
+                         unified_zener=z.max_depth_si, err_unified_zener=z.max_depth_si / r["fem"] - 1,
                          err_unified=u.max_depth_si / r["fem"] - 1, err_deep_ode=r["deep_ode"] / r["fem"] - 1,
                          err_shallow_ode=r["shallow_ode"] / r["fem"] - 1, x_fem=r["fem"] / case.film_thickness))
     d["impact_rows"] = rows
@@ -405,7 +441,7 @@ def _folders(args) -> tuple[Path, str, Path]:
 def _static_caption(small: list[dict], quick: bool, res_rows: list, a_over_h_min: float, conv_note: str) -> str:
     """The static FEM of the law: its depth windows, load steps, contact element and penalty, the elements across
     the contact and the convergence (`convergence_table`'s note)."""
-    pen = UF.window_settings(small[0]["case"], 0.4, quick, "small", "paraboloid").penalty_factor
+    pen = UF.window_settings(small[0]["case"], max(UF.WINDOWS[quick]), quick, "small", "paraboloid").penalty_factor
     window_level = WINDOW_LEVELS[preset_name(quick)]
     return (f"static FEM (fem.static), depth windows delta_max/(2h1) = {', '.join(f'{w:g}' for w in UF.WINDOWS[quick])}, "
             f"{window_level.load_steps} uniform load steps each; contact element h = min(a_max/"
@@ -439,45 +475,49 @@ def _fig12_convergence(d: dict) -> tuple[list, str]:
 def _impact_caption(d: dict, rows: list[dict], f12_preset: str, conv12_note: str) -> str:
     """The Fig. 12 case and its dynamic FEM (velocities, mesh, time step, penalty, outer radius, convergence) and
     the three impact models."""
-    from coatimpact.verification.studies.fig12 import OUTER_FACTOR
-    s_low = d["points"][0].settings
+    from coatimpact.verification.studies.fig12 import OUTER_FACTOR, SPAN
+    s_low, c = d["points"][0].settings, d["points"][0].case
     hs = [r["h"] for r in rows]
-    return (f"Fig. 12 case (E1 = 6 GPa, E2 = 72 GPa, 2h1 = 0.1 mm, h2 = 0.3 mm, R = 0.9 mm), dynamic FEM at "
-            f"{len(rows)} velocities from V_cr/20 to 20 V_cr (verification/studies/fig12.py, preset {f12_preset}): "
+    return (f"Fig. 12 case (E1 = {c.film_youngs_modulus / 1e9:g} GPa, E2 = {c.plate_youngs_modulus / 1e9:g} GPa, "
+            f"2h1 = {c.film_thickness * 1e3:g} mm, h2 = {c.h2 * 1e3:g} mm, R = {c.sphere_radius * 1e3:g} mm), dynamic "
+            f"FEM at {len(rows)} velocities from V_cr/{SPAN:g} to {SPAN:g} V_cr (verification/studies/fig12.py, preset "
+            f"{f12_preset}): "
             f"h = {min(hs) * 1e3:.4f} to {max(hs) * 1e3:.4f} mm, dt = t_t/{d['main'][1]}, nodal penalty "
             f"{s_low.penalty_factor:g} E1'/h, outer radius {OUTER_FACTOR} r_R; {conv12_note}. Models: ODEs of "
             "Eqs. 15 and 10, and Zener's Eq. 4 with the small-strain unified law" if rows else "FEM runs failed")
 
 
 def _limit_claims(summary: Summary, lim: dict, gcheck: dict | None) -> None:
-    """The claims on the law's limits: Hertz as delta -> 0 (at the smallest FEM depth and at delta/2h1 = 1e-3),
-    Eq. 2 with the FEM's gamma at delta/2h1 = 0.4, and the committed gamma1 points."""
+    """The claims on the law's limits: Hertz as delta -> 0 (at the smallest FEM depth and at delta/2h1 =
+    HERTZ_CHECK_DEPTH), Eq. 2 with the FEM's gamma at the deepest point, and the committed gamma1 points."""
     h_rows = lim["hertz"]
     worst_min = max(h_rows, key=lambda r: abs(r["law_at_min"] / r["fem_at_min"] - 1))
     summary.claim("The law reduces to Hertz as delta -> 0 (Phi(0) = 1 by construction); law vs FEM at the smallest "
-                  "FEM depth of every case", "beyond the paper", f"law within {100 * LIMIT_TOL:g} % of the FEM",
+                  "FEM depth of every case", "beyond the paper", f"law within {percent(LIMIT_TOL)} of the FEM",
                   f"max |law/FEM - 1| = {100 * abs(worst_min['law_at_min'] / worst_min['fem_at_min'] - 1):.2f} % "
                   f"(delta/2h1 = {worst_min['x_min']:.2g}, F/F_Hertz = {worst_min['fem_at_min']:.4f})",
                   verdict(abs(worst_min["law_at_min"] / worst_min["fem_at_min"] - 1) <= LIMIT_TOL))
     fem1e3 = [r["fem_at_1e3"] for r in h_rows if np.isfinite(r["fem_at_1e3"])]
-    summary.claim("'Hertz to 1 % at delta/2h1 = 1e-3' (the target first set for the law)", "beyond the paper",
-                  "|F/F_Hertz - 1| <= 1 %",
-                  (f"FEM: F/F_Hertz = {min(fem1e3):.4f} to {max(fem1e3):.4f} at delta/2h1 = 1e-3 over the grid; "
-                   f"the law is within 1 % of Hertz only for delta/2h1 <= {min(r['x_1pct'] for r in h_rows):.2g} to "
+    summary.claim(f"'Hertz to {percent(LIMIT_TOL)} at delta/2h1 = {depth_text(HERTZ_CHECK_DEPTH)}' (the target first set for "
+                  "the law)", "beyond the paper", f"|F/F_Hertz - 1| <= {percent(LIMIT_TOL)}",
+                  (f"FEM: F/F_Hertz = {min(fem1e3):.4f} to {max(fem1e3):.4f} at delta/2h1 = {depth_text(HERTZ_CHECK_DEPTH)} over "
+                   f"the grid; the law is within {percent(LIMIT_TOL)} of Hertz only for delta/2h1 <= "
+                   f"{min(r['x_1pct'] for r in h_rows):.2g} to "
                    f"{max(r['x_1pct'] for r in h_rows):.2g} (s = a_H/2h1 <= {min(r['s_1pct'] for r in h_rows):.4f} to "
-                   f"{max(r['s_1pct'] for r in h_rows):.4f})") if fem1e3 else "no FEM point at 1e-3",
+                   f"{max(r['s_1pct'] for r in h_rows):.4f})") if fem1e3 else f"no FEM point at {depth_text(HERTZ_CHECK_DEPTH)}",
                   verdict(bool(fem1e3) and max(abs(v - 1) for v in fem1e3) <= LIMIT_TOL))
     deep_err = max(abs(r["gamma_law"] / r["gamma_fem"] - 1) for r in lim["deep"])
-    summary.claim("At delta/2h1 = 0.4 the law is Eq. 2 with the FEM's gamma (small strain, the fitted grid)",
+    deepest = max(r["x"] for r in lim["deep"])
+    summary.claim(f"At delta/2h1 = {deepest:.3g} the law is Eq. 2 with the FEM's gamma (small strain, the fitted grid)",
                   "beyond the paper; Eq. 2",
-                  f"within {100 * LIMIT_TOL:g} %", f"max |gamma_law/gamma_FEM - 1| = {100 * deep_err:.2f} %",
+                  f"within {percent(LIMIT_TOL)}", f"max |gamma_law/gamma_FEM - 1| = {100 * deep_err:.2f} %",
                   verdict(deep_err <= LIMIT_TOL))
     if gcheck:
-        summary.claim("At delta/2h1 = 0.4 the finite-strain law is Eq. 2 with our committed gamma1 FEM points "
-                      "(neo-Hookean + sphere gap, 49 points, another mesh)", "beyond the paper; App. A2",
-                      f"within {100 * LIMIT_TOL:g} %",
+        summary.claim(f"At delta/2h1 = {gcheck['depth_ratio']:g} the finite-strain law is Eq. 2 with our committed "
+                      f"gamma1 FEM points (neo-Hookean + sphere gap, {gcheck['points']} points, another mesh)",
+                      "beyond the paper; App. A2", f"within {percent(LIMIT_TOL)}",
                       f"max {100 * gcheck['max_abs']:.2f} %, rms {100 * gcheck['rms']:.2f} %, {gcheck['within']} of "
-                      f"{gcheck['points']} within 1 %", verdict(gcheck["max_abs"] <= LIMIT_TOL))
+                      f"{gcheck['points']} within {percent(LIMIT_TOL)}", verdict(gcheck["max_abs"] <= LIMIT_TOL))
 
 
 def _statistics_rows(data: dict) -> list[tuple]:
@@ -524,7 +564,8 @@ def _law_lines(quick: bool, summary: Summary, data: dict, mono: dict) -> list[st
              "Phi(0) = 1 (Hertz as delta -> 0); Phi > 0 and d ln Phi/d ln s > -(denominator degree); F is smooth for "
              "delta > 0; at the deep end F/F_C = Phi/(3 pi s/4) is the gamma of Eq. (2). Monotone: d ln F/d ln delta = "
              "3/2 + (1/2) d ln Phi/d ln s, its minimum over "
-             + "; ".join(f"{k}: {v['cases']} cases x delta/2h1 = 1e-7 ... 0.8 is {v['min']:.4f} (> 0)"
+             + "; ".join(f"{k}: {v['cases']} cases x delta/2h1 = {depth_text(MONOTONE_DEPTHS[0])} ... {depth_text(MONOTONE_DEPTHS[1])} is "
+                         f"{v['min']:.4f} (> 0)"
                          for k, v in mono.items()) + ".",
              "", "Small-strain coefficients theta (rows: a_i then b_j; columns: features):", "", theta_table(fit), ""]
     if "neo-hookean/sphere" in data["settings"]:
@@ -562,6 +603,10 @@ def _fit_lines(data: dict, curves: dict, overlap: dict | None, gcheck: dict | No
 def _resolution_lines(quick: bool, res_rows: list, a_over_h_min: float, conv_rows: list, h_rows: list) -> list[str]:
     """The resolution of the static FEM, its convergence and penalty check, and the limits (Hertz as delta -> 0)."""
     window_level = WINDOW_LEVELS[preset_name(quick)]
+    pen = UF.window_settings(static_case(*FIG12_STATIC_PAIR), max(UF.WINDOWS[quick]), quick, "small",
+                             "paraboloid").penalty_factor        # the convergence runs' (check_points)
+    s_check, s_1pct = [r["s_check"] for r in h_rows], [r["s_1pct"] for r in h_rows]
+    tol = percent(LIMIT_TOL)
     hertz_tab = [(f"{r['modulus_ratio']:.3g}", f"{r['radius_ratio']:.3g}", f"{r['nu1']:g}", f"{r['x_min']:.2g}",
                   f"{r['fem_at_min']:.4f}", f"{r['law_at_min']:.4f}",
                   "n/a" if not np.isfinite(r["fem_at_1e3"]) else f"{r['fem_at_1e3']:.4f}", f"{r['law_at_1e3']:.4f}",
@@ -575,19 +620,21 @@ def _resolution_lines(quick: bool, res_rows: list, a_over_h_min: float, conv_row
                                 "min a/h at the first step", "max a/h at the first step"]), "",
             f"Smallest depth of the fit: delta/2h1 = {min(r['x_min'] for r in h_rows):.2g}; fewest elements across a at "
             f"any first step: {a_over_h_min:.1f}.", "",
-            "Convergence and penalty at (E2/E1, R/2h1) = (12, 9) (the Fig. 12 case), small strain: F at the first and "
-            "the last load step of the shallowest and the deepest window, contact element a_max/"
-            + "/".join(str(c) for c in CONVERGENCE_CELLS[quick]) + " (penalty 100 E1'/h follows h):", "",
+            f"Convergence and penalty at (E2/E1, R/2h1) = {pair_text(FIG12_STATIC_PAIR)} (the Fig. 12 case), small "
+            "strain: F at the first and the last load step of the shallowest and the deepest window, contact element "
+            "a_max/" + "/".join(str(c) for c in CONVERGENCE_CELLS[quick]) + f" (penalty {pen:g} E1'/h follows h):", "",
             md_table(conv_rows, ["window", "step", "F [N] (coarse / fit / fine)", "a/h", "last change", "observed order",
                                  "penalty x 10 (at the fit's mesh)"]), "",
             "## Limits", "",
-            "Hertz as delta -> 0: FEM and law at the smallest FEM depth of each case and at delta/2h1 = 1e-3; the "
-            "depth below which the law is within 1 % of Hertz. The first correction is linear in s = a_H/(2h1) "
-            "(in the FEM points and in the law, Phi = 1 + (a_1 - b_1) s + ...), so at delta/2h1 = 1e-3 "
-            "(s = sqrt(1e-3 R/2h1) = 0.045 to 0.32 over the grid) "
-            "F is several % above Hertz: Hertz to 1 % needs s of about 0.01.", "",
+            f"Hertz as delta -> 0: FEM and law at the smallest FEM depth of each case and at delta/2h1 = "
+            f"{depth_text(HERTZ_CHECK_DEPTH)}; the depth below which the law is within {tol} of Hertz. The first correction is "
+            "linear in s = a_H/(2h1) (in the FEM points and in the law, Phi = 1 + (a_1 - b_1) s + ...), so at "
+            f"delta/2h1 = {depth_text(HERTZ_CHECK_DEPTH)} (s = sqrt({depth_text(HERTZ_CHECK_DEPTH)} R/2h1) = {min(s_check):.2g} to "
+            f"{max(s_check):.2g} over the grid) F is several % above Hertz: Hertz to {tol} needs s of about "
+            f"{min(s_1pct):.2g} to {max(s_1pct):.2g}.", "",
             md_table(hertz_tab, ["E2/E1", "R/2h1", "nu1", "smallest delta/2h1", "FEM F/F_H there", "law there",
-                                 "FEM F/F_H at 1e-3", "law at 1e-3", "law within 1 % of Hertz below delta/2h1"]), ""]
+                                 f"FEM F/F_H at {depth_text(HERTZ_CHECK_DEPTH)}", f"law at {depth_text(HERTZ_CHECK_DEPTH)}",
+                                 f"law within {tol} of Hertz below delta/2h1"]), ""]
 
 
 def _impact_lines(d: dict, rows: list[dict], impact_caption: str, vtext: str, vok, pl_rows: list,
@@ -596,19 +643,23 @@ def _impact_lines(d: dict, rows: list[dict], impact_caption: str, vtext: str, vo
     and the FEM's convergence."""
     imp_rows = [(f"{r['v0']:.4g}", f"{r['v0'] / d['vcr']:.3g}", r["regime"], f"{r['x_fem']:.4f}", f"{r['fem'] * 1e6:.4f}",
                  f"{r['deep_ode'] * 1e6:.4f}", f"{r['shallow_ode'] * 1e6:.4f}", f"{r['unified'] * 1e6:.4f}",
-                 pct(r["err_deep_ode"], 1), pct(r["err_shallow_ode"], 1), pct(r["err_unified"], 2),
+                 f"{r['unified_zener'] * 1e6:.4f}", pct(r["err_deep_ode"], 1), pct(r["err_shallow_ode"], 1),
+                 pct(r["err_unified"], 2), pct(r["err_unified_zener"], 2),
                  pct(r["err_deep"], 1), f"{r['a_fem'] / r['h']:.1f}") for r in rows]
     return ["## The unified impact model against the FEM of Fig. 12", "",
-            "Zener's Eq. (4) with the small-strain law (analytic.unified.solve_unified, DOP853, events at d' = 0 and "
+            "unified = the small-strain law on the FEM-tabulated plate (analytic.unified_plate.solve_unified_plate, "
+            "docs/unified-model.md); unified-zener = the same law in Zener's Eq. (4) (analytic.unified.solve_unified, "
+            "DOP853, events at d' = 0 and "
             "d = 0); deep = Eq. (15) and shallow = Eq. (10) solved by the same adaptive integrator (the closed fits of "
             f"Table 1 are in the last error column). V_cr = {d['vcr']:.5f} m/s (Eq. 61). FEM: {impact_caption}.", "",
             md_table(imp_rows, ["V0 [m/s]", "V0/V_cr", "regime (Eq. 61)", "FEM d_m/2h1", "FEM d_m [um]", "deep [um]",
-                                "shallow [um]", "unified [um]", "deep error", "shallow error", "unified error",
+                                "shallow [um]", "unified [um]", "unified-zener [um]", "deep error", "shallow error",
+                                "unified error", "unified-zener error",
                                 "deep (fit, Eq. 23) error", "FEM a/h"]), "",
             f"Verdict: {vtext} -> **{verdict(vok)}**.", "",
-            "Where the remaining error comes from: the law is the static F(delta) of a plate 3 a_max thick with its "
-            f"bottom fixed (the calibration's convention, Appendix A1; at this case "
-            f"{static_case(12.0, 9.0).plate_thickness * 1e3:.3g} mm), while the impact FEM's "
+            f"Where unified-zener's error comes from: the law is the static F(delta) of a plate {PLATE_DEPTH_FACTOR:g} "
+            f"a_max thick with its bottom fixed (the calibration's convention, Appendix A1; at this case "
+            f"{static_case(*FIG12_STATIC_PAIR).plate_thickness * 1e3:.3g} mm), while the impact FEM's "
             "depth is the sphere displacement minus the plate-midplane deflection (Zener's Eq. 4). Static FEM at the "
             f"Fig. 12 case with the Fig. 12 plate ({PLATE_VARIANTS[0] * 1e3:g} mm) and with its upper half "
             f"({PLATE_VARIANTS[1] * 1e3:g} mm), bottom fixed, against the "
@@ -633,7 +684,8 @@ def _closing_lines(t0: float, times: tuple, fitted: dict, cres, d: dict, data: d
             "- The error map of the three impact models over (V0, h2), and the checks on the Fig. 4 cases and along "
             "the lambda sweep: verification/studies/model_errors.py (results/model_errors/report.md); its table is "
             "what `coatimpact predict` recommends a model from (analytic/recommend.py).",
-            "- Not done: delta/2h1 = 0.6 (the law is fitted to 0.4; beyond it predict warns).", "",
+            f"- Not done: delta/2h1 = 0.6 (the law is fitted to "
+            f"{data['settings']['small/paraboloid']['ranges']['depth_ratio'][1]:g}; beyond it predict warns).", "",
             "## Run times", "",
             f"fit sweeps and fit {t_fit:.0f} s, static checks {t_checks:.0f} s, Fig. 12 FEM and impact models "
             f"{t_impact:.0f} s, total {wall:.0f} s (this invocation; stored runs are reused). The FEM solve times "
@@ -692,9 +744,10 @@ def run(args, ap) -> int:
         summary.figure(f_i, "d_m of the deep, shallow and unified impact models against the FEM of Fig. 12 (error on one "
                             "plot); " + impact_caption)
     vtext, vok = target_verdict(rows, len(rows) == len(d["rows"]))
-    summary.claim("The unified model is within 3 % of the FEM d_m over V_cr/20 ... 20 V_cr, while the deep and the "
-                  "shallow model each exceed 10 % somewhere", "beyond the paper; Fig. 12, Sec. 3.5",
-                  "target", vtext, verdict(vok))
+    from coatimpact.verification.studies.fig12 import SPAN
+    summary.claim(f"The unified model is within {percent(UNIFIED_TOL)} of the FEM d_m over V_cr/{SPAN:g} ... {SPAN:g} "
+                  f"V_cr, while the deep and the shallow model each exceed {percent(OTHERS_EXCEED)} somewhere",
+                  "beyond the paper; Fig. 12, Sec. 3.5", "target", vtext, verdict(vok))
     _limit_claims(summary, lim, gcheck)
     lines = (_law_lines(quick, summary, data, mono) + _fit_lines(data, curves, overlap, gcheck)
              + _resolution_lines(quick, res_rows, a_over_h_min, conv_rows, lim["hertz"])

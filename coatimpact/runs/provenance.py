@@ -44,6 +44,17 @@ def code_revision() -> str:
         return "unknown"
 
 
+#: Hex digits of a revision as reports show it (`short_revision`).
+SHORT_REVISION_DIGITS = 12
+
+
+def short_revision(revision: str) -> str:
+    """A revision as reports show it: a full (40-digit) git hash cut to SHORT_REVISION_DIGITS, its mark ("+dirty")
+    kept; anything else ("unknown", an already short hash) as it is."""
+    base, plus, mark = str(revision).partition("+")
+    return (base[:SHORT_REVISION_DIGITS] if len(base) == 40 else base) + plus + mark
+
+
 def module_name(rel: str) -> tuple[str, str]:
     """(dotted module name, its package) of a repository file: 'fem/static.py' -> ('coatimpact.fem.static',
     'coatimpact.fem'); 'fem/__init__.py' -> ('coatimpact.fem', 'coatimpact.fem')."""

@@ -141,12 +141,6 @@ def one_line(exc: BaseException, limit: int = 300) -> str:
     return out if len(out) <= limit else out[:limit - 3] + "..."
 
 
-def _short_revision(rev) -> str:
-    rev = str(rev)
-    base, plus, rest = rev.partition("+")
-    return (base[:12] if len(base) == 40 else base) + plus + rest
-
-
 class SweepOutcome(Sequence):
     """The results of a sweep in the order of its points (None = failed), as a read-only list, plus:
 
@@ -223,7 +217,7 @@ class SweepOutcome(Sequence):
             details += f"; and {sum(len(labels) for _, labels in groups[max_reasons:])} more (see the log)"
         if self.all_failed:
             return f"sweep {name}: all {n} cases FAILED: {details}"
-        revs = sorted({_short_revision(self.revisions[label]) for label in self.reused})
+        revs = sorted({provenance.short_revision(self.revisions[label]) for label in self.reused})
         reused = f"{len(self.reused)} reused" + (f" (revision{'s' if len(revs) > 1 else ''} {', '.join(revs)})"
                                                  if revs else "")
         failed = f"{len(self.failures)} FAILED: {details}" if self.failures else "0 failed"

@@ -13,7 +13,7 @@ resolutions refined by 2 for the convergence evidence).
 """
 
 #: The studies in the order `make reproduce` runs them (module names under verification.studies).
-STUDIES = ("fig6", "fig8a", "lambda_sweep", "fig11", "fig12", "conclusion2", "fig13", "model_errors")
+STUDIES = ("fig6", "fig8a", "lambda_sweep", "fig11", "fig12", "conclusion2", "fig13", "model_errors", "identify")
 #: What each study measures, one line (`coatimpact study --help`).
 ABOUT = {
     "fig6": "Fig. 6, Eq. 38: the plate radius in each wave band, coated and bare plate (lambda = 0.6)",
@@ -24,4 +24,6 @@ ABOUT = {
     "conclusion2": "Sec. 3.3, Eq. 57, Conclusion (2): xi ~ V0^(1/3) (coated) vs V0^(1/5) (bare) near lambda -> 0",
     "fig13": "Fig. 13: the deep/shallow regime map with the validity bounds (analytic)",
     "model_errors": "beyond the paper: the deep, shallow and unified models vs FEM over (V0, h2) and the lambda sweep",
+    "identify": "Sec. 3.6, beyond the paper: the film thickness 2h1 (and E1) identified from the FEM's d_m (and e), "
+                "no FEM run",
 }

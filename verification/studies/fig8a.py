@@ -24,7 +24,8 @@ from scipy.integrate import cumulative_trapezoid  # noqa: E402
 from coatimpact.analytic.ham import HAMSolution  # noqa: E402
 from coatimpact.analytic.ode import solve_reference  # noqa: E402
 from coatimpact.analytic.plate import time_scale, zener_alpha_eq7  # noqa: E402
-from coatimpact.verification.fig4 import FIG4_LAMBDAS, ORDERS, fig4_case, fig4_points, resolutions  # noqa: E402
+from coatimpact.verification.fig4 import FIG4_LAMBDAS, fig4_case, fig4_points, resolutions  # noqa: E402
+from coatimpact.verification.figures_analytic import ORDERS  # noqa: E402
 from coatimpact.verification.figures import Series, draw_fig8b  # noqa: E402
 from coatimpact.verification.studies.common import (Summary, convergence_rows, out_folder,  # noqa: E402
                                          add_study_arguments, prepared, run_points, settings_text, verdict)

@@ -50,6 +50,7 @@ from coatimpact.runs.records import StoredImpact  # noqa: E402
 from coatimpact.runs.text import md_table, pct, save, wrap  # noqa: E402
 from coatimpact.runs.sweep import SweepPoint  # noqa: E402
 from coatimpact.verification import chain  # noqa: E402
+from coatimpact.verification.folders import fig4_out, model_suffix  # noqa: E402
 from coatimpact.runs.summary import MEASURED  # noqa: E402
 
 NAME = "lambda_sweep"
@@ -113,16 +114,11 @@ def dimensionless(case, run: StoredImpact) -> dict:
                 max_depth=s.max_depth_plate / (T * v0))
 
 
-def model_suffix(kinematics: str, gap: str) -> str:
-    """'' for the small-strain, paraboloid-gap sweep; '-<kinematics>-<gap>' otherwise (the Makefile's naming of
-    verify-fig4's folders, results/fig4[-quick]-<kinematics>-<gap>)."""
-    return "" if (kinematics, gap) == ("small", "paraboloid") else f"-{kinematics}-{gap}"
-
-
 def default_seeds(preset: str, kinematics: str, gap: str) -> list[Path]:
-    """verify-fig4's run folder of the same preset and film model (and fig8a's, which is small strain)."""
+    """verify-fig4's run folder of the same preset and film model (verification.folders.fig4_out: verify-fig4 has
+    the quick and the default preset only), and fig8a's (small strain, paraboloid gap)."""
     suffix = model_suffix(kinematics, gap)
-    seeds = [Path(f"{out_folder('fig4', preset)}{suffix}") / "runs"]
+    seeds = [fig4_out(preset == "quick", kinematics, gap) / "runs"] if preset in ("quick", "default") else []
     return seeds + ([out_folder("fig8a", preset) / "runs"] if not suffix else [])
 
 
@@ -341,7 +337,7 @@ def add_arguments(ap) -> None:
 
 def run(args, ap) -> int:
     """The study with parsed options (add_arguments); its default output folder names a film model other than
-    small strain with the paraboloid gap (model_suffix). `ap`, its parser, is not needed."""
+    small strain with the paraboloid gap (verification.folders.model_suffix). `ap`, its parser, is not needed."""
     suffix = model_suffix(args.kinematics, args.gap)
     args = prepared(args, NAME + suffix)
     options = f" --kinematics {args.kinematics} --gap {args.gap}" if suffix else ""

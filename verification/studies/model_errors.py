@@ -1,8 +1,10 @@
-"""Which impact model to trust where. The deep (Eq. 15), shallow (Eq. 10) and unified (Zener's Eq. 4 with
-the contact law U1, analytic.unified) models against the dynamic FEM over (V0, h2), on the Fig. 4 cases and along
-the lambda sweep; the table `coatimpact predict` recommends a model from (analytic.recommend).
+"""Which impact model to trust where. The deep (Eq. 15), shallow (Eq. 10), unified (the contact law U1 on
+Mindlin's plate with the compliance split, analytic.unified_plate) and unified-zener (the law in Zener's Eq. 4,
+analytic.unified) models against the dynamic FEM over (V0, h2), on the Fig. 4 cases and along the lambda sweep; the
+table `coatimpact predict` recommends a model from (analytic.recommend).
 
     coatimpact study model_errors [--preset coarse|quick|default] [--workers N] [--promote]
+    coatimpact study model_errors --reevaluate TABLE [--promote]
 
 The map: the Fig. 12 material (E1 = 6 GPa, E2 = 72 GPa, 2h1 = 0.1 mm, R = 0.9 mm, Table A1 otherwise) on plates
 h2 = 0.15, 0.3, 0.6 and 1.2 mm, at five velocities per plate log-spaced from V_cr/20 to 20 V_cr (V_cr of Eq. 61 for
@@ -15,12 +17,14 @@ The Fig. 4 cases and the lambda sweep: the runs of verification.studies.lambda_s
 settings = verify-fig4's; the Fig. 4 cases are its rows lambda = 0.1, 0.3, 0.6, 1.2), reused from its folder.
 
 Errors: (model - FEM)/FEM of d_m (the depth of Zener's Eq. 4, sphere minus plate-midplane deflection: the FEM's
-max_depth_plate) and of e. The models are each solved numerically (deep, shallow: analytic.model; unified:
-analytic.unified.solve_unified with the committed law, small strain + paraboloid gap like the FEM).
+max_depth_plate), e, t_t and F_m. The models are each solved numerically (deep, shallow: analytic.model; unified and
+unified-zener with the committed law, small strain + paraboloid gap like the FEM).
 
 Writes report.md, model_map.png (the error map), lambda_errors.png (the Fig. 4 cases and the lambda sweep) and
 model_errors.json, the table analytic.recommend reads. `--promote` copies it to the package data
-(analytic/data/model_errors.json), only from a default-preset run with every FEM run complete.
+(analytic/data/model_errors.json), only from a default-preset run with every FEM run complete. `--reevaluate TABLE`
+recomputes the models' values and errors of an existing table against its stored FEM values (no FEM run; the FEM
+provenance is kept and the re-evaluation's added) and writes model_errors.json to --out.
 """
 from __future__ import annotations
 
@@ -38,6 +42,7 @@ from coatimpact.analytic.case import table_a1_case  # noqa: E402
 from coatimpact.analytic.critical import critical_velocity_eq61  # noqa: E402
 from coatimpact.analytic.plate import dissipation_factor  # noqa: E402
 from coatimpact.analytic.unified import DEFAULT_LAW, law_path, load_law, solve_unified  # noqa: E402
+from coatimpact.analytic.unified_plate import solve_unified_plate  # noqa: E402
 from coatimpact.verification.studies import fig12, lambda_sweep  # noqa: E402
 from coatimpact.meshing.sizing import preset_levels  # noqa: E402
 from coatimpact.verification.studies.common import (H0_RULE, Summary, convergence_rows, out_folder,  # noqa: E402
@@ -49,12 +54,17 @@ from coatimpact.runs.text import md_table, pct, save, wrap  # noqa: E402
 from coatimpact.runs.sweep import SweepPoint  # noqa: E402
 
 NAME = "model_errors"
-MODELS = ("deep", "shallow", "unified")
+MODELS = ("deep", "shallow", "unified", "unified-zener")
+#: Quantities compared: the table's key (the FEM's ImpactScalars field, the prediction row's key).
+QUANTITIES = {"max_depth": ("max_depth_plate", "max_depth_ode"), "restitution": ("restitution", "restitution_ode"),
+              "contact_duration": ("contact_duration", "contact_duration_ode"),
+              "max_force": ("max_force", "max_force_ode")}
 #: Plate half thicknesses h2 [m] of the map (default/quick presets; coarse: two of them).
 PLATES = {"default": (0.15e-3, 0.3e-3, 0.6e-3, 1.2e-3), "quick": (0.15e-3, 0.3e-3, 0.6e-3, 1.2e-3),
           "coarse": (0.3e-3, 0.6e-3)}
-#: The target for the unified model (|d_m error| <= 3 %), and "the deep and the shallow each exceed 10 %".
-UNIFIED_TOL, OTHERS_EXCEED = 0.03, 0.10
+#: The target for the unified model: |d_m|, |t_t|, |F_m error| <= 2 % and |e difference| <= 0.02; "the deep and the
+#: shallow each exceed 10 %" somewhere on the map.
+UNIFIED_TOL, RESTITUTION_TOL, OTHERS_EXCEED = 0.02, 0.02, 0.10
 #: The Fig. 4 cases among the lambda sweep's rows (verification.fig4.FIG4_LAMBDAS).
 FIG4_LAMBDAS = (0.1, 0.3, 0.6, 1.2)
 PACKAGE_TABLE = Path(__file__).resolve().parents[2] / "analytic" / "data" / "model_errors.json"
@@ -74,25 +84,33 @@ def map_velocities(h2: float, preset: str) -> np.ndarray:
 
 
 def model_values(case, law) -> dict:
-    """d_m [m] and e of the three models for `case` (None for a model whose ODE fails)."""
+    """d_m [m], e, t_t [s] and F_m [N] of the four models for `case` (None for a model whose solver fails)."""
     p = quiet_predict(case)
-    out = {m: dict(max_depth=p[m]["max_depth_ode"], restitution=p[m]["restitution_ode"]) for m in ("deep", "shallow")}
-    try:
-        u = solve_unified(case, law=law)
-        out["unified"] = dict(max_depth=u.max_depth_si, restitution=u.restitution)
-    except (RuntimeError, ValueError) as exc:
-        out["unified"] = None
-        print(f"[{NAME}] unified model failed for {case}: {exc}")
+    out = {m: {q: p[m][key] for q, (_, key) in QUANTITIES.items()} for m in ("deep", "shallow")}
+    for name, solve in (("unified", lambda: solve_unified_plate(case, law=law)),
+                        ("unified-zener", lambda: solve_unified(case, law=law))):
+        try:
+            u = solve()
+            out[name] = dict(max_depth=u.max_depth_si, restitution=u.restitution,
+                             contact_duration=u.contact_duration_si, max_force=u.max_force_si)
+        except (RuntimeError, ValueError) as exc:
+            out[name] = None
+            print(f"[{NAME}] {name} model failed for {case}: {exc}")
     out["regime"] = p["regime"]
     return out
+
+
+def model_errors(fem: dict, vals: dict) -> dict:
+    """{model: {quantity: model/FEM - 1}} over the quantities the FEM values hold (None for a failed model)."""
+    return {m: (None if vals[m] is None else {k: float(vals[m][k] / fem[k] - 1) for k in fem}) for m in MODELS}
 
 
 def table_point(source: str, label: str, case, run: StoredImpact, law) -> dict:
     """One validated point in the schema of analytic.recommend: descriptors, the FEM values and each model's error."""
     s = run.scalars
-    fem = dict(max_depth=float(s.max_depth_plate), restitution=float(s.restitution))
+    fem = {q: float(getattr(s, field)) for q, (field, _) in QUANTITIES.items()}
     vals = model_values(case, law)
-    errors = {m: (None if vals[m] is None else {k: float(vals[m][k] / fem[k] - 1) for k in fem}) for m in MODELS}
+    errors = model_errors(fem, vals)
     return dict(source=source, label=label, modulus_ratio=case.plate_youngs_modulus / case.film_youngs_modulus,
                 radius_ratio=case.sphere_radius / case.film_thickness, plate_ratio=case.h2 / case.film_thickness,
                 velocity_ratio=case.impact_velocity / critical_velocity_eq61(case), nu1=case.film_poisson_ratio,
@@ -159,12 +177,12 @@ def compute(preset: str, out: Path, workers: int, law_file: str | None = None) -
 # --- figures --------------------------------------------------------------------------------------------------
 
 def plot_map(d: dict, out: Path, caption: str) -> str:
-    """Three panels (deep, shallow, unified): the signed d_m error (%) at each (V0/V_cr, h2) cell, coloured by its
+    """One panel per model (deep, shallow, unified, unified-zener): the signed d_m error (%) at each (V0/V_cr, h2) cell, coloured by its
     magnitude."""
     pts = d["table"]
     plates = sorted({p["plate_half_thickness"] for p in pts})
     cols = sorted({round(np.log10(p["velocity_ratio"]), 6) for p in pts})
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), sharey=True)
+    fig, axes = plt.subplots(1, len(MODELS), figsize=(5 * len(MODELS), 4.6), sharey=True)
     vmax = 30.0
     for ax, m in zip(axes, MODELS):
         Z = np.full((len(plates), len(cols)), np.nan)
@@ -196,7 +214,7 @@ def plot_lambda(d: dict, out: Path, caption: str) -> str:
     rows = sorted(d["lam_rows"], key=lambda p: p["lam"])
     fig, ax = plt.subplots(1, 2, figsize=(12, 4.2))
     for k, (q, name) in enumerate((("max_depth", "d_m"), ("restitution", "e"))):
-        for m, st in zip(MODELS, ("bo-", "gs--", "r^-")):
+        for m, st in zip(MODELS, ("bo-", "gs--", "r^-", "mv:")):
             xs = [p["lam"] for p in rows if p["errors"][m] is not None]
             ax[k].plot(xs, [100 * p["errors"][m][q] for p in rows if p["errors"][m] is not None], st, ms=4, label=m)
         f4 = [p for p in rows if p.get("fig4")]
@@ -211,7 +229,17 @@ def plot_lambda(d: dict, out: Path, caption: str) -> str:
 # --- report ---------------------------------------------------------------------------------------------------
 
 def worst(points, model, q="max_depth"):
-    vals = [abs(p["errors"][model][q]) for p in points if p["errors"][model] is not None]
+    """max |model/FEM - 1| of quantity q over the points (q = 'restitution_difference': max |e_model - e_FEM|); nan
+    when no point has it."""
+    vals = []
+    for p in points:
+        err = p["errors"][model]
+        if err is None:
+            continue
+        if q == "restitution_difference":
+            vals.append(abs(err["restitution"] * p["fem"]["restitution"]))
+        elif q in err:
+            vals.append(abs(err[q]))
     return max(vals) if vals else float("nan")
 
 
@@ -224,57 +252,69 @@ def best_counts(points) -> dict:
     return out
 
 
+def target_text(points, model: str) -> str:
+    """The model's worst errors over `points` in the target's quantities."""
+    return (f"d_m {100 * worst(points, model):.2f} %, t_t {100 * worst(points, model, 'contact_duration'):.2f} %, "
+            f"F_m {100 * worst(points, model, 'max_force'):.2f} %, e {worst(points, model, 'restitution_difference'):.4f}")
+
+
+def meets_target(points, complete: bool):
+    """The target's verdict for the unified model over `points` (None: incomplete or a quantity missing)."""
+    if not (complete and points):
+        return None
+    rel = [worst(points, "unified", q) for q in ("max_depth", "contact_duration", "max_force")]
+    de = worst(points, "unified", "restitution_difference")
+    if not all(np.isfinite([*rel, de])):
+        return None
+    return max(rel) <= UNIFIED_TOL and de <= RESTITUTION_TOL
+
+
 def _claims(d: dict, summary: Summary) -> None:
-    """The claims on the unified model over the map, the Fig. 4 cases and the lambda sweep, the best model per
-    point (a statement) and the worst errors (the summary's data)."""
+    """The claims on the unified model over the map, the Fig. 4 cases and the lambda sweep (the target: d_m, t_t,
+    F_m within 2 %, e within 0.02 at every point), the best model per point (a statement) and the worst errors."""
     pts, lam = d["table"], d["lam_rows"]
-    complete_map = len(pts) == d["expected"]
-    complete_lam = len(lam) == len(d["lam"]["rows"])
-    wd, ws, wu = (worst(pts, m) for m in ("deep", "shallow", "unified"))
-    summary.claim("The unified model is within 3 % of the FEM d_m over the (V0, h2) map, while the deep and the shallow "
-                  "model each exceed 10 % somewhere on it", "beyond the paper", "target",
-                  f"max |d_m error| over {len(pts)} FEM points: unified {100 * wu:.2f} %, deep {100 * wd:.2f} %, "
-                  f"shallow {100 * ws:.2f} %",
-                  verdict((wu <= UNIFIED_TOL and wd > OTHERS_EXCEED and ws > OTHERS_EXCEED) if complete_map and pts
-                          else None))
     f4 = [p for p in lam if p.get("fig4")]
-    summary.claim("The unified model on the Fig. 4 cases (lambda = 0.1, 0.3, 0.6, 1.2): d_m within 3 % of the FEM",
-                  "beyond the paper; Fig. 4", "target (3 %)",
-                  "d_m errors: " + ", ".join(f"{pct(p['errors']['unified']['max_depth'], 2)} (lambda = {p['printed_lambda']})"
-                                             for p in f4 if p["errors"]["unified"]) +
-                  f"; deep {100 * worst(f4, 'deep'):.2f} % at most", verdict(
-                      worst(f4, "unified") <= UNIFIED_TOL if len(f4) == len(FIG4_LAMBDAS) else None))
-    summary.claim("The unified model along the lambda sweep: d_m within 3 % of the FEM",
-                  "beyond the paper; Figs. 7, 10",
-                  "target (3 %)",
-                  f"max |d_m error| over {len(lam)} lambdas: unified {100 * worst(lam, 'unified'):.2f} %, deep "
-                  f"{100 * worst(lam, 'deep'):.2f} %; max |e error|: unified {100 * worst(lam, 'unified', 'restitution'):.2f} "
-                  f"%, deep {100 * worst(lam, 'deep', 'restitution'):.2f} %",
-                  verdict(worst(lam, "unified") <= UNIFIED_TOL if complete_lam and lam else None))
+    where = (("the (V0, h2) map", pts, len(pts) == d["expected"], "beyond the paper"),
+             ("the Fig. 4 cases (lambda = 0.1, 0.3, 0.6, 1.2)", f4, len(f4) == len(FIG4_LAMBDAS), "beyond the paper; Fig. 4"),
+             ("the lambda sweep", lam, len(lam) == len(d["lam"]["rows"]), "beyond the paper; Figs. 7, 10"))
+    for name, points, complete, ref in where:
+        summary.claim(f"The unified model (Mindlin's plate, compliance split) over {name}: d_m, t_t and F_m within "
+                      f"{100 * UNIFIED_TOL:g} % of the FEM and e within {RESTITUTION_TOL:g}", ref, "target",
+                      f"worst over {len(points)} FEM points: unified {target_text(points, 'unified')}; unified-zener "
+                      f"{target_text(points, 'unified-zener')}; deep d_m {100 * worst(points, 'deep'):.2f} %",
+                      verdict(meets_target(points, complete)))
+    wd, ws = worst(pts, "deep"), worst(pts, "shallow")
+    summary.claim("The deep and the shallow model each exceed 10 % in d_m somewhere on the (V0, h2) map",
+                  "beyond the paper", "> 10 %", f"max |d_m error| over {len(pts)} FEM points: deep {100 * wd:.2f} %, "
+                  f"shallow {100 * ws:.2f} %",
+                  verdict(wd > OTHERS_EXCEED and ws > OTHERS_EXCEED if len(pts) == d["expected"] and pts else None))
     counts, lam_counts = best_counts(pts), best_counts(lam)
     summary.statements.append("Best model per FEM point (smallest |d_m error|): map " + ", ".join(
         f"{m} {counts[m]}" for m in MODELS) + f" of {len(pts)}; lambda sweep " + ", ".join(
         f"{m} {lam_counts[m]}" for m in MODELS) + f" of {len(lam)}.")
-    summary.data.update(unified_max_error_map=wu, deep_max_error_map=wd, shallow_max_error_map=ws,
-                        unified_max_error_lambda=worst(lam, "unified"), best_counts_map=counts)
+    summary.data.update({f"{m}_max_error_map": worst(pts, m) for m in MODELS})
+    summary.data.update(unified_max_error_lambda=worst(lam, "unified"), best_counts_map=counts)
 
 
 def _error_row(p: dict, extra=()) -> tuple:
     """One row of the error tables: `extra` (the first columns), V0/V_cr, V0, lambda, regime, the FEM d_m and each
-    model's d_m error, the FEM e and each model's e error."""
+    model's d_m error, the FEM e and each model's e error, the two unified models' t_t and F_m errors."""
+    def cell(m, q):
+        err = p["errors"][m]
+        return pct(err[q], 2) if err and q in err else "n/a"
     return (*extra, f"{p['velocity_ratio']:.3g}", f"{p['impact_velocity']:.4g}", f"{p['lam']:.3g}", p["regime"],
-            f"{p['fem']['max_depth'] * 1e6:.4f}", *(pct(p["errors"][m]["max_depth"], 2) if p["errors"][m] else "n/a"
-                                                    for m in MODELS),
-            f"{p['fem']['restitution']:.4f}", *(pct(p["errors"][m]["restitution"], 2) if p["errors"][m] else "n/a"
-                                                for m in MODELS))
+            f"{p['fem']['max_depth'] * 1e6:.4f}", *(cell(m, "max_depth") for m in MODELS),
+            f"{p['fem']['restitution']:.4f}", *(cell(m, "restitution") for m in MODELS),
+            *(cell(m, q) for m in ("unified", "unified-zener") for q in ("contact_duration", "max_force")))
 
 
 def report(d: dict, summary: Summary, map_caption: str, lam_caption: str) -> list[str]:
     """report.md of the job (its claims added to `summary` first)."""
     pts, lam = d["table"], d["lam_rows"]
     _claims(d, summary)
-    head = ["V0/V_cr", "V0 [m/s]", "lambda (Eq. 19)", "regime", "FEM d_m [um]", "deep d_m", "shallow d_m", "unified d_m",
-            "FEM e", "deep e", "shallow e", "unified e"]
+    head = ["V0/V_cr", "V0 [m/s]", "lambda (Eq. 19)", "regime", "FEM d_m [um]", *(f"{m} d_m" for m in MODELS),
+            "FEM e", *(f"{m} e" for m in MODELS),
+            *(f"{m} {q}" for m in ("unified", "unified-zener") for q in ("t_t", "F_m"))]
     map_rows = [_error_row(p, (f"{p['plate_half_thickness'] * 1e3:g}",)) for p in
                 sorted(pts, key=lambda p: (p["plate_half_thickness"], p["velocity_ratio"]))]
     lam_rows = [_error_row(p, (f"{p['printed_lambda']:g}" + (" (Fig. 4)" if p.get("fig4") else ""),)) for p in
@@ -283,12 +323,14 @@ def report(d: dict, summary: Summary, map_caption: str, lam_caption: str) -> lis
     conv_rows, _ = convergence_rows(d["conv_points"][-1].label.rsplit(" ", 1)[0], conv, (
         ("max_depth_plate", "d_m [m]"), ("restitution", "e"), ("contact_duration", "t_t [s]")), d["levels"])
     law_prov = d["law"].get("provenance", {})
-    return [f"# The three impact models against the FEM over (V0, h2), the Fig. 4 cases and the lambda sweep "
+    return [f"# The four impact models against the FEM over (V0, h2), the Fig. 4 cases and the lambda sweep "
             f"-- {summary.preset} preset", "",
             "## Claims", ""] + summary.claim_lines() + ["", summary.statements[-1], "",
             "## The map (Fig. 12 material, four plates)", "", map_caption, "",
             "Errors are (model - FEM)/FEM; models solved numerically: deep = Eq. (15), shallow = Eq. (10), unified = "
-            f"Eq. (4) with the law of `{d['law_file']}` (code revision {law_prov.get('code_revision', 'unknown')}).", "",
+            f"the law of `{d['law_file']}` (code revision {law_prov.get('code_revision', 'unknown')}) on Mindlin's "
+            "plate with the compliance split (analytic.unified_plate), unified-zener = the same law in Zener's "
+            "Eq. (4) (analytic.unified).", "",
             md_table(map_rows, ["h2 [mm]", *head]), "",
             "## The lambda sweep and the Fig. 4 cases", "", lam_caption, "",
             md_table(lam_rows, ["lambda (Table A2)", *head]), "",
@@ -320,16 +362,61 @@ def write_table(d: dict, out: Path, preset: str, settings: str) -> Path:
     return path
 
 
+def table_case(p: dict):
+    """The case of one table point: Table A1 with its h2, V0 and E1 = E2 / (E2/E1); its descriptors checked."""
+    base = table_a1_case(p["plate_half_thickness"], p["impact_velocity"])
+    case = base.with_(film_youngs_modulus=base.plate_youngs_modulus / p["modulus_ratio"])
+    got = dict(radius_ratio=case.radius_ratio, plate_ratio=case.h2 / case.film_thickness, nu1=case.film_poisson_ratio,
+               velocity_ratio=case.impact_velocity / critical_velocity_eq61(case))
+    bad = {k: (v, p[k]) for k, v in got.items() if not np.isclose(v, p[k], rtol=1e-9, atol=0.0)}
+    if bad:
+        raise ValueError(f"table point {p.get('label')!r}: the Table A1 case does not match its descriptors {bad}")
+    return case
+
+
+def reevaluate(table_file: Path, out: Path, law_file: str | None = None) -> Path:
+    """model_errors.json in `out`: the points of `table_file` with every model's values and errors recomputed
+    against the FEM values stored in it (no FEM run); the provenance keeps the FEM's and adds this evaluation's."""
+    from coatimpact.runs.provenance import provenance
+    data = json.loads(Path(table_file).read_text())
+    law = load_law(law_file)
+    for p in data["points"]:
+        vals = model_values(table_case(p), law)
+        p["models"] = {m: vals[m] for m in MODELS}
+        p["errors"] = model_errors(p["fem"], vals)
+    prov = provenance()
+    data["provenance"]["models_reevaluated"] = dict(code_revision=prov["code_revision"], date=prov["date"],
+                                                    law_file=law_name(law_file),
+                                                    command=f"coatimpact study {NAME} --reevaluate {table_file}")
+    data["description"] = (f"{', '.join(MODELS)} impact models against the dynamic FEM (small strain, paraboloid gap, "
+                           "nodal penalty): the (V0, h2) map of the Fig. 12 material and the lambda sweep (Table A2 "
+                           "cases). errors: model/FEM - 1 of the FEM quantities stored.")
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "model_errors.json"
+    path.write_text(json.dumps(data, indent=1, default=float) + "\n")
+    return path
+
+
 def add_arguments(ap) -> None:
     add_study_arguments(ap, NAME)
     ap.add_argument("--law", default=None, help="unified law file (default: the committed analytic/data/unified_law.json)")
     ap.add_argument("--promote", action="store_true", help="copy model_errors.json to the package data "
                                                            "(default preset, every run complete)")
+    ap.add_argument("--reevaluate", metavar="TABLE", default=None,
+                    help="recompute the models of an existing model_errors.json against its stored FEM values (no FEM "
+                         "run) into --out; with --promote, copy the result to the package data")
 
 
 def run(args, ap) -> int:
     """The study with parsed options (add_arguments); `ap`, its parser, is not needed."""
     args = prepared(args, NAME)
+    if args.reevaluate:
+        path = reevaluate(Path(args.reevaluate), args.out, args.law)
+        print(f"{NAME}: models re-evaluated against the FEM values of {args.reevaluate} -> {path}")
+        if args.promote:
+            shutil.copyfile(path, PACKAGE_TABLE)
+            print(f"{NAME}: promoted {path} -> {PACKAGE_TABLE}")
+        return 0
     summary = Summary(NAME, "Where each impact model holds", f"coatimpact study {NAME}",
                       args.preset, args.out)
     d = compute(args.preset, args.out, args.workers, args.law)
@@ -352,11 +439,11 @@ def run(args, ap) -> int:
                    f"penalty {ls.penalty_factor:g} E1'/h (its report has the convergence at lambda = "
                    f"{lambda_sweep.CONVERGENCE_LAMBDA}); models as in the map")
     if d["table"]:
-        summary.figure(plot_map(d, args.out, "d_m error of the three impact models against the FEM. " + map_caption),
+        summary.figure(plot_map(d, args.out, "d_m error of the four impact models against the FEM. " + map_caption),
                        "Error map of the deep, shallow and unified impact models over (V0/V_cr, h2). " + map_caption)
     if d["lam_rows"]:
         summary.figure(plot_lambda(d, args.out, "d_m and e errors along the lambda sweep. " + lam_caption),
-                       "d_m and e errors of the three models along the lambda sweep, Fig. 4 cases circled. " + lam_caption)
+                       "d_m and e errors of the four models along the lambda sweep, Fig. 4 cases circled. " + lam_caption)
     summary.settings = settings
     lines = report(d, summary, map_caption, lam_caption)
     path = write_table(d, args.out, args.preset, settings)

@@ -1,0 +1,299 @@
+"""The plate's response under the contact, beyond Zener's infinite Kirchhoff plate (paper Eqs. 4-7).
+
+Zener's plate moves at the impact centre as U(t) = alpha I(t), alpha = 1/(8 sqrt(m D)) (Eq. 5): the velocity response
+of an infinite Kirchhoff plate to a point force. Two things that matter for a plate a few contact radii thick are
+missing from it, and this module supplies both, for a load of radius a (the contact's):
+
+1. The dynamic response of the plate midplane, by Mindlin's plate theory (shear deformation and rotary inertia;
+   R. D. Mindlin, "Influence of rotatory inertia and shear on flexural motions of isotropic, elastic plates",
+   J. Appl. Mech. 18 (1951) 31-38; used for a sphere on a bare plate by Boettcher, Russell and Mueller, IJSS 2017).
+   For the infinite plate, Hankel-transformed in r (wavenumber k), the deflection w and the rotation psi obey
+
+       m w'' + s (k^2 w - k psi) = q(k),        J psi'' + (D k^2 + s) psi - s k w = 0,                    (P1)
+
+   m = 2 rho1 h1 + 2 rho2 h2 (Eq. 5), D the exact bending stiffness of the bonded film and plate (Eq. 6 is its
+   approximation with the neutral plane at the plate's midplane), shear stiffness s = kappa^2 G2 2h2 (kappa^2 = pi^2/12, Mindlin),
+   rotary inertia J = rho2 (2h2)^3/12. The midplane deflection at the axis under a force step F H(t) is
+
+       w(0, t) = F int_0^inf q^(k) sum_j phi_j^2 (1 - cos w_j t)/w_j^2 k dk / (2 pi)                      (P2)
+
+   over the two branches j (mass-normalised modes phi_j of (P1)), with the load's transform q^ (the parabolic
+   pressure p0 (1 - r^2/a^2): q^ = 8 J2(ka)/(ka)^2). With s -> inf, J -> 0 and a -> 0, (P2) is Zener's
+   w = F t / (8 sqrt(m D)) (Eq. 5) exactly; `mindlin_step_response(..., shear=False)` is that Kirchhoff limit.
+
+2. The static compliance near the contact, the part of the depth the contact law already holds. The unified law
+   (analytic.unified, Eq. U1) was fitted to static indentations of the film on a substrate of thickness
+   CALIBRATION_SUBSTRATE_FACTOR * a_max (a_max = sqrt(2 R 0.4 2h1)), bottom fixed, with the depth measured from the
+   fixed bottom. The impact's depth is Zener's (Eq. 4): the sphere minus the plate midplane. So the law's depth holds
+   the calibration substrate's compression w_c, which the plate does not have, and lacks the compression of the
+   plate's upper half (top minus midplane) w_u, which the compared depth holds:
+
+       depth = delta_law(F) - w_c(F) + w_u(F),                                                              (P3)
+
+   both from linear elasticity of an isotropic layer bonded to a rigid base under the same parabolic load
+   (Burmister's layered system, D. M. Burmister, J. Appl. Phys. 16 (1945) 89-94, solved by Hankel transforms, I. N.
+   Sneddon, Fourier Transforms, 1951), w_u for the plate of thickness 2h2 (top minus midplane). Limits (tests): a
+   thin layer compresses as p H/(lambda + 2 mu) (uniaxial strain), a thick one as Boussinesq's half-space.
+
+3. The exact response of the bare plate, tabulated once by the axisymmetric elastodynamic FEM (fem.plate_kernel,
+   written by `coatimpact plate-kernel` to analytic/data/plate_kernel.json with its convergence evidence): the axis
+   displacement of the top surface and of the midplane under the parabolic load step, w E2 2h2 / F against
+   tau = t c / 2h2 (c = sqrt(E2/rho2)), for load radii a/2h2 and Poisson ratios nu2. `tabulated_step_response`
+   interpolates it (linearly in ln(a/2h2) and in tau), adds the film's effect on the plate as Mindlin's coated minus
+   bare plate (P2), and beyond the table's tau_max continues the midplane with Mindlin's bare plate (the top-minus-
+   midplane part held). With it the depth needs only the calibration substrate out of the law (w_c of P3): the upper
+   half's compression is in the top-minus-midplane response itself.
+
+Pure numpy/scipy; imports nothing from fem/.
+"""
+from __future__ import annotations
+
+import functools
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.special import j0, j1
+
+from .case import CoatedPlateCase
+from .plate import bending_stiffness_exact, mass_per_area
+
+#: Mindlin's shear coefficient kappa^2 = pi^2/12 (Mindlin 1951: the thickness-shear frequency of the exact theory).
+SHEAR_COEFFICIENT = math.pi**2 / 12.0
+#: The unified law's calibration substrate: thickness = factor * sqrt(2 R depth_ratio 2h1), bottom fixed
+#: (calibration.cases: PLATE_DEPTH_FACTOR, DEPTH_RATIO; a test keeps the two equal).
+CALIBRATION_SUBSTRATE_FACTOR = 3.0
+CALIBRATION_SUBSTRATE_DEPTH_RATIO = 0.4
+#: Wavenumber quadrature: points per (P2) integral, and its range in units of 1/a (above) and of the flexural
+#: wavenumber of the longest time (below).
+WAVENUMBERS = 600
+WAVENUMBER_SPAN = (1e-3, 300.0)
+#: Quadrature of the static layer integrals (P3): this many points log-spaced over 1e-2/max(a, H) .. 400/min(a, H)
+#: (about 600 a decade for H/a between 1/100 and 100: the load's transform oscillates with period 2 pi/a in k, a thin
+#: layer needs the density to its end); a fixed count keeps the result smooth in a and H.
+LAYER_WAVENUMBERS = 4000
+
+
+def load_transform(k, load_radius: float) -> np.ndarray:
+    """q^(k) / F for the parabolic pressure p0 (1 - r^2/a^2) of total force F: 8 J2(ka)/(ka)^2 (-> 1 as k -> 0)."""
+    x = np.asarray(k, float) * load_radius
+    small = x < 1e-2
+    safe = np.where(small, 1.0, x)
+    j2 = 2.0 * j1(safe) / safe - j0(safe)                 # J2 by the recurrence (j0, j1 are cheaper than jv)
+    return np.where(small, 1.0 - x**2 / 12.0 + x**4 / 384.0, 8.0 * j2 / safe**2)
+
+
+def _layer_families(k: np.ndarray, thickness: float, z: float, lam: float, mu: float):
+    """Hankel-space displacements (U: order 1 of u_r, W: order 0 of u_z; z down from the top) and the tractions
+    (sigma_zz, sigma_rz) of the four homogeneous solutions of Navier's equations, each bounded in the layer: two
+    decaying from the top, (a + b kz) e^(-kz), two from the bottom in zeta = H - z. Shape (k, 4) each."""
+    k0 = 3.0 - 4.0 * lam / (2.0 * (lam + mu))        # 3 - 4 nu
+    f, g = np.exp(-k * z), np.exp(-k * (thickness - z))
+    kz, kzeta = k * z, k * (thickness - z)
+    U = np.stack([f, kz * f, g, kzeta * g], -1)
+    W = np.stack([f, (k0 + kz) * f, -g, -(k0 + kzeta) * g], -1)
+    dU = np.stack([-k * f, k * (1 - kz) * f, k * g, k * (kzeta - 1) * g], -1)
+    dW = np.stack([-k * f, k * (1 - k0 - kz) * f, -k * g, -k * (k0 - 1 + kzeta) * g], -1)
+    kk = k[:, None]
+    return U, W, lam * (kk * U + dW) + 2 * mu * dW, mu * (dU - kk * W)
+
+
+def layer_axis_compliance(load_radius: float, thickness: float, youngs_modulus: float, poisson_ratio: float,
+                          depths=(0.0,)) -> np.ndarray:
+    """u_z / F [m/N] at the axis, at `depths` below the top, of an isotropic layer of `thickness` bonded to a rigid
+    base (u = 0 at the bottom) under the parabolic pressure of radius `load_radius` (module docstring, P3)."""
+    for name, v in (("load_radius", load_radius), ("thickness", thickness), ("youngs_modulus", youngs_modulus)):
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError(f"{name} must be finite and > 0, got {v!r}")
+    if not -1.0 < poisson_ratio < 0.5:
+        raise ValueError(f"poisson_ratio must lie in (-1, 0.5), got {poisson_ratio!r}")
+    lam = youngs_modulus * poisson_ratio / ((1 + poisson_ratio) * (1 - 2 * poisson_ratio))
+    mu = youngs_modulus / (2 * (1 + poisson_ratio))
+    lo, hi = 1e-2 / max(load_radius, thickness), 400.0 / min(load_radius, thickness)
+    k = np.geomspace(lo, hi, LAYER_WAVENUMBERS)
+    _, _, s0, t0 = _layer_families(k, thickness, 0.0, lam, mu)
+    UH, WH, _, _ = _layer_families(k, thickness, thickness, lam, mu)
+    rhs = np.zeros((len(k), 4, 1))
+    rhs[:, 0, 0] = -1.0                                # sigma_zz = -p^ (compressive), sigma_rz = 0 on top
+    c = np.linalg.solve(np.stack([s0, t0, UH, WH], -2), rhs)[..., 0]
+    q = load_transform(k, load_radius) / (2 * np.pi)   # p^ = F q^/(2 pi); u_z(0, z) = int W k dk
+    out = []
+    for z in depths:
+        W = np.sum(_layer_families(k, thickness, float(z), lam, mu)[1] * c, -1)
+        out.append(np.trapezoid(W * q * k * k, np.log(k)))
+    return np.asarray(out)
+
+
+def calibration_substrate_thickness(case: CoatedPlateCase) -> float:
+    """The thickness of the unified law's calibration substrate for this film and sphere (module docstring, P3)."""
+    return CALIBRATION_SUBSTRATE_FACTOR * math.sqrt(
+        2.0 * case.sphere_radius * CALIBRATION_SUBSTRATE_DEPTH_RATIO * case.film_thickness)
+
+
+def substrate_compliance(case: CoatedPlateCase, load_radius: float) -> float:
+    """w_c/F [m/N] of (P3): the calibration substrate's top compression under the parabolic load of radius
+    `load_radius` (the part of the law's depth that the plate does not have)."""
+    return float(layer_axis_compliance(load_radius, calibration_substrate_thickness(case), case.plate_youngs_modulus,
+                                       case.plate_poisson_ratio)[0])
+
+
+def upper_half_compliance(case: CoatedPlateCase, load_radius: float) -> float:
+    """w_u/F [m/N] of (P3): the plate's upper-half compression (top minus midplane at the axis, bottom fixed)."""
+    top, mid = layer_axis_compliance(load_radius, case.plate_thickness, case.plate_youngs_modulus,
+                                     case.plate_poisson_ratio, (0.0, case.h2))
+    return float(top - mid)
+
+
+def compliance_correction(case: CoatedPlateCase, load_radius: float) -> float:
+    """(w_c - w_u)/F [m/N] of (P3)."""
+    return substrate_compliance(case, load_radius) - upper_half_compliance(case, load_radius)
+
+
+def mindlin_modes(case: CoatedPlateCase, k: np.ndarray, shear: bool = True):
+    """(omega^2, phi_w^2) of (P1), shape (branches, k): the flexural and (shear=True) the thickness-shear branch,
+    phi_w the deflection entry of the mass-normalised mode. shear=False: Kirchhoff's plate (one branch). D: the
+    bonded film and plate's exact bending stiffness (analytic.plate.bending_stiffness_exact; Eq. 6 approximates it),
+    m of Eq. (5); the shear stiffness and the rotary inertia are the plate's."""
+    m, D = mass_per_area(case), bending_stiffness_exact(case)
+    if not shear:
+        return (D * k**4 / m)[None], np.full((1, len(k)), 1.0 / m)
+    s = SHEAR_COEFFICIENT * case.plate_youngs_modulus / (2 * (1 + case.plate_poisson_ratio)) * case.plate_thickness
+    J = case.plate_density * case.plate_thickness**3 / 12.0
+    b = m * (D * k**2 + s) + J * s * k**2
+    c = s * D * k**4
+    root = np.sqrt(b * b - 4.0 * m * J * c)
+    w2 = np.stack([2.0 * c / (b + root), (b + root) / (2.0 * m * J)])
+    vw, vpsi = s * k, s * k**2 - m * w2
+    return w2, vw**2 / (m * vw**2 + J * vpsi**2)
+
+
+def mindlin_step_response(case: CoatedPlateCase, load_radius: float, dt: float, count: int, shear: bool = True,
+                          wavenumbers: int = WAVENUMBERS, offset: float = 0.5) -> np.ndarray:
+    """w(0, t) / F [m/N] of the plate midplane under a force step of the parabolic load (P2), at the `count` times
+    t_m = (m + offset) dt."""
+    return mindlin_step_responses((case,), load_radius, dt, count, shear, wavenumbers, offset)[0]
+
+
+def mindlin_step_responses(cases, load_radius: float, dt: float, count: int, shear: bool = True,
+                           wavenumbers: int = WAVENUMBERS, offset: float = 0.5, span: float | None = None) -> np.ndarray:
+    """mindlin_step_response of several plates at once, shape (len(cases), count). The cosines follow the recurrence
+    cos((m+1)x) = 2 cos(x) cos(mx) - cos((m-1)x) (no transcendental call per time; its round-off grows like m eps),
+    all plates' wavenumbers in one array. `span` [s] (default: the last time) sets the wavenumber grid's lower end;
+    a caller whose count jumps with its inputs passes a span that does not, so that the result stays smooth."""
+    if not (load_radius > 0 and dt > 0 and count >= 1 and offset >= 0):
+        raise ValueError(f"need load_radius > 0, dt > 0, count >= 1, offset >= 0; got {load_radius!r}, {dt!r}, "
+                         f"{count!r}, {offset!r}")
+    lo, hi = WAVENUMBER_SPAN
+    t_max = span or ((count - 1 + offset) * dt if count > 1 or offset > 0 else dt)
+    gs, xs = [], []
+    for case in cases:
+        k = np.geomspace(lo * (mass_per_area(case) / bending_stiffness_exact(case)) ** 0.25 / math.sqrt(t_max),
+                         hi / load_radius, wavenumbers)
+        w2, phi2 = mindlin_modes(case, k, shear)
+        weight = np.gradient(np.log(k)) * k * k * load_transform(k, load_radius) / (2 * np.pi)
+        gs.append((weight * phi2 / w2).ravel())        # both branches side by side
+        xs.append(np.sqrt(w2).ravel() * dt)
+    n = len(gs[0])
+    G = np.zeros((len(gs), n * len(gs)))
+    for i, g in enumerate(gs):
+        G[i, i * n:(i + 1) * n] = g
+    x = np.concatenate(xs)
+    out = np.empty((len(gs), count))
+    before, now, twice = np.cos(x * (offset - 1.0)), np.cos(x * offset), 2.0 * np.cos(x)
+    total = G.sum(axis=1)
+    for m in range(count):
+        out[:, m] = total - G @ now
+        before, now = now, twice * now - before
+    return out
+
+
+#: The FEM table is used down to its smallest load radius over this factor (the small-load asymptote, KernelTable.responses).
+SMALL_LOAD_EXTENSION = 4.0
+#: The FEM table of the bare plate's step response (module docstring, 3).
+KERNEL_TABLE = Path(__file__).resolve().parent / "data" / "plate_kernel.json"
+
+
+@dataclass(frozen=True)
+class KernelTable:
+    """The FEM table as smooth surfaces: per Poisson ratio, bicubic splines over (ln(a/2h2), tau) of the midplane's
+    f_mid and of the local part (f_top - f_mid) a/2h2 (nearly constant in a for small loads), both 0 at tau = 0; a
+    spline (not piecewise-linear) interpolation keeps the model smooth in the case's parameters (its derivatives are
+    what `coatimpact identify` propagates)."""
+    radius_ratios: tuple
+    tau_max: float
+    surfaces: dict          # f"{nu:g}" -> (mid spline, local spline)
+    data: dict
+
+    @classmethod
+    def of(cls, data: dict) -> "KernelTable":
+        from scipy.interpolate import RectBivariateSpline
+        ratios = np.asarray(data["radius_ratios"], float)
+        tau = np.r_[0.0, np.asarray(data["tau"], float)]
+        surfaces = {}
+        for nu, rows in data["poisson_ratios"].items():
+            top, mid = (np.asarray(rows[k], float) for k in ("top", "middle"))
+            mid0 = np.column_stack([np.zeros(len(ratios)), mid])
+            local0 = np.column_stack([np.zeros(len(ratios)), (top - mid) * ratios[:, None]])
+            surfaces[nu] = tuple(RectBivariateSpline(np.log(ratios), tau, v, kx=min(3, len(ratios) - 1), ky=3)
+                                 for v in (mid0, local0))
+        return cls(tuple(ratios), float(tau[-1]), surfaces, data)
+
+    def responses(self, case: CoatedPlateCase, ratio: float, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(f_mid, f_top - f_mid) at a/2h2 = ratio and the times tau (<= tau_max); ValueError where the table does not
+        cover the case. Below the smallest radius: the small-load asymptote (the midplane's response no longer depends
+        on a, the local part is Boussinesq's ~ F/(E a)), the smallest radius's surfaces with the local part scaled."""
+        nu = next((k for k in self.surfaces if abs(float(k) - case.plate_poisson_ratio) < 1e-9), None)
+        lo, hi = self.radius_ratios[0], self.radius_ratios[-1]
+        if nu is None or not lo / SMALL_LOAD_EXTENSION <= ratio <= hi:
+            raise ValueError(f"the FEM plate table covers nu2 in {sorted(float(k) for k in self.surfaces)} and a/2h2 "
+                             f"in [{lo / SMALL_LOAD_EXTENSION:g}, {hi:g}]; the case has nu2 = "
+                             f"{case.plate_poisson_ratio:g}, a/2h2 = {ratio:.4g}")
+        x = math.log(max(ratio, lo))
+        mid, local = (spline.ev(np.full(len(tau), x), tau) for spline in self.surfaces[nu])
+        return mid, local / ratio
+
+
+@functools.lru_cache(maxsize=4)
+def _read_table(path: str, modified_ns: int, size: int) -> KernelTable:
+    with open(path) as fh:
+        return KernelTable.of(json.load(fh))
+
+
+def load_kernel_table(path: str | Path | None = None) -> KernelTable | None:
+    """The FEM table (module docstring, 3) as a KernelTable, or None if there is none (read once per file version)."""
+    p = Path(path or KERNEL_TABLE)
+    if not p.exists():
+        return None
+    st = p.stat()
+    return _read_table(str(p.resolve()), st.st_mtime_ns, st.st_size)
+
+
+def bare(case: CoatedPlateCase) -> CoatedPlateCase:
+    """The plate without its film (a film of the plate's material, 1e-9 of its thickness), for Mindlin's plate."""
+    return case.with_(film_thickness=case.plate_thickness * 1e-9, film_youngs_modulus=case.plate_youngs_modulus,
+                      film_poisson_ratio=case.plate_poisson_ratio, film_density=case.plate_density)
+
+
+def tabulated_step_response(case: CoatedPlateCase, load_radius: float, dt: float, count: int, offset: float = 0.5,
+                            table: dict | None = None, wavenumbers: int = WAVENUMBERS,
+                            span: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(top, midplane) axis displacement / F [m/N] of the coated plate under the parabolic load step of radius
+    `load_radius`, at t_m = (m + offset) dt (module docstring, 3). ValueError where the table does not cover the case
+    or there is none."""
+    table = table if table is not None else load_kernel_table()
+    if table is None:
+        raise ValueError(f"no FEM plate table at {KERNEL_TABLE} (run `coatimpact plate-kernel --promote`)")
+    T, E2 = case.plate_thickness, case.plate_youngs_modulus
+    tau = (np.arange(count) + offset) * dt * math.sqrt(E2 / case.plate_density) / T
+    inside = np.minimum(tau, table.tau_max)
+    f_mid, f_local = table.responses(case, load_radius / T, np.r_[inside, table.tau_max])
+    coated, plain = mindlin_step_responses((case, bare(case)), load_radius, dt, count, wavenumbers=wavenumbers,
+                                           offset=offset, span=span)
+    mid, local = f_mid[:-1] / (E2 * T), f_local[:-1] / (E2 * T)      # the local part held beyond tau_max
+    late = tau > table.tau_max
+    if late.any():          # Mindlin's bare plate from the table's last value on
+        mid[late] = plain[late] - np.interp(table.tau_max, tau, plain) + f_mid[-1] / (E2 * T)
+    film = coated - plain
+    return mid + local + film, mid + film

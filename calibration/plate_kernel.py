@@ -1,0 +1,145 @@
+"""`coatimpact plate-kernel`: the plate's step response tabulated by the dynamic FEM (package data for the unified model).
+
+For each load radius a/2h2 of RADIUS_RATIOS and each Poisson ratio, one run of fem.plate_kernel: the bare plate's
+axis displacement at the top and at the midplane under a parabolic load step, w E 2h2 / F against tau = t c / 2h2
+(c = sqrt(E/rho)). analytic.plate_response reads the table (`tabulated_step_response`), interpolating in ln(a/2h2)
+and tau. Evidence: the same run at three resolutions (`KernelSettings.refined`: half, default, double elements and
+steps) at CONVERGENCE_RATIO, with the last change and the observed order at a few tau; each run's mesh, steps and
+wall time; the code revision and versions.
+
+Resumable: each run is saved to <out>/runs/<key>.json as it ends (the key hashes its inputs), and a saved run is not
+repeated. `--promote` copies <out>/plate_kernel.json to analytic/data/plate_kernel.json.
+
+    coatimpact plate-kernel [--quick] [--out DIR] [--promote]
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import shutil
+import sys
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+
+from coatimpact.runs.convergence import observed_order
+
+#: Load radii a/2h2 of the table (the unified model's cases span 0.01 to 0.7) and the Poisson ratios (Table A1: 0.21).
+RADIUS_RATIOS = (0.01, 0.02, 0.05, 0.1, 0.2, 0.35, 0.5, 0.7, 1.0)
+POISSON_RATIOS = (0.21,)
+QUICK_RADIUS_RATIOS = (0.05, 0.35)
+#: The convergence check's load radius and the tau at which it is read.
+CONVERGENCE_RATIO = 0.35
+CONVERGENCE_TAUS = (5.0, 20.0, 50.0, 100.0)
+#: Stored tau grid: every STORE_EVERY-th step of the run.
+STORE_EVERY = 1
+PACKAGE_TABLE = Path(__file__).resolve().parents[1] / "analytic" / "data" / "plate_kernel.json"
+
+
+def base_settings(quick: bool):
+    from coatimpact.fem.plate_kernel import KernelSettings
+    if quick:
+        return KernelSettings(thickness_cells=4, radius_cells=3, far_cells=2, steps_per_tau=5, tau_max=30.0,
+                              outer_factor=25.0)
+    return KernelSettings(thickness_cells=8, radius_cells=6, far_cells=4, steps_per_tau=10)
+
+
+def run_key(radius_ratio: float, poisson_ratio: float, settings) -> str:
+    text = json.dumps(dict(a=radius_ratio, nu=poisson_ratio, settings=asdict(settings)), sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def cached_run(out: Path, radius_ratio: float, poisson_ratio: float, settings) -> dict:
+    """The run's record (tau, top, middle, info), from <out>/runs/<key>.json or computed and saved (atomically)."""
+    from coatimpact.fem.plate_kernel import plate_step_response
+    path = out / "runs" / f"{run_key(radius_ratio, poisson_ratio, settings)}.json"
+    if path.exists():
+        return json.loads(path.read_text())
+    r = plate_step_response(radius_ratio, poisson_ratio, settings)
+    rec = dict(radius_ratio=radius_ratio, poisson_ratio=poisson_ratio, settings=asdict(settings),
+               tau=r.tau.tolist(), top=r.top.tolist(), middle=r.middle.tolist(), info=r.info)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(rec))
+    tmp.replace(path)
+    print(f"[plate-kernel] a/2h2 = {radius_ratio:g}, nu = {poisson_ratio:g}: {r.info['dofs']} DOFs, "
+          f"{r.info['steps']} steps, {r.info['wall_time']:.0f} s", flush=True)
+    return rec
+
+
+def convergence(out: Path, quick: bool, nu: float) -> dict:
+    """The three-resolution check at CONVERGENCE_RATIO: f_top and f_mid at CONVERGENCE_TAUS per level, the last
+    change and the observed order (coatimpact.runs.convergence.observed_order)."""
+    base = base_settings(quick)
+    coarse = type(base)(max(1, base.thickness_cells // 2), max(1, base.radius_cells // 2), max(1, base.far_cells // 2),
+                        max(1, base.steps_per_tau // 2), base.tau_max, base.outer_factor)
+    levels = [coarse, base, base.refined(2)]
+    recs = [cached_run(out, CONVERGENCE_RATIO, nu, s) for s in levels]
+    rows = []
+    for tau in (t for t in CONVERGENCE_TAUS if t <= base.tau_max):
+        for key in ("top", "middle"):
+            vals = [float(np.interp(tau, r["tau"], r[key])) for r in recs]
+            c = observed_order(*vals)
+            rows.append(dict(tau=tau, quantity=key, values=vals, last_change=c["change"], order=c["order"]))
+    return dict(radius_ratio=CONVERGENCE_RATIO, poisson_ratio=nu, levels=[asdict(s) for s in levels], rows=rows)
+
+
+def tabulate(out: Path, quick: bool) -> dict:
+    from coatimpact.runs.provenance import provenance
+    settings = base_settings(quick)
+    ratios = QUICK_RADIUS_RATIOS if quick else RADIUS_RATIOS
+    table = {}
+    for nu in POISSON_RATIOS:
+        recs = [cached_run(out, a, nu, settings) for a in ratios]
+        table[f"{nu:g}"] = dict(top=[r["top"][::STORE_EVERY] for r in recs],
+                                middle=[r["middle"][::STORE_EVERY] for r in recs],
+                                runs=[r["info"] for r in recs])
+    tau = cached_run(out, ratios[0], POISSON_RATIOS[0], settings)["tau"][::STORE_EVERY]
+    prov = provenance()
+    return dict(description="Bare-plate axis displacement under a parabolic load step (fem.plate_kernel): w E 2h2 / F "
+                            "at the top surface ('top') and the midplane ('middle') against tau = t c / 2h2, "
+                            "c = sqrt(E/rho); rows: radius_ratios (a/2h2), per Poisson ratio.",
+                quick=quick, settings=asdict(settings), radius_ratios=list(ratios), tau=tau, poisson_ratios=table,
+                convergence=convergence(out, quick, POISSON_RATIOS[0]),
+                provenance={k: prov[k] for k in prov if k == "code_revision" or k == "date" or k.startswith("version_")})
+
+
+def report_lines(data: dict) -> list[str]:
+    from coatimpact.runs.text import md_table
+    conv = data["convergence"]
+    rows = [(f"{r['tau']:g}", r["quantity"], *(f"{v:.6g}" for v in r["values"]), f"{100 * r['last_change']:+.3f} %",
+             "-" if r["order"] is None else f"{r['order']:.2f}") for r in conv["rows"]]
+    runs = [(f"{a:g}", f"{nu}", str(i["dofs"]), str(i["steps"]), f"{i['contact_size'] / 1e-3:.4g}",
+             f"{i['wall_time']:.0f}") for nu, t in data["poisson_ratios"].items()
+            for a, i in zip(data["radius_ratios"], t["runs"])]
+    return ["# The plate's step response by FEM (package data of the unified model)", "",
+            f"Settings: {data['settings']}.", "",
+            f"## Convergence at a/2h2 = {conv['radius_ratio']:g}, nu = {conv['poisson_ratio']:g} (half, default, double "
+            "resolution)", "", md_table(rows, ["tau", "axis point", "half", "default", "double", "last change",
+                                                "observed order"]), "",
+            "## Runs", "", md_table(runs, ["a/2h2", "nu", "DOFs", "steps", "contact element / 2h2", "wall time [s]"]),
+            ""]
+
+
+def add_arguments(ap) -> None:
+    ap.add_argument("--quick", action="store_true", help="coarse runs, two load radii, tau <= 30 (a smoke test)")
+    ap.add_argument("--out", type=Path, default=None, help="output folder (default results/plate_kernel[-quick])")
+    ap.add_argument("--promote", action="store_true", help="copy the table to analytic/data/plate_kernel.json "
+                                                           "(not from --quick)")
+
+
+def run(args, ap) -> int:
+    out = args.out or Path("results") / ("plate_kernel-quick" if args.quick else "plate_kernel")
+    out.mkdir(parents=True, exist_ok=True)
+    data = tabulate(out, args.quick)
+    (out / "plate_kernel.json").write_text(json.dumps(data) + "\n")
+    (out / "report.md").write_text("\n".join(report_lines(data)))
+    print(f"[plate-kernel] wrote {out / 'plate_kernel.json'} and {out / 'report.md'}")
+    if args.promote:
+        if args.quick:
+            print("[plate-kernel] not promoted: a --quick table", file=sys.stderr)
+            return 1
+        shutil.copyfile(out / "plate_kernel.json", PACKAGE_TABLE)
+        print(f"[plate-kernel] promoted -> {PACKAGE_TABLE}")
+    return 0

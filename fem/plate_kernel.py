@@ -1,0 +1,127 @@
+"""The plate's own step response under a distributed load, by the axisymmetric elastodynamic FEM.
+
+The unified model (analytic.unified_plate) needs the displacement at the axis of a plate hit by the contact force. An
+infinite plate theory (Mindlin's, analytic.plate_response) is one answer; this module computes the exact linear one
+for the bare plate: a homogeneous isotropic plate of thickness 2h2 (modulus E, Poisson ratio nu, density rho), at
+rest, under a parabolic pressure p0 (1 - r^2/a^2) of total force F applied as a step at t = 0 on its top surface.
+It records the axis displacements of the top surface (the loaded point) and of the midplane (Zener's reference of
+the depth, Eq. 4). Both scale as
+
+    w = F / (E 2h2) f(tau; a/2h2, nu),   tau = t c / 2h2,   c = sqrt(E/rho),
+
+so one run per (a/2h2, nu) gives the table analytic.plate_response reads (calibration.plate_kernel writes it).
+
+The plate: the mesh and space of fem.problem (its "film" is a top layer of the plate's own material, 2h2/8 thick,
+where the mesh is refined), outer edge fixed at `outer_factor` 2h2 (the P wave's return to the axis, at tau =
+2 outer_factor c/c_P, is later than tau_max), axis u_r = 0, bottom free. Small strain, P2, consistent mass.
+Time integration: Newmark's average acceleration (beta = 1/4, gamma = 1/2: energy conserving, second order), the
+load applied from the first step; A = M/(beta dt^2) + K factorised once (scipy's SuperLU), one solve per step.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from coatimpact.analytic.case import CoatedPlateCase
+from coatimpact.meshing.coated_plate import MeshSettings
+from .problem import CoatedPlateProblem, ElasticModel, to_scipy
+
+#: The plate of the runs (any values: the results are made dimensionless).
+MODULUS, DENSITY, THICKNESS = 72e9, 2500.0, 1e-3
+
+
+@dataclass(frozen=True)
+class KernelSettings:
+    """Resolution of one kernel run: elements across the thickness in the fine zone (and at least `radius_cells`
+    across the load radius), far-field elements across the thickness, time steps per unit tau, tau_max, the outer
+    radius in thicknesses."""
+    thickness_cells: int = 16
+    radius_cells: int = 8
+    far_cells: int = 4
+    steps_per_tau: int = 16
+    tau_max: float = 100.0
+    outer_factor: float = 70.0
+
+    def __post_init__(self):
+        for name in ("thickness_cells", "radius_cells", "far_cells", "steps_per_tau"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)!r}")
+        if not self.tau_max > 0:
+            raise ValueError(f"tau_max must be > 0, got {self.tau_max!r}")
+        # P wave out to the edge and back: tau = 2 outer_factor c/c_P, c_P/c <= 1.2 for nu <= 0.3
+        if not self.outer_factor > 0.6 * self.tau_max:
+            raise ValueError(f"outer_factor must exceed 0.6 tau_max = {0.6 * self.tau_max:g} (no reflection from the "
+                             f"edge before tau_max), got {self.outer_factor!r}")
+
+    def refined(self, factor: int) -> "KernelSettings":
+        """The same run with `factor` times the elements in each direction and the time steps (a convergence level)."""
+        return KernelSettings(self.thickness_cells * factor, self.radius_cells * factor, self.far_cells * factor,
+                              self.steps_per_tau * factor, self.tau_max, self.outer_factor)
+
+
+@dataclass(frozen=True)
+class KernelRun:
+    """One run: tau (the step times), f_top and f_mid (w E 2h2 / F at the axis), the load, mesh and wall time."""
+    radius_ratio: float
+    poisson_ratio: float
+    settings: KernelSettings
+    tau: np.ndarray
+    top: np.ndarray
+    middle: np.ndarray
+    info: dict
+
+
+def bare_plate(poisson_ratio: float) -> CoatedPlateCase:
+    """The plate as fem.problem's case: a top layer 2h2/8 thick and the rest, both of the plate's material."""
+    t = THICKNESS
+    return CoatedPlateCase(sphere_radius=t, sphere_density=DENSITY, film_thickness=t / 8, film_youngs_modulus=MODULUS,
+                           film_poisson_ratio=poisson_ratio, film_density=DENSITY, plate_thickness=7 * t / 8,
+                           plate_youngs_modulus=MODULUS, plate_poisson_ratio=poisson_ratio, plate_density=DENSITY)
+
+
+def load_vector(problem: CoatedPlateProblem, load_radius: float) -> np.ndarray:
+    """Nodal forces of the parabolic pressure on the top nodes' lumped weights, scaled to a total of 1 N downward."""
+    top = problem.top
+    p = np.clip(1.0 - (top.r / load_radius) ** 2, 0.0, None)
+    f = np.zeros(problem.ndof)
+    f[top.node_dofs[:, 1]] = -p * top.weight
+    f[problem.bc_dofs] = 0.0
+    return f / -f.sum()                      # the lumped weights' quadrature error is not a force error
+
+
+def plate_step_response(radius_ratio: float, poisson_ratio: float,
+                        settings: KernelSettings = KernelSettings()) -> KernelRun:
+    """The bare plate's axis response to a parabolic load step of radius a = radius_ratio 2h2 (module docstring)."""
+    if not (radius_ratio > 0 and -1.0 < poisson_ratio < 0.5):
+        raise ValueError(f"need radius_ratio > 0 and poisson_ratio in (-1, 0.5); got {radius_ratio!r}, {poisson_ratio!r}")
+    from scipy.sparse.linalg import splu
+    t0 = time.perf_counter()
+    T, a, s = THICKNESS, radius_ratio * THICKNESS, settings
+    mesh = MeshSettings(contact_size=min(a / s.radius_cells, T / s.thickness_cells), contact_radius=1.5 * a,
+                        far_size=T / s.far_cells, growth=0.25)
+    problem = CoatedPlateProblem(bare_plate(poisson_ratio), mesh, s.outer_factor * T, ElasticModel(2, "small", 4),
+                                 supports=("outer", "axis"), mass=True)
+    K = to_scipy(problem.assemble_tangent(np.zeros(problem.ndof)))
+    M = to_scipy(problem.assemble_mass())
+    c = math.sqrt(MODULUS / DENSITY)
+    dt = T / c / s.steps_per_tau
+    beta, gamma = 0.25, 0.5
+    solver = splu((M / (beta * dt * dt) + K).tocsc())
+    f = load_vector(problem, a)
+    probe = problem.probe([(0.0, 0.0), (0.0, -T / 2)])
+    n = int(math.ceil(s.tau_max * s.steps_per_tau))
+    U, V, A = (np.zeros(problem.ndof) for _ in range(3))
+    w = np.zeros((n, 2))
+    for i in range(n):
+        U_new = solver.solve(f + M @ (U / (beta * dt * dt) + V / (beta * dt) + (0.5 / beta - 1.0) * A))
+        A_new = (U_new - U) / (beta * dt * dt) - V / (beta * dt) - (0.5 / beta - 1.0) * A
+        V, U, A = V + dt * ((1.0 - gamma) * A + gamma * A_new), U_new, A_new
+        w[i] = -probe(U)[:, 1]
+    scale = MODULUS * T                      # w E 2h2 / F, F = 1 N
+    info = dict(dofs=int(problem.ndof), steps=n, contact_size=mesh.contact_size, far_size=mesh.far_size,
+                outer_radius=s.outer_factor * T, wall_time=time.perf_counter() - t0)
+    return KernelRun(radius_ratio, poisson_ratio, settings, (np.arange(1, n + 1)) / s.steps_per_tau,
+                     w[:, 0] * scale, w[:, 1] * scale, info)

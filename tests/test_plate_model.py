@@ -1,0 +1,151 @@
+"""The unified model on Mindlin's plate (analytic.plate_response, analytic.unified_plate) against closed forms, its
+own limits and the dynamic FEM.
+
+Independent references: uniaxial strain of a thin layer and Boussinesq's half-space (the static layer, P3); Zener's
+plate velocity alpha F of Eq. (5) (the plate kernel, P2); energy conservation of the rigid plate; Zener's Eq. (4)
+solved by analytic.unified (the Kirchhoff limit); the committed dynamic FEM table (analytic/data/model_errors.json).
+"""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from coatimpact.analytic.case import table_a1_case
+from coatimpact.analytic.plate import bending_stiffness_exact, zener_alpha
+from coatimpact.analytic.plate_response import (CALIBRATION_SUBSTRATE_DEPTH_RATIO, CALIBRATION_SUBSTRATE_FACTOR,
+                                                layer_axis_compliance, mindlin_step_response)
+from coatimpact.analytic.unified import conservative_max_depth, solve_unified
+from coatimpact.analytic.unified_plate import PlateModelSettings, solve_unified_plate
+
+E2, NU2 = 72e9, 0.21
+LAME = E2 * NU2 / ((1 + NU2) * (1 - 2 * NU2)), E2 / (2 * (1 + NU2))
+#: The worst case of the lambda sweep (lambda = 1.3, h2 = 0.22 mm, V0 = 91.2 m/s) and a Fig. 12 case.
+THIN_FAST = table_a1_case(0.22e-3, 91.2)
+FIG12 = table_a1_case(0.3e-3, 3.84, film_youngs_modulus=6e9)
+
+
+def alpha_exact(case):
+    """Zener's alpha of Eq. (5) with the bonded film and plate's exact bending stiffness (the plate model's D)."""
+    return zener_alpha(case, bending_stiffness_exact(case))
+
+
+def test_thin_layer_compresses_in_uniaxial_strain():
+    # H << a: u_z(top) = p0 H / (lambda + 2 mu), p0 = 2F/(pi a^2) the parabolic load's centre pressure
+    a, H = 0.3e-3, 3e-6
+    w = layer_axis_compliance(a, H, E2, NU2)[0]
+    assert w / (2.0 / (math.pi * a * a) * H / (LAME[0] + 2 * LAME[1])) == pytest.approx(1.0, abs=1e-3)
+
+
+def test_thick_layer_is_boussinesq_half_space():
+    # H >> a: w(0) = 2 (1 - nu^2)/E int_0^a p dr = 2 (1 - nu^2)/E p0 (2a/3) (Boussinesq); the rigid base at H = 1000 a
+    # stiffens it by O(a/H)
+    a = 0.3e-3
+    p0 = 2.0 / (math.pi * a * a)
+    w = layer_axis_compliance(a, 1000 * a, E2, NU2)[0]
+    assert w / (2 * (1 - NU2**2) / E2 * p0 * 2 * a / 3) == pytest.approx(1.0, abs=1e-3)
+
+
+def test_kirchhoff_kernel_of_a_small_load_is_zeners_plate():
+    # Zener (Eq. 5): an infinite Kirchhoff plate under a point force moves as U = alpha F t (D: the exact two-layer one)
+    t = (np.arange(2000) + 0.5) * 1e-8
+    H = mindlin_step_response(FIG12, 1e-6, 1e-8, 2000, shear=False, wavenumbers=2400)
+    assert np.max(np.abs(H / (alpha_exact(FIG12) * t) - 1)) < 1e-3
+
+
+def test_mindlin_plate_moves_at_zeners_velocity_at_long_times():
+    # shear and rotary inertia change the early response; at t >> 2h2/c the velocity tends to alpha F (Eq. 5)
+    case = table_a1_case(0.15e-3, 1.0)
+    H = mindlin_step_response(case, 1e-4, 1e-6, 400, wavenumbers=2400)
+    assert (H[399] - H[199]) / 200e-6 / alpha_exact(case) == pytest.approx(1.0, abs=2e-3)
+
+
+@pytest.mark.parametrize("steps", [400, 800])
+def test_rigid_plate_conserves_energy(steps):
+    # no plate response, no split: the law alone, e = 1; velocity Verlet's energy error and so 1 - e and the d_m error
+    # are O(dt^2) (bounds that scale so)
+    u = solve_unified_plate(FIG12, PlateModelSettings(plate="rigid", steps_per_contact=steps))
+    assert u.restitution == pytest.approx(1.0, abs=1e-6 * (400 / steps) ** 2)
+    assert u.max_depth_si / conservative_max_depth(FIG12) - 1 == pytest.approx(0.0, abs=1e-5 * (400 / steps) ** 2)
+
+
+def test_kirchhoff_plate_without_split_is_zeners_equation():
+    # the convolution with Kirchhoff's kernel is Zener's Eq. (4) with the same alpha (Eq. 5, the exact D); what is left
+    # is the load's finite radius
+    k = solve_unified_plate(FIG12, PlateModelSettings(plate="kirchhoff", compliance_split=False))
+    z = solve_unified(FIG12, alpha=alpha_exact(FIG12))
+    for name in ("max_depth_si", "contact_duration_si", "max_force_si"):
+        assert getattr(k, name) / getattr(z, name) == pytest.approx(1.0, abs=2e-3), name
+    assert k.restitution == pytest.approx(z.restitution, abs=1e-3)
+
+
+def test_converged_in_time_step_and_wavenumbers():
+    fine = solve_unified_plate(THIN_FAST, PlateModelSettings(steps_per_contact=1600, wavenumbers=2400,
+                                                             radius_iterations=4))
+    u = solve_unified_plate(THIN_FAST)
+    for name in ("max_depth_si", "contact_duration_si", "max_force_si"):
+        assert getattr(u, name) / getattr(fine, name) == pytest.approx(1.0, abs=1e-3), name
+    assert u.restitution == pytest.approx(fine.restitution, abs=1e-4)
+
+
+def test_calibration_substrate_is_the_calibrations():
+    from coatimpact.calibration import cases
+    assert (CALIBRATION_SUBSTRATE_FACTOR, CALIBRATION_SUBSTRATE_DEPTH_RATIO) == (cases.PLATE_DEPTH_FACTOR,
+                                                                                cases.DEPTH_RATIO)
+
+
+@pytest.mark.parametrize("plate, dm_bound, e_bound", [("table", 0.02, 0.02), ("mindlin", 0.035, 0.025)])
+def test_against_the_dynamic_fem_table(plate, dm_bound, e_bound):
+    """Every FEM point of the committed table (20 of the (V0, h2) map, 17 of the lambda sweep). The FEM-tabulated
+    plate meets the model's target (d_m within 2 %, e within 0.02); Mindlin's plate misses it at the thinnest plates
+    and highest speeds of the lambda sweep (the 3D plate's midplane and top-minus-midplane responses, which
+    the FEM table holds and Mindlin's theory does not), within the bounds stated."""
+    from coatimpact.verification.studies.model_errors import PACKAGE_TABLE, table_case
+    points = json.loads(PACKAGE_TABLE.read_text())["points"]
+    dm, de, used = [], [], set()
+    for p in points:
+        u = solve_unified_plate(table_case(p), PlateModelSettings(plate=plate))
+        used.add(u.plate)
+        dm.append(u.max_depth_si / p["fem"]["max_depth"] - 1)
+        de.append(u.restitution - p["fem"]["restitution"])
+    assert len(points) == 37 and used == {plate}
+    assert max(map(abs, dm)) < dm_bound and max(map(abs, de)) < e_bound
+
+
+def test_fem_table_moves_at_mindlins_velocity_late():
+    """The FEM table's midplane (bare plate) between tau = 50 and its end against Mindlin's bare plate: the same
+    velocity (the far field is a plate's; the 3D near field only shifts it), within 1 %."""
+    from coatimpact.analytic.plate_response import bare, load_kernel_table
+    table = load_kernel_table()
+    case = bare(table_a1_case(0.3e-3, 1.0))
+    T, E = case.plate_thickness, case.plate_youngs_modulus
+    c = math.sqrt(E / case.plate_density)
+    for ratio in (0.05, 0.35, 0.7):
+        taus = np.array([50.0, table.tau_max])
+        t = taus * T / c
+        H = mindlin_step_response(case, ratio * T, t[1] - t[0], 2, offset=t[0] / (t[1] - t[0]), wavenumbers=2400)
+        fem = table.responses(case, ratio, taus)[0] / (E * T)
+        assert (fem[1] - fem[0]) / (H[1] - H[0]) == pytest.approx(1.0, abs=0.01), ratio
+
+
+def test_fem_table_convergence_evidence():
+    """The committed table carries its three-resolution check; every change from the default to the double resolution
+    is below 1.5 % (pointwise, where the thickness modes ring) and below 0.5 % from tau = 20 on."""
+    from coatimpact.analytic.plate_response import load_kernel_table
+    rows = load_kernel_table().data["convergence"]["rows"]
+    assert len(rows) >= 6
+    assert all(abs(r["last_change"]) < 0.015 for r in rows)
+    assert all(abs(r["last_change"]) < 0.005 for r in rows if r["tau"] >= 20)
+
+
+@pytest.mark.parametrize("kw", [dict(plate="kirchhof"), dict(steps_per_contact=10), dict(max_contact_factor=1.0)])
+def test_bad_settings_name_the_parameter(kw):
+    with pytest.raises(ValueError, match=next(iter(kw))):
+        PlateModelSettings(**kw)
+
+
+def test_bad_layer_input_names_the_parameter():
+    with pytest.raises(ValueError, match="load_radius"):
+        layer_axis_compliance(-1.0, 1e-3, E2, NU2)
+    with pytest.raises(ValueError, match="poisson_ratio"):
+        layer_axis_compliance(1e-4, 1e-3, E2, 0.5)
