@@ -91,7 +91,7 @@ def _law_depth(law: UnifiedLaw, free: float, guess: float, slope: float) -> tupl
                              f"dF/d delta = {jac:.3g} <= 0): the plate model does not apply to this case")
         step = (x + slope * f - free) / jac
         x = max(x - step, 0.0)
-        if abs(step) <= 1e-14 * max(x, 1e-30) or x == 0.0:
+        if abs(step) <= 1e-13 * max(x, 1e-30) or x == 0.0:
             break
     return x, law.force_and_stiffness(x)[0]
 
@@ -148,21 +148,27 @@ def mindlin_steps(case: CoatedPlateCase, radius: float, dt: float, count: int, s
     return mindlin_step_responses((case,), radius, dt, count, shear, wavenumbers, 0.5, span)[0]
 
 
+def compliance_split(case: CoatedPlateCase, settings: PlateModelSettings, plate: str, radius: float) -> tuple[float, float]:
+    """(corr, w_u) [m/N] of (M2) for `plate` at load radius `radius`: the calibration substrate's compliance taken out
+    of the law's depth, and the static upper-half compliance added to Mindlin's or Kirchhoff's top response (the
+    FEM table holds the plate's own; a rigid plate, or compliance_split=False, neither)."""
+    if plate == "rigid" or not settings.compliance_split:
+        return 0.0, 0.0
+    w_u = 0.0 if plate == "table" else upper_half_compliance(case, radius)
+    return substrate_compliance(case, radius), w_u
+
+
 def plate_kernels(case: CoatedPlateCase, settings: PlateModelSettings, plate: str, radius: float, dt: float,
-                  span: float) -> tuple[tuple[np.ndarray, np.ndarray], float]:
-    """((H_z, H_d), corr) of time_step_history for `plate` (PLATES) at load radius `radius`, over `span` [s]
-    (module docstring)."""
+                  span: float, upper_half: float) -> tuple[np.ndarray, np.ndarray]:
+    """(H_z, H_d) of time_step_history for `plate` (PLATES) at load radius `radius`, over `span` [s]; `upper_half`
+    (w_u of compliance_split) added to H_z of Mindlin's and Kirchhoff's plates (module docstring)."""
     steps = int(math.ceil(span / dt))
     if plate == "rigid":
-        return (np.zeros(steps + 1), np.zeros(steps + 1)), 0.0
-    split = settings.compliance_split
+        return np.zeros(steps + 1), np.zeros(steps + 1)
     if plate == "table":
-        top, mid = tabulated_step_response(case, radius, dt, steps + 1, wavenumbers=settings.wavenumbers, span=span)
-        return (top, mid), (substrate_compliance(case, radius) if split else 0.0)
+        return tabulated_step_response(case, radius, dt, steps + 1, wavenumbers=settings.wavenumbers, span=span)
     H = mindlin_steps(case, radius, dt, steps + 1, plate == "mindlin", settings.wavenumbers, span)
-    if not split:
-        return (H, H), 0.0
-    return (H + upper_half_compliance(case, radius), H), substrate_compliance(case, radius)
+    return H + upper_half, H
 
 
 def hertz_contact_duration(case: CoatedPlateCase) -> float:
@@ -174,12 +180,14 @@ def hertz_contact_duration(case: CoatedPlateCase) -> float:
 
 
 def run_pass(case: CoatedPlateCase, law: UnifiedLaw, settings: PlateModelSettings, plate: str, radius: float,
-             dt: float, expected: float) -> tuple[History, float]:
-    """One time-stepped impact on `plate` at load radius `radius` and step dt (History, corr); the kernels cover 1.5 x
-    the `expected` contact duration and are extended (doubled) until separation, up to settings.max_contact_factor."""
-    span, limit = 1.5 * expected, settings.max_contact_factor * hertz_contact_duration(case)
+             dt: float, expected: float, margin: float = 1.5) -> tuple[History, float]:
+    """One time-stepped impact on `plate` at load radius `radius` and step dt (History, corr); the kernels cover
+    `margin` x the `expected` contact duration and are extended (doubled) until separation, up to
+    settings.max_contact_factor x Hertz's t_t."""
+    span, limit = margin * expected, settings.max_contact_factor * hertz_contact_duration(case)
+    corr, upper_half = compliance_split(case, settings, plate, radius)
     while True:
-        kernels, corr = plate_kernels(case, settings, plate, radius, dt, span)
+        kernels = plate_kernels(case, settings, plate, radius, dt, span, upper_half)
         try:
             return time_step_history(case, law, kernels, corr, dt), corr
         except RuntimeError:
@@ -252,7 +260,9 @@ def solve_unified_plate(case: CoatedPlateCase, settings: PlateModelSettings = Pl
     for i in range(settings.radius_iterations):
         dt = expected / (settings.steps_per_contact // (4 if i == 0 else 2))
         radius = conway_contact_radius(case.sphere_radius, delta_m)
-        h, corr = run_pass(case, F, settings, covered_plate(case, settings, radius), radius, dt, expected)
+        # the first pass's time scale is Hertz's estimate: room for a contact three times as long
+        h, corr = run_pass(case, F, settings, covered_plate(case, settings, radius), radius, dt, expected,
+                           3.0 if i == 0 else 1.5)
         delta_m = peak(h.law_depth[:h.end], dt)[1]          # the law's depth at its maximum (M2)
         expected = dt * (h.end - 1 + h.fraction)
     dt = expected / settings.steps_per_contact

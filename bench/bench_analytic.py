@@ -42,7 +42,7 @@ def unified_model_times():
     from coatimpact.verification.studies.model_errors import PACKAGE_TABLE, table_case
     cases = [table_case(p) for p in json.loads(PACKAGE_TABLE.read_text())["points"]]
     out = {}
-    for name, solve in (("unified (Mindlin plate, compliance split)", solve_unified_plate),
+    for name, solve in (("unified (FEM-tabulated plate, compliance split)", solve_unified_plate),
                         ("unified-zener (Zener's Eq. 4)", solve_unified)):
         times = [timed(lambda c=c: solve(c), repeat=2) for c in cases]
         out[name] = (float(np.median(times)), max(times))

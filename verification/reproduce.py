@@ -40,12 +40,12 @@ from coatimpact.runs.summary import SUMMARY_FILE, read_summary
 #: Wall times [s] per job measured on the shared 2-core machine (workers = 1, load average 5-7), for the ETA only;
 #: calibration and fig4 are estimates (fig8a's time when it had to compute verify-fig4's runs itself); fig6 with its
 #: bare-plate panel (b): 125-139 s default, 22 s quick, 10-15 s coarse, measured at load average ~4; identify (no FEM,
-#: ~1300-3000 forward solves of ~15-40 ms): 126 s default at load average 5 with one worker.
+#: ~1300-3000 forward solves of ~15-60 ms): 125 s default, 117 s quick, at load average ~4 with one worker.
 EXPECTED = {
     "default": dict(analytic=27, calibration=900, fig4=450, fig6=140, fig8a=20, lambda_sweep=800, fig11=180,
-                    fig12=325, conclusion2=242, fig13=10, model_errors=300, identify=90, unified=900),
+                    fig12=325, conclusion2=242, fig13=10, model_errors=300, identify=130, unified=900),
     "quick": dict(analytic=27, calibration=120, fig4=110, fig6=30, fig8a=15, lambda_sweep=70, fig11=49, fig12=64,
-                  conclusion2=33, fig13=14, model_errors=90, identify=80, unified=60),
+                  conclusion2=33, fig13=14, model_errors=90, identify=120, unified=60),
     "coarse": dict(analytic=20, calibration=120, fig4=150, fig6=20, fig8a=15, lambda_sweep=25, fig11=20, fig12=25,
                    conclusion2=25, fig13=10, model_errors=30, identify=35, unified=40),
 }

@@ -41,7 +41,7 @@ import numpy as np  # noqa: E402
 from coatimpact.analytic.case import table_a1_case  # noqa: E402
 from coatimpact.analytic.critical import critical_velocity_eq61  # noqa: E402
 from coatimpact.analytic.plate import dissipation_factor  # noqa: E402
-from coatimpact.analytic.unified import DEFAULT_LAW, law_path, load_law, solve_unified  # noqa: E402
+from coatimpact.analytic.unified import DEFAULT_LAW, UnifiedLaw, law_path, load_law, solve_unified  # noqa: E402
 from coatimpact.analytic.unified_plate import solve_unified_plate  # noqa: E402
 from coatimpact.verification.studies import fig12, lambda_sweep  # noqa: E402
 from coatimpact.meshing.sizing import preset_levels  # noqa: E402
@@ -278,7 +278,7 @@ def _claims(d: dict, summary: Summary) -> None:
              ("the Fig. 4 cases (lambda = 0.1, 0.3, 0.6, 1.2)", f4, len(f4) == len(FIG4_LAMBDAS), "beyond the paper; Fig. 4"),
              ("the lambda sweep", lam, len(lam) == len(d["lam"]["rows"]), "beyond the paper; Figs. 7, 10"))
     for name, points, complete, ref in where:
-        summary.claim(f"The unified model (Mindlin's plate, compliance split) over {name}: d_m, t_t and F_m within "
+        summary.claim(f"The unified model (FEM-tabulated plate, compliance split) over {name}: d_m, t_t and F_m within "
                       f"{100 * UNIFIED_TOL:g} % of the FEM and e within {RESTITUTION_TOL:g}", ref, "target",
                       f"worst over {len(points)} FEM points: unified {target_text(points, 'unified')}; unified-zener "
                       f"{target_text(points, 'unified-zener')}; deep d_m {100 * worst(points, 'deep'):.2f} %",
@@ -308,10 +308,79 @@ def _error_row(p: dict, extra=()) -> tuple:
             *(cell(m, q) for m in ("unified", "unified-zener") for q in ("contact_duration", "max_force")))
 
 
+def miss_lines(points: list[dict]) -> list[str]:
+    """Where the unified model misses its target, and the measured split of each F_m miss: to first order,
+    F_m error = n x d_m error + the error of the force at equal depth, n = d ln F / d ln delta of the law at the
+    FEM's d_m (the depth-driven part and the rest, the law-and-plate relation F(d) at the peak)."""
+    rows = []
+    for p in points:
+        err = p["errors"]["unified"]
+        if err is None or "max_force" not in err:
+            continue
+        de = err["restitution"] * p["fem"]["restitution"]
+        missed = [q for q, v in (("d_m", err["max_depth"]), ("t_t", err["contact_duration"]), ("F_m", err["max_force"]))
+                  if abs(v) > UNIFIED_TOL] + (["e"] if abs(de) > RESTITUTION_TOL else [])
+        if not missed:
+            continue
+        case = table_case(p)
+        law = UnifiedLaw(case)
+        dm = p["fem"]["max_depth"]
+        n = float(law.stiffness(dm) * dm / law.force(dm))
+        rows.append((p["label"].split(" 1h0")[0], ", ".join(missed), f"{dm / case.film_thickness:.3f}",
+                     pct(err["max_depth"], 2), pct(err["contact_duration"], 2), pct(err["max_force"], 2),
+                     f"{n:.3f}", pct(n * err["max_depth"], 2), pct(err["max_force"] - n * err["max_depth"], 2)))
+    if not rows:
+        return ["## Where the unified model misses", "", "Nowhere: every point meets the target.", ""]
+    return ["## Where the unified model misses", "",
+            f"The points beyond the target ({100 * UNIFIED_TOL:g} % in d_m, t_t, F_m; {RESTITUTION_TOL:g} in e). The "
+            "F_m error split, to first order: the depth-driven part n x (d_m error), n = d ln F/d ln delta of the law at "
+            "the FEM's d_m, and the rest, the error of the force at equal depth (the law and the plate's local response "
+            "at the peak).", "",
+            md_table(rows, ["point", "misses", "FEM d_m/2h1", "d_m error", "t_t error", "F_m error", "n",
+                            "F_m: depth-driven", "F_m: at equal depth"]), ""]
+
+
+#: The case of the limit checks (a Fig. 12 point) and their bounds: the rigid plate's e and d_m (velocity Verlet's
+#: O(dt^2) at t_t/400: ~1e-9 and ~3e-6 measured), Kirchhoff's plate without the split against Zener's Eq. (4) (the
+#: load's finite radius: ~1e-3 measured).
+LIMIT_CASE = (0.3e-3, 3.8366)
+RIGID_TOL, ZENER_TOL = 1e-4, 5e-3
+
+
+def limit_lines(summary: Summary) -> list[str]:
+    """The unified model's two limits, computed (claims and a table): on a rigid plate it is the law alone (e = 1, d_m
+    the root of int F = m_s V0^2/2); on Kirchhoff's plate without the compliance split it is Zener's Eq. (4)."""
+    from coatimpact.analytic.plate import bending_stiffness_exact, zener_alpha
+    from coatimpact.analytic.unified import conservative_max_depth
+    from coatimpact.analytic.unified_plate import PlateModelSettings
+    case = map_case(*LIMIT_CASE)
+    rigid = solve_unified_plate(case, PlateModelSettings(plate="rigid"))
+    dm_energy = conservative_max_depth(case)
+    kirchhoff = solve_unified_plate(case, PlateModelSettings(plate="kirchhoff", compliance_split=False))
+    zener = solve_unified(case, alpha=zener_alpha(case, bending_stiffness_exact(case)))
+    rel = {k: getattr(kirchhoff, k) / getattr(zener, k) - 1 for k in ("max_depth_si", "contact_duration_si", "max_force_si")}
+    where = f"h2 = {LIMIT_CASE[0] * 1e3:g} mm, V0 = {LIMIT_CASE[1]:g} m/s (Fig. 12 material)"
+    summary.claim(f"On a rigid plate the unified model is its law alone: e = 1 and d_m = the root of int F = m_s V0^2/2 "
+                  f"({where})", "beyond the paper; Eq. 22", f"within {RIGID_TOL:g}",
+                  f"e - 1 = {rigid.restitution - 1:+.2e}, d_m / root - 1 = {rigid.max_depth_si / dm_energy - 1:+.2e}",
+                  verdict(abs(rigid.restitution - 1) < RIGID_TOL and abs(rigid.max_depth_si / dm_energy - 1) < RIGID_TOL))
+    worst = max(map(abs, rel.values()))
+    summary.claim(f"On Kirchhoff's plate without the compliance split the unified model is Zener's Eq. (4) ({where})",
+                  "beyond the paper; Eqs. 4, 5", f"within {100 * ZENER_TOL:g} %",
+                  ", ".join(f"{k.split('_si')[0]} {100 * v:+.3f} %" for k, v in rel.items())
+                  + f", e {kirchhoff.restitution - zener.restitution:+.2e}",
+                  verdict(worst < ZENER_TOL and abs(kirchhoff.restitution - zener.restitution) < ZENER_TOL))
+    return ["## The unified model's limits", "",
+            f"At {where}: the rigid plate (plate='rigid') against the energy root of its law, and Kirchhoff's plate "
+            "without the compliance split against Zener's Eq. (4) with the same alpha (Eq. 5, the exact bending "
+            "stiffness); the claims above give the numbers.", ""]
+
+
 def report(d: dict, summary: Summary, map_caption: str, lam_caption: str) -> list[str]:
     """report.md of the job (its claims added to `summary` first)."""
     pts, lam = d["table"], d["lam_rows"]
     _claims(d, summary)
+    limits = limit_lines(summary) + miss_lines(pts + lam)
     head = ["V0/V_cr", "V0 [m/s]", "lambda (Eq. 19)", "regime", "FEM d_m [um]", *(f"{m} d_m" for m in MODELS),
             "FEM e", *(f"{m} e" for m in MODELS),
             *(f"{m} {q}" for m in ("unified", "unified-zener") for q in ("t_t", "F_m"))]
@@ -326,6 +395,7 @@ def report(d: dict, summary: Summary, map_caption: str, lam_caption: str) -> lis
     return [f"# The four impact models against the FEM over (V0, h2), the Fig. 4 cases and the lambda sweep "
             f"-- {summary.preset} preset", "",
             "## Claims", ""] + summary.claim_lines() + ["", summary.statements[-1], "",
+            *limits,
             "## The map (Fig. 12 material, four plates)", "", map_caption, "",
             "Errors are (model - FEM)/FEM; models solved numerically: deep = Eq. (15), shallow = Eq. (10), unified = "
             f"the law of `{d['law_file']}` (code revision {law_prov.get('code_revision', 'unknown')}) on Mindlin's "
