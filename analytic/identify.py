@@ -9,9 +9,9 @@ F_m; each a `Measurement` with its standard uncertainty sd_i), the unknowns thet
     chi^2(x) = sum_i r_i(x)^2,   r_i = (q_i(theta) - q_i,measured) / sd_i,   x_j = ln theta_j              (I1)
 
 (weighted least squares in log parameters; scipy.optimize.least_squares, method dogbox: a rectangular trust region
-intersected with the bounds), with q_i(theta) the forward model (`forward`: the unified model, Zener's Eq. 4 with
-the contact law U1, by default; the deep model of Eq. 15 on request) and x bounded to the range where that model
-is valid (`parameter_bounds`: R/(2h1) and E2/E1 in the ranges its contact law was fitted on,
+intersected with the bounds), with q_i(theta) the forward model (`forward`: the unified model, the contact law U1 on
+the plate's own response, by default; unified-zener or the deep model of Eq. 15 on request) and x bounded to the
+range where that model is valid (`parameter_bounds`: R/(2h1) and E2/E1 in the ranges its contact law was fitted on,
 analytic.unified.law_ranges, or Eq. 63's for the deep model, analytic.validity). The Jacobian J_ij = d q_i / d x_j
 is a forward difference with the step JACOBIAN_STEP in ln theta (one forward solve per unknown per iteration; every
 solve is cached).
@@ -57,7 +57,10 @@ SYMBOLS = {"contact_duration": "t_t", "restitution": "e", "max_depth": "d_m", "m
 #: The unknowns that can be identified (fields of CoatedPlateCase).
 UNKNOWNS = ("film_thickness", "film_youngs_modulus")
 #: Forward-difference step of the Jacobian in ln(theta): truncation error ~ step/2 x (d2q/dx2)/(dq/dx) ~ 1e-4
-#: relative, round-off ~ (ODE rtol 1e-10)/step = 1e-6 relative: both far below the intervals they give.
+#: relative; the solvers' noise over the step: ~ (ODE rtol 1e-10)/step = 1e-6 relative for the ODEs, and for the
+#: time-stepped unified model (smooth in the parameters to ~1e-8 in d_m and F_m, 1e-7 in e, 3e-7 in t_t, relative:
+#: measured as the residual of a quadratic fit over +-2e-3 in ln 2h1 at the Fig. 12 case) <= 0.05 % of the slope for
+#: d_m and up to ~2 % for t_t: far below the intervals they give.
 JACOBIAN_STEP = 1e-4
 #: The largest interval half-width, (hi - lo)/2, accepted, as a fraction of the estimate.
 MAX_RELATIVE_HALF_WIDTH = 0.5
