@@ -188,25 +188,6 @@ def add_driver(sp, name: str, module_name: str) -> None:
     module.add_arguments(sp)
     sp.add_argument("--debug", action="store_true", help="show the traceback of an error")
     sp.set_defaults(run=module.run, parser=sp)
-    if name == "verify-fig4":
-        sp.set_defaults(out=None, run=with_fig4_out(module.run))
-
-
-def fig4_out_of(args) -> str:
-    """verify-fig4's output folder: --out, else verification.folders.fig4_out of its preset, film model and
-    --side-by-side (the one naming rule of its folders: `make verify-fig4` and the lambda sweep's seeds use it)."""
-    if args.out is not None:
-        return args.out
-    from coatimpact.verification.folders import fig4_out
-    return str(fig4_out(args.quick, args.kinematics, args.gap, args.side_by_side))
-
-
-def with_fig4_out(run):
-    """verify-fig4's run with its output folder fig4_out_of(args)."""
-    def run_fig4(args, ap):
-        args.out = fig4_out_of(args)
-        return run(args, ap)
-    return run_fig4
 
 
 def add_studies(sp, study: str | None) -> None:

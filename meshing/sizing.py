@@ -27,8 +27,7 @@ from typing import NamedTuple
 
 from coatimpact.analytic.case import CoatedPlateCase, conway_contact_radius
 from coatimpact.analytic.critical import regime
-from coatimpact.analytic.fits import contact_duration_eq36, max_depth_eq23, shallow_contact_duration, shallow_max_depth
-from coatimpact.analytic.plate import dissipation_factor, shallow_dissipation_factor, shallow_time_scale, time_scale
+from coatimpact.analytic.model import regime_models
 from coatimpact.analytic.waves import minimum_plate_radii
 from .coated_plate import MeshSettings
 
@@ -60,6 +59,10 @@ MIN_STEPS_PER_CONTACT = 20
 STATIC_ZONE_FACTOR = 1.5
 #: Static indentation: a contact element larger than a_max/STATIC_ZONE_CELLS is refused (`check_static_contact_size`).
 STATIC_ZONE_CELLS = 4
+#: The Hertz check (a rigid sphere on a thick homogeneous block, verification.crosscheck_calculix.hertz_case): the
+#: contact element is a_max/HERTZ_CHECK_CELLS, a_max = sqrt(2 R delta_max) (no film to resolve: the contact radius
+#: alone sets the size).
+HERTZ_CHECK_CELLS = 16
 
 
 # --- the rule -------------------------------------------------------------------------------------------------
@@ -96,19 +99,21 @@ def window_radius(case: CoatedPlateCase, depth_ratio: float) -> float:
     return conway_contact_radius(case.sphere_radius, depth_ratio * case.film_thickness)
 
 
+def hertz_check_contact_size(case: CoatedPlateCase, depth_ratio: float) -> float:
+    """The Hertz check's contact element [m]: a_max/HERTZ_CHECK_CELLS at delta_max = depth_ratio * 2h1."""
+    return window_radius(case, depth_ratio) / HERTZ_CHECK_CELLS
+
+
 def model_scales(case: CoatedPlateCase, model: str, gamma: float | None = None) -> dict:
-    """lam, T, t_t (tt) and d_m (dm) of one model's fits. deep: lam (Eq. 17), T (Eq. 14), t_t (Eq. 36),
-    d_m (Eq. 23); shallow: lam*, T*, t*_t, d*_m (Table 1)."""
-    v0 = case.require_velocity()
-    if model == "deep":
-        lam, T = dissipation_factor(case, gamma), time_scale(case, gamma)
-        tt, dm = float(contact_duration_eq36(lam)) * T, float(max_depth_eq23(lam)) * T * v0
-    elif model == "shallow":
-        lam, T = shallow_dissipation_factor(case), shallow_time_scale(case)
-        tt, dm = float(shallow_contact_duration(lam)) * T, float(shallow_max_depth(lam)) * T * v0
-    else:
+    """lam, T, t_t (tt) and d_m (dm) of one model's fits (analytic.model.regime_models): deep: lam (Eq. 17), T
+    (Eq. 14), t_t (Eq. 36), d_m (Eq. 23); shallow: lam*, T*, t*_t, d*_m (Table 1). gamma: Eq. (2)'s, else the
+    case's (Eqs. 3, 63, 64)."""
+    models = regime_models(case if gamma is None else case.with_(gamma=gamma))
+    if model not in models:
         raise ValueError(f"model must be 'deep' or 'shallow', got {model!r}")
-    return dict(lam=lam, T=T, tt=tt, dm=dm)
+    m = models[model]
+    return dict(lam=m["lam"], T=m["T"], tt=float(m["fit_tt"](m["lam"])) * m["T"],
+                dm=float(m["fit_dm"](m["lam"])) * m["T"] * case.require_velocity())
 
 
 def theory_scales(case: CoatedPlateCase, gamma: float | None = None) -> dict:

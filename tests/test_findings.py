@@ -141,10 +141,11 @@ def test_every_study_is_a_findings_source_at_its_default_folder():
 
 def make_fig4_folder(quick: bool, kinematics: str, gap: str, side_by_side: bool = False) -> Path:
     """The folder `make verify-fig4` writes with these variables: its recipe as make expands it (make -n), parsed
-    by the coatimpact CLI, whose verify-fig4 names the folder when the recipe gives no --out (cli.fig4_out_of)."""
+    by the coatimpact CLI; verify-fig4 names the folder when the recipe gives no --out (fig4.output_folder)."""
     import shlex
     import subprocess
-    from coatimpact.cli import build_parser, fig4_out_of, words_of
+    from coatimpact.cli import build_parser, words_of
+    from coatimpact.verification.fig4 import output_folder
     # (PYTHON given: make need not probe for an interpreter; the recipe does not use it)
     variables = [f"QUICK={int(quick)}", f"KINEMATICS={kinematics}", f"GAP={gap}", f"SIDE_BY_SIDE={int(side_by_side)}",
                  "PYTHON=python3"]
@@ -153,7 +154,7 @@ def make_fig4_folder(quick: bool, kinematics: str, gap: str, side_by_side: bool 
     lines = [line for line in out.splitlines() if "coatimpact verify-fig4" in line]
     assert len(lines) == 1, out
     argv = shlex.split(lines[0].split("coatimpact", 1)[1])
-    return Path(fig4_out_of(build_parser(words_of(argv)).parse_args(argv)))
+    return output_folder(build_parser(words_of(argv)).parse_args(argv))
 
 
 @pytest.mark.parametrize("quick", (False, True))

@@ -245,13 +245,15 @@ def hertz_case(radius_ratio: float = 20.0, depth_ratio: float = 0.01, block_fact
     column), beside ccx."""
     from coatimpact.calibration.cases import FILM_MODULUS, FILM_THICKNESS, static_case
     from coatimpact.fem.static import StaticSettings
-    a_max = math.sqrt(2 * radius_ratio * FILM_THICKNESS * depth_ratio * FILM_THICKNESS)
+    from coatimpact.meshing.sizing import hertz_check_contact_size, window_radius
     base = static_case(1.0, radius_ratio)
+    a_max = window_radius(base, depth_ratio)
     case = base.with_(plate_thickness=block_factor * a_max - FILM_THICKNESS, plate_youngs_modulus=FILM_MODULUS)
     # the forces are ~0.25 N: an absolute residual tolerance of 1e-7 F_c(delta_max) (the default 1e-9 lies
     # below the finite-strain-capable solvers' round-off floor here) still bounds F to 1e-6
-    s = StaticSettings(max_depth_ratio=depth_ratio, load_steps=4, contact_size=a_max / 16,
-                       outer_radius=3 * block_factor * a_max, gap="sphere", residual_atol_factor=1e-7)
+    s = StaticSettings(max_depth_ratio=depth_ratio, load_steps=4,
+                       contact_size=hertz_check_contact_size(base, depth_ratio), outer_radius=3 * block_factor * a_max,
+                       gap="sphere", residual_atol_factor=1e-7)
     return case, s
 
 

@@ -557,7 +557,9 @@ def report(job: Fig4Run, tables: dict, fig9_rows: list, failures: list) -> tuple
 
 def add_arguments(ap) -> None:
     """The options of this job (`python -m` and `coatimpact <job>` share them)."""
-    ap.add_argument("--out", default="results/fig4")
+    ap.add_argument("--out", default=None, help="output folder (default: verification.folders.fig4_out of the preset, "
+                                                "the film model and --side-by-side: results/fig4[-quick][-<kinematics>-"
+                                                "<gap>][-side-by-side])")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--workers", type=int, default=None, help="parallel cases (default: 2 locally, all worker ranks under MPI)")
     ap.add_argument("--kinematics", default="small", choices=KINEMATICS, help="film and plate kinematics")
@@ -567,6 +569,13 @@ def add_arguments(ap) -> None:
                          "resolutions and put it beside the main kinematics in the report")
 
 
+def output_folder(args) -> Path:
+    """--out, else verification.folders.fig4_out of the preset, the film model and --side-by-side (the one naming
+    rule of verify-fig4's folders: `make verify-fig4` and the lambda sweep's seeds follow it)."""
+    from coatimpact.verification.folders import fig4_out
+    return Path(args.out or fig4_out(args.quick, args.kinematics, args.gap, args.side_by_side))
+
+
 def main(argv=None) -> int:
     """The job on a parser of its own (tests); the command line is `coatimpact verify-fig4`."""
     return job_main(sys.modules[__name__], argv)
@@ -574,7 +583,7 @@ def main(argv=None) -> int:
 
 def run(args, ap) -> int:
     """Run the job with parsed options; `ap` (its parser) reports option conflicts."""
-    out = Path(args.out)
+    out = output_folder(args)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     res_pair = resolutions(preset_name(args.quick))
