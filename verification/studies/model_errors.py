@@ -111,12 +111,17 @@ def table_point(source: str, label: str, case, run: StoredImpact, law) -> dict:
     fem = {q: float(getattr(s, field)) for q, (field, _) in QUANTITIES.items()}
     vals = model_values(case, law)
     errors = model_errors(fem, vals)
+    h = run.history
+    k = int(np.argmax(h["contact_force"]))       # the FEM's split of the depth at its force peak, at the axis
+    at_peak = dict(force=float(h["contact_force"][k]),
+                   film_compression=float(h["interface_displacement_axis"][k] - h["top_displacement_axis"][k]),
+                   upper_half=float(h["midplane_displacement_axis"][k] - h["interface_displacement_axis"][k]))
     return dict(source=source, label=label, modulus_ratio=case.plate_youngs_modulus / case.film_youngs_modulus,
                 radius_ratio=case.sphere_radius / case.film_thickness, plate_ratio=case.h2 / case.film_thickness,
                 velocity_ratio=case.impact_velocity / critical_velocity_eq61(case), nu1=case.film_poisson_ratio,
                 lam=float(dissipation_factor(case)), regime=vals["regime"], impact_velocity=case.impact_velocity,
-                plate_half_thickness=case.h2, fem=fem, models={m: vals[m] for m in MODELS}, errors=errors,
-                recontact=bool(s.recontact))
+                plate_half_thickness=case.h2, fem=fem, fem_at_peak=at_peak, models={m: vals[m] for m in MODELS},
+                errors=errors, recontact=bool(s.recontact))
 
 
 def law_name(law_file: str | None) -> str:
@@ -308,6 +313,24 @@ def _error_row(p: dict, extra=()) -> tuple:
             *(cell(m, q) for m in ("unified", "unified-zener") for q in ("contact_duration", "max_force")))
 
 
+def film_split(case, law, at_peak: dict | None) -> tuple[str, str, str]:
+    """(FEM film compression [um], the law's film part delta(F) - w_c F [um], their ratio - 1) at the FEM's force peak
+    (`fem_at_peak` of a table point; 'n/a' for a table without it)."""
+    from scipy.optimize import brentq
+    from coatimpact.analytic.case import conway_contact_radius
+    from coatimpact.analytic.plate_response import substrate_compliance
+    if not at_peak:
+        return "n/a", "n/a", "n/a"
+    F = at_peak["force"]
+    hi = case.film_thickness
+    while float(law.force(hi)) < F:
+        hi *= 2.0
+    delta = brentq(lambda x: float(law.force(x)) - F, 0.0, hi, xtol=1e-15)
+    part = delta - substrate_compliance(case, conway_contact_radius(case.sphere_radius, delta)) * F
+    film = at_peak["film_compression"]
+    return f"{film * 1e6:.3f}", f"{part * 1e6:.3f}", pct(part / film - 1, 2)
+
+
 def miss_lines(points: list[dict]) -> list[str]:
     """Where the unified model misses its target, and the measured split of each F_m miss: to first order,
     F_m error = n x d_m error + the error of the force at equal depth, n = d ln F / d ln delta of the law at the
@@ -328,7 +351,8 @@ def miss_lines(points: list[dict]) -> list[str]:
         n = float(law.stiffness(dm) * dm / law.force(dm))
         rows.append((p["label"].split(" 1h0")[0], ", ".join(missed), f"{dm / case.film_thickness:.3f}",
                      pct(err["max_depth"], 2), pct(err["contact_duration"], 2), pct(err["max_force"], 2),
-                     f"{n:.3f}", pct(n * err["max_depth"], 2), pct(err["max_force"] - n * err["max_depth"], 2)))
+                     f"{n:.3f}", pct(n * err["max_depth"], 2), pct(err["max_force"] - n * err["max_depth"], 2),
+                     *film_split(case, law, p.get("fem_at_peak"))))
     if not rows:
         return ["## Where the unified model misses", "", "Nowhere: every point meets the target.", ""]
     return ["## Where the unified model misses", "",
@@ -337,7 +361,14 @@ def miss_lines(points: list[dict]) -> list[str]:
             "the FEM's d_m, and the rest, the error of the force at equal depth (the law and the plate's local response "
             "at the peak).", "",
             md_table(rows, ["point", "misses", "FEM d_m/2h1", "d_m error", "t_t error", "F_m error", "n",
-                            "F_m: depth-driven", "F_m: at equal depth"]), ""]
+                            "F_m: depth-driven", "F_m: at equal depth", "FEM film compression at F_m [um]",
+                            "the law's film part there [um]", "film: law/FEM - 1"]), "",
+            "The last three columns split the force at equal depth, at the FEM's peak force F: the film's compression "
+            "at the axis in the impact FEM (interface minus top) against the law's film part at the same force (its "
+            "depth delta(F) less the calibration substrate's compression w_c F, P3). A law's film part larger than the "
+            "FEM's means the film in the impact carries the force with less compression than in the static "
+            "calibration: the film-plate interaction of the thin plate under the contact, which the axis-only "
+            "response of the plate does not carry.", ""]
 
 
 #: The case of the limit checks (a Fig. 12 point) and their bounds: the rigid plate's e and d_m (velocity Verlet's
