@@ -73,8 +73,7 @@ def unified_entry(case: CoatedPlateCase) -> dict:
             out[name] = row(case)
             bad = [k for k, v in out[name].items() if isinstance(v, float) and not math.isfinite(v)]
             if bad:     # an optional model: its failure is its own, not the prediction's
-                raise RuntimeError(f"the {name} model gave {bad[0]} = {out[name][bad[0]]} at {ratio_text(case)} "
-                                   "(its law, Eq. U3, extrapolated far beyond the range it was fitted on)")
+                raise RuntimeError(f"the {name} model gave {bad[0]} = {out[name][bad[0]]} at {ratio_text(case)}")
         except (ValueError, RuntimeError) as exc:
             out[name], out[f"{name}_error"] = None, str(exc)
     return out

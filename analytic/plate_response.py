@@ -39,7 +39,7 @@ missing from it, and this module supplies both, for a load of radius a (the cont
    written by `coatimpact plate-kernel` to analytic/data/plate_kernel.json with its convergence evidence): the axis
    displacement of the top surface and of the midplane under the parabolic load step, w E2 2h2 / F against
    tau = t c / 2h2 (c = sqrt(E2/rho2)), for load radii a/2h2 and Poisson ratios nu2. `tabulated_step_response`
-   interpolates it (linearly in ln(a/2h2) and in tau), adds the film's effect on the plate as Mindlin's coated minus
+   interpolates it (bicubic splines in ln(a/2h2) and tau, KernelTable), adds the film's effect on the plate as Mindlin's coated minus
    bare plate (P2), and beyond the table's tau_max continues the midplane with Mindlin's bare plate (the top-minus-
    midplane part held). With it the depth needs only the calibration substrate out of the law (w_c of P3): the upper
    half's compression is in the top-minus-midplane response itself.
@@ -57,15 +57,16 @@ from pathlib import Path
 import numpy as np
 from scipy.special import j0, j1
 
-from .case import CoatedPlateCase
+from .case import CoatedPlateCase, conway_contact_radius
 from .plate import bending_stiffness_exact, mass_per_area
+from .validity import GAMMA_DEPTH_RATIO
 
 #: Mindlin's shear coefficient kappa^2 = pi^2/12 (Mindlin 1951: the thickness-shear frequency of the exact theory).
 SHEAR_COEFFICIENT = math.pi**2 / 12.0
-#: The unified law's calibration substrate: thickness = factor * sqrt(2 R depth_ratio 2h1), bottom fixed
-#: (calibration.cases: PLATE_DEPTH_FACTOR, DEPTH_RATIO; a test keeps the two equal).
+#: The unified law's calibration substrate: thickness = factor * sqrt(2 R depth_ratio 2h1), bottom fixed, the depth
+#: ratio gamma's calibration depth (Appendix A2); calibration.cases builds its static cases from these two.
 CALIBRATION_SUBSTRATE_FACTOR = 3.0
-CALIBRATION_SUBSTRATE_DEPTH_RATIO = 0.4
+CALIBRATION_SUBSTRATE_DEPTH_RATIO = GAMMA_DEPTH_RATIO
 #: Wavenumber quadrature: points per (P2) integral, and its range in units of 1/a (above) and of the flexural
 #: wavenumber of the longest time (below).
 WAVENUMBERS = 600
@@ -128,8 +129,8 @@ def layer_axis_compliance(load_radius: float, thickness: float, youngs_modulus: 
 
 def calibration_substrate_thickness(case: CoatedPlateCase) -> float:
     """The thickness of the unified law's calibration substrate for this film and sphere (module docstring, P3)."""
-    return CALIBRATION_SUBSTRATE_FACTOR * math.sqrt(
-        2.0 * case.sphere_radius * CALIBRATION_SUBSTRATE_DEPTH_RATIO * case.film_thickness)
+    return CALIBRATION_SUBSTRATE_FACTOR * conway_contact_radius(
+        case.sphere_radius, CALIBRATION_SUBSTRATE_DEPTH_RATIO * case.film_thickness)
 
 
 def substrate_compliance(case: CoatedPlateCase, load_radius: float) -> float:
@@ -144,11 +145,6 @@ def upper_half_compliance(case: CoatedPlateCase, load_radius: float) -> float:
     top, mid = layer_axis_compliance(load_radius, case.plate_thickness, case.plate_youngs_modulus,
                                      case.plate_poisson_ratio, (0.0, case.h2))
     return float(top - mid)
-
-
-def compliance_correction(case: CoatedPlateCase, load_radius: float) -> float:
-    """(w_c - w_u)/F [m/N] of (P3)."""
-    return substrate_compliance(case, load_radius) - upper_half_compliance(case, load_radius)
 
 
 def mindlin_modes(case: CoatedPlateCase, k: np.ndarray, shear: bool = True):
@@ -170,10 +166,10 @@ def mindlin_modes(case: CoatedPlateCase, k: np.ndarray, shear: bool = True):
 
 
 def mindlin_step_response(case: CoatedPlateCase, load_radius: float, dt: float, count: int, shear: bool = True,
-                          wavenumbers: int = WAVENUMBERS, offset: float = 0.5) -> np.ndarray:
+                          wavenumbers: int = WAVENUMBERS, offset: float = 0.5, span: float | None = None) -> np.ndarray:
     """w(0, t) / F [m/N] of the plate midplane under a force step of the parabolic load (P2), at the `count` times
-    t_m = (m + offset) dt."""
-    return mindlin_step_responses((case,), load_radius, dt, count, shear, wavenumbers, offset)[0]
+    t_m = (m + offset) dt (`span`: as in mindlin_step_responses)."""
+    return mindlin_step_responses((case,), load_radius, dt, count, shear, wavenumbers, offset, span)[0]
 
 
 def mindlin_step_responses(cases, load_radius: float, dt: float, count: int, shear: bool = True,
@@ -240,18 +236,26 @@ class KernelTable:
                                  for v in (mid0, local0))
         return cls(tuple(ratios), float(tau[-1]), surfaces, data)
 
+    def covers(self, case: CoatedPlateCase, ratio: float) -> bool:
+        """The table holds the case's nu2 and the load radius a/2h2 = ratio (down to the small-load extension)."""
+        return (self.poisson_key(case) is not None
+                and self.radius_ratios[0] / SMALL_LOAD_EXTENSION <= ratio <= self.radius_ratios[-1])
+
+    def poisson_key(self, case: CoatedPlateCase) -> str | None:
+        """The table's key of the case's nu2, or None."""
+        return next((k for k in self.surfaces if abs(float(k) - case.plate_poisson_ratio) < 1e-9), None)
+
     def responses(self, case: CoatedPlateCase, ratio: float, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(f_mid, f_top - f_mid) at a/2h2 = ratio and the times tau (<= tau_max); ValueError where the table does not
         cover the case. Below the smallest radius: the small-load asymptote (the midplane's response no longer depends
         on a, the local part is Boussinesq's ~ F/(E a)), the smallest radius's surfaces with the local part scaled."""
-        nu = next((k for k in self.surfaces if abs(float(k) - case.plate_poisson_ratio) < 1e-9), None)
         lo, hi = self.radius_ratios[0], self.radius_ratios[-1]
-        if nu is None or not lo / SMALL_LOAD_EXTENSION <= ratio <= hi:
+        if not self.covers(case, ratio):
             raise ValueError(f"the FEM plate table covers nu2 in {sorted(float(k) for k in self.surfaces)} and a/2h2 "
                              f"in [{lo / SMALL_LOAD_EXTENSION:g}, {hi:g}]; the case has nu2 = "
                              f"{case.plate_poisson_ratio:g}, a/2h2 = {ratio:.4g}")
         x = math.log(max(ratio, lo))
-        mid, local = (spline.ev(np.full(len(tau), x), tau) for spline in self.surfaces[nu])
+        mid, local = (spline.ev(np.full(len(tau), x), tau) for spline in self.surfaces[self.poisson_key(case)])
         return mid, local / ratio
 
 
@@ -277,7 +281,7 @@ def bare(case: CoatedPlateCase) -> CoatedPlateCase:
 
 
 def tabulated_step_response(case: CoatedPlateCase, load_radius: float, dt: float, count: int, offset: float = 0.5,
-                            table: dict | None = None, wavenumbers: int = WAVENUMBERS,
+                            table: "KernelTable | None" = None, wavenumbers: int = WAVENUMBERS,
                             span: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(top, midplane) axis displacement / F [m/N] of the coated plate under the parabolic load step of radius
     `load_radius`, at t_m = (m + offset) dt (module docstring, 3). ValueError where the table does not cover the case

@@ -48,13 +48,14 @@ import numpy as np
 
 from .case import CoatedPlateCase
 from .critical import critical_velocity_eq61
+from .validity import MODELS as VALIDITY_MODELS
 
 #: The committed table of the model-error study (package data).
 DEFAULT_TABLE = Path(__file__).parent / "data" / "model_errors.json"
 #: The environment variable that points to another table.
 TABLE_ENV = "COATIMPACT_MODEL_ERRORS"
 #: The models of `predict` a table can compare.
-MODELS = ("deep", "shallow", "unified", "unified-zener")
+MODELS = VALIDITY_MODELS
 #: The descriptors of Eq. (R1): their names and the keys of a table point holding the ratios (not logarithms).
 DESCRIPTOR_NAMES = ("V0/V_cr", "E2/E1", "R/2h1", "h2/2h1")
 POINT_KEYS = ("velocity_ratio", "modulus_ratio", "radius_ratio", "plate_ratio")

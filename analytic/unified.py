@@ -70,8 +70,8 @@ def law_path(path: str | os.PathLike | None = None) -> Path:
 
 @functools.lru_cache(maxsize=8)
 def _read_law(path: str, modified_ns: int, size: int) -> dict:
-    """The parsed law file, read once per (path, modification time, size): a model solve costs ~10 ms, parsing the
-    240 kB file ~4 ms."""
+    """The parsed law file, read once per (path, modification time, size): parsing it costs a sizeable part of one
+    model solve."""
     with open(path) as fh:
         data = json.load(fh)
     if "settings" not in data:
@@ -332,10 +332,10 @@ def solve_unified(case: CoatedPlateCase, setting: str | None = None, alpha: floa
                          setting=F.setting, t=t, depth=y[0], depth_rate=y[1], impulse=y[2])
 
 
-def conservative_max_depth(case: CoatedPlateCase, setting: str | None = None) -> float:
+def conservative_max_depth(case: CoatedPlateCase, setting: str | None = None, law: dict | None = None) -> float:
     """d_m [m] of the rigid plate (alpha = 0) from energy conservation: int_0^d_m F = m_s V0^2 / 2 (cf. Eq. 22)."""
     from scipy.optimize import brentq
-    F = UnifiedLaw(case, setting)
+    F = UnifiedLaw(case, setting, law)
     e0 = 0.5 * case.sphere_mass * case.require_velocity() ** 2
     hi = case.film_thickness * 1e-3
     while F.work(hi) < e0:

@@ -33,9 +33,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .case import CoatedPlateCase, conway_contact_radius
-from .contact import contact_gamma
-from .plate import time_scale, zener_alpha_eq7
-from .plate_response import (WAVENUMBERS, load_kernel_table, mindlin_step_responses, substrate_compliance,
+from .fits import shallow_contact_duration, shallow_max_depth
+from .plate import dissipation_factor, shallow_time_scale, time_scale
+from .plate_response import (WAVENUMBERS, load_kernel_table, mindlin_step_response, substrate_compliance,
                              tabulated_step_response, upper_half_compliance)
 from .unified import UnifiedImpact, UnifiedLaw, impact_row
 
@@ -142,12 +142,6 @@ def time_step_history(case: CoatedPlateCase, law: UnifiedLaw, kernels: tuple[np.
                        f"{case.plate_thickness:.4g} m, V0 = {v0:.4g} m/s")
 
 
-def mindlin_steps(case: CoatedPlateCase, radius: float, dt: float, count: int, shear: bool, wavenumbers: int,
-                  span: float) -> np.ndarray:
-    """Mindlin's (shear=True) or Kirchhoff's step response at (m + 1/2) dt, its wavenumber grid set by `span`."""
-    return mindlin_step_responses((case,), radius, dt, count, shear, wavenumbers, 0.5, span)[0]
-
-
 def compliance_split(case: CoatedPlateCase, settings: PlateModelSettings, plate: str, radius: float) -> tuple[float, float]:
     """(corr, w_u) [m/N] of (M2) for `plate` at load radius `radius`: the calibration substrate's compliance taken out
     of the law's depth, and the static upper-half compliance added to Mindlin's or Kirchhoff's top response (the
@@ -167,29 +161,28 @@ def plate_kernels(case: CoatedPlateCase, settings: PlateModelSettings, plate: st
         return np.zeros(steps + 1), np.zeros(steps + 1)
     if plate == "table":
         return tabulated_step_response(case, radius, dt, steps + 1, wavenumbers=settings.wavenumbers, span=span)
-    H = mindlin_steps(case, radius, dt, steps + 1, plate == "mindlin", settings.wavenumbers, span)
+    H = mindlin_step_response(case, radius, dt, steps + 1, plate == "mindlin", settings.wavenumbers, span=span)
     return H + upper_half, H
 
 
-def hertz_contact_duration(case: CoatedPlateCase) -> float:
-    """t_t = 2.94 d_m / V0 of Hertz's film half-space, d_m = (15 m_s V0^2 / (16 E1' R^(1/2)))^(2/5) (the shallow
-    model's rigid-plate limit, Eq. 10 with lambda* = 0): the first pass's time scale."""
-    v0 = case.require_velocity()
-    dm = (15.0 * case.sphere_mass * v0**2 / (16.0 * case.film_effective_modulus * math.sqrt(case.sphere_radius))) ** 0.4
-    return 2.94 * dm / v0
+def hertz_scales(case: CoatedPlateCase) -> tuple[float, float]:
+    """(t_t [s], d_m [m]) of Hertz's film half-space on a rigid plate: the shallow model's fits at lambda* = 0
+    (Table 1, analytic.fits; Eq. 10 without the plate), the first pass's time scale and load radius."""
+    T = shallow_time_scale(case)
+    return float(shallow_contact_duration(0.0)) * T, float(shallow_max_depth(0.0)) * T * case.require_velocity()
 
 
 def run_pass(case: CoatedPlateCase, law: UnifiedLaw, settings: PlateModelSettings, plate: str, radius: float,
-             dt: float, expected: float, margin: float = 1.5) -> tuple[History, float]:
-    """One time-stepped impact on `plate` at load radius `radius` and step dt (History, corr); the kernels cover
+             dt: float, expected: float, margin: float = 1.5) -> History:
+    """One time-stepped impact on `plate` at load radius `radius` and step dt; the kernels cover
     `margin` x the `expected` contact duration and are extended (doubled) until separation, up to
     settings.max_contact_factor x Hertz's t_t."""
-    span, limit = margin * expected, settings.max_contact_factor * hertz_contact_duration(case)
+    span, limit = margin * expected, settings.max_contact_factor * hertz_scales(case)[0]
     corr, upper_half = compliance_split(case, settings, plate, radius)
     while True:
         kernels = plate_kernels(case, settings, plate, radius, dt, span, upper_half)
         try:
-            return time_step_history(case, law, kernels, corr, dt), corr
+            return time_step_history(case, law, kernels, corr, dt)
         except RuntimeError:
             if span >= limit:
                 raise
@@ -201,13 +194,7 @@ def covered_plate(case: CoatedPlateCase, settings: PlateModelSettings, radius: f
     if settings.plate != "table":
         return settings.plate
     table = load_kernel_table()
-    try:
-        if table is None:
-            raise ValueError("no table")
-        table.responses(case, radius / case.plate_thickness, np.zeros(1))
-        return "table"
-    except ValueError:
-        return "mindlin"
+    return "table" if table is not None and table.covers(case, radius / case.plate_thickness) else "mindlin"
 
 
 def peak(y: np.ndarray, dt: float) -> tuple[float, float]:
@@ -251,24 +238,22 @@ def solve_unified_plate(case: CoatedPlateCase, settings: PlateModelSettings = Pl
     steps_per_contact) each use the radius sqrt(2 R delta_m) and the t_t of the pass before. Scales: T of
     Eq. (14) and lambda = alpha m_s / T (Eqs. 7, 17) with the case's gamma, as in analytic.unified.solve_unified."""
     F = UnifiedLaw(case, setting, law)
-    T = time_scale(case, contact_gamma(case))
-    lam = zener_alpha_eq7(case) * case.sphere_mass / T
-    expected = hertz_contact_duration(case)
-    delta_m = expected * case.require_velocity() / 2.94
+    T, lam = time_scale(case), dissipation_factor(case)
+    expected, delta_m = hertz_scales(case)
     # the passes before the last resolve a quarter, then half the steps: their d_m and t_t only set the last one's
-    # load radius and dt (measured: the results change by < 1e-5 against full-resolution passes)
+    # load radius and dt (tests/test_plate_model.py checks the result against more and finer passes)
     for i in range(settings.radius_iterations):
         dt = expected / (settings.steps_per_contact // (4 if i == 0 else 2))
         radius = conway_contact_radius(case.sphere_radius, delta_m)
         # the first pass's time scale is Hertz's estimate: room for a contact three times as long
-        h, corr = run_pass(case, F, settings, covered_plate(case, settings, radius), radius, dt, expected,
+        h = run_pass(case, F, settings, covered_plate(case, settings, radius), radius, dt, expected,
                            3.0 if i == 0 else 1.5)
         delta_m = peak(h.law_depth[:h.end], dt)[1]          # the law's depth at its maximum (M2)
         expected = dt * (h.end - 1 + h.fraction)
     dt = expected / settings.steps_per_contact
     radius = conway_contact_radius(case.sphere_radius, delta_m)
     plate = covered_plate(case, settings, radius)
-    h, _ = run_pass(case, F, settings, plate, radius, dt, expected)
+    h = run_pass(case, F, settings, plate, radius, dt, expected)
     u = replace(_impact(case, F, h, dt, lam, T), plate=plate)
     if not 0.0 <= u.restitution <= 1.0 + 1e-6:
         raise RuntimeError(f"unified plate model: e = -v_s/V0 = {u.restitution:.4g} at separation (E2/E1 = "

@@ -65,7 +65,9 @@ PLATE_CONTACT_RATIO = 2.0
 #: The largest lambda (Eq. 19) and lambda* (Table 1) at which the model is evaluated (an error beyond).
 LAMBDA_LIMIT = 20.0
 
-MODELS = ("deep", "shallow", "unified", "unified-zener")
+#: The unified models (no regime; analytic.model.unified_rows) and every model `predict` gives.
+UNIFIED_MODELS = ("unified", "unified-zener")
+MODELS = ("deep", "shallow", *UNIFIED_MODELS)
 
 
 def _outside(value, valid_range) -> bool:

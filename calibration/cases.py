@@ -4,11 +4,14 @@ from __future__ import annotations
 import numpy as np
 
 from coatimpact.analytic.case import CoatedPlateCase, conway_contact_radius
+from coatimpact.analytic.plate_response import CALIBRATION_SUBSTRATE_FACTOR
+from coatimpact.analytic.validity import GAMMA_DEPTH_RATIO
 
 FILM_THICKNESS = 0.1e-3   # 2h1 = 0.1 mm (Appendix A1)
 FILM_MODULUS = 4e9        # E1 = 4 GPa
-DEPTH_RATIO = 0.4         # gamma taken at delta/(2h1) = 0.4 (Appendix A2)
-PLATE_DEPTH_FACTOR = 3.0  # plate thickness / a_max; the paper: "greater than twice the maximum contact radius"
+DEPTH_RATIO = GAMMA_DEPTH_RATIO                 # gamma taken at delta/(2h1) = 0.4 (Appendix A2)
+PLATE_DEPTH_FACTOR = CALIBRATION_SUBSTRATE_FACTOR  # plate thickness / a_max; the paper: "greater than twice the
+                                                   # maximum contact radius" (the unified model's split reads it too)
 
 #: Fig. 2's four (R/2h1, E2/E1) pairs; the caption's "(c) ... E2/E1 = 6 = 50" is read as 50.
 FIG2_PAIRS = ((2, 6), (15, 30), (50, 50), (100, 100))

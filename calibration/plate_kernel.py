@@ -32,8 +32,6 @@ QUICK_RADIUS_RATIOS = (0.05, 0.35)
 #: The convergence check's load radius and the tau at which it is read.
 CONVERGENCE_RATIO = 0.35
 CONVERGENCE_TAUS = (5.0, 20.0, 50.0, 100.0)
-#: Stored tau grid: every STORE_EVERY-th step of the run.
-STORE_EVERY = 1
 PACKAGE_TABLE = Path(__file__).resolve().parents[1] / "analytic" / "data" / "plate_kernel.json"
 
 
@@ -92,10 +90,9 @@ def tabulate(out: Path, quick: bool) -> dict:
     table = {}
     for nu in POISSON_RATIOS:
         recs = [cached_run(out, a, nu, settings) for a in ratios]
-        table[f"{nu:g}"] = dict(top=[r["top"][::STORE_EVERY] for r in recs],
-                                middle=[r["middle"][::STORE_EVERY] for r in recs],
+        table[f"{nu:g}"] = dict(top=[r["top"] for r in recs], middle=[r["middle"] for r in recs],
                                 runs=[r["info"] for r in recs])
-    tau = cached_run(out, ratios[0], POISSON_RATIOS[0], settings)["tau"][::STORE_EVERY]
+    tau = cached_run(out, ratios[0], POISSON_RATIOS[0], settings)["tau"]
     prov = provenance()
     return dict(description="Bare-plate axis displacement under a parabolic load step (fem.plate_kernel): w E 2h2 / F "
                             "at the top surface ('top') and the midplane ('middle') against tau = t c / 2h2, "

@@ -513,8 +513,7 @@ def write_job_summary(quick: bool, out: Path, claims: list[dict], failures: list
     figures = [dict(file=f, caption=c, figure=label) for f, c, label in FIGURES if (out / f).exists()]
     settings = (f"static FEM, baseline {describe_static(base_settings(quick))}, plate {PLATE_DEPTH_FACTOR:g} a_max, "
                 f"gamma at delta/(2h1) = {DEPTH_RATIO}; mesh convergence and penalty in each figure's title and the report")
-    job = JobHeading("calibration", "gamma calibration (static FEM)", "make calibrate-gamma",
-                     "quick" if quick else "default")
+    job = JobHeading("calibration", "gamma calibration (static FEM)", "make calibrate-gamma", preset_name(quick))
     return write_summary(out, job, figures, claims, settings,
                          name=f"summary{'_quick' if quick else ''}.json", failures=failures)
 
@@ -597,7 +596,7 @@ def baseline_mesh(out: Path, pts_s) -> dict:
 
 
 def convergence_at_18_9(pts_s, res_s, base_g: float) -> tuple[list, dict, float]:
-    """At (18, 9): the runs of the mesh triple (2h, h, h/2), their observed order (calibration.fit.observed_order;
+    """At (18, 9): the runs of the mesh triple (2h, h, h/2), their observed order (coatimpact.runs.convergence.observed_order;
     None entries where a run failed) and the relative change of gamma with the penalty x 10."""
     triple = [res_s.run(p) for p in pts_s.mesh]
     conv = (observed_order(*(r.gamma_final for r in triple)) if all(r is not None for r in triple)

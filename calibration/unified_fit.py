@@ -199,10 +199,9 @@ def stacked(cvs: list[dict]):
 def worst_point(rel, m, r, nu, s) -> dict:
     """E2/E1, R/(2h1), nu1, s and x = delta/(2h1) = s^2/(R/2h1) of the FEM point of the largest |rel| (`stacked`'s
     arrays)."""
+    i = int(np.argmax(np.abs(rel)))
     return dict(zip(("modulus_ratio", "radius_ratio", "nu1", "s", "x"),
-                    map(float, (m[np.argmax(np.abs(rel))], r[np.argmax(np.abs(rel))], nu[np.argmax(np.abs(rel))],
-                                s[np.argmax(np.abs(rel))],
-                                s[np.argmax(np.abs(rel))] ** 2 / r[np.argmax(np.abs(rel))]))))
+                    map(float, (m[i], r[i], nu[i], s[i], s[i] ** 2 / r[i]))))
 
 
 def fit_law(cvs: list[dict], form: dict, starts: int = 4, seed: int = 0, theta0=None) -> dict:

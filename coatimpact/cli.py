@@ -1,6 +1,6 @@
 """`coatimpact`: one command line for every job of the project.
 
-  predict              the model's answer for one coated plate (deep, Eq. 2 / Eq. 15, and shallow, Hertz / Eq. 10)
+  predict              the model's answer for one coated plate (deep, Eq. 2 / Eq. 15; shallow, Hertz / Eq. 10; unified)
   identify             the film (2h1 and/or E1) from measured impact quantities, with a confidence interval
   fem-check            the prediction plus dynamic FEM runs at three resolutions, with the observed order
   export               the FEM model as a CalculiX/Abaqus .inp deck
@@ -11,7 +11,8 @@
   study NAME           one of the paper's studies by FEM (verification/studies; `coatimpact study --help` lists them)
   unified              one contact law from Hertz to deep, the unified impact model against the FEM (make unified)
   unified-fit          the unified contact law's fit to static FEM curves alone (--promote: the package data)
-  crosscheck-calculix  static F(delta) by CalculiX against dolfinx on the same mesh (make crosscheck-calculix)
+  plate-kernel         the plate's step response under a distributed load by FEM, the unified model's table
+  crosscheck-calculix  static F(delta) and the impact by CalculiX against dolfinx on the same mesh
   reproduce            every job and study -> results/index.md and index.html (make reproduce)
   findings             the findings page's generated block from results/*/findings.json (make findings)
   pictures             a picture of a run's fields near the contact, or of the gamma1 fit
@@ -34,6 +35,7 @@ from typing import NamedTuple
 
 from coatimpact.analytic.case_args import add_case_arguments, case_from_args
 from coatimpact.analytic.model import predict as model_predict
+from coatimpact.analytic.validity import MODELS
 from coatimpact.runs.text import jsonable
 
 
@@ -523,7 +525,7 @@ FEM_ROWS = (("d_m [m]", "max_depth_plate", "max_depth_ode"), ("F_m [N]", "max_fo
             ("t_t [s]", "contact_duration", "contact_duration_ode"), ("e [-]", "restitution", "restitution_ode"))
 FEM_QUANTITIES = tuple(k for _, k, _ in FEM_ROWS)
 #: The models fem-check prints beside the FEM (their ODE or time-stepped values; '-' where a model failed).
-FEM_MODELS = ("deep", "shallow", "unified", "unified-zener")
+FEM_MODELS = MODELS
 
 
 def show(args) -> int:

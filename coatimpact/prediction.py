@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 from .analytic.case import CoatedPlateCase
 from .analytic.model import predict as _predict
+from .analytic.validity import UNIFIED_MODELS
 
 
 @dataclass(frozen=True)
@@ -34,7 +35,7 @@ class Prediction:
         """The row of the model that applies (dissipation factor, T, and the ODE and fit values); with
         model="unified" or "unified-zener", that model's row."""
         used = self.data.get("validity_model")
-        if used in ("unified", "unified-zener") and self.data.get(used) is not None:
+        if used in UNIFIED_MODELS and self.data.get(used) is not None:
             return self.data[used]
         return self.data[self.regime]
 

@@ -60,9 +60,9 @@ FRICTION_RETRY_FACTOR = 3
 #: `FrozenTangent`'s counted ski rental (no clock decides). Measured on 1 core, the neo-Hookean impact (lambda = 0.6,
 #: 20 um, t_t/200; 1100 back-substitutions): a column of a batch of 26-52 costs 0.24-0.35 solve, but buying earlier
 #: pays: CPU time in the back-substitutions 0.95-1.09 s at 0.05, 1.10-1.21 s at 0.15, 1.41 s at 0.3, 1.85-1.90 s
-#: at 0.6 (the timed rule it replaces: 1.50-1.66 s); at 0.05 the neo-Hookean indentation (18, 9) at 10 um buys a
-#: column it then uses once (0.30 s against 0.17-0.23 s with solves only). 0.15: faster than the timed rule on the
-#: impact, solves only in the static load steps.
+#: at 0.6; at 0.05 the neo-Hookean indentation (18, 9) at 10 um buys a column it then uses once (0.30 s against
+#: 0.17-0.23 s with solves only). 0.15: near the fewest back-substitution seconds on the impact, solves only in the
+#: static load steps.
 COLUMN_COST_IN_SOLVES = 0.15
 
 

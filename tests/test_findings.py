@@ -1,5 +1,5 @@
 """The findings page (docs/findings.md) is generated from the jobs' findings files, never typed; so is the jobs page's
-timings block (docs/jobs.md), and `make findings` (old name: `make readme-findings`) writes both."""
+timings block (docs/jobs.md), and `make findings` (also `make readme-findings`) writes both."""
 import json
 import re
 from pathlib import Path

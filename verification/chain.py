@@ -20,12 +20,13 @@ from __future__ import annotations
 from coatimpact.analytic.case import CoatedPlateCase
 from coatimpact.analytic.impact_record import ImpactScalars
 from coatimpact.analytic.contact import contact_gamma
+from coatimpact.analytic.validity import GAMMA_DEPTH_RATIO
 from coatimpact.analytic.ode import solve_reference
 from coatimpact.analytic.plate import dissipation_factor, time_scale
 from coatimpact.runs.records import StoredIndentation
 
 #: Depth ratio delta/2h1 at which gamma is read (the paper's calibration depth, Appendix A2).
-CALIBRATION_DEPTH_RATIO = 0.4
+CALIBRATION_DEPTH_RATIO = GAMMA_DEPTH_RATIO
 #: Dimensional impact scalars compared (field of the FEM's ImpactScalars, label).
 QUANTITIES = (("max_depth_plate", "d_m"), ("contact_duration", "t_t"), ("restitution", "e"))
 

@@ -60,7 +60,7 @@ IMPACT_RESTITUTION_ATOL = 0.005  # impact: e (absolute)
 #: dt = t_t/50, V0 = 0.86 m/s the default 1e-12 lies below the condensed contact Newton's round-off floor (~1e-8 N:
 #: the step did not converge); 1e-9 x 284 N bounds the residual to ~3e-7 N, ~1e-7 of F_m, far below the 1 % targets
 IMPACT_NEWTON_ATOL_FACTOR = 1e-9
-#: the impact cross-check's speeds [m/s] (the Fig. 12 case): below, near and above V_cr (Eq. 61, 0.858 m/s)
+#: the impact cross-check's speeds [m/s] (the Fig. 12 case): below, near and above V_cr (Eq. 61)
 IMPACT_VELOCITIES = (0.1, 0.86, 8.6)
 #: the gamma points: Fig. 2's four (R/2h1, E2/E1) pairs (calibration.cases.FIG2_PAIRS) and App. A2's (9, 18)
 EXTRA_PAIRS = ((9, 18),)

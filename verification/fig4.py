@@ -46,6 +46,7 @@ from coatimpact.runs.records import StoredImpact  # noqa: E402
 from coatimpact.runs.sweep import SweepOutcome, SweepPoint, run_sweep, seed_store  # noqa: E402
 from coatimpact.runs.text import describe_impact, md_table, rel_percent  # noqa: E402
 from coatimpact.verification import chain  # noqa: E402
+from coatimpact.verification.folders import DEFAULT_MODEL, fig4_out  # noqa: E402
 from coatimpact.verification.figures_analytic import ORDERS, ORDERS_TEXT, RK4_STEP  # noqa: E402
 from coatimpact.verification.figures import (HistoryPanel, LambdaPanel, Series, draw_fig4, draw_fig7,  # noqa: E402
                                              draw_fig8b, draw_fig10, draw_figA5)
@@ -210,8 +211,7 @@ FIGURES = (("fig4.png", f"Fig. 4: contact depth by HAM {ORDERS_TEXT}, the ODE, R
 def write_job_summary(args, out: Path, claims: list[dict], settings: str, failures: list) -> Path:
     """summary.json (coatimpact.runs.summary) of this run: its figures that exist, its claim rows, its settings."""
     figures = [dict(file=f, caption=c, figure=labels) for f, c, labels in FIGURES if (out / f).exists()]
-    job = JobHeading("fig4", "Fig. 4 verification (dynamic FEM)", "make verify-fig4",
-                     "quick" if args.quick else "default")
+    job = JobHeading("fig4", "Fig. 4 verification (dynamic FEM)", "make verify-fig4", preset_name(args.quick))
     return write_summary(out, job, figures, claims, settings, failures=failures, kinematics=args.kinematics,
                          gap=args.gap)
 
@@ -451,7 +451,8 @@ def _verdict_section(args, fem_scalars: dict, conv_changes: list, verdict: list,
 def _cases_lines(cases: dict, notes: dict) -> list[str]:
     """The Fig. 4 cases: how each was made (Table A2), its gamma and T."""
     return ["## Cases", ""] + [f"- lambda = {lam}: {notes[lam]}; gamma = {contact_gamma(cases[lam]):.4f} "
-                                f"(Eq. 63 at (18, 9)), T = {time_scale(cases[lam]) * 1e6:.4f} us" for lam in FIG4_LAMBDAS]
+                                f"(Eq. 63 at ({cases[lam].modulus_ratio:g}, {cases[lam].radius_ratio:g})), T = "
+                                f"{time_scale(cases[lam]) * 1e6:.4f} us" for lam in FIG4_LAMBDAS]
 
 
 def _method_lines(job: Fig4Run, mq: dict, outer06: float, tables: dict) -> list[str]:
@@ -476,7 +477,7 @@ def _method_lines(job: Fig4Run, mq: dict, outer06: float, tables: dict) -> list[
             "## The paper's HAM error claims on these cases (Sec. 3.1)", "",
             md_table(ham_rows, ["lambda", "order", "d_m error", "claimed bound", "verdict"]), "",
             f"## FEM convergence (three resolutions refined by {REFINEMENT:g}; observed order p = "
-            "log(|f1 - f2| / |f2 - f3|) / log 2; Richardson extrapolation with the observed p)", "",
+            f"log(|f1 - f2| / |f2 - f3|) / log {REFINEMENT:g}; Richardson extrapolation with the observed p)", "",
             md_table(conv_rows, ["lambda", "quantity", *(f"h = {h_ * 1e3:g} mm, t_t/{n_}" for h_, n_ in res_pair),
                               "last change", "observed order", "Richardson"]), "",
             "## Re-contact after the first separation", "", recontact_text(points, results), "",
@@ -572,7 +573,6 @@ def add_arguments(ap) -> None:
 def output_folder(args) -> Path:
     """--out, else verification.folders.fig4_out of the preset, the film model and --side-by-side (the one naming
     rule of verify-fig4's folders: `make verify-fig4` and the lambda sweep's seeds follow it)."""
-    from coatimpact.verification.folders import fig4_out
     return Path(args.out or fig4_out(args.quick, args.kinematics, args.gap, args.side_by_side))
 
 
@@ -590,9 +590,9 @@ def run(args, ap) -> int:
     P = fig4_points(args.quick, args.kinematics, args.gap)
     points, cases, notes, rigid = P.points, P.cases, P.notes, P.rigid
     if args.side_by_side:   # reuse the plain run's stored cases (same keys) instead of recomputing them
-        seed_store(points, out / "runs", [Path(str(out).replace("-side-by-side", "")) / "runs"])
+        seed_store(points, out / "runs", [fig4_out(args.quick, args.kinematics, args.gap) / "runs"])
     results = run_sweep(points, out / "runs", args.workers)
-    failures = list(getattr(results, "failures", [(p.label, "failed") for p, r in zip(points, results) if r is None]))
+    failures = list(results.failures)
 
     th = {lam: theory(lam) for lam in FIG4_LAMBDAS}
     evidence = (f"FEM h = {res_pair[-1][0] * 1e3:g} mm, dt = t_t/{res_pair[-1][1]}, {describe_impact(points[0].settings)};\n"
@@ -621,7 +621,7 @@ def run(args, ap) -> int:
     write_job_summary(args, out, fig4_claims(tables["ham_rows"], fem_theory_lines(tables["fem_scalars"], cases, th)[0]),
                       evidence.replace(";\n", "; "), failures)
     if not args.quick and not args.side_by_side:   # the default resolution's runs of each film model own them
-        small = (args.kinematics, args.gap) == ("small", "paraboloid")
+        small = (args.kinematics, args.gap) == DEFAULT_MODEL
         command = "make verify-fig4" + ("" if small else f" KINEMATICS={args.kinematics} GAP={args.gap}")
         write_findings(out, f"Fig. 4 verification, {args.kinematics}/{args.gap} ({out}/report.md)", command,
                        [v[2:] for v in verdict] + [recontact_text(points, results)])

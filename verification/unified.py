@@ -474,7 +474,7 @@ def _fig12_convergence(d: dict) -> tuple[list, str]:
 
 def _impact_caption(d: dict, rows: list[dict], f12_preset: str, conv12_note: str) -> str:
     """The Fig. 12 case and its dynamic FEM (velocities, mesh, time step, penalty, outer radius, convergence) and
-    the three impact models."""
+    the four impact models."""
     from coatimpact.verification.studies.fig12 import OUTER_FACTOR, SPAN
     s_low, c = d["points"][0].settings, d["points"][0].case
     hs = [r["h"] for r in rows]
@@ -484,7 +484,8 @@ def _impact_caption(d: dict, rows: list[dict], f12_preset: str, conv12_note: str
             f"{f12_preset}): "
             f"h = {min(hs) * 1e3:.4f} to {max(hs) * 1e3:.4f} mm, dt = t_t/{d['main'][1]}, nodal penalty "
             f"{s_low.penalty_factor:g} E1'/h, outer radius {OUTER_FACTOR} r_R; {conv12_note}. Models: ODEs of "
-            "Eqs. 15 and 10, and Zener's Eq. 4 with the small-strain unified law" if rows else "FEM runs failed")
+            "Eqs. 15 and 10, and the small-strain unified law on the FEM-tabulated plate (unified) and in Zener's Eq. 4 "
+            "(unified-zener)" if rows else "FEM runs failed")
 
 
 def _limit_claims(summary: Summary, lim: dict, gcheck: dict | None) -> None:
@@ -681,7 +682,7 @@ def _closing_lines(t0: float, times: tuple, fitted: dict, cres, d: dict, data: d
     static_time, static_solves = float(np.nansum(static_times)), len(static_times)
     dynamic_time = float(sum(r.timings.get("total", 0.0) for r in d["runs"].outcome.runs() if r is not None))
     return ["## Elsewhere", "",
-            "- The error map of the three impact models over (V0, h2), and the checks on the Fig. 4 cases and along "
+            "- The error map of the four impact models over (V0, h2), and the checks on the Fig. 4 cases and along "
             "the lambda sweep: verification/studies/model_errors.py (results/model_errors/report.md); its table is "
             "what `coatimpact predict` recommends a model from (analytic/recommend.py).",
             f"- Not done: delta/2h1 = 0.6 (the law is fitted to "
@@ -741,7 +742,7 @@ def run(args, ap) -> int:
     impact_caption = _impact_caption(d, rows, f12_preset, conv12_note)
     f_i = impact_figure(out, rows, d["vcr"], wrap(impact_caption, 170)) if rows else None
     if f_i:
-        summary.figure(f_i, "d_m of the deep, shallow and unified impact models against the FEM of Fig. 12 (error on one "
+        summary.figure(f_i, "d_m of the deep, shallow, unified and unified-zener impact models against the FEM of Fig. 12 (error on one "
                             "plot); " + impact_caption)
     vtext, vok = target_verdict(rows, len(rows) == len(d["rows"]))
     from coatimpact.verification.studies.fig12 import SPAN

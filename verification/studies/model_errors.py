@@ -41,6 +41,7 @@ import numpy as np  # noqa: E402
 from coatimpact.analytic.case import table_a1_case  # noqa: E402
 from coatimpact.analytic.critical import critical_velocity_eq61  # noqa: E402
 from coatimpact.analytic.plate import dissipation_factor  # noqa: E402
+from coatimpact.analytic.validity import MODELS as PREDICT_MODELS  # noqa: E402
 from coatimpact.analytic.unified import DEFAULT_LAW, UnifiedLaw, law_path, load_law, solve_unified  # noqa: E402
 from coatimpact.analytic.unified_plate import solve_unified_plate  # noqa: E402
 from coatimpact.verification.studies import fig12, lambda_sweep  # noqa: E402
@@ -54,7 +55,7 @@ from coatimpact.runs.text import md_table, pct, save, wrap  # noqa: E402
 from coatimpact.runs.sweep import SweepPoint  # noqa: E402
 
 NAME = "model_errors"
-MODELS = ("deep", "shallow", "unified", "unified-zener")
+MODELS = PREDICT_MODELS
 #: Quantities compared: the table's key (the FEM's ImpactScalars field, the prediction row's key).
 QUANTITIES = {"max_depth": ("max_depth_plate", "max_depth_ode"), "restitution": ("restitution", "restitution_ode"),
               "contact_duration": ("contact_duration", "contact_duration_ode"),
@@ -68,6 +69,11 @@ UNIFIED_TOL, RESTITUTION_TOL, OTHERS_EXCEED = 0.02, 0.02, 0.10
 #: The Fig. 4 cases among the lambda sweep's rows (verification.fig4.FIG4_LAMBDAS).
 FIG4_LAMBDAS = (0.1, 0.3, 0.6, 1.2)
 PACKAGE_TABLE = Path(__file__).resolve().parents[2] / "analytic" / "data" / "model_errors.json"
+#: The description written into model_errors.json.
+TABLE_DESCRIPTION = (f"{', '.join(QUANTITIES)} of the {', '.join(MODELS)} impact models against the dynamic FEM "
+                     "(small strain, paraboloid gap, nodal penalty): the (V0, h2) map of the Fig. 12 material and the "
+                     "lambda sweep (Table A2 cases); errors: model/FEM - 1; fem_at_peak: the FEM's axis film "
+                     "compression and upper-half displacement at its force peak.")
 
 
 def map_case(h2: float, v0: float = 1.0):
@@ -331,7 +337,7 @@ def film_split(case, law, at_peak: dict | None) -> tuple[str, str, str]:
     return f"{film * 1e6:.3f}", f"{part * 1e6:.3f}", pct(part / film - 1, 2)
 
 
-def miss_lines(points: list[dict]) -> list[str]:
+def miss_lines(points: list[dict], law: dict) -> list[str]:
     """Where the unified model misses its target, and the measured split of each F_m miss: to first order,
     F_m error = n x d_m error + the error of the force at equal depth, n = d ln F / d ln delta of the law at the
     FEM's d_m (the depth-driven part and the rest, the law-and-plate relation F(d) at the peak)."""
@@ -346,13 +352,13 @@ def miss_lines(points: list[dict]) -> list[str]:
         if not missed:
             continue
         case = table_case(p)
-        law = UnifiedLaw(case)
+        law_case = UnifiedLaw(case, law=law)
         dm = p["fem"]["max_depth"]
-        n = float(law.stiffness(dm) * dm / law.force(dm))
+        n = float(law_case.stiffness(dm) * dm / law_case.force(dm))
         rows.append((p["label"].split(" 1h0")[0], ", ".join(missed), f"{dm / case.film_thickness:.3f}",
                      pct(err["max_depth"], 2), pct(err["contact_duration"], 2), pct(err["max_force"], 2),
                      f"{n:.3f}", pct(n * err["max_depth"], 2), pct(err["max_force"] - n * err["max_depth"], 2),
-                     *film_split(case, law, p.get("fem_at_peak"))))
+                     *film_split(case, law_case, p.get("fem_at_peak"))))
     if not rows:
         return ["## Where the unified model misses", "", "Nowhere: every point meets the target.", ""]
     return ["## Where the unified model misses", "",
@@ -378,17 +384,17 @@ LIMIT_CASE = (0.3e-3, 3.8366)
 RIGID_TOL, ZENER_TOL = 1e-4, 5e-3
 
 
-def limit_lines(summary: Summary) -> list[str]:
+def limit_lines(summary: Summary, law: dict) -> list[str]:
     """The unified model's two limits, computed (claims and a table): on a rigid plate it is the law alone (e = 1, d_m
     the root of int F = m_s V0^2/2); on Kirchhoff's plate without the compliance split it is Zener's Eq. (4)."""
     from coatimpact.analytic.plate import bending_stiffness_exact, zener_alpha
     from coatimpact.analytic.unified import conservative_max_depth
     from coatimpact.analytic.unified_plate import PlateModelSettings
     case = map_case(*LIMIT_CASE)
-    rigid = solve_unified_plate(case, PlateModelSettings(plate="rigid"))
-    dm_energy = conservative_max_depth(case)
-    kirchhoff = solve_unified_plate(case, PlateModelSettings(plate="kirchhoff", compliance_split=False))
-    zener = solve_unified(case, alpha=zener_alpha(case, bending_stiffness_exact(case)))
+    rigid = solve_unified_plate(case, PlateModelSettings(plate="rigid"), law=law)
+    dm_energy = conservative_max_depth(case, law=law)
+    kirchhoff = solve_unified_plate(case, PlateModelSettings(plate="kirchhoff", compliance_split=False), law=law)
+    zener = solve_unified(case, alpha=zener_alpha(case, bending_stiffness_exact(case)), law=law)
     rel = {k: getattr(kirchhoff, k) / getattr(zener, k) - 1 for k in ("max_depth_si", "contact_duration_si", "max_force_si")}
     where = f"h2 = {LIMIT_CASE[0] * 1e3:g} mm, V0 = {LIMIT_CASE[1]:g} m/s (Fig. 12 material)"
     summary.claim(f"On a rigid plate the unified model is its law alone: e = 1 and d_m = the root of int F = m_s V0^2/2 "
@@ -411,7 +417,7 @@ def report(d: dict, summary: Summary, map_caption: str, lam_caption: str) -> lis
     """report.md of the job (its claims added to `summary` first)."""
     pts, lam = d["table"], d["lam_rows"]
     _claims(d, summary)
-    limits = limit_lines(summary) + miss_lines(pts + lam)
+    limits = limit_lines(summary, d["law"]) + miss_lines(pts + lam, d["law"])
     head = ["V0/V_cr", "V0 [m/s]", "lambda (Eq. 19)", "regime", "FEM d_m [um]", *(f"{m} d_m" for m in MODELS),
             "FEM e", *(f"{m} e" for m in MODELS),
             *(f"{m} {q}" for m in ("unified", "unified-zener") for q in ("t_t", "F_m"))]
@@ -449,9 +455,7 @@ def report(d: dict, summary: Summary, map_caption: str, lam_caption: str) -> lis
 def write_table(d: dict, out: Path, preset: str, settings: str) -> Path:
     from coatimpact.runs.provenance import provenance
     prov = provenance()
-    data = dict(description="d_m and e of the deep (Eq. 15), shallow (Eq. 10) and unified (Eq. 4 + U1) impact "
-                            "models against the dynamic FEM (small strain, paraboloid gap, nodal penalty): the (V0, h2) "
-                            "map of the Fig. 12 material and the lambda sweep (Table A2 cases). errors: model/FEM - 1.",
+    data = dict(description=TABLE_DESCRIPTION,
                 provenance=dict(code_revision=prov["code_revision"], date=prov["date"], preset=preset,
                                 command=f"coatimpact study {NAME} --preset {preset}",
                                 fem_settings=settings, law_file=d["law_file"],
@@ -478,20 +482,18 @@ def table_case(p: dict):
 def reevaluate(table_file: Path, out: Path, law_file: str | None = None) -> Path:
     """model_errors.json in `out`: the points of `table_file` with every model's values and errors recomputed
     against the FEM values stored in it (no FEM run); the provenance keeps the FEM's and adds this evaluation's."""
-    from coatimpact.runs.provenance import provenance
+    from coatimpact.runs.provenance import stamp
     data = json.loads(Path(table_file).read_text())
     law = load_law(law_file)
     for p in data["points"]:
         vals = model_values(table_case(p), law)
         p["models"] = {m: vals[m] for m in MODELS}
         p["errors"] = model_errors(p["fem"], vals)
-    prov = provenance()
+    prov = stamp()
     data["provenance"]["models_reevaluated"] = dict(code_revision=prov["code_revision"], date=prov["date"],
                                                     law_file=law_name(law_file),
                                                     command=f"coatimpact study {NAME} --reevaluate {table_file}")
-    data["description"] = (f"{', '.join(MODELS)} impact models against the dynamic FEM (small strain, paraboloid gap, "
-                           "nodal penalty): the (V0, h2) map of the Fig. 12 material and the lambda sweep (Table A2 "
-                           "cases). errors: model/FEM - 1 of the FEM quantities stored.")
+    data["description"] = TABLE_DESCRIPTION
     out.mkdir(parents=True, exist_ok=True)
     path = out / "model_errors.json"
     path.write_text(json.dumps(data, indent=1, default=float) + "\n")
@@ -541,7 +543,7 @@ def run(args, ap) -> int:
                    f"{lambda_sweep.CONVERGENCE_LAMBDA}); models as in the map")
     if d["table"]:
         summary.figure(plot_map(d, args.out, "d_m error of the four impact models against the FEM. " + map_caption),
-                       "Error map of the deep, shallow and unified impact models over (V0/V_cr, h2). " + map_caption)
+                       "Error map of the " + ", ".join(MODELS) + " impact models over (V0/V_cr, h2). " + map_caption)
     if d["lam_rows"]:
         summary.figure(plot_lambda(d, args.out, "d_m and e errors along the lambda sweep. " + lam_caption),
                        "d_m and e errors of the four models along the lambda sweep, Fig. 4 cases circled. " + lam_caption)
