@@ -77,7 +77,7 @@ from .condensed import CondensedStep, FrozenTangent
 from .contact import ContactDofs, GaussContact, NodalContact
 from .errors import ConvergenceError
 from .friction import FrictionalNodalContact
-from .forms import jit_options
+from .forms import compiling
 from .problem import CoatedPlateProblem, ElasticModel
 from .protocols import Tolerance
 from .settings import ModelSettings
@@ -346,9 +346,10 @@ class SnesStep:
                 "ksp_type": "preonly", "pc_type": "lu", "pc_factor_mat_solver_type": "mumps"}
         R = p.residual + ind.contact.residual
         self.u = p.u
-        self.problem = NonlinearProblem(R, p.u, petsc_options_prefix="coatimpact_static_", bcs=p.bcs,
-                                        J=ufl.derivative(R, p.u, p.du), petsc_options=opts,
-                                        jit_options=jit_options())
+        with compiling(R) as options:
+            self.problem = NonlinearProblem(R, p.u, petsc_options_prefix="coatimpact_static_", bcs=p.bcs,
+                                            J=ufl.derivative(R, p.u, p.du), petsc_options=opts,
+                                            jit_options=options)
 
     def solve(self, U: np.ndarray, depth: float, tol: Tolerance):
         self.u.x.array[:] = U

@@ -51,24 +51,41 @@ def test_non_converged_impact_step_has_a_short_message():
 
 
 def test_every_form_is_compiled_with_the_projects_jit_options():
-    # fem.forms.compile_form / compile_expression / jit_options are the only ways to the JIT in the solver code:
-    # a bare dolfinx.fem.form would wait FFCx's default 10 s for a form another process is compiling (a sweep's
-    # workers on a cold cache) and fail the case
+    # fem.forms.compile_form / compile_expression / compiling are the only ways to the JIT in the solver code: a
+    # bare dolfinx.fem.form would wait FFCx's default 10 s for a form another process is compiling (a sweep's
+    # workers on a cold cache) and fail the case, and outside the cache folder's lock a compilation killed half-way
+    # would block every later process needing that form
     import ast
     from pathlib import Path
 
     from coatimpact.fem.forms import JIT_OPTIONS, jit_options
     root = Path(__file__).resolve().parents[1]
 
-    def bare(call: ast.Call) -> bool:
+    def locked(tree) -> set[int]:
+        """ids of the nodes inside a `with compiling(...) as options:` block."""
+        inside = set()
+        for node in ast.walk(tree):
+            if isinstance(node, ast.With) and any(
+                    isinstance(i.context_expr, ast.Call) and getattr(i.context_expr.func, "id", "") == "compiling"
+                    for i in node.items):
+                inside |= {id(n) for stmt in node.body for n in ast.walk(stmt)}
+        return inside
+
+    def bare(call: ast.Call, inside: set[int]) -> bool:
         f = call.func
         if isinstance(f, ast.Attribute) and f.attr in ("form", "Expression") and isinstance(f.value, ast.Name):
             return f.value.id == "fem"
         name = f.attr if isinstance(f, ast.Attribute) else getattr(f, "id", "")
-        return name in ("NonlinearProblem", "LinearProblem") and not any(k.arg == "jit_options" for k in call.keywords)
+        return name in ("NonlinearProblem", "LinearProblem") and (
+            id(call) not in inside or not any(k.arg == "jit_options" for k in call.keywords))
 
-    offenders = [f"{p.relative_to(root)}:{node.lineno}" for folder in ("fem", "meshing", "calibration", "verification")
-                 for p in sorted((root / folder).rglob("*.py")) if p.name != "forms.py"
-                 for node in ast.walk(ast.parse(p.read_text())) if isinstance(node, ast.Call) and bare(node)]
+    offenders = []
+    for folder in ("fem", "meshing", "calibration", "verification"):
+        for p in sorted((root / folder).rglob("*.py")):
+            if p.name != "forms.py":
+                tree = ast.parse(p.read_text())
+                inside = locked(tree)
+                offenders += [f"{p.relative_to(root)}:{node.lineno}" for node in ast.walk(tree)
+                              if isinstance(node, ast.Call) and bare(node, inside)]
     assert not offenders, offenders
     assert JIT_OPTIONS["timeout"] >= 60 and jit_options({"cache_dir": "x"}) == {**JIT_OPTIONS, "cache_dir": "x"}

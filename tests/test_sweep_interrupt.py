@@ -59,9 +59,19 @@ def start(tree, folder: Path, log: Path) -> subprocess.Popen:
                             stdout=log.open("w"), stderr=subprocess.STDOUT, start_new_session=True)
 
 
+#: A guard against a hang (six cases take seconds; a cold JIT cache on a loaded machine, a minute or two; longer than JIT_TIMEOUT, so that a stuck compilation reports itself).
+HANG_GUARD = 900
+
+
 def run_to_completion(tree, folder: Path, log: Path) -> dict:
     proc = start(tree, folder, log)
-    assert proc.wait(timeout=120) == 0, log.read_text()
+    try:
+        rc = proc.wait(timeout=HANG_GUARD)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)       # the sweep's own session: it and its workers
+        proc.wait()
+        pytest.fail(f"the sweep did not finish in {HANG_GUARD} s:\n{log.read_text()}")
+    assert rc == 0, log.read_text()
     lines = [ln for ln in log.read_text().splitlines() if ln.startswith("OUTCOME ")]
     assert len(lines) == 1, log.read_text()
     return json.loads(lines[0][len("OUTCOME "):])
