@@ -39,11 +39,28 @@ missing from it, and this module supplies both, for a load of radius a (the cont
    written by `coatimpact plate-kernel` to analytic/data/plate_kernel.json with its convergence evidence): the axis
    displacement of the top surface and of the midplane under the parabolic load step, w E2 2h2 / F against
    tau = t c / 2h2 (c = sqrt(E2/rho2)), for load radii a/2h2 and Poisson ratios nu2. `tabulated_step_response`
-   interpolates it (bicubic splines in ln(a/2h2) and tau, KernelTable), adds the film's effect on the plate as Mindlin's coated minus
-   bare plate (P2), and beyond the table's tau_max continues the midplane with Mindlin's bare plate (the top-minus-
-   midplane part held). With it the depth needs only the calibration substrate out of the law (w_c of P3): the upper
-   half's compression is in the top-minus-midplane response itself.
+   interpolates it (bicubic splines in ln(a/2h2) and tau, KernelTable), adds the film's effect on the plate (4), and
+   beyond the table's tau_max continues the midplane with Mindlin's bare plate (the top-minus-midplane part held).
+   With it the depth needs only the calibration substrate out of the law (w_c of P3): the upper half's compression
+   is in the top-minus-midplane response itself.
 
+4. The film's effect on the plate: the laminate's response minus Mindlin's bare plate's (P2). The bonded film and
+   plate bend as one first-order shear-deformation laminate (J. M. Whitney and N. J. Pagano, "Shear deformation in
+   heterogeneous anisotropic plates", J. Appl. Mech. 37 (1970) 1031-1036): with z down from the plate's midplane
+   (the film on top, z in [-h2 - 2h1, -h2]), u_r = u + z psi, u_z = w, and for each layer Q = E/(1 - nu^2),
+
+       A, B, D = sum Q int (1, z, z^2) dz,   I0, I1, I2 = sum rho int (1, z, z^2) dz,   s = kappa^2 sum G 2h,
+
+   and the Hankel-transformed motion of (w, u, psi) is M x'' + K(k) x = f, M = [[I0, 0, 0], [0, I0, I1], [0, I1, I2]],
+   K = [[s k^2, 0, -s k], [0, A k^2, B k^2], [-s k, B k^2, D k^2 + s]] (P1 with the in-plane motion, which the
+   film's offset couples to the bending through B and I1). Three branches (flexural, thickness-shear, extensional);
+   the deflection under a force step is (P2) with phi_j^2 replaced by phi_wj (phi_j . f). The load f is what the
+   film passes on (Burmister's layer again: the film on a rigid base under the contact pressure, `film_tractions`):
+   - f_w = q^ T_n: the normal traction at the film's base, the contact pressure spread by the film (T_n(0) = 1);
+   - the constrained film, compressed, pushes outward: its in-plane prestress resultant N* has the gradient tau, the
+     shear traction at its base (T_s; ~ k 2h1 nu1/(1 - nu1) as k -> 0, the laterally constrained film), and acts
+     at the film's mid-thickness z_c = -(h2 + h1): f_u = q^ T_s, f_psi = z_c q^ T_s.
+   Checked against the FEM of the coated plate under the load step (tests/test_plate_model.py).
 Pure numpy/scipy; imports nothing from fem/.
 """
 from __future__ import annotations
@@ -165,6 +182,107 @@ def mindlin_modes(case: CoatedPlateCase, k: np.ndarray, shear: bool = True):
     return w2, vw**2 / (m * vw**2 + J * vpsi**2)
 
 
+def film_tractions(case: CoatedPlateCase, k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(T_n, T_s) of (4): the normal traction (order-0 transform) and the outward shear traction (order 1) that the
+    film (2h1, E1, nu1), bonded to a rigid base, puts on the base per unit normal pressure of wavenumber k on its top
+    (Burmister's layer, _layer_families)."""
+    E, nu, H = case.film_youngs_modulus, case.film_poisson_ratio, case.film_thickness
+    lam, mu = E * nu / ((1 + nu) * (1 - 2 * nu)), E / (2 * (1 + nu))
+    _, _, s0, t0 = _layer_families(k, H, 0.0, lam, mu)
+    UH, WH, sH, tH = _layer_families(k, H, H, lam, mu)
+    rhs = np.zeros((len(k), 4, 1))
+    rhs[:, 0, 0] = -1.0                                # sigma_zz = -p^ on top, sigma_rz = 0; u = 0 at the base
+    c = np.linalg.solve(np.stack([s0, t0, UH, WH], -2), rhs)[..., 0]
+    return -np.sum(sH * c, -1), -np.sum(tH * c, -1)     # on the base (normal -z): t = -sigma . e_z
+
+
+def laminate_constants(case: CoatedPlateCase) -> dict:
+    """A, B, D, I0, I1, I2 and s of (4) about the plate's midplane (z down, the film on top)."""
+    h1, h2 = case.h1, case.h2
+    layers = ((case.plate_youngs_modulus, case.plate_poisson_ratio, case.plate_density, -h2, h2),
+              (case.film_youngs_modulus, case.film_poisson_ratio, case.film_density, -h2 - 2.0 * h1, -h2))
+
+    def moment(value, n):
+        return sum(value(E, nu, rho) * (b ** (n + 1) - a ** (n + 1)) / (n + 1) for E, nu, rho, a, b in layers)
+
+    A, B, D = (moment(lambda E, nu, rho: E / (1 - nu**2), n) for n in range(3))
+    I0, I1, I2 = (moment(lambda E, nu, rho: rho, n) for n in range(3))
+    s = SHEAR_COEFFICIENT * moment(lambda E, nu, rho: E / (2 * (1 + nu)), 0)
+    return dict(A=A, B=B, D=D, I0=I0, I1=I1, I2=I2, s=s)
+
+
+def laminate_modes(case: CoatedPlateCase, k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(omega^2, phi) of (4): shape (k, 3) and (k, 3 dof (w, u, psi), 3 branches), phi mass-normalised."""
+    c = laminate_constants(case)
+    M = np.array([[c["I0"], 0.0, 0.0], [0.0, c["I0"], c["I1"]], [0.0, c["I1"], c["I2"]]])
+    Li = np.linalg.inv(np.linalg.cholesky(M))
+    K = np.zeros((len(k), 3, 3))
+    K[:, 0, 0] = c["s"] * k**2
+    K[:, 0, 2] = K[:, 2, 0] = -c["s"] * k
+    K[:, 1, 1] = c["A"] * k**2
+    K[:, 1, 2] = K[:, 2, 1] = c["B"] * k**2
+    K[:, 2, 2] = c["D"] * k**2 + c["s"]
+    w2, V = np.linalg.eigh(Li[None] @ K @ Li.T[None])
+    return w2, np.einsum("ij,kjm->kim", Li.T, V)
+
+
+def _wavenumbers(case: CoatedPlateCase, load_radius: float, t_max: float, wavenumbers: int) -> np.ndarray:
+    """The quadrature wavenumbers of (P2): from the flexural wavelength reached at t_max to WAVENUMBER_SPAN[1]/a."""
+    lo, hi = WAVENUMBER_SPAN
+    return np.geomspace(lo * (mass_per_area(case) / bending_stiffness_exact(case)) ** 0.25 / math.sqrt(t_max),
+                        hi / load_radius, wavenumbers)
+
+
+def _mindlin_terms(case: CoatedPlateCase, load_radius: float, t_max: float, shear: bool, wavenumbers: int):
+    """(amplitudes, omega) of (P2) for one plate, both branches side by side."""
+    k = _wavenumbers(case, load_radius, t_max, wavenumbers)
+    w2, phi2 = mindlin_modes(case, k, shear)
+    weight = np.gradient(np.log(k)) * k * k * load_transform(k, load_radius) / (2 * np.pi)
+    return (weight * phi2 / w2).ravel(), np.sqrt(w2).ravel()
+
+
+def _laminate_terms(case: CoatedPlateCase, load_radius: float, t_max: float, wavenumbers: int):
+    """(amplitudes, omega) of (4) for the coated plate: phi_wj (phi_j . f) / omega_j^2 per branch."""
+    k = _wavenumbers(case, load_radius, t_max, wavenumbers)
+    w2, phi = laminate_modes(case, k)
+    normal, shear = film_tractions(case, k)
+    q = load_transform(k, load_radius)
+    f = np.stack([q * normal, q * shear, -(case.h2 + case.h1) * q * shear], -1)
+    amplitude = phi[:, 0, :] * np.einsum("kim,ki->km", phi, f) / w2
+    weight = (np.gradient(np.log(k)) * k * k / (2 * np.pi))[:, None]
+    return (weight * amplitude).T.ravel(), np.sqrt(w2).T.ravel()
+
+
+def _step_sums(terms, dt: float, count: int, offset: float) -> np.ndarray:
+    """sum_i g_i (1 - cos(omega_i t_m)) at t_m = (m + offset) dt for each (g, omega) of `terms`, shape
+    (len(terms), count). The cosines follow the recurrence cos((m+1)x) = 2 cos(x) cos(mx) - cos((m-1)x) (no
+    transcendental call per time; its round-off grows like m eps), all rows' frequencies in one array."""
+    n = sum(len(g) for g, _ in terms)
+    G = np.zeros((len(terms), n))
+    start = 0
+    for i, (g, _) in enumerate(terms):
+        G[i, start:start + len(g)] = g
+        start += len(g)
+    x = np.concatenate([omega for _, omega in terms]) * dt
+    out = np.empty((len(terms), count))
+    before, now, twice = np.cos(x * (offset - 1.0)), np.cos(x * offset), 2.0 * np.cos(x)
+    total = G.sum(axis=1)
+    for m in range(count):
+        out[:, m] = total - G @ now
+        before, now = now, twice * now - before
+    return out
+
+
+def _check_times(load_radius: float, dt: float, count: int, offset: float) -> None:
+    if not (load_radius > 0 and dt > 0 and count >= 1 and offset >= 0):
+        raise ValueError(f"need load_radius > 0, dt > 0, count >= 1, offset >= 0; got {load_radius!r}, {dt!r}, "
+                         f"{count!r}, {offset!r}")
+
+
+def _span(dt: float, count: int, offset: float, span: float | None) -> float:
+    return span or ((count - 1 + offset) * dt if count > 1 or offset > 0 else dt)
+
+
 def mindlin_step_response(case: CoatedPlateCase, load_radius: float, dt: float, count: int, shear: bool = True,
                           wavenumbers: int = WAVENUMBERS, offset: float = 0.5, span: float | None = None) -> np.ndarray:
     """w(0, t) / F [m/N] of the plate midplane under a force step of the parabolic load (P2), at the `count` times
@@ -174,35 +292,23 @@ def mindlin_step_response(case: CoatedPlateCase, load_radius: float, dt: float, 
 
 def mindlin_step_responses(cases, load_radius: float, dt: float, count: int, shear: bool = True,
                            wavenumbers: int = WAVENUMBERS, offset: float = 0.5, span: float | None = None) -> np.ndarray:
-    """mindlin_step_response of several plates at once, shape (len(cases), count). The cosines follow the recurrence
-    cos((m+1)x) = 2 cos(x) cos(mx) - cos((m-1)x) (no transcendental call per time; its round-off grows like m eps),
-    all plates' wavenumbers in one array. `span` [s] (default: the last time) sets the wavenumber grid's lower end;
-    a caller whose count jumps with its inputs passes a span that does not, so that the result stays smooth."""
-    if not (load_radius > 0 and dt > 0 and count >= 1 and offset >= 0):
-        raise ValueError(f"need load_radius > 0, dt > 0, count >= 1, offset >= 0; got {load_radius!r}, {dt!r}, "
-                         f"{count!r}, {offset!r}")
-    lo, hi = WAVENUMBER_SPAN
-    t_max = span or ((count - 1 + offset) * dt if count > 1 or offset > 0 else dt)
-    gs, xs = [], []
-    for case in cases:
-        k = np.geomspace(lo * (mass_per_area(case) / bending_stiffness_exact(case)) ** 0.25 / math.sqrt(t_max),
-                         hi / load_radius, wavenumbers)
-        w2, phi2 = mindlin_modes(case, k, shear)
-        weight = np.gradient(np.log(k)) * k * k * load_transform(k, load_radius) / (2 * np.pi)
-        gs.append((weight * phi2 / w2).ravel())        # both branches side by side
-        xs.append(np.sqrt(w2).ravel() * dt)
-    n = len(gs[0])
-    G = np.zeros((len(gs), n * len(gs)))
-    for i, g in enumerate(gs):
-        G[i, i * n:(i + 1) * n] = g
-    x = np.concatenate(xs)
-    out = np.empty((len(gs), count))
-    before, now, twice = np.cos(x * (offset - 1.0)), np.cos(x * offset), 2.0 * np.cos(x)
-    total = G.sum(axis=1)
-    for m in range(count):
-        out[:, m] = total - G @ now
-        before, now = now, twice * now - before
-    return out
+    """mindlin_step_response of several plates at once, shape (len(cases), count) (_step_sums). `span` [s] (default:
+    the last time) sets the wavenumber grid's lower end; a caller whose count jumps with its inputs passes a span
+    that does not, so that the result stays smooth."""
+    _check_times(load_radius, dt, count, offset)
+    t_max = _span(dt, count, offset, span)
+    return _step_sums([_mindlin_terms(c, load_radius, t_max, shear, wavenumbers) for c in cases], dt, count, offset)
+
+
+def film_effect(case: CoatedPlateCase, load_radius: float, dt: float, count: int, wavenumbers: int = WAVENUMBERS,
+                offset: float = 0.5, span: float | None = None) -> np.ndarray:
+    """The film's effect on the midplane deflection / F [m/N] under the contact's force step (4): the laminate under
+    the load the film passes on, minus Mindlin's bare plate under the parabolic load, at t_m = (m + offset) dt."""
+    _check_times(load_radius, dt, count, offset)
+    t_max = _span(dt, count, offset, span)
+    coated, plain = _step_sums([_laminate_terms(case, load_radius, t_max, wavenumbers),
+                                _mindlin_terms(bare(case), load_radius, t_max, True, wavenumbers)], dt, count, offset)
+    return coated - plain
 
 
 #: The FEM table is used down to its smallest load radius over this factor (the small-load asymptote, KernelTable.responses).
@@ -293,11 +399,11 @@ def tabulated_step_response(case: CoatedPlateCase, load_radius: float, dt: float
     tau = (np.arange(count) + offset) * dt * math.sqrt(E2 / case.plate_density) / T
     inside = np.minimum(tau, table.tau_max)
     f_mid, f_local = table.responses(case, load_radius / T, np.r_[inside, table.tau_max])
-    coated, plain = mindlin_step_responses((case, bare(case)), load_radius, dt, count, wavenumbers=wavenumbers,
-                                           offset=offset, span=span)
     mid, local = f_mid[:-1] / (E2 * T), f_local[:-1] / (E2 * T)      # the local part held beyond tau_max
     late = tau > table.tau_max
     if late.any():          # Mindlin's bare plate from the table's last value on
+        plain = mindlin_step_response(bare(case), load_radius, dt, count, wavenumbers=wavenumbers, offset=offset,
+                                      span=span)
         mid[late] = plain[late] - np.interp(table.tau_max, tau, plain) + f_mid[-1] / (E2 * T)
-    film = coated - plain
+    film = film_effect(case, load_radius, dt, count, wavenumbers, offset, span)
     return mid + local + film, mid + film

@@ -92,36 +92,60 @@ def load_vector(problem: CoatedPlateProblem, load_radius: float) -> np.ndarray:
     return f / -f.sum()                      # the lumped weights' quadrature error is not a force error
 
 
+def _step_history(problem: CoatedPlateProblem, load_radius: float, dt: float, steps: int, probes) -> np.ndarray:
+    """The downward displacement at `probes` [(r, z)] after each of `steps` Newmark steps (module docstring) of the
+    unit parabolic load step of radius `load_radius` on the top surface, shape (steps, len(probes)) [m/N]."""
+    from scipy.sparse.linalg import splu
+    K = to_scipy(problem.assemble_tangent(np.zeros(problem.ndof)))
+    M = to_scipy(problem.assemble_mass())
+    beta, gamma = 0.25, 0.5
+    solver = splu((M / (beta * dt * dt) + K).tocsc())
+    f = load_vector(problem, load_radius)
+    probe = problem.probe(probes)
+    U, V, A = (np.zeros(problem.ndof) for _ in range(3))
+    w = np.zeros((steps, len(probes)))
+    for i in range(steps):
+        U_new = solver.solve(f + M @ (U / (beta * dt * dt) + V / (beta * dt) + (0.5 / beta - 1.0) * A))
+        A_new = (U_new - U) / (beta * dt * dt) - V / (beta * dt) - (0.5 / beta - 1.0) * A
+        V, U, A = V + dt * ((1.0 - gamma) * A + gamma * A_new), U_new, A_new
+        w[i] = -probe(U)[:, 1]
+    return w
+
+
 def plate_step_response(radius_ratio: float, poisson_ratio: float,
                         settings: KernelSettings = KernelSettings()) -> KernelRun:
     """The bare plate's axis response to a parabolic load step of radius a = radius_ratio 2h2 (module docstring)."""
     if not (radius_ratio > 0 and -1.0 < poisson_ratio < 0.5):
         raise ValueError(f"need radius_ratio > 0 and poisson_ratio in (-1, 0.5); got {radius_ratio!r}, {poisson_ratio!r}")
-    from scipy.sparse.linalg import splu
     t0 = time.perf_counter()
     T, a, s = THICKNESS, radius_ratio * THICKNESS, settings
     mesh = MeshSettings(contact_size=min(a / s.radius_cells, T / s.thickness_cells), contact_radius=1.5 * a,
                         far_size=T / s.far_cells, growth=0.25)
     problem = CoatedPlateProblem(bare_plate(poisson_ratio), mesh, s.outer_factor * T, ElasticModel(2, "small", 4),
                                  supports=("outer", "axis"), mass=True)
-    K = to_scipy(problem.assemble_tangent(np.zeros(problem.ndof)))
-    M = to_scipy(problem.assemble_mass())
-    c = math.sqrt(MODULUS / DENSITY)
-    dt = T / c / s.steps_per_tau
-    beta, gamma = 0.25, 0.5
-    solver = splu((M / (beta * dt * dt) + K).tocsc())
-    f = load_vector(problem, a)
-    probe = problem.probe([(0.0, 0.0), (0.0, -T / 2)])
     n = int(math.ceil(s.tau_max * s.steps_per_tau))
-    U, V, A = (np.zeros(problem.ndof) for _ in range(3))
-    w = np.zeros((n, 2))
-    for i in range(n):
-        U_new = solver.solve(f + M @ (U / (beta * dt * dt) + V / (beta * dt) + (0.5 / beta - 1.0) * A))
-        A_new = (U_new - U) / (beta * dt * dt) - V / (beta * dt) - (0.5 / beta - 1.0) * A
-        V, U, A = V + dt * ((1.0 - gamma) * A + gamma * A_new), U_new, A_new
-        w[i] = -probe(U)[:, 1]
+    w = _step_history(problem, a, T / math.sqrt(MODULUS / DENSITY) / s.steps_per_tau, n, [(0.0, 0.0), (0.0, -T / 2)])
     scale = MODULUS * T                      # w E 2h2 / F, F = 1 N
     info = dict(dofs=int(problem.ndof), steps=n, contact_size=mesh.contact_size, far_size=mesh.far_size,
                 outer_radius=s.outer_factor * T, wall_time=time.perf_counter() - t0)
     return KernelRun(radius_ratio, poisson_ratio, settings, (np.arange(1, n + 1)) / s.steps_per_tau,
                      w[:, 0] * scale, w[:, 1] * scale, info)
+
+
+def coated_step_response(case: CoatedPlateCase, load_radius: float, tau_max: float,
+                         settings: KernelSettings = KernelSettings()) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(tau, interface, midplane): the coated plate's axis displacements [m/N] at the film-plate interface and at the
+    plate's midplane under the parabolic load step of radius `load_radius` on the film's top, at tau = t c/2h2 (c of
+    the plate) after each step up to `tau_max`; the mesh of `settings` with the film resolved by 4 elements (the
+    check of analytic.plate_response's film effect, its item 4)."""
+    if not (load_radius > 0 and tau_max > 0):
+        raise ValueError(f"need load_radius > 0 and tau_max > 0; got {load_radius!r}, {tau_max!r}")
+    T, H1, s = case.plate_thickness, case.film_thickness, settings
+    mesh = MeshSettings(contact_size=min(load_radius / s.radius_cells, T / s.thickness_cells, H1 / 4),
+                        contact_radius=1.5 * load_radius, far_size=T / s.far_cells, growth=0.25)
+    outer = (0.61 * tau_max + 5.0) * T         # no reflection from the edge before tau_max (KernelSettings)
+    problem = CoatedPlateProblem(case, mesh, outer, ElasticModel(2, "small", 4), supports=("outer", "axis"), mass=True)
+    n = int(math.ceil(tau_max * s.steps_per_tau))
+    dt = T / math.sqrt(case.plate_youngs_modulus / case.plate_density) / s.steps_per_tau
+    w = _step_history(problem, load_radius, dt, n, [(0.0, -H1), (0.0, -H1 - case.h2)])
+    return np.arange(1, n + 1) / s.steps_per_tau, w[:, 0], w[:, 1]

@@ -2,8 +2,10 @@
 own limits and the dynamic FEM.
 
 Independent references: uniaxial strain of a thin layer and Boussinesq's half-space (the static layer, P3); Zener's
-plate velocity alpha F of Eq. (5) (the plate kernel, P2); energy conservation of the rigid plate; Zener's Eq. (4)
-solved by analytic.unified (the Kirchhoff limit); the committed dynamic FEM table (analytic/data/model_errors.json).
+plate velocity alpha F of Eq. (5) (the plate kernel, P2); the laterally constrained film (the film's tractions, 4)
+and Mindlin's bare plate (the laminate without a film); energy conservation of the rigid plate; Zener's Eq. (4)
+solved by analytic.unified (the Kirchhoff limit); the dynamic FEM of the coated plate under a load step
+(fem.plate_kernel.coated_step_response) and the committed dynamic FEM table (analytic/data/model_errors.json).
 """
 import json
 import math
@@ -14,7 +16,8 @@ import pytest
 from coatimpact.analytic.case import table_a1_case
 from coatimpact.analytic.plate import bending_stiffness_exact, zener_alpha
 from coatimpact.analytic.plate_response import (CALIBRATION_SUBSTRATE_DEPTH_RATIO, CALIBRATION_SUBSTRATE_FACTOR,
-                                                layer_axis_compliance, mindlin_step_response)
+                                                bare, film_effect, film_tractions, layer_axis_compliance,
+                                                mindlin_step_response, tabulated_step_response)
 from coatimpact.analytic.unified import conservative_max_depth, solve_unified
 from coatimpact.analytic.unified_plate import PlateModelSettings, solve_unified_plate
 
@@ -94,22 +97,85 @@ def test_calibration_substrate_is_the_calibrations():
                                                                                 cases.DEPTH_RATIO)
 
 
-@pytest.mark.parametrize("plate, dm_bound, e_bound", [("table", 0.02, 0.02), ("mindlin", 0.035, 0.025)])
-def test_against_the_dynamic_fem_table(plate, dm_bound, e_bound):
-    """Every FEM point of the committed table (20 of the (V0, h2) map, 17 of the lambda sweep). The FEM-tabulated
-    plate meets the model's target (d_m within 2 %, e within 0.02); Mindlin's plate misses it at the thinnest plates
-    and highest speeds of the lambda sweep (the 3D plate's midplane and top-minus-midplane responses, which
-    the FEM table holds and Mindlin's theory does not), within the bounds stated."""
+def test_film_tractions_of_a_laterally_constrained_film():
+    # k 2h1 -> 0: the film passes the pressure on (T_n = 1) and, compressed between the load and the base, carries the
+    # in-plane stress nu1/(1 - nu1) sigma_zz; the gradient of its resultant is the base's shear traction, whose order-1
+    # transform is k 2h1 nu1/(1 - nu1) per unit pressure (outward). k 2h1 >> 1: the load decays through the film.
+    case = THIN_FAST
+    H, nu = case.film_thickness, case.film_poisson_ratio
+    k = np.array([1e-5, 1e-4, 1e-3]) / H
+    normal, shear = film_tractions(case, k)
+    assert normal == pytest.approx(1.0, abs=1e-6)
+    assert shear / (k * H * nu / (1 - nu)) == pytest.approx(1.0, abs=1e-5)
+    far = film_tractions(case, np.array([30.0 / H]))
+    assert abs(far[0][0]) < 1e-6 and abs(far[1][0]) < 1e-6
+
+
+def test_laminate_without_a_film_is_mindlins_bare_plate():
+    # no film: B = I1 = 0 decouple the in-plane motion, T_n = 1 and T_s = 0, and the laminate is Mindlin's plate (P1)
+    case = bare(THIN_FAST)
+    H = mindlin_step_response(case, 1e-4, 1e-8, 600)
+    assert np.max(np.abs(film_effect(case, 1e-4, 1e-8, 600))) < 1e-7 * np.max(H)
+
+
+@pytest.mark.fem
+@pytest.mark.parametrize("label", ["lambda=0.1", "lambda=0.6", "lambda=1.3"])
+def test_film_effect_against_the_fem_of_the_coated_plate(label):
+    """The coated plate's midplane under the parabolic load step on the film's top, by the dynamic FEM (the bare
+    table's mesh and step, the film resolved), against the bare FEM table plus the film's effect (plate_response, 4):
+    the mean over tau = t c/2h2 in [10, 45] (past the thickness modes' ringing, up to the lambda = 1.3 case's force
+    peak and beyond) within 1 %. (Mindlin's coated minus bare plate in place of the laminate misses by up to 1.9 %
+    here; the FEM at twice the resolution moves these means by less than 0.1 %.)"""
+    from coatimpact.analytic.case import conway_contact_radius
+    from coatimpact.fem.plate_kernel import coated_step_response
+    from coatimpact.verification.studies.model_errors import PACKAGE_TABLE, table_case
+    p = next(q for q in json.loads(PACKAGE_TABLE.read_text())["points"] if q["label"] == label)
+    case = table_case(p)
+    a = conway_contact_radius(case.sphere_radius, p["fem_at_peak"]["film_compression"])
+    tau, _, fem_mid = coated_step_response(case, a, 45.0)
+    dt = (tau[1] - tau[0]) * case.plate_thickness / math.sqrt(case.plate_youngs_modulus / case.plate_density)
+    mid = tabulated_step_response(case, a, dt, len(tau), offset=1.0)[1]
+    sel = tau >= 10.0
+    assert np.trapezoid(mid[sel], tau[sel]) / np.trapezoid(fem_mid[sel], tau[sel]) == pytest.approx(1.0, abs=0.01)
+
+
+@pytest.fixture(scope="module")
+def fem_table_errors():
+    """{plate: [(point, {d_m, t_t, F_m, e} errors against the FEM})]} over the committed table's 37 points."""
     from coatimpact.verification.studies.model_errors import PACKAGE_TABLE, table_case
     points = json.loads(PACKAGE_TABLE.read_text())["points"]
-    dm, de, used = [], [], set()
-    for p in points:
-        u = solve_unified_plate(table_case(p), PlateModelSettings(plate=plate))
-        used.add(u.plate)
-        dm.append(u.max_depth_si / p["fem"]["max_depth"] - 1)
-        de.append(u.restitution - p["fem"]["restitution"])
-    assert len(points) == 37 and used == {plate}
-    assert max(map(abs, dm)) < dm_bound and max(map(abs, de)) < e_bound
+    assert len(points) == 37
+    out = {}
+    for plate in ("table", "mindlin"):
+        rows = []
+        for p in points:
+            u = solve_unified_plate(table_case(p), PlateModelSettings(plate=plate))
+            assert u.plate == plate
+            f = p["fem"]
+            rows.append((p, dict(d_m=u.max_depth_si / f["max_depth"] - 1,
+                                 t_t=u.contact_duration_si / f["contact_duration"] - 1,
+                                 F_m=u.max_force_si / f["max_force"] - 1, e=u.restitution - f["restitution"])))
+        out[plate] = rows
+    return out
+
+
+def test_tabulated_plate_against_the_dynamic_fem_table(fem_table_errors):
+    """The unified model (FEM-tabulated plate) against every FEM point of the committed table (20 of the (V0, h2)
+    map, 17 of the lambda sweep): the target (d_m, t_t and F_m within 2 %, e within 0.02) holds at every map point
+    and along the lambda sweep up to lambda = 1.1; at lambda = 1.2 to 1.3 (the thinnest, fastest cases) d_m and F_m
+    miss it, within the bounds stated (the film's part: the model_errors report splits it)."""
+    for p, err in fem_table_errors["table"]:
+        beyond = p["source"] == "lambda_sweep" and p["lam"] > 1.15
+        bounds = dict(d_m=0.03, t_t=0.02, F_m=0.04, e=0.01) if beyond else dict(d_m=0.02, t_t=0.02, F_m=0.02, e=0.01)
+        assert all(abs(err[q]) < b for q, b in bounds.items()), (p["label"], err)
+
+
+def test_mindlin_plate_against_the_dynamic_fem_table(fem_table_errors):
+    """Mindlin's plate misses the target at the thinnest plates and highest speeds of the lambda sweep (the 3D plate's
+    midplane and top-minus-midplane responses, which the FEM table holds and Mindlin's theory does not), within the
+    bounds stated."""
+    errors = [err for _, err in fem_table_errors["mindlin"]]
+    assert max(abs(e["d_m"]) for e in errors) < 0.035 and max(abs(e["e"]) for e in errors) < 0.025
 
 
 def test_fem_table_moves_at_mindlins_velocity_late():

@@ -1,7 +1,7 @@
-"""Which impact model to trust where. The deep (Eq. 15), shallow (Eq. 10), unified (the contact law U1 on
-Mindlin's plate with the compliance split, analytic.unified_plate) and unified-zener (the law in Zener's Eq. 4,
-analytic.unified) models against the dynamic FEM over (V0, h2), on the Fig. 4 cases and along the lambda sweep; the
-table `coatimpact predict` recommends a model from (analytic.recommend).
+"""Which impact model to trust where. The deep (Eq. 15), shallow (Eq. 10), unified (the contact law U1 on the
+plate's FEM-tabulated response with the film's effect and the compliance split, analytic.unified_plate) and
+unified-zener (the law in Zener's Eq. 4, analytic.unified) models against the dynamic FEM over (V0, h2), on the
+Fig. 4 cases and along the lambda sweep; the table `coatimpact predict` recommends a model from (analytic.recommend).
 
     coatimpact study model_errors [--preset coarse|quick|default] [--workers N] [--promote]
     coatimpact study model_errors --reevaluate TABLE [--promote]
@@ -435,8 +435,9 @@ def report(d: dict, summary: Summary, map_caption: str, lam_caption: str) -> lis
             *limits,
             "## The map (Fig. 12 material, four plates)", "", map_caption, "",
             "Errors are (model - FEM)/FEM; models solved numerically: deep = Eq. (15), shallow = Eq. (10), unified = "
-            f"the law of `{d['law_file']}` (code revision {law_prov.get('code_revision', 'unknown')}) on Mindlin's "
-            "plate with the compliance split (analytic.unified_plate), unified-zener = the same law in Zener's "
+            f"the law of `{d['law_file']}` (code revision {law_prov.get('code_revision', 'unknown')}) on the "
+            "plate's FEM-tabulated response with the film's effect and the compliance split (analytic.unified_plate; "
+            "Mindlin's plate where the table does not reach), unified-zener = the same law in Zener's "
             "Eq. (4) (analytic.unified).", "",
             md_table(map_rows, ["h2 [mm]", *head]), "",
             "## The lambda sweep and the Fig. 4 cases", "", lam_caption, "",
