@@ -373,8 +373,8 @@ def miss_lines(points: list[dict], law: dict) -> list[str]:
             "at the axis in the impact FEM (interface minus top) against the law's film part at the same force (its "
             "depth delta(F) less the calibration substrate's compression w_c F, P3). A law's film part larger than the "
             "FEM's means the film in the impact carries the force with less compression than in the static "
-            "calibration: the film-plate interaction of the thin plate under the contact, which the axis-only "
-            "response of the plate does not carry.", ""]
+            "calibration, where it rests on a thick substrate: the film on a thin plate that bends under the "
+            "contact, which the plate's axis responses alone do not carry into the film.", ""]
 
 
 #: The case of the limit checks (a Fig. 12 point) and their bounds: the rigid plate's e and d_m (velocity Verlet's
@@ -413,18 +413,28 @@ def limit_lines(summary: Summary, law: dict) -> list[str]:
             "stiffness); the claims above give the numbers.", ""]
 
 
+#: The columns of the error tables (_error_row).
+ERROR_HEAD = ["V0/V_cr", "V0 [m/s]", "lambda (Eq. 19)", "regime", "FEM d_m [um]", *(f"{m} d_m" for m in MODELS),
+              "FEM e", *(f"{m} e" for m in MODELS),
+              *(f"{m} {q}" for m in ("unified", "unified-zener") for q in ("t_t", "F_m"))]
+
+
+def error_rows(pts: list[dict], lam: list[dict]) -> tuple[list, list]:
+    """The rows of the map's and the lambda sweep's error tables."""
+    map_rows = [_error_row(p, (f"{p['plate_half_thickness'] * 1e3:g}",)) for p in
+                sorted(pts, key=lambda p: (p["plate_half_thickness"], p["velocity_ratio"]))]
+    lam_rows = [_error_row(p, (f"{p['printed_lambda']:g}" + (" (Fig. 4)" if p.get("fig4") else ""),)) for p in
+                sorted(lam, key=lambda p: p["lam"])]
+    return map_rows, lam_rows
+
+
 def report(d: dict, summary: Summary, map_caption: str, lam_caption: str) -> list[str]:
     """report.md of the job (its claims added to `summary` first)."""
     pts, lam = d["table"], d["lam_rows"]
     _claims(d, summary)
     limits = limit_lines(summary, d["law"]) + miss_lines(pts + lam, d["law"])
-    head = ["V0/V_cr", "V0 [m/s]", "lambda (Eq. 19)", "regime", "FEM d_m [um]", *(f"{m} d_m" for m in MODELS),
-            "FEM e", *(f"{m} e" for m in MODELS),
-            *(f"{m} {q}" for m in ("unified", "unified-zener") for q in ("t_t", "F_m"))]
-    map_rows = [_error_row(p, (f"{p['plate_half_thickness'] * 1e3:g}",)) for p in
-                sorted(pts, key=lambda p: (p["plate_half_thickness"], p["velocity_ratio"]))]
-    lam_rows = [_error_row(p, (f"{p['printed_lambda']:g}" + (" (Fig. 4)" if p.get("fig4") else ""),)) for p in
-                sorted(lam, key=lambda p: p["lam"])]
+    head = ERROR_HEAD
+    map_rows, lam_rows = error_rows(pts, lam)
     conv = [d["runs"][p] for p in d["conv_points"]]
     conv_rows, _ = convergence_rows(d["conv_points"][-1].label.rsplit(" ", 1)[0], conv, (
         ("max_depth_plate", "d_m [m]"), ("restitution", "e"), ("contact_duration", "t_t [s]")), d["levels"])
@@ -501,6 +511,29 @@ def reevaluate(table_file: Path, out: Path, law_file: str | None = None) -> Path
     return path
 
 
+def reevaluated_report(table: Path, summary: Summary, law_file: str | None = None, source: str | None = None) -> list[str]:
+    """The job's claims and report from a re-evaluated table (`reevaluate`; `source`, the table it re-evaluated):
+    the FEM values are the table's (its FEM provenance stated), the models this revision's. The map's and the
+    sweep's completeness are the table's: a promoted table is complete (--promote), any other is taken as it is."""
+    data = json.loads(Path(table).read_text())
+    prov, law = data["provenance"], load_law(law_file)
+    pts = [p for p in data["points"] if p["source"] != "lambda_sweep"]
+    lam = [p for p in data["points"] if p["source"] == "lambda_sweep"]
+    d = dict(table=pts, lam_rows=lam, expected=len(pts), lam=dict(rows=lam))
+    _claims(d, summary)
+    limits = limit_lines(summary, law) + miss_lines(pts + lam, law)
+    map_rows, lam_rows = error_rows(pts, lam)
+    return [f"# The four impact models against the FEM over (V0, h2), the Fig. 4 cases and the lambda sweep -- models "
+            "re-evaluated", "",
+            f"The FEM values are those of `{source or table}` (FEM: {prov.get('command', 'n/a')}, revision "
+            f"{prov.get('code_revision', 'unknown')}, {str(prov.get('date', ''))[:10]}; preset {prov.get('preset')}; "
+            f"{prov.get('fem_settings', '')}); the models are this revision's "
+            f"({prov.get('models_reevaluated', {}).get('code_revision', 'not re-evaluated')}), no FEM run.", "",
+            "## Claims", ""] + summary.claim_lines() + ["", summary.statements[-1], "", *limits,
+            "## The map", "", md_table(map_rows, ["h2 [mm]", *ERROR_HEAD]), "",
+            "## The lambda sweep and the Fig. 4 cases", "", md_table(lam_rows, ["lambda (Table A2)", *ERROR_HEAD]), ""]
+
+
 def add_arguments(ap) -> None:
     add_study_arguments(ap, NAME)
     ap.add_argument("--law", default=None, help="unified law file (default: the committed analytic/data/unified_law.json)")
@@ -517,10 +550,14 @@ def run(args, ap) -> int:
     if args.reevaluate:
         path = reevaluate(Path(args.reevaluate), args.out, args.law)
         print(f"{NAME}: models re-evaluated against the FEM values of {args.reevaluate} -> {path}")
+        summary = Summary(NAME, "Where each impact model holds (models re-evaluated)",
+                          f"coatimpact study {NAME} --reevaluate {args.reevaluate}",
+                          json.loads(path.read_text())["provenance"].get("preset", "default"), args.out)
+        code = summary.write(reevaluated_report(path, summary, args.law, args.reevaluate))
         if args.promote:
             shutil.copyfile(path, PACKAGE_TABLE)
             print(f"{NAME}: promoted {path} -> {PACKAGE_TABLE}")
-        return 0
+        return code
     summary = Summary(NAME, "Where each impact model holds", f"coatimpact study {NAME}",
                       args.preset, args.out)
     d = compute(args.preset, args.out, args.workers, args.law)
