@@ -39,7 +39,8 @@ missing from it, and this module supplies both, for a load of radius a (the cont
    written by `coatimpact plate-kernel` to analytic/data/plate_kernel.json with its convergence evidence): the axis
    displacement of the top surface and of the midplane under the parabolic load step, w E2 2h2 / F against
    tau = t c / 2h2 (c = sqrt(E2/rho2)), for load radii a/2h2 and Poisson ratios nu2. `tabulated_step_response`
-   interpolates it (bicubic splines in ln(a/2h2) and tau, KernelTable), adds the film's effect on the plate (4), and
+   interpolates it (bicubic splines in ln(a/2h2) and tau, KernelTable), adds the film's effect on the plate (4) and
+   takes the film's thickening (5) from the top's response, and
    beyond the table's tau_max continues the midplane with Mindlin's bare plate (the top-minus-midplane part held).
    With it the depth needs only the calibration substrate out of the law (w_c of P3): the upper half's compression
    is in the top-minus-midplane response itself.
@@ -61,6 +62,14 @@ missing from it, and this module supplies both, for a load of radius a (the cont
      shear traction at its base (T_s; ~ k 2h1 nu1/(1 - nu1) as k -> 0, the laterally constrained film), and acts
      at the film's mid-thickness z_c = -(h2 + h1): f_u = q^ T_s, f_psi = z_c q^ T_s.
    Checked against the FEM of the coated plate under the load step (tests/test_plate_model.py).
+
+5. The film's thickening by the plate's strain. The law's film rests on a thick substrate, whose surface strains only
+   locally under the load; on the plate the film is also strained in-plane as the laminate bends and stretches. A
+   thin film bonded to a surface of in-plane dilatation e (free of normal stress beyond the contact's) changes its
+   thickness by -2h1 nu1/(1 - nu1) e (plane stress in the film); under the contact e < 0 at the film's level, so
+   the film thickens and the sphere meets it earlier: the top response the law's film rests on is H_top minus this
+   thickening, with e the laminate's (4) at the film's mid-thickness, e = int k (u + z_c psi) k dk / (2 pi) at the
+   axis (`film_responses`).
 Pure numpy/scipy; imports nothing from fem/.
 """
 from __future__ import annotations
@@ -241,29 +250,36 @@ def _mindlin_terms(case: CoatedPlateCase, load_radius: float, t_max: float, shea
     return (weight * phi2 / w2).ravel(), np.sqrt(w2).ravel()
 
 
-def _laminate_terms(case: CoatedPlateCase, load_radius: float, t_max: float, wavenumbers: int):
-    """(amplitudes, omega) of (4) for the coated plate: phi_wj (phi_j . f) / omega_j^2 per branch."""
+def _laminate_terms(case: CoatedPlateCase, load_radius: float, t_max: float, wavenumbers: int) -> list:
+    """[(amplitudes, omega)] of (4) for the coated plate, per branch, of the deflection, phi_wj (phi_j . f) /
+    omega_j^2, and of the in-plane dilatation at the film's mid-thickness z_c (order 0), k (phi_uj + z_c phi_psij)
+    (phi_j . f) / omega_j^2 (5)."""
     k = _wavenumbers(case, load_radius, t_max, wavenumbers)
     w2, phi = laminate_modes(case, k)
     normal, shear = film_tractions(case, k)
     q = load_transform(k, load_radius)
-    f = np.stack([q * normal, q * shear, -(case.h2 + case.h1) * q * shear], -1)
-    amplitude = phi[:, 0, :] * np.einsum("kim,ki->km", phi, f) / w2
-    weight = (np.gradient(np.log(k)) * k * k / (2 * np.pi))[:, None]
-    return (weight * amplitude).T.ravel(), np.sqrt(w2).T.ravel()
+    zc = -(case.h2 + case.h1)
+    f = np.stack([q * normal, q * shear, zc * q * shear], -1)
+    modal = np.einsum("kim,ki->km", phi, f) / w2 * (np.gradient(np.log(k)) * k * k / (2 * np.pi))[:, None]
+    omega = np.sqrt(w2).T.ravel()
+    return [((phi[:, 0, :] * modal).T.ravel(), omega),
+            ((k[:, None] * (phi[:, 1, :] + zc * phi[:, 2, :]) * modal).T.ravel(), omega)]
 
 
 def _step_sums(terms, dt: float, count: int, offset: float) -> np.ndarray:
     """sum_i g_i (1 - cos(omega_i t_m)) at t_m = (m + offset) dt for each (g, omega) of `terms`, shape
     (len(terms), count). The cosines follow the recurrence cos((m+1)x) = 2 cos(x) cos(mx) - cos((m-1)x) (no
-    transcendental call per time; its round-off grows like m eps), all rows' frequencies in one array."""
-    n = sum(len(g) for g, _ in terms)
-    G = np.zeros((len(terms), n))
-    start = 0
-    for i, (g, _) in enumerate(terms):
-        G[i, start:start + len(g)] = g
-        start += len(g)
-    x = np.concatenate([omega for _, omega in terms]) * dt
+    transcendental call per time; its round-off grows like m eps), all rows' frequencies in one array, each
+    frequency array (the same object in several terms) once."""
+    blocks, starts = [], {}
+    for _, omega in terms:
+        if id(omega) not in starts:
+            starts[id(omega)] = sum(len(b) for b in blocks)
+            blocks.append(omega)
+    x = np.concatenate(blocks) * dt
+    G = np.zeros((len(terms), len(x)))
+    for i, (g, omega) in enumerate(terms):
+        G[i, starts[id(omega)]:starts[id(omega)] + len(g)] = g
     out = np.empty((len(terms), count))
     before, now, twice = np.cos(x * (offset - 1.0)), np.cos(x * offset), 2.0 * np.cos(x)
     total = G.sum(axis=1)
@@ -300,15 +316,19 @@ def mindlin_step_responses(cases, load_radius: float, dt: float, count: int, she
     return _step_sums([_mindlin_terms(c, load_radius, t_max, shear, wavenumbers) for c in cases], dt, count, offset)
 
 
-def film_effect(case: CoatedPlateCase, load_radius: float, dt: float, count: int, wavenumbers: int = WAVENUMBERS,
-                offset: float = 0.5, span: float | None = None) -> np.ndarray:
-    """The film's effect on the midplane deflection / F [m/N] under the contact's force step (4): the laminate under
-    the load the film passes on, minus Mindlin's bare plate under the parabolic load, at t_m = (m + offset) dt."""
+def film_responses(case: CoatedPlateCase, load_radius: float, dt: float, count: int, wavenumbers: int = WAVENUMBERS,
+                   offset: float = 0.5, span: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(effect, thickening, bare) / F [m/N] under the contact's force step at t_m = (m + offset) dt: the film's effect
+    on the midplane deflection (4: the laminate under the load the film passes on, minus Mindlin's bare plate under
+    the parabolic load), the film's thickening at the axis (5: -2h1 nu1/(1 - nu1) times the laminate's in-plane
+    dilatation at the film's mid-thickness) and that bare plate's deflection (P2)."""
     _check_times(load_radius, dt, count, offset)
     t_max = _span(dt, count, offset, span)
-    coated, plain = _step_sums([_laminate_terms(case, load_radius, t_max, wavenumbers),
-                                _mindlin_terms(bare(case), load_radius, t_max, True, wavenumbers)], dt, count, offset)
-    return coated - plain
+    coated, dilatation, plain = _step_sums([*_laminate_terms(case, load_radius, t_max, wavenumbers),
+                                            _mindlin_terms(bare(case), load_radius, t_max, True, wavenumbers)],
+                                           dt, count, offset)
+    nu = case.film_poisson_ratio
+    return coated - plain, -case.film_thickness * nu / (1.0 - nu) * dilatation, plain
 
 
 #: The FEM table is used down to its smallest load radius over this factor (the small-load asymptote, KernelTable.responses).
@@ -400,10 +420,8 @@ def tabulated_step_response(case: CoatedPlateCase, load_radius: float, dt: float
     inside = np.minimum(tau, table.tau_max)
     f_mid, f_local = table.responses(case, load_radius / T, np.r_[inside, table.tau_max])
     mid, local = f_mid[:-1] / (E2 * T), f_local[:-1] / (E2 * T)      # the local part held beyond tau_max
+    film, thickening, plain = film_responses(case, load_radius, dt, count, wavenumbers, offset, span)
     late = tau > table.tau_max
     if late.any():          # Mindlin's bare plate from the table's last value on
-        plain = mindlin_step_response(bare(case), load_radius, dt, count, wavenumbers=wavenumbers, offset=offset,
-                                      span=span)
         mid[late] = plain[late] - np.interp(table.tau_max, tau, plain) + f_mid[-1] / (E2 * T)
-    film = film_effect(case, load_radius, dt, count, wavenumbers, offset, span)
-    return mid + local + film, mid + film
+    return mid + local + film - thickening, mid + film

@@ -12,8 +12,8 @@ w_top and w_mid the plate's axis displacements at its top surface and its midpla
 midplane, Eq. 4; the compared depth of the dynamic FEM). The step responses H are those of the parabolic load of the
 contact radius a = sqrt(2 R delta_m) (Conway's deep-contact radius at the maximum depth, iterated) for `plate`:
 - "table" (the unified model): the bare plate's exact responses, tabulated by the dynamic FEM, plus the film's
-  effect (the bonded laminate under the load the film passes on, minus Mindlin's bare plate: analytic.plate_response,
-  3 and 4); "mindlin" where the table does not reach;
+  effect (the bonded laminate under the load the film passes on, minus Mindlin's bare plate) and less the film's
+  thickening by the laminate's strain (analytic.plate_response, 3 to 5); "mindlin" where the table does not reach;
 - "mindlin": H_mid of Mindlin's plate (P2) and H_top = H_mid + w_u, the static upper-half compression (P3);
 - "kirchhoff": the same without shear and rotary inertia; "rigid": no plate response and no split.
 The limits: a rigid plate is the law alone, energy conserving (e = 1, d_m of int F = m_s V0^2/2); Kirchhoff's plate
@@ -40,7 +40,7 @@ from .plate_response import (WAVENUMBERS, load_kernel_table, mindlin_step_respon
                              tabulated_step_response, upper_half_compliance)
 from .unified import UnifiedImpact, UnifiedLaw, impact_row
 
-#: The plate models: the FEM table of the bare plate with the film's effect (plate_response, 3 and 4), Mindlin's
+#: The plate models: the FEM table of the bare plate with the film's effect (plate_response, 3 to 5), Mindlin's
 #: plate (P1, P2), Kirchhoff's (P1 without shear and rotary inertia), a rigid plate.
 PLATES = ("table", "mindlin", "kirchhoff", "rigid")
 

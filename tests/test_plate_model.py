@@ -16,7 +16,7 @@ import pytest
 from coatimpact.analytic.case import table_a1_case
 from coatimpact.analytic.plate import bending_stiffness_exact, zener_alpha
 from coatimpact.analytic.plate_response import (CALIBRATION_SUBSTRATE_DEPTH_RATIO, CALIBRATION_SUBSTRATE_FACTOR,
-                                                bare, film_effect, film_tractions, layer_axis_compliance,
+                                                bare, film_responses, film_tractions, layer_axis_compliance,
                                                 mindlin_step_response, tabulated_step_response)
 from coatimpact.analytic.unified import conservative_max_depth, solve_unified
 from coatimpact.analytic.unified_plate import PlateModelSettings, solve_unified_plate
@@ -112,10 +112,12 @@ def test_film_tractions_of_a_laterally_constrained_film():
 
 
 def test_laminate_without_a_film_is_mindlins_bare_plate():
-    # no film: B = I1 = 0 decouple the in-plane motion, T_n = 1 and T_s = 0, and the laminate is Mindlin's plate (P1)
+    # no film: B = I1 = 0 decouple the in-plane motion, T_n = 1 and T_s = 0, and the laminate is Mindlin's plate (P1);
+    # a film of no thickness does not thicken
     case = bare(THIN_FAST)
     H = mindlin_step_response(case, 1e-4, 1e-8, 600)
-    assert np.max(np.abs(film_effect(case, 1e-4, 1e-8, 600))) < 1e-7 * np.max(H)
+    effect, thickening, _ = film_responses(case, 1e-4, 1e-8, 600)
+    assert np.max(np.abs(effect)) < 1e-7 * np.max(H) and np.max(np.abs(thickening)) < 1e-7 * np.max(H)
 
 
 @pytest.mark.fem
@@ -161,12 +163,9 @@ def fem_table_errors():
 
 def test_tabulated_plate_against_the_dynamic_fem_table(fem_table_errors):
     """The unified model (FEM-tabulated plate) against every FEM point of the committed table (20 of the (V0, h2)
-    map, 17 of the lambda sweep): the target (d_m, t_t and F_m within 2 %, e within 0.02) holds at every map point
-    and along the lambda sweep up to lambda = 1.1; at lambda = 1.2 to 1.3 (the thinnest, fastest cases) d_m and F_m
-    miss it, within the bounds stated (the film's part: the model_errors report splits it)."""
+    map, 17 of the lambda sweep): its target, d_m, t_t and F_m within 2 % and e within 0.02."""
     for p, err in fem_table_errors["table"]:
-        beyond = p["source"] == "lambda_sweep" and p["lam"] > 1.15
-        bounds = dict(d_m=0.03, t_t=0.02, F_m=0.04, e=0.01) if beyond else dict(d_m=0.02, t_t=0.02, F_m=0.02, e=0.01)
+        bounds = dict(d_m=0.02, t_t=0.02, F_m=0.02, e=0.02)
         assert all(abs(err[q]) < b for q, b in bounds.items()), (p["label"], err)
 
 
