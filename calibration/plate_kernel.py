@@ -25,9 +25,10 @@ import numpy as np
 
 from coatimpact.runs.convergence import observed_order
 
-#: Load radii a/2h2 of the table (the unified model's cases span 0.01 to 0.7) and the Poisson ratios (Table A1: 0.21).
+#: Load radii a/2h2 of the table (the unified model's cases span 0.01 to 0.7) and the Poisson ratios (Table A1's plate:
+#: 0.21; 0.3, steels and many other metals; KernelSettings' edge guard holds up to 0.3).
 RADIUS_RATIOS = (0.01, 0.02, 0.05, 0.1, 0.2, 0.35, 0.5, 0.7, 1.0)
-POISSON_RATIOS = (0.21,)
+POISSON_RATIOS = (0.21, 0.3)
 QUICK_RADIUS_RATIOS = (0.05, 0.35)
 #: The convergence check's load radius and the tau at which it is read.
 CONVERGENCE_RATIO = 0.35

@@ -177,12 +177,14 @@ def test_mindlin_plate_against_the_dynamic_fem_table(fem_table_errors):
     assert max(abs(e["d_m"]) for e in errors) < 0.035 and max(abs(e["e"]) for e in errors) < 0.025
 
 
-def test_fem_table_moves_at_mindlins_velocity_late():
+@pytest.mark.parametrize("nu2", [0.21, 0.3])
+def test_fem_table_moves_at_mindlins_velocity_late(nu2):
     """The FEM table's midplane (bare plate) between tau = 50 and its end against Mindlin's bare plate: the same
-    velocity (the far field is a plate's; the 3D near field only shifts it), within 1 %."""
+    velocity (the far field is a plate's; the 3D near field only shifts it), within 1 %, for each tabulated nu2."""
     from coatimpact.analytic.plate_response import bare, load_kernel_table
     table = load_kernel_table()
-    case = bare(table_a1_case(0.3e-3, 1.0))
+    case = bare(table_a1_case(0.3e-3, 1.0, plate_poisson_ratio=nu2))
+    assert table.poisson_key(case) is not None, f"the FEM table has no nu2 = {nu2}"
     T, E = case.plate_thickness, case.plate_youngs_modulus
     c = math.sqrt(E / case.plate_density)
     for ratio in (0.05, 0.35, 0.7):
