@@ -45,31 +45,33 @@ missing from it, and this module supplies both, for a load of radius a (the cont
    With it the depth needs only the calibration substrate out of the law (w_c of P3): the upper half's compression
    is in the top-minus-midplane response itself.
 
-4. The film's effect on the plate: the laminate's response minus Mindlin's bare plate's (P2). The bonded film and
-   plate bend as one first-order shear-deformation laminate (J. M. Whitney and N. J. Pagano, "Shear deformation in
-   heterogeneous anisotropic plates", J. Appl. Mech. 37 (1970) 1031-1036): with z down from the plate's midplane
-   (the film on top, z in [-h2 - 2h1, -h2]), u_r = u + z psi, u_z = w, and for each layer Q = E/(1 - nu^2),
+4. The film's effect on the plate: the laminate's response minus Mindlin's bare plate's (P2). The contact problem is
+   split exactly in two: (a) the film on a rigid base under the contact pressure (Burmister's layer again,
+   `film_tractions`: T_n, T_s, the normal and the outward shear traction the film puts on the base per unit
+   pressure; T_n(0) = 1, T_s ~ k 2h1 nu1/(1 - nu1) as k -> 0, the laterally constrained film), whose base does not
+   move; (b) the bonded film and plate loaded at their interface z = -h2 by those tractions. (b) is solved as one
+   first-order shear-deformation laminate (J. M. Whitney and N. J. Pagano, "Shear deformation in heterogeneous
+   anisotropic plates", J. Appl. Mech. 37 (1970) 1031-1036): with z down from the plate's midplane (the film on top,
+   z in [-h2 - 2h1, -h2]), u_r = u + z psi, u_z = w, and for each layer Q = E/(1 - nu^2),
 
-       A, B, D = sum Q int (1, z, z^2) dz,   I0, I1, I2 = sum rho int (1, z, z^2) dz,   s = kappa^2 sum G 2h,
+       A, B, D = sum Q int (1, z, z^2) dz,   I0, I1, I2 = sum rho int (1, z, z^2) dz,   s = kappa^2 sum G 2h
 
-   and the Hankel-transformed motion of (w, u, psi) is M x'' + K(k) x = f, M = [[I0, 0, 0], [0, I0, I1], [0, I1, I2]],
-   K = [[s k^2, 0, -s k], [0, A k^2, B k^2], [-s k, B k^2, D k^2 + s]] (P1 with the in-plane motion, which the
-   film's offset couples to the bending through B and I1). Three branches (flexural, thickness-shear, extensional);
-   the deflection under a force step is (P2) with phi_j^2 replaced by phi_wj (phi_j . f). The load f is what the
-   film passes on (Burmister's layer again: the film on a rigid base under the contact pressure, `film_tractions`):
-   - f_w = q^ T_n: the normal traction at the film's base, the contact pressure spread by the film (T_n(0) = 1);
-   - the constrained film, compressed, pushes outward: its in-plane prestress resultant N* has the gradient tau, the
-     shear traction at its base (T_s; ~ k 2h1 nu1/(1 - nu1) as k -> 0, the laterally constrained film), and acts
-     at the film's mid-thickness z_c = -(h2 + h1): f_u = q^ T_s, f_psi = z_c q^ T_s.
+   (Mindlin's kappa^2 = pi^2/12 applied to the laminate, an approximation: Whitney and Pagano discuss the shear factor
+   of laminates), and the Hankel-transformed motion of (w, u, psi) is M x'' + K(k) x = f,
+   M = [[I0, 0, 0], [0, I0, I1], [0, I1, I2]], K = [[s k^2, 0, -s k], [0, A k^2, B k^2], [-s k, B k^2, D k^2 + s]]
+   (P1 with the in-plane motion, which the film's offset couples to the bending through B and I1). Three branches
+   (flexural, thickness-shear, extensional); the deflection under a force step is (P2) with phi_j^2 replaced by
+   phi_wj (phi_j . f), and the interface tractions give f = q^ (T_n, T_s, -h2 T_s) (virtual work of a radial traction
+   at z = -h2 on u + z psi). The plate's midplane moves only in (b).
    Checked against the FEM of the coated plate under the load step (tests/test_plate_model.py).
 
-5. The film's thickening by the plate's strain. The law's film rests on a thick substrate, whose surface strains only
-   locally under the load; on the plate the film is also strained in-plane as the laminate bends and stretches. A
-   thin film bonded to a surface of in-plane dilatation e (free of normal stress beyond the contact's) changes its
-   thickness by -2h1 nu1/(1 - nu1) e (plane stress in the film); under the contact e < 0 at the film's level, so
-   the film thickens and the sphere meets it earlier: the top response the law's film rests on is H_top minus this
-   thickening, with e the laminate's (4) at the film's mid-thickness, e = int k (u + z_c psi) k dk / (2 pi) at the
-   axis (`film_responses`).
+5. The film's thickening by the plate's strain. In (a) the film's base does not strain, as the law's calibration
+   substrate (thick, strained only locally under the load) nearly does not; in (b) the film is strained in-plane as
+   the laminate bends and stretches. A film of in-plane dilatation e, free of normal stress beyond (a)'s, changes its
+   thickness by -2h1 nu1/(1 - nu1) e (plane stress); under the contact e < 0 at the film's level, so the film thickens
+   and the sphere meets it earlier: the top response the law's film rests on is H_top minus this thickening, with e
+   of (b) at the film's mid-thickness z_c = -(h2 + h1) (e is linear in z), e~ = k (u~ + z_c psi~), at the axis
+   (`film_responses`).
 Pure numpy/scipy; imports nothing from fem/.
 """
 from __future__ import annotations
@@ -258,8 +260,8 @@ def _laminate_terms(case: CoatedPlateCase, load_radius: float, t_max: float, wav
     w2, phi = laminate_modes(case, k)
     normal, shear = film_tractions(case, k)
     q = load_transform(k, load_radius)
-    zc = -(case.h2 + case.h1)
-    f = np.stack([q * normal, q * shear, zc * q * shear], -1)
+    zc = -(case.h2 + case.h1)                      # the film's mid-thickness (the dilatation's level, 5)
+    f = np.stack([q * normal, q * shear, -case.h2 * q * shear], -1)    # the interface tractions of (4)
     modal = np.einsum("kim,ki->km", phi, f) / w2 * (np.gradient(np.log(k)) * k * k / (2 * np.pi))[:, None]
     omega = np.sqrt(w2).T.ravel()
     return [((phi[:, 0, :] * modal).T.ravel(), omega),

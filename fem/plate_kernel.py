@@ -133,11 +133,12 @@ def plate_step_response(radius_ratio: float, poisson_ratio: float,
 
 
 def coated_step_response(case: CoatedPlateCase, load_radius: float, tau_max: float,
-                         settings: KernelSettings = KernelSettings()) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(tau, interface, midplane): the coated plate's axis displacements [m/N] at the film-plate interface and at the
-    plate's midplane under the parabolic load step of radius `load_radius` on the film's top, at tau = t c/2h2 (c of
-    the plate) after each step up to `tau_max`; the mesh of `settings` with the film resolved by 4 elements (the
-    check of analytic.plate_response's film effect, its item 4)."""
+                         settings: KernelSettings = KernelSettings()) -> tuple[np.ndarray, ...]:
+    """(tau, top, interface, midplane): the coated plate's axis displacements [m/N] at the film's top, at the
+    film-plate interface and at the plate's midplane under the parabolic load step of radius `load_radius` on the
+    film's top, at tau = t c/2h2 (c of the plate) after each step up to `tau_max`; the mesh of `settings` with the
+    film resolved by 4 elements (the check of analytic.plate_response's film effect and film thickening, its items 4
+    and 5)."""
     if not (load_radius > 0 and tau_max > 0):
         raise ValueError(f"need load_radius > 0 and tau_max > 0; got {load_radius!r}, {tau_max!r}")
     T, H1, s = case.plate_thickness, case.film_thickness, settings
@@ -147,5 +148,5 @@ def coated_step_response(case: CoatedPlateCase, load_radius: float, tau_max: flo
     problem = CoatedPlateProblem(case, mesh, outer, ElasticModel(2, "small", 4), supports=("outer", "axis"), mass=True)
     n = int(math.ceil(tau_max * s.steps_per_tau))
     dt = T / math.sqrt(case.plate_youngs_modulus / case.plate_density) / s.steps_per_tau
-    w = _step_history(problem, load_radius, dt, n, [(0.0, -H1), (0.0, -H1 - case.h2)])
-    return np.arange(1, n + 1) / s.steps_per_tau, w[:, 0], w[:, 1]
+    w = _step_history(problem, load_radius, dt, n, [(0.0, 0.0), (0.0, -H1), (0.0, -H1 - case.h2)])
+    return np.arange(1, n + 1) / s.steps_per_tau, w[:, 0], w[:, 1], w[:, 2]
