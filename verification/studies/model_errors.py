@@ -373,8 +373,9 @@ def miss_lines(points: list[dict], law: dict) -> list[str]:
             "at the axis in the impact FEM (interface minus top) against the law's film part at the same force (its "
             "depth delta(F) less the calibration substrate's compression w_c F, P3). A law's film part larger than the "
             "FEM's means the film in the impact carries the force with less compression than in the static "
-            "calibration, where it rests on a thick substrate: the film on a thin plate that bends under the "
-            "contact, which the plate's axis responses alone do not carry into the film.", ""]
+            "calibration, where it rests on a thick substrate. The unified model takes part of that difference as the "
+            "film's thickening by the bending plate's in-plane strain (analytic.plate_response, 5), which these "
+            "columns, the law's alone, do not hold; the rest is not modelled.", ""]
 
 
 #: The case of the limit checks (a Fig. 12 point) and their bounds: the rigid plate's e and d_m (velocity Verlet's
