@@ -49,6 +49,10 @@ NAME = "identify"
 TABLE = model_errors.PACKAGE_TABLE
 #: The target: 2h1 within 3 % of the truth.
 TARGET = 0.03
+#: The Monte Carlo check: the linearised interval's endpoints within this many standard errors of the percentiles.
+MC_AGREEMENT = 4.0
+#: The confidence of the intervals (analytic.identify.identify's `confidence`).
+LEVEL = 0.95
 #: Measurement noise: sd of d_m relative to its value, sd of e (absolute); the seed of the draws.
 DEPTH_SD, RESTITUTION_SD, NOISE_SEED = 0.01, 0.005, 2023
 #: The two identifications: their unknowns and measured quantities.
@@ -115,7 +119,7 @@ def attempt(case, measurements, unknowns: tuple, model: str, monte_carlo: int = 
     """One identification: recovered/true - 1, the interval relative to the truth, the truth inside or not, the
     sensitivities, the warnings; or the refusal's reason."""
     try:
-        r = identify(centred_start(case, unknowns, model), measurements, unknowns, model=model,
+        r = identify(centred_start(case, unknowns, model), measurements, unknowns, model=model, confidence=LEVEL,
                      monte_carlo=monte_carlo, seed=NOISE_SEED)
     except Undecidable as exc:
         return dict(refused=str(exc), quantity=exc.quantity)
@@ -192,7 +196,7 @@ def worst_error(rows, kind: str, noise: str, unknown: str = "film_thickness") ->
 
 
 def within_claim(summary: Summary, rows, kind: str, noise: str, where_text: str) -> bool | None:
-    """'2h1 within 3 % over <where_text>' for one identification: holds when every point is decided and within."""
+    """'2h1 within TARGET over <where_text>' for one identification: holds when every point is decided and within."""
     ok = decided(rows, kind, noise)
     n_in = sum(abs(r["runs"][kind][noise]["error"]["film_thickness"]) <= TARGET for r in ok)
     unknowns = " and ".join(("2h1", "E1")[:len(KINDS[kind][0])])
@@ -200,34 +204,38 @@ def within_claim(summary: Summary, rows, kind: str, noise: str, where_text: str)
                   f"the FEM values with noise (sd {100 * DEPTH_SD:g} % of d_m" + (f", {RESTITUTION_SD:g} on e)"
                                                                                    if "e" in kind else ")"))
     holds = (len(ok) == len(rows) and n_in == len(rows)) if rows else None
-    summary.claim(f"2h1 recovered within 3 % from {kind} ({unknowns} unknown) over {where_text}, from {noise_text}",
-                  "beyond the paper; Sec. 3.6", "target: within 3 %",
-                  f"{n_in} of {len(rows)} points within 3 %, {len(rows) - len(ok)} refused; max |2h1 error| "
+    target = f"{100 * TARGET:g} %"
+    summary.claim(f"2h1 recovered within {target} from {kind} ({unknowns} unknown) over {where_text}, from {noise_text}",
+                  "beyond the paper; Sec. 3.6", f"target: within {target}",
+                  f"{n_in} of {len(rows)} points within {target}, {len(rows) - len(ok)} refused; max |2h1 error| "
                   f"{100 * worst_error(rows, kind, noise):.2f} % over the decided points", verdict(holds))
     return holds
 
 
 def coverage_claim(summary: Summary, rows) -> None:
-    """The linearised 95 % interval (d_m alone) against the truth: it carries the measurement sd only."""
+    """The linearised LEVEL interval (d_m alone) against the truth: it carries the measurement sd only."""
     for noise in ("clean", "noisy"):
         ok = decided(rows, "d_m", noise)
         k = sum(r["runs"]["d_m"][noise]["inside"]["film_thickness"] for r in ok)
-        summary.claim(f"The 95 % interval of 2h1 from d_m alone ({'FEM values' if noise == 'clean' else 'with noise'}) "
-                      "holds the true 2h1 at >= 95 % of the points", "beyond the paper; Sec. 3.6", "target: 95 %",
+        level = f"{100 * LEVEL:g} %"
+        summary.claim(f"The {level} interval of 2h1 from d_m alone ({'FEM values' if noise == 'clean' else 'with noise'}) "
+                      f"holds the true 2h1 at >= {level} of the points", "beyond the paper; Sec. 3.6", f"target: {level}",
                       f"{k} of {len(ok)} decided points ({100 * k / max(len(ok), 1):.0f} %); the interval propagates "
                       "the measurement sd only, not the forward model's error",
-                      verdict(k >= 0.95 * len(ok) if ok else None))
+                      verdict(k >= LEVEL * len(ok) if ok else None))
 
 
 def monte_carlo_claim(summary: Summary, rows) -> None:
-    """The linearised interval against the Monte Carlo percentiles at MONTE_CARLO_POINT (within 4 standard errors
-    of the percentiles of N normal samples, sqrt(p(1-p)/N)/phi(z) sigma)."""
+    """The linearised interval against the Monte Carlo percentiles at MONTE_CARLO_POINT (within MC_AGREEMENT standard
+    errors of the percentiles of N normal samples, sqrt(p(1-p)/N)/phi(z) sigma, p the interval's tail)."""
     from scipy.stats import norm
+    p_tail = (1.0 - LEVEL) / 2.0
+    agrees = f"agrees (within {MC_AGREEMENT:g} standard errors of the percentiles)"
     for kind in KINDS:
         row = next((r for r in rows if r["runs"][kind]["clean"].get("monte_carlo")), None)
         if row is None:
-            summary.claim(f"Gauss' linearised 95 % interval ({kind}) agrees with the Monte Carlo percentile interval",
-                          "beyond the paper; Sec. 3.6", "agrees (within 4 standard errors of the percentiles)",
+            summary.claim(f"Gauss' linearised {100 * LEVEL:g} % interval ({kind}) agrees with the Monte Carlo percentile interval",
+                          "beyond the paper; Sec. 3.6", agrees,
                           "no Monte Carlo check (its point is refused or not among this preset's points)",
                           verdict(None))
             continue
@@ -235,13 +243,13 @@ def monte_carlo_claim(summary: Summary, rows) -> None:
         n = mc["samples"] - mc["failed"]
         worst = 0.0
         for u, (lo, hi) in mc["linearised"].items():
-            se = math.sqrt(0.025 * 0.975 / n) / norm.pdf(norm.ppf(0.975)) * mc["log_sd"][u]
+            se = math.sqrt(p_tail * (1.0 - p_tail) / n) / norm.pdf(norm.ppf(1.0 - p_tail)) * mc["log_sd"][u]
             mlo, mhi = mc["percentile"][u]
             worst = max(worst, abs(math.log(mlo / lo)) / se, abs(math.log(mhi / hi)) / se)
-        summary.claim(f"Gauss' linearised 95 % interval ({kind}) agrees with the Monte Carlo percentile interval",
-                      "beyond the paper; Sec. 3.6", "agrees (within 4 standard errors of the percentiles)",
+        summary.claim(f"Gauss' linearised {100 * LEVEL:g} % interval ({kind}) agrees with the Monte Carlo percentile interval",
+                      "beyond the paper; Sec. 3.6", agrees,
                       f"{n} samples at {row['label']}: largest endpoint difference {worst:.2f} standard errors",
-                      verdict(worst <= 4.0))
+                      verdict(worst <= MC_AGREEMENT))
 
 
 def claims(d: dict, summary: Summary) -> None:
@@ -262,7 +270,7 @@ def claims(d: dict, summary: Summary) -> None:
 # --- figure ---------------------------------------------------------------------------------------------------
 
 def plot(d: dict, out: Path, caption: str) -> str:
-    """(a) recovered/true 2h1 against lambda with the 95 % interval bars, per identification; (b) the recovery error
+    """(a) recovered/true 2h1 against lambda with the LEVEL interval bars, per identification; (b) the recovery error
     (d_m alone, FEM values) against its first-order cause, -(model d_m error)/(d ln d_m/d ln 2h1)."""
     rows = sorted(d["rows"], key=lambda r: r["lam"])
     fig, ax = plt.subplots(1, 2, figsize=(13, 4.8))
@@ -279,9 +287,9 @@ def plot(d: dict, out: Path, caption: str) -> str:
                        label=f"{kind}, {'FEM values' if noise == 'clean' else 'with noise'}: {len(ok)} decided, "
                              f"{len(no)} refused (x)")
         ax[0].plot(no, [0.5] * len(no), "x", color=colour, ms=6)
-    ax[0].axhspan(1 - TARGET, 1 + TARGET, color="0.85", zorder=0, label="within 3 % (the target)")
+    ax[0].axhspan(1 - TARGET, 1 + TARGET, color="0.85", zorder=0, label=f"within {100 * TARGET:g} % (the target)")
     ax[0].set(xscale="log", xlabel="lambda (Eq. 17)", ylabel="recovered 2h1 / true 2h1", ylim=(0.4, 2.0),
-              title="2h1 from the FEM's d_m (and e), 95 % intervals; x: refused")
+              title=f"2h1 from the FEM's d_m (and e), {100 * LEVEL:g} % intervals; x: refused")
     ax[0].legend(fontsize=7)
     ok = decided(rows, "d_m", "clean")
     pred = [-r["model_error"]["max_depth"] / r["runs"]["d_m"]["clean"]["sensitivities"][0][0] for r in ok]
@@ -383,13 +391,14 @@ def report(d: dict, summary: Summary, caption: str) -> list[str]:
         f"The recovery error of 2h1 from d_m alone is the forward model's d_m error over the sensitivity s = d ln d_m/"
         f"d ln 2h1 (between {min(r['runs']['d_m']['clean']['sensitivities'][0][0] for r in ok):.3g} and "
         f"{max(r['runs']['d_m']['clean']['sensitivities'][0][0] for r in ok):.3g} here): recovered error / (-error/s) "
-        f"has the median {np.median(ratio):.3g} over {len(ok)} points; 3 % in 2h1 needs the model's d_m within "
-        "3 % x s." if ok else "No identification from d_m alone was decided.")
+        f"has the median {np.median(ratio):.3g} over {len(ok)} points; {100 * TARGET:g} % in 2h1 needs the model's d_m "
+        f"within {100 * TARGET:g} % x s." if ok else "No identification from d_m alone was decided.")
     return ([f"# The film from a measured impact: 2h1 (and E1) identified from the dynamic FEM's d_m (and e) -- "
              f"{summary.preset} preset, {d['model']} model", "", "## Claims", ""] + summary.claim_lines()
             + ["", summary.statements[-1], "", "## Method", ""] + method_lines(d)
             + ["", "## Every point", "", caption, "",
-               "Each cell: recovered/true - 1 [95 % interval, relative to the truth], whether the truth lies inside. "
+               f"Each cell: recovered/true - 1 [{100 * LEVEL:g} % interval, relative to the truth], whether the truth "
+               "lies inside. "
                "`model d_m error`, `model e error`: the forward model at the TRUE film against the FEM "
                "(model/FEM - 1); "
                "`-error/s`: the 2h1 error they cause to first order.", "",
@@ -420,7 +429,7 @@ def run(args, ap) -> int:
     caption = (f"2h1 identified by the {d['model']} model from the dynamic FEM's d_m (E1 known) and from (d_m, e) "
                f"(E1 unknown too), {len(d['rows'])} FEM runs with a known film (the (V0, h2) map and the lambda "
                f"sweep of model_errors), sd {100 * DEPTH_SD:g} % of d_m and {RESTITUTION_SD:g} on e, with and without "
-               "that noise; bars: Gauss' linearised 95 % interval")
+               f"that noise; bars: Gauss' linearised {100 * LEVEL:g} % interval")
     summary.figure(plot(d, args.out, caption), caption)
     summary.settings = f"analytic (no FEM run): {d['model']} forward model, FEM values of {d['table']}"
     lines = report(d, summary, caption)
