@@ -435,8 +435,14 @@ def _intro_lines(meta: dict, static: bool = True) -> list[str]:
             "BEHAVIOR, PRESSURE-OVERCLOSURE=LINEAR), the same load steps (ccx: *STATIC, DIRECT, fixed increments), "
             "bottom fixed, axis u_r = 0. ccx: surface-to-surface contact, slave the film top, master a rigid band "
             "(*RIGID BODY) whose lower edge is the sphere (or the paraboloid z = r^2/2R); deck units mm, N, MPa; the "
-            "total force is 180 x ccx's printed (2 degree sector) force on the rigid band. F dolfinx is the contact "
-            "integral.", ""]
+            f"total force is {_sector_factor():g} x ccx's printed (sector) force on the rigid band. F dolfinx is the "
+            "contact integral.", ""]
+
+
+def _sector_factor() -> float:
+    """The ring's value over the ccx sector's (meshing.abaqus_deck.CCX_SECTOR_FACTOR)."""
+    from coatimpact.meshing.abaqus_deck import CCX_SECTOR_FACTOR
+    return CCX_SECTOR_FACTOR
 
 
 def _small_strain_lines(small: list) -> list[str]:
@@ -558,9 +564,11 @@ def _impact_lines(impact: list, failures: list) -> list[str]:
                f"{IMPACT_RESTITUTION_ATOL:g}")
     levels = sorted({(r["level"][0], r["level"][1]) for r in impact})
     level_text = "; ".join(f"contact element {m:g} h0 (meshing.sizing), dt = t_t/{n}" for m, n in levels)
+    c = impact_case(impact[0]["v0"]) if impact else impact_case(1.0)
     L = ["", "## Impact", "",
-         "The Fig. 12 case (E1 = 6 GPa, E2 = 72 GPa, 2h1 = 0.1 mm, 2h2 = 0.6 mm, R = 0.9 mm, Table A1 otherwise), "
-         "small strain, frictionless, plate bottom free, outer edge fixed. dolfinx: fem.dynamic.solve_impact, rigid "
+         f"The Fig. 12 case (E1 = {c.film_youngs_modulus / 1e9:g} GPa, E2 = {c.plate_youngs_modulus / 1e9:g} GPa, "
+         f"2h1 = {c.film_thickness * 1e3:g} mm, 2h2 = {c.plate_thickness * 1e3:g} mm, R = {c.sphere_radius * 1e3:g} mm, "
+         "Table A1 otherwise), small strain, frictionless, plate bottom free, outer edge fixed. dolfinx: fem.dynamic.solve_impact, rigid "
          "sphere with the exact sphere gap, nodal penalty k = 100 E1'/h. ccx (meshing.abaqus_deck."
          "elastic_sphere_impact_deck): the same Gmsh mesh (CAX6), the same dt in fixed increments (*DYNAMIC, DIRECT, "
          "the same HHT alpha) over the same time span (the dolfinx run's), the sphere an elastic body of CAX4 "
@@ -568,7 +576,7 @@ def _impact_lines(impact: list, failures: list) -> list[str]:
          "same k, slave the film top over the fine zone. d_m, t_t, e, F_m are read from both histories by the same "
          "function (fem.impact_scalars.impact_scalars): ccx's sphere displacement and velocity are its centre "
          "node's, the plate's axis deflection is interpolated from the axis nodes by the CAX6 edge's shape "
-         "functions, the force is 180 x the printed contact force (CF).", "",
+         f"functions, the force is {_sector_factor():g} x the printed contact force (CF).", "",
          f"Resolution (both codes): {level_text or 'none ran'} (the default preset is h0, t_t/400). "
          f"Targets: {targets}; F_m stated.", ""]
     L += _impact_rows(impact) if impact else ["(no impact run completed)"]
