@@ -71,7 +71,8 @@ missing from it, and this module supplies both, for a load of radius a (the cont
    thickness by -2h1 nu1/(1 - nu1) e (plane stress); under the contact e < 0 at the film's level, so the film thickens
    and the sphere meets it earlier: the top response the law's film rests on is H_top minus this thickening, with e
    of (b) at the film's mid-thickness z_c = -(h2 + h1) (e is linear in z), e~ = k (u~ + z_c psi~), at the axis
-   (`film_responses`).
+   (`film_responses`). Checked against the FEM: the coated plate's film compression less the same film's on the
+   calibration substrate (tests/test_plate_model.py).
 Pure numpy/scipy; imports nothing from fem/.
 """
 from __future__ import annotations

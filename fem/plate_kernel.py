@@ -150,3 +150,22 @@ def coated_step_response(case: CoatedPlateCase, load_radius: float, tau_max: flo
     dt = T / math.sqrt(case.plate_youngs_modulus / case.plate_density) / s.steps_per_tau
     w = _step_history(problem, load_radius, dt, n, [(0.0, 0.0), (0.0, -H1), (0.0, -H1 - case.h2)])
     return np.arange(1, n + 1) / s.steps_per_tau, w[:, 0], w[:, 1], w[:, 2]
+
+
+def static_film_compression(case: CoatedPlateCase, load_radius: float,
+                            settings: KernelSettings = KernelSettings()) -> float:
+    """The film's static compression at the axis [m/N] (its top minus the interface) under the parabolic load of
+    radius `load_radius` on its top, the case's plate with its bottom fixed (the calibration substrate's film when the
+    case's plate is that substrate, analytic.plate_response.calibration_substrate_thickness); the mesh of
+    coated_step_response."""
+    from scipy.sparse.linalg import spsolve
+    if not load_radius > 0:
+        raise ValueError(f"need load_radius > 0; got {load_radius!r}")
+    T, H1, s = case.plate_thickness, case.film_thickness, settings
+    mesh = MeshSettings(contact_size=min(load_radius / s.radius_cells, case.plate_thickness / s.thickness_cells, H1 / 4),
+                        contact_radius=1.5 * load_radius, far_size=T / s.far_cells, growth=0.25)
+    problem = CoatedPlateProblem(case, mesh, max(10.0 * T, 20.0 * load_radius), ElasticModel(2, "small", 4),
+                                 supports=("bottom", "axis"))
+    U = spsolve(to_scipy(problem.assemble_tangent(np.zeros(problem.ndof))).tocsc(), load_vector(problem, load_radius))
+    w = -problem.probe([(0.0, 0.0), (0.0, -H1)])(U)[:, 1]
+    return float(w[0] - w[1])

@@ -5,7 +5,8 @@ Independent references: uniaxial strain of a thin layer and Boussinesq's half-sp
 plate velocity alpha F of Eq. (5) (the plate kernel, P2); the laterally constrained film (the film's tractions, 4)
 and Mindlin's bare plate (the laminate without a film); energy conservation of the rigid plate; Zener's Eq. (4)
 solved by analytic.unified (the Kirchhoff limit); the dynamic FEM of the coated plate under a load step
-(fem.plate_kernel.coated_step_response) and the committed dynamic FEM table (analytic/data/model_errors.json).
+(fem.plate_kernel.coated_step_response) with the static FEM of the film on the calibration substrate
+(fem.plate_kernel.static_film_compression), and the committed dynamic FEM table (analytic/data/model_errors.json).
 """
 import json
 import math
@@ -122,22 +123,30 @@ def test_laminate_without_a_film_is_mindlins_bare_plate():
 
 @pytest.mark.fem
 @pytest.mark.parametrize("label", ["lambda=0.1", "lambda=0.6", "lambda=1.3"])
-def test_film_effect_against_the_fem_of_the_coated_plate(label):
-    """The coated plate's midplane under the parabolic load step on the film's top, by the dynamic FEM (the bare
-    table's mesh and step, the film resolved), against the bare FEM table plus the film's effect (plate_response, 4):
-    the mean over tau = t c/2h2 in [10, 45] (past the thickness modes' ringing, up to the lambda = 1.3 case's force
-    peak and beyond) within 1 %."""
+def test_film_effect_and_thickening_against_the_fem_of_the_coated_plate(label):
+    """The coated plate under the parabolic load step on the film's top, by the dynamic FEM (the bare table's mesh
+    and step, the film resolved), means over tau = t c/2h2 in [10, 45] (past the thickness modes' ringing, up to the
+    lambda = 1.3 case's force peak and beyond):
+    - its midplane against the bare FEM table plus the film's effect (plate_response, 4), within 1 %;
+    - its film's compression less the same film's static compression on the calibration substrate (FEM, bottom
+      fixed): the film's thickening by the plate's strain (plate_response, 5), within 25 % of the model's (a 1 to 3 %
+      part of the compression; the FEM at twice the resolution moves the ratio by a few hundredths)."""
     from coatimpact.analytic.case import conway_contact_radius
-    from coatimpact.fem.plate_kernel import coated_step_response
+    from coatimpact.analytic.plate_response import calibration_substrate_thickness
+    from coatimpact.fem.plate_kernel import coated_step_response, static_film_compression
     from coatimpact.verification.studies.model_errors import PACKAGE_TABLE, table_case
     p = next(q for q in json.loads(PACKAGE_TABLE.read_text())["points"] if q["label"] == label)
     case = table_case(p)
     a = conway_contact_radius(case.sphere_radius, p["fem_at_peak"]["film_compression"])
-    tau, _, _, fem_mid = coated_step_response(case, a, 45.0)
+    tau, fem_top, fem_interface, fem_mid = coated_step_response(case, a, 45.0)
     dt = (tau[1] - tau[0]) * case.plate_thickness / math.sqrt(case.plate_youngs_modulus / case.plate_density)
     mid = tabulated_step_response(case, a, dt, len(tau), offset=1.0)[1]
+    thickening = film_responses(case, a, dt, len(tau), offset=1.0)[1]
     sel = tau >= 10.0
     assert np.trapezoid(mid[sel], tau[sel]) / np.trapezoid(fem_mid[sel], tau[sel]) == pytest.approx(1.0, abs=0.01)
+    calibration = static_film_compression(case.with_(plate_thickness=calibration_substrate_thickness(case)), a)
+    fem_thickening = calibration - np.mean((fem_top - fem_interface)[sel])
+    assert fem_thickening / np.mean(thickening[sel]) == pytest.approx(1.0, abs=0.25)
 
 
 @pytest.fixture(scope="module")
