@@ -130,6 +130,18 @@ def _layer_families(k: np.ndarray, thickness: float, z: float, lam: float, mu: f
     return U, W, lam * (kk * U + dW) + 2 * mu * dW, mu * (dU - kk * W)
 
 
+def _pressed_layer(k: np.ndarray, thickness: float, youngs_modulus: float, poisson_ratio: float):
+    """(lambda, mu, c): the Lame constants and the coefficients (k, 4) of _layer_families' solutions for a layer
+    bonded to a rigid base (u = 0 at the bottom) under a unit normal pressure of wavenumber k on its free top."""
+    lam = youngs_modulus * poisson_ratio / ((1 + poisson_ratio) * (1 - 2 * poisson_ratio))
+    mu = youngs_modulus / (2 * (1 + poisson_ratio))
+    _, _, s0, t0 = _layer_families(k, thickness, 0.0, lam, mu)
+    UH, WH, _, _ = _layer_families(k, thickness, thickness, lam, mu)
+    rhs = np.zeros((len(k), 4, 1))
+    rhs[:, 0, 0] = -1.0                                # sigma_zz = -p^ (compressive), sigma_rz = 0 on top
+    return lam, mu, np.linalg.solve(np.stack([s0, t0, UH, WH], -2), rhs)[..., 0]
+
+
 def layer_axis_compliance(load_radius: float, thickness: float, youngs_modulus: float, poisson_ratio: float,
                           depths=(0.0,)) -> np.ndarray:
     """u_z / F [m/N] at the axis, at `depths` below the top, of an isotropic layer of `thickness` bonded to a rigid
@@ -139,15 +151,9 @@ def layer_axis_compliance(load_radius: float, thickness: float, youngs_modulus: 
             raise ValueError(f"{name} must be finite and > 0, got {v!r}")
     if not -1.0 < poisson_ratio < 0.5:
         raise ValueError(f"poisson_ratio must lie in (-1, 0.5), got {poisson_ratio!r}")
-    lam = youngs_modulus * poisson_ratio / ((1 + poisson_ratio) * (1 - 2 * poisson_ratio))
-    mu = youngs_modulus / (2 * (1 + poisson_ratio))
     lo, hi = 1e-2 / max(load_radius, thickness), 400.0 / min(load_radius, thickness)
     k = np.geomspace(lo, hi, LAYER_WAVENUMBERS)
-    _, _, s0, t0 = _layer_families(k, thickness, 0.0, lam, mu)
-    UH, WH, _, _ = _layer_families(k, thickness, thickness, lam, mu)
-    rhs = np.zeros((len(k), 4, 1))
-    rhs[:, 0, 0] = -1.0                                # sigma_zz = -p^ (compressive), sigma_rz = 0 on top
-    c = np.linalg.solve(np.stack([s0, t0, UH, WH], -2), rhs)[..., 0]
+    lam, mu, c = _pressed_layer(k, thickness, youngs_modulus, poisson_ratio)
     q = load_transform(k, load_radius) / (2 * np.pi)   # p^ = F q^/(2 pi); u_z(0, z) = int W k dk
     out = []
     for z in depths:
@@ -198,13 +204,9 @@ def film_tractions(case: CoatedPlateCase, k: np.ndarray) -> tuple[np.ndarray, np
     """(T_n, T_s) of (4): the normal traction (order-0 transform) and the outward shear traction (order 1) that the
     film (2h1, E1, nu1), bonded to a rigid base, puts on the base per unit normal pressure of wavenumber k on its top
     (Burmister's layer, _layer_families)."""
-    E, nu, H = case.film_youngs_modulus, case.film_poisson_ratio, case.film_thickness
-    lam, mu = E * nu / ((1 + nu) * (1 - 2 * nu)), E / (2 * (1 + nu))
-    _, _, s0, t0 = _layer_families(k, H, 0.0, lam, mu)
-    UH, WH, sH, tH = _layer_families(k, H, H, lam, mu)
-    rhs = np.zeros((len(k), 4, 1))
-    rhs[:, 0, 0] = -1.0                                # sigma_zz = -p^ on top, sigma_rz = 0; u = 0 at the base
-    c = np.linalg.solve(np.stack([s0, t0, UH, WH], -2), rhs)[..., 0]
+    H = case.film_thickness
+    lam, mu, c = _pressed_layer(k, H, case.film_youngs_modulus, case.film_poisson_ratio)
+    _, _, sH, tH = _layer_families(k, H, H, lam, mu)
     return -np.sum(sH * c, -1), -np.sum(tH * c, -1)     # on the base (normal -z): t = -sigma . e_z
 
 
@@ -305,18 +307,11 @@ def _span(dt: float, count: int, offset: float, span: float | None) -> float:
 def mindlin_step_response(case: CoatedPlateCase, load_radius: float, dt: float, count: int, shear: bool = True,
                           wavenumbers: int = WAVENUMBERS, offset: float = 0.5, span: float | None = None) -> np.ndarray:
     """w(0, t) / F [m/N] of the plate midplane under a force step of the parabolic load (P2), at the `count` times
-    t_m = (m + offset) dt (`span`: as in mindlin_step_responses)."""
-    return mindlin_step_responses((case,), load_radius, dt, count, shear, wavenumbers, offset, span)[0]
-
-
-def mindlin_step_responses(cases, load_radius: float, dt: float, count: int, shear: bool = True,
-                           wavenumbers: int = WAVENUMBERS, offset: float = 0.5, span: float | None = None) -> np.ndarray:
-    """mindlin_step_response of several plates at once, shape (len(cases), count) (_step_sums). `span` [s] (default:
-    the last time) sets the wavenumber grid's lower end; a caller whose count jumps with its inputs passes a span
-    that does not, so that the result stays smooth."""
+    t_m = (m + offset) dt (_step_sums). `span` [s] (default: the last time) sets the wavenumber grid's lower end; a
+    caller whose count jumps with its inputs passes a span that does not, so that the result stays smooth."""
     _check_times(load_radius, dt, count, offset)
     t_max = _span(dt, count, offset, span)
-    return _step_sums([_mindlin_terms(c, load_radius, t_max, shear, wavenumbers) for c in cases], dt, count, offset)
+    return _step_sums([_mindlin_terms(case, load_radius, t_max, shear, wavenumbers)], dt, count, offset)[0]
 
 
 def film_responses(case: CoatedPlateCase, load_radius: float, dt: float, count: int, wavenumbers: int = WAVENUMBERS,

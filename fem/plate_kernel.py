@@ -132,6 +132,13 @@ def plate_step_response(radius_ratio: float, poisson_ratio: float,
                      w[:, 0] * scale, w[:, 1] * scale, info)
 
 
+def coated_mesh(case: CoatedPlateCase, load_radius: float, settings: KernelSettings) -> MeshSettings:
+    """The mesh of the coated-plate runs: the bare table's (`settings`) with the film resolved by 4 elements."""
+    s, T = settings, case.plate_thickness
+    return MeshSettings(contact_size=min(load_radius / s.radius_cells, T / s.thickness_cells, case.film_thickness / 4),
+                        contact_radius=1.5 * load_radius, far_size=T / s.far_cells, growth=0.25)
+
+
 def coated_step_response(case: CoatedPlateCase, load_radius: float, tau_max: float,
                          settings: KernelSettings = KernelSettings()) -> tuple[np.ndarray, ...]:
     """(tau, top, interface, midplane): the coated plate's axis displacements [m/N] at the film's top, at the
@@ -142,10 +149,9 @@ def coated_step_response(case: CoatedPlateCase, load_radius: float, tau_max: flo
     if not (load_radius > 0 and tau_max > 0):
         raise ValueError(f"need load_radius > 0 and tau_max > 0; got {load_radius!r}, {tau_max!r}")
     T, H1, s = case.plate_thickness, case.film_thickness, settings
-    mesh = MeshSettings(contact_size=min(load_radius / s.radius_cells, T / s.thickness_cells, H1 / 4),
-                        contact_radius=1.5 * load_radius, far_size=T / s.far_cells, growth=0.25)
     outer = (0.61 * tau_max + 5.0) * T         # no reflection from the edge before tau_max (KernelSettings)
-    problem = CoatedPlateProblem(case, mesh, outer, ElasticModel(2, "small", 4), supports=("outer", "axis"), mass=True)
+    problem = CoatedPlateProblem(case, coated_mesh(case, load_radius, s), outer, ElasticModel(2, "small", 4),
+                                 supports=("outer", "axis"), mass=True)
     n = int(math.ceil(tau_max * s.steps_per_tau))
     dt = T / math.sqrt(case.plate_youngs_modulus / case.plate_density) / s.steps_per_tau
     w = _step_history(problem, load_radius, dt, n, [(0.0, 0.0), (0.0, -H1), (0.0, -H1 - case.h2)])
@@ -156,16 +162,13 @@ def static_film_compression(case: CoatedPlateCase, load_radius: float,
                             settings: KernelSettings = KernelSettings()) -> float:
     """The film's static compression at the axis [m/N] (its top minus the interface) under the parabolic load of
     radius `load_radius` on its top, the case's plate with its bottom fixed (the calibration substrate's film when the
-    case's plate is that substrate, analytic.plate_response.calibration_substrate_thickness); the mesh of
-    coated_step_response."""
+    case's plate is that substrate, analytic.plate_response.calibration_substrate_thickness); coated_mesh."""
     from scipy.sparse.linalg import spsolve
     if not load_radius > 0:
         raise ValueError(f"need load_radius > 0; got {load_radius!r}")
-    T, H1, s = case.plate_thickness, case.film_thickness, settings
-    mesh = MeshSettings(contact_size=min(load_radius / s.radius_cells, case.plate_thickness / s.thickness_cells, H1 / 4),
-                        contact_radius=1.5 * load_radius, far_size=T / s.far_cells, growth=0.25)
-    problem = CoatedPlateProblem(case, mesh, max(10.0 * T, 20.0 * load_radius), ElasticModel(2, "small", 4),
-                                 supports=("bottom", "axis"))
+    T, H1 = case.plate_thickness, case.film_thickness
+    problem = CoatedPlateProblem(case, coated_mesh(case, load_radius, settings), max(10.0 * T, 20.0 * load_radius),
+                                 ElasticModel(2, "small", 4), supports=("bottom", "axis"))
     U = spsolve(to_scipy(problem.assemble_tangent(np.zeros(problem.ndof))).tocsc(), load_vector(problem, load_radius))
     w = -problem.probe([(0.0, 0.0), (0.0, -H1)])(U)[:, 1]
     return float(w[0] - w[1])

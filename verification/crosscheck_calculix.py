@@ -420,8 +420,9 @@ def _table(rows, runs_label) -> list[str]:
     return out
 
 
-def _intro_lines(meta: dict, static: bool = True) -> list[str]:
-    """The report's heading: the two codes and the one discrete model they solve (the static one's with `static`)."""
+def _intro_lines(meta: dict, static: list = ()) -> list[str]:
+    """The report's heading: the two codes and the one discrete model they solve (the static one's, with the
+    penalty of the `static` comparisons' settings, when there are any)."""
     head = ["# CalculiX beside dolfinx: static indentation and impact", "",
             f"ccx {meta['ccx_version']} ({meta['ccx']}), one thread; dolfinx (fem.static.solve_indentation, "
             "fem.dynamic.solve_impact), one thread. Written by "
@@ -429,9 +430,10 @@ def _intro_lines(meta: dict, static: bool = True) -> list[str]:
             "in `decks/`.", ""]
     if not static:
         return head
+    penalty = " or ".join(sorted({f"{r['settings'].penalty_factor:g}" for r in static}))
     return head + [
             "Static indentation: both codes solve the same discrete model: the same Gmsh mesh (CAX6 = our P2 triangles; node and element "
-            "counts checked below), the same penalty law (pressure = k overclosure, k = 100 E1'/h: ccx *SURFACE "
+            f"counts checked below), the same penalty law (pressure = k overclosure, k = {penalty} E1'/h: ccx *SURFACE "
             "BEHAVIOR, PRESSURE-OVERCLOSURE=LINEAR), the same load steps (ccx: *STATIC, DIRECT, fixed increments), "
             "bottom fixed, axis u_r = 0. ccx: surface-to-surface contact, slave the film top, master a rigid band "
             "(*RIGID BODY) whose lower edge is the sphere (or the paraboloid z = r^2/2R); deck units mm, N, MPa; the "
@@ -565,11 +567,12 @@ def _impact_lines(impact: list, failures: list) -> list[str]:
     levels = sorted({(r["level"][0], r["level"][1]) for r in impact})
     level_text = "; ".join(f"contact element {m:g} h0 (meshing.sizing), dt = t_t/{n}" for m, n in levels)
     c = impact_case(impact[0]["v0"]) if impact else impact_case(1.0)
+    penalty = " or ".join(sorted({f"{r['settings'].penalty_factor:g}" for r in impact})) or "n/a"
     L = ["", "## Impact", "",
          f"The Fig. 12 case (E1 = {c.film_youngs_modulus / 1e9:g} GPa, E2 = {c.plate_youngs_modulus / 1e9:g} GPa, "
          f"2h1 = {c.film_thickness * 1e3:g} mm, 2h2 = {c.plate_thickness * 1e3:g} mm, R = {c.sphere_radius * 1e3:g} mm, "
          "Table A1 otherwise), small strain, frictionless, plate bottom free, outer edge fixed. dolfinx: fem.dynamic.solve_impact, rigid "
-         "sphere with the exact sphere gap, nodal penalty k = 100 E1'/h. ccx (meshing.abaqus_deck."
+         f"sphere with the exact sphere gap, nodal penalty k = {penalty} E1'/h. ccx (meshing.abaqus_deck."
          "elastic_sphere_impact_deck): the same Gmsh mesh (CAX6), the same dt in fixed increments (*DYNAMIC, DIRECT, "
          "the same HHT alpha) over the same time span (the dolfinx run's), the sphere an elastic body of CAX4 "
          "elements (ccx 2.20 ignores a rigid body's contact in *DYNAMIC), surface-to-surface penalty contact with the "
@@ -644,7 +647,7 @@ def write_report(out: Path, small: list, finite: list, hertz: dict | None, meta:
     """Write report.md of the comparisons (`compare`, `hertz_check`, `compare_impact`); returns its path."""
     impact = list(impact)
     meta = dict(meta, impact_runs=impact)
-    L = _intro_lines(meta, bool(small or finite or hertz))
+    L = _intro_lines(meta, [*small, *finite, *([hertz] if hertz else [])])
     if small:
         L += _small_strain_lines(small)
     if finite:
