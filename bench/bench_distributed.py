@@ -45,10 +45,13 @@ def child(out: str, h: float, load_steps: int) -> None:
     comm = world if world.size > 1 else MPI.COMM_SELF
     from coatimpact.calibration.cases import static_case
     from coatimpact.fem.static import StaticSettings, solve_indentation
+    from coatimpact.meshing.sizing import static_discretisation
     settings = StaticSettings(solver="snes", contact_size=h, load_steps=load_steps)
+    case = static_case(*PAIR)
+    grid = static_discretisation(case, settings)
     world.Barrier()
     t0, c0 = time.perf_counter(), time.process_time()
-    r = solve_indentation(static_case(*PAIR), settings, comm=comm)
+    r = solve_indentation(case, settings, grid, comm=comm)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     wall = world.allreduce(wall, op=MPI.MAX)
     cpu_rank = world.allreduce(cpu, op=MPI.MAX)

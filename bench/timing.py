@@ -77,12 +77,15 @@ def run(kind: str, case_spec, settings: dict, package: str = "coatimpact.") -> d
     case = make_case(case_spec)
     if package != "coatimpact.":   # the baseline's own case class
         case = importlib.import_module(f"{package}analytic.case").CoatedPlateCase(**case.as_dict())
+    s = (StaticSettings if kind == "static" else DynamicSettings)(**settings)
+    # the current solvers are handed their sizes (meshing.sizing, not timed); the baseline's sized themselves
+    grid = (importlib.import_module(f"{package}meshing.sizing").discretisation(case, s),) if package == "coatimpact." else ()
     t0, c0 = time.perf_counter(), time.process_time()
     if kind == "static":
-        r = solve_indentation(case, StaticSettings(**settings))
+        r = solve_indentation(case, s, *grid)
         out = dict(value=float(r.gamma_final), dofs=int(r.dofs))
     else:
-        r = solve_impact(case, DynamicSettings(**settings))
+        r = solve_impact(case, s, *grid)
         out = dict(value=float(r.scalars["restitution"]), dofs=int(r.info["dofs"]))
     out.update(wall=time.perf_counter() - t0, cpu=time.process_time() - c0)
     return dict(out, result=r)

@@ -7,8 +7,8 @@ and tau. Evidence: the same run at three resolutions (`KernelSettings.refined`: 
 steps) at CONVERGENCE_RATIO, with the last change and the observed order at a few tau; each run's mesh, steps and
 wall time; the code revision and versions.
 
-Resumable: each run is saved to <out>/runs/<key>.json as it ends (the key hashes its inputs), and a saved run is not
-repeated. `--promote` copies <out>/plate_kernel.json to analytic/data/plate_kernel.json.
+Resumable: each run is saved to <out>/runs/<key>.json as it ends (the key hashes its inputs and the step response's
+solver sources, `run_key`), and a saved run is not repeated. `--promote` copies <out>/plate_kernel.json to analytic/data/plate_kernel.json.
 
     coatimpact plate-kernel [--quick] [--out DIR] [--promote]
 """
@@ -45,7 +45,11 @@ def base_settings(quick: bool):
 
 
 def run_key(radius_ratio: float, poisson_ratio: float, settings) -> str:
-    text = json.dumps(dict(a=radius_ratio, nu=poisson_ratio, settings=asdict(settings)), sort_keys=True)
+    """The run's inputs (load radius, Poisson ratio, settings) and the code it runs: the step response's own
+    solver sources (coatimpact.runs.provenance.source_hash of PLATE_KERNEL_ROOTS), not those of the impact."""
+    from coatimpact.runs.provenance import PLATE_KERNEL_ROOTS, source_hash
+    text = json.dumps(dict(a=radius_ratio, nu=poisson_ratio, settings=asdict(settings),
+                           code=source_hash(roots=PLATE_KERNEL_ROOTS)), sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 

@@ -589,8 +589,8 @@ def baseline_mesh(out: Path, pts_s) -> dict:
     """The baseline mesh at (18, 9), the first sensitivity point's, written to mesh_18_9.xdmf; returns its quality
     summary."""
     from coatimpact.meshing.coated_plate import create_mesh, quality_summary, write_xdmf
-    c0, s0 = pts_s[0].case, pts_s[0].settings
-    md = create_mesh(c0.film_thickness, c0.plate_thickness, s0.outer_radius, s0.mesh_settings(c0))
+    c0, grid = pts_s[0].case, pts_s[0].discretisation
+    md = create_mesh(c0.film_thickness, c0.plate_thickness, grid.outer_radius, grid.mesh)
     write_xdmf(md, out / "mesh_18_9.xdmf")
     return quality_summary(md.mesh)
 

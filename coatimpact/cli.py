@@ -467,19 +467,19 @@ def fem_check(case, resolution: str, kinematics: str, gap: str, out: str | None 
         path = case_file(Path(out), point) if out else None
         stored = check_point(path, point)[0] if path else None
         if stored is None:
-            kw = {}
+            grid, kw = point.resolved(), {}       # the sizing's refusal (a mesh too coarse) before any bar
             if fields:
                 from coatimpact.fem.fields import field_folder
                 kw["fields_dir"] = field_folder(path)
             with impact_progress(f"FEM {i}/{len(settings)}: {label}", case, s) as bar:
-                run = solve_impact(case, s, progress=bar, **kw)
+                run = solve_impact(case, s, grid, progress=bar, **kw)
             stored = dynamic_record(run)
             if path:
                 Path(out).mkdir(parents=True, exist_ok=True)
                 write_point(path, point, stored)
         if "attrs" in stored:       # a fresh record {"arrays", "attrs"}: flat, with its point's inputs, as stored
             stored = {**stored["arrays"], **stored["attrs"], "key": point.key(), "label": label,
-                      "case": case.as_dict(), "settings": s.as_dict()}
+                      "case": case.as_dict(), "settings": s.as_dict(), "discretisation": point.discretisation.as_dict()}
         run = load_impact(stored)
         runs.append(dict(h=s.contact_size, n=s.steps_per_contact, settings=s, **run.scalars.as_dict(),
                          dofs=run.dofs, outer_radius=run.info["outer_radius"],

@@ -8,11 +8,13 @@ Newmark average acceleration, which conserves energy; the default alpha = -0.05 
 step-to-step chatter of the penalty force while changing the impact scalars by < 0.01 %). The
 sphere and the solid are solved monolithically.
 
-Sizes from the theory (`meshing.sizing`: `theory_scales`, `impact_mesh_settings`): above the critical velocity V_cr
-(Eq. 61) the deep model (d_m of Eq. 23, t_t of Eq. 36, T of Eq. 14), below it the shallow
-(Hertz/Zener) model of Table 1 (d*_m, t*_t, T*). The fine zone is contact_zone_factor * a_m,
-a_m = sqrt(2 R d_m) (d_m capped at DEPTH_CAP * 2h1), its element size min(2h1/FILM_CELLS, a_m/CELLS_ACROSS)
-unless given (the constants of meshing.sizing), dt = t_t / steps_per_contact, the outer radius radius_safety * r_R (Eq. 38) of that t_t.
+Sizes: the solver is handed them (`meshing.discretisation.ImpactDiscretisation`: mesh, outer radius, dt, the contact
+duration its end criteria scale with) and sizes nothing itself. `meshing.sizing.impact_discretisation` resolves
+them from the theory: above the critical velocity V_cr (Eq. 61) the deep model (d_m of Eq. 23, t_t of Eq. 36, T of
+Eq. 14), below it the shallow (Hertz/Zener) model of Table 1 (d*_m, t*_t, T*). The fine zone is
+contact_zone_factor * a_m, a_m = sqrt(2 R d_m) (d_m capped at DEPTH_CAP * 2h1), its element size
+min(2h1/FILM_CELLS, a_m/CELLS_ACROSS) unless given (the constants of meshing.sizing), dt = t_t / steps_per_contact,
+the outer radius radius_safety * r_R (Eq. 38) of that t_t.
 
 Step solvers (`DynamicSettings.solver`, `fem.settings`), all for the same step equations:
 - "schur" (small strain + paraboloid gap) and "condensed" (any model): the contact DOFs and the
@@ -47,8 +49,7 @@ import numpy as np
 
 from coatimpact.analytic.case import CoatedPlateCase
 from coatimpact.analytic.contact import conway_force
-from coatimpact.meshing.sizing import (MIN_STEPS_PER_CONTACT, RADIUS_SAFETY, ZONE_FACTOR, impact_mesh_settings,
-                                       impact_time_step)
+from coatimpact.meshing.discretisation import MIN_STEPS_PER_CONTACT, RADIUS_SAFETY, ZONE_FACTOR, ImpactDiscretisation
 from .condensed import CondensedStep, FrozenTangent, SphereEquation, StepSolution
 from .contact import ContactDofs, NodalContact
 from .errors import ConvergenceError
@@ -68,7 +69,8 @@ class DynamicSettings(ModelSettings):
     ||R||_2 <= newton_tol * m_s V0 / dt + newton_atol_factor * F_c(0.4 * 2h1); otherwise the Newton
     iteration continues, up to max_newton updates, then ConvergenceError. The final ||R|| [N] and the
     number of updates of every step are in the history (`newton_residual`, `newton_iterations`).
-    contact_size None: min(2h1/FILM_CELLS, a_m/CELLS_ACROSS) (meshing.sizing), a_m = sqrt(2 R d_m) of the predicted d_m."""
+    contact_size None: min(2h1/FILM_CELLS, a_m/CELLS_ACROSS) (meshing.sizing), a_m = sqrt(2 R d_m) of the predicted d_m.
+    The sizing fields are resolved into the run's mesh and dt by meshing.sizing.impact_discretisation."""
     REFERENCE: ClassVar[str] = "newton"
 
     contact_zone_factor: float = ZONE_FACTOR  # fine zone radius / a_max (a_max from the theory's d_m)
@@ -376,11 +378,13 @@ class Impact:
     #: False: three sparse products per step (the plain path, the tests' reference)
     TRACK_MASS: ClassVar[bool] = True
 
-    def __init__(self, case: CoatedPlateCase, settings: DynamicSettings):
-        self.case, self.settings = case, settings
+    def __init__(self, case: CoatedPlateCase, settings: DynamicSettings, discretisation: ImpactDiscretisation):
+        self.case, self.settings, self.discretisation = case, settings, discretisation
         self.v0 = case.require_velocity()
-        self.mesh_settings, self.outer_radius, self.scales = ms, outer, sc = impact_mesh_settings(case, settings)
-        self.dt = impact_time_step(settings, sc, case)       # refuses dt > t_t/MIN_STEPS_PER_CONTACT (meshing.sizing)
+        self.mesh_settings, self.outer_radius = ms, outer = discretisation.mesh, discretisation.outer_radius
+        self.scales = discretisation.theory
+        self.contact_duration = discretisation.contact_duration
+        self.dt = discretisation.time_step
         self.hht = HHT(settings.alpha, self.dt)
         supports = ("axis", "outer") + (("bottom",) if settings.fixed_bottom else ())
         self.problem = p = CoatedPlateProblem(case, ms, outer, ElasticModel.of(settings), supports=supports, mass=True)
@@ -493,14 +497,15 @@ class Impact:
         return ImpactRun(self.case, self.settings, h, impact_scalars(h, self.case) if complete else None, info, complete)
 
 
-def solve_impact(case: CoatedPlateCase, settings: DynamicSettings = DynamicSettings(), progress=None,
-                 on_partial=None, fields_dir=None) -> ImpactRun:
-    """Run one impact. On a diverged step the partial history is passed to `on_partial(run)` (marked
+def solve_impact(case: CoatedPlateCase, settings: DynamicSettings, discretisation: ImpactDiscretisation,
+                 progress=None, on_partial=None, fields_dir=None) -> ImpactRun:
+    """Run one impact on the mesh and time grid `discretisation` (meshing.sizing.impact_discretisation of the case
+    and settings). On a diverged step the partial history is passed to `on_partial(run)` (marked
     incomplete) before ConvergenceError is raised. fields_dir: write the fields at ~20 instants of the contact
     there (`fem.fields`; None: none, no cost)."""
     t_start = time.perf_counter()
-    imp = Impact(case, settings)
-    tt, zone = imp.scales["tt"], imp.mesh_settings.contact_radius
+    imp = Impact(case, settings, discretisation)
+    tt, zone = imp.contact_duration, imp.mesh_settings.contact_radius
     state = imp.initial_state()
     imp.record(state, 0, 0.0)
     fields = None

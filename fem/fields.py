@@ -6,8 +6,8 @@ A run with `fields_dir` (`solve_indentation`, `solve_impact`) writes into that f
 - `index.json`: what is there (field names, units, where they live), the written instants with their time,
   recorded contact force, sphere depth and contact radius, and the run's case and settings.
 Static runs write their final load step (time = the sphere depth delta [m], the load parameter); impact runs the
-start, every ~t_t/20 during the contact (t_t of the theory, `meshing.sizing.theory_scales`, so about 20 instants),
-the first separation and the end.
+start, every ~t_t/20 during the contact (t_t of the run's discretisation,
+`meshing.discretisation.ImpactDiscretisation.contact_duration`, so about 20 instants), the first separation and the end.
 
 The fields (the FEM solution is a P2 displacement on a P1 mesh, Appendix A1):
 - `displacement` (u_r, u_z, 0) [m], point data: the P2 field's nodal values at the vertices;
@@ -275,10 +275,10 @@ class ImpactFields:
 
     def __init__(self, folder, imp, state):
         self.imp = imp
-        self.stride = max(1, round(imp.scales["tt"] / imp.dt / INSTANTS_PER_CONTACT))
+        self.stride = max(1, round(imp.contact_duration / imp.dt / INSTANTS_PER_CONTACT))
         self.writer = FieldWriter(folder, imp.problem, imp.contact, imp.penalty, "impact",
                                   dict(case=imp.case, settings=imp.settings, mesh=imp.problem.info(), dt=imp.dt,
-                                       stride_steps=self.stride, theory_contact_duration=imp.scales["tt"]))
+                                       stride_steps=self.stride, theory_contact_duration=imp.contact_duration))
         self.last = None
         self.write(state, "start")
 

@@ -46,7 +46,7 @@ The film strain at the axis is recorded per step: film_compression_ratio =
 penalty penetration, Eq. 1's assumption of a film compressed by the whole depth).
 
 Distributed mesh (one large case on several processes): every rank of an MPI job calls
-`solve_indentation(case, StaticSettings(solver="snes", ...), comm=MPI.COMM_WORLD)`, e.g. in a script run as
+`solve_indentation(case, settings, static_discretisation(case, settings), comm=MPI.COMM_WORLD)`, e.g. in a script run as
 
     .venv/bin/mpiexec -n 2 .venv/bin/python -m mpi4py my_case.py
 
@@ -69,10 +69,10 @@ from typing import ClassVar
 
 import numpy as np
 
-from coatimpact.analytic.case import CoatedPlateCase, conway_contact_radius
+from coatimpact.analytic.case import CoatedPlateCase
 from coatimpact.analytic.contact import conway_force
-from coatimpact.meshing.coated_plate import BOTTOM, MeshSettings
-from coatimpact.meshing.sizing import STATIC_ZONE_FACTOR, check_static_contact_size, static_contact_size
+from coatimpact.meshing.coated_plate import BOTTOM
+from coatimpact.meshing.discretisation import STATIC_ZONE_FACTOR, StaticDiscretisation
 from .condensed import CondensedStep, FrozenTangent
 from .contact import ContactDofs, GaussContact, NodalContact
 from .errors import ConvergenceError
@@ -95,7 +95,8 @@ class StaticSettings(ModelSettings):
     docstring): SNES and condensed ||R|| <= max(snes_rtol ||R_0||, residual_atol_factor F_c(delta_max)); Schur
     ||R|| <= schur_rtol F_c(delta) + residual_atol_factor F_c(delta_max); F_c of Eq. (1). Not met
     in max_newton iterations: the increment is halved (max_bisections times), then ConvergenceError.
-    contact_size None: 2h1/FILM_CELLS (meshing.sizing.static_contact_size; the paper's 0.01 mm)."""
+    contact_size None: 2h1/FILM_CELLS (meshing.sizing.static_contact_size; the paper's 0.01 mm). The mesh of a run is
+    resolved from these by meshing.sizing.static_discretisation and handed to the solver (`solve_indentation`)."""
     REFERENCE: ClassVar[str] = "snes"
 
     max_depth_ratio: float = 0.4       # delta_max / (2h1)
@@ -129,13 +130,6 @@ class StaticSettings(ModelSettings):
             raise ValueError(f"friction = {self.friction:g} is implemented for the nodal contact only (fem.friction, "
                              f"a per-node stick/slip history): set contact='nodal', not {self.contact!r} (the SNES "
                              "path with Gauss-point contact has no friction)")
-
-    def mesh_settings(self, case: CoatedPlateCase) -> MeshSettings:
-        h = static_contact_size(case, self.contact_size)
-        a_max = conway_contact_radius(case.sphere_radius, self.max_depth(case))
-        far = max(h, self.far_size_factor * (case.plate_thickness + case.film_thickness))
-        return MeshSettings(contact_size=h, contact_radius=self.contact_zone_factor * a_max, far_size=far,
-                            growth=self.growth)
 
     def max_depth(self, case: CoatedPlateCase) -> float:
         return self.max_depth_ratio * case.film_thickness
@@ -230,13 +224,13 @@ class StaticEquations:
 class Indentation:
     """One case set up for indentation: the coated plate (bottom fixed), the sphere's contact, a step solver."""
 
-    def __init__(self, case: CoatedPlateCase, settings: StaticSettings, comm=None):
+    def __init__(self, case: CoatedPlateCase, settings: StaticSettings, discretisation: StaticDiscretisation,
+                 comm=None):
         from dolfinx import fem
-        self.case, self.settings = case, settings
-        self.mesh_settings = ms = settings.mesh_settings(case)
-        check_resolution(case, settings, ms)
+        self.case, self.settings, self.discretisation = case, settings, discretisation
+        self.mesh_settings = ms = discretisation.mesh
         check_comm(settings, comm)
-        self.problem = p = CoatedPlateProblem(case, ms, settings.outer_radius, ElasticModel.of(settings),
+        self.problem = p = CoatedPlateProblem(case, ms, discretisation.outer_radius, ElasticModel.of(settings),
                                               supports=("bottom", "axis"), comm=comm)
         t0 = time.perf_counter()
         self.depth = fem.Constant(p.mesh, 0.0)
@@ -303,11 +297,6 @@ class Indentation:
             info["mpi_processes"] = self.problem.comm.size
         info.update(self.stepper.info())
         return info
-
-
-def check_resolution(case: CoatedPlateCase, settings: StaticSettings, ms: MeshSettings) -> None:
-    """meshing.sizing.check_static_contact_size at the deepest load step."""
-    check_static_contact_size(case, settings.max_depth(case), ms.contact_size)
 
 
 def _mpi():
@@ -426,16 +415,17 @@ def solve_load_step(ind: Indentation, states, target: float):
         f"{ind.stepper.tolerance_text(ind, tol)})")
 
 
-def solve_indentation(case: CoatedPlateCase, settings: StaticSettings = StaticSettings(),
+def solve_indentation(case: CoatedPlateCase, settings: StaticSettings, discretisation: StaticDiscretisation,
                       progress=None, comm=None, fields_dir=None) -> IndentationResult:
-    """Static F-delta curve of the sphere pressed into the coated plate (Appendix A1/A2).
+    """Static F-delta curve of the sphere pressed into the coated plate (Appendix A1/A2), on the mesh
+    `discretisation` (meshing.sizing.static_discretisation of the case and settings).
 
     fields_dir: write the fields of the final load step there (`fem.fields`; None: none, no cost).
 
     comm: the MPI communicator the mesh is distributed over (None: MPI.COMM_SELF, serial); more than one process
     needs StaticSettings(solver="snes") and every rank of comm calling this (module docstring)."""
     t0 = time.perf_counter()
-    ind = Indentation(case, settings, comm)
+    ind = Indentation(case, settings, discretisation, comm)
     t_mesh = ind.problem.mesh_time
     dmax = settings.max_depth(case)
     targets = list(dmax * np.arange(1, settings.load_steps + 1) / settings.load_steps)

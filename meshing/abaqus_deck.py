@@ -54,7 +54,7 @@ from dataclasses import asdict, dataclass, field, replace
 import numpy as np
 
 from coatimpact.meshing import coated_plate as _plate_mesh   # the Gmsh model of the coated plate
-from coatimpact.meshing.sizing import impact_mesh_settings, impact_time_step
+from coatimpact.meshing.sizing import impact_discretisation, static_discretisation
 
 FILM, PLATE = _plate_mesh.FILM, _plate_mesh.PLATE
 TOP, AXIS, BOTTOM, OUTER, INTERFACE = (_plate_mesh.TOP, _plate_mesh.AXIS, _plate_mesh.BOTTOM, _plate_mesh.OUTER,
@@ -566,7 +566,8 @@ def static_deck(case, settings, opts: DeckOptions = DeckOptions()) -> Deck:
     """The static indentation of fem.static.solve_indentation(case, settings) as a deck (`settings`: its
     fem.static.StaticSettings)."""
     s = settings
-    spec = DeckSpec("static", s.mesh_settings(case), s.outer_radius, order=_order(s.degree),
+    grid = static_discretisation(case, s)
+    spec = DeckSpec("static", grid.mesh, grid.outer_radius, order=_order(s.degree),
                     penalty_factor=s.penalty_factor, depth=s.max_depth_ratio * case.film_thickness,
                     load_steps=s.load_steps, title=f"static indentation, {s.kinematics} kinematics in dolfinx")
     return build_deck(case, spec, opts)
@@ -577,9 +578,9 @@ def impact_deck(case, settings, opts: DeckOptions = DeckOptions()) -> Deck:
     mesh, outer radius and dt by `meshing.sizing` from the theory's scales, with its refusals, as there; the step
     lasts opts.impact_time_factor x the theory's t_t)."""
     s = settings
-    ms, outer, sc = impact_mesh_settings(case, s)
-    dt = impact_time_step(s, sc, case)
-    total = opts.impact_time_factor * sc["tt"]
+    grid = impact_discretisation(case, s)
+    ms, outer, dt = grid.mesh, grid.outer_radius, grid.time_step
+    total = opts.impact_time_factor * grid.contact_duration
     total = dt * math.ceil(total / dt)
     spec = DeckSpec("impact", ms, outer, order=_order(s.degree), penalty_factor=s.penalty_factor, time_step=dt,
                     total_time=total, alpha=s.alpha, fixed_bottom=s.fixed_bottom,
@@ -905,8 +906,8 @@ def _impact_length(case, dt: float, sphere_deck: ElasticSphereDeck, tt: float) -
 def elastic_sphere_impact_deck(case, settings, sphere_deck: ElasticSphereDeck = ElasticSphereDeck(),
                                opts: DeckOptions = DeckOptions(field_output=False)) -> Deck:
     """The impact of fem.dynamic.solve_impact(case, settings) as a ccx 2.20 deck with an elastic sphere
-    (ElasticSphereDeck): the plate's Gmsh mesh, outer radius and dt of `meshing.sizing` (impact_mesh_settings,
-    impact_time_step) as solve_impact has them, CAX6 for P2 (CAX3 for P1), the sphere CAX4, frictionless
+    (ElasticSphereDeck): the plate's Gmsh mesh, outer radius and dt of `meshing.sizing` (impact_discretisation) as
+    solve_impact is handed them, CAX6 for P2 (CAX3 for P1), the sphere CAX4, frictionless
     surface-to-surface penalty contact k = penalty_factor E1'/h, *DYNAMIC, DIRECT with the run's HHT alpha. Small
     strain only (no NLGEOM): the dolfinx run's kinematics must be "small", its friction 0."""
     if opts.dialect != "ccx" or opts.nlgeom or opts.material != "elastic":
@@ -916,9 +917,9 @@ def elastic_sphere_impact_deck(case, settings, sphere_deck: ElasticSphereDeck = 
         raise ValueError("the elastic-sphere impact deck models a frictionless small-strain run with the plate bottom "
                          f"free; got kinematics={settings.kinematics!r}, friction={settings.friction}, "
                          f"fixed_bottom={settings.fixed_bottom}")
-    ms, outer, sc = impact_mesh_settings(case, settings)
-    dt = impact_time_step(settings, sc, case)
-    total = _impact_length(case, dt, sphere_deck, sc["tt"])
+    grid = impact_discretisation(case, settings)
+    ms, outer, dt = grid.mesh, grid.outer_radius, grid.time_step
+    total = _impact_length(case, dt, sphere_deck, grid.contact_duration)
     h = ms.contact_size
     sphere = sphere_mesh(case.sphere_radius, ms.contact_radius, sphere_deck.surface_factor * h,
                          sphere_deck.far_factor * case.sphere_radius, sphere_deck.growth)
@@ -944,7 +945,7 @@ def elastic_sphere_impact_deck(case, settings, sphere_deck: ElasticSphereDeck = 
     model = dict(penalty=penalty, order=plate.order, mesh_settings=ms.as_dict(), outer_radius=outer,
                  sector_factor=opts.sector_factor, penalty_factor=settings.penalty_factor, units=opts.units,
                  scale=dict(opts.scale), time_step=dt, total_time=total, alpha=settings.alpha,
-                 velocity=case.impact_velocity, sphere_mass=case.sphere_mass, theory_tt=sc["tt"],
+                 velocity=case.impact_velocity, sphere_mass=case.sphere_mass, theory_tt=grid.contact_duration,
                  probes={k: (n.tolist(), w.tolist()) for k, (n, w) in probes.items()},
                  sphere_centre=ids["band_node0"] + 1 + sphere.centre, sphere_deck=sphere_deck.as_dict(), **numbers)
     return Deck(text, "impact", opts, model["sphere_centre"], counts, model)

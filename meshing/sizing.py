@@ -17,7 +17,12 @@ refines the one before it by REFINEMENT in both (`refinement_ladder`); `LADDERS`
 default (`contact_fields` sizes one impact run at one level). Static indentations: `CALIBRATION_LEVELS`
 (calibrate-gamma, at the paper's element) and `WINDOW_LEVELS` (the unified fit's depth windows).
 
-Users: fem.dynamic and meshing.abaqus_deck (the mesh, dt and their checks), `coatimpact fem-check`, verify-fig4,
+The resolved sizes of one run (`impact_discretisation`, `static_discretisation`: meshing.discretisation) are what the
+solvers are handed: they size nothing themselves, so this rule, and the theory it calls, lie outside the solver code
+a run's key hashes; the sizes enter the key as numbers (coatimpact.runs.sweep.SweepPoint).
+
+Users: coatimpact.runs.sweep.SweepPoint and coatimpact.runs.solve (a run's sizes), meshing.abaqus_deck (the same mesh
+and dt in a deck), `coatimpact fem-check`, verify-fig4,
 the studies, calibrate-gamma and the unified fit. Pure formulas on coatimpact.analytic: no dolfinx, no gmsh.
 """
 from __future__ import annotations
@@ -30,6 +35,8 @@ from coatimpact.analytic.critical import regime
 from coatimpact.analytic.model import regime_models
 from coatimpact.analytic.waves import minimum_plate_radii
 from .coated_plate import MeshSettings
+from .discretisation import (MIN_STEPS_PER_CONTACT, RADIUS_SAFETY, ZONE_FACTOR, ImpactDiscretisation,
+                             StaticDiscretisation)
 
 #: Ratio between successive levels of a resolution ladder: the contact element and the time step both change by
 #: it (and with h the nodal penalty k = penalty_factor E1'/h of fem.dynamic).
@@ -43,20 +50,12 @@ FILM_CELLS = 10
 PAPER_CONTACT_SIZE = 1e-5
 #: The predicted d_m enters the contact radius a = sqrt(2 R d_m) capped at DEPTH_CAP * 2h1.
 DEPTH_CAP = 0.8
-#: Fine-zone radius / the predicted contact radius (fem.dynamic.DynamicSettings.contact_zone_factor).
-ZONE_FACTOR = 1.6
 #: A contact element larger than (fine-zone radius)/ZONE_CELLS is refused (`check_contact_size`).
 ZONE_CELLS = 6
 #: A fine zone sized from the element (`contact_fields`) is ZONE_MIN_CELLS elements wide at least (above ZONE_CELLS).
 ZONE_MIN_CELLS = 6.5
-#: Outer radius / r_R (Eq. 38) of the predicted t_t (fem.dynamic.DynamicSettings.radius_safety).
-RADIUS_SAFETY = 2.0
 #: The outer radius is at least this many fine-zone radii.
 OUTER_MIN_ZONES = 3
-#: A time step longer than t_t/MIN_STEPS_PER_CONTACT is refused (`impact_time_step`).
-MIN_STEPS_PER_CONTACT = 20
-#: Static indentation: fine-zone radius / a_max, a_max = sqrt(2 R delta_max) (fem.static.StaticSettings's default).
-STATIC_ZONE_FACTOR = 1.5
 #: Static indentation: a contact element larger than a_max/STATIC_ZONE_CELLS is refused (`check_static_contact_size`).
 STATIC_ZONE_CELLS = 4
 #: The Hertz check (a rigid sphere on a thick homogeneous block, verification.crosscheck_calculix.hertz_case): the
@@ -160,6 +159,39 @@ def impact_time_step(settings, scales: dict, case: CoatedPlateCase) -> float:
                          f"(need <= t_t/{MIN_STEPS_PER_CONTACT}: time_step <= {tt / MIN_STEPS_PER_CONTACT:.3g} s, "
                          f"steps_per_contact >= {MIN_STEPS_PER_CONTACT})")
     return dt
+
+
+def impact_discretisation(case: CoatedPlateCase, settings) -> ImpactDiscretisation:
+    """The resolved mesh and time grid of an impact run of `settings` (a fem.dynamic.DynamicSettings): the mesh and
+    outer radius of `impact_mesh_settings`, dt of `impact_time_step`, the contact duration the run's end criteria
+    scale with (t_t of the theory, or settings.time_scale) and the theory's scales. What fem.dynamic.solve_impact
+    is handed; refused (ValueError) where those refuse."""
+    mesh, outer, scales = impact_mesh_settings(case, settings)
+    dt = impact_time_step(settings, scales, case)
+    return ImpactDiscretisation(mesh, float(outer), float(dt), float(scales["tt"]), scales)
+
+
+def static_discretisation(case: CoatedPlateCase, settings) -> StaticDiscretisation:
+    """The resolved mesh of a static indentation of `settings` (a fem.static.StaticSettings): the contact element
+    `static_contact_size`, the fine zone contact_zone_factor * a_max (a_max = sqrt(2 R delta_max)), the far-field
+    element far_size_factor * (2h1 + 2h2) and the settings' outer radius. Refused (ValueError) by
+    `check_static_contact_size`. What fem.static.solve_indentation is handed."""
+    h = static_contact_size(case, settings.contact_size)
+    max_depth = settings.max_depth(case)
+    check_static_contact_size(case, max_depth, h)
+    a_max = conway_contact_radius(case.sphere_radius, max_depth)
+    far = max(h, settings.far_size_factor * (case.plate_thickness + case.film_thickness))
+    mesh = MeshSettings(contact_size=h, contact_radius=settings.contact_zone_factor * a_max, far_size=far,
+                        growth=settings.growth)
+    return StaticDiscretisation(mesh, float(settings.outer_radius))
+
+
+def discretisation(case: CoatedPlateCase, settings) -> ImpactDiscretisation | StaticDiscretisation:
+    """`impact_discretisation` for impact settings (those with a time grid: steps_per_contact), else
+    `static_discretisation`."""
+    if hasattr(settings, "steps_per_contact"):
+        return impact_discretisation(case, settings)
+    return static_discretisation(case, settings)
 
 
 def predicted_contact(case: CoatedPlateCase, model: str = "auto") -> dict:

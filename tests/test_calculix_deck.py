@@ -15,11 +15,13 @@ from coatimpact.meshing.abaqus_deck import (AXIS, BOTTOM, CCX_SECTOR_FACTOR, FIL
                                  deck_counts, impact_deck, parse_deck, rigid_band, static_deck)
 from coatimpact.meshing.abaqus_deck import _plate_mesh  # noqa: E402  (meshing.coated_plate)
 from coatimpact.fem.static import StaticSettings  # noqa: E402
+from coatimpact.meshing.sizing import static_discretisation  # noqa: E402
 
 pytestmark = pytest.mark.fem
 
 CASE = static_case(15, 30)                                   # E2/E1 = 15, R/2h1 = 30
 SETTINGS = StaticSettings(contact_size=CASE.film_thickness / 2.5)
+GRID = static_discretisation(CASE, SETTINGS)                 # the mesh both the deck and solve_indentation get
 
 
 @pytest.fixture(scope="module")
@@ -47,8 +49,8 @@ def dolfinx_mesh():
     from mpi4py import MPI
     import dolfinx_solver  # noqa: F401
     from dolfinx import fem
-    md = _plate_mesh.create_mesh(CASE.film_thickness, CASE.plate_thickness, SETTINGS.outer_radius,
-                                 SETTINGS.mesh_settings(CASE), comm=MPI.COMM_SELF)
+    md = _plate_mesh.create_mesh(CASE.film_thickness, CASE.plate_thickness, GRID.outer_radius, GRID.mesh,
+                                 comm=MPI.COMM_SELF)
     V = fem.functionspace(md.mesh, ("Lagrange", SETTINGS.degree))
     fdim = md.mesh.topology.dim - 1
     nodes = {name: len(fem.locate_dofs_topological(V, fdim, md.facet_tags.find(tag)))
@@ -145,8 +147,8 @@ def test_linear_elements():
     from mpi4py import MPI
     import dolfinx_solver  # noqa: F401
     d = static_deck(CASE, StaticSettings(contact_size=CASE.film_thickness / 2.5, degree=1))
-    md = _plate_mesh.create_mesh(CASE.film_thickness, CASE.plate_thickness, SETTINGS.outer_radius,
-                                 SETTINGS.mesh_settings(CASE), comm=MPI.COMM_SELF)
+    md = _plate_mesh.create_mesh(CASE.film_thickness, CASE.plate_thickness, GRID.outer_radius, GRID.mesh,
+                                 comm=MPI.COMM_SELF)
     assert d.counts["elements"]["CAX3"] == md.mesh.topology.index_map(2).size_local
     assert d.counts["nodes_plate"] == md.mesh.topology.index_map(0).size_local
 
@@ -321,9 +323,9 @@ def test_impact_deck_brick_is_decoupled(impact):
 
 def test_impact_deck_same_mesh_and_time_step_as_solve_impact(impact):
     """The dt of the *DYNAMIC step and the CAX6 count are those of fem.dynamic's Impact for the same settings."""
-    from coatimpact.fem.dynamic import Impact
+    from coatimpact.runs.solve import setup_impact
     case, s, d, b = impact
-    imp = Impact(case, s)
+    imp = setup_impact(case, s)
     dt, total = (float(v) for v in block(b, "DYNAMIC")[0])
     assert dt == pytest.approx(imp.dt, rel=1e-9)
     assert total / dt == pytest.approx(round(total / dt), abs=1e-6)

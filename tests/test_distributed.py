@@ -27,7 +27,8 @@ import numpy as np
 import pytest
 
 from coatimpact.calibration.cases import static_case
-from coatimpact.fem.static import StaticSettings, solve_indentation
+from coatimpact.fem.static import StaticSettings
+from coatimpact.runs.solve import run_indentation
 from coatimpact.runs.provenance import REPO
 
 pytestmark = pytest.mark.fem
@@ -41,7 +42,8 @@ SCRIPT = textwrap.dedent('''
     import json, sys
     from mpi4py import MPI
     from coatimpact.calibration.cases import static_case
-    from coatimpact.fem.static import StaticSettings, solve_indentation
+    from coatimpact.fem.static import StaticSettings
+    from coatimpact.runs.solve import run_indentation
 
     comm = MPI.COMM_WORLD
     case = static_case(*json.loads(sys.argv[2]))
@@ -49,10 +51,10 @@ SCRIPT = textwrap.dedent('''
     refused = {}
     for solver in ("auto", "schur", "condensed"):
         try:
-            solve_indentation(case, StaticSettings(**dict(options, solver=solver)), comm=comm)
+            run_indentation(case, StaticSettings(**dict(options, solver=solver)), comm=comm)
         except ValueError as exc:
             refused[solver] = str(exc)
-    r = solve_indentation(case, StaticSettings(**options), comm=comm)
+    r = run_indentation(case, StaticSettings(**options), comm=comm)
     # every rank holds the same result: compare them here
     same = comm.allgather(r.gamma.tolist()) == [r.gamma.tolist()] * comm.size
     if comm.rank == 0:
@@ -83,7 +85,7 @@ def run_mpi(tmp_path: Path) -> dict:
 
 
 def test_distributed_static_case_matches_serial(tmp_path):
-    serial = solve_indentation(static_case(*PAIR), StaticSettings(**SETTINGS))
+    serial = run_indentation(static_case(*PAIR), StaticSettings(**SETTINGS))
     dist = run_mpi(tmp_path)
 
     assert dist["ranks"] == RANKS and dist["mesh"]["mpi_processes"] == RANKS

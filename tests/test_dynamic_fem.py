@@ -9,8 +9,10 @@ import dolfinx_solver  # noqa: E402,F401  (a missing FEM stack fails the run; it
 from coatimpact.analytic.case import CoatedPlateCase, table_a1_case  # noqa: E402
 from coatimpact.analytic.contact import hertz_stiffness  # noqa: E402
 from coatimpact.analytic.table_a2 import table_a2_case  # noqa: E402
-from coatimpact.fem.dynamic import DynamicSettings, solve_impact  # noqa: E402
-from coatimpact.fem.static import ConvergenceError, StaticSettings, solve_indentation  # noqa: E402
+from coatimpact.fem.dynamic import DynamicSettings  # noqa: E402
+from coatimpact.runs.solve import run_impact  # noqa: E402
+from coatimpact.fem.static import ConvergenceError, StaticSettings  # noqa: E402
+from coatimpact.runs.solve import run_indentation  # noqa: E402
 
 pytestmark = pytest.mark.fem
 COARSE = dict(contact_size=4e-5, steps_per_contact=100)
@@ -30,7 +32,7 @@ def test_rigid_base_limit_matches_the_conservative_ode_with_the_static_law():
     from scipy.integrate import solve_ivp
     from scipy.interpolate import PchipInterpolator
     case = table_a1_case(0.1e-3, 10.0).with_(plate_youngs_modulus=4e13)
-    st = solve_indentation(case, StaticSettings(max_depth_ratio=0.35, load_steps=14, contact_size=2e-5))
+    st = run_indentation(case, StaticSettings(max_depth_ratio=0.35, load_steps=14, contact_size=2e-5))
     F = PchipInterpolator(np.r_[0, st.depth], np.r_[0, st.force_contact])
     m = case.sphere_mass
 
@@ -40,7 +42,7 @@ def test_rigid_base_limit_matches_the_conservative_ode_with_the_static_law():
     ode = solve_ivp(lambda t, y: [y[1], -F(max(y[0], 0.0)) / m], (0, 1e-4), [0, 10.0], rtol=1e-10, atol=1e-14,
                     max_step=1e-8, events=[lambda t, y: y[1], separation])
     dm, tt = ode.y_events[0][0][0], ode.t_events[1][0]
-    run = solve_impact(case, DynamicSettings(contact_size=2e-5, steps_per_contact=100, fixed_bottom=True,
+    run = run_impact(case, DynamicSettings(contact_size=2e-5, steps_per_contact=100, fixed_bottom=True,
                                              outer_radius=3e-3, alpha=0.0))
     s = run.scalars
     assert s["max_depth_plate"] == pytest.approx(dm, rel=0.005)
@@ -58,7 +60,7 @@ def hertz_impact(contact_size, steps):
                            impact_velocity=V0, gamma=1.0)
     dm = (5 * case.sphere_mass * V0**2 / (4 * hertz_stiffness(case))) ** 0.4
     tt = 3.2145 * dm / (1.0934 * V0)
-    run = solve_impact(case, DynamicSettings(contact_size=contact_size, contact_zone_radius=1.6 * math.sqrt(R * dm),
+    run = run_impact(case, DynamicSettings(contact_size=contact_size, contact_zone_radius=1.6 * math.sqrt(R * dm),
                                              outer_radius=30e-3, fixed_bottom=True, time_scale=tt,
                                              steps_per_contact=steps, plate_layers=6))
     return run, dm, tt
@@ -73,7 +75,7 @@ def test_hertz_impact_on_a_thick_block():
 
 
 def test_energy_and_momentum_balance_with_newmark():
-    run = solve_impact(table_a2_case(0.6), DynamicSettings(alpha=0.0, **COARSE))
+    run = run_impact(table_a2_case(0.6), DynamicSettings(alpha=0.0, **COARSE))
     h = run.history
     total = h["energy_sphere"] + h["energy_kinetic_solid"] + h["energy_strain"] + h["energy_penalty"]
     assert np.max(np.abs(total / total[0] - 1)) < 0.002
@@ -98,7 +100,7 @@ def v0(run):
 def test_recontact_is_flagged_and_the_scalars_are_those_of_the_first_separation():
     # A small plate (outer radius 4.5 mm, ~0.5 r_R) springs back within the tail and hits the slow
     # rebounding sphere again (lambda = 1.2, e ~ 0.18): the scalars must be those of the first contact.
-    run = solve_impact(table_a2_case(1.2), DynamicSettings(outer_radius=4.5e-3, tail_factor=2.0, alpha=0.0, **COARSE))
+    run = run_impact(table_a2_case(1.2), DynamicSettings(outer_radius=4.5e-3, tail_factor=2.0, alpha=0.0, **COARSE))
     s, h = run.scalars, run.history
     t_sep = s["contact_duration"]
     assert s["recontact"] and t_sep < s["time_recontact"] < h["t"][-1]
@@ -120,8 +122,8 @@ def test_recontact_is_flagged_and_the_scalars_are_those_of_the_first_separation(
 
 def test_time_step_and_mesh_convergence_pair():
     case = table_a2_case(0.6)
-    coarse = solve_impact(case, DynamicSettings(**COARSE)).scalars
-    fine = solve_impact(case, DynamicSettings(contact_size=2e-5, steps_per_contact=200)).scalars
+    coarse = run_impact(case, DynamicSettings(**COARSE)).scalars
+    fine = run_impact(case, DynamicSettings(contact_size=2e-5, steps_per_contact=200)).scalars
     for key in ("max_depth_plate", "contact_duration", "restitution", "max_force"):
         assert fine[key] == pytest.approx(coarse[key], rel=0.005), key
     # the default setting (outer radius 2 r_R, short tail): no re-contact, so the sphere flies freely after the
@@ -134,16 +136,16 @@ def test_time_step_and_mesh_convergence_pair():
 def test_schur_and_newton_solvers_agree():
     case = table_a2_case(0.6)
     s = dict(contact_size=4e-5, steps_per_contact=40)
-    a = solve_impact(case, DynamicSettings(solver="schur", **s)).scalars
-    b = solve_impact(case, DynamicSettings(solver="newton", **s)).scalars
+    a = run_impact(case, DynamicSettings(solver="schur", **s)).scalars
+    b = run_impact(case, DynamicSettings(solver="newton", **s)).scalars
     for key in ("max_depth_plate", "contact_duration", "restitution"):
         assert a[key] == pytest.approx(b[key], rel=1e-9)
 
 
 def tolerance_pair(case, **settings):
     """Scalars and histories at the default Newton tolerance and at 100x tighter ones."""
-    a = solve_impact(case, DynamicSettings(**settings))
-    b = solve_impact(case, DynamicSettings(newton_tol=1e-12, newton_atol_factor=1e-14, **settings))
+    a = run_impact(case, DynamicSettings(**settings))
+    b = run_impact(case, DynamicSettings(newton_tol=1e-12, newton_atol_factor=1e-14, **settings))
     return a, b
 
 
@@ -173,8 +175,8 @@ def test_tighter_newton_tolerance_does_not_change_the_impact_newton_finite_strai
 
 def test_larger_outer_radius_does_not_change_the_impact():
     case = table_a2_case(0.6)
-    a = solve_impact(case, DynamicSettings(radius_safety=1.2, **COARSE)).scalars
-    b = solve_impact(case, DynamicSettings(radius_safety=3.0, **COARSE)).scalars
+    a = run_impact(case, DynamicSettings(radius_safety=1.2, **COARSE)).scalars
+    b = run_impact(case, DynamicSettings(radius_safety=3.0, **COARSE)).scalars
     for key in ("max_depth_plate", "contact_duration", "restitution"):
         assert a[key] == pytest.approx(b[key], rel=1e-3), key
 
@@ -184,17 +186,17 @@ def test_bad_input_and_divergence_keep_the_partial_history():
     with pytest.raises(ValueError, match="steps_per_contact"):
         DynamicSettings(steps_per_contact=5)
     with pytest.raises(ValueError, match="too coarse"):
-        solve_impact(case, DynamicSettings(contact_size=1e-4))
+        run_impact(case, DynamicSettings(contact_size=1e-4))
     with pytest.raises(ValueError, match="time step"):
-        solve_impact(case, DynamicSettings(contact_size=4e-5, time_step=1e-6))
+        run_impact(case, DynamicSettings(contact_size=4e-5, time_step=1e-6))
     kept = []
     with pytest.raises(ConvergenceError, match="diverged"):
-        solve_impact(case, DynamicSettings(solver="newton", max_newton=1, contact_size=4e-5, steps_per_contact=40),
+        run_impact(case, DynamicSettings(solver="newton", max_newton=1, contact_size=4e-5, steps_per_contact=40),
                      on_partial=kept.append)
     assert kept and not kept[0].complete and len(kept[0].history["t"]) >= 1
     # an unreachable residual tolerance (below the ~1e-9 N round-off floor) fails with the residuals in the message
     with pytest.raises(ConvergenceError, match=r"schur.*did not reach \|\|R\|\| <= .* N in 6 iterations: residuals"):
-        solve_impact(case, DynamicSettings(newton_tol=1e-16, newton_atol_factor=0.0, max_newton=6, **COARSE))
+        run_impact(case, DynamicSettings(newton_tol=1e-16, newton_atol_factor=0.0, max_newton=6, **COARSE))
     with pytest.raises(ValueError, match="newton_tol"):
         DynamicSettings(newton_tol=0.0)
 
@@ -202,8 +204,8 @@ def test_bad_input_and_divergence_keep_the_partial_history():
 @pytest.mark.full
 def test_convergence_pair_at_default_resolution():
     case = table_a2_case(1.2)
-    a = solve_impact(case, DynamicSettings(contact_size=2e-5, steps_per_contact=200)).scalars
-    b = solve_impact(case, DynamicSettings(contact_size=1e-5, steps_per_contact=400)).scalars
+    a = run_impact(case, DynamicSettings(contact_size=2e-5, steps_per_contact=200)).scalars
+    b = run_impact(case, DynamicSettings(contact_size=1e-5, steps_per_contact=400)).scalars
     for key in ("max_depth_plate", "contact_duration", "restitution", "max_force"):
         assert b[key] == pytest.approx(a[key], rel=0.004), key
 
@@ -226,9 +228,9 @@ def test_linear_steps_carrying_the_mass_products_equal_the_three_product_steps(m
     # product per step); the reference computes M U_pred, K U and M V by products (the unaccelerated path)
     from coatimpact.fem.dynamic import Impact
     case, s = table_a2_case(0.6), DynamicSettings(contact_size=4e-5, steps_per_contact=60)
-    fast = solve_impact(case, s)
+    fast = run_impact(case, s)
     monkeypatch.setattr(Impact, "TRACK_MASS", False)
-    ref = solve_impact(case, s)
+    ref = run_impact(case, s)
     assert len(fast.history["t"]) == len(ref.history["t"])
     for key in HISTORY_COMPARED:
         a, b = fast.history[key], ref.history[key]

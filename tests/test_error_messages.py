@@ -10,9 +10,11 @@ import dolfinx_solver  # noqa: F401  (a missing FEM stack fails the run; it neve
 
 from coatimpact.analytic.table_a2 import table_a2_case
 from coatimpact.calibration.cases import static_case
-from coatimpact.fem.dynamic import DynamicSettings, solve_impact
+from coatimpact.fem.dynamic import DynamicSettings
+from coatimpact.runs.solve import run_impact
 from coatimpact.fem.errors import ConvergenceError
-from coatimpact.fem.static import StaticSettings, solve_indentation
+from coatimpact.fem.static import StaticSettings
+from coatimpact.runs.solve import run_indentation
 
 pytestmark = pytest.mark.fem
 
@@ -37,7 +39,7 @@ def assert_short(exc: BaseException) -> None:
 def test_non_converged_static_solve_has_a_short_message(contact):
     s = StaticSettings(contact=contact, contact_size=4e-5, load_steps=1, max_newton=1, max_bisections=0)
     with pytest.raises(ConvergenceError) as err:
-        solve_indentation(static_case(18, 9), s)
+        run_indentation(static_case(18, 9), s)
     assert "did not" in str(err.value)
     assert_short(err.value)
 
@@ -45,7 +47,7 @@ def test_non_converged_static_solve_has_a_short_message(contact):
 def test_non_converged_impact_step_has_a_short_message():
     s = DynamicSettings(contact_size=4e-5, steps_per_contact=100, max_newton=1)
     with pytest.raises(ConvergenceError) as err:
-        solve_impact(table_a2_case(0.6), s)
+        run_impact(table_a2_case(0.6), s)
     assert "did not" in str(err.value) or "non-finite" in str(err.value)
     assert_short(err.value)
 

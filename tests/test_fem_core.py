@@ -21,9 +21,11 @@ from coatimpact.analytic.plate import (dissipation_factor, shallow_dissipation_f
 from coatimpact.analytic.table_a2 import table_a2_case  # noqa: E402
 from coatimpact.calibration.cases import static_case  # noqa: E402
 from coatimpact.fem.contact import GAPS, NodalContact, penetration, ufl_penetration  # noqa: E402
-from coatimpact.fem.dynamic import DynamicSettings, solve_impact  # noqa: E402
+from coatimpact.fem.dynamic import DynamicSettings  # noqa: E402
+from coatimpact.runs.solve import run_impact  # noqa: E402
 from coatimpact.meshing.sizing import impact_mesh_settings  # noqa: E402
-from coatimpact.fem.static import StaticSettings, solve_indentation  # noqa: E402
+from coatimpact.fem.static import StaticSettings  # noqa: E402
+from coatimpact.runs.solve import run_indentation  # noqa: E402
 
 pytestmark = pytest.mark.fem
 R = 0.9e-3
@@ -93,8 +95,8 @@ def test_ufl_penetration_is_the_same_function():
 # --- linear algebra ----------------------------------------------------------------------------------
 
 def test_compliance_by_selected_inverse_equals_dense_solve():
-    from coatimpact.fem.dynamic import Impact
-    imp = Impact(table_a2_case(0.6), DynamicSettings(kinematics="neo-hookean", gap="sphere", contact_size=4e-5,
+    from coatimpact.runs.solve import setup_impact
+    imp = setup_impact(table_a2_case(0.6), DynamicSettings(kinematics="neo-hookean", gap="sphere", contact_size=4e-5,
                                                      steps_per_contact=50))
     tangent = imp.stepper.tangent
     dofs = imp.dofs.dofs
@@ -110,7 +112,7 @@ def test_gauss_and_nodal_contact_give_the_same_force_curve(kinematics, gap):
     # Static indentation at (E2/E1, R/2h1) = (18, 9), default contact element (0.01 mm): F(delta) of the Gauss-point
     # penalty integral (static default) and of the nodal lumped penalty (impact default) agree to 0.1 %.
     case = static_case(18, 9)
-    runs = {c: solve_indentation(case, StaticSettings(kinematics=kinematics, gap=gap, contact=c, load_steps=4))
+    runs = {c: run_indentation(case, StaticSettings(kinematics=kinematics, gap=gap, contact=c, load_steps=4))
             for c in ("gauss", "nodal")}
     assert np.array_equal(runs["gauss"].depth, runs["nodal"].depth)
     assert np.allclose(runs["nodal"].force_contact, runs["gauss"].force_contact, rtol=1e-3)
@@ -125,7 +127,7 @@ def test_gauss_and_nodal_contact_give_the_same_force_curve(kinematics, gap):
 def test_static_condensed_equals_snes(kinematics):
     # Same discrete equations, same force-residual acceptance: gamma(delta) agrees to the solver tolerance.
     case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
-    g = {sv: solve_indentation(case, StaticSettings(kinematics=kinematics, gap="sphere", solver=sv, contact_size=2e-5,
+    g = {sv: run_indentation(case, StaticSettings(kinematics=kinematics, gap="sphere", solver=sv, contact_size=2e-5,
                                                     load_steps=4, max_depth_ratio=0.3))
          for sv in ("condensed", "snes")}
     assert g["condensed"].mesh_info["solver"] == "condensed" and g["snes"].mesh_info["solver"] == "snes"
@@ -140,7 +142,7 @@ def impact_pair(kinematics, gap, **kw):
     case = table_a2_case(0.6)
     s = dict(kinematics=kinematics, gap=gap, contact_size=6e-5, steps_per_contact=30, radius_safety=1.0,
              tail_factor=0.05, **kw)
-    return {sv: solve_impact(case, DynamicSettings(solver=sv, **s)) for sv in ("condensed", "newton")}
+    return {sv: run_impact(case, DynamicSettings(solver=sv, **s)) for sv in ("condensed", "newton")}
 
 
 @pytest.mark.parametrize("kinematics, gap", [("neo-hookean", "sphere"), ("small", "sphere"), ("hencky", "paraboloid")])
@@ -159,8 +161,8 @@ def test_small_strain_schur_and_condensed_are_one_method():
     # For a linear solid "condensed" is the "schur" algorithm (one factorisation per run).
     case = table_a2_case(0.6)
     s = dict(contact_size=4e-5, steps_per_contact=40)
-    a = solve_impact(case, DynamicSettings(solver="schur", **s))
-    b = solve_impact(case, DynamicSettings(solver="condensed", **s))
+    a = run_impact(case, DynamicSettings(solver="schur", **s))
+    b = run_impact(case, DynamicSettings(solver="condensed", **s))
     assert a.info["factorisations"] == b.info["factorisations"] == 1
     for key in ("max_depth_plate", "contact_duration", "restitution"):
         assert a.scalars[key] == pytest.approx(b.scalars[key], rel=1e-12)
@@ -203,7 +205,7 @@ def test_shallow_fig11_case_runs_with_sizes_from_the_shallow_model():
     # Fig. 11: V0 = 0.2 m/s < V_cr, 2h1 = 0.1 mm, 2h2 = 0.6 mm. The fine zone and the elements follow the shallow
     # d*_m (Table 1): a_m = sqrt(2 R d_m) ~ 48 um, h = a_m/12 ~ 4 um (2h1/10 would refuse), dt = t*_t/100.
     case = table_a1_case(0.3e-3, 0.2)
-    run = solve_impact(case, DynamicSettings(steps_per_contact=100))
+    run = run_impact(case, DynamicSettings(steps_per_contact=100))
     lam_s, T_s = shallow_dissipation_factor(case), shallow_time_scale(case)
     a_m = math.sqrt(2 * R * float(shallow_max_depth(lam_s)) * T_s * 0.2)
     info, s = run.info, run.scalars
@@ -214,7 +216,7 @@ def test_shallow_fig11_case_runs_with_sizes_from_the_shallow_model():
     # Zener's plate (Eq. 10) with the film's contact law F = gamma k_H d^(3/2) measured by the static FEM of the same
     # case at the impact's d_m (the Hertz law of Table 1 has gamma = 1; on its 18x stiffer plate the film is stiffer):
     # T* scales as gamma^(-2/5). The impact's e and t_t agree with that ODE to 2 %.
-    st = solve_indentation(case, StaticSettings(max_depth_ratio=s["max_depth_plate"] / case.film_thickness,
+    st = run_indentation(case, StaticSettings(max_depth_ratio=s["max_depth_plate"] / case.film_thickness,
                                                 load_steps=2, contact_size=4e-6, contact_zone_factor=3.0))
     gamma = float(st.force_contact[-1] / hertz_force(case, st.depth[-1]))
     T = T_s * gamma**-0.4

@@ -22,9 +22,11 @@ import meshio
 
 from coatimpact.analytic.case import table_a1_case
 from coatimpact.analytic.table_a2 import table_a2_case
-from coatimpact.fem.dynamic import DynamicSettings, solve_impact
+from coatimpact.fem.dynamic import DynamicSettings
+from coatimpact.runs.solve import run_impact
 from coatimpact.fem.fields import FIELDS, field_folder
-from coatimpact.fem.static import StaticSettings, solve_indentation
+from coatimpact.fem.static import StaticSettings
+from coatimpact.runs.solve import run_indentation
 
 pytestmark = pytest.mark.fem
 STATIC = StaticSettings(load_steps=2, contact_size=2e-5)
@@ -58,13 +60,13 @@ def pressure_force(points, tri, q):
 def static_run(tmp_path_factory):
     case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
     folder = tmp_path_factory.mktemp("static") / "fields"
-    return case, solve_indentation(case, STATIC, fields_dir=folder), folder
+    return case, run_indentation(case, STATIC, fields_dir=folder), folder
 
 
 @pytest.fixture(scope="module")
 def impact_run(tmp_path_factory):
     folder = tmp_path_factory.mktemp("impact") / "fields"
-    return solve_impact(table_a2_case(0.6), IMPACT, fields_dir=folder), folder
+    return run_impact(table_a2_case(0.6), IMPACT, fields_dir=folder), folder
 
 
 def test_field_folder_beside_the_record(tmp_path):
@@ -177,9 +179,10 @@ MPI_SCRIPT = textwrap.dedent("""
     import sys
     from mpi4py import MPI
     from coatimpact.analytic.case import table_a1_case
-    from coatimpact.fem.static import StaticSettings, solve_indentation
+    from coatimpact.fem.static import StaticSettings
+    from coatimpact.runs.solve import run_indentation
     case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
-    solve_indentation(case, StaticSettings(load_steps=1, contact_size=4e-5, solver="snes"), comm=MPI.COMM_WORLD,
+    run_indentation(case, StaticSettings(load_steps=1, contact_size=4e-5, solver="snes"), comm=MPI.COMM_WORLD,
                       fields_dir=sys.argv[1])
 """)
 
@@ -188,7 +191,7 @@ def test_distributed_static_fields_equal_the_serial_ones(tmp_path):
     """`mpiexec -n 2` (distributed mesh, SNES): rank 0 gathers the fields; the files hold the serial run's points,
     cells and values (matched by coordinates) to round-off."""
     case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
-    solve_indentation(case, StaticSettings(load_steps=1, contact_size=4e-5, solver="snes"),
+    run_indentation(case, StaticSettings(load_steps=1, contact_size=4e-5, solver="snes"),
                       fields_dir=tmp_path / "serial")
     (tmp_path / "job.py").write_text(MPI_SCRIPT)
     cmd = [str(Path(sys.executable).parent / "mpiexec"), "-n", "2", sys.executable, "-m", "mpi4py",

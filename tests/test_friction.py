@@ -139,17 +139,18 @@ def test_zero_friction_gives_todays_static_results_exactly(monkeypatch):
     import functools
     import coatimpact.fem.static as static
     from coatimpact.calibration.cases import static_case
-    from coatimpact.fem.static import Indentation, StaticSettings, solve_indentation
+    from coatimpact.fem.static import StaticSettings
+    from coatimpact.runs.solve import setup_indentation, run_indentation
     monkeypatch.setattr(static, "FrozenTangent", functools.partial(static.FrozenTangent, back_substitution="solve"))
     case = static_case(18, 9)
     for kw in (dict(), dict(contact="nodal"), dict(kinematics="neo-hookean", gap="sphere", contact="nodal")):
         base = StaticSettings(contact_size=2e-5, load_steps=3, max_depth_ratio=0.3, **kw)
         zero = StaticSettings(contact_size=2e-5, load_steps=3, max_depth_ratio=0.3, friction=0.0, **kw)
-        a, b = solve_indentation(case, base), solve_indentation(case, zero)
+        a, b = run_indentation(case, base), run_indentation(case, zero)
         assert np.array_equal(a.gamma, b.gamma) and np.array_equal(a.force_reaction, b.force_reaction)
-        ind = Indentation(case, zero)
+        ind = setup_indentation(case, zero)
         assert not isinstance(ind.contact, FrictionalNodalContact)
-        assert np.array_equal(ind.dofs.dofs, Indentation(case, base).dofs.dofs)
+        assert np.array_equal(ind.dofs.dofs, setup_indentation(case, base).dofs.dofs)
 
 
 @pytest.mark.fem
@@ -158,10 +159,11 @@ def test_forced_zero_friction_path_equals_frictionless_to_the_solver_tolerance(m
     # the same gamma as the frictionless run to the solver tolerance.
     import coatimpact.fem.static as static
     from coatimpact.calibration.cases import static_case
+    from coatimpact.runs.solve import run_indentation
     case = static_case(18, 9)
     s = static.StaticSettings(kinematics="neo-hookean", gap="sphere", contact="nodal", contact_size=2e-5,
                               load_steps=3, max_depth_ratio=0.3)
-    ref = static.solve_indentation(case, s)
+    ref = run_indentation(case, s)
     made = []
 
     def frictional(*args, **kw):
@@ -172,7 +174,7 @@ def test_forced_zero_friction_path_equals_frictionless_to_the_solver_tolerance(m
         return made[-1]
 
     monkeypatch.setattr(static, "NodalContact", frictional)
-    got = static.solve_indentation(case, s)
+    got = run_indentation(case, s)
     assert len(made) == 1 and made[0].commits == 3
     print(f"\nforced mu = 0 path vs frictionless: max |rel diff gamma| {np.abs(got.gamma / ref.gamma - 1).max():.1e}")
     assert np.allclose(got.gamma, ref.gamma, rtol=1e-8)
@@ -184,13 +186,14 @@ def test_friction_keeps_global_equilibrium_and_the_coulomb_bound(kinematics, gap
     # The bottom reaction balances the force on the sphere, friction's vertical part included; every node's
     # tangential force is within mu f_N, and at mu = 0.01 most contact nodes slip.
     from coatimpact.calibration.cases import static_case
-    from coatimpact.fem.static import Indentation, StaticSettings, solve_indentation, solve_load_step
+    from coatimpact.fem.static import StaticSettings, solve_load_step
+    from coatimpact.runs.solve import setup_indentation, run_indentation
     case = static_case(18, 9)
     s = StaticSettings(kinematics=kinematics, gap=gap, contact="nodal", friction=0.01, contact_size=2e-5,
                        load_steps=4, max_depth_ratio=0.4)
-    r = solve_indentation(case, s)
+    r = run_indentation(case, s)
     assert np.allclose(r.force_reaction, r.force_contact, rtol=1e-6)
-    ind = Indentation(case, s)
+    ind = setup_indentation(case, s)
     states = [(np.zeros(ind.problem.ndof), 0.0)]
     for target in s.max_depth(case) * np.arange(1, 5) / 4:
         depth, _, _, U = solve_load_step(ind, states, target)
@@ -227,8 +230,9 @@ def test_friction_effect_on_gamma_is_small_and_linear_in_mu():
     # +1.232e-3 at mu = 0.01, +2.421e-3 at 0.02; the elastic slip fraction 0.0005 instead of Abaqus's 0.005:
     # +1.231e-3): nearly every contact node slips, so the shear is mu p and its effect is linear in mu.
     from coatimpact.calibration.cases import static_case
-    from coatimpact.fem.static import StaticSettings, solve_indentation
-    g = {mu: solve_indentation(static_case(18, 9), StaticSettings(kinematics="neo-hookean", gap="sphere",
+    from coatimpact.fem.static import StaticSettings
+    from coatimpact.runs.solve import run_indentation
+    g = {mu: run_indentation(static_case(18, 9), StaticSettings(kinematics="neo-hookean", gap="sphere",
                                                                    contact="nodal", friction=mu, contact_size=2e-5,
                                                                    load_steps=6, max_depth_ratio=0.4)).gamma_final
          for mu in (0.0, 0.01, 0.02)}
@@ -242,10 +246,11 @@ def test_friction_effect_on_gamma_is_small_and_linear_in_mu():
 
 def friction_impacts(solvers, mu, kinematics="small", gap="paraboloid"):
     from coatimpact.analytic.table_a2 import table_a2_case
-    from coatimpact.fem.dynamic import DynamicSettings, solve_impact
+    from coatimpact.fem.dynamic import DynamicSettings
+    from coatimpact.runs.solve import run_impact
     s = dict(contact_size=6e-5, steps_per_contact=30, radius_safety=1.0, tail_factor=0.05, kinematics=kinematics,
              gap=gap)
-    return {sv: solve_impact(table_a2_case(0.6), DynamicSettings(solver=sv, friction=mu, **s)) for sv in solvers}
+    return {sv: run_impact(table_a2_case(0.6), DynamicSettings(solver=sv, friction=mu, **s)) for sv in solvers}
 
 
 @pytest.mark.fem

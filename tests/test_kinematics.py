@@ -208,9 +208,10 @@ NEW = ("abaqus-nlgeom", "neo-hookean-abaqus")
 
 def small_depth_gammas(ratio, contact_size, kinematics, **kw):
     from coatimpact.calibration.cases import static_case
-    from coatimpact.fem.static import StaticSettings, solve_indentation
+    from coatimpact.fem.static import StaticSettings
+    from coatimpact.runs.solve import run_indentation
     case = static_case(18, 9)
-    return {k: solve_indentation(case, StaticSettings(kinematics=k, max_depth_ratio=ratio, load_steps=1,
+    return {k: run_indentation(case, StaticSettings(kinematics=k, max_depth_ratio=ratio, load_steps=1,
                                                       contact_size=contact_size, **kw)).gamma_final
             for k in ("small",) + tuple(kinematics)}
 
@@ -238,9 +239,10 @@ def test_abaqus_nlgeom_static_condensed_equals_snes_and_selected_inverse_is_unsy
     # The condensed path with an LU-factorised nonsymmetric tangent solves the same equations as PETSc SNES;
     # the compliance S = (A^-1)_CC by MUMPS's selected inverse is A^-1's, not its transpose, for K != K^T.
     from coatimpact.calibration.cases import static_case
-    from coatimpact.fem.static import Indentation, StaticSettings, solve_indentation, solve_load_step
+    from coatimpact.fem.static import StaticSettings, solve_load_step
+    from coatimpact.runs.solve import setup_indentation, run_indentation
     case = static_case(18, 9)
-    g = {sv: solve_indentation(case, StaticSettings(kinematics="abaqus-nlgeom", gap="sphere", solver=sv,
+    g = {sv: run_indentation(case, StaticSettings(kinematics="abaqus-nlgeom", gap="sphere", solver=sv,
                                                     contact_size=2e-5, load_steps=4, max_depth_ratio=0.3))
          for sv in ("condensed", "snes")}
     common = np.isin(g["snes"].depth, g["condensed"].depth)
@@ -249,7 +251,7 @@ def test_abaqus_nlgeom_static_condensed_equals_snes_and_selected_inverse_is_unsy
           f"{np.abs(g['condensed'].gamma / g['snes'].gamma[common] - 1).max():.2e}")
     assert np.allclose(g["condensed"].gamma, g["snes"].gamma[common], rtol=1e-8)
     assert abs(g["condensed"].force_reaction[-1] / g["condensed"].force_contact[-1] - 1) < 1e-6
-    ind = Indentation(case, StaticSettings(kinematics="abaqus-nlgeom", gap="sphere", contact_size=2e-5,
+    ind = setup_indentation(case, StaticSettings(kinematics="abaqus-nlgeom", gap="sphere", contact_size=2e-5,
                                            max_depth_ratio=0.3, load_steps=1))
     _, _, _, U = solve_load_step(ind, [(np.zeros(ind.problem.ndof), 0.0)], 0.3 * case.film_thickness)
     T = ind.stepper.tangent
@@ -264,10 +266,11 @@ def test_abaqus_nlgeom_static_condensed_equals_snes_and_selected_inverse_is_unsy
 def test_abaqus_nlgeom_dynamic_condensed_equals_full_newton():
     # As tests/test_fem_core.py's check for the hyperelastic models: the same impact scalars (measured to ~1e-11)
     from coatimpact.analytic.table_a2 import table_a2_case
-    from coatimpact.fem.dynamic import DynamicSettings, solve_impact
+    from coatimpact.fem.dynamic import DynamicSettings
+    from coatimpact.runs.solve import run_impact
     s = dict(kinematics="abaqus-nlgeom", gap="sphere", contact_size=6e-5, steps_per_contact=30, radius_safety=1.0,
              tail_factor=0.05)
-    a, b = (solve_impact(table_a2_case(0.6), DynamicSettings(solver=sv, **s)) for sv in ("condensed", "newton"))
+    a, b = (run_impact(table_a2_case(0.6), DynamicSettings(solver=sv, **s)) for sv in ("condensed", "newton"))
     for key in ("max_depth_plate", "contact_duration", "restitution", "max_force", "total_impulse", "energy_drift"):
         assert a.scalars[key] == pytest.approx(b.scalars[key], rel=1e-6), key
     # the energy record of a model without a stored energy is the stress work: the balance closes as for Hencky
@@ -279,8 +282,9 @@ def test_stress_work_equals_the_strain_energy_of_a_hyperelastic_model():
     # The stress work int f_int . dU (trapezoidal over the steps), what an abaqus-nlgeom impact records as its
     # strain energy, against the stored energy Pi_el(U) of Hencky along the same steps.
     from coatimpact.analytic.table_a2 import table_a2_case
-    from coatimpact.fem.dynamic import DynamicSettings, Impact
-    imp = Impact(table_a2_case(0.6), DynamicSettings(kinematics="hencky", gap="sphere", contact_size=6e-5,
+    from coatimpact.fem.dynamic import DynamicSettings
+    from coatimpact.runs.solve import setup_impact
+    imp = setup_impact(table_a2_case(0.6), DynamicSettings(kinematics="hencky", gap="sphere", contact_size=6e-5,
                                                      steps_per_contact=30, radius_safety=1.0))
     state = imp.initial_state()
     energy, work = [], []
@@ -295,7 +299,7 @@ def test_stress_work_equals_the_strain_energy_of_a_hyperelastic_model():
     print(f"\nstress work vs Hencky strain energy over 15 steps: max rel diff {err:.2e}")
     assert err < 1e-2
     with pytest.raises(ValueError, match="abaqus-nlgeom"):
-        Impact(table_a2_case(0.6), DynamicSettings(kinematics="abaqus-nlgeom", gap="sphere", contact_size=6e-5,
+        setup_impact(table_a2_case(0.6), DynamicSettings(kinematics="abaqus-nlgeom", gap="sphere", contact_size=6e-5,
                                                    steps_per_contact=30)).problem.strain_energy(state.U)
 
 
@@ -310,7 +314,7 @@ def test_abaqus_nlgeom_condensed_steps_equal_full_newton(lam, level_index, steps
     # - lambda = 1.3 (V0 = 91 m/s, 45 % film strain) on the middle mesh (h = 20 um, t_t/100): from step 15 on, the
     #   bulk tangent at the current state has a negative-stiffness mode on the contact DOFs, and the refresh to it
     #   is refused (FrozenTangent.refresh).
-    from coatimpact.fem.dynamic import Impact
+    from coatimpact.runs.solve import setup_impact
     from coatimpact.meshing.sizing import LADDERS
     from coatimpact.verification.studies.common import contact_settings
     from coatimpact.verification.studies.lambda_sweep import sweep_case
@@ -318,7 +322,7 @@ def test_abaqus_nlgeom_condensed_steps_equal_full_newton(lam, level_index, steps
     h, n = LADDERS["quick"].levels[level_index]
     runs = {}
     for solver in ("condensed", "newton"):
-        imp = Impact(case, contact_settings(case, h, n, kinematics="abaqus-nlgeom", gap="sphere", solver=solver))
+        imp = setup_impact(case, contact_settings(case, h, n, kinematics="abaqus-nlgeom", gap="sphere", solver=solver))
         state, rows = imp.initial_state(), []
         for k in range(1, steps + 1):
             state, sol = imp.advance(state, k * imp.dt)
@@ -349,7 +353,7 @@ def test_abaqus_nlgeom_impact_at_low_velocity_is_the_small_strain_impact():
     import dataclasses
 
     from coatimpact.analytic.table_a2 import table_a2_case
-    from coatimpact.fem.dynamic import solve_impact
+    from coatimpact.runs.solve import run_impact
     from coatimpact.fem.errors import ConvergenceError
     from coatimpact.meshing.sizing import LADDERS
     from coatimpact.verification.studies.common import contact_settings
@@ -357,7 +361,7 @@ def test_abaqus_nlgeom_impact_at_low_velocity_is_the_small_strain_impact():
     level, steps = LADDERS["quick"].levels[0]
     settings = {k: contact_settings(case, level, steps, kinematics=k, gap="sphere", alpha=0.0)
                 for k in ("small", "abaqus-nlgeom")}
-    runs = {k: solve_impact(case, s) for k, s in settings.items()}
+    runs = {k: run_impact(case, s) for k, s in settings.items()}
     small, ab = runs["small"].scalars, runs["abaqus-nlgeom"].scalars
     eps = small["max_film_strain"]
     assert 0.05 < eps < 0.2
@@ -385,7 +389,7 @@ def test_abaqus_nlgeom_impact_at_low_velocity_is_the_small_strain_impact():
     assert ab["restitution"] ** 2 == pytest.approx(e_energy2, abs=energy_error)
     # a step that cannot converge raises ConvergenceError with its residuals (a short message, no form repr)
     with pytest.raises(ConvergenceError) as err:
-        solve_impact(case, dataclasses.replace(settings["abaqus-nlgeom"], max_newton=1))
+        run_impact(case, dataclasses.replace(settings["abaqus-nlgeom"], max_newton=1))
     message = str(err.value)
     assert "did not reach" in message and "residuals" in message and len(message) < 1000
     assert "Form" not in message and "ufl" not in message.lower()

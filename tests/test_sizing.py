@@ -137,7 +137,7 @@ def test_the_time_step_check_refuses_fewer_steps_than_the_minimum_naming_the_par
 def test_sizing_imports_only_the_theory():
     from coatimpact.runs.provenance import imported_names
     targets = {name for _, name in imported_names(ROOT, "meshing/sizing.py") if name.startswith("coatimpact")}
-    outside = {t for t in targets if not t.startswith("coatimpact.analytic")
+    outside = {t for t in targets if not t.startswith(("coatimpact.analytic", "coatimpact.meshing.discretisation"))
                and t not in ("coatimpact.meshing.coated_plate", "coatimpact.meshing.coated_plate.MeshSettings")}
     assert not outside, outside
     code = ("import sys, coatimpact.meshing.sizing; "

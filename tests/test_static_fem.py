@@ -12,7 +12,8 @@ import dolfinx.fem  # noqa: E402
 
 from coatimpact.analytic.case import table_a1_case  # noqa: E402
 from coatimpact.analytic.contact import constrained_modulus_factor, gamma1, hertz_force  # noqa: E402
-from coatimpact.fem.static import CondensedLoadStep, ConvergenceError, StaticSettings, solve_indentation  # noqa: E402
+from coatimpact.fem.static import CondensedLoadStep, ConvergenceError, StaticSettings  # noqa: E402
+from coatimpact.runs.solve import run_indentation  # noqa: E402
 from coatimpact.analytic.contact import conway_force  # noqa: E402
 
 pytestmark = pytest.mark.fem
@@ -22,7 +23,7 @@ def hertz_block(block_size, contact_size):
     """Homogeneous block (film = plate material), R = 1 mm, delta = 0.01 mm, block L x L."""
     case = table_a1_case(block_size / 2).with_(plate_youngs_modulus=4e9, sphere_radius=1e-3)
     s = StaticSettings(max_depth_ratio=0.1, load_steps=1, outer_radius=block_size, contact_size=contact_size)
-    r = solve_indentation(case, s)
+    r = run_indentation(case, s)
     return float(r.force_contact[-1] / hertz_force(case, r.depth[-1])) - 1.0, r
 
 
@@ -40,7 +41,7 @@ def test_hertz_on_a_block_extrapolated_in_block_size():
 
 def test_contact_force_equals_bottom_reaction():
     case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
-    r = solve_indentation(case, StaticSettings(load_steps=4, contact_size=2e-5))
+    r = run_indentation(case, StaticSettings(load_steps=4, contact_size=2e-5))
     assert np.allclose(r.force_reaction, r.force_contact, rtol=1e-7)
     # film compression at the axis on a compliant plate: positive, growing with the depth, and below
     # delta/(2h1) (the plate takes part of the depth); recorded for the run store
@@ -57,7 +58,7 @@ def test_thin_layer_on_rigid_base_tends_to_constrained_modulus():
     # R/2h1 = 300, delta/2h1 = 0.05, E2/E1 = 1e4: gamma -> (1-nu1)^2/(1-2nu1) = 1.076 (thin-layer limit).
     case = table_a1_case(0.5e-3).with_(plate_youngs_modulus=4e13, sphere_radius=300 * 1e-4)
     s = StaticSettings(max_depth_ratio=0.05, load_steps=2)
-    r = solve_indentation(case, s)
+    r = run_indentation(case, s)
     assert r.gamma_final == pytest.approx(constrained_modulus_factor(0.21), rel=0.01)
     # On the rigid base the film takes the whole depth (Eq. 1's assumption): at the axis the compression is
     # delta minus the penalty penetration p0 = q0/k, q0 = gamma E1' delta/(2h1) (thin layer), k = penalty E1'/h,
@@ -74,9 +75,9 @@ def test_mesh_and_penalty_convergence_at_18_9():
     # raising the penalty tenfold change gamma by less than 0.5 % (coarse CI pair).
     case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
     base = StaticSettings(contact_size=2e-5, load_steps=4)
-    g_coarse = solve_indentation(case, base).gamma_final
-    g_fine = solve_indentation(case, base.__class__(**{**base.as_dict(), "contact_size": 1e-5})).gamma_final
-    g_stiff = solve_indentation(case, base.__class__(**{**base.as_dict(), "penalty_factor": 1000.0})).gamma_final
+    g_coarse = run_indentation(case, base).gamma_final
+    g_fine = run_indentation(case, base.__class__(**{**base.as_dict(), "contact_size": 1e-5})).gamma_final
+    g_stiff = run_indentation(case, base.__class__(**{**base.as_dict(), "penalty_factor": 1000.0})).gamma_final
     assert abs(g_fine / g_coarse - 1) < 0.005
     assert abs(g_stiff / g_coarse - 1) < 0.005
     # and the small-strain gamma disagrees with the paper's fit (0.996) by more than 5 %: a finding
@@ -90,7 +91,7 @@ def test_finite_strain_models_reduce_to_small_strain_at_small_depth():
     case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
 
     def diffs(ratio):
-        g = {k: solve_indentation(case, StaticSettings(kinematics=k, max_depth_ratio=ratio, load_steps=1,
+        g = {k: run_indentation(case, StaticSettings(kinematics=k, max_depth_ratio=ratio, load_steps=1,
                                                        contact_size=5e-6)).gamma_final
              for k in ("small", "neo-hookean", "hencky")}
         return np.array([g["neo-hookean"] / g["small"] - 1, g["hencky"] / g["small"] - 1])
@@ -103,7 +104,7 @@ def test_finite_strain_models_reduce_to_small_strain_at_small_depth():
 def test_bad_input_is_rejected_with_the_cause():
     case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
     with pytest.raises(ValueError, match="too coarse"):
-        solve_indentation(case, StaticSettings(contact_size=1e-4))
+        run_indentation(case, StaticSettings(contact_size=1e-4))
     with pytest.raises(ValueError, match="kinematics"):
         StaticSettings(kinematics="plastic")
     with pytest.raises(ValueError, match="max_depth_ratio"):
@@ -120,14 +121,14 @@ def test_hertz_full_resolution():
 @pytest.mark.full
 def test_mesh_convergence_full():
     case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
-    g = [solve_indentation(case, StaticSettings(contact_size=h, load_steps=8)).gamma_final for h in (1e-5, 5e-6)]
+    g = [run_indentation(case, StaticSettings(contact_size=h, load_steps=8)).gamma_final for h in (1e-5, 5e-6)]
     assert abs(g[1] / g[0] - 1) < 0.002
 
 
 def test_schur_and_snes_solvers_agree():
     # The Schur (contact-DOF) solver and the full SNES Newton solve the same discrete equations.
     case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
-    g = {sv: solve_indentation(case, StaticSettings(solver=sv, contact_size=2e-5, load_steps=4)).gamma
+    g = {sv: run_indentation(case, StaticSettings(solver=sv, contact_size=2e-5, load_steps=4)).gamma
          for sv in ("schur", "snes")}
     assert np.allclose(g["schur"], g["snes"], rtol=1e-8)
     with pytest.raises(ValueError, match="schur"):
@@ -137,7 +138,7 @@ def test_schur_and_snes_solvers_agree():
 @pytest.mark.full
 def test_thin_layer_limit_full():
     case = table_a1_case(0.5e-3).with_(plate_youngs_modulus=4e13, sphere_radius=1000 * 1e-4)
-    r = solve_indentation(case, StaticSettings(max_depth_ratio=0.05, load_steps=2))
+    r = run_indentation(case, StaticSettings(max_depth_ratio=0.05, load_steps=2))
     assert r.gamma_final == pytest.approx(constrained_modulus_factor(0.21), rel=0.003)
 
 
@@ -163,8 +164,8 @@ def test_tighter_residual_tolerances_do_not_change_gamma():
 
     CondensedLoadStep.solve = checked
     try:
-        r = solve_indentation(case, StaticSettings(**base))
-        tight = solve_indentation(case, StaticSettings(schur_rtol=1e-12, residual_atol_factor=1e-11, **base))
+        r = run_indentation(case, StaticSettings(**base))
+        tight = run_indentation(case, StaticSettings(schur_rtol=1e-12, residual_atol_factor=1e-11, **base))
     finally:
         CondensedLoadStep.solve = solve
     assert tight.gamma_final == pytest.approx(r.gamma_final, rel=1e-6)
@@ -174,7 +175,7 @@ def test_tighter_residual_tolerances_do_not_change_gamma():
     tol_default = 1e-10 * conway_force(case, r.depth) + 1e-9 * conway_force(case, 0.4 * case.film_thickness)
     assert np.all(r.newton_residual <= tol_default)
     assert np.all(tight.newton_residual <= 1e-2 * tol_default)     # the tighter level was reached, not skipped
-    snes = {k: solve_indentation(case, StaticSettings(solver="snes", **base, **kw)).gamma_final
+    snes = {k: run_indentation(case, StaticSettings(solver="snes", **base, **kw)).gamma_final
             for k, kw in (("default", {}), ("tight", dict(snes_rtol=1e-11, residual_atol_factor=1e-11)))}
     assert snes["tight"] == pytest.approx(snes["default"], rel=1e-6)
 
@@ -182,7 +183,7 @@ def test_tighter_residual_tolerances_do_not_change_gamma():
 def test_unreachable_residual_tolerance_raises_with_diagnostics():
     case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
     with pytest.raises(ConvergenceError, match=r"residual .* N; tolerance .* N"):
-        solve_indentation(case, StaticSettings(contact_size=2e-5, load_steps=1, max_depth_ratio=0.1, schur_rtol=1e-16,
+        run_indentation(case, StaticSettings(contact_size=2e-5, load_steps=1, max_depth_ratio=0.1, schur_rtol=1e-16,
                                                residual_atol_factor=0.0, max_newton=8, max_bisections=1))
     with pytest.raises(ValueError, match="schur_rtol"):
         StaticSettings(schur_rtol=0.0)

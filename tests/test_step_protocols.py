@@ -32,6 +32,7 @@ from coatimpact.fem.linalg import DirectSolver  # noqa: E402
 from coatimpact.fem.protocols import (ContactModel, ContactTangent, NodalContactModel, StepEquations,  # noqa: E402
                                       Tolerance)
 from coatimpact.fem.static import Indentation, StaticSettings, solve_load_step  # noqa: E402
+from coatimpact.runs.solve import setup_impact, setup_indentation  # noqa: E402
 
 FEM = Path(__file__).resolve().parents[1] / "fem"
 SOLVER_FILES = ("condensed.py", "static.py", "dynamic.py", "fields.py")
@@ -86,7 +87,7 @@ def test_the_nodal_contacts_and_tangents_satisfy_the_protocols():
 
 @pytest.mark.fem
 def test_the_fem_contacts_and_step_equations_satisfy_the_protocols():
-    ind = Indentation(static_case(18, 9), StaticSettings(**STATIC))
+    ind = setup_indentation(static_case(18, 9), StaticSettings(**STATIC))
     assert isinstance(ind.contact, ContactModel) and not isinstance(ind.contact, NodalContactModel)
     assert ind.contact.kind == "gauss" and ind.contact.symmetric and ind.contact.convexified(None) is None
     assert isinstance(ind.stepper.equations, StepEquations)
@@ -94,7 +95,7 @@ def test_the_fem_contacts_and_step_equations_satisfy_the_protocols():
     # the schur tolerance: schur_rtol F_c(delta) + atol, absolute (fem.static)
     s, depth = ind.settings, 0.1 * ind.case.film_thickness
     assert ind.tolerance(depth) == Tolerance(s.schur_rtol * float(conway_force(ind.case, depth)) + ind.atol)
-    imp = Impact(table_a2_case(0.6), DynamicSettings(**IMPACT))
+    imp = setup_impact(table_a2_case(0.6), DynamicSettings(**IMPACT))
     assert isinstance(imp.equations, StepEquations) and isinstance(imp.contact, NodalContactModel)
     assert imp.tolerance == Tolerance(imp.tolerance.absolute) and imp.tolerance.value(1.0) == imp.tolerance
 
@@ -115,7 +116,7 @@ def test_tolerance_is_absolute_or_relative_to_the_first_residual():
 
 def impact_steps(kinematics="small", gap="paraboloid", steps=STEPS):
     """The first `steps` time steps of the lambda = 0.6 impact: (Impact, the states)."""
-    imp = Impact(table_a2_case(0.6), DynamicSettings(kinematics=kinematics, gap=gap, **IMPACT))
+    imp = setup_impact(table_a2_case(0.6), DynamicSettings(kinematics=kinematics, gap=gap, **IMPACT))
     state, states = imp.initial_state(), []
     for k in range(1, steps + 1):
         state, _ = imp.advance(state, k * imp.dt)
@@ -207,7 +208,7 @@ def test_mass_products_carried_through_the_steps_equal_three_products_per_step(m
 
 def static_forces(settings) -> tuple[np.ndarray, np.ndarray, Indentation]:
     """(contact forces, tolerances) [N] of the accepted load steps, and the Indentation."""
-    ind = Indentation(static_case(18, 9), settings)
+    ind = setup_indentation(static_case(18, 9), settings)
     states, forces, tols = [(np.zeros(ind.problem.ndof), 0.0)], [], []
     for target in settings.max_depth(ind.case) * np.arange(1, settings.load_steps + 1) / settings.load_steps:
         depth, _, _, U = solve_load_step(ind, states, target)

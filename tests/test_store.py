@@ -13,6 +13,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from coatimpact.calibration.cases import static_case
+from coatimpact.meshing.coated_plate import MeshSettings
+from coatimpact.meshing.discretisation import StaticDiscretisation
 from coatimpact.runs import provenance
 from coatimpact.runs.store import (CHECKSUM_ATTR, FILE_MAGIC, USERBLOCK_SIZE, content_checksum, read_record,
                                 temporary_path, write_record)
@@ -32,7 +34,9 @@ class FakeSettings:
         return asdict(self)
 
 
-POINT = SweepPoint(static_case(18, 4), FakeSettings(), "E2/E1=18 R/2h1=4")
+#: The fake runs' mesh, given (a FakeSettings has nothing to resolve one from).
+GRID = StaticDiscretisation(MeshSettings(contact_size=2e-5, contact_radius=1e-4, far_size=1e-4), 6e-3)
+POINT = SweepPoint(static_case(18, 4), FakeSettings(), "E2/E1=18 R/2h1=4", GRID)
 DEPTH = np.array([1e-6, 2e-6, 4e-6])
 #: What solve_point returns for a static run (IndentationResult.record()), with made-up numbers.
 RESULT = {"arrays": {"depth": DEPTH, "force_contact": 3.0 * DEPTH ** 1.5, "force_reaction": 3.0 * DEPTH ** 1.5,
@@ -133,7 +137,7 @@ def test_files_of_other_inputs_or_other_solver_code_are_not_accepted(original, t
     raw, want, _ = original
     path = tmp_path / "case.h5"
     path.write_bytes(raw)
-    other = SweepPoint(static_case(30, 4), FakeSettings(), POINT.label)
+    other = SweepPoint(static_case(30, 4), FakeSettings(), POINT.label, GRID)
     assert other.key() != POINT.key()
     res, why = check_point(path, other)
     assert res is None and why.startswith("key differs")
@@ -161,7 +165,7 @@ def test_a_partial_history_is_kept_apart_and_never_loaded_as_a_result(tmp_path):
     assert check_point(path, POINT) == (None, "incomplete record (complete = False)")
     kept = load_partial(tmp_path, POINT)
     assert bool(kept["complete"]) is False and np.array_equal(kept["gamma"], RESULT["arrays"]["gamma"])
-    assert load_partial(tmp_path, SweepPoint(static_case(30, 4), FakeSettings())) is None
+    assert load_partial(tmp_path, SweepPoint(static_case(30, 4), FakeSettings(), discretisation=GRID)) is None
 
 
 def test_incomplete_and_unsigned_records_are_refused(tmp_path):
@@ -204,26 +208,41 @@ def test_a_failed_write_leaves_no_file(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_the_run_key_covers_the_solver_path_only(tmp_path):
-    # A copy of the repository's sources: editing a report or CLI module keeps the solver hash (stored runs stay
-    # valid); editing fem/contact.py, or an analytic module the solvers import, changes it.
+def test_the_run_key_covers_the_code_the_solver_runs(tmp_path):
+    # A copy of the repository's sources. An added function in the reduced models, the sizing rule, the deck writer,
+    # the plate kernel or any verification module keeps the solver hash (stored runs stay valid: the sizes those
+    # choose enter the key as numbers, SweepPoint.key); the same edit to the impact's solver, its contact, the
+    # condensed Newton or the mesh generator changes it. The plate kernel's runs have a key of their own.
     import shutil
     repo = tmp_path / "repo"
     for folder in ("analytic", "meshing", "fem", "calibration", "verification", "coatimpact"):
         shutil.copytree(provenance.REPO / folder, repo / folder, ignore=shutil.ignore_patterns("__pycache__"))
     files = provenance.solver_sources(repo)
-    assert "fem/contact.py" in files and "analytic/case.py" in files and "meshing/coated_plate.py" in files
-    assert not any(f.startswith(("verification/", "calibration/")) for f in files)
-    assert "analytic/case_args.py" not in files and "coatimpact/cli.py" not in files
-    base = provenance.source_hash.__wrapped__(repo)
+    assert {"fem/dynamic.py", "fem/static.py", "fem/contact.py", "analytic/case.py", "meshing/coated_plate.py",
+            "meshing/discretisation.py"} <= set(files)
+    assert not any(f.startswith(("verification/", "calibration/", "coatimpact/")) for f in files)
+    assert not {"meshing/sizing.py", "analytic/model.py", "fem/plate_kernel.py"} & set(files)
+
+    def hashes():
+        return (provenance.source_hash.__wrapped__(repo),
+                provenance.source_hash.__wrapped__(repo, provenance.PLATE_KERNEL_ROOTS))
 
     def edited(rel):
-        (repo / rel).write_text((repo / rel).read_text() + "\n# an edit\n")
-        return provenance.source_hash.__wrapped__(repo)
+        (repo / rel).write_text((repo / rel).read_text() + "\n\ndef an_added_function():\n    return 1\n")
+        return hashes()
 
-    assert edited("analytic/case_args.py") == base
-    assert edited("verification/fig4.py") == base
-    assert edited("coatimpact/cli.py") == base
-    after_fem = edited("fem/contact.py")
-    assert after_fem != base
-    assert edited("analytic/plate.py") != after_fem
+    base = hashes()
+    untouched = ("analytic/unified.py", "analytic/unified_plate.py", "analytic/plate_response.py",
+                 "analytic/recommend.py", "analytic/identify.py", "analytic/model.py", "analytic/fits.py",
+                 "meshing/sizing.py", "meshing/abaqus_deck.py", "analytic/case_args.py", "coatimpact/cli.py",
+                 *sorted(p.relative_to(repo).as_posix() for p in (repo / "verification").rglob("*.py")))
+    for rel in untouched:
+        assert edited(rel) == base, rel
+    kernel = edited("fem/plate_kernel.py")
+    assert kernel[0] == base[0] and kernel[1] != base[1]
+    before = kernel
+    for rel in ("fem/dynamic.py", "fem/contact.py", "fem/condensed.py", "meshing/coated_plate.py"):
+        after = edited(rel)
+        assert after[0] != before[0], rel
+        before = after
+    assert edited("analytic/case.py")[0] != before[0]

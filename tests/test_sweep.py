@@ -98,7 +98,8 @@ def test_changed_solver_sources_change_the_key_and_are_refused_mid_sweep(tmp_pat
 
 def test_outcome_behaves_as_the_list_of_results():
     case = SimpleNamespace(as_dict=lambda: {"x": 1})
-    pts = [SweepPoint(case, SimpleNamespace(as_dict=lambda i=i: {"i": i}), f"p{i}") for i in range(4)]
+    grid = SimpleNamespace(as_dict=lambda: {"h": 1})
+    pts = [SweepPoint(case, SimpleNamespace(as_dict=lambda i=i: {"i": i}), f"p{i}", grid) for i in range(4)]
     rev_a, rev_b = "a" * 40, "b" * 40 + "+dirty"
     results = [{"code_revision": rev_a, "v": 0}, {"code_revision": rev_b, "v": 1}, None, {"code_revision": "c", "v": 3}]
     out = SweepOutcome("/x/runs", pts, results, ["reused", "reused", "failed", "computed"],

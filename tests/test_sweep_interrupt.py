@@ -295,6 +295,10 @@ def test_one_sweep_per_folder(tmp_path):
 
     from coatimpact.calibration.cases import static_case
 
+    from coatimpact.meshing.coated_plate import MeshSettings
+    from coatimpact.meshing.discretisation import StaticDiscretisation
+    GRID = StaticDiscretisation(MeshSettings(contact_size=2e-5, contact_radius=1e-4, far_size=1e-4), 6e-3)
+
     @dataclass(frozen=True)
     class Settings:
         x: int = 1
@@ -304,4 +308,4 @@ def test_one_sweep_per_folder(tmp_path):
 
     with _folder_lock(tmp_path):
         with pytest.raises(SweepBusy, match="another sweep is running"):
-            run_sweep([SweepPoint(static_case(18, 4), Settings(), "a")], tmp_path, log=lambda line: None)
+            run_sweep([SweepPoint(static_case(18, 4), Settings(), "a", GRID)], tmp_path, log=lambda line: None)

@@ -293,6 +293,10 @@ def test_the_mpi_loop_keeps_at_most_workers_cases_in_flight_and_the_root_writes_
     from coatimpact.calibration.cases import static_case
     from coatimpact.runs.sweep import SweepPoint, case_file, load_partial, run_sweep
 
+    from coatimpact.meshing.coated_plate import MeshSettings
+    from coatimpact.meshing.discretisation import StaticDiscretisation
+    GRID = StaticDiscretisation(MeshSettings(contact_size=2e-5, contact_radius=1e-4, far_size=1e-4), 6e-3)
+
     @dataclass(frozen=True)
     class Settings:
         i: int
@@ -325,7 +329,7 @@ def test_the_mpi_loop_keeps_at_most_workers_cases_in_flight_and_the_root_writes_
     monkeypatch.setattr(sweep, "under_mpi4py_futures", lambda: True)
     monkeypatch.setattr(sweep, "mpi_world_size", lambda: 3)
     monkeypatch.setattr(sweep, "use_petsc_comm_self", lambda: False)
-    points = [SweepPoint(static_case(18, 4), Settings(i), f"p{i}") for i in range(5)]
+    points = [SweepPoint(static_case(18, 4), Settings(i), f"p{i}", GRID) for i in range(5)]
     for workers, expect in ((1, 1), (None, 2), (8, 2)):
         state.update(now=0, max=0, threads=set())
         logs = []

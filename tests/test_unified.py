@@ -182,11 +182,11 @@ def test_one_fem_impact_near_v_cr_agrees_with_the_unified_model():
     """The Fig. 12 case at V0 = V_cr (Eq. 61), coarse dynamic FEM (the Fig. 12 study's coarse settings): d_m of the
     unified model within 5 % of the FEM (sphere displacement minus plate-midplane deflection, as Zener's Eq. 4)."""
     from coatimpact.analytic.critical import critical_velocity_eq61
-    from coatimpact.fem.dynamic import solve_impact
+    from coatimpact.runs.solve import run_impact
     from coatimpact.verification.studies.fig12 import fig12_case, settings_for
     vcr = critical_velocity_eq61(fig12_case())
     case = fig12_case(vcr)
-    run = solve_impact(case, settings_for(case, 4, 50))
+    run = run_impact(case, settings_for(case, 4, 50))
     fem = run.scalars["max_depth_plate"]
     u = solve_unified(case)
     assert abs(u.max_depth_si / fem - 1) < 0.05, f"unified {u.max_depth_si:.4e} m, FEM {fem:.4e} m"

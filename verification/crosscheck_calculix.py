@@ -206,9 +206,9 @@ def static_curve(run: CcxRun, deck) -> dict:
 
 
 def dolfinx_curve(case, settings) -> dict:
-    from coatimpact.fem.static import solve_indentation
+    from coatimpact.runs.solve import run_indentation
     t0 = time.perf_counter()
-    r = solve_indentation(case, settings)
+    r = run_indentation(case, settings)
     return dict(depth=r.depth, force=r.force_contact, force_reaction=r.force_reaction, seconds=time.perf_counter() - t0,
                 cells=r.mesh_info["cells"], dofs=r.dofs, solver=r.mesh_info["solver"])
 
@@ -363,9 +363,9 @@ def impact_differences(ccx: dict, ours: dict) -> dict:
 
 def dolfinx_impact(case, settings):
     """solve_impact(case, settings) on one thread and its wall time [s] (mesh included)."""
-    from coatimpact.fem.dynamic import solve_impact
+    from coatimpact.runs.solve import run_impact
     t0 = time.perf_counter()
-    run = solve_impact(case, settings)
+    run = run_impact(case, settings)
     return run, time.perf_counter() - t0
 
 

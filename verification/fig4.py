@@ -686,7 +686,7 @@ def fields_lambda06(out: Path, runs, P: Fig4Points, res_pair) -> list[str]:
     head = ["## Fields at lambda = 0.6 (finest resolution)", ""]
     try:
         if not (index.is_file() and json.loads(index.read_text()).get("complete")):
-            solve_impact(point.case, point.settings, fields_dir=folder)
+            solve_impact(point.case, point.settings, point.resolved(), fields_dir=folder)
         instants = json.loads(index.read_text())["instants"]
         png, caption = contact_picture(folder, out / "fields_lambda0.6.png")
     except Exception as exc:  # noqa: BLE001  (post-processing: the report is still written)

@@ -1,10 +1,13 @@
 """Provenance of a run: the code revision, the solver sources' hash (the code part of a run's key), the library
 versions, the host and the date.
 
-- `source_hash()`: sha256 of the solver sources (every .py file under meshing/ and fem/, and the project modules
-  they import, recursively: `solver_sources`), the code identity that goes into a run's cache key
-  (`coatimpact.runs.sweep.SweepPoint.key`) and into its provenance; a report, a CLI help text or a study does
-  not enter it;
+- `source_hash()`: sha256 of the solver sources (the modules an impact or an indentation executes, SOLVER_ROOTS,
+  and the project modules they import, recursively: `solver_sources`), the code identity that goes into a run's
+  cache key (`coatimpact.runs.sweep.SweepPoint.key`) and into its provenance. The run's sizes are not computed by
+  that code: they are resolved beforehand (meshing.sizing, from the theory) and enter the key as numbers
+  (meshing.discretisation), so the reduced models, the sizing rule, the deck writers, a report, a CLI help text
+  or a study do not enter it; `source_hash(roots=PLATE_KERNEL_ROOTS)` is the same for the plate's step response
+  (fem.plate_kernel, the key of calibration.plate_kernel's runs);
 - `provenance(**extra)`: the attributes every stored result carries (`coatimpact.runs.store`, the jobs'
   findings files).
 
@@ -25,9 +28,12 @@ import h5py
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[2]
-#: The packages of the solver path: their sources, and those of the project modules they import (`solver_sources`),
-#: identify the solver code (the cache key of a run includes it).
-SOURCE_PACKAGES = ("meshing", "fem")
+#: The modules an impact (fem.dynamic) or a static indentation (fem.static) executes: they, and the project modules
+#: they import (`solver_sources`), identify the solver code (the cache key of a run includes it). fem/__init__.py
+#: runs on the way in (it loads the PETSc wheel).
+SOLVER_ROOTS = ("fem/__init__.py", "fem/dynamic.py", "fem/static.py")
+#: Likewise for the plate's step response under a load step (fem.plate_kernel: calibration.plate_kernel's runs).
+PLATE_KERNEL_ROOTS = ("fem/__init__.py", "fem/plate_kernel.py")
 #: The import name; its subpackages are the repository's top-level folders (pyproject.toml's package-dir).
 PROJECT = "coatimpact"
 
@@ -109,11 +115,11 @@ def imported_project_modules(repo: Path, rel: str) -> set[str]:
     return {f for f in files if f is not None}
 
 
-def solver_sources(repo: Path = REPO) -> list[str]:
-    """Every .py file under SOURCE_PACKAGES and every project module they import, recursively (the analytic
-    modules the solvers use for sizes, scales and cases), sorted. The parent packages' __init__ files that Python
-    runs on the way are not followed: `coatimpact/__init__.py` is the API front, not the solver."""
-    todo = [p.relative_to(repo).as_posix() for pkg in SOURCE_PACKAGES for p in (repo / pkg).rglob("*.py")]
+def solver_sources(repo: Path = REPO, roots: tuple[str, ...] = SOLVER_ROOTS) -> list[str]:
+    """The files `roots` and every project module they import, module- or function-level, recursively (the case,
+    the contact force, the mesh generator), sorted. The parent packages' __init__ files that Python runs on the way
+    are not followed: `coatimpact/__init__.py` is the API front, not the solver."""
+    todo = list(roots)
     seen: set[str] = set()
     while todo:
         rel = todo.pop()
@@ -124,12 +130,13 @@ def solver_sources(repo: Path = REPO) -> list[str]:
 
 
 @functools.cache
-def source_hash(repo: Path = REPO) -> str:
-    """sha256 (hex) over the path and text of every solver source (`solver_sources`) of the repository at `repo`,
-    in sorted path order. Computed once per process: any change to the solver code changes it."""
-    files = solver_sources(repo)
-    if not files:
-        raise RuntimeError(f"no solver sources (*.py under {', '.join(SOURCE_PACKAGES)}) found in {repo}")
+def source_hash(repo: Path = REPO, roots: tuple[str, ...] = SOLVER_ROOTS) -> str:
+    """sha256 (hex) over the path and text of every solver source (`solver_sources` of `roots`) of the repository
+    at `repo`, in sorted path order. Computed once per process: any change to the solver code changes it."""
+    missing = [r for r in roots if not (repo / r).is_file()]
+    if missing:
+        raise RuntimeError(f"solver sources {', '.join(missing)} not found in {repo}")
+    files = solver_sources(repo, roots)
     h = hashlib.sha256()
     for rel in files:
         data = (repo / rel).read_bytes()

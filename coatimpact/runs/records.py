@@ -32,7 +32,7 @@ def _split(record: Mapping, named: tuple[str, ...]) -> tuple[dict, dict]:
 
 
 #: Attributes every stored run carries besides its results (`coatimpact.runs.sweep.write_point`).
-POINT_ATTRS = ("key", "label", "kind", "case", "settings", "complete")
+POINT_ATTRS = ("key", "label", "kind", "case", "settings", "discretisation", "complete")
 
 
 @dataclass(frozen=True, eq=False)
@@ -40,11 +40,13 @@ class StoredImpact:
     """One stored impact run. `settings`: the stored settings (`DynamicSettings.as_dict()`); `scalars`: None for an
     incomplete run (a diverged impact's partial history); `history`: the time series by name (t, contact_force,
     sphere_velocity, midplane_displacement_axis, ...: `coatimpact.fem.dynamic.ImpactRun.history`); `provenance`:
-    code revision and source hash, date, host, library versions, sweep backend."""
+    code revision and source hash, date, host, library versions, sweep backend; `discretisation`: the resolved mesh
+    and time grid the solver was handed (`coatimpact.meshing.discretisation.ImpactDiscretisation.as_dict()`)."""
     key: str
     label: str
     case: CoatedPlateCase
     settings: dict
+    discretisation: dict
     scalars: ImpactScalars | None
     history: dict
     info: dict
@@ -63,7 +65,7 @@ class StoredImpact:
     def as_dict(self) -> dict:
         """The flat record as the store reads it (arrays and attributes)."""
         return {**self.history, "key": self.key, "label": self.label, "kind": IMPACT_KIND, "case": self.case.as_dict(),
-                "settings": self.settings, "complete": self.complete,
+                "settings": self.settings, "discretisation": self.discretisation, "complete": self.complete,
                 "scalars": self.scalars.as_dict() if self.scalars is not None else {}, "info": self.info,
                 "timings": self.timings, "dofs": self.dofs, **self.provenance}
 
@@ -83,6 +85,7 @@ class StoredIndentation:
     label: str
     case: CoatedPlateCase
     settings: dict
+    discretisation: dict
     depth: np.ndarray
     force_contact: np.ndarray
     force_reaction: np.ndarray
@@ -110,14 +113,15 @@ class StoredIndentation:
         """The flat record as the store reads it (arrays and attributes; what it does not hold is left out)."""
         out = {k: getattr(self, k) for k in self.ARRAYS + INDENTATION_OPTIONAL if getattr(self, k) is not None}
         out.update(key=self.key, label=self.label, kind=INDENTATION_KIND, case=self.case.as_dict(),
-                   settings=self.settings, complete=self.complete)
+                   settings=self.settings, discretisation=self.discretisation, complete=self.complete)
         out.update({k: getattr(self, k) for k in self.RESULT_ATTRS if getattr(self, k) is not None})
         return {**out, **self.provenance}
 
 
 def _point_fields(record: Mapping) -> dict:
     return dict(key=str(record["key"]), label=str(record.get("label", "")), case=CoatedPlateCase(**record["case"]),
-                settings=dict(record["settings"]), complete=bool(record.get("complete", True)))
+                settings=dict(record["settings"]), discretisation=dict(record.get("discretisation") or {}),
+                complete=bool(record.get("complete", True)))
 
 
 def load_impact(record: Mapping) -> StoredImpact:

@@ -1,8 +1,9 @@
 """Resumable FEM sweeps: one checksummed HDF5 file per case, written atomically.
 
-A point is a CoatedPlateCase with StaticSettings (static indentation) or DynamicSettings (impact); it is
-identified by a hash of both and of the solver sources (`coatimpact.runs.provenance.source_hash`), so a change
-to the FEM code redoes the case. A sweep that is interrupted and restarted loads the finished files and runs only
+A point is a CoatedPlateCase with StaticSettings (static indentation) or DynamicSettings (impact) and the
+discretisation resolved from them (meshing.sizing); it is identified by a hash of the three and of the solver
+sources (`coatimpact.runs.provenance.source_hash`), so a change to the FEM code, or to the sizes a run gets,
+redoes the case, and an edit to the reduced models or the reports does not. A sweep that is interrupted and restarted loads the finished files and runs only
 the rest; a file that is unreadable, truncated, fails its checksum, is incomplete or belongs to other inputs or
 code is redone. Points with the same inputs run once. A diverged impact keeps its partial history in `case_<key>.partial.h5`
 (attribute complete = False). Cases run on a backend (below) with a progress line and an ETA.
@@ -90,17 +91,40 @@ LAUNCHER_ENV_PREFIXES = ("PMI_", "PMI2_", "PMIX_", "HYDI_", "MPI_LOCALNRANKS", "
 
 @dataclass(frozen=True)
 class SweepPoint:
+    """One FEM run: the case, the solver settings (fem.static.StaticSettings or fem.dynamic.DynamicSettings) and the
+    discretisation the solver is handed (meshing.discretisation), resolved here once from the two
+    (meshing.sizing.discretisation) unless given. A point whose sizes the sizing rule refuses (a mesh too coarse for
+    the contact, a time step too long) is kept with the refusal (`refusal`): the sweep reports it as a failed case
+    with that reason."""
     case: CoatedPlateCase
-    settings: object          # fem.static.StaticSettings or fem.dynamic.DynamicSettings
+    settings: object
     label: str = ""
+    discretisation: object = None
+    refusal: str = ""
+
+    def __post_init__(self):
+        if self.discretisation is None and not self.refusal:
+            from coatimpact.meshing.sizing import discretisation
+            try:
+                object.__setattr__(self, "discretisation", discretisation(self.case, self.settings))
+            except ValueError as exc:
+                object.__setattr__(self, "refusal", str(exc))
 
     @property
     def kind(self) -> str:
         return type(self.settings).__name__
 
+    def resolved(self):
+        """The discretisation the solver is handed; ValueError with the sizing's refusal where it refused."""
+        if self.discretisation is None:
+            raise ValueError(self.refusal)
+        return self.discretisation
+
     def key(self) -> str:
-        # the settings classes have different fields, so case + settings + solver code identify the run
-        blob = json.dumps({"case": self.case.as_dict(), "settings": self.settings.as_dict(),
+        """The run's resolved inputs (case, settings, discretisation, or the sizing's refusal) and the solver code
+        (`provenance.source_hash`)."""
+        sizes = self.discretisation.as_dict() if self.discretisation is not None else {"refusal": self.refusal}
+        blob = json.dumps({"case": self.case.as_dict(), "settings": self.settings.as_dict(), "discretisation": sizes,
                            "code": provenance.source_hash()}, sort_keys=True, default=str)
         return hashlib.sha1(blob.encode()).hexdigest()[:16]
 
@@ -301,7 +325,8 @@ def write_point(path: Path, point: SweepPoint, result: dict, complete: bool = Tr
     """Write a result ({"arrays": ..., "attrs": ...}) with the point's inputs and provenance, atomically."""
     write_record(path, result["arrays"],
                  {"key": point.key(), "label": point.label, "kind": point.kind, "case": point.case.as_dict(),
-                  "settings": point.settings.as_dict(), **result["attrs"], **provenance.provenance()}, complete)
+                  "settings": point.settings.as_dict(), "discretisation": point.discretisation.as_dict(),
+                  **result["attrs"], **provenance.provenance()}, complete)
 
 
 def solve_point(point: SweepPoint, partial_path: str | None = None, code: str | None = None,
@@ -316,6 +341,7 @@ def solve_point(point: SweepPoint, partial_path: str | None = None, code: str | 
     if code is not None and mine != code:
         raise SweepError(f"the solver sources changed after the sweep's process hashed them (worker {mine[:12]}, "
                          f"sweep {code[:12]}); rerun in a new process")
+    grid = point.resolved()
     if isinstance(point.settings, DynamicSettings):
         def keep(run):
             record = dynamic_record(run)
@@ -323,9 +349,9 @@ def solve_point(point: SweepPoint, partial_path: str | None = None, code: str | 
                 write_point(Path(partial_path), point, record, complete=False)
             if on_partial is not None:
                 on_partial(record)
-        out = dynamic_record(solve_impact(point.case, point.settings, on_partial=keep))
+        out = dynamic_record(solve_impact(point.case, point.settings, grid, on_partial=keep))
     else:
-        out = solve_indentation(point.case, point.settings).record()
+        out = solve_indentation(point.case, point.settings, grid).record()
     return out
 
 
