@@ -74,6 +74,12 @@ def conclusion2(results):
 
 
 @pytest.fixture(scope="session")
+def validation(results):
+    mod, out, _ = run_study("validation", results)
+    return mod, json.loads((out / "validation.json").read_text())
+
+
+@pytest.fixture(scope="session")
 def model_errors(results, fig12, lambda_sweep):
     mod, out, _ = run_study("model_errors", results)       # the Fig. 12 and lambda-sweep runs are reused
     return mod.compute(PRESET, out, 1), out
@@ -121,7 +127,8 @@ def test_every_study_point_passes_the_fem_sizing_check(preset, monkeypatch, tmp_
     calls = dict(fig6=lambda m: m.compute(preset, tmp_path), fig8a=lambda m: m.compute(preset, tmp_path, 1, None),
                  lambda_sweep=lambda m: m.compute(preset, tmp_path, 1), fig11=lambda m: m.compute(preset, tmp_path, 1),
                  fig12=lambda m: m.compute(preset, tmp_path, 1), conclusion2=lambda m: m.compute(preset, tmp_path, 1),
-                 model_errors=lambda m: m.compute(preset, tmp_path, 1))
+                 model_errors=lambda m: m.compute(preset, tmp_path, 1),
+                 validation=lambda m: m.compute(preset, tmp_path, 1))
     for name, call in calls.items():
         mod = importlib.import_module(f"coatimpact.verification.studies.{name}")
         got = []
@@ -331,9 +338,34 @@ def test_fig13_regime_map_bounds_are_consistent():
     assert all(p["v0"] < p["vcr"] for p in d["points"] if p["kind"] == "fig11")
 
 
+# --- the validation set ------------------------------------------------------------------------------------------
+
+def test_validation_counts_no_point_without_convergence_evidence(validation):
+    # The coarse preset runs two points of the frozen set at one level: the FEM and every model give values, but no
+    # point has the two levels that would show its FEM converged, so none counts and the target has no verdict.
+    mod, table = validation
+    rows = table["rows"]
+    assert [r["label"] for r in rows] == list(mod.COARSE_POINTS)
+    for r in rows:
+        assert 0 < r["fem"]["restitution"]["value"] < 1 and r["fem"]["max_force"]["value"] > 0
+        assert not any(r["counts"].values()) and all(c["change"] is None for c in r["fem"].values())
+        assert set(r["errors"]) == set(table["targets"]["models"])
+    assert mod.unified_target(rows, table["targets"]) is None
+
+
+def test_validation_convergence_of_a_second_order_sequence():
+    # Against the closed form: f(h) = 1 + h^2 at h = 4, 2, 1 (x 0.01) has order 2 and last change (f(1)-f(2))/f(1)
+    from coatimpact.verification.studies.validation import fem_convergence
+    vals = [1 + (0.01 * h) ** 2 for h in (4, 2, 1)]
+    c = fem_convergence(vals)
+    assert c["order"] == pytest.approx(2.0, rel=1e-9) and c["change"] == pytest.approx(-3e-4 / vals[-1], rel=1e-9)
+    assert fem_convergence(vals[:1]) == dict(value=vals[0], change=None, order=None)
+
+
 # --- make reproduce ---------------------------------------------------------------------------------------------
 
-def test_reproduce_index_links_exist(results, fig6, fig8a, lambda_sweep, fig11, fig12, conclusion2, model_errors):
+def test_reproduce_index_links_exist(results, fig6, fig8a, lambda_sweep, fig11, fig12, conclusion2, model_errors,
+                                     validation):
     # Against the files on disk: verification.reproduce (coarse preset, the studies' runs reused from the store)
     # writes index.md and index.html with the same claims; every image and every link on the page exists.
     from coatimpact.verification.reproduce import main

@@ -13,7 +13,8 @@ resolutions refined by 2 for the convergence evidence).
 """
 
 #: The studies in the order `make reproduce` runs them (module names under verification.studies).
-STUDIES = ("fig6", "fig8a", "lambda_sweep", "fig11", "fig12", "conclusion2", "fig13", "model_errors", "identify")
+STUDIES = ("fig6", "fig8a", "lambda_sweep", "fig11", "fig12", "conclusion2", "fig13", "model_errors", "identify",
+           "validation")
 #: What each study measures, one line (`coatimpact study --help`).
 ABOUT = {
     "fig6": "Fig. 6, Eq. 38: the plate radius in each wave band, coated and bare plate (lambda = 0.6)",
@@ -26,4 +27,6 @@ ABOUT = {
     "model_errors": "beyond the paper: the deep, shallow and unified models vs FEM over (V0, h2) and the lambda sweep",
     "identify": "Sec. 3.6, beyond the paper: the film thickness 2h1 (and E1) identified from the FEM's d_m (and e), "
                 "no FEM run",
+    "validation": "beyond the paper: every impact model vs the FEM on the frozen validation set (domain-wide Latin "
+                  "hypercube and users' material pairs, three resolutions)",
 }

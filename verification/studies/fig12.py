@@ -60,12 +60,14 @@ def velocities(preset: str) -> np.ndarray:
     return np.geomspace(vcr / SPAN, SPAN * vcr, POINTS)
 
 
-def settings_for(case, m, n):
-    """contact_settings with the outer radius 1.25 r_R of the predicted t_t (first contact only)."""
+def settings_for(case, m, n, outer_factor: float = OUTER_FACTOR, **fields):
+    """contact_settings with the outer radius outer_factor r_R of the predicted t_t (first contact only); `fields`:
+    further DynamicSettings fields (the film model)."""
     pc = predicted_contact(case)
     if pc["model"] == "shallow":
-        return contact_settings(case, m, n, outer_radius=OUTER_FACTOR * minimum_plate_radii(case, pc["t_t"])["r_R"])
-    return contact_settings(case, m, n, radius_safety=OUTER_FACTOR)
+        return contact_settings(case, m, n, outer_radius=outer_factor * minimum_plate_radii(case, pc["t_t"])["r_R"],
+                                **fields)
+    return contact_settings(case, m, n, radius_safety=outer_factor, **fields)
 
 
 def compute(preset: str, out: Path, workers: int) -> dict:

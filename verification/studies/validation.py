@@ -1,0 +1,262 @@
+"""Beyond the paper: every impact model against the dynamic FEM on the frozen validation set, cases no model was
+tuned to.
+
+    coatimpact study validation [--preset coarse|quick|default] [--workers N]
+
+The set (analytic.validation_set, analytic/data/validation_set.json) was committed, with its targets and its FEM
+settings, before any model was evaluated on it: a Latin hypercube over the domain (E2/E1, R/2h1, nu1, nu2, lambda,
+V0/V_cr) and users' material pairs. This study reads everything from that file: the points, the levels of each preset
+(coarse to fine, each refining the one before by 2; the finest is the reference), the film model, the outer radius
+rule (fig12.settings_for: OUTER_FACTOR r_R of the predicted t_t, the first contact read) and the targets.
+
+Per point: the FEM at each level of the preset, the change between the two finest levels and the observed order of
+the three (coatimpact.runs.convergence.observed_order), and the deep (Eq. 15), shallow (Eq. 10), unified
+(analytic.unified_plate) and unified-zener (analytic.unified) models' d_m (Zener's depth, sphere minus plate
+midplane), e, t_t and F_m (model_errors.model_values), their errors against the finest FEM level: relative for d_m,
+t_t, F_m, the difference for e. A point counts for a quantity where its FEM is converged (the frozen fem_converged);
+elsewhere its FEM change is reported beside the models' errors and it counts for no model.
+
+The coarse preset (the tests) runs COARSE_POINTS at its one level: a smoke test of the machinery, no verdict.
+Writes report.md, validation.json (every point: descriptors, FEM values per level, convergence, the models' values
+and errors), validation_errors.png, summary.json and findings.json.
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from coatimpact.analytic.case import CoatedPlateCase
+from coatimpact.analytic.unified import load_law, law_path
+from coatimpact.analytic.validation_set import FROZEN_SET, frozen_set
+from coatimpact.runs.convergence import observed_order
+from coatimpact.runs.job import job_main
+from coatimpact.runs.sweep import SweepPoint
+from coatimpact.runs.text import md_table, save, wrap
+from coatimpact.verification.studies import fig12
+from coatimpact.verification.studies.common import (Summary, add_study_arguments, prepared, run_points, settings_text,
+                                                    verdict)
+from coatimpact.verification.studies.model_errors import QUANTITIES, model_values
+
+NAME = "validation"
+#: The tests' preset runs these points of the set (one design point, one users' pair) at its one level.
+COARSE_POINTS = ("design 02", "epoxy on aluminium, glass sphere")
+#: The FEM's ImpactScalars field of each quantity of model_errors.QUANTITIES (the models' key).
+FEM_FIELD = {q: field for q, (field, _) in QUANTITIES.items()}
+
+
+def settings_for(case: CoatedPlateCase, level, fem: dict):
+    """The frozen FEM settings (`fem`: the set's "fem" entry) at one level (contact element factor, steps)."""
+    m, n = level
+    return fig12.settings_for(case, m, n, outer_factor=fem["outer_factor"], kinematics=fem["kinematics"],
+                              gap=fem["gap"])
+
+
+def set_points(preset: str, frozen: dict) -> list[dict]:
+    """The set's points of the preset with their sweep points, one per level (coarse to fine)."""
+    levels = [tuple(lv) for lv in frozen["fem"]["levels"][preset]]
+    entries = [p for p in frozen["points"] if preset != "coarse" or p["label"] in COARSE_POINTS]
+    out = []
+    for p in entries:
+        case = CoatedPlateCase(**p["case"])
+        out.append(dict(p, case=case, levels=levels,
+                        sweep=[SweepPoint(case, settings_for(case, lv, frozen["fem"]), f"{p['label']} {lv[0]}h0/{lv[1]}")
+                               for lv in levels]))
+    return out
+
+
+def fem_convergence(values: list[float]) -> dict:
+    """The finest value, the change between the two finest levels (relative) and the observed order of the
+    three finest (None where fewer levels, or not monotone)."""
+    if len(values) < 2:
+        return dict(value=values[-1], change=None, order=None)
+    if len(values) >= 3:
+        c = observed_order(*values[-3:])
+        return dict(value=values[-1], change=float(c["change"]), order=c["order"])
+    return dict(value=values[-1], change=float((values[-1] - values[-2]) / values[-1]), order=None)
+
+
+def model_error(quantity: str, model_value: float, fem_value: float) -> float:
+    """The model's error: the difference for e, model/FEM - 1 otherwise."""
+    return float(model_value - fem_value) if quantity == "restitution" else float(model_value / fem_value - 1)
+
+
+def point_row(entry: dict, runs, law, targets: dict) -> dict:
+    """One point of the table: descriptors, the FEM per level and its convergence, each model's values and errors,
+    and per quantity whether the FEM counts (converged)."""
+    stored = [runs[sp] for sp in entry["sweep"]]
+    row = dict(label=entry["label"], part=entry["part"], descriptors=entry["descriptors"],
+               levels=[list(lv) for lv in entry["levels"]], fem=None, models=None, errors=None)
+    if any(r is None for r in stored):
+        row["failed"] = True
+        return row
+    row["fem"] = {q: fem_convergence([float(getattr(r.scalars, FEM_FIELD[q])) for r in stored]) for q in QUANTITIES}
+    row["counts"] = {q: c["change"] is not None and abs(c["change"]) <= targets["fem_converged"]
+                     for q, c in row["fem"].items()}
+    try:
+        vals = model_values(entry["case"], law)
+    except (RuntimeError, ValueError) as exc:      # a model outside its validity (named)
+        row["model_failure"] = str(exc)
+        return row
+    row["models"] = {m: vals[m] for m in targets["models"]}
+    row["errors"] = {m: (None if vals[m] is None else
+                         {q: model_error(q, vals[m][q], row["fem"][q]["value"]) for q in QUANTITIES})
+                     for m in targets["models"]}
+    row["regime"] = vals["regime"]
+    return row
+
+
+def compute(preset: str, out: Path, workers: int, law_file: str | None = None) -> dict:
+    frozen = frozen_set()
+    law = load_law(law_file)
+    if law is None:
+        raise FileNotFoundError(f"no unified law at {law_path(law_file)} (run `make unified` and promote it)")
+    entries = set_points(preset, frozen)
+    runs = run_points([sp for e in entries for sp in e["sweep"]], out / "runs", workers)
+    rows = [point_row(e, runs, law, frozen["targets"]) for e in entries]
+    return dict(frozen=frozen, entries=entries, runs=runs, rows=rows, preset=preset)
+
+
+# --- the verdicts ------------------------------------------------------------------------------------------------
+
+def tolerance(quantity: str, targets: dict) -> float:
+    return targets["unified_restitution_tolerance" if quantity == "restitution" else "unified_relative_tolerance"]
+
+
+def model_summary(rows: list[dict], model: str, targets: dict) -> list[tuple]:
+    """Per quantity: the points that count, the median and the largest |error| (and where), and how many meet the
+    unified model's target, over the points whose FEM is converged and where the model gave a value."""
+    out = []
+    for q in QUANTITIES:
+        errs = [(abs(r["errors"][model][q]), r["label"]) for r in rows
+                if r.get("errors") and r["errors"][model] is not None and r["counts"][q]]
+        if not errs:
+            out.append((q, 0, "-", "-", "-"))
+            continue
+        worst = max(errs)
+        tol = tolerance(q, targets)
+        unit = "" if q == "restitution" else " %"
+        scale = 1.0 if q == "restitution" else 100.0
+        out.append((q, len(errs), f"{scale * float(np.median([e for e, _ in errs])):.3g}{unit}",
+                    f"{scale * worst[0]:.3g}{unit} ({worst[1]})", f"{sum(e <= tol for e, _ in errs)}/{len(errs)}"))
+    return out
+
+
+def unified_target(rows: list[dict], targets: dict):
+    """True / False: the unified model meets its target at every counted point and quantity; None: no point counts
+    (the coarse preset, or every FEM unconverged or failed)."""
+    checks = [abs(r["errors"]["unified"][q]) <= tolerance(q, targets) for r in rows
+              if r.get("errors") and r["errors"]["unified"] is not None for q in QUANTITIES if r["counts"][q]]
+    return all(checks) if checks else None
+
+
+# --- figure and report -------------------------------------------------------------------------------------------
+
+def plot(d: dict, out: Path) -> tuple[str, str]:
+    rows = [r for r in d["rows"] if r.get("errors")]
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7.5))
+    for ax, q in zip(axes.flat, QUANTITIES):
+        for model, mark in zip(d["frozen"]["targets"]["models"], "osD^"):
+            pts = [(r["descriptors"]["velocity_ratio"], r["errors"][model][q], r["counts"][q]) for r in rows
+                   if r["errors"][model] is not None]
+            if pts:
+                x, y, ok = (np.array(v) for v in zip(*pts))
+                ln = ax.semilogx(x[ok], 100 * y[ok] if q != "restitution" else y[ok], mark, ms=4, ls="",
+                                 label=model)
+                ax.semilogx(x[~ok], 100 * y[~ok] if q != "restitution" else y[~ok], mark, ms=4, ls="", mfc="none",
+                            color=ln[0].get_color())
+        tol = tolerance(q, d["frozen"]["targets"]) * (1 if q == "restitution" else 100)
+        ax.axhspan(-tol, tol, color="0.9")
+        ax.set(xlabel="V0/V_cr (Eq. 61)", ylabel=f"{q}: " + ("model - FEM" if q == "restitution" else "model/FEM - 1 [%]"))
+        ax.legend(fontsize=7)
+    s = d["entries"][0]["sweep"][-1].settings if d["entries"] else None
+    caption = (f"Validation set ({len(d['rows'])} points, {d['preset']} preset): each model's error against the FEM's "
+               "finest level; filled: the FEM converged in that quantity (two finest levels within "
+               f"{100 * d['frozen']['targets']['fem_converged']:g} %), open: not; grey band: the unified model's target. "
+               f"FEM: levels (element factor x h0, steps per t_t) {d['entries'][0]['levels'] if d['entries'] else '-'}; "
+               f"e.g. {settings_text(s, d['entries'][0]['case']) if s else '-'}; per-point mesh, time step, penalty and "
+               "observed order in report.md")
+    fig.suptitle("Blind validation set: model errors against the dynamic FEM", fontsize=10)
+    return save(fig, out, "validation_errors", wrap(caption, 130)), caption
+
+
+def point_lines(d: dict) -> list[str]:
+    """The per-point table: descriptors, FEM convergence and every model's errors."""
+    head = ["point", "E2/E1", "R/2h1", "nu1", "nu2", "lambda", "V0/V_cr", "quantity", "FEM (finest)",
+            "FEM change", "order", *d["frozen"]["targets"]["models"]]
+    rows = []
+    for r in d["rows"]:
+        ds = r["descriptors"]
+        desc = (f"{ds['modulus_ratio']:.3g}", f"{ds['radius_ratio']:.3g}", f"{ds['film_poisson_ratio']:.2f}",
+                f"{ds['plate_poisson_ratio']:.2f}", f"{ds['dissipation_factor']:.3g}", f"{ds['velocity_ratio']:.3g}")
+        if r["fem"] is None:
+            rows.append((r["label"], *desc, "-", "FEM failed", "-", "-", *("-" for _ in head[11:])))
+            continue
+        for q, c in r["fem"].items():
+            errs = [("-" if not r.get("errors") or r["errors"][m] is None else
+                     (f"{r['errors'][m][q]:+.4f}" if q == "restitution" else f"{100 * r['errors'][m][q]:+.2f} %"))
+                    for m in d["frozen"]["targets"]["models"]]
+            rows.append((r["label"], *desc, q, f"{c['value']:.5g}",
+                         "-" if c["change"] is None else f"{100 * c['change']:+.3f} %",
+                         "-" if c["order"] is None else f"{c['order']:.2f}", *errs))
+    return [md_table(rows, head)]
+
+
+def worst_text(rows: list[dict], model: str, targets: dict) -> str:
+    """The model's largest |error| per quantity over the counted points, as a sentence."""
+    parts = [f"{q} {worst} over {n} point(s)" for q, n, _, worst, _ in model_summary(rows, model, targets) if n]
+    return "largest |error|: " + "; ".join(parts) if parts else "no point counts (FEM not converged or failed)"
+
+
+def report(d: dict, summary: Summary) -> list[str]:
+    targets = d["frozen"]["targets"]
+    ok = unified_target(d["rows"], targets)
+    summary.claim(f"The unified model on the frozen validation set: {targets['statement']}", "beyond the paper",
+                  "(not claimed)", worst_text(d["rows"], "unified", targets), verdict(ok))
+    lines = [f"# Blind validation set: the impact models against the dynamic FEM -- {summary.preset} preset", "",
+             f"The set: {FROZEN_SET.name}, frozen at {d['frozen']['frozen']['code_revision'][:12]} "
+             f"({d['frozen']['frozen']['date'][:10]}) before any model was evaluated on it; targets, FEM settings and "
+             "points are read from it.", "", "## Claims", ""] + summary.claim_lines() + [""]
+    for model in targets["models"]:
+        lines += [f"## {model}", "", md_table(model_summary(d["rows"], model, targets),
+                                              ["quantity", "points counted", "median |error|", "largest |error|",
+                                               "within the unified target"]), ""]
+    lines += ["## Every point", ""] + point_lines(d)
+    lines += ["", "## FEM settings per point (finest level)", "",
+              md_table([(e["label"], settings_text(e["sweep"][-1].settings, e["case"])) for e in d["entries"]],
+                       ["point", "mesh, time step, penalty"]), "", d["runs"].provenance(), ""]
+    return lines
+
+
+def write_table(d: dict, out: Path) -> Path:
+    path = out / "validation.json"
+    path.write_text(json.dumps(dict(preset=d["preset"], frozen=d["frozen"]["frozen"], targets=d["frozen"]["targets"],
+                                    fem=d["frozen"]["fem"], rows=d["rows"]), indent=1, default=str) + "\n")
+    return path
+
+
+def add_arguments(ap) -> None:
+    add_study_arguments(ap, NAME)
+
+
+def run(args, ap) -> int:
+    """The study with parsed options (add_arguments); `ap`, its parser, is not needed."""
+    args = prepared(args, NAME)
+    summary = Summary(NAME, "The impact models on the frozen validation set", f"coatimpact study {NAME}",
+                      args.preset, args.out)
+    d = compute(args.preset, args.out, args.workers)
+    summary.failures = d["runs"].failures
+    fig, cap = plot(d, args.out)
+    summary.figure(fig, cap, figure=[])
+    if d["entries"]:
+        summary.settings = settings_text(d["entries"][0]["sweep"][-1].settings, d["entries"][0]["case"])
+    write_table(d, args.out)
+    return summary.write(report(d, summary))
+
+
+def main(argv=None) -> int:
+    """The study on a parser of its own (tests); the command line is `coatimpact study validation`."""
+    return job_main(sys.modules[__name__], argv)
