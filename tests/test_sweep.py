@@ -120,3 +120,17 @@ def test_outcome_behaves_as_the_list_of_results():
     empty = SweepOutcome("/x/none", [], [], [], {})
     assert not empty.all_failed and empty.summary() == "sweep none: 0 cases, 0 reused, 0 computed, 0 failed"
     assert np.isclose(sum(r["v"] for r in out if r is not None), 4)
+
+
+def test_the_sweep_starts_the_static_point_with_the_most_fine_zone_elements_first():
+    # Against the resolved meshes: a point's cost is (fine-zone radius / contact element)^2 x degree^2; the finer of
+    # two otherwise equal static points (half the element) costs four times as much; an impact keeps its place (0)
+    from coatimpact.fem.dynamic import DynamicSettings
+    from coatimpact.runs.sweep import cost_hint
+    case = static_case(18, 9)
+    coarse, fine = (SweepPoint(case, StaticSettings(contact_size=h, load_steps=2)) for h in (2e-5, 1e-5))
+    zone = coarse.discretisation.mesh.contact_radius
+    assert cost_hint(coarse) == pytest.approx((zone / 2e-5) ** 2 * 4, rel=1e-12)
+    assert cost_hint(fine) == pytest.approx(4 * cost_hint(coarse), rel=1e-12)
+    from coatimpact.analytic.table_a2 import table_a2_case
+    assert cost_hint(SweepPoint(table_a2_case(0.6), DynamicSettings(contact_size=4e-5, steps_per_contact=60))) == 0.0

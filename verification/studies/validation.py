@@ -109,13 +109,24 @@ def point_row(entry: dict, runs, law, targets: dict) -> dict:
     return row
 
 
+def estimated_cost(point: SweepPoint) -> float:
+    """A rough relative cost of an impact run: the cells of its mesh (the fine zone, zone/h x 2h1/h, and the graded
+    plate out to the outer radius, outer/far x (2h2/far + 2)) times its steps per predicted contact."""
+    grid, case = point.resolved(), point.case
+    m = grid.mesh
+    cells = (m.contact_radius / m.contact_size) * (case.film_thickness / m.contact_size) \
+        + (grid.outer_radius / m.far_size) * (case.plate_thickness / m.far_size + 2)
+    return cells * grid.contact_duration / grid.time_step
+
+
 def compute(preset: str, out: Path, workers: int, law_file: str | None = None) -> dict:
     frozen = frozen_set()
     law = load_law(law_file)
     if law is None:
         raise FileNotFoundError(f"no unified law at {law_path(law_file)} (run `make unified` and promote it)")
     entries = set_points(preset, frozen)
-    runs = run_points([sp for e in entries for sp in e["sweep"]], out / "runs", workers)
+    # the cheapest runs first: an interrupted sweep (the store resumes it) has as many whole points as it can
+    runs = run_points(sorted((sp for e in entries for sp in e["sweep"]), key=estimated_cost), out / "runs", workers)
     rows = [point_row(e, runs, law, frozen["targets"]) for e in entries]
     return dict(frozen=frozen, entries=entries, runs=runs, rows=rows, preset=preset)
 
