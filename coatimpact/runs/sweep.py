@@ -3,10 +3,10 @@
 A point is a CoatedPlateCase with StaticSettings (static indentation) or DynamicSettings (impact) and the
 discretisation resolved from them (meshing.sizing); it is identified by a hash of the three and of the solver
 sources (`coatimpact.runs.provenance.source_hash`), so a change to the FEM code, or to the sizes a run gets,
-redoes the case, and an edit to the reduced models or the reports does not. A sweep that is interrupted and restarted loads the finished files and runs only
-the rest; a file that is unreadable, truncated, fails its checksum, is incomplete or belongs to other inputs or
-code is redone. Points with the same inputs run once. A diverged impact keeps its partial history in `case_<key>.partial.h5`
-(attribute complete = False). Cases run on a backend (below) with a progress line and an ETA.
+redoes the case, and an edit to the reduced models or the reports does not. A sweep that is interrupted and
+restarted loads the finished files and runs only the rest; a file that is unreadable, truncated, fails its
+checksum, is incomplete or belongs to other inputs or code is redone. Points with the same inputs run once. A
+diverged impact keeps its partial history in `case_<key>.partial.h5` (attribute complete = False). Cases run on a backend (below) with a progress line and an ETA.
 
 `run_sweep` returns a SweepOutcome: the list of results in point order (None = failed) plus which cases were
 reused, computed or failed (with the reason) and a one-line summary.
