@@ -90,15 +90,19 @@ def map_velocities(h2: float, preset: str) -> np.ndarray:
 
 
 def model_values(case, law) -> dict:
-    """d_m [m], e, t_t [s] and F_m [N] of the four models for `case` (None for a model whose solver fails)."""
+    """d_m [m], e, t_t [s] and F_m [N] of the four models for `case` (None for a model whose solver fails); "regime"
+    (the one that applies) and "plates": the plate model each unified model ran on (analytic.unified_plate's
+    "table", or "mindlin" where the FEM table does not cover the case)."""
     p = quiet_predict(case)
     out = {m: {q: p[m][key] for q, (_, key) in QUANTITIES.items()} for m in ("deep", "shallow")}
+    out["plates"] = {}
     for name, solve in (("unified", lambda: solve_unified_plate(case, law=law)),
                         ("unified-zener", lambda: solve_unified(case, law=law))):
         try:
             u = solve()
             out[name] = dict(max_depth=u.max_depth_si, restitution=u.restitution,
                              contact_duration=u.contact_duration_si, max_force=u.max_force_si)
+            out["plates"][name] = u.plate
         except (RuntimeError, ValueError) as exc:
             out[name] = None
             print(f"[{NAME}] {name} model failed for {case}: {exc}")

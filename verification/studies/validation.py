@@ -37,8 +37,8 @@ from coatimpact.runs.job import job_main
 from coatimpact.runs.sweep import SweepPoint
 from coatimpact.runs.text import md_table, save, wrap
 from coatimpact.verification.studies import fig12
-from coatimpact.verification.studies.common import (Summary, add_study_arguments, prepared, run_points, settings_text,
-                                                    verdict)
+from coatimpact.verification.studies.common import (Runs, Summary, add_study_arguments, prepared, run_points,
+                                                    settings_text, verdict)
 from coatimpact.verification.studies.model_errors import QUANTITIES, model_values
 
 NAME = "validation"
@@ -105,7 +105,7 @@ def point_row(entry: dict, runs, law, targets: dict) -> dict:
     row["errors"] = {m: (None if vals[m] is None else
                          {q: model_error(q, vals[m][q], row["fem"][q]["value"]) for q in QUANTITIES})
                      for m in targets["models"]}
-    row["regime"] = vals["regime"]
+    row["regime"], row["plates"] = vals["regime"], vals["plates"]
     return row
 
 
@@ -119,14 +119,28 @@ def estimated_cost(point: SweepPoint) -> float:
     return cells * grid.contact_duration / grid.time_step
 
 
-def compute(preset: str, out: Path, workers: int, law_file: str | None = None) -> dict:
+#: The reason a point's run is missing from a --stored report.
+NOT_STORED = "not run yet (a --stored report covers the stored runs only; rerun without --stored to run it)"
+
+
+def stored_runs(points: list[SweepPoint], folder: Path) -> Runs:
+    """The runs of `points` already in the store `folder`, nothing run: a missing or invalid one is a failure with
+    NOT_STORED as its reason (an interim report of an interrupted sweep)."""
+    from coatimpact.runs.sweep import SweepOutcome, case_file, load_point
+    results = [load_point(case_file(folder, p), p) for p in points]
+    return Runs(points, SweepOutcome(folder, points, results, ["reused" if r else "failed" for r in results],
+                                     {i: NOT_STORED for i, r in enumerate(results) if r is None}))
+
+
+def compute(preset: str, out: Path, workers: int, law_file: str | None = None, stored: bool = False) -> dict:
     frozen = frozen_set()
     law = load_law(law_file)
     if law is None:
         raise FileNotFoundError(f"no unified law at {law_path(law_file)} (run `make unified` and promote it)")
     entries = set_points(preset, frozen)
     # the cheapest runs first: an interrupted sweep (the store resumes it) has as many whole points as it can
-    runs = run_points(sorted((sp for e in entries for sp in e["sweep"]), key=estimated_cost), out / "runs", workers)
+    order = sorted((sp for e in entries for sp in e["sweep"]), key=estimated_cost)
+    runs = stored_runs(order, out / "runs") if stored else run_points(order, out / "runs", workers)
     rows = [point_row(e, runs, law, frozen["targets"]) for e in entries]
     return dict(frozen=frozen, entries=entries, runs=runs, rows=rows, preset=preset)
 
@@ -204,7 +218,7 @@ def point_lines(d: dict) -> list[str]:
         desc = (f"{ds['modulus_ratio']:.3g}", f"{ds['radius_ratio']:.3g}", f"{ds['film_poisson_ratio']:.2f}",
                 f"{ds['plate_poisson_ratio']:.2f}", f"{ds['dissipation_factor']:.3g}", f"{ds['velocity_ratio']:.3g}")
         if r["fem"] is None:
-            rows.append((r["label"], *desc, "-", "FEM failed", "-", "-", *("-" for _ in head[11:])))
+            rows.append((r["label"], *desc, "-", "FEM missing (failed or not run)", "-", "-", *("-" for _ in head[11:])))
             continue
         for q, c in r["fem"].items():
             errs = [("-" if not r.get("errors") or r["errors"][m] is None else
@@ -235,6 +249,14 @@ def report(d: dict, summary: Summary) -> list[str]:
         lines += [f"## {model}", "", md_table(model_summary(d["rows"], model, targets),
                                               ["quantity", "points counted", "median |error|", "largest |error|",
                                                "within the unified target"]), ""]
+    lines += ["## unified, split by the plate it ran on", "",
+              "analytic.unified_plate runs on the FEM table of the bare plate where the table covers the case (its "
+              "Poisson ratios and load radii, analytic/data/plate_kernel.json), on Mindlin's plate elsewhere:", ""]
+    for plate in ("table", "mindlin"):
+        on = [r for r in d["rows"] if r.get("plates", {}).get("unified") == plate]
+        lines += [f"On the {plate} plate ({len(on)} points):", "",
+                  md_table(model_summary(on, "unified", targets), ["quantity", "points counted", "median |error|",
+                                                                   "largest |error|", "within the unified target"]), ""]
     lines += ["## Every point", ""] + point_lines(d)
     lines += ["", "## FEM settings per point (finest level)", "",
               md_table([(e["label"], settings_text(e["sweep"][-1].settings, e["case"])) for e in d["entries"]],
@@ -251,6 +273,9 @@ def write_table(d: dict, out: Path) -> Path:
 
 def add_arguments(ap) -> None:
     add_study_arguments(ap, NAME)
+    ap.add_argument("--stored", action="store_true",
+                    help="report on the runs already stored in the output folder, run none (an interrupted sweep's "
+                         "interim report; the missing points are listed as not run)")
 
 
 def run(args, ap) -> int:
@@ -258,7 +283,7 @@ def run(args, ap) -> int:
     args = prepared(args, NAME)
     summary = Summary(NAME, "The impact models on the frozen validation set", f"coatimpact study {NAME}",
                       args.preset, args.out)
-    d = compute(args.preset, args.out, args.workers)
+    d = compute(args.preset, args.out, args.workers, stored=args.stored)
     summary.failures = d["runs"].failures
     fig, cap = plot(d, args.out)
     summary.figure(fig, cap, figure=[])
