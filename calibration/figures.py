@@ -10,12 +10,10 @@ from __future__ import annotations
 import textwrap
 from pathlib import Path
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from coatimpact.analytic.contact import (MODULUS_RATIO_RANGE, PAPER_G, RADIUS_RATIO_RANGE,  # noqa: E402
+from coatimpact.analytic.contact import (MODULUS_RATIO_RANGE, PAPER_G, RADIUS_RATIO_RANGE,
                                          gamma1_formula, load_coefficients)
 
 

@@ -216,8 +216,6 @@ def ratios(point: SweepPoint):
 
 
 def figure2(out, curves, fit_G, caption=""):
-    import matplotlib
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(2, 2, figsize=(9, 7))
     for ax, (r_ratio, m_ratio), tag in zip(axes.flat, FIG2_PAIRS, "abcd"):
@@ -241,8 +239,6 @@ def figure2(out, curves, fit_G, caption=""):
 
 
 def figureA3(out, g1_data, G, g2_data, g, caption=""):
-    import matplotlib
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig = plt.figure(figsize=(12, 4.8))
     ax = fig.add_subplot(1, 2, 1)

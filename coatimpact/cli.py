@@ -544,6 +544,9 @@ RUN = {"predict": predict, "fem-check": fem_check_command, "export": export, "sh
 
 
 def main(argv=None) -> int:
+    # the jobs write their figures to files: matplotlib's file backend unless the user chose one (before any job
+    # module imports pyplot)
+    os.environ.setdefault("MPLBACKEND", "Agg")
     argv = sys.argv[1:] if argv is None else list(argv)
     try:
         args, code = parse(build_parser(words_of(argv)), argv)

@@ -16,39 +16,37 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from coatimpact.runs.job import job_main  # noqa: E402
-from coatimpact.analytic.case import table_a1_case  # noqa: E402
-from coatimpact.analytic.contact import contact_gamma, deep_stiffness  # noqa: E402
-from coatimpact.analytic.deflection import deflection_convolution, deflection_dimensionless  # noqa: E402
-from coatimpact.analytic.fits import restitution_eq55, total_impulse_eq43  # noqa: E402
-from coatimpact.analytic.ham import HAMSolution  # noqa: E402
-from coatimpact.analytic.ode import solve_reference, solve_rk4  # noqa: E402
-from coatimpact.analytic.plate import (bending_stiffness, dissipation_factor_eq19, time_scale,  # noqa: E402
+from coatimpact.runs.job import job_main
+from coatimpact.analytic.case import table_a1_case
+from coatimpact.analytic.contact import contact_gamma, deep_stiffness
+from coatimpact.analytic.deflection import deflection_convolution, deflection_dimensionless
+from coatimpact.analytic.fits import restitution_eq55, total_impulse_eq43
+from coatimpact.analytic.ham import HAMSolution
+from coatimpact.analytic.ode import solve_reference, solve_rk4
+from coatimpact.analytic.plate import (bending_stiffness, dissipation_factor_eq19, time_scale,
                             velocity_for_dissipation_factor, zener_alpha_eq7)
-from coatimpact.analytic.table_a2 import TABLE_A2  # noqa: E402
-from coatimpact.fem.contact import GAPS  # noqa: E402
-from coatimpact.fem.elasticity import KINEMATICS  # noqa: E402
-from coatimpact.fem.dynamic import DynamicSettings  # noqa: E402
-from coatimpact.fem.impact_scalars import depth_candidates  # noqa: E402
-from coatimpact.meshing.sizing import (LADDERS, PAPER_CONTACT_SIZE, REFINEMENT, impact_mesh_settings,  # noqa: E402
+from coatimpact.analytic.table_a2 import TABLE_A2
+from coatimpact.fem.contact import GAPS
+from coatimpact.fem.elasticity import KINEMATICS
+from coatimpact.fem.dynamic import DynamicSettings
+from coatimpact.fem.impact_scalars import depth_candidates
+from coatimpact.meshing.sizing import (LADDERS, PAPER_CONTACT_SIZE, REFINEMENT, impact_mesh_settings,
                                        preset_name)
-from coatimpact.runs.store import write_group  # noqa: E402
-from coatimpact.runs.convergence import observed_order  # noqa: E402
-from coatimpact.runs.summary import write_findings  # noqa: E402
-from coatimpact.verification.claims import verdict as claim_verdict  # noqa: E402
-from coatimpact.runs.summary import JobHeading, claim_row, write_summary  # noqa: E402
-from coatimpact.runs.records import StoredImpact  # noqa: E402
-from coatimpact.runs.sweep import SweepOutcome, SweepPoint, run_sweep, seed_store  # noqa: E402
-from coatimpact.runs.text import describe_impact, md_table, rel_percent  # noqa: E402
-from coatimpact.verification import chain  # noqa: E402
-from coatimpact.verification.folders import DEFAULT_MODEL, fig4_out  # noqa: E402
-from coatimpact.verification.figures_analytic import ORDERS, ORDERS_TEXT, RK4_STEP  # noqa: E402
-from coatimpact.verification.figures import (HistoryPanel, LambdaPanel, Series, draw_fig4, draw_fig7,  # noqa: E402
+from coatimpact.runs.store import write_group
+from coatimpact.runs.convergence import observed_order
+from coatimpact.runs.summary import write_findings
+from coatimpact.verification.claims import verdict as claim_verdict
+from coatimpact.runs.summary import JobHeading, claim_row, write_summary
+from coatimpact.runs.records import StoredImpact
+from coatimpact.runs.sweep import SweepOutcome, SweepPoint, run_sweep, seed_store
+from coatimpact.runs.text import describe_impact, md_table, rel_percent
+from coatimpact.verification import chain
+from coatimpact.verification.folders import DEFAULT_MODEL, fig4_out
+from coatimpact.verification.figures_analytic import ORDERS, ORDERS_TEXT, RK4_STEP
+from coatimpact.verification.figures import (HistoryPanel, LambdaPanel, Series, draw_fig4, draw_fig7,
                                              draw_fig8b, draw_fig10, draw_figA5)
 
 FIG4_LAMBDAS = (0.1, 0.3, 0.6, 1.2)

@@ -10,24 +10,22 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from coatimpact.runs.job import job_main  # noqa: E402
-from coatimpact.analytic.fits import energy_loss_eq56  # noqa: E402
-from coatimpact.analytic.ham import HAM_NODES, HAMSolution, power_series_coefficients, small_parameter_expansion  # noqa: E402
-from coatimpact.analytic.ode import REFERENCE_RTOL, solve_reference, solve_rk4  # noqa: E402
-from coatimpact.analytic.table_a2 import table_a2_check, table_a2_summary  # noqa: E402
-from coatimpact.runs.summary import FAILS, HOLDS  # noqa: E402
-from coatimpact.verification.claims import claims, markdown_table, sweep  # noqa: E402
-from coatimpact.verification.figures import (FIGA7_PANELS, HistoryPanel, LambdaPanel, Series,  # noqa: E402
+from coatimpact.runs.job import job_main
+from coatimpact.analytic.fits import energy_loss_eq56
+from coatimpact.analytic.ham import HAM_NODES, HAMSolution, power_series_coefficients, small_parameter_expansion
+from coatimpact.analytic.ode import REFERENCE_RTOL, solve_reference, solve_rk4
+from coatimpact.analytic.table_a2 import table_a2_check, table_a2_summary
+from coatimpact.runs.summary import FAILS, HOLDS
+from coatimpact.verification.claims import claims, markdown_table, sweep
+from coatimpact.verification.figures import (FIGA7_PANELS, HistoryPanel, LambdaPanel, Series,
                                              draw_fig7, draw_fig10, draw_figA5, draw_figA6, draw_figA7)
-from coatimpact.runs.text import save  # noqa: E402
-from coatimpact.runs.summary import write_findings  # noqa: E402
-from coatimpact.runs.store import write_group  # noqa: E402
-from coatimpact.runs.summary import JobHeading, write_summary  # noqa: E402
+from coatimpact.runs.text import save
+from coatimpact.runs.summary import write_findings
+from coatimpact.runs.store import write_group
+from coatimpact.runs.summary import JobHeading, write_summary
 
 #: The HAM orders the paper draws (Figs. 4, 5, 7, 8, A4-A6): (order, label, matplotlib line style); the one table of
 #: the analytic figures, verify-fig4 and the Fig. 8(a) study.

@@ -18,14 +18,12 @@ import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from coatimpact.analytic.case import conway_contact_radius  # noqa: E402
-from coatimpact.runs.job import job_main  # noqa: E402
-from coatimpact.calibration.figures import gamma1_contour  # noqa: E402
+from coatimpact.analytic.case import conway_contact_radius
+from coatimpact.runs.job import job_main
+from coatimpact.calibration.figures import gamma1_contour
 
 
 @dataclass

@@ -29,19 +29,17 @@ import time
 from pathlib import Path
 from typing import NamedTuple
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from coatimpact.runs.job import job_main  # noqa: E402
-from coatimpact.analytic.unified import UnifiedLaw, solve_unified  # noqa: E402
-from coatimpact.analytic.unified_plate import solve_unified_plate  # noqa: E402
-from coatimpact.calibration import unified_fit as UF  # noqa: E402
-from coatimpact.calibration.cases import DEPTH_RATIO, PLATE_DEPTH_FACTOR, static_case  # noqa: E402
-from coatimpact.meshing.sizing import FILM_CELLS, WINDOW_LEVELS, preset_name, window_radius  # noqa: E402
-from coatimpact.verification.studies.common import Summary, convergence_rows, out_folder, verdict  # noqa: E402
-from coatimpact.runs.text import md_table, pct, wrap  # noqa: E402
+from coatimpact.runs.job import job_main
+from coatimpact.analytic.unified import UnifiedLaw, solve_unified
+from coatimpact.analytic.unified_plate import solve_unified_plate
+from coatimpact.calibration import unified_fit as UF
+from coatimpact.calibration.cases import DEPTH_RATIO, PLATE_DEPTH_FACTOR, static_case
+from coatimpact.meshing.sizing import FILM_CELLS, WINDOW_LEVELS, preset_name, window_radius
+from coatimpact.verification.studies.common import Summary, convergence_rows, out_folder, verdict
+from coatimpact.runs.text import md_table, pct, wrap
 
 NAME = "unified"
 #: The target: the unified model within 3 % of the FEM everywhere, deep and shallow each beyond 10 % somewhere.

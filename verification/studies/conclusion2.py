@@ -31,22 +31,20 @@ import math
 import sys
 from pathlib import Path
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from coatimpact.analytic.case import CoatedPlateCase, table_a1_case  # noqa: E402
-from coatimpact.analytic.ode import DEEP, SHALLOW, solve_reference  # noqa: E402
-from coatimpact.analytic.plate import (bending_stiffness_exact, dissipation_factor, shallow_time_scale,  # noqa: E402
+from coatimpact.analytic.case import CoatedPlateCase, table_a1_case
+from coatimpact.analytic.ode import DEEP, SHALLOW, solve_reference
+from coatimpact.analytic.plate import (bending_stiffness_exact, dissipation_factor, shallow_time_scale,
                             zener_alpha)
-from coatimpact.meshing.sizing import preset_levels  # noqa: E402
-from coatimpact.verification.studies.common import (H0_RULE, levels_text, Summary, contact_settings, convergence_rows,  # noqa: E402
+from coatimpact.meshing.sizing import preset_levels
+from coatimpact.verification.studies.common import (H0_RULE, levels_text, Summary, contact_settings, convergence_rows,
                                          add_study_arguments, prepared, run_points, settings_text, verdict)
-from coatimpact.runs.job import job_main  # noqa: E402
-from coatimpact.runs.text import md_table, save, wrap  # noqa: E402
-from coatimpact.runs.sweep import SweepPoint  # noqa: E402
-from coatimpact.runs.summary import MEASURED  # noqa: E402
+from coatimpact.runs.job import job_main
+from coatimpact.runs.text import md_table, save, wrap
+from coatimpact.runs.sweep import SweepPoint
+from coatimpact.runs.summary import MEASURED
 
 NAME = "conclusion2"
 PLATE_HALF = 0.8e-3

@@ -21,25 +21,23 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from coatimpact.analytic.case import table_a1_case  # noqa: E402
-from coatimpact.analytic.deflection import deflection_convolution, deflection_dimensionless  # noqa: E402
-from coatimpact.analytic.fits import shallow_contact_duration, shallow_total_impulse  # noqa: E402
-from coatimpact.analytic.plate import (bending_stiffness, shallow_dissipation_factor, shallow_time_scale,  # noqa: E402
+from coatimpact.analytic.case import table_a1_case
+from coatimpact.analytic.deflection import deflection_convolution, deflection_dimensionless
+from coatimpact.analytic.fits import shallow_contact_duration, shallow_total_impulse
+from coatimpact.analytic.plate import (bending_stiffness, shallow_dissipation_factor, shallow_time_scale,
                             zener_alpha_eq7)
-from coatimpact.verification.fig4 import PROBE_RADII  # noqa: E402
-from coatimpact.meshing.sizing import CELLS_ACROSS, predicted_contact, preset_levels  # noqa: E402
-from coatimpact.verification.studies.common import (levels_text, Summary, contact_settings, convergence_rows,  # noqa: E402
+from coatimpact.verification.fig4 import PROBE_RADII
+from coatimpact.meshing.sizing import CELLS_ACROSS, predicted_contact, preset_levels
+from coatimpact.verification.studies.common import (levels_text, Summary, contact_settings, convergence_rows,
                                          add_study_arguments, prepared, quiet_predict,
                                          run_points, settings_text, verdict)
-from coatimpact.runs.job import job_main  # noqa: E402
-from coatimpact.runs.text import md_table, pct, rel_fraction, save, wrap  # noqa: E402
-from coatimpact.runs.sweep import SweepPoint  # noqa: E402
-from coatimpact.runs.summary import MEASURED  # noqa: E402
+from coatimpact.runs.job import job_main
+from coatimpact.runs.text import md_table, pct, rel_fraction, save, wrap
+from coatimpact.runs.sweep import SweepPoint
+from coatimpact.runs.summary import MEASURED
 
 NAME = "fig11"
 V0 = 0.2

@@ -22,22 +22,20 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from coatimpact.analytic.case import table_a1_case  # noqa: E402
-from coatimpact.analytic.critical import critical_depth, critical_velocity_eq61  # noqa: E402
-from coatimpact.analytic.waves import minimum_plate_radii  # noqa: E402
-from coatimpact.meshing.sizing import predicted_contact, preset_levels  # noqa: E402
-from coatimpact.verification.studies.common import (H0_RULE, levels_text, Summary, contact_settings, convergence_rows,  # noqa: E402
+from coatimpact.analytic.case import table_a1_case
+from coatimpact.analytic.critical import critical_depth, critical_velocity_eq61
+from coatimpact.analytic.waves import minimum_plate_radii
+from coatimpact.meshing.sizing import predicted_contact, preset_levels
+from coatimpact.verification.studies.common import (H0_RULE, levels_text, Summary, contact_settings, convergence_rows,
                                          add_study_arguments, prepared, quiet_predict,
                                          run_points, settings_text, verdict)
-from coatimpact.runs.job import job_main  # noqa: E402
-from coatimpact.runs.text import md_table, pct, rel_fraction, save, wrap  # noqa: E402
-from coatimpact.runs.sweep import SweepPoint  # noqa: E402
-from coatimpact.runs.summary import MEASURED  # noqa: E402
+from coatimpact.runs.job import job_main
+from coatimpact.runs.text import md_table, pct, rel_fraction, save, wrap
+from coatimpact.runs.sweep import SweepPoint
+from coatimpact.runs.summary import MEASURED
 
 NAME = "fig12"
 FILM_MODULUS = 6e9

@@ -19,24 +19,22 @@ import sys
 import warnings
 from pathlib import Path
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from scipy.optimize import brentq  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from scipy.optimize import brentq
 
-from coatimpact.analytic.case import table_a1_case  # noqa: E402
-from coatimpact.analytic.critical import critical_depth, critical_velocity_eq61  # noqa: E402
-from coatimpact.analytic.fits import max_depth_eq23  # noqa: E402
-from coatimpact.analytic.plate import (dissipation_factor, shallow_dissipation_factor, time_scale,  # noqa: E402
+from coatimpact.analytic.case import table_a1_case
+from coatimpact.analytic.critical import critical_depth, critical_velocity_eq61
+from coatimpact.analytic.fits import max_depth_eq23
+from coatimpact.analytic.plate import (dissipation_factor, shallow_dissipation_factor, time_scale,
                             velocity_for_dissipation_factor)
-from coatimpact.analytic.table_a2 import TABLE_A2  # noqa: E402
-from coatimpact.analytic.validity import GAMMA_DEPTH_RATIO, LAMBDA_RANGE, SHALLOW_LAMBDA_RANGE  # noqa: E402
-from coatimpact.verification.studies.common import (Summary, add_study_arguments, out_folder, prepared,  # noqa: E402
+from coatimpact.analytic.table_a2 import TABLE_A2
+from coatimpact.analytic.validity import GAMMA_DEPTH_RATIO, LAMBDA_RANGE, SHALLOW_LAMBDA_RANGE
+from coatimpact.verification.studies.common import (Summary, add_study_arguments, out_folder, prepared,
                                                     verdict)
-from coatimpact.runs.job import job_main  # noqa: E402
-from coatimpact.runs.text import md_table, save, wrap  # noqa: E402
-from coatimpact.runs.summary import MEASURED, NOT_CHECKABLE  # noqa: E402
+from coatimpact.runs.job import job_main
+from coatimpact.runs.text import md_table, save, wrap
+from coatimpact.runs.summary import MEASURED, NOT_CHECKABLE
 
 NAME = "fig13"
 V_LIMITS = (1e-3, 1e4)

@@ -33,28 +33,26 @@ from __future__ import annotations
 
 import sys
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from coatimpact.analytic.fits import contact_duration_eq36, shallow_contact_duration  # noqa: E402
-from coatimpact.analytic.ode import DEEP, SHALLOW, solve_reference  # noqa: E402
-from coatimpact.analytic.plate import dissipation_factor, shallow_time_scale, time_scale  # noqa: E402
-from coatimpact.analytic.waves import (longitudinal_wave_speed, minimum_plate_radii, rayleigh_wave_speed,  # noqa: E402
+from coatimpact.analytic.fits import contact_duration_eq36, shallow_contact_duration
+from coatimpact.analytic.ode import DEEP, SHALLOW, solve_reference
+from coatimpact.analytic.plate import dissipation_factor, shallow_time_scale, time_scale
+from coatimpact.analytic.waves import (longitudinal_wave_speed, minimum_plate_radii, rayleigh_wave_speed,
                                        shear_wave_speed)
-from coatimpact.fem.dynamic import DynamicSettings  # noqa: E402
-from coatimpact.fem.impact_scalars import depth_candidates  # noqa: E402
-from coatimpact.verification.fig4 import fig4_case  # noqa: E402
-from coatimpact.meshing.sizing import preset_levels  # noqa: E402
-from coatimpact.verification.studies.common import (H0_RULE, PAPER_H0_TEXT, levels_text, Runs, Summary, contact_settings, convergence_rows,  # noqa: E402
+from coatimpact.fem.dynamic import DynamicSettings
+from coatimpact.fem.impact_scalars import depth_candidates
+from coatimpact.verification.fig4 import fig4_case
+from coatimpact.meshing.sizing import preset_levels
+from coatimpact.verification.studies.common import (H0_RULE, PAPER_H0_TEXT, levels_text, Runs, Summary, contact_settings, convergence_rows,
                                                     add_study_arguments, prepared, run_points,
                                                     settings_text, verdict, without_film)
-from coatimpact.runs.job import job_main  # noqa: E402
-from coatimpact.runs.text import md_table, pct, rel_fraction, save, wrap  # noqa: E402
-from coatimpact.verification.studies.conclusion2 import theory_lambda  # noqa: E402
-from coatimpact.runs.sweep import SweepPoint  # noqa: E402
-from coatimpact.runs.summary import MEASURED  # noqa: E402
+from coatimpact.runs.job import job_main
+from coatimpact.runs.text import md_table, pct, rel_fraction, save, wrap
+from coatimpact.verification.studies.conclusion2 import theory_lambda
+from coatimpact.runs.sweep import SweepPoint
+from coatimpact.runs.summary import MEASURED
 
 NAME = "fig6"
 LAM = 0.6

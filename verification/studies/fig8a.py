@@ -15,24 +15,22 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from scipy.integrate import cumulative_trapezoid  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from scipy.integrate import cumulative_trapezoid
 
-from coatimpact.analytic.ham import HAMSolution  # noqa: E402
-from coatimpact.analytic.ode import solve_reference  # noqa: E402
-from coatimpact.analytic.plate import time_scale, zener_alpha_eq7  # noqa: E402
-from coatimpact.verification.fig4 import FIG4_LAMBDAS, fig4_case, fig4_points, resolutions  # noqa: E402
-from coatimpact.verification.figures_analytic import ORDERS  # noqa: E402
-from coatimpact.verification.figures import Series, draw_fig8b  # noqa: E402
-from coatimpact.verification.studies.common import (Summary, convergence_rows, out_folder,  # noqa: E402
+from coatimpact.analytic.ham import HAMSolution
+from coatimpact.analytic.ode import solve_reference
+from coatimpact.analytic.plate import time_scale, zener_alpha_eq7
+from coatimpact.verification.fig4 import FIG4_LAMBDAS, fig4_case, fig4_points, resolutions
+from coatimpact.verification.figures_analytic import ORDERS
+from coatimpact.verification.figures import Series, draw_fig8b
+from coatimpact.verification.studies.common import (Summary, convergence_rows, out_folder,
                                          add_study_arguments, prepared, run_points, settings_text, verdict)
-from coatimpact.runs.job import job_main  # noqa: E402
-from coatimpact.runs.records import StoredImpact  # noqa: E402
-from coatimpact.runs.text import md_table, save, wrap  # noqa: E402
-from coatimpact.runs.sweep import SweepPoint  # noqa: E402,F401  (type of the points)
+from coatimpact.runs.job import job_main
+from coatimpact.runs.records import StoredImpact
+from coatimpact.runs.text import md_table, save, wrap
+from coatimpact.runs.sweep import SweepPoint  # noqa: F401  (type of the points)
 
 NAME = "fig8a"
 #: Sec. 3.2: "the 1st-order solution ... relative error to FEM results less than 3 %" (Fig. 8b).

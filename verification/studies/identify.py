@@ -30,19 +30,17 @@ import math
 import sys
 from pathlib import Path
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from coatimpact.analytic.critical import critical_velocity_eq61  # noqa: E402
-from coatimpact.analytic.identify import (FORWARD_MODELS, MAX_CONDITION, MAX_RELATIVE_HALF_WIDTH,  # noqa: E402
+from coatimpact.analytic.critical import critical_velocity_eq61
+from coatimpact.analytic.identify import (FORWARD_MODELS, MAX_CONDITION, MAX_RELATIVE_HALF_WIDTH,
                                           Measurement, Undecidable, centred_start, forward, identify)
-from coatimpact.analytic.plate import dissipation_factor  # noqa: E402
-from coatimpact.runs.job import job_main  # noqa: E402
-from coatimpact.runs.text import md_table, pct, save, wrap  # noqa: E402
-from coatimpact.verification.studies import lambda_sweep, model_errors  # noqa: E402
-from coatimpact.verification.studies.common import Summary, add_study_arguments, prepared, verdict  # noqa: E402
+from coatimpact.analytic.plate import dissipation_factor
+from coatimpact.runs.job import job_main
+from coatimpact.runs.text import md_table, pct, save, wrap
+from coatimpact.verification.studies import lambda_sweep, model_errors
+from coatimpact.verification.studies.common import Summary, add_study_arguments, prepared, verdict
 
 NAME = "identify"
 #: The committed table of FEM runs with known films (written by the model_errors study).

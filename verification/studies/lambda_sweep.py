@@ -23,35 +23,33 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from coatimpact.analytic import fits  # noqa: E402
-from coatimpact.analytic.case import table_a1_case  # noqa: E402
-from coatimpact.analytic.contact import deep_stiffness  # noqa: E402
-from coatimpact.analytic.ode import solve_reference  # noqa: E402
-from coatimpact.analytic.plate import dissipation_factor, time_scale, velocity_for_dissipation_factor  # noqa: E402
-from coatimpact.fem.contact import GAPS  # noqa: E402
-from coatimpact.fem.dynamic import DynamicSettings  # noqa: E402
-from coatimpact.fem.impact_scalars import depth_candidates  # noqa: E402
-from coatimpact.meshing.sizing import PAPER_CONTACT_SIZE  # noqa: E402
-from coatimpact.fem.elasticity import KINEMATICS  # noqa: E402
-from coatimpact.verification.claims import ham_scalars  # noqa: E402
-from coatimpact.verification.fig4 import PROBE_RADII, fig4_case  # noqa: E402
-from coatimpact.verification.figures import (FIGA7_PANELS, LambdaPanel, Series, draw_fig7, draw_fig10,  # noqa: E402
+from coatimpact.analytic import fits
+from coatimpact.analytic.case import table_a1_case
+from coatimpact.analytic.contact import deep_stiffness
+from coatimpact.analytic.ode import solve_reference
+from coatimpact.analytic.plate import dissipation_factor, time_scale, velocity_for_dissipation_factor
+from coatimpact.fem.contact import GAPS
+from coatimpact.fem.dynamic import DynamicSettings
+from coatimpact.fem.impact_scalars import depth_candidates
+from coatimpact.meshing.sizing import PAPER_CONTACT_SIZE
+from coatimpact.fem.elasticity import KINEMATICS
+from coatimpact.verification.claims import ham_scalars
+from coatimpact.verification.fig4 import PROBE_RADII, fig4_case
+from coatimpact.verification.figures import (FIGA7_PANELS, LambdaPanel, Series, draw_fig7, draw_fig10,
                                              draw_figA6, draw_figA7)
-from coatimpact.meshing.sizing import preset_levels  # noqa: E402
-from coatimpact.verification.studies.common import (PAPER_H0_TEXT, levels_text, Summary, contact_settings, convergence_rows,  # noqa: E402
+from coatimpact.meshing.sizing import preset_levels
+from coatimpact.verification.studies.common import (PAPER_H0_TEXT, levels_text, Summary, contact_settings, convergence_rows,
                                          out_folder, add_study_arguments, prepared, peak_time, run_points, settings_text, verdict)
-from coatimpact.runs.job import job_main  # noqa: E402
-from coatimpact.runs.records import StoredImpact  # noqa: E402
-from coatimpact.runs.text import md_table, pct, save, wrap  # noqa: E402
-from coatimpact.runs.sweep import SweepPoint  # noqa: E402
-from coatimpact.verification import chain  # noqa: E402
-from coatimpact.verification.folders import fig4_out, model_suffix  # noqa: E402
-from coatimpact.runs.summary import MEASURED  # noqa: E402
+from coatimpact.runs.job import job_main
+from coatimpact.runs.records import StoredImpact
+from coatimpact.runs.text import md_table, pct, save, wrap
+from coatimpact.runs.sweep import SweepPoint
+from coatimpact.verification import chain
+from coatimpact.verification.folders import fig4_out, model_suffix
+from coatimpact.runs.summary import MEASURED
 
 NAME = "lambda_sweep"
 PRINTED = (0.05, 0.10, 0.15, 0.20, 0.25, 0.30, 0.40, 0.50, 0.60, 0.70, 0.80, 0.90, 1.00, 1.10, 1.20)

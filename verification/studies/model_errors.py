@@ -33,26 +33,24 @@ import shutil
 import sys
 from pathlib import Path
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from coatimpact.analytic.case import table_a1_case  # noqa: E402
-from coatimpact.analytic.critical import critical_velocity_eq61  # noqa: E402
-from coatimpact.analytic.plate import dissipation_factor  # noqa: E402
-from coatimpact.analytic.validity import MODELS as PREDICT_MODELS  # noqa: E402
-from coatimpact.analytic.unified import DEFAULT_LAW, UnifiedLaw, law_path, load_law, solve_unified  # noqa: E402
-from coatimpact.analytic.unified_plate import solve_unified_plate  # noqa: E402
-from coatimpact.verification.studies import fig12, lambda_sweep  # noqa: E402
-from coatimpact.meshing.sizing import preset_levels  # noqa: E402
-from coatimpact.verification.studies.common import (H0_RULE, Summary, convergence_rows, out_folder,  # noqa: E402
+from coatimpact.analytic.case import table_a1_case
+from coatimpact.analytic.critical import critical_velocity_eq61
+from coatimpact.analytic.plate import dissipation_factor
+from coatimpact.analytic.validity import MODELS as PREDICT_MODELS
+from coatimpact.analytic.unified import DEFAULT_LAW, UnifiedLaw, law_path, load_law, solve_unified
+from coatimpact.analytic.unified_plate import solve_unified_plate
+from coatimpact.verification.studies import fig12, lambda_sweep
+from coatimpact.meshing.sizing import preset_levels
+from coatimpact.verification.studies.common import (H0_RULE, Summary, convergence_rows, out_folder,
                                                     add_study_arguments, prepared, quiet_predict, run_points,
                                                     settings_text, verdict)
-from coatimpact.runs.job import job_main  # noqa: E402
-from coatimpact.runs.records import StoredImpact  # noqa: E402
-from coatimpact.runs.text import md_table, pct, save, wrap  # noqa: E402
-from coatimpact.runs.sweep import SweepPoint  # noqa: E402
+from coatimpact.runs.job import job_main
+from coatimpact.runs.records import StoredImpact
+from coatimpact.runs.text import md_table, pct, save, wrap
+from coatimpact.runs.sweep import SweepPoint
 
 NAME = "model_errors"
 MODELS = PREDICT_MODELS
