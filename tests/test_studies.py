@@ -353,6 +353,21 @@ def test_validation_counts_no_point_without_convergence_evidence(validation):
     assert mod.unified_target(rows, table["targets"]) is None
 
 
+def test_validation_stored_report_runs_nothing_and_lists_what_is_missing(validation, results, tmp_path):
+    # --stored on the coarse run's folder gives the same table without any FEM run; on an empty folder every point
+    # is listed as not run (exit 1: runs missing), nothing computed
+    mod, table = validation
+    out = out_folder("validation", PRESET, results)
+    assert mod.main(["--preset", PRESET, "--out", str(out), "--stored"]) == 0
+    again = json.loads((out / "validation.json").read_text())
+    assert [r["fem"] for r in again["rows"]] == [r["fem"] for r in table["rows"]]
+    empty = tmp_path / "empty"
+    assert mod.main(["--preset", PRESET, "--out", str(empty), "--stored"]) == 1
+    assert not list(empty.rglob("*.h5"))
+    assert all(r.get("failed") for r in json.loads((empty / "validation.json").read_text())["rows"])
+    assert mod.NOT_STORED in (empty / "report.md").read_text()
+
+
 def test_validation_convergence_of_a_second_order_sequence():
     # Against the closed form: f(h) = 1 + h^2 at h = 4, 2, 1 (x 0.01) has order 2 and last change (f(1)-f(2))/f(1)
     from coatimpact.verification.studies.validation import fem_convergence

@@ -196,7 +196,8 @@ def plot(d: dict, out: Path) -> tuple[str, str]:
         tol = tolerance(q, d["frozen"]["targets"]) * (1 if q == "restitution" else 100)
         ax.axhspan(-tol, tol, color="0.9")
         ax.set(xlabel="V0/V_cr (Eq. 61)", ylabel=f"{q}: " + ("model - FEM" if q == "restitution" else "model/FEM - 1 [%]"))
-        ax.legend(fontsize=7)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
     s = d["entries"][0]["sweep"][-1].settings if d["entries"] else None
     caption = (f"Validation set ({len(d['rows'])} points, {d['preset']} preset): each model's error against the FEM's "
                "finest level; filled: the FEM converged in that quantity (two finest levels within "
