@@ -32,6 +32,7 @@ import numpy as np
 from coatimpact.analytic.case import CoatedPlateCase
 from coatimpact.analytic.unified import load_law, law_path
 from coatimpact.analytic.validation_set import FROZEN_SET, frozen_set
+from coatimpact.analytic.validity import check_unified
 from coatimpact.runs.convergence import observed_order
 from coatimpact.runs.job import job_main
 from coatimpact.runs.sweep import SweepPoint
@@ -106,7 +107,17 @@ def point_row(entry: dict, runs, law, targets: dict) -> dict:
                          {q: model_error(q, vals[m][q], row["fem"][q]["value"]) for q in QUANTITIES})
                      for m in targets["models"]}
     row["regime"], row["plates"] = vals["regime"], vals["plates"]
+    row["unified_outside"] = law_outside(entry["case"], vals["unified"])
     return row
+
+
+def law_outside(case: CoatedPlateCase, unified: dict | None) -> list[str]:
+    """Where the unified model's contact law is extrapolated at this point (analytic.validity.check_unified: the
+    inputs and the depth d_m/(2h1) against the ranges the law was fitted on), as the quantities' names."""
+    if unified is None:
+        return []
+    row = {"unified": {"max_depth_ode": unified["max_depth"], "setting": None}}
+    return [w.quantity for w in check_unified(case, row, "unified")]
 
 
 def estimated_cost(point: SweepPoint) -> float:
@@ -231,6 +242,19 @@ def point_lines(d: dict) -> list[str]:
     return [md_table(rows, head)]
 
 
+#: The head of a model's summary table (`model_summary`).
+SUMMARY_HEAD = ["quantity", "points counted", "median |error|", "largest |error|", "within the unified target"]
+
+
+def split_lines(title: str, intro: str, groups: list[tuple[str, list]], targets: dict) -> list[str]:
+    """A report section: the unified model's summary (`model_summary`) over each group of points."""
+    lines = [f"## {title}", "", intro, ""]
+    for text, rows in groups:
+        lines += [f"{text}, {len(rows)} points:", "", md_table(model_summary(rows, "unified", targets), SUMMARY_HEAD),
+                  ""]
+    return lines
+
+
 def worst_text(rows: list[dict], model: str, targets: dict) -> str:
     """The model's largest |error| per quantity over the counted points, as a sentence."""
     parts = [f"{q} {worst} over {n} point(s)" for q, n, _, worst, _ in model_summary(rows, model, targets) if n]
@@ -247,17 +271,21 @@ def report(d: dict, summary: Summary) -> list[str]:
              f"({d['frozen']['frozen']['date'][:10]}) before any model was evaluated on it; targets, FEM settings and "
              "points are read from it.", "", "## Claims", ""] + summary.claim_lines() + [""]
     for model in targets["models"]:
-        lines += [f"## {model}", "", md_table(model_summary(d["rows"], model, targets),
-                                              ["quantity", "points counted", "median |error|", "largest |error|",
-                                               "within the unified target"]), ""]
-    lines += ["## unified, split by the plate it ran on", "",
-              "analytic.unified_plate runs on the FEM table of the bare plate where the table covers the case (its "
-              "Poisson ratios and load radii, analytic/data/plate_kernel.json), on Mindlin's plate elsewhere:", ""]
-    for plate in ("table", "mindlin"):
-        on = [r for r in d["rows"] if r.get("plates", {}).get("unified") == plate]
-        lines += [f"On the {plate} plate ({len(on)} points):", "",
-                  md_table(model_summary(on, "unified", targets), ["quantity", "points counted", "median |error|",
-                                                                   "largest |error|", "within the unified target"]), ""]
+        lines += [f"## {model}", "", md_table(model_summary(d["rows"], model, targets), SUMMARY_HEAD), ""]
+    rows = d["rows"]
+    lines += split_lines("unified, split by the plate it ran on",
+                         "analytic.unified_plate runs on the FEM table of the bare plate where the table covers the "
+                         "case (its Poisson ratios and load radii, analytic/data/plate_kernel.json), on Mindlin's plate "
+                         "elsewhere:",
+                         [(f"On the {plate} plate", [r for r in rows if r.get("plates", {}).get("unified") == plate])
+                          for plate in ("table", "mindlin")], targets)
+    outside = [r for r in rows if r.get("unified_outside")]
+    lines += split_lines("unified, split by where its contact law was fitted",
+                         "analytic.validity.check_unified: E2/E1, R/(2h1), nu1 and the model's d_m/(2h1) against the "
+                         "ranges of the static FEM curves the law was fitted to (analytic/data/unified_law.json).",
+                         [("Inside those ranges", [r for r in rows if r.get("errors") and not r.get("unified_outside")]),
+                          ("Outside (" + (", ".join(f"{r['label']}: {', '.join(r['unified_outside'])}" for r in outside)
+                                          or "none") + ")", outside)], targets)
     lines += ["## Every point", ""] + point_lines(d)
     lines += ["", "## FEM settings per point (finest level)", "",
               md_table([(e["label"], settings_text(e["sweep"][-1].settings, e["case"])) for e in d["entries"]],
