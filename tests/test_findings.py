@@ -105,8 +105,8 @@ def test_page_analytic_findings_match_a_fresh_computation():
 
 #: A rendered line: a statement, a header naming the command that made the file (a make target, a `coatimpact`
 #: subcommand, or the `python -m coatimpact...` of a file written before the studies were subcommands), or a note on
-#: a missing / non-default source naming its make target.
-GENERATED = re.compile(r"^(- |\*\*.+\*\* \(`(make |coatimpact |python -m coatimpact\.)|\*`make )")
+#: a missing / non-default source naming its make target or subcommand.
+GENERATED = re.compile(r"^(- |\*\*.+\*\* \(`(make |coatimpact |python -m coatimpact\.)|\*`(make |coatimpact ))")
 
 
 def assert_generated(section: str) -> None:

@@ -13,7 +13,7 @@ import pytest
 
 import dolfinx_solver  # noqa: F401,E402  (a missing FEM stack fails the run; it never skips)
 
-from coatimpact.verification.studies import STUDIES
+from coatimpact.verification.studies import REPRODUCED, STUDIES
 from coatimpact.verification.studies.common import out_folder
 
 pytestmark = pytest.mark.fem
@@ -384,12 +384,12 @@ def test_reproduce_index_links_exist(results, fig6, fig8a, lambda_sweep, fig11, 
     # Against the files on disk: verification.reproduce (coarse preset, the studies' runs reused from the store)
     # writes index.md and index.html with the same claims; every image and every link on the page exists.
     from coatimpact.verification.reproduce import main
-    assert main(["--results", str(results), "--preset", PRESET, "--jobs", ",".join(STUDIES)]) == 0
+    assert main(["--results", str(results), "--preset", PRESET, "--jobs", ",".join(REPRODUCED)]) == 0
     md = (results / "index.md").read_text()
     htm = (results / "index.html").read_text()
     links = re.findall(r"\]\(([^)\s]+)\)", md)
     images = re.findall(r"!\[[^\]]*\]\(([^)\s]+)\)", md)
-    assert len(images) >= len(STUDIES) and len(links) > len(images)
+    assert len(images) >= len(REPRODUCED) and len(links) > len(images)
     missing = [link for link in links if not (results / link).exists()]
     assert not missing, missing
     from coatimpact.verification.page import unresolved

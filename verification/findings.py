@@ -13,7 +13,7 @@ from pathlib import Path
 
 from coatimpact.runs.job import job_main
 from coatimpact.runs.provenance import short_revision
-from coatimpact.verification.studies import STUDIES
+from coatimpact.verification.studies import REPRODUCED, STUDIES
 
 START, END = "<!-- findings:start -->", "<!-- findings:end -->"
 #: The page that holds the section (relative to the repository, where `make findings` runs).
@@ -23,7 +23,8 @@ PAGE = "docs/findings.md"
 #: studies (verification.studies, Figs. 6, 8a, 11, 12, 13, the lambda sweep, Conclusion (2)) are shown from their
 #: default-preset folders results/<name> (`make reproduce` writes them; verification.studies.common.out_folder).
 SOURCES = (("analytic", "make figures-analytic"), ("calibration", "make calibrate-gamma"),
-           ("fig4", "make verify-fig4")) + tuple((name, "make reproduce") for name in STUDIES) + (
+           ("fig4", "make verify-fig4")) + tuple(
+    (name, "make reproduce" if name in REPRODUCED else f"coatimpact study {name}") for name in STUDIES) + (
     ("unified", "make unified"),
     ("fig4-abaqus-nlgeom-sphere", "make verify-fig4 KINEMATICS=abaqus-nlgeom GAP=sphere"),
     ("lambda_sweep-abaqus-nlgeom-sphere", "make lambda-sweep KINEMATICS=abaqus-nlgeom GAP=sphere"))

@@ -32,7 +32,7 @@ from pathlib import Path
 
 from coatimpact.runs.job import job_main
 from coatimpact.verification.page import Page, render_html, render_md, screenshot, unresolved
-from coatimpact.verification.studies import STUDIES
+from coatimpact.verification.studies import REPRODUCED
 from coatimpact.meshing.sizing import LADDERS
 from coatimpact.verification.studies.common import out_folder
 from coatimpact.runs.summary import SUMMARY_FILE, read_summary
@@ -114,7 +114,7 @@ def jobs_for(preset: str, results: Path, workers: int) -> list[Job]:
             Job("calibration", ["calibrate"], results / "calibration", [*q, "--workers", str(workers)],
                 summary_name="summary_quick.json" if q else SUMMARY_FILE),
             Job("fig4", ["verify-fig4"], fig4, [*q, "--workers", str(workers)])]
-    for name in STUDIES:
+    for name in REPRODUCED:
         args = ["--preset", preset, "--workers", str(workers)]
         if name == "fig8a" and preset != "coarse":
             args += ["--fig4-runs", str(fig4 / "runs")]
