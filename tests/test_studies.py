@@ -348,6 +348,9 @@ def test_validation_counts_no_point_without_convergence_evidence(validation):
     assert [r["label"] for r in rows] == list(mod.COARSE_POINTS)
     for r in rows:
         assert 0 < r["fem"]["restitution"]["value"] < 1 and r["fem"]["max_force"]["value"] > 0
+        # HHT alpha = -0.05 damps only the step-to-step chatter (fem.dynamic): the sum of the energies moves, but by
+        # far less than the 1 - e^2 of the sphere's energy the plate takes
+        assert 0 < r["fem_energy_defect"] < 0.01 * (1 - r["fem"]["restitution"]["value"] ** 2)
         assert not any(r["counts"].values()) and all(c["change"] is None for c in r["fem"].values())
         assert set(r["errors"]) == set(table["targets"]["models"])
     assert mod.unified_target(rows, table["targets"]) is None

@@ -80,6 +80,15 @@ def fem_convergence(values: list[float]) -> dict:
     return dict(value=values[-1], change=float((values[-1] - values[-2]) / values[-1]), order=None)
 
 
+def energy_defect(history: dict) -> float:
+    """The FEM run's largest energy defect over its history, |E(t) - E(0)|/E(0), E the sphere's kinetic energy plus
+    the solid's kinetic and strain energies and the penalty's (HHT alpha < 0 dissipates a little; Newmark, alpha = 0,
+    conserves it)."""
+    total = sum(np.asarray(history[k], float) for k in ("energy_sphere", "energy_kinetic_solid", "energy_strain",
+                                                          "energy_penalty"))
+    return float(np.max(np.abs(total - total[0])) / total[0])
+
+
 def model_error(quantity: str, model_value: float, fem_value: float) -> float:
     """The model's error: the difference for e, model/FEM - 1 otherwise."""
     return float(model_value - fem_value) if quantity == "restitution" else float(model_value / fem_value - 1)
@@ -95,6 +104,7 @@ def point_row(entry: dict, runs, law, targets: dict) -> dict:
         row["failed"] = True
         return row
     row["fem"] = {q: fem_convergence([float(getattr(r.scalars, FEM_FIELD[q])) for r in stored]) for q in QUANTITIES}
+    row["fem_energy_defect"] = energy_defect(stored[-1].history)
     row["counts"] = {q: c["change"] is not None and abs(c["change"]) <= targets["fem_converged"]
                      for q, c in row["fem"].items()}
     try:
@@ -222,21 +232,22 @@ def plot(d: dict, out: Path) -> tuple[str, str]:
 
 def point_lines(d: dict) -> list[str]:
     """The per-point table: descriptors, FEM convergence and every model's errors."""
-    head = ["point", "E2/E1", "R/2h1", "nu1", "nu2", "lambda", "V0/V_cr", "quantity", "FEM (finest)",
-            "FEM change", "order", *d["frozen"]["targets"]["models"]]
+    head = ["point", "E2/E1", "R/2h1", "nu1", "nu2", "lambda", "V0/V_cr", "FEM energy defect", "quantity",
+            "FEM (finest)", "FEM change", "order", *d["frozen"]["targets"]["models"]]
     rows = []
     for r in d["rows"]:
         ds = r["descriptors"]
         desc = (f"{ds['modulus_ratio']:.3g}", f"{ds['radius_ratio']:.3g}", f"{ds['film_poisson_ratio']:.2f}",
                 f"{ds['plate_poisson_ratio']:.2f}", f"{ds['dissipation_factor']:.3g}", f"{ds['velocity_ratio']:.3g}")
         if r["fem"] is None:
-            rows.append((r["label"], *desc, "-", "FEM missing (failed or not run)", "-", "-", *("-" for _ in head[11:])))
+            rows.append((r["label"], *desc, "-", "-", "FEM missing (failed or not run)", "-", "-",
+                         *("-" for _ in head[12:])))
             continue
         for q, c in r["fem"].items():
             errs = [("-" if not r.get("errors") or r["errors"][m] is None else
                      (f"{r['errors'][m][q]:+.4f}" if q == "restitution" else f"{100 * r['errors'][m][q]:+.2f} %"))
                     for m in d["frozen"]["targets"]["models"]]
-            rows.append((r["label"], *desc, q, f"{c['value']:.5g}",
+            rows.append((r["label"], *desc, f"{100 * r['fem_energy_defect']:.2f} %", q, f"{c['value']:.5g}",
                          "-" if c["change"] is None else f"{100 * c['change']:+.3f} %",
                          "-" if c["order"] is None else f"{c['order']:.2f}", *errs))
     return [md_table(rows, head)]
