@@ -131,12 +131,17 @@ def law_outside(case: CoatedPlateCase, unified: dict | None) -> list[str]:
 
 
 def estimated_cost(point: SweepPoint) -> float:
-    """A rough relative cost of an impact run: the cells of its mesh (the fine zone, zone/h x 2h1/h, and the graded
-    plate out to the outer radius, outer/far x (2h2/far + 2)) times its steps per predicted contact."""
-    grid, case = point.resolved(), point.case
+    """A rough relative cost of an impact run: the cells of its mesh (the fine zone, zone/h x 2h1/h; the film, kept
+    resolved by film_layers elements of at most 2h1/film_layers out to the outer radius; the plate, outer/far x
+    2h2/far) times its steps per predicted contact. 0 for a point the sizing refused (it fails at once)."""
+    grid, case = point.discretisation, point.case
+    if grid is None:
+        return 0.0
     m = grid.mesh
+    film_cell = min(m.far_size, case.film_thickness / m.film_layers)
     cells = (m.contact_radius / m.contact_size) * (case.film_thickness / m.contact_size) \
-        + (grid.outer_radius / m.far_size) * (case.plate_thickness / m.far_size + 2)
+        + (grid.outer_radius / film_cell) * (case.film_thickness / film_cell) \
+        + (grid.outer_radius / m.far_size) * (case.plate_thickness / m.far_size)
     return cells * grid.contact_duration / grid.time_step
 
 
