@@ -598,12 +598,13 @@ def _without_launcher_env():
 
 def cost_hint(point: SweepPoint) -> float:
     """A relative cost of a static point for the order in which a sweep starts its cases (the largest first): the
-    number of elements across the fine zone of its resolved mesh, squared, times the element degree squared; 0 for
-    an impact run or a refused point, which keeps those in their given order (the sort is stable)."""
+    number of elements across the fine zone of its resolved mesh, squared, times the element degree squared (1 for
+    settings without one); 0 for an impact run or a refused point, which keeps those in their given order (the sort
+    is stable)."""
     grid = point.discretisation
     if grid is None or hasattr(grid, "time_step"):
         return 0.0
-    return (grid.mesh.contact_radius / grid.mesh.contact_size) ** 2 * point.settings.degree ** 2
+    return (grid.mesh.contact_radius / grid.mesh.contact_size) ** 2 * getattr(point.settings, "degree", 1) ** 2
 
 
 def run_sweep(points: list[SweepPoint], directory: str | Path, workers: int | None = None, log=print,
