@@ -10,6 +10,15 @@ Element size: `contact_size` within `contact_radius` of the axis near the top, g
 linearly with the distance from the contact zone at rate `growth` up to `far_size`;
 in the film never more than film_thickness / film_layers (so the film is resolved
 everywhere).
+
+Far field (`structured_radius`, optional): beyond r = structured_radius the film and the plate
+are meshed in structured layers (film_layers through the film, ceil(plate_thickness / far_size)
+through the plate, quadrilaterals split into triangles). Their radial length starts at the film's
+element and grows by the factor 1 + growth per column up to far_aspect * far_size, then stays.
+There the plate only bends and carries its flexural wave, and the film rides on it. The
+unstructured mesh would keep the lateral size at the through-thickness size out to the outer
+radius: that is 10^5 - 10^6 unknowns where the contact is long and the plate wide.
+Without it (None) the whole mesh is unstructured, as above.
 """
 from __future__ import annotations
 
@@ -32,6 +41,8 @@ class MeshSettings:
     growth: float = 0.25         # size increase per unit distance from the fine zone
     film_layers: int = 2         # minimum number of elements through the film away from the contact
     order: int = 1               # geometric order of the Gmsh mesh (straight edges suffice here)
+    structured_radius: float | None = None   # structured layers beyond this radius (module docstring)
+    far_aspect: float = 8.0      # radial length / through-thickness size of the structured far-field elements
 
     def __post_init__(self):
         for name in ("contact_size", "contact_radius", "far_size", "growth"):
@@ -42,6 +53,12 @@ class MeshSettings:
             raise ValueError(f"far_size ({self.far_size}) must be >= contact_size ({self.contact_size})")
         if self.film_layers < 1:
             raise ValueError(f"film_layers must be >= 1, got {self.film_layers}")
+        if self.structured_radius is not None:
+            if not (np.isfinite(self.structured_radius) and self.structured_radius > self.contact_radius):
+                raise ValueError(f"MeshSettings.structured_radius must exceed contact_radius ({self.contact_radius}), "
+                                 f"got {self.structured_radius!r}")
+            if not (np.isfinite(self.far_aspect) and self.far_aspect >= 1):
+                raise ValueError(f"MeshSettings.far_aspect must be >= 1, got {self.far_aspect!r}")
 
     def as_dict(self):
         return asdict(self)
@@ -101,22 +118,72 @@ def _size_fields(gmsh, t1: float, outer_radius: float, eps: float, settings: Mes
     gmsh.option.setNumber("Mesh.Algorithm", 6)
 
 
+def radial_columns(start: float, stop: float, first: float, ratio: float, largest: float) -> list[tuple[float, int, float]]:
+    """The structured far field's radial segments over [start, stop]: [(end radius, columns, progression)]: a
+    graded one whose columns grow from `first` by `ratio` until `largest`, then a uniform one of columns
+    about `largest`; one segment where the graded columns already reach `stop`."""
+    length = stop - start
+    graded = int(np.ceil(np.log(largest / first) / np.log(ratio))) if largest > first else 0
+    graded_length = first * (ratio ** graded - 1) / (ratio - 1) if graded else 0.0
+    if graded_length >= length:
+        n = max(1, int(np.ceil(np.log(1 + length * (ratio - 1) / first) / np.log(ratio))))
+        return [(stop, n, ratio)]
+    segments = [(start + graded_length, graded, ratio)] if graded else []
+    return segments + [(stop, max(1, int(np.ceil((length - graded_length) / largest))), 1.0)]
+
+
+def _structured_far_field(gmsh, t1: float, t2: float, outer_radius: float, eps: float, settings: MeshSettings,
+                          breaks: list[tuple[float, int, float]]) -> None:
+    """Transfinite layers in every surface beyond settings.structured_radius (module docstring): the radial
+    curves of segment i get its columns (progression towards larger r), the vertical ones film_layers in the
+    film and ceil(t2/far_size) in the plate."""
+    s = settings
+    plate_layers = max(1, int(np.ceil(t2 / s.far_size - 1e-9)))
+    starts = [s.structured_radius] + [r for r, _, _ in breaks[:-1]]
+    mesh = gmsh.model.mesh
+    for _, c in gmsh.model.getEntities(1):
+        lo, hi = gmsh.model.getParametrizationBounds(1, c)
+        (x0, y0, _), (x1, y1, _) = (gmsh.model.getValue(1, c, [lo[0]]), gmsh.model.getValue(1, c, [hi[0]]))
+        if abs(y0 - y1) < eps:                                   # radial curve
+            for r0, (r1, n, q) in zip(starts, breaks):
+                if min(x0, x1) > r0 - eps and max(x0, x1) < r1 + eps:
+                    mesh.setTransfiniteCurve(c, n + 1, "Progression", q if x1 > x0 else 1 / q)
+        elif min(x0, x1) > s.structured_radius - eps:           # vertical curve at or beyond structured_radius
+            layers = s.film_layers if min(y0, y1) > -t1 - eps else plate_layers
+            mesh.setTransfiniteCurve(c, layers + 1)
+    for _, f in gmsh.model.getEntities(2):
+        if gmsh.model.occ.getCenterOfMass(2, f)[0] > s.structured_radius:
+            mesh.setTransfiniteSurface(f)
+
+
 def build_gmsh_model(film_thickness: float, plate_thickness: float, outer_radius: float, settings: MeshSettings):
     """Create the Gmsh model (gmsh must be initialised); returns the gmsh module."""
     import gmsh
     if outer_radius <= settings.contact_radius:
         raise ValueError(f"outer_radius ({outer_radius}) must exceed the fine zone radius ({settings.contact_radius})")
+    s = settings
+    structured = s.structured_radius is not None and s.structured_radius < outer_radius
     gmsh.model.add("coated_plate")
     occ = gmsh.model.occ
     t1, t2 = film_thickness, plate_thickness
-    film = occ.addRectangle(0.0, -t1, 0.0, outer_radius, t1)
-    plate = occ.addRectangle(0.0, -t1 - t2, 0.0, outer_radius, t2)
-    occ.fragment([(2, film)], [(2, plate)])
+    breaks = []
+    if structured:
+        first = max(s.contact_size, t1 / s.film_layers)
+        breaks = radial_columns(s.structured_radius, outer_radius, first, 1 + s.growth,
+                                max(first, s.far_aspect * s.far_size))
+    edges = [0.0, s.structured_radius] + [r for r, _, _ in breaks[:-1]] + [outer_radius] if structured \
+        else [0.0, outer_radius]
+    pieces = []
+    for r0, r1 in zip(edges, edges[1:]):
+        pieces += [(2, occ.addRectangle(r0, -t1, 0.0, r1 - r0, t1)), (2, occ.addRectangle(r0, -t1 - t2, 0.0, r1 - r0, t2))]
+    occ.fragment(pieces[:1], pieces[1:])
     occ.synchronize()
 
     eps = 1e-9 * max(outer_radius, t1 + t2)
     _physical_groups(gmsh, t1, t2, outer_radius, eps)
     _size_fields(gmsh, t1, outer_radius, eps, settings)
+    if structured:
+        _structured_far_field(gmsh, t1, t2, outer_radius, eps, settings, breaks)
     gmsh.model.mesh.generate(2)
     gmsh.model.mesh.setOrder(settings.order)
     return gmsh

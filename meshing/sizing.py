@@ -11,6 +11,8 @@ The rule:
 - time step: dt = t_t/n with n steps per predicted contact duration; dt > t_t/MIN_STEPS_PER_CONTACT is refused
   (`impact_time_step`).
 - outer radius: RADIUS_SAFETY * r_R (Eq. 38) of t_t, at least OUTER_MIN_ZONES zone radii (`impact_mesh_settings`).
+- far field: structured layers beyond the fine zone + NEAR_THICKNESSES (2h1 + 2h2) + (far_size - h)/growth, where
+  the outer radius is at least STRUCTURED_MIN_RATIO times that (`impact_mesh_settings`; meshing.coated_plate).
 
 Resolution ladders: a `Level` (m, n) is the contact element m * h0 with dt = t_t/n, and each level of a ladder
 refines the one before it by REFINEMENT in both (`refinement_ladder`); `LADDERS` holds the presets coarse, quick and
@@ -56,6 +58,11 @@ ZONE_CELLS = 6
 ZONE_MIN_CELLS = 6.5
 #: The outer radius is at least this many fine-zone radii.
 OUTER_MIN_ZONES = 3
+#: An impact mesh is structured (meshing.coated_plate, far field) beyond the fine zone plus NEAR_THICKNESSES
+#: film-and-plate thicknesses plus the distance its graded elements take to reach far_size ...
+NEAR_THICKNESSES = 4
+#: ... where the outer radius is at least STRUCTURED_MIN_RATIO times that radius (else unstructured everywhere).
+STRUCTURED_MIN_RATIO = 2.0
 #: Static indentation: a contact element larger than a_max/STATIC_ZONE_CELLS is refused (`check_static_contact_size`).
 STATIC_ZONE_CELLS = 4
 #: The Hertz check (a rigid sphere on a thick homogeneous block, verification.crosscheck_calculix.hertz_case): the
@@ -144,7 +151,10 @@ def impact_mesh_settings(case: CoatedPlateCase, settings):
     outer = settings.outer_radius or settings.radius_safety * sc["r_R"]
     outer = max(outer, OUTER_MIN_ZONES * zone)
     far = max(h, case.plate_thickness / settings.plate_layers)
-    return MeshSettings(contact_size=h, contact_radius=zone, far_size=far, growth=settings.growth), outer, sc
+    near = zone + NEAR_THICKNESSES * (case.film_thickness + case.plate_thickness) + (far - h) / settings.growth
+    structured = near if outer >= STRUCTURED_MIN_RATIO * near else None
+    return MeshSettings(contact_size=h, contact_radius=zone, far_size=far, growth=settings.growth,
+                        structured_radius=structured), outer, sc
 
 
 def impact_time_step(settings, scales: dict, case: CoatedPlateCase) -> float:
