@@ -39,7 +39,7 @@ missing from it, and this module supplies both, for a load of radius a (the cont
    written by `coatimpact plate-kernel` to analytic/data/plate_kernel.json with its convergence evidence): the axis
    displacement of the top surface and of the midplane under the parabolic load step, w E2 2h2 / F against
    tau = t c / 2h2 (c = sqrt(E2/rho2)), for load radii a/2h2 and Poisson ratios nu2. `tabulated_step_response`
-   interpolates it (bicubic splines in ln(a/2h2) and tau, KernelTable), adds the film's effect on the plate (4) and
+   interpolates it (bicubic splines in ln(a/2h2) and tau, an interpolating spline across nu2; KernelTable), adds the film's effect on the plate (4) and
    takes the film's thickening (5) from the top's response, and
    beyond the table's tau_max continues the midplane with Mindlin's bare plate (the top-minus-midplane part held).
    With it the depth needs only the calibration substrate out of the law (w_c of P3): the upper half's compression
@@ -360,27 +360,45 @@ class KernelTable:
                                  for v in (mid0, local0))
         return cls(tuple(ratios), float(tau[-1]), surfaces, data)
 
+    @property
+    def poisson_ratios(self) -> np.ndarray:
+        """The tabulated nu2, ascending."""
+        return np.array(sorted(float(k) for k in self.surfaces))
+
     def covers(self, case: CoatedPlateCase, ratio: float) -> bool:
-        """The table holds the case's nu2 and the load radius a/2h2 = ratio (down to the small-load extension)."""
-        return (self.poisson_key(case) is not None
+        """The case's nu2 lies within the tabulated range (interpolated between, `responses`) and the load radius
+        a/2h2 = ratio within the table's (down to the small-load extension)."""
+        nus = self.poisson_ratios
+        return (nus[0] - 1e-9 <= case.plate_poisson_ratio <= nus[-1] + 1e-9
                 and self.radius_ratios[0] / SMALL_LOAD_EXTENSION <= ratio <= self.radius_ratios[-1])
 
     def poisson_key(self, case: CoatedPlateCase) -> str | None:
-        """The table's key of the case's nu2, or None."""
+        """The table's key of the case's nu2 where it is a tabulated one, else None (then `responses` interpolates)."""
         return next((k for k in self.surfaces if abs(float(k) - case.plate_poisson_ratio) < 1e-9), None)
 
-    def responses(self, case: CoatedPlateCase, ratio: float, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def responses(self, case: CoatedPlateCase, ratio: float, tau: np.ndarray,
+                  exclude: str | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(f_mid, f_top - f_mid) at a/2h2 = ratio and the times tau (<= tau_max); ValueError where the table does not
         cover the case. Below the smallest radius: the small-load asymptote (the midplane's response no longer depends
-        on a, the local part is Boussinesq's ~ F/(E a)), the smallest radius's surfaces with the local part scaled."""
+        on a, the local part is Boussinesq's ~ F/(E a)), the smallest radius's surfaces with the local part scaled.
+        A nu2 between the tabulated ones: the interpolating spline through the tabulated nu2 (cubic, not-a-knot,
+        where four or more are tabulated; the table's `interpolation` entry states its error). `exclude`: leave that nu2 out (that check)."""
         lo, hi = self.radius_ratios[0], self.radius_ratios[-1]
         if not self.covers(case, ratio):
-            raise ValueError(f"the FEM plate table covers nu2 in {sorted(float(k) for k in self.surfaces)} and a/2h2 "
-                             f"in [{lo / SMALL_LOAD_EXTENSION:g}, {hi:g}]; the case has nu2 = "
-                             f"{case.plate_poisson_ratio:g}, a/2h2 = {ratio:.4g}")
-        x = math.log(max(ratio, lo))
-        mid, local = (spline.ev(np.full(len(tau), x), tau) for spline in self.surfaces[self.poisson_key(case)])
-        return mid, local / ratio
+            raise ValueError(f"the FEM plate table covers nu2 in [{self.poisson_ratios[0]:g}, "
+                             f"{self.poisson_ratios[-1]:g}] and a/2h2 in [{lo / SMALL_LOAD_EXTENSION:g}, {hi:g}]; "
+                             f"the case has nu2 = {case.plate_poisson_ratio:g}, a/2h2 = {ratio:.4g}")
+        x = np.full(len(tau), math.log(max(ratio, lo)))
+        key = self.poisson_key(case)
+        if key is not None and key != exclude:
+            mid, local = (spline.ev(x, tau) for spline in self.surfaces[key])
+            return mid, local / ratio
+        from scipy.interpolate import make_interp_spline
+        keys = sorted((k for k in self.surfaces if k != exclude), key=float)
+        nus = np.array([float(k) for k in keys])
+        values = np.array([[spline.ev(x, tau) for spline in self.surfaces[k]] for k in keys])   # (nu, 2, tau)
+        at = make_interp_spline(nus, values, k=min(3, len(nus) - 1), axis=0)(case.plate_poisson_ratio)
+        return at[0], at[1] / ratio
 
 
 @functools.lru_cache(maxsize=4)

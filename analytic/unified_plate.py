@@ -54,6 +54,7 @@ class PlateModelSettings:
     max_contact_factor: float = 30.0  # give up when no separation by this many times the Hertz estimate of t_t
     wavenumbers: int = WAVENUMBERS  # quadrature points of (P2)
     radius_iterations: int = 2      # passes, each with the load radius from the previous one's maximum depth
+    kernel_table: str | None = None  # the FEM plate table file (None: the package's, analytic/data/plate_kernel.json)
 
     def __post_init__(self):
         if self.plate not in PLATES:
@@ -161,7 +162,8 @@ def plate_kernels(case: CoatedPlateCase, settings: PlateModelSettings, plate: st
     if plate == "rigid":
         return np.zeros(steps + 1), np.zeros(steps + 1)
     if plate == "table":
-        return tabulated_step_response(case, radius, dt, steps + 1, wavenumbers=settings.wavenumbers, span=span)
+        return tabulated_step_response(case, radius, dt, steps + 1, table=load_kernel_table(settings.kernel_table),
+                                       wavenumbers=settings.wavenumbers, span=span)
     H = mindlin_step_response(case, radius, dt, steps + 1, plate == "mindlin", settings.wavenumbers, span=span)
     return H + upper_half, H
 
@@ -194,7 +196,7 @@ def covered_plate(case: CoatedPlateCase, settings: PlateModelSettings, radius: f
     """settings.plate, or "mindlin" when it is "table" and the FEM table does not cover the case at this radius."""
     if settings.plate != "table":
         return settings.plate
-    table = load_kernel_table()
+    table = load_kernel_table(settings.kernel_table)
     return "table" if table is not None and table.covers(case, radius / case.plate_thickness) else "mindlin"
 
 

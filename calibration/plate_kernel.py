@@ -25,11 +25,15 @@ import numpy as np
 
 from coatimpact.runs.convergence import observed_order
 
-#: Load radii a/2h2 of the table (the unified model's cases span 0.01 to 0.7) and the Poisson ratios (Table A1's plate:
-#: 0.21; 0.3, steels and many other metals; KernelSettings' edge guard holds up to 0.3).
+#: Load radii a/2h2 of the table (the unified model's cases span 0.01 to 0.7) and the Poisson ratios: 0.15 to 0.35,
+#: the plates of the validation domain (Table A1's plate: 0.21; glass about 0.22, titanium and steels 0.3, aluminium
+#: 0.33); KernelSettings' edge guard holds up to 0.35. Between them the model interpolates (KernelTable.responses);
+#: `interpolation_check` states the error of that.
 RADIUS_RATIOS = (0.01, 0.02, 0.05, 0.1, 0.2, 0.35, 0.5, 0.7, 1.0)
-POISSON_RATIOS = (0.21, 0.3)
+POISSON_RATIOS = (0.15, 0.21, 0.25, 0.3, 0.35)
 QUICK_RADIUS_RATIOS = (0.05, 0.35)
+#: The interpolation check's report splits the load radii at this a/2h2.
+SMALL_RADIUS = 0.05
 #: The convergence check's load radius and the tau at which it is read.
 CONVERGENCE_RATIO = 0.35
 CONVERGENCE_TAUS = (5.0, 20.0, 50.0, 100.0)
@@ -88,6 +92,61 @@ def convergence(out: Path, quick: bool, nu: float) -> dict:
     return dict(radius_ratio=CONVERGENCE_RATIO, poisson_ratio=nu, levels=[asdict(s) for s in levels], rows=rows)
 
 
+def interpolation_check(data: dict) -> list[dict]:
+    """The error of the table's interpolation across nu2: each inner tabulated nu2 left out and interpolated from the
+    others (analytic.plate_response.KernelTable.responses, exclude=), against its own runs, per load radius: the
+    largest |difference| of f_top and of f_mid over tau, relative to the largest |f| of that run. The spacing is
+    then wider than the table's own, so this bounds the error between tabulated values from above."""
+    from coatimpact.analytic.case import CoatedPlateCase
+    from coatimpact.analytic.plate_response import KernelTable
+    from coatimpact.fem.plate_kernel import bare_plate
+    table = KernelTable.of(data)
+    tau = np.asarray(data["tau"], float)
+    keys = sorted(data["poisson_ratios"], key=float)
+    rows = []
+    for key in keys[1:-1]:
+        case: CoatedPlateCase = bare_plate(float(key))
+        for i, a in enumerate(data["radius_ratios"]):
+            mid, local = table.responses(case, a, tau, exclude=key)
+            got = dict(middle=mid, top=mid + local)
+            err = {q: float(np.max(np.abs(got[q] - np.asarray(data["poisson_ratios"][key][q][i])))
+                            / np.max(np.abs(data["poisson_ratios"][key][q][i]))) for q in ("top", "middle")}
+            rows.append(dict(poisson_ratio=float(key), radius_ratio=a, **err))
+    return rows
+
+
+#: The cases of `model_interpolation_check`: the Fig. 12 film (E1 = 6 GPa) on plates h2 [m] at V0 [m/s], lambda from
+#: about 0.05 to 1.
+MODEL_CHECK_CASES = ((0.15e-3, 10.0), (0.3e-3, 3.84), (0.6e-3, 1.0), (1.2e-3, 0.3))
+
+
+def model_interpolation_check(data: dict, folder: Path) -> list[dict]:
+    """The interpolation error in what the unified model predicts: each inner nu2 left out of the table (a copy in
+    `folder` without that row), the model (analytic.unified_plate) at MODEL_CHECK_CASES with that nu2 on the full
+    table and on the reduced one; the largest relative difference of d_m, t_t, F_m over the cases and of e."""
+    from coatimpact.analytic.case import table_a1_case
+    from coatimpact.analytic.unified_plate import PlateModelSettings, solve_unified_plate
+    keys = sorted(data["poisson_ratios"], key=float)
+    full = folder / "plate_kernel.json"
+    full.write_text(json.dumps(data))
+    rows = []
+    for key in keys[1:-1]:
+        reduced = folder / f"plate_kernel_without_{key}.json"
+        reduced.write_text(json.dumps(dict(data, poisson_ratios={k: v for k, v in data["poisson_ratios"].items()
+                                                                 if k != key})))
+        worst = dict(max_depth=0.0, contact_duration=0.0, max_force=0.0, restitution=0.0)
+        for h2, v0 in MODEL_CHECK_CASES:
+            case = table_a1_case(h2, v0, film_youngs_modulus=6e9, plate_poisson_ratio=float(key))
+            a, b = (solve_unified_plate(case, PlateModelSettings(kernel_table=str(t))) for t in (full, reduced))
+            assert a.plate == b.plate == "table", (key, h2, v0)
+            for q, field in (("max_depth", "max_depth_si"), ("contact_duration", "contact_duration_si"),
+                             ("max_force", "max_force_si")):
+                worst[q] = max(worst[q], abs(getattr(b, field) / getattr(a, field) - 1))
+            worst["restitution"] = max(worst["restitution"], abs(b.restitution - a.restitution))
+        rows.append(dict(poisson_ratio=float(key), **worst))
+    return rows
+
+
 def tabulate(out: Path, quick: bool) -> dict:
     from coatimpact.runs.provenance import provenance
     settings = base_settings(quick)
@@ -99,12 +158,17 @@ def tabulate(out: Path, quick: bool) -> dict:
                                 runs=[r["info"] for r in recs])
     tau = cached_run(out, ratios[0], POISSON_RATIOS[0], settings)["tau"]
     prov = provenance()
-    return dict(description="Bare-plate axis displacement under a parabolic load step (fem.plate_kernel): w E 2h2 / F "
+    data = dict(description="Bare-plate axis displacement under a parabolic load step (fem.plate_kernel): w E 2h2 / F "
                             "at the top surface ('top') and the midplane ('middle') against tau = t c / 2h2, "
                             "c = sqrt(E/rho); rows: radius_ratios (a/2h2), per Poisson ratio.",
                 quick=quick, settings=asdict(settings), radius_ratios=list(ratios), tau=tau, poisson_ratios=table,
                 convergence=convergence(out, quick, POISSON_RATIOS[0]),
                 provenance={k: prov[k] for k in prov if k == "code_revision" or k == "date" or k.startswith("version_")})
+    data["interpolation"] = interpolation_check(data)
+    if not quick:
+        data["model_interpolation"] = dict(cases=[dict(h2=h2, impact_velocity=v0) for h2, v0 in MODEL_CHECK_CASES],
+                                           rows=model_interpolation_check(data, out))
+    return data
 
 
 def report_lines(data: dict) -> list[str]:
@@ -115,11 +179,32 @@ def report_lines(data: dict) -> list[str]:
     runs = [(f"{a:g}", f"{nu}", str(i["dofs"]), str(i["steps"]), f"{i['contact_size'] / 1e-3:.4g}",
              f"{i['wall_time']:.0f}") for nu, t in data["poisson_ratios"].items()
             for a, i in zip(data["radius_ratios"], t["runs"])]
+    by_nu = {}
+    for r in data.get("interpolation", []):
+        by_nu.setdefault(r["poisson_ratio"], []).append(r)
+    def worst(rs, small):
+        sel = [r for r in rs if (r["radius_ratio"] <= SMALL_RADIUS) == small]
+        return f"{100 * max(max(r['top'], r['middle']) for r in sel):.3f} %" if sel else "-"
+    interp = [(f"{nu:g}", worst(rs, True), worst(rs, False)) for nu, rs in by_nu.items()]
+    model_cases = data.get("model_interpolation", {}).get("cases", [])
+    model_rows = [(f"{r['poisson_ratio']:g}", *(f"{100 * r[q]:.3f} %" for q in ("max_depth", "contact_duration",
+                                                                              "max_force")), f"{r['restitution']:.4f}")
+                  for r in data.get("model_interpolation", {}).get("rows", [])]
     return ["# The plate's step response by FEM (package data of the unified model)", "",
             f"Settings: {data['settings']}.", "",
             f"## Convergence at a/2h2 = {conv['radius_ratio']:g}, nu = {conv['poisson_ratio']:g} (half, default, double "
             "resolution)", "", md_table(rows, ["tau", "axis point", "half", "default", "double", "last change",
                                                 "observed order"]), "",
+            "## Interpolation across nu2", "",
+            "Each inner nu2 left out and interpolated from the others (a wider spacing than the table's: an upper "
+            "bound), largest |difference| over tau relative to the largest |f|:", "",
+            md_table(interp, ["nu2", f"a/2h2 <= {SMALL_RADIUS:g} (top or middle)", f"a/2h2 > {SMALL_RADIUS:g}"]),
+            "",
+            "The pointwise error is largest at the smallest load radii, where the runs ring most (the convergence "
+            "check's pointwise changes above are of the same size). In what the unified model predicts (the same nu2 left out; the Fig. 12 "
+            "film on plates h2 = " + ", ".join(f"{c['h2'] * 1e3:g}" for c in model_cases) + " mm), largest over the "
+            "cases:", "",
+            md_table(model_rows, ["nu2 left out", "d_m", "t_t", "F_m", "e (difference)"]), "",
             "## Runs", "", md_table(runs, ["a/2h2", "nu", "DOFs", "steps", "contact element / 2h2", "wall time [s]"]),
             ""]
 

@@ -51,10 +51,10 @@ class KernelSettings:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)!r}")
         if not self.tau_max > 0:
             raise ValueError(f"tau_max must be > 0, got {self.tau_max!r}")
-        # P wave out to the edge and back: tau = 2 outer_factor c/c_P, c_P/c <= 1.2 for nu <= 0.3
-        if not self.outer_factor > 0.6 * self.tau_max:
-            raise ValueError(f"outer_factor must exceed 0.6 tau_max = {0.6 * self.tau_max:g} (no reflection from the "
-                             f"edge before tau_max), got {self.outer_factor!r}")
+        # P wave out to the edge and back: tau = 2 outer_factor c/c_P, c_P/c <= 1.27 for nu <= 0.35
+        if not self.outer_factor > 0.65 * self.tau_max:
+            raise ValueError(f"outer_factor must exceed 0.65 tau_max = {0.65 * self.tau_max:g} (no reflection from the "
+                             f"edge before tau_max for nu <= 0.35), got {self.outer_factor!r}")
 
     def refined(self, factor: int) -> "KernelSettings":
         """The same run with `factor` times the elements in each direction and the time steps (a convergence level)."""

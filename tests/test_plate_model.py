@@ -83,6 +83,39 @@ def test_kirchhoff_plate_without_split_is_zeners_equation():
     assert k.restitution == pytest.approx(z.restitution, abs=1e-3)
 
 
+def test_a_stiffening_plate_approaches_the_law_on_a_rigid_base():
+    # E2 -> infinity through the FEM table and the compliance split (not the rigid switch): every plate compliance
+    # and the law's calibration substrate vanish (the law, at the same E2/E1, is the same in both), so the unified
+    # model tends to the rigid plate's solution; the gap shrinks at least twofold per decade of E2 (Zener's plate
+    # compliance goes as E2^(-1/2), the local ones as 1/E2) and is below 0.2 % at 10^4 E2.
+    gaps = []
+    for factor in (10.0, 100.0, 1000.0, 10000.0):
+        case = FIG12.with_(plate_youngs_modulus=FIG12.plate_youngs_modulus * factor)
+        u, rigid = solve_unified_plate(case), solve_unified_plate(case, PlateModelSettings(plate="rigid"))
+        assert u.plate == "table"
+        gaps.append(max([abs(getattr(u, k) / getattr(rigid, k) - 1) for k in
+                         ("max_depth_si", "contact_duration_si", "max_force_si")] + [abs(u.restitution - rigid.restitution)]))
+    assert all(b < 0.5 * a for a, b in zip(gaps, gaps[1:])), gaps
+    assert gaps[-1] < 2e-3, gaps
+
+
+def test_a_long_contact_on_a_thin_plate_approaches_zeners_plate():
+    # V0 -> 0 on the Fig. 12 plate: the contact lasts ever more plate transit times (t_t c2/2h2 from 70 to 540) and
+    # its radius shrinks against the plate (a/2h2 from 0.2 to 0.006), where Zener's point force on Kirchhoff's plate
+    # (Eq. 4, analytic.unified with the exact D) holds: the unified model on the FEM table tends to it, d_m's gap
+    # shrinking with V0, every gap below 0.1 % at the slowest.
+    gaps = []
+    for v0 in (3.84, 0.4, 0.04, 0.004, 0.0004):
+        case = FIG12.with_(impact_velocity=v0)
+        u, z = solve_unified_plate(case), solve_unified(case, alpha=alpha_exact(case))
+        assert u.plate == "table"
+        gaps.append([abs(getattr(u, k) / getattr(z, k) - 1) for k in
+                     ("max_depth_si", "contact_duration_si", "max_force_si")] + [abs(u.restitution - z.restitution)])
+    depth_gaps = [g[0] for g in gaps]
+    assert all(b < a for a, b in zip(depth_gaps, depth_gaps[1:])), depth_gaps
+    assert max(gaps[-1]) < 1e-3, gaps[-1]
+
+
 def test_converged_in_time_step_and_wavenumbers():
     fine = solve_unified_plate(THIN_FAST, PlateModelSettings(steps_per_contact=1600, wavenumbers=2400,
                                                              radius_iterations=4))
@@ -188,7 +221,7 @@ def test_mindlin_plate_against_the_dynamic_fem_table(fem_table_errors):
     assert max(abs(e["d_m"]) for e in errors) < 0.035 and max(abs(e["e"]) for e in errors) < 0.025
 
 
-@pytest.mark.parametrize("nu2", [0.21, 0.3])
+@pytest.mark.parametrize("nu2", [0.15, 0.21, 0.25, 0.3, 0.35])
 def test_fem_table_moves_at_mindlins_velocity_late(nu2):
     """The FEM table's midplane (bare plate) between tau = 50 and its end against Mindlin's bare plate: the same
     velocity (the far field is a plate's; the 3D near field only shifts it), within 1 %, for each tabulated nu2."""
@@ -204,6 +237,29 @@ def test_fem_table_moves_at_mindlins_velocity_late(nu2):
         H = mindlin_step_response(case, ratio * T, t[1] - t[0], 2, offset=t[0] / (t[1] - t[0]), wavenumbers=2400)
         fem = table.responses(case, ratio, taus)[0] / (E * T)
         assert (fem[1] - fem[0]) / (H[1] - H[0]) == pytest.approx(1.0, abs=0.01), ratio
+
+
+def test_fem_table_interpolates_across_nu2_within_its_stated_error():
+    """The table covers nu2 from 0.15 to 0.35 (the validation domain's plates), interpolating between its rows. Its
+    committed checks leave each inner row out and interpolate it from the others (a spacing twice the table's): in
+    what the unified model predicts (d_m, t_t, F_m, e at four plates) the difference stays below 0.5 % and 0.002;
+    pointwise in the responses below 3 % of their largest value (the runs' own ringing at small load radii is of
+    that size); and a nu2 between rows gives a response between its neighbours' (monotone in nu2 here)."""
+    from coatimpact.analytic.plate_response import bare, load_kernel_table
+    table = load_kernel_table()
+    assert list(table.poisson_ratios) == [0.15, 0.21, 0.25, 0.3, 0.35]
+    rows = table.data["interpolation"]
+    assert {r["poisson_ratio"] for r in rows} == {0.21, 0.25, 0.3} and len(rows) == 3 * len(table.radius_ratios)
+    assert max(max(r["top"], r["middle"]) for r in rows) < 0.03
+    model = table.data["model_interpolation"]["rows"]
+    assert {r["poisson_ratio"] for r in model} == {0.21, 0.25, 0.3}
+    assert max(max(r["max_depth"], r["contact_duration"], r["max_force"]) for r in model) < 5e-3
+    assert max(r["restitution"] for r in model) < 2e-3
+    taus = np.array([20.0, 60.0, 100.0])
+    at = {nu: table.responses(bare(table_a1_case(0.3e-3, 1.0, plate_poisson_ratio=nu)), 0.5, taus)[0]
+          for nu in (0.21, 0.23, 0.25)}
+    lo, hi = np.minimum(at[0.21], at[0.25]), np.maximum(at[0.21], at[0.25])
+    assert np.all(lo <= at[0.23]) and np.all(at[0.23] <= hi)
 
 
 def test_fem_table_convergence_evidence():
