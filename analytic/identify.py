@@ -38,6 +38,7 @@ Pure numpy/scipy; imports nothing from fem/.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field, replace
 from typing import Callable
@@ -143,21 +144,22 @@ def unified_values(u) -> dict:
                 max_force=u.max_force_si)
 
 
-def unified_solver() -> Callable[[CoatedPlateCase], dict]:
-    """case -> the four quantities of the unified model (analytic.unified_plate.solve_unified_plate: the law U1 on
-    the FEM-tabulated plate, or Mindlin's where the table does not cover the case), the law file read once."""
+def unified_solver(film_model: str | None = None) -> Callable[[CoatedPlateCase], dict]:
+    """case -> the four quantities of the unified model (analytic.unified_plate.solve_unified_plate: the law U1 fitted
+    in `film_model`, default small/paraboloid, on the FEM-tabulated plate, or Mindlin's where the table does not
+    cover the case), the law file read once."""
     from .unified import load_law
     from .unified_plate import solve_unified_plate
     law = load_law()
-    return lambda case: unified_values(solve_unified_plate(case, law=law))
+    return lambda case: unified_values(solve_unified_plate(case, setting=film_model, law=law))
 
 
-def unified_zener_solver() -> Callable[[CoatedPlateCase], dict]:
+def unified_zener_solver(film_model: str | None = None) -> Callable[[CoatedPlateCase], dict]:
     """case -> the four quantities of the unified-zener model (analytic.unified.solve_unified: Zener's Eq. 4 with
-    the law U1), the law file read once."""
+    the law U1 fitted in `film_model`), the law file read once."""
     from .unified import load_law, solve_unified
     law = load_law()
-    return lambda case: unified_values(solve_unified(case, law=law))
+    return lambda case: unified_values(solve_unified(case, setting=film_model, law=law))
 
 
 def deep_solver() -> Callable[[CoatedPlateCase], dict]:
@@ -171,10 +173,11 @@ def deep_solver() -> Callable[[CoatedPlateCase], dict]:
     return solve
 
 
-def unified_ranges() -> dict:
-    """modulus_ratio, radius_ratio, nu1, depth_ratio: the ranges the unified law was fitted on (law_ranges)."""
+def unified_ranges(film_model: str | None = None) -> dict:
+    """modulus_ratio, radius_ratio, nu1, depth_ratio: the ranges the unified law (of `film_model`) was fitted on
+    (law_ranges)."""
     from .unified import law_ranges
-    return law_ranges()
+    return law_ranges(film_model)
 
 
 def deep_ranges() -> dict:
@@ -208,16 +211,26 @@ FORWARD_MODELS = {
 }
 
 
-def forward_model(model: str) -> ForwardModel:
+def forward_model(model: str, film_model: str | None = None) -> ForwardModel:
+    """FORWARD_MODELS[model]; with `film_model` ('<kinematics>/<gap>' of the unified law, e.g. 'neo-hookean/sphere'),
+    the unified models with the law fitted in it (the deep model is the paper's: no film model)."""
     if model not in FORWARD_MODELS:
         raise ValueError(f"model must be one of {', '.join(FORWARD_MODELS)}, got {model!r}")
-    return FORWARD_MODELS[model]
+    fm = FORWARD_MODELS[model]
+    if film_model is None:
+        return fm
+    if model == "deep":
+        raise ValueError("film_model applies to the unified models; the deep model (Eq. 2) has none")
+    from .model import check_film_model
+    check_film_model(film_model)
+    return ForwardModel(functools.partial(fm.solver, film_model), functools.partial(fm.ranges, film_model),
+                        f"{fm.text}, law fitted in {film_model}")
 
 
-def forward(case: CoatedPlateCase, model: str = "unified") -> dict:
+def forward(case: CoatedPlateCase, model: str = "unified", film_model: str | None = None) -> dict:
     """contact_duration [s], restitution, max_depth [m], max_force [N] of `case` by the forward model `model`
-    (FORWARD_MODELS)."""
-    return forward_model(model).solver()(case)
+    (FORWARD_MODELS; `film_model`: forward_model)."""
+    return forward_model(model, film_model).solver()(case)
 
 
 # --- the problem -----------------------------------------------------------------------------------------------
@@ -296,8 +309,8 @@ class _Problem:
         return np.stack(cols, axis=1)
 
 
-def _problem(case, measurements, unknowns, model: str) -> _Problem:
-    fm = forward_model(model)
+def _problem(case, measurements, unknowns, model: str, film_model: str | None = None) -> _Problem:
+    fm = forward_model(model, film_model)
     ranges = fm.ranges()
     check_known(case, unknowns, ranges, model)
     bounds = np.log([parameter_bounds(case, u, ranges) for u in unknowns])
@@ -503,7 +516,7 @@ def method_text(problem: _Problem, model: str, confidence: float, solves: int) -
                        for k, lo, hi in zip(u, problem.lower, problem.upper))
     return (f"weighted least squares in {', '.join(f'ln {SYMBOLS[k]}' for k in u)} (scipy least_squares, dogbox "
             f"trust region), residuals (model - measured)/sd of {', '.join(SYMBOLS[q] for q in problem.quantities)}, "
-            f"forward model: {FORWARD_MODELS[model].text}, bounded to its valid range ({bounds}); Jacobian by forward "
+            f"forward model: {problem.evaluate.model.text}, bounded to its valid range ({bounds}); Jacobian by forward "
             f"differences in ln(theta), step {JACOBIAN_STEP:g}; {100 * confidence:g} % interval by Gauss' linearised "
             "propagation, covariance (J^T W J)^-1 at the solution, W = diag(1/sd^2), interval "
             "exp(ln theta +- z sigma); "
@@ -541,12 +554,14 @@ def _result(problem: _Problem, x, model: str, confidence: float) -> Identificati
 
 
 def identify(case: CoatedPlateCase, measurements, unknowns=("film_thickness",), model: str = "unified",
-             confidence: float = 0.95, monte_carlo: int = 0, seed: int = 0) -> Identification:
+             confidence: float = 0.95, monte_carlo: int = 0, seed: int = 0,
+             film_model: str | None = None) -> Identification:
     """The unknown film properties (`unknowns`: film_thickness = 2h1 and/or film_youngs_modulus = E1) from the
     `measurements` (Measurement objects) of an impact on `case` (the known sphere, plate, nu1, rho1 and V0; its
     values of the unknowns are the starting point), by weighted least squares in ln(theta) through the forward model
     `model` (FORWARD_MODELS), with the `confidence` interval of Gauss' linearised propagation (Eq. I2; the module's
     docstring). `monte_carlo` = N > 0 adds the Monte Carlo check (N re-identifications, numpy default_rng(seed)).
+    `film_model`: the unified law's film model ('<kinematics>/<gap>', forward_model; default small/paraboloid).
 
     Raises ValueError for bad input (naming the parameter) and Undecidable (a ValueError) where the data cannot
     decide: fewer measurements than unknowns, no solution compatible with the measurements inside the model's valid
@@ -559,7 +574,7 @@ def identify(case: CoatedPlateCase, measurements, unknowns=("film_thickness",), 
     measurements, unknowns = check_request(measurements, unknowns, confidence)
     if not (isinstance(monte_carlo, int) and monte_carlo >= 0):
         raise ValueError(f"monte_carlo must be an integer >= 0 (the number of samples), got {monte_carlo!r}")
-    problem = _problem(case, measurements, unknowns, model)
+    problem = _problem(case, measurements, unknowns, model, film_model)
     x, converged = _fit(problem, np.log([getattr(case, u) for u in unknowns]))
     if not converged:
         raise Undecidable(", ".join(unknowns), f"the least-squares fit did not converge in {MAX_EVALUATIONS} "
@@ -602,9 +617,10 @@ def monte_carlo_check(problem: _Problem, x, confidence: float, samples: int, see
                       intervals=intervals, failed=failed)
 
 
-def centred_start(case: CoatedPlateCase, unknowns, model: str = "unified") -> CoatedPlateCase:
+def centred_start(case: CoatedPlateCase, unknowns, model: str = "unified",
+                  film_model: str | None = None) -> CoatedPlateCase:
     """`case` with each unknown at the geometric centre of its valid range (a starting point that is not the answer)."""
-    ranges = forward_model(model).ranges()
+    ranges = forward_model(model, film_model).ranges()
     return case.with_(**{u: math.sqrt(math.prod(parameter_bounds(case, u, ranges))) for u in unknowns})
 
 

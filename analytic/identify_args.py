@@ -38,6 +38,11 @@ def add_arguments(parser) -> None:
     g.add_argument("--strict", action="store_true",
                    help="refuse (exit 2) also where the forward model is extrapolated at the estimate or an interval "
                         "reaches beyond its valid range")
+    g.add_argument("--kinematics", default="small",
+                   help="the film's kinematics the unified law was fitted in: small (default) or neo-hookean "
+                        "(finite strain)")
+    g.add_argument("--gap", default="paraboloid",
+                   help="the contact gap of that fit: paraboloid (default, with small) or sphere (with neo-hookean)")
     g.add_argument("--unknown", action="append", choices=UNKNOWNS, default=None,
                    help="an unknown (repeatable; default film_thickness = 2h1); the other film properties are known "
                         "(the case's)")
@@ -78,7 +83,13 @@ def start_case(args, unknowns: tuple):
     for u in free:
         setattr(ns, u, 1.0)                     # a placeholder, replaced below
     case = case_from_args(ns)
-    return centred_start(case, free, args.model) if free else case
+    return centred_start(case, free, args.model, film_model_of(args)) if free else case
+
+
+def film_model_of(args) -> str | None:
+    """The unified law's film model of --kinematics/--gap (None: the default law; the deep model has none)."""
+    film = f"{args.kinematics}/{args.gap}"
+    return None if args.model == "deep" and film == "small/paraboloid" else film
 
 
 def quantity_text(name: str, value: float, digits: int = 5) -> str:
@@ -127,7 +138,7 @@ def run(args, parser) -> int:
     case = start_case(args, unknowns)
     try:
         r = identify(case, measurements, unknowns, model=args.model, confidence=args.confidence,
-                     monte_carlo=args.monte_carlo, seed=args.seed)
+                     monte_carlo=args.monte_carlo, seed=args.seed, film_model=film_model_of(args))
     except Undecidable as exc:
         return refuse(args, case, measurements, exc)
     for w in r.warnings:

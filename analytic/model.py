@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 from .case import CoatedPlateCase
+from .errors import ValidityWarning
 from .contact import contact_gamma, deep_stiffness, gamma_source, hertz_stiffness
 from .critical import critical_depth, critical_velocity_eq61
 from .fits import (contact_duration_eq36, max_depth_eq23, restitution_eq55, shallow_contact_duration,
@@ -64,13 +65,27 @@ def unified_rows() -> dict:
     return {"unified": unified_plate.prediction_row, "unified-zener": unified.prediction_row}
 
 
-def unified_entry(case: CoatedPlateCase) -> dict:
-    """{'unified': row, 'unified-zener': row} (no regime, no switch); a model that cannot be evaluated (no law
-    file, its solver fails, or a value that is not finite) is None with '<name>_error' saying why."""
+def check_film_model(film_model: str | None) -> None:
+    """A ValueError naming the film models the unified law was fitted in unless `film_model` is one of them (None:
+    the default); nothing to check without a law file (the unified rows then say so)."""
+    if film_model is None:
+        return
+    from .unified import law_path, load_law
+    law = load_law()
+    if law is not None and film_model not in law["settings"]:
+        raise ValueError(f"film_model (--kinematics/--gap) must be one the unified law was fitted in "
+                         f"({', '.join(sorted(law['settings']))}; {law_path()}), got {film_model!r}")
+
+
+def unified_entry(case: CoatedPlateCase, film_model: str | None = None) -> dict:
+    """{'unified': row, 'unified-zener': row} (no regime, no switch) with the unified law fitted in `film_model`
+    ('<kinematics>/<gap>', e.g. 'neo-hookean/sphere'; default the law file's default, small/paraboloid); a model that
+    cannot be evaluated (no law file, no fit for the film model, its solver fails, or a value that is not finite) is
+    None with '<name>_error' saying why."""
     out = {}
     for name, row in unified_rows().items():
         try:
-            out[name] = row(case)
+            out[name] = row(case, film_model)
             bad = [k for k, v in out[name].items() if isinstance(v, float) and not math.isfinite(v)]
             if bad:     # an optional model: its failure is its own, not the prediction's
                 raise RuntimeError(f"the {name} model gave {bad[0]} = {out[name][bad[0]]} at {ratio_text(case)}")
@@ -79,13 +94,16 @@ def unified_entry(case: CoatedPlateCase) -> dict:
     return out
 
 
-def recommendation_entry(case: CoatedPlateCase) -> dict:
+def recommendation_entry(case: CoatedPlateCase, prediction: dict | None = None) -> dict:
     """{'recommendation': the recommended model and why} (analytic.recommend: its FEM error at the nearest validated
-    points), with 'recommendation_error' (and None) when there is no table of FEM errors or it cannot be used."""
+    points; the case's depth ratio from the unified model's d_m in `prediction` where it has one), with
+    'recommendation_error' (and None) when there is no table of FEM errors or it cannot be used."""
     out = {}
+    unified = (prediction or {}).get("unified")
+    depth_ratio = unified["max_depth_ode"] / case.film_thickness if unified is not None else None
     try:
         from .recommend import missing_table_reason, recommend
-        out["recommendation"] = recommend(case)
+        out["recommendation"] = recommend(case, depth_ratio=depth_ratio)
         if out["recommendation"] is None:
             out["recommendation_error"] = missing_table_reason()
     except ValueError as exc:
@@ -93,7 +111,17 @@ def recommendation_entry(case: CoatedPlateCase) -> dict:
     return out
 
 
-def predict(case: CoatedPlateCase, strict: bool = False, model: str = "auto") -> dict:
+def recommendation_findings(recommendation: dict | None) -> list[ValidityWarning]:
+    """A validity finding per descriptor of the case outside the validated region of the recommendation's table
+    (analytic.recommend: no accuracy is quoted there)."""
+    if not recommendation or not recommendation.get("extrapolated"):
+        return []
+    source = f"the validated region of {recommendation.get('source') or 'the table of FEM errors'}"
+    return [ValidityWarning(o["name"], o["value"], (o["low"], o["high"]), recommendation.get("model"), source,
+                            "no validated accuracy for this case") for o in recommendation["outside"]]
+
+
+def predict(case: CoatedPlateCase, strict: bool = False, model: str = "auto", film_model: str | None = None) -> dict:
     """lambda, T, regime, and d_m, F_m, t_t, e, r_R of both models, in SI units.
 
     'fit' values use the closed fits (Eqs. 23, 36, 55 and Table 1); 'ode' values
@@ -104,8 +132,13 @@ def predict(case: CoatedPlateCase, strict: bool = False, model: str = "auto") ->
     Zener's Eq. 4 (analytic.unified.prediction_row); either is None (r['<name>_error'] says why) when no law file
     exists or its solver fails; they have no regime and are used (model='unified', 'unified-zener') only when asked.
     r['recommendation'] is the model recommended for the case and why (analytic.recommend.recommend: the worst
-    |d_m error| against the FEM at the nearest validated points of analytic/data/model_errors.json), or None
-    (r['recommendation_error'] says why) when there is no such table or it cannot be used; it changes nothing else.
+    |d_m error| against the FEM at the nearest points of the validation set, analytic/data/validation_errors.json),
+    or None (r['recommendation_error'] says why) when there is no such table or it cannot be used; a case outside
+    the validated region gets no accuracy figure and a validity finding per descriptor outside it.
+
+    film_model: the film's kinematics and contact gap the unified law was fitted in, '<kinematics>/<gap>'
+    (analytic/data/unified_law.json: small/paraboloid, the default, and neo-hookean/sphere, finite strain with the
+    exact sphere); the deep and shallow models are the paper's whatever it is.
 
     Validity (analytic.validity): r['validity'] lists the ValidityWarning findings for the
     model whose numbers are used (`model`: 'auto' = the one that applies, 'deep', 'shallow', 'unified');
@@ -121,6 +154,7 @@ def predict(case: CoatedPlateCase, strict: bool = False, model: str = "auto") ->
     """
     v0 = case.require_velocity()
     resolve_model(model, "deep")  # validates `model` before any work
+    check_film_model(film_model)
     check_applicable(case)
     g = contact_gamma(case)
     out = dict(gamma=g, alpha=zener_alpha_eq7(case), bending_stiffness=bending_stiffness(case),
@@ -130,10 +164,14 @@ def predict(case: CoatedPlateCase, strict: bool = False, model: str = "auto") ->
     check_lambda_limits(case, dissipation_factor(case), shallow_dissipation_factor(case), out["regime"])
     for name, m in regime_models(case).items():
         out[name] = model_row(case, m, v0)
-    out.update(unified_entry(case))
-    out.update(recommendation_entry(case))
+    out.update(unified_entry(case, film_model))
+    out.update(recommendation_entry(case, out))
+    rec = out["recommendation"]
+    if rec is not None and film_model not in (None, "small/paraboloid"):
+        rec["reason"] += (f"; these are errors against the small-strain FEM of the table, the {film_model} law's own "
+                          "accuracy is not in it")
     out["gamma_source"] = gamma_source(case)
     out["validity_model"] = resolve_model(model, out["regime"])
-    out["validity"] = check_prediction(case, out, model)
+    out["validity"] = check_prediction(case, out, model) + recommendation_findings(out["recommendation"])
     issue(out["validity"], strict=strict, stacklevel=2)
     return out

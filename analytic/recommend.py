@@ -19,6 +19,15 @@ A case and a point are compared by four dimensionless numbers, the descriptors
 plate. Logarithms, because the errors change with ratios, not with differences (a factor 2 in E2/E1 counts the
 same at 6 as at 50). The distance is Euclidean, |x_case - x_p|, unweighted.
 
+A table whose every point also has nu1, nu2 and depth_ratio (the FEM's d_m/(2h1); the validation set's table has
+them) adds three descriptors,
+
+    x' = (nu1/NU_SCALE, nu2/NU_SCALE, ln d_m/(2h1))                                                   (R1')
+
+the Poisson ratios in steps of NU_SCALE = 0.1 (so that 0.1 in nu counts as a factor e in a ratio), d_m/(2h1) the
+case's predicted depth (`predicted_depth_ratio`, or the caller's: `predict` passes the unified model's): where the law
+is used deep or shallow, and how far it is from the depths it was fitted to.
+
 The recommendation is a worst case over a neighbourhood, not an interpolation:
 
     N_k = the k points of the table nearest to the case (k = 3 by default)                            (R2)
@@ -30,9 +39,10 @@ the model be good everywhere near the case. A model without an FEM comparison at
 table) is not eligible: its error there is unknown. d_m decides (the quantity the paper's fits and the validity
 checks are built on); the restitution errors of the same points are returned beside it.
 
-The case can lie outside the validated region: a descriptor more than ln 1.25 beyond the [min, max] of the table's
-points (over all of them) makes the recommendation an extrapolation (`extrapolated`, and the reason names the
-descriptor). It is still given: the nearest points are the best evidence there is.
+The case can lie outside the validated region: a descriptor more than ln 1.25 (in its units) beyond the [min, max] of
+the table's points (over all of them) makes the recommendation an extrapolation (`extrapolated`, and the reason names
+the descriptor). The model is still named, the nearest points being the best evidence there is, but no accuracy is
+quoted: nothing measured it there (`predict` adds a validity finding, which --strict turns into a refusal).
 
 No table (the study has not been run and its result committed), no recommendation: `recommend` returns None and
 `missing_table_reason` says where the table was looked for. Pure numpy; imports nothing from fem/ or verification/.
@@ -50,8 +60,10 @@ from .case import CoatedPlateCase
 from .critical import critical_velocity_eq61
 from .validity import MODELS as VALIDITY_MODELS
 
-#: The committed table of the model-error study (package data).
-DEFAULT_TABLE = Path(__file__).parent / "data" / "model_errors.json"
+#: The committed table of the validation study (package data: `coatimpact study validation --promote` writes it): the
+#: models' errors on the frozen validation set, cases no model was tuned to. The model-error study's table
+#: (model_errors.json, the points the model was developed on) has the same schema.
+DEFAULT_TABLE = Path(__file__).parent / "data" / "validation_errors.json"
 #: The environment variable that points to another table.
 TABLE_ENV = "COATIMPACT_MODEL_ERRORS"
 #: The models of `predict` a table can compare.
@@ -59,7 +71,11 @@ MODELS = VALIDITY_MODELS
 #: The descriptors of Eq. (R1): their names and the keys of a table point holding the ratios (not logarithms).
 DESCRIPTOR_NAMES = ("V0/V_cr", "E2/E1", "R/2h1", "h2/2h1")
 POINT_KEYS = ("velocity_ratio", "modulus_ratio", "radius_ratio", "plate_ratio")
-#: A descriptor this far (in ln) beyond the table's [min, max] makes the recommendation an extrapolation.
+#: The descriptors of Eq. (R1'), used where every point of the table has them: name, key, scale (None: ln).
+NU_SCALE = 0.1
+EXTRA_DESCRIPTORS = (("nu1", "nu1", NU_SCALE), ("nu2", "nu2", NU_SCALE), ("d_m/2h1", "depth_ratio", None))
+#: A descriptor this far (in ln, or in its units) beyond the table's [min, max] makes the recommendation an
+#: extrapolation.
 EXTRAPOLATION_MARGIN = math.log(1.25)
 #: Worst errors closer than this count as a tie (Eq. R4).
 TIE_TOLERANCE = 1e-12
@@ -76,8 +92,8 @@ def table_path(path: str | os.PathLike | None = None) -> Path:
 
 def missing_table_reason(path: str | os.PathLike | None = None) -> str:
     """Why there is no recommendation when the table is missing (where it was looked for)."""
-    return (f"no table of the models' FEM errors at {table_path(path)}: the model-error study writes it, "
-            f"${TABLE_ENV} points to another one")
+    return (f"no table of the models' FEM errors at {table_path(path)}: `coatimpact study validation --promote` "
+            f"writes it, ${TABLE_ENV} points to another one")
 
 
 def check_table(table: dict, source: str = "model-error table") -> dict:
@@ -122,10 +138,47 @@ def descriptors(case: CoatedPlateCase) -> np.ndarray:
     return np.log(np.array(ratios, float))
 
 
-def point_descriptors(point: dict) -> np.ndarray:
+def point_descriptors(point: dict, extra: tuple = ()) -> np.ndarray:
     """The same four numbers of a table point (from its velocity_ratio, modulus_ratio, radius_ratio,
-    plate_ratio)."""
-    return np.log(np.array([float(point[k]) for k in POINT_KEYS], float))
+    plate_ratio), then those of `extra` (EXTRA_DESCRIPTORS entries, Eq. R1')."""
+    base = np.log(np.array([float(point[k]) for k in POINT_KEYS], float))
+    return np.r_[base, [_scaled(float(point[key]), scale) for _, key, scale in extra]]
+
+
+def _scaled(value: float, scale: float | None) -> float:
+    return math.log(value) if scale is None else value / scale
+
+
+def table_extras(points: list[dict]) -> tuple:
+    """The EXTRA_DESCRIPTORS every point of the table has (finite numbers; depth_ratio > 0)."""
+    def has(p, key, scale):
+        v = p.get(key)
+        return (not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v)
+                and (scale is not None or v > 0))
+    return tuple(e for e in EXTRA_DESCRIPTORS if all(has(p, e[1], e[2]) for p in points))
+
+
+def predicted_depth_ratio(case: CoatedPlateCase) -> float:
+    """d_m/(2h1) of the closed fit of the regime's model (Eq. 23 deep, Table 1 shallow; V0 against V_cr, Eq. 61)."""
+    from .fits import max_depth_eq23, shallow_max_depth
+    from .plate import dissipation_factor, shallow_dissipation_factor, shallow_time_scale, time_scale
+    v0 = case.require_velocity()
+    if v0 > critical_velocity_eq61(case):
+        dm = float(max_depth_eq23(dissipation_factor(case))) * time_scale(case) * v0
+    else:
+        dm = float(shallow_max_depth(shallow_dissipation_factor(case))) * shallow_time_scale(case) * v0
+    return dm / case.film_thickness
+
+
+def case_descriptors(case: CoatedPlateCase, extra: tuple, depth_ratio: float | None = None) -> np.ndarray:
+    """Eq. (R1) and, of `extra`, Eq. (R1'): nu1, nu2 of the case, d_m/(2h1) = depth_ratio (else
+    `predicted_depth_ratio`)."""
+    values = {"nu1": case.film_poisson_ratio, "nu2": case.plate_poisson_ratio}
+    if any(key == "depth_ratio" for _, key, _ in extra):
+        values["depth_ratio"] = depth_ratio if depth_ratio is not None else predicted_depth_ratio(case)
+        if not (math.isfinite(values["depth_ratio"]) and values["depth_ratio"] > 0):
+            raise ValueError(f"depth_ratio (the case's d_m/(2h1)) must be a finite number > 0, got {depth_ratio!r}")
+    return np.r_[descriptors(case), [_scaled(values[key], scale) for _, key, scale in extra]]
 
 
 # --- the recommendation (Eqs. R2-R4) --------------------------------------------------------------------------------
@@ -198,18 +251,21 @@ def _reason(model: str | None, errors: dict, missing: dict, k: int, where: str) 
             + (f"; {', '.join(others)}" if others else ""))
 
 
-def recommend(case: CoatedPlateCase, table: dict | None = None, k: int = 3) -> dict | None:
+def recommend(case: CoatedPlateCase, table: dict | None = None, k: int = 3, depth_ratio: float | None = None) -> dict | None:
     """The recommended model for `case` and why (Eqs. R2-R4), or None when there is no table (`table` None and no
     file at `table_path()`).
 
     k: the number of nearest validated points (>= 1; a table with fewer points uses all of them).
+    depth_ratio: the case's d_m/(2h1) for Eq. (R1') (default `predicted_depth_ratio`); used only where the table has
+    depth ratios.
     Returns dict(model = 'deep' | 'shallow' | 'unified' | 'unified-zener' (None if no model was compared at all k points),
     errors = {model: worst |d_m error|}, restitution_errors = {model: worst |e error| or None}, over the k points,
     for the eligible models; missing = {model: labels of the points without its comparison};
-    nearest = [dict(label, source, descriptors (Eq. R1), ratios {name: value}, distance)], nearest first;
-    distance = the largest of the k distances; extrapolated (a descriptor beyond the table's range by more than
-    ln 1.25) and outside = [descriptor names]; regime (V0 against V_cr); reason (one sentence with the numbers);
-    provenance = the table's code revision).
+    nearest = [dict(label, source, descriptors (Eqs. R1, R1'), ratios {name: value}, distance)], nearest first;
+    distance = the largest of the k distances; descriptors = their names; extrapolated (a descriptor beyond the
+    table's range by more than ln 1.25) and outside = [dict(name, value, low, high)] (the case's value and the
+    table's range, as ratios or Poisson ratios); regime (V0 against V_cr); reason (one sentence with the numbers;
+    none quoted where extrapolated); source = the table's description; provenance = the table's code revision).
     """
     k = _check_k(k)
     if table is None:
@@ -219,8 +275,11 @@ def recommend(case: CoatedPlateCase, table: dict | None = None, k: int = 3) -> d
     else:
         check_table(table)
     points = table["points"]
-    x = descriptors(case)
-    xp = np.array([point_descriptors(p) for p in points])
+    extra = table_extras(points)
+    names = DESCRIPTOR_NAMES + tuple(name for name, _, _ in extra)
+    scales = (None,) * len(DESCRIPTOR_NAMES) + tuple(scale for _, _, scale in extra)
+    x = case_descriptors(case, extra, depth_ratio)
+    xp = np.array([point_descriptors(p, extra) for p in points])
     dist = np.sqrt(np.sum((xp - x) ** 2, axis=1))
     k = min(k, len(points))
     idx = [int(i) for i in np.argsort(dist, kind="stable")[:k]]
@@ -232,19 +291,24 @@ def recommend(case: CoatedPlateCase, table: dict | None = None, k: int = 3) -> d
 
     lo, hi = xp.min(axis=0), xp.max(axis=0)
     outside = [j for j in range(len(x)) if x[j] < lo[j] - EXTRAPOLATION_MARGIN or x[j] > hi[j] + EXTRAPOLATION_MARGIN]
+    value = lambda v, j: float(np.exp(v)) if scales[j] is None else float(v * scales[j])      # noqa: E731
 
     nearest = [dict(label=p.get("label"), source=p.get("source"), descriptors=xp[i].tolist(),
-                    ratios=dict(zip(DESCRIPTOR_NAMES, np.exp(xp[i]).tolist())), distance=float(dist[i]))
+                    ratios={n: value(xp[i, j], j) for j, n in enumerate(names)}, distance=float(dist[i]))
                for i, p in zip(idx, near)]
-    where = ", ".join(f"{DESCRIPTOR_NAMES[j]} = {_span([float(np.exp(xp[i, j])) for i in idx])}"
-                      for j in REASON_ORDER)
-    reason = _reason(model, errors, missing, k, where)
+    order = REASON_ORDER + tuple(range(len(DESCRIPTOR_NAMES), len(names)))
+    where = ", ".join(f"{names[j]} = {_span([value(xp[i, j], j) for i in idx])}" for j in order)
+    outside_rows = [dict(name=names[j], value=value(x[j], j), low=value(lo[j], j), high=value(hi[j], j))
+                    for j in outside]
     if outside:
-        reason += ", extrapolated: " + ", ".join(
-            f"{DESCRIPTOR_NAMES[j]} = {_num(float(np.exp(x[j])))} outside the validated "
-            f"{_num(float(np.exp(lo[j])))} to {_num(float(np.exp(hi[j])))}" for j in outside)
+        reason = (f"{model}: no validated accuracy for this case, extrapolated: "
+                  + ", ".join(f"{o['name']} = {_num(o['value'])} outside the validated {_num(o['low'])} to "
+                              f"{_num(o['high'])}" for o in outside_rows)
+                  + f" (the {k} nearest validated points: {where})")
+    else:
+        reason = _reason(model, errors, missing, k, where)
     provenance = table.get("provenance") if isinstance(table.get("provenance"), dict) else {}
     return dict(model=model, errors=errors, restitution_errors=restitution, missing=missing, nearest=nearest,
-                distance=float(dist[idx[-1]]), extrapolated=bool(outside),
-                outside=[DESCRIPTOR_NAMES[j] for j in outside], regime=regime, k=k, reason=reason,
+                distance=float(dist[idx[-1]]), descriptors=list(names), extrapolated=bool(outside),
+                outside=outside_rows, regime=regime, k=k, reason=reason, source=table.get("description"),
                 provenance=provenance.get("code_revision"))

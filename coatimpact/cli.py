@@ -207,6 +207,11 @@ def add_studies(sp, study: str | None) -> None:
 
 def add_predict_arguments(sp):
     add_case_arguments(sp)
+    sp.add_argument("--kinematics", default="small",
+                    help="the film's kinematics the unified law was fitted in: small (default) or neo-hookean "
+                         "(finite strain; analytic/data/unified_law.json lists the fits)")
+    sp.add_argument("--gap", default="paraboloid",
+                    help="the contact gap of that fit: paraboloid (default, with small) or sphere (with neo-hookean)")
     sp.add_argument("--json", action="store_true",
                     help="print the prediction as JSON (SI units); on an error, the error as JSON (exit 2)")
     sp.add_argument("--debug", action="store_true", help="show the traceback of an error")
@@ -388,6 +393,22 @@ def print_prediction(case, r):
         print(f"recommended model: {rec['model']} ({one_line(rec['reason'])})")
 
 
+def film_model_of(args) -> str | None:
+    """The unified law's film model of --kinematics/--gap ('<kinematics>/<gap>'; None without them). fem-check runs
+    film models the law was not fitted in: there its prediction uses the default law, and says so."""
+    if not getattr(args, "kinematics", None):
+        return None
+    film = f"{args.kinematics}/{args.gap}"
+    if hasattr(args, "resolution"):          # fem-check
+        from coatimpact.analytic.unified import load_law
+        law = load_law()
+        if law is not None and film not in law["settings"]:
+            print(f"note: no unified law fitted in {film} ({', '.join(sorted(law['settings']))}): the unified rows "
+                  f"use {law.get('default_setting', 'small/paraboloid')}", file=sys.stderr)
+            return None
+    return film
+
+
 def predict_from_args(args, failures: list | None = None):
     """(case, prediction), or (None, None) after printing the error for bad input, an impossible
     prediction, a case no model applies to (analytic.validity.check_applicable, check_lambda_limits) or
@@ -398,7 +419,8 @@ def predict_from_args(args, failures: list | None = None):
         case = case_from_args(args)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            r = model_predict(case, strict=getattr(args, "strict", False), model=getattr(args, "model", "auto"))
+            r = model_predict(case, strict=getattr(args, "strict", False), model=getattr(args, "model", "auto"),
+                              film_model=film_model_of(args))
     except ValueError as exc:
         error(exc)
         if failures is not None:

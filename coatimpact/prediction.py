@@ -115,7 +115,9 @@ class Prediction:
         return self.data["validity"]
 
 
-def predict(case: CoatedPlateCase, strict: bool = False, model: str = "auto") -> Prediction:
+def predict(case: CoatedPlateCase, strict: bool = False, model: str = "auto",
+            film_model: str | None = None) -> Prediction:
     """The model's answer for `case` (analytic.model.predict): validity warnings are issued with
-    warnings.warn, or raise with strict=True."""
-    return Prediction(case, _predict(case, strict=strict, model=model))
+    warnings.warn, or raise with strict=True. film_model: '<kinematics>/<gap>' of the unified law (e.g.
+    'neo-hookean/sphere', finite strain; default small/paraboloid)."""
+    return Prediction(case, _predict(case, strict=strict, model=model, film_model=film_model))

@@ -208,3 +208,21 @@ def test_the_command_prints_the_estimate_and_refuses_with_exit_code_2(q, capsys)
     assert main(base + ["--max-depth", "8e-6"]) == 2
     assert "--max-depth-sd" in capsys.readouterr().err
     assert np.isfinite(out["intervals"]["film_thickness"]).all()
+
+
+def test_identify_takes_the_film_model_of_the_law():
+    # The finite-strain law (neo-hookean/sphere): its forward model gives other quantities than the small-strain
+    # one at the same film; identifying 2h1 from its own d_m and e recovers the film, and the small-strain model,
+    # fed the same data, does not (the film model matters at this depth, so the option is not cosmetic).
+    large = forward(CASE, film_model="neo-hookean/sphere")
+    assert large["max_depth"] != pytest.approx(forward(CASE)["max_depth"], rel=1e-3)
+    data = [Measurement("max_depth", large["max_depth"], 0.01 * large["max_depth"]),
+            Measurement("restitution", large["restitution"], 0.005)]
+    start = centred_start(CASE, ("film_thickness",), film_model="neo-hookean/sphere")
+    r = identify(start, data, film_model="neo-hookean/sphere")
+    assert r.estimates["film_thickness"] == pytest.approx(CASE.film_thickness, rel=1e-4)
+    assert "neo-hookean/sphere" in r.method
+    with pytest.raises(ValueError, match="film_model"):
+        identify(start, data, film_model="hencky/sphere")
+    with pytest.raises(ValueError, match="deep model"):
+        forward(CASE, "deep", film_model="neo-hookean/sphere")

@@ -117,7 +117,7 @@ def test_extrapolation_names_the_descriptor():
     # 1.2 x the largest E2/E1 is within the margin ln 1.25; 50 is not
     assert not recommend(fig12(1.0, plate_youngs_modulus=6e9 * 18 * 1.2), t)["extrapolated"]
     far = recommend(fig12(1.0, plate_youngs_modulus=6e9 * 50), t)
-    assert far["extrapolated"] and far["outside"] == ["E2/E1"]
+    assert far["extrapolated"] and [o["name"] for o in far["outside"]] == ["E2/E1"]
     assert "extrapolated: E2/E1 = 50 outside the validated 12 to 18" in far["reason"]
     assert far["model"] == "unified"                           # still the best evidence there is
 
@@ -194,3 +194,46 @@ def test_cli_prints_the_recommendation(tmp_path, monkeypatch, capsys):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         assert object_predict(fig12(1.0)).recommendation["model"] == "unified"
+
+
+def test_poisson_ratios_and_depth_are_descriptors_where_the_table_has_them():
+    # Two groups at the same four ratios, told apart by nu2 alone: unified best at nu2 = 0.2, deep best at 0.33.
+    # A case at nu2 = 0.32 follows the second; the table's depth ratios (one value, 0.1) put the case's predicted
+    # d_m/(2h1) among the descriptors.
+    def at(label, nu2, deep, unified):
+        p = point(label, 1.0, deep, 0.5, unified)
+        return dict(p, nu2=nu2, depth_ratio=0.1)
+    t = table([at("low1", 0.20, 0.10, 0.01), at("low2", 0.21, 0.12, 0.012), at("low3", 0.19, 0.11, 0.011),
+               at("high1", 0.33, 0.01, 0.10), at("high2", 0.34, 0.012, 0.12), at("high3", 0.32, 0.011, 0.11)])
+    case = fig12(1.0, plate_poisson_ratio=0.32)
+    r = recommend(case, t, depth_ratio=0.1)
+    assert r["descriptors"][-3:] == ["nu1", "nu2", "d_m/2h1"] and r["model"] == "deep"
+    assert sorted(p["label"] for p in r["nearest"]) == ["high1", "high2", "high3"]
+    assert recommend(case.with_(plate_poisson_ratio=0.2), t, depth_ratio=0.1)["model"] == "unified"
+
+
+def test_outside_the_validated_region_no_accuracy_is_quoted_and_strict_refuses(tmp_path, monkeypatch):
+    from coatimpact.analytic.errors import ValidityError
+    pts = [dict(p, nu2=0.21, depth_ratio=0.1) for p in GROUP_A]
+    monkeypatch.setenv("COATIMPACT_MODEL_ERRORS", str(write(tmp_path, table(pts))))
+    case = fig12(1.0, plate_poisson_ratio=0.3)           # nu2 0.3: 0.9 units beyond 0.21 (margin ln 1.25)
+    r = recommend(case, depth_ratio=0.1)
+    assert r["extrapolated"] and [o["name"] for o in r["outside"]] == ["nu2"]
+    assert "no validated accuracy" in r["reason"] and "%" not in r["reason"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        p = predict(case)
+    assert any(f.quantity == "nu2" and "no validated accuracy" in f.note for f in p["validity"])
+    with pytest.raises(ValidityError):
+        predict(case, strict=True)
+
+
+def test_the_unified_model_on_mindlins_plate_says_so():
+    # nu2 = 0.4 lies beyond the FEM plate table (0.15 to 0.35): the unified model runs on Mindlin's plate there and
+    # its validity findings say so (no silent fallback).
+    case = fig12(1.0, plate_poisson_ratio=0.4)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        p = predict(case, model="unified")
+    assert p["unified"]["plate"] == "mindlin"
+    assert any(f.quantity == "nu2" and "Mindlin" in f.note for f in p["validity"])

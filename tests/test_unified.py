@@ -204,3 +204,26 @@ def test_report_coarse_preset(tmp_path):
         assert head in text
     for fig in ("law_hertz.png", "law_conway.png", "impact_error.png"):
         assert (out / fig).exists()
+
+
+def test_predict_takes_the_film_model_of_the_law():
+    # predict / the API / the command line take the film model (--kinematics/--gap): the unified rows then use the law
+    # fitted in that setting (here finite strain with the exact sphere), the paper's deep and shallow rows are
+    # unchanged, and a film model without a fitted law is refused with the available ones named.
+    import warnings
+    from coatimpact import predict as api_predict
+    from coatimpact.analytic.model import predict
+    from coatimpact.analytic.table_a2 import table_a2_case
+    from coatimpact.analytic.unified_plate import solve_unified_plate
+    from coatimpact.cli import main
+    case = table_a2_case(0.6)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        small, large = predict(case), predict(case, film_model="neo-hookean/sphere")
+        assert api_predict(case, film_model="neo-hookean/sphere").unified["setting"] == "neo-hookean/sphere"
+    assert small["unified"]["setting"] == "small/paraboloid" and large["unified"]["setting"] == "neo-hookean/sphere"
+    assert large["unified"]["max_depth_ode"] == solve_unified_plate(case, setting="neo-hookean/sphere").max_depth_si
+    assert large["deep"] == small["deep"] and large["shallow"] == small["shallow"]
+    with pytest.raises(ValueError, match="film_model.*neo-hookean/sphere.*small/paraboloid"):
+        predict(case, film_model="hencky/sphere")
+    assert main(["predict", "--preset", "table-a2:0.6", "--kinematics", "hencky"]) == 2

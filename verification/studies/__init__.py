@@ -16,12 +16,7 @@ resolutions refined by 2 for the convergence evidence).
 STUDIES = ("fig6", "fig8a", "lambda_sweep", "fig11", "fig12", "conclusion2", "fig13", "model_errors", "identify",
            "validation")
 #: Studies `make reproduce` leaves out, each with the reason; they run alone (`coatimpact study NAME`).
-LEFT_OUT = {
-    "validation": "its meshes keep the film resolved (2h1/2 at most) out to an outer radius of 1.25 r_R of the "
-                  "predicted contact duration, which reaches metres for the set's slowest, longest contacts: its "
-                  "QUICK preset is far beyond make reproduce QUICK=1's budget (each run's DOFs and wall time are in "
-                  "its sweep log and records)",
-}
+LEFT_OUT: dict[str, str] = {}
 #: The studies `make reproduce` runs, in its order.
 REPRODUCED = tuple(name for name in STUDIES if name not in LEFT_OUT)
 #: What each study measures, one line (`coatimpact study --help`).

@@ -41,6 +41,8 @@ from coatimpact.verification.studies import fig12
 from coatimpact.verification.studies.common import (Runs, Summary, add_study_arguments, prepared, run_points,
                                                     settings_text, verdict)
 from coatimpact.verification.studies.model_errors import QUANTITIES, model_values
+from coatimpact.verification.studies import validation_history as history
+from coatimpact.verification.studies.validation_history import tolerance
 
 NAME = "validation"
 #: The tests' preset runs these points of the set (one design point, one users' pair) at its one level.
@@ -132,16 +134,19 @@ def law_outside(case: CoatedPlateCase, unified: dict | None) -> list[str]:
 
 def estimated_cost(point: SweepPoint) -> float:
     """A rough relative cost of an impact run: the cells of its mesh (the fine zone, zone/h x 2h1/h; the film, kept
-    resolved by film_layers elements of at most 2h1/film_layers out to the outer radius; the plate, outer/far x
-    2h2/far) times its steps per predicted contact. 0 for a point the sizing refused (it fails at once)."""
+    resolved by film_layers elements of at most 2h1/film_layers, and the plate, outer/far x 2h2/far, both out to the
+    structured far field if there is one, else to the outer radius; the far field's columns of far_aspect * far_size
+    times its layers) times its steps per predicted contact. 0 for a point the sizing refused (it fails at once)."""
     grid, case = point.discretisation, point.case
     if grid is None:
         return 0.0
     m = grid.mesh
+    near = m.structured_radius or grid.outer_radius
     film_cell = min(m.far_size, case.film_thickness / m.film_layers)
     cells = (m.contact_radius / m.contact_size) * (case.film_thickness / m.contact_size) \
-        + (grid.outer_radius / film_cell) * (case.film_thickness / film_cell) \
-        + (grid.outer_radius / m.far_size) * (case.plate_thickness / m.far_size)
+        + (near / film_cell) * (case.film_thickness / film_cell) + (near / m.far_size) * (case.plate_thickness / m.far_size)
+    if m.structured_radius:
+        cells += (grid.outer_radius - near) / (m.far_aspect * m.far_size) * (m.film_layers + case.plate_thickness / m.far_size)
     return cells * grid.contact_duration / grid.time_step
 
 
@@ -168,14 +173,18 @@ def compute(preset: str, out: Path, workers: int, law_file: str | None = None, s
     order = sorted((sp for e in entries for sp in e["sweep"]), key=estimated_cost)
     runs = stored_runs(order, out / "runs") if stored else run_points(order, out / "runs", workers)
     rows = [point_row(e, runs, law, frozen["targets"]) for e in entries]
-    return dict(frozen=frozen, entries=entries, runs=runs, rows=rows, preset=preset)
+    return dict(frozen=frozen, entries=entries, runs=runs, rows=rows, preset=preset, history=history.load())
+
+
+def current_entry(d: dict, change: str) -> dict:
+    """This run as a history entry (validation_history.entry)."""
+    from coatimpact.runs.provenance import code_revision
+    outcome = list(d["runs"].outcome)
+    return history.entry(d["rows"], d["frozen"]["targets"], QUANTITIES, d["preset"], change, code_revision(),
+                         f"{sum(r is not None for r in outcome)}/{len(outcome)}")
 
 
 # --- the verdicts ------------------------------------------------------------------------------------------------
-
-def tolerance(quantity: str, targets: dict) -> float:
-    return targets["unified_restitution_tolerance" if quantity == "restitution" else "unified_relative_tolerance"]
-
 
 def model_summary(rows: list[dict], model: str, targets: dict) -> list[tuple]:
     """Per quantity: the points that count, the median and the largest |error| (and where), and how many meet the
@@ -271,6 +280,26 @@ def split_lines(title: str, intro: str, groups: list[tuple[str, list]], targets:
     return lines
 
 
+#: The FEM's energy balance at a point holds where its defect is below this fraction of the energy the plate takes.
+ENERGY_BALANCE_FRACTION = 0.01
+
+
+def energy_claim(rows: list[dict]) -> tuple:
+    """The claim row of the FEM's energy balance: at every point the largest |E(t) - E(0)|/E(0) of the sphere, solid
+    and penalty energies (`energy_defect`: what the sphere lost that is not in the plate) below
+    ENERGY_BALANCE_FRACTION of the energy the plate took, 1 - e^2."""
+    ratios = [(r["fem_energy_defect"] / (1 - r["fem"]["restitution"]["value"] ** 2), r["label"], r["fem_energy_defect"])
+              for r in rows if r.get("fem") is not None]
+    worst = max(ratios) if ratios else None
+    ours = ("no point run" if worst is None else
+            f"largest defect / (1 - e^2) {worst[0]:.2g} ({worst[1]}: defect {100 * worst[2]:.3f} % of E(0)) over "
+            f"{len(ratios)} point(s); largest defect {100 * max(r[2] for r in ratios):.3f} %")
+    return (f"At every validation point the FEM's energy balances: the sphere's lost kinetic energy is in the plate "
+            f"(solid kinetic + strain) and the contact penalty, the defect below {ENERGY_BALANCE_FRACTION:g} of the "
+            "1 - e^2 the plate takes", "beyond the paper", "(not claimed)", ours,
+            verdict(None if worst is None else worst[0] <= ENERGY_BALANCE_FRACTION))
+
+
 def worst_text(rows: list[dict], model: str, targets: dict) -> str:
     """The model's largest |error| per quantity over the counted points, as a sentence."""
     parts = [f"{q} {worst} over {n} point(s)" for q, n, _, worst, _ in model_summary(rows, model, targets) if n]
@@ -282,6 +311,7 @@ def report(d: dict, summary: Summary) -> list[str]:
     ok = unified_target(d["rows"], targets)
     summary.claim(f"The unified model on the frozen validation set: {targets['statement']}", "beyond the paper",
                   "(not claimed)", worst_text(d["rows"], "unified", targets), verdict(ok))
+    summary.claim(*energy_claim(d["rows"]))
     lines = [f"# Blind validation set: the impact models against the dynamic FEM -- {summary.preset} preset", "",
              f"The set: {FROZEN_SET.name}, frozen at {d['frozen']['frozen']['code_revision'][:12]} "
              f"({d['frozen']['frozen']['date'][:10]}) before any model was evaluated on it; targets, FEM settings and "
@@ -302,11 +332,46 @@ def report(d: dict, summary: Summary) -> list[str]:
                          [("Inside those ranges", [r for r in rows if r.get("errors") and not r.get("unified_outside")]),
                           ("Outside (" + (", ".join(f"{r['label']}: {', '.join(r['unified_outside'])}" for r in outside)
                                           or "none") + ")", outside)], targets)
+    lines += ["## History of changes on the set", "", "Each change to the models or the FEM, evaluated on the whole set "
+              "after it was made (analytic/data/validation_history.json; `--record` appends this run):", ""]
+    lines += history.history_lines(d["history"], QUANTITIES) + [""]
+    previous = history.last_of(d["history"], d["preset"])
+    if previous is not None:
+        lines += history.moves(d["entry"], previous, QUANTITIES) + [""]
     lines += ["## Every point", ""] + point_lines(d)
     lines += ["", "## FEM settings per point (finest level)", "",
               md_table([(e["label"], settings_text(e["sweep"][-1].settings, e["case"])) for e in d["entries"]],
                        ["point", "mesh, time step, penalty"]), "", d["runs"].provenance(), ""]
     return lines
+
+
+#: The recommender's table (analytic.recommend.DEFAULT_TABLE), written by --promote.
+RECOMMENDER_TABLE = Path(__file__).resolve().parents[2] / "analytic" / "data" / "validation_errors.json"
+
+
+def recommender_table(d: dict) -> dict:
+    """The set's points in the schema of analytic.recommend: the descriptors of Eqs. (R1, R1') (V0/V_cr, E2/E1,
+    R/2h1, h2/2h1, nu1, nu2 and the FEM's d_m/(2h1)) and every model's error per quantity where the FEM counts
+    (converged), null elsewhere; the plate the unified model ran on."""
+    from coatimpact.runs.provenance import code_revision
+    points = []
+    for e, r in zip(d["entries"], d["rows"]):
+        if not r.get("errors"):
+            continue
+        c, ds = e["case"], r["descriptors"]
+        errors = {m: (None if r["errors"][m] is None else
+                      {q: (r["errors"][m][q] if r["counts"][q] else None) for q in QUANTITIES})
+                  for m in d["frozen"]["targets"]["models"]}
+        points.append(dict(source="validation set", label=r["label"], velocity_ratio=ds["velocity_ratio"],
+                           modulus_ratio=ds["modulus_ratio"], radius_ratio=ds["radius_ratio"],
+                           plate_ratio=c.h2 / c.film_thickness, nu1=c.film_poisson_ratio, nu2=c.plate_poisson_ratio,
+                           depth_ratio=r["fem"]["max_depth"]["value"] / c.film_thickness,
+                           plate=r.get("plates", {}).get("unified"), errors=errors))
+    return dict(description=f"the frozen validation set ({FROZEN_SET.name}), {d['preset']} preset: every model's "
+                            "error against the dynamic FEM at cases no model was tuned to",
+                provenance=dict(code_revision=code_revision(), preset=d["preset"],
+                                command=f"coatimpact study {NAME} --preset {d['preset']} --promote"),
+                points=points)
 
 
 def write_table(d: dict, out: Path) -> Path:
@@ -321,6 +386,13 @@ def add_arguments(ap) -> None:
     ap.add_argument("--stored", action="store_true",
                     help="report on the runs already stored in the output folder, run none (an interrupted sweep's "
                          "interim report; the missing points are listed as not run)")
+    ap.add_argument("--record", metavar="CHANGE", default=None,
+                    help="append this run to the set's history (analytic/data/validation_history.json) as the "
+                         "evaluation of CHANGE (what was changed since the last entry); quick or default preset, "
+                         "every run present")
+    ap.add_argument("--promote", action="store_true",
+                    help="write the models' errors on the set to analytic/data/validation_errors.json, the table "
+                         "whose accuracy `predict` quotes (quick or default preset, every run present)")
 
 
 def run(args, ap) -> int:
@@ -328,7 +400,20 @@ def run(args, ap) -> int:
     args = prepared(args, NAME)
     summary = Summary(NAME, "The impact models on the frozen validation set", f"coatimpact study {NAME}",
                       args.preset, args.out)
+    if (args.record is not None or args.promote) and args.preset == "coarse":
+        ap.error("--record/--promote: the coarse preset runs two points of the set; use a quick or default run")
     d = compute(args.preset, args.out, args.workers, stored=args.stored)
+    d["entry"] = current_entry(d, args.record or "(this run, not recorded)")
+    if args.record is not None:
+        if d["runs"].failures:
+            ap.error(f"--record: {len(d['runs'].failures)} run(s) missing or failed; record a complete run")
+        history.append(d["entry"])
+        d["history"] = history.load()
+    if args.promote:
+        if d["runs"].failures:
+            ap.error(f"--promote: {len(d['runs'].failures)} run(s) missing or failed; promote a complete run")
+        RECOMMENDER_TABLE.write_text(json.dumps(recommender_table(d), indent=1) + "\n")
+        print(f"[{NAME}] wrote {RECOMMENDER_TABLE}")
     summary.failures = d["runs"].failures
     fig, cap = plot(d, args.out)
     summary.figure(fig, cap, figure=[])
