@@ -5,8 +5,8 @@ docs/jobs.md).
     python bench/bench_jobs.py [--full] [--only NAME-SUBSTRING ...] [--page docs/jobs.md]
 
 Default rows: predict, fem-check (quick), verify-fig4 --quick, calibrate --quick. --full adds the default
-verify-fig4 (small strain and neo-Hookean + sphere gap), fem-check at the default resolution and the full
-calibration with and without the setting sweep (about 25 minutes in all); the wall-time targets (a quiet 2-core machine)
+verify-fig4 (small strain and neo-Hookean + sphere gap), fem-check at the default resolution, the full
+calibration with and without the setting sweep and the validation study at its quick and default presets; the wall-time targets (a quiet 2-core machine)
 are shown beside those rows (TARGETS), not asserted. Each job runs in a fresh scratch folder (nothing
 reused from results/). The load average at the start of each row is printed: on a shared machine a row measured
 under load is slower than on a quiet one. `--page FILE` only rewrites FILE's timings block from the JSON. `--only S` times only the rows whose
@@ -46,10 +46,16 @@ FULL_ROWS = [
      ["calibrate", "--skip-setting-sweep", "--out", "{tmp}/calibration"]),
     ("coatimpact calibrate (make calibrate-gamma: also the film model x plate thickness sweep)",
      ["calibrate", "--out", "{tmp}/calibration"]),
+    ("coatimpact study validation --preset quick --workers 2",
+     ["study", "validation", "--preset", "quick", "--workers", "2", "--out", "{tmp}/validation"]),
+    ("coatimpact study validation (default preset) --workers 2",
+     ["study", "validation", "--workers", "2", "--out", "{tmp}/validation"]),
 ]
 #: Wall-time targets [s] (a quiet 2-core machine), by row name; shown beside the measurement, not asserted.
 TARGETS = {"coatimpact verify-fig4 --kinematics neo-hookean --gap sphere (default resolution)": 300.0,
-           "coatimpact calibrate --skip-setting-sweep (three gamma1 sweeps, gamma2, sensitivity)": 360.0}
+           "coatimpact calibrate --skip-setting-sweep (three gamma1 sweeps, gamma2, sensitivity)": 360.0,
+           "coatimpact study validation --preset quick --workers 2": 180.0,
+           "coatimpact study validation (default preset) --workers 2": 1800.0}
 BEGIN, END = "<!-- timings:start -->", "<!-- timings:end -->"
 
 

@@ -25,11 +25,12 @@ import numpy as np
 
 from coatimpact.runs.convergence import observed_order
 
-#: Load radii a/2h2 of the table (the unified model's cases span 0.01 to 0.7) and the Poisson ratios: 0.15 to 0.35,
+#: Load radii a/2h2 of the table (the validation set's contacts reach a/2h2 of about 1: a plate thinner than the
+#: contact is wide) and the Poisson ratios: 0.15 to 0.35,
 #: the plates of the validation domain (Table A1's plate: 0.21; glass about 0.22, titanium and steels 0.3, aluminium
 #: 0.33); KernelSettings' edge guard holds up to 0.35. Between them the model interpolates (KernelTable.responses);
 #: `interpolation_check` states the error of that.
-RADIUS_RATIOS = (0.01, 0.02, 0.05, 0.1, 0.2, 0.35, 0.5, 0.7, 1.0)
+RADIUS_RATIOS = (0.01, 0.02, 0.05, 0.1, 0.2, 0.35, 0.5, 0.7, 1.0, 1.4, 2.0)
 POISSON_RATIOS = (0.15, 0.21, 0.25, 0.3, 0.35)
 QUICK_RADIUS_RATIOS = (0.05, 0.35)
 #: The interpolation check's report splits the load radii at this a/2h2.

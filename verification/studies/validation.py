@@ -280,6 +280,24 @@ def split_lines(title: str, intro: str, groups: list[tuple[str, list]], targets:
     return lines
 
 
+#: The share of the points at which the unified model must meet its target in every quantity (the reduced-model
+#: requirement the set was built for; the frozen statement asks for every point).
+SHARE_TARGET = 0.95
+
+
+def share_claim(rows: list[dict], targets: dict) -> tuple:
+    """The claim row of the share of points at which the unified model meets its target in all four quantities
+    (over the points where the FEM counts in all four), against SHARE_TARGET; the misses named."""
+    pts = [r for r in rows if r.get("errors") and r["errors"]["unified"] is not None and all(r["counts"].values())]
+    ok = [r for r in pts if all(abs(r["errors"]["unified"][q]) <= tolerance(q, targets) for q in QUANTITIES)]
+    misses = [r["label"] for r in pts if r not in ok]
+    ours = (f"{len(ok)}/{len(pts)} points ({100 * len(ok) / len(pts):.1f} %) within all four"
+            + (f"; misses: {', '.join(misses)}" if misses else "")) if pts else "no point counts"
+    return (f"The unified model within its target in d_m, t_t, F_m and e at >= {100 * SHARE_TARGET:g} % of the "
+            "validation points (those whose FEM is converged in all four)", "beyond the paper", "(not claimed)", ours,
+            verdict(len(ok) >= SHARE_TARGET * len(pts) if pts else None))
+
+
 #: The FEM's energy balance at a point holds where its defect is below this fraction of the energy the plate takes.
 ENERGY_BALANCE_FRACTION = 0.01
 
@@ -311,6 +329,7 @@ def report(d: dict, summary: Summary) -> list[str]:
     ok = unified_target(d["rows"], targets)
     summary.claim(f"The unified model on the frozen validation set: {targets['statement']}", "beyond the paper",
                   "(not claimed)", worst_text(d["rows"], "unified", targets), verdict(ok))
+    summary.claim(*share_claim(d["rows"], targets))
     summary.claim(*energy_claim(d["rows"]))
     lines = [f"# Blind validation set: the impact models against the dynamic FEM -- {summary.preset} preset", "",
              f"The set: {FROZEN_SET.name}, frozen at {d['frozen']['frozen']['code_revision'][:12]} "
@@ -335,9 +354,8 @@ def report(d: dict, summary: Summary) -> list[str]:
     lines += ["## History of changes on the set", "", "Each change to the models or the FEM, evaluated on the whole set "
               "after it was made (analytic/data/validation_history.json; `--record` appends this run):", ""]
     lines += history.history_lines(d["history"], QUANTITIES) + [""]
-    previous = history.last_of(d["history"], d["preset"])
-    if previous is not None:
-        lines += history.moves(d["entry"], previous, QUANTITIES) + [""]
+    if d.get("previous") is not None:
+        lines += history.moves(d["entry"], d["previous"], QUANTITIES) + [""]
     lines += ["## Every point", ""] + point_lines(d)
     lines += ["", "## FEM settings per point (finest level)", "",
               md_table([(e["label"], settings_text(e["sweep"][-1].settings, e["case"])) for e in d["entries"]],
@@ -404,6 +422,7 @@ def run(args, ap) -> int:
         ap.error("--record/--promote: the coarse preset runs two points of the set; use a quick or default run")
     d = compute(args.preset, args.out, args.workers, stored=args.stored)
     d["entry"] = current_entry(d, args.record or "(this run, not recorded)")
+    d["previous"] = history.last_of(d["history"], d["preset"])      # what this run is compared with
     if args.record is not None:
         if d["runs"].failures:
             ap.error(f"--record: {len(d['runs'].failures)} run(s) missing or failed; record a complete run")
