@@ -150,6 +150,9 @@ def estimated_cost(point: SweepPoint) -> float:
     return cells * grid.contact_duration / grid.time_step
 
 
+#: The report's split of the points by 2h2/2h1 (the plate against the film).
+THICKNESS_SPLIT = 2.0
+
 #: The reason a point's run is missing from a --stored report.
 NOT_STORED = "not run yet (a --stored report covers the stored runs only; rerun without --stored to run it)"
 
@@ -344,6 +347,13 @@ def report(d: dict, summary: Summary) -> list[str]:
                          "elsewhere:",
                          [(f"On the {plate} plate", [r for r in rows if r.get("plates", {}).get("unified") == plate])
                           for plate in ("table", "mindlin")], targets)
+    ratio = {e["label"]: e["case"].plate_thickness / e["case"].film_thickness for e in d["entries"]}
+    lines += split_lines("unified, split by the plate's thickness against the film's",
+                         "2h2/2h1: where the plate is less than twice as thick as the film, the laminate (the film's effect on the "
+                         "plate) carries the load more than the plate does:",
+                         [(f"2h2/2h1 < {THICKNESS_SPLIT:g}", [r for r in rows if ratio[r["label"]] < THICKNESS_SPLIT]),
+                          (f"2h2/2h1 >= {THICKNESS_SPLIT:g}", [r for r in rows if ratio[r["label"]] >= THICKNESS_SPLIT])],
+                         targets)
     outside = [r for r in rows if r.get("unified_outside")]
     lines += split_lines("unified, split by where its contact law was fitted",
                          "analytic.validity.check_unified: E2/E1, R/(2h1), nu1 and the model's d_m/(2h1) against the "
