@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 
-from .case import CoatedPlateCase
+from .case import CoatedPlateCase, conway_contact_radius
 from .errors import ValidityWarning
 from .contact import contact_gamma, deep_stiffness, gamma_source, hertz_stiffness
 from .critical import critical_depth, critical_velocity_eq61
@@ -111,6 +111,27 @@ def recommendation_entry(case: CoatedPlateCase, prediction: dict | None = None) 
     return out
 
 
+def mindlin_fallback_findings(case: CoatedPlateCase, row: dict) -> list[ValidityWarning]:
+    """The unified model ran on Mindlin's plate, the FEM table of the bare plate not covering the case: which of nu2
+    and the load radius a/2h2 (a = sqrt(2 R d_m)) lies outside the table (analytic.plate_response.KernelTable)."""
+    from .plate_response import SMALL_LOAD_EXTENSION, load_kernel_table
+    table = load_kernel_table()
+    source = "the FEM table of the bare plate, analytic/data/plate_kernel.json"
+    note = "the unified model runs on Mindlin's plate here (its error on the validation set: coatimpact study validation)"
+    if table is None:
+        return [ValidityWarning("FEM plate table", math.nan, (0.0, 0.0), "unified", source, note,
+                                range_label="a tabulated plate")]
+    nus = table.poisson_ratios
+    out = []
+    if not nus[0] <= case.plate_poisson_ratio <= nus[-1]:
+        out.append(ValidityWarning("nu2", case.plate_poisson_ratio, (nus[0], nus[-1]), "unified", source, note))
+    load = conway_contact_radius(case.sphere_radius, row["max_depth_ode"]) / case.plate_thickness
+    span = (table.radius_ratios[0] / SMALL_LOAD_EXTENSION, table.radius_ratios[-1])
+    if not span[0] <= load <= span[1] or not out:      # the model's own radius decided (the law's depth, not Zener's)
+        out.append(ValidityWarning("a/(2h2)", load, span, "unified", source, note))
+    return out
+
+
 def recommendation_findings(recommendation: dict | None) -> list[ValidityWarning]:
     """A validity finding per descriptor of the case outside the validated region of the recommendation's table
     (analytic.recommend: no accuracy is quoted there)."""
@@ -173,5 +194,7 @@ def predict(case: CoatedPlateCase, strict: bool = False, model: str = "auto", fi
     out["gamma_source"] = gamma_source(case)
     out["validity_model"] = resolve_model(model, out["regime"])
     out["validity"] = check_prediction(case, out, model) + recommendation_findings(out["recommendation"])
+    if out["validity_model"] == "unified" and out.get("unified") is not None and out["unified"].get("plate") == "mindlin":
+        out["validity"] += mindlin_fallback_findings(case, out["unified"])
     issue(out["validity"], strict=strict, stacklevel=2)
     return out

@@ -251,6 +251,15 @@ def _reason(model: str | None, errors: dict, missing: dict, k: int, where: str) 
             + (f"; {', '.join(others)}" if others else ""))
 
 
+def _extrapolated_reason(model: str | None, outside: list[dict], k: int, where: str) -> str:
+    """The sentence of a recommendation outside the validated region: the model, the descriptors outside it, the
+    nearest points; no accuracy figure (nothing measured it there)."""
+    return (f"{model}: no validated accuracy for this case, extrapolated: "
+            + ", ".join(f"{o['name']} = {_num(o['value'])} outside the validated {_num(o['low'])} to "
+                        f"{_num(o['high'])}" for o in outside)
+            + f" (the {k} nearest validated points: {where})")
+
+
 def recommend(case: CoatedPlateCase, table: dict | None = None, k: int = 3, depth_ratio: float | None = None) -> dict | None:
     """The recommended model for `case` and why (Eqs. R2-R4), or None when there is no table (`table` None and no
     file at `table_path()`).
@@ -300,13 +309,8 @@ def recommend(case: CoatedPlateCase, table: dict | None = None, k: int = 3, dept
     where = ", ".join(f"{names[j]} = {_span([value(xp[i, j], j) for i in idx])}" for j in order)
     outside_rows = [dict(name=names[j], value=value(x[j], j), low=value(lo[j], j), high=value(hi[j], j))
                     for j in outside]
-    if outside:
-        reason = (f"{model}: no validated accuracy for this case, extrapolated: "
-                  + ", ".join(f"{o['name']} = {_num(o['value'])} outside the validated {_num(o['low'])} to "
-                              f"{_num(o['high'])}" for o in outside_rows)
-                  + f" (the {k} nearest validated points: {where})")
-    else:
-        reason = _reason(model, errors, missing, k, where)
+    reason = (_extrapolated_reason(model, outside_rows, k, where) if outside else
+              _reason(model, errors, missing, k, where))
     provenance = table.get("provenance") if isinstance(table.get("provenance"), dict) else {}
     return dict(model=model, errors=errors, restitution_errors=restitution, missing=missing, nearest=nearest,
                 distance=float(dist[idx[-1]]), descriptors=list(names), extrapolated=bool(outside),

@@ -277,29 +277,6 @@ def check_unified(case: CoatedPlateCase, r: dict, used: str = "unified") -> list
         out.append(ValidityWarning("d_m/(2h1)", ratio, rng["depth_ratio"], used,
                                    "depth range of the static FEM curves the law was fitted to",
                                    "the law is extrapolated to this depth"))
-    if row.get("plate") == "mindlin" and used == "unified":
-        out += _mindlin_fallback(case, row)
-    return out
-
-
-def _mindlin_fallback(case: CoatedPlateCase, row: dict) -> list[ValidityWarning]:
-    """The unified model ran on Mindlin's plate, the FEM table of the bare plate not covering the case: which of nu2
-    and the load radius a/2h2 (a = sqrt(2 R d_m)) lies outside the table (analytic.plate_response.KernelTable)."""
-    from .plate_response import SMALL_LOAD_EXTENSION, load_kernel_table
-    table = load_kernel_table()
-    source = "the FEM table of the bare plate, analytic/data/plate_kernel.json"
-    note = "the unified model runs on Mindlin's plate here (its error on the validation set: coatimpact study validation)"
-    if table is None:
-        return [ValidityWarning("FEM plate table", math.nan, (0.0, 0.0), "unified", source, note,
-                                range_label="a tabulated plate")]
-    nus = table.poisson_ratios
-    out = []
-    if _outside(case.plate_poisson_ratio, (nus[0], nus[-1])):
-        out.append(ValidityWarning("nu2", case.plate_poisson_ratio, (nus[0], nus[-1]), "unified", source, note))
-    load = conway_contact_radius(case.sphere_radius, row["max_depth_ode"]) / case.plate_thickness
-    span = (table.radius_ratios[0] / SMALL_LOAD_EXTENSION, table.radius_ratios[-1])
-    if _outside(load, span) or not out:      # the model's own radius decided (the law's depth, not Zener's)
-        out.append(ValidityWarning("a/(2h2)", load, span, "unified", source, note))
     return out
 
 

@@ -33,6 +33,17 @@ from coatimpact.analytic.ode import DEEP, SHALLOW, solve_reference
 from coatimpact.analytic.plate import dissipation_factor
 from coatimpact.analytic.validity import LAMBDA_LIMIT, LAMBDA_RANGE, ValidityError, ValidityWarning
 
+
+@pytest.fixture(autouse=True, scope="module")
+def without_the_recommenders_table(tmp_path_factory):
+    """These tests are about the models' validity domain: the recommendation's own findings (a case outside the
+    validation set's region, tests/test_recommend.py) are left out by pointing the recommender at no table."""
+    mp = pytest.MonkeyPatch()
+    mp.setenv("COATIMPACT_MODEL_ERRORS", str(tmp_path_factory.mktemp("no_table") / "none.json"))
+    yield
+    mp.undo()
+
+
 SETTINGS = dict(deadline=None, suppress_health_check=[HealthCheck.too_slow])
 COEFFS = load_coefficients()
 NU1_RANGE, NU2_RANGE = tuple(COEFFS["nu1_range"]), tuple(COEFFS["nu2_range"])

@@ -29,6 +29,12 @@ IMPACT_DEPTH_RTOL and IMPACT_DURATION_RTOL, e within IMPACT_RESTITUTION_ATOL, F_
 code for each run (static and impact) is tabulated side by side; the impact histories of both codes go to
 impact_histories.h5.
 
+The validation set's corners (--validation, `make crosscheck-calculix VALIDATION=1`; alone:
+`--impact-only --impact-velocities '' --validation`): the same impact comparison at the design points of the frozen
+validation set at the extremes of E2/E1, R/2h1 and lambda (`validation_corners`), with the set's FEM settings at
+--validation-level and the sphere gap; the spread of the two codes stands beside the unified model's error at the
+point (analytic/data/validation_errors.json).
+
 Verdicts are computed from the numbers (the tolerance is stated beside each).
 """
 from __future__ import annotations
@@ -370,23 +376,27 @@ def dolfinx_impact(case, settings):
 
 
 def compare_impact(v0: float, level, workdir, sphere_deck=None, reuse: bool = False) -> dict:
+    """One impact of the Fig. 12 case at V0 (`impact_case`, `impact_settings` at `level`): `compare_impact_case`."""
+    case = impact_case(v0)
+    return dict(compare_impact_case(case, impact_settings(case, level), f"impact_V{v0:g}", workdir, sphere_deck,
+                                    reuse), v0=v0, level=tuple(level))
+
+
+def compare_impact_case(case, settings, name: str, workdir, sphere_deck=None, reuse: bool = False) -> dict:
     """One impact: solve_impact first (its end time is the ccx step's length, so both codes run the same time span
     in the same increments), then the elastic-sphere ccx deck of the same case and settings; the scalars of both by
     fem.impact_scalars.impact_scalars."""
     from dataclasses import replace
     from coatimpact.fem.impact_scalars import impact_scalars
     from coatimpact.meshing.abaqus_deck import ElasticSphereDeck, elastic_sphere_impact_deck
-    case = impact_case(v0)
-    settings = impact_settings(case, level)
     ours, seconds = dolfinx_impact(case, settings)
     sd = replace(sphere_deck or ElasticSphereDeck(), total_time=float(ours.history["t"][-1]))
     deck = elastic_sphere_impact_deck(case, settings, sd)
-    name = f"impact_V{v0:g}"
     run = run_ccx(deck, workdir, name, reuse=reuse)
     h = impact_history(run, deck)
     ccx = impact_scalars(h, case).as_dict()
     mine = ours.scalars
-    return dict(name=name, v0=v0, case=case, settings=settings, sphere_deck=sd, level=tuple(level),
+    return dict(name=name, case=case, settings=settings, sphere_deck=sd,
                 ccx=ccx, dolfinx=mine, differences=impact_differences(ccx, mine),
                 same_mesh=bool(deck.counts["elements"].get("CAX6") == ours.info["mesh"]["cells"]),
                 same_time_step=bool(math.isclose(deck.model["time_step"], ours.info["dt"], rel_tol=1e-12)),
@@ -643,8 +653,10 @@ def _closing_lines(small: list, finite: list, hertz: dict | None, meta: dict) ->
     return L
 
 
-def write_report(out: Path, small: list, finite: list, hertz: dict | None, meta: dict, impact: list = ()) -> Path:
-    """Write report.md of the comparisons (`compare`, `hertz_check`, `compare_impact`); returns its path."""
+def write_report(out: Path, small: list, finite: list, hertz: dict | None, meta: dict, impact: list = (),
+                 corners: list = ()) -> Path:
+    """Write report.md of the comparisons (`compare`, `hertz_check`, `compare_impact`, the validation corners);
+    returns its path."""
     impact = list(impact)
     meta = dict(meta, impact_runs=impact)
     L = _intro_lines(meta, [*small, *finite, *([hertz] if hertz else [])])
@@ -655,7 +667,9 @@ def write_report(out: Path, small: list, finite: list, hertz: dict | None, meta:
     if hertz:
         L += _hertz_lines(hertz)
     if meta.get("impact_requested"):
-        L += _impact_lines(impact, [f for f in meta["failures"] if f.startswith("impact")])
+        L += _impact_lines(impact, [f for f in meta["failures"] if f.startswith("impact V0")])
+    if meta.get("validation_requested"):
+        L += _validation_lines(list(corners), [f for f in meta["failures"] if f.startswith("impact at")])
     L += _wall_time_lines(small, finite, hertz, impact)
     L += _closing_lines(small, finite, hertz, meta)
     path = out / "report.md"
@@ -686,6 +700,13 @@ def add_arguments(p) -> None:
                    help="V0 [m/s] of the impact runs, comma separated")
     p.add_argument("--impact-size-factor", type=float, default=1.0,
                    help="the impact's contact element / h0 of meshing.sizing (1: the default mesh)")
+    p.add_argument("--validation", action="store_true",
+                   help="also the impact at the validation set's corner points (VALIDATION_CORNERS: the design points "
+                        "at the extremes of E2/E1, R/2h1 and lambda), with the set's FEM settings and the sphere gap; "
+                        "the spread beside the unified model's error there")
+    p.add_argument("--validation-level", default="2,100",
+                   help="the set's level (contact element factor, steps per t_t) of those runs (default 2,100: the "
+                        "quick preset's middle one)")
     p.add_argument("--impact-steps", type=int, default=100,
                    help="time steps per predicted contact duration, both codes (meshing.sizing's default preset: "
                         "400; 100 keeps a ccx run to minutes)")
@@ -785,6 +806,89 @@ def _impact_points(args, decks: Path, failures: list) -> list:
     return out
 
 
+#: The validation set's descriptors whose extremes (the design points at the smallest and largest value) are the
+#: corner points the impact cross-check runs (`validation_corners`).
+CORNER_DESCRIPTORS = ("modulus_ratio", "radius_ratio", "dissipation_factor")
+
+
+def validation_corners(frozen: dict) -> list[dict]:
+    """The design points of the frozen set at the smallest and largest value of each of CORNER_DESCRIPTORS, each
+    once, in that order."""
+    design = [p for p in frozen["points"] if p["part"] == "design"]
+    out = []
+    for key in CORNER_DESCRIPTORS:
+        for p in (min(design, key=lambda q: q["descriptors"][key]), max(design, key=lambda q: q["descriptors"][key])):
+            if p not in out:
+                out.append(p)
+    return out
+
+
+def _validation_points(args, decks: Path, failures: list) -> list:
+    """`compare_impact_case` at each validation corner (none without --validation): the set's frozen FEM settings
+    (verification.studies.validation.settings_for) at --validation-level with the exact sphere gap (ccx's sphere is a
+    sphere) and the cross-check's Newton tolerance; a failed point is added to `failures`."""
+    from dataclasses import replace
+    from coatimpact.analytic.case import CoatedPlateCase
+    from coatimpact.analytic.validation_set import frozen_set
+    from coatimpact.verification.studies.validation import settings_for
+    if not args.validation:
+        return []
+    frozen = frozen_set()
+    level = tuple(int(v) for v in args.validation_level.split(","))
+    out = []
+    for p in validation_corners(frozen):
+        case = CoatedPlateCase(**p["case"])
+        settings = replace(settings_for(case, level, frozen["fem"]), gap="sphere",
+                           newton_atol_factor=IMPACT_NEWTON_ATOL_FACTOR)
+        name = "validation_" + p["label"].replace(" ", "_")
+        try:
+            r = compare_impact_case(case, settings, name, decks, reuse=args.reuse)
+        except Exception as exc:  # a failed point is reported, the others still run
+            failures.append(f"impact at {p['label']}: {exc}")
+            print(f"FAILED impact at {p['label']}: {exc}", file=sys.stderr, flush=True)
+            continue
+        out.append(dict(r, label=p["label"], descriptors=p["descriptors"], level=level))
+        diffs = ", ".join(f"{k} {d:+.4f}" for k, (d, _, _) in r["differences"].items())
+        print(f"impact at {p['label']}: {diffs} (ccx {r['ccx_seconds']:.0f} s, dolfinx {r['dolfinx_seconds']:.0f} s)",
+              flush=True)
+    return out
+
+
+def _validation_lines(rows: list, failures: list) -> list[str]:
+    """The impact at the validation corners: each scalar's ccx - dolfinx spread beside the unified model's error at
+    the point (analytic/data/validation_errors.json: against the dynamic FEM with the paraboloid gap, the set's
+    finest level)."""
+    from coatimpact.analytic.recommend import load_table
+    table = load_table() or {"points": []}
+    unified = {p["label"]: (p["errors"].get("unified") or {}) for p in table["points"]}
+    keys = {"d_m": "max_depth", "t_t": "contact_duration", "e": "restitution", "F_m": "max_force"}
+    head = "| point | E2/E1 | R/2h1 | lambda | V0/V_cr |"
+    for _, label, _, _, _, kind in IMPACT_SCALARS:
+        head += f" {label}: ccx {'/dolfinx - 1' if kind == 'rel' else '- dolfinx'} | {label}: unified model's error |"
+    L = ["", "## Impact at the validation set's corners", "",
+         "The design points of the frozen validation set at the extremes of " + ", ".join(CORNER_DESCRIPTORS)
+         + " (validation_corners), with the set's FEM settings (verification.studies.validation.settings_for) at "
+         "the level " + (", ".join(sorted({str(tuple(r["level"])) for r in rows})) or "-") + " and the exact "
+         "sphere gap in both codes; everything else as in the impact above. The FEM-to-FEM spread stands beside the "
+         "unified model's error at the same point (" + (table.get("description") or "no validation table") + "), "
+         "which is against dolfinx with the paraboloid gap at the set's finest level.", "",
+         head, "|---|---|---|---|---|" + "---|---|" * len(IMPACT_SCALARS)]
+    for r in rows:
+        ds = r["descriptors"]
+        row = (f"| {r['label']} | {ds['modulus_ratio']:.3g} | {ds['radius_ratio']:.3g} | {ds['dissipation_factor']:.3g} "
+               f"| {ds['velocity_ratio']:.3g} |")
+        for _, label, _, _, _, kind in IMPACT_SCALARS:
+            d, _, ok = r["differences"][label]
+            u = unified.get(r["label"], {}).get(keys[label])
+            fmt = (lambda v: f"{100 * v:+.2f} %") if kind == "rel" else (lambda v: f"{v:+.4f}")
+            row += f" {fmt(d)}{'' if ok is None else (' within' if ok else ' OUTSIDE')} | {'-' if u is None else fmt(u)} |"
+        L.append(row)
+    n_in = sum(all(ok is not False for _, _, ok in r["differences"].values()) for r in rows)
+    L += ["", f"{n_in} of {len(rows)} corner points within every target of the impact cross-check"
+          + (f"; {len(failures)} run(s) failed." if failures else "."), ""]
+    return L
+
+
 def write_histories(path: Path, impact: list) -> Path:
     """The impact histories of both codes (SI) to an HDF5 file: /<run name>/<code>/<key>."""
     import h5py
@@ -813,20 +917,24 @@ def run(args, ap) -> int:
     small, finite, failures = _compare_points(static_runs, args, decks)
     hertz = None if args.impact_only else _hertz_point(args, decks, failures)
     impact = _impact_points(args, decks, failures)
+    corners = _validation_points(args, decks, failures)
     from coatimpact.runs.provenance import provenance
     meta = dict(ccx=exe, ccx_version=ccx_version(exe), seconds=time.perf_counter() - t0, failures=failures,
                 reuse=args.reuse, contact_size_factor=args.contact_size_factor,
-                impact_requested=bool(args.impact or args.impact_only), provenance=provenance(),
-                impact_level=[args.impact_size_factor, args.impact_steps])
-    path = write_report(out, small, finite, hertz, meta, impact)
+                impact_requested=bool((args.impact or args.impact_only) and args.impact_velocities.strip()),
+                provenance=provenance(),
+                impact_level=[args.impact_size_factor, args.impact_steps], validation_requested=bool(args.validation))
+    path = write_report(out, small, finite, hertz, meta, impact, corners)
     if failures:
         with open(path, "a") as fh:
             fh.write("\n## Failed runs\n\n" + "\n".join(f"- {f}" for f in failures) + "\n")
-    if impact:
-        write_histories(out / "impact_histories.h5", impact)
+    if impact or corners:
+        write_histories(out / "impact_histories.h5", [*impact, *corners])
     summary = [{k: v for k, v in r.items() if not k.startswith("history_")} for r in impact]
+    corner_summary = [{k: v for k, v in r.items() if not k.startswith("history_")} for r in corners]
     (out / "results.json").write_text(json.dumps(jsonable(dict(small=small, finite=finite, hertz=hertz, impact=summary,
-                                                               meta=meta), keep_nonfinite=True), indent=1, default=str))
+                                                               validation=corner_summary, meta=meta),
+                                                          keep_nonfinite=True), indent=1, default=str))
     print(f"report: {path}")
     # the exit code: failed runs or the Hertz check (a test); the small-strain and impact verdicts are in the report
     return 0 if (not failures and (hertz is None or hertz["passed"])) else 1
