@@ -29,6 +29,7 @@ help:
 	@echo "make unified           one contact law (static FEM fit) and the unified impact model vs the Fig. 12 FEM -> results/unified/ (QUICK=1: coarse)"
 	@echo "make crosscheck-calculix static F(delta) in CalculiX vs dolfinx (same mesh), Hertz check -> results/crosscheck_calculix (installs calculix-ccx if missing)"
 	@echo "                       IMPACT=1: also the impact (Fig. 12 case, V0 = 0.1, 0.86, 8.6 m/s, elastic sphere in ccx; tens of minutes, not run by CI)"
+	@echo "                       VALIDATION=1: also the impact at the validation set's corner points (not run by CI)"
 	@echo "make findings          rewrite docs/findings.md's 'What we found' from results/*/findings.json (ONLY='analytic fig4': just those blocks)"
 	@echo "                       and docs/jobs.md's timings from results/bench/jobs.json (make readme-findings: the same target)"
 	@echo "make bench             speed tables (bench/)"

@@ -33,27 +33,35 @@ for name, fn, target in rows:
     print(f"{name:66s}{timed(fn):10.4f}   {target}")
 
 
-# --- the unified models, one case at a time, over the FEM table's cases -----------------------------------------------
-def unified_model_times():
-    """({model: (median, max wall time of one solve, target)}, number of cases) over the cases of
-    analytic/data/model_errors.json."""
-    import json
+# --- the unified models, one case at a time, over the FEM table's and the validation set's cases --------------------
+def unified_model_times(cases):
+    """{model: (median, max wall time of one solve, target)} over `cases`."""
     from coatimpact.analytic.unified import solve_unified
     from coatimpact.analytic.unified_plate import solve_unified_plate
-    from coatimpact.verification.studies.model_errors import PACKAGE_TABLE, table_case
-    cases = [table_case(p) for p in json.loads(PACKAGE_TABLE.read_text())["points"]]
     out = {}
     for name, solve, target in (("unified (FEM-tabulated plate, compliance split)", solve_unified_plate, "<= 0.05 s"),
                                 ("unified-zener (Zener's Eq. 4)", solve_unified, "-")):
         times = [timed(lambda c=c: solve(c), repeat=2) for c in cases]
         out[name] = (float(np.median(times)), max(times), target)
-    return out, len(cases)
+    return out
 
 
-times, n_cases = unified_model_times()
-print(f"\n{f'unified model, one case ({n_cases} cases of the FEM table)':66s}{'median [s]':>12s}{'max [s]':>10s}   target")
-for name, (med, worst, target) in times.items():
-    print(f"{name:66s}{med:12.4f}{worst:10.4f}   {target}")
+def case_sets():
+    """{name: cases}: the FEM table's (analytic/data/model_errors.json) and the frozen validation set's."""
+    import json
+    from coatimpact.analytic.case import CoatedPlateCase
+    from coatimpact.analytic.validation_set import frozen_set
+    from coatimpact.verification.studies.model_errors import PACKAGE_TABLE, table_case
+    return {"the FEM table": [table_case(p) for p in json.loads(PACKAGE_TABLE.read_text())["points"]],
+            "the validation set": [CoatedPlateCase(**p["case"]) for p in frozen_set()["points"]]}
+
+
+for set_name, set_cases in case_sets().items():
+    times = unified_model_times(set_cases)
+    print(f"\n{f'unified model, one case ({len(set_cases)} cases of {set_name})':66s}{'median [s]':>12s}{'max [s]':>10s}"
+          "   target")
+    for name, (med, worst, target) in times.items():
+        print(f"{name:66s}{med:12.4f}{worst:10.4f}   {target}")
 
 
 # --- predict over the whole physical space: a prediction or a named error, and the slowest case -------------------

@@ -725,7 +725,8 @@ def sphere_mesh(sphere_radius: float, cap_radius: float, size: float, far_size: 
                 growth: float = 0.3) -> SphereMesh:
     """The elastic sphere's CAX4 mesh (SphereMesh): the half disc of radius R (a full sphere when revolved), element
     size `size` along the contact arc r <= cap_radius, growing to far_size; all quadrilaterals (Gmsh's Blossom
-    recombination; a leftover triangle raises)."""
+    recombination; where it leaves a triangle, the mesh of twice the sizes subdivided into quadrilaterals, Gmsh's
+    Mesh.SubdivisionAlgorithm 1, which halves them again; a triangle left after that raises)."""
     import gmsh
     if not 0 < cap_radius < sphere_radius:
         raise ValueError(f"cap_radius must lie in (0, R = {sphere_radius:.3g} m), got {cap_radius!r}")
@@ -735,6 +736,15 @@ def sphere_mesh(sphere_radius: float, cap_radius: float, size: float, far_size: 
         arc = _sphere_geometry(gmsh, sphere_radius, cap_radius)
         _sphere_size_field(gmsh, arc, size, far_size, growth)
         gmsh.model.mesh.generate(2)
+        types = gmsh.model.mesh.getElements(2)[0]
+        if list(types) != [3]:          # Blossom left a triangle: subdivide a mesh of twice the sizes
+            gmsh.model.mesh.clear()
+            _sphere_size_field(gmsh, arc, 2 * size, 2 * far_size, growth)
+            gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 1)
+            try:
+                gmsh.model.mesh.generate(2)
+            finally:
+                gmsh.option.setNumber("Mesh.SubdivisionAlgorithm", 0)
         tags, xyz, _ = gmsh.model.mesh.getNodes()
         types, _, conn = gmsh.model.mesh.getElements(2)
         if list(types) != [3]:

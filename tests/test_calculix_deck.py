@@ -359,6 +359,25 @@ def test_sphere_mesh_and_revolved_volume():
     assert revolved_volume(m.points, m.quads) == pytest.approx(4 / 3 * np.pi * R**3, rel=3 / 8 / 8**2)
 
 
+def test_sphere_mesh_all_quadrilaterals_where_blossom_leaves_a_triangle():
+    """Design 07 of the validation set: Blossom's recombination of its sphere leaves a triangle; the subdivided mesh of
+    twice the sizes is all quadrilaterals, still a sphere (its revolved volume) with its contact faces on the arc."""
+    from dataclasses import replace
+    from coatimpact.analytic.case import CoatedPlateCase
+    from coatimpact.analytic.validation_set import frozen_set
+    from coatimpact.meshing.abaqus_deck import elastic_sphere_impact_deck
+    from coatimpact.verification.studies.validation import settings_for
+    frozen = frozen_set()
+    point = next(p for p in frozen["points"] if p["label"] == "design 07")
+    case = CoatedPlateCase(**point["case"])
+    settings = replace(settings_for(case, (2, 100), frozen["fem"]), gap="sphere")
+    deck = elastic_sphere_impact_deck(case, settings, ElasticSphereDeck(total_time=1e-3))
+    assert deck.counts["elements"]["CAX4"] > 0 and deck.counts["sphere_faces"] > 0
+    R = case.sphere_radius
+    m = sphere_mesh(R, 0.2 * R, R / 200, R / 8)
+    assert revolved_volume(m.points, m.quads) == pytest.approx(4 / 3 * np.pi * R**3, rel=3 / 8 / 8**2)
+
+
 def test_axis_probe_is_the_edge_interpolation():
     """On a P2 axis (corner, midside, corner, ...) the weights reproduce a quadratic in z exactly."""
     z = np.array([0.0, -0.5, -1.0, -1.75, -2.5, -2.75, -3.0])

@@ -87,15 +87,16 @@ def map_velocities(h2: float, preset: str) -> np.ndarray:
     return np.geomspace(vcr / fig12.SPAN, fig12.SPAN * vcr, fig12.POINTS)[::3]
 
 
-def model_values(case, law) -> dict:
-    """d_m [m], e, t_t [s] and F_m [N] of the four models for `case` (None for a model whose solver fails); "regime"
-    (the one that applies) and "plates": the plate model each unified model ran on (analytic.unified_plate's
-    "table", or "mindlin" where the FEM table does not cover the case)."""
+def model_values(case, law, setting: str | None = None) -> dict:
+    """d_m [m], e, t_t [s] and F_m [N] of the four models for `case` (None for a model whose solver fails), the unified
+    ones with the law fitted in the film model `setting` (default the law file's); "regime" (the one that applies) and
+    "plates": the plate model each unified model ran on (analytic.unified_plate's "table", or "mindlin" where the FEM
+    table does not cover the case)."""
     p = quiet_predict(case)
     out = {m: {q: p[m][key] for q, (_, key) in QUANTITIES.items()} for m in ("deep", "shallow")}
     out["plates"] = {}
-    for name, solve in (("unified", lambda: solve_unified_plate(case, law=law)),
-                        ("unified-zener", lambda: solve_unified(case, law=law))):
+    for name, solve in (("unified", lambda: solve_unified_plate(case, setting=setting, law=law)),
+                        ("unified-zener", lambda: solve_unified(case, setting=setting, law=law))):
         try:
             u = solve()
             out[name] = dict(max_depth=u.max_depth_si, restitution=u.restitution,

@@ -38,8 +38,8 @@ from coatimpact.runs.job import job_main
 from coatimpact.runs.sweep import SweepPoint
 from coatimpact.runs.text import md_table, save, wrap
 from coatimpact.verification.studies import fig12
-from coatimpact.verification.studies.common import (Runs, Summary, add_study_arguments, prepared, run_points,
-                                                    settings_text, verdict)
+from coatimpact.verification.studies.common import (Runs, Summary, add_study_arguments, out_folder, prepared,
+                                                    run_points, settings_text, verdict)
 from coatimpact.verification.studies.model_errors import QUANTITIES, model_values
 from coatimpact.verification.studies import validation_history as history
 from coatimpact.verification.studies.validation_history import tolerance
@@ -96,7 +96,7 @@ def model_error(quantity: str, model_value: float, fem_value: float) -> float:
     return float(model_value - fem_value) if quantity == "restitution" else float(model_value / fem_value - 1)
 
 
-def point_row(entry: dict, runs, law, targets: dict) -> dict:
+def point_row(entry: dict, runs, law, targets: dict, setting: str | None = None) -> dict:
     """One point of the table: descriptors, the FEM per level and its convergence, each model's values and errors,
     and per quantity whether the FEM counts (converged)."""
     stored = [runs[sp] for sp in entry["sweep"]]
@@ -110,7 +110,7 @@ def point_row(entry: dict, runs, law, targets: dict) -> dict:
     row["counts"] = {q: c["change"] is not None and abs(c["change"]) <= targets["fem_converged"]
                      for q, c in row["fem"].items()}
     try:
-        vals = model_values(entry["case"], law)
+        vals = model_values(entry["case"], law, setting)
     except (RuntimeError, ValueError) as exc:      # a model outside its validity (named)
         row["model_failure"] = str(exc)
         return row
@@ -166,16 +166,27 @@ def stored_runs(points: list[SweepPoint], folder: Path) -> Runs:
                                      {i: NOT_STORED for i, r in enumerate(results) if r is None}))
 
 
-def compute(preset: str, out: Path, workers: int, law_file: str | None = None, stored: bool = False) -> dict:
+def film_model(fem: dict) -> str:
+    """'<kinematics>/<gap>' of the FEM settings `fem` (the unified law's key of the same film model)."""
+    return f"{fem['kinematics']}/{fem['gap']}"
+
+
+def compute(preset: str, out: Path, workers: int, law_file: str | None = None, stored: bool = False,
+            kinematics: str | None = None, gap: str | None = None) -> dict:
+    """The set's FEM at the preset's levels (the frozen film model, or `kinematics`/`gap`: an evaluation beyond the
+    frozen settings, the unified models then with the law fitted in that film model) and every point's row."""
     frozen = frozen_set()
+    fem = dict(frozen["fem"], kinematics=kinematics or frozen["fem"]["kinematics"], gap=gap or frozen["fem"]["gap"])
+    frozen = dict(frozen, fem=fem)
     law = load_law(law_file)
     if law is None:
         raise FileNotFoundError(f"no unified law at {law_path(law_file)} (run `make unified` and promote it)")
     entries = set_points(preset, frozen)
-    # the cheapest runs first: an interrupted sweep (the store resumes it) has as many whole points as it can
-    order = sorted((sp for e in entries for sp in e["sweep"]), key=estimated_cost)
+    # the costliest runs first (longest processing time first: a pool of workers then ends together; the store
+    # resumes an interrupted sweep)
+    order = sorted((sp for e in entries for sp in e["sweep"]), key=estimated_cost, reverse=True)
     runs = stored_runs(order, out / "runs") if stored else run_points(order, out / "runs", workers)
-    rows = [point_row(e, runs, law, frozen["targets"]) for e in entries]
+    rows = [point_row(e, runs, law, frozen["targets"], film_model(fem)) for e in entries]
     return dict(frozen=frozen, entries=entries, runs=runs, rows=rows, preset=preset, history=history.load())
 
 
@@ -337,7 +348,12 @@ def report(d: dict, summary: Summary) -> list[str]:
     lines = [f"# Blind validation set: the impact models against the dynamic FEM -- {summary.preset} preset", "",
              f"The set: {FROZEN_SET.name}, frozen at {d['frozen']['frozen']['code_revision'][:12]} "
              f"({d['frozen']['frozen']['date'][:10]}) before any model was evaluated on it; targets, FEM settings and "
-             "points are read from it.", "", "## Claims", ""] + summary.claim_lines() + [""]
+             "points are read from it.", "",
+             f"FEM film model: {film_model(d['frozen']['fem'])}"
+             + ("" if film_model(d["frozen"]["fem"]) == film_model(frozen_set()["fem"]) else
+                f" (not the frozen {film_model(frozen_set()['fem'])}: an evaluation beyond the frozen settings; the "
+                f"unified models use the law fitted in {film_model(d['frozen']['fem'])})") + ".", "",
+             "## Claims", ""] + summary.claim_lines() + [""]
     for model in targets["models"]:
         lines += [f"## {model}", "", md_table(model_summary(d["rows"], model, targets), SUMMARY_HEAD), ""]
     rows = d["rows"]
@@ -418,6 +434,11 @@ def add_arguments(ap) -> None:
                     help="append this run to the set's history (analytic/data/validation_history.json) as the "
                          "evaluation of CHANGE (what was changed since the last entry); quick or default preset, "
                          "every run present")
+    ap.add_argument("--kinematics", default=None,
+                    help="the FEM's film kinematics instead of the frozen one (small): e.g. neo-hookean, with --gap "
+                         "sphere; the unified models then use the law fitted in that film model. An evaluation beyond "
+                         "the frozen settings: not recorded, not promoted")
+    ap.add_argument("--gap", default=None, help="the FEM's contact gap instead of the frozen one (paraboloid)")
     ap.add_argument("--promote", action="store_true",
                     help="write the models' errors on the set to analytic/data/validation_errors.json, the table "
                          "whose accuracy `predict` quotes (quick or default preset, every run present)")
@@ -425,12 +446,18 @@ def add_arguments(ap) -> None:
 
 def run(args, ap) -> int:
     """The study with parsed options (add_arguments); `ap`, its parser, is not needed."""
+    if (args.kinematics or args.gap) and not args.out:
+        frozen_fem = frozen_set()["fem"]
+        args.out = str(out_folder(f"{NAME}-{args.kinematics or frozen_fem['kinematics']}-"
+                                  f"{args.gap or frozen_fem['gap']}", "quick" if args.quick else args.preset))
     args = prepared(args, NAME)
     summary = Summary(NAME, "The impact models on the frozen validation set", f"coatimpact study {NAME}",
                       args.preset, args.out)
     if (args.record is not None or args.promote) and args.preset == "coarse":
         ap.error("--record/--promote: the coarse preset runs two points of the set; use a quick or default run")
-    d = compute(args.preset, args.out, args.workers, stored=args.stored)
+    if (args.record is not None or args.promote) and (args.kinematics or args.gap):
+        ap.error("--record/--promote: only with the frozen FEM settings (no --kinematics/--gap)")
+    d = compute(args.preset, args.out, args.workers, stored=args.stored, kinematics=args.kinematics, gap=args.gap)
     d["entry"] = current_entry(d, args.record or "(this run, not recorded)")
     d["previous"] = history.last_of(d["history"], d["preset"])      # what this run is compared with
     if args.record is not None:
