@@ -51,11 +51,20 @@ COARSE_POINTS = ("design 02", "epoxy on aluminium, glass sphere")
 FEM_FIELD = {q: field for q, (field, _) in QUANTITIES.items()}
 
 
+#: The absolute Newton tolerance / F_c(0.4 2h1) of runs with the exact sphere gap (an evaluation beyond the frozen
+#: settings): at the set's slowest impacts the condensed contact Newton's round-off floor with that gap at finite
+#: strain lies above the default 1e-12 and above 1e-9 (design 05 did not converge); at 1e-7 a small-strain
+#: sphere-gap run of design 05 gives the same d_m and e to every printed digit as at 1e-9.
+SPHERE_GAP_ATOL_FACTOR = 1e-7
+
+
 def settings_for(case: CoatedPlateCase, level, fem: dict):
-    """The frozen FEM settings (`fem`: the set's "fem" entry) at one level (contact element factor, steps)."""
+    """The frozen FEM settings (`fem`: the set's "fem" entry) at one level (contact element factor, steps); with the
+    exact sphere gap, the Newton tolerance SPHERE_GAP_ATOL_FACTOR."""
     m, n = level
+    extra = {"newton_atol_factor": SPHERE_GAP_ATOL_FACTOR} if fem["gap"] == "sphere" else {}
     return fig12.settings_for(case, m, n, outer_factor=fem["outer_factor"], kinematics=fem["kinematics"],
-                              gap=fem["gap"])
+                              gap=fem["gap"], **extra)
 
 
 def set_points(preset: str, frozen: dict) -> list[dict]:
