@@ -148,6 +148,16 @@ def model_interpolation_check(data: dict, folder: Path) -> list[dict]:
     return rows
 
 
+#: Significant digits of the committed table: 1e-6 relative, far below the runs' own discretisation change (the
+#: convergence check's last change, 1e-4 to 1e-2); full precision would put the package file over 2 MiB.
+TABLE_DIGITS = 6
+
+
+def stored(values) -> list[float]:
+    """`values` to TABLE_DIGITS significant digits (the committed table's precision)."""
+    return [float(f"{v:.{TABLE_DIGITS}g}") for v in values]
+
+
 def tabulate(out: Path, quick: bool) -> dict:
     from coatimpact.runs.provenance import provenance
     settings = base_settings(quick)
@@ -155,14 +165,14 @@ def tabulate(out: Path, quick: bool) -> dict:
     table = {}
     for nu in POISSON_RATIOS:
         recs = [cached_run(out, a, nu, settings) for a in ratios]
-        table[f"{nu:g}"] = dict(top=[r["top"] for r in recs], middle=[r["middle"] for r in recs],
+        table[f"{nu:g}"] = dict(top=[stored(r["top"]) for r in recs], middle=[stored(r["middle"]) for r in recs],
                                 runs=[r["info"] for r in recs])
     tau = cached_run(out, ratios[0], POISSON_RATIOS[0], settings)["tau"]
     prov = provenance()
     data = dict(description="Bare-plate axis displacement under a parabolic load step (fem.plate_kernel): w E 2h2 / F "
                             "at the top surface ('top') and the midplane ('middle') against tau = t c / 2h2, "
                             "c = sqrt(E/rho); rows: radius_ratios (a/2h2), per Poisson ratio.",
-                quick=quick, settings=asdict(settings), radius_ratios=list(ratios), tau=tau, poisson_ratios=table,
+                quick=quick, settings=asdict(settings), radius_ratios=list(ratios), tau=stored(tau), poisson_ratios=table,
                 convergence=convergence(out, quick, POISSON_RATIOS[0]),
                 provenance={k: prov[k] for k in prov if k == "code_revision" or k == "date" or k.startswith("version_")})
     data["interpolation"] = interpolation_check(data)
@@ -201,8 +211,7 @@ def report_lines(data: dict) -> list[str]:
             "bound), largest |difference| over tau relative to the largest |f|:", "",
             md_table(interp, ["nu2", f"a/2h2 <= {SMALL_RADIUS:g} (top or middle)", f"a/2h2 > {SMALL_RADIUS:g}"]),
             "",
-            "The pointwise error is largest at the smallest load radii, where the runs ring most (the convergence "
-            "check's pointwise changes above are of the same size). In what the unified model predicts (the same nu2 left out; the Fig. 12 "
+            "Compare the pointwise error with the convergence check's pointwise changes above. In what the unified model predicts (the same nu2 left out; the Fig. 12 "
             "film on plates h2 = " + ", ".join(f"{c['h2'] * 1e3:g}" for c in model_cases) + " mm), largest over the "
             "cases:", "",
             md_table(model_rows, ["nu2 left out", "d_m", "t_t", "F_m", "e (difference)"]), "",

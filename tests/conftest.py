@@ -3,6 +3,7 @@
 The FEM tests import the FEM stack directly: if dolfinx/gmsh fail to import, collection fails and
 `make test` (and CI) exit non-zero. Nothing is skipped for a missing stack.
 """
+import pytest
 
 #: `coatimpact` options of Table A2's lambda = 0.6 case (Table A1 materials, h2 = 0.3 mm, V0 = 54.398 m/s).
 LAMBDA06_OPTIONS = ["--sphere-radius", "0.9e-3", "--sphere-density", "2500", "--film-thickness", "1e-4",
@@ -32,3 +33,13 @@ def pytest_terminal_summary(terminalreporter, exitstatus, config):
     if any(HYPOTHESIS_COUNTS.values()):
         terminalreporter.write_line(f"hypothesis: {HYPOTHESIS_COUNTS['valid']} valid cases, "
                                     f"{HYPOTHESIS_COUNTS['invalid']} invalid inputs tried")
+
+
+@pytest.fixture(scope="module")
+def without_the_recommenders_table(tmp_path_factory):
+    """The recommender pointed at no table for a module: its findings (a case outside the validation set's region,
+    tests/test_recommend.py) are left out of tests about the models' own validity domain."""
+    mp = pytest.MonkeyPatch()
+    mp.setenv("COATIMPACT_MODEL_ERRORS", str(tmp_path_factory.mktemp("no_table") / "none.json"))
+    yield
+    mp.undo()

@@ -100,8 +100,8 @@ def test_a_stiffening_plate_approaches_the_law_on_a_rigid_base():
 
 
 def test_a_long_contact_on_a_thin_plate_approaches_zeners_plate():
-    # V0 -> 0 on the Fig. 12 plate: the contact lasts ever more plate transit times (t_t c2/2h2 from 70 to 540) and
-    # its radius shrinks against the plate (a/2h2 from 0.2 to 0.006), where Zener's point force on Kirchhoff's plate
+    # V0 -> 0 on the Fig. 12 plate: the contact lasts ever more plate transit times (t_t c2/2h2) and its radius
+    # shrinks against the plate (a/2h2), where Zener's point force on Kirchhoff's plate
     # (Eq. 4, analytic.unified with the exact D) holds: the unified model on the FEM table tends to it, d_m's gap
     # shrinking with V0, every gap below 0.1 % at the slowest.
     gaps = []

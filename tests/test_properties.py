@@ -34,14 +34,8 @@ from coatimpact.analytic.plate import dissipation_factor
 from coatimpact.analytic.validity import LAMBDA_LIMIT, LAMBDA_RANGE, ValidityError, ValidityWarning
 
 
-@pytest.fixture(autouse=True, scope="module")
-def without_the_recommenders_table(tmp_path_factory):
-    """These tests are about the models' validity domain: the recommendation's own findings (a case outside the
-    validation set's region, tests/test_recommend.py) are left out by pointing the recommender at no table."""
-    mp = pytest.MonkeyPatch()
-    mp.setenv("COATIMPACT_MODEL_ERRORS", str(tmp_path_factory.mktemp("no_table") / "none.json"))
-    yield
-    mp.undo()
+#: These tests are about the models' validity domain: the recommendation's own findings are left out (conftest).
+pytestmark = pytest.mark.usefixtures("without_the_recommenders_table")
 
 
 SETTINGS = dict(deadline=None, suppress_health_check=[HealthCheck.too_slow])

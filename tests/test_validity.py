@@ -45,14 +45,8 @@ def eq23_closed_form(t2, V0, gamma=PAPER_GAMMA_TABLE_A1, R=0.9e-3, rho_s=2500.0,
     return lam, T, T * V0 * (lam + 1.5 ** (-2 / 3)) ** -0.5
 
 
-@pytest.fixture(autouse=True, scope="module")
-def without_the_recommenders_table(tmp_path_factory):
-    """These tests are about the models' validity domain: the recommendation's own findings (a case outside the
-    validation set's region, tests/test_recommend.py) are left out by pointing the recommender at no table."""
-    mp = pytest.MonkeyPatch()
-    mp.setenv("COATIMPACT_MODEL_ERRORS", str(tmp_path_factory.mktemp("no_table") / "none.json"))
-    yield
-    mp.undo()
+#: These tests are about the models' validity domain: the recommendation's own findings are left out (conftest).
+pytestmark = pytest.mark.usefixtures("without_the_recommenders_table")
 
 
 def findings(case, **kw):

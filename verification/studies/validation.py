@@ -374,8 +374,7 @@ def report(d: dict, summary: Summary) -> list[str]:
                           for plate in ("table", "mindlin")], targets)
     ratio = {e["label"]: e["case"].plate_thickness / e["case"].film_thickness for e in d["entries"]}
     lines += split_lines("unified, split by the plate's thickness against the film's",
-                         "2h2/2h1: where the plate is less than twice as thick as the film, the laminate (the film's effect on the "
-                         "plate) carries the load more than the plate does:",
+                         "2h2/2h1, the plate's thickness against the film's:",
                          [(f"2h2/2h1 < {THICKNESS_SPLIT:g}", [r for r in rows if ratio[r["label"]] < THICKNESS_SPLIT]),
                           (f"2h2/2h1 >= {THICKNESS_SPLIT:g}", [r for r in rows if ratio[r["label"]] >= THICKNESS_SPLIT])],
                          targets)
