@@ -159,12 +159,16 @@ def table_extras(points: list[dict]) -> tuple:
 
 
 def predicted_depth_ratio(case: CoatedPlateCase) -> float:
-    """d_m/(2h1) of the closed fit of the regime's model (Eq. 23 deep, Table 1 shallow; V0 against V_cr, Eq. 61;
-    analytic.model.regime_models)."""
-    from .model import regime_models
+    """d_m/(2h1) of the closed fit of the regime's model (Eq. 23 deep, Table 1 shallow; V0 against V_cr, Eq. 61).
+    From the fits themselves: analytic.model, which holds them as regime_models, imports this module."""
+    from .fits import max_depth_eq23, shallow_max_depth
+    from .plate import dissipation_factor, shallow_dissipation_factor, shallow_time_scale, time_scale
     v0 = case.require_velocity()
-    m = regime_models(case)["deep" if v0 > critical_velocity_eq61(case) else "shallow"]
-    return float(m["fit_dm"](m["lam"])) * m["T"] * v0 / case.film_thickness
+    if v0 > critical_velocity_eq61(case):
+        dm = float(max_depth_eq23(dissipation_factor(case))) * time_scale(case) * v0
+    else:
+        dm = float(shallow_max_depth(shallow_dissipation_factor(case))) * shallow_time_scale(case) * v0
+    return dm / case.film_thickness
 
 
 def case_descriptors(case: CoatedPlateCase, extra: tuple, depth_ratio: float | None = None) -> np.ndarray:
