@@ -69,6 +69,26 @@ def add_case_arguments(parser, default_model: str = "auto"):
                              f"(V0 against V_cr, Eq. 61) (default: {default_model})")
 
 
+def add_film_model_arguments(group) -> None:
+    """--kinematics/--gap: the film model the unified law was fitted in (analytic/data/unified_law.json lists the
+    fits), for the commands that evaluate the unified models."""
+    group.add_argument("--kinematics", default="small",
+                       help="the film's kinematics the unified law was fitted in: small (default) or neo-hookean "
+                            "(finite strain; analytic/data/unified_law.json lists the fits)")
+    group.add_argument("--gap", default="paraboloid",
+                       help="the contact gap of that fit: paraboloid (default, with small) or sphere (with "
+                            "neo-hookean)")
+
+
+def add_forward_model_arguments(group, models, strict_help: str) -> None:
+    """--model (one of `models`, default unified), --strict (`strict_help`) and the film model
+    (add_film_model_arguments): the forward model of identify and design."""
+    group.add_argument("--model", choices=tuple(models), default="unified",
+                       help="the forward model (analytic.identify.FORWARD_MODELS; default: unified)")
+    group.add_argument("--strict", action="store_true", help=strict_help)
+    add_film_model_arguments(group)
+
+
 def case_from_args(args) -> CoatedPlateCase:
     """The case of --preset / --case with the field options on top (a ValueError names what is missing)."""
     values = {}

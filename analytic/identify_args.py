@@ -5,7 +5,9 @@ sphere, plate, film Poisson ratio and density and V0; an unknown's own option (-
 --film-youngs-modulus), or the preset's or case file's value, is its starting value, else the geometric centre of
 the forward model's valid range. Each measured quantity is an option with its standard uncertainty (SI units:
 --max-depth 8.1e-6 --max-depth-sd 1e-7). The estimates, their intervals (Gauss' linearised propagation through the
-forward model, analytic.identify) and the method are printed; a refusal (analytic.identify.Undecidable: the data
+forward model, analytic.identify: the measurement noise and the model's own measured error, Eq. I3) and the method
+are printed. `--measurements FILE.csv` reads any number of impacts instead (analytic.measurement_file: one row per
+quantity per impact, impact_velocity,quantity,value,standard_uncertainty), all fitted jointly. A refusal (analytic.identify.Undecidable: the data
 cannot decide) is one error line with the reason, exit code 2. Where the forward model is extrapolated at the
 estimate a `warning:` line says so (--strict: a refusal).
 """
@@ -16,14 +18,13 @@ import json
 import sys
 from dataclasses import asdict
 
-from .case_args import add_case_arguments, case_from_args
-from .identify import (FORWARD_MODELS, QUANTITIES, SYMBOLS, UNKNOWNS, Measurement, Undecidable, centred_start,
-                       identify)
+from .case_args import add_case_arguments, add_forward_model_arguments, case_from_args
+from .identify import (FORWARD_MODELS, MAX_MODEL_SHARE, MAX_RELATIVE_HALF_WIDTH, QUANTITIES, SYMBOLS, UNITS, UNKNOWNS,
+                       IdentifyOptions, Measurement, Undecidable, centred_start, identify)
+from .measurement_file import COLUMNS, read_measurements
 
 #: The option of each measured quantity (its standard uncertainty: the same with -sd) and its unit.
 OPTIONS = {q: "--" + q.replace("_", "-") for q in QUANTITIES}
-UNITS = {"contact_duration": "s", "restitution": "", "max_depth": "m", "max_force": "N", "film_thickness": "m",
-         "film_youngs_modulus": "Pa"}
 NAMES = {"contact_duration": "contact duration t_t", "restitution": "coefficient of restitution e",
          "max_depth": "maximum depth d_m (sphere minus plate mid-plane deflection)", "max_force": "maximum force F_m"}
 
@@ -33,23 +34,27 @@ def add_arguments(parser) -> None:
     add_case_arguments(parser, default_model="unified")
     # the case arguments' --model and --strict, redefined for identify (a group that resolves the conflict)
     g = parser.add_argument_group("the identification", conflict_handler="resolve")
-    g.add_argument("--model", choices=tuple(FORWARD_MODELS), default="unified",
-                   help="the forward model (analytic.identify.FORWARD_MODELS; default: unified)")
-    g.add_argument("--strict", action="store_true",
-                   help="refuse (exit 2) also where the forward model is extrapolated at the estimate or an interval "
-                        "reaches beyond its valid range")
-    g.add_argument("--kinematics", default="small",
-                   help="the film's kinematics the unified law was fitted in: small (default) or neo-hookean "
-                        "(finite strain)")
-    g.add_argument("--gap", default="paraboloid",
-                   help="the contact gap of that fit: paraboloid (default, with small) or sphere (with neo-hookean)")
+    add_forward_model_arguments(g, FORWARD_MODELS, "refuse (exit 2) also where the forward model is extrapolated at "
+                                "the estimate or an interval reaches beyond its valid range")
     g.add_argument("--unknown", action="append", choices=UNKNOWNS, default=None,
                    help="an unknown (repeatable; default film_thickness = 2h1); the other film properties are known "
                         "(the case's)")
     g.add_argument("--confidence", type=float, default=0.95, help="of the interval (default 0.95)")
     g.add_argument("--monte-carlo", type=int, default=0, metavar="N",
-                   help="also check the interval by N re-identifications of measurements drawn from N(value, sd^2)")
+                   help="also check the interval by N re-identifications of measurements drawn from N(value, C), C the noise and the model error (Eq. I3)")
     g.add_argument("--seed", type=int, default=0, help="of the Monte Carlo draws (default 0)")
+    g.add_argument("--no-model-error", action="store_true",
+                   help="leave the forward model's measured error (analytic.model_error, from the validation set) out "
+                        "of the covariance: the interval then carries the measurement noise only")
+    g.add_argument("--max-half-width", type=float, default=MAX_RELATIVE_HALF_WIDTH, metavar="FRACTION",
+                   help="refuse where an interval's half-width exceeds this fraction of its estimate (default "
+                        f"{MAX_RELATIVE_HALF_WIDTH:g}; a lab's target, e.g. 0.05)")
+    g.add_argument("--max-model-share", type=float, default=MAX_MODEL_SHARE, metavar="FRACTION",
+                   help="refuse where the model's own error makes more than this share of an unknown's variance "
+                        f"(default {MAX_MODEL_SHARE:g}; 1 never refuses for it)")
+    parser.add_argument("--measurements", metavar="FILE.csv", default=None,
+                        help="the measurements of one or several impacts, one row per quantity per impact, columns "
+                             f"{','.join(COLUMNS)} (SI units); instead of the quantity options")
     m = parser.add_argument_group("measured impact quantities (SI units), each with its standard uncertainty")
     for q, flag in OPTIONS.items():
         m.add_argument(flag, type=float, default=None, metavar="VALUE", help=f"{NAMES[q]} [{UNITS[q] or '-'}]")
@@ -59,8 +64,14 @@ def add_arguments(parser) -> None:
 
 
 def measurements_from_args(args) -> list[Measurement]:
-    """The Measurement of each quantity given; a ValueError names the option of a value without its sd (or the
-    reverse) or of a bad value."""
+    """The measurements of --measurements FILE, or the Measurement of each quantity option given; a ValueError names
+    the option of a value without its sd (or the reverse) or of a bad value, or the file's line and column."""
+    given = [OPTIONS[q] for q in OPTIONS if getattr(args, q) is not None or getattr(args, f"{q}_sd") is not None]
+    if args.measurements:
+        if given:
+            raise ValueError(f"--measurements and {', '.join(given)} exclude each other (the file holds every "
+                             "measured quantity)")
+        return read_measurements(args.measurements)
     out = []
     for q, flag in OPTIONS.items():
         value, sd = getattr(args, q), getattr(args, f"{q}_sd")
@@ -97,11 +108,17 @@ def quantity_text(name: str, value: float, digits: int = 5) -> str:
     return f"{SYMBOLS[name]} = {value:.{digits}g}" + (f" {UNITS[name]}" if UNITS[name] else "")
 
 
+def data_text(r, measurements) -> str:
+    """The measured data, each with its sd (and its impact velocity when there are several impacts)."""
+    several = len(set(r.velocities)) > 1
+    return ", ".join(f"{quantity_text(m.quantity, m.value)} (sd {m.standard_uncertainty:.3g}"
+                     + (f", V0 = {v:.4g} m/s)" if several else ")") for m, v in zip(measurements, r.velocities))
+
+
 def result_lines(r, measurements) -> list[str]:
     """The identification as printed: the data, the estimates with their intervals, the forward model at the
-    estimate, the residuals, the sensitivities and the method."""
-    data = ", ".join(f"{quantity_text(m.quantity, m.value)} (sd {m.standard_uncertainty:.3g})" for m in measurements)
-    lines = [f"identified by the {r.model} model from {data}:"]
+    estimate, the residuals, the sensitivities, the model's error and the method."""
+    lines = [f"identified by the {r.model} model from {data_text(r, measurements)}:"]
     for u in r.unknowns:
         lo, hi = r.intervals[u]
         lines.append(f"  {quantity_text(u, r.estimates[u])}   {100 * r.confidence:g} % interval "
@@ -111,13 +128,21 @@ def result_lines(r, measurements) -> list[str]:
             mlo, mhi = r.monte_carlo.intervals[u]
             lines.append(f"     Monte Carlo ({r.monte_carlo.samples} samples, {r.monte_carlo.failed} failed): "
                          f"[{mlo:.5g}, {mhi:.5g}] {UNITS[u]}")
-    lines.append("forward model at the estimate: " + ", ".join(quantity_text(q, v) for q, v in r.forward.items()))
-    lines.append("residuals (model - measured)/sd: " + ", ".join(f"{SYMBOLS[q]} {v:+.3g}" for q, v in
-                                                                  r.residuals.items())
+    for v, values in r.forward_by_velocity.items():
+        lines.append(f"forward model at the estimate (V0 = {v:.4g} m/s): "
+                     + ", ".join(quantity_text(q, x) for q, x in values.items()))
+    lines.append("whitened residuals L^-1 (model - measured): " + ", ".join(
+        f"{label.replace(q, SYMBOLS[q], 1)} {v:+.3g}" for (label, v), q in zip(r.residuals.items(), r.quantities))
                  + f"; chi^2 = {r.chi_square:.3g} ({r.degrees_of_freedom} degrees of freedom)")
-    lines.append("sensitivities: " + ", ".join(f"d ln {SYMBOLS[q]}/d ln {SYMBOLS[u]} = {r.sensitivities[i, j]:.4g}"
-                                               for i, q in enumerate(r.quantities) for j, u in enumerate(r.unknowns))
+    lines.append("sensitivities: " + ", ".join(
+        f"d ln {label.replace(q, SYMBOLS[q], 1)}/d ln {SYMBOLS[u]} = {r.sensitivities[i, j]:.4g}"
+        for i, (label, q) in enumerate(zip(r.labels, r.quantities)) for j, u in enumerate(r.unknowns))
                  + (f"; condition number {r.condition_number:.3g}" if len(r.unknowns) > 1 else ""))
+    for text in r.model_error:
+        lines.append(f"model error at {text}")
+    if r.model_error:
+        lines.append("share of the variance from the model's error: "
+                     + ", ".join(f"{SYMBOLS[u]} {100 * s:.3g} %" for u, s in r.model_share.items()))
     lines.append(f"method: {r.method}")
     return lines
 
@@ -137,8 +162,10 @@ def run(args, parser) -> int:
     unknowns = tuple(dict.fromkeys(args.unknown or ("film_thickness",)))
     case = start_case(args, unknowns)
     try:
-        r = identify(case, measurements, unknowns, model=args.model, confidence=args.confidence,
-                     monte_carlo=args.monte_carlo, seed=args.seed, film_model=film_model_of(args))
+        options = IdentifyOptions(confidence=args.confidence, monte_carlo=args.monte_carlo, seed=args.seed,
+                                  film_model=film_model_of(args), model_error=not args.no_model_error,
+                                  max_half_width=args.max_half_width, max_model_share=args.max_model_share)
+        r = identify(case, measurements, unknowns, model=args.model, options=options)
     except Undecidable as exc:
         return refuse(args, case, measurements, exc)
     for w in r.warnings:

@@ -41,7 +41,8 @@ missing from it, and this module supplies both, for a load of radius a (the cont
    tau = t c / 2h2 (c = sqrt(E2/rho2)), for load radii a/2h2 and Poisson ratios nu2. `tabulated_step_response`
    interpolates it (bicubic splines in ln(a/2h2) and tau, an interpolating spline across nu2; KernelTable), adds the film's effect on the plate (4) and
    takes the film's thickening (5) from the top's response, and
-   beyond the table's tau_max continues the midplane with Mindlin's bare plate (the top-minus-midplane part held).
+   beyond the table's tau_max continues the midplane with Mindlin's bare plate (the top-minus-midplane part held),
+   from the table's end values without their ringing (a line fitted over the last TAIL_WINDOW of tau).
    With it the depth needs only the calibration substrate out of the law (w_c of P3): the upper half's compression
    is in the top-minus-midplane response itself.
 
@@ -240,14 +241,29 @@ def laminate_modes(case: CoatedPlateCase, k: np.ndarray) -> tuple[np.ndarray, np
     return w2, np.einsum("ij,kjm->kim", Li.T, V)
 
 
-def _wavenumbers(case: CoatedPlateCase, load_radius: float, t_max: float, wavenumbers: int) -> np.ndarray:
-    """The quadrature wavenumbers of (P2): from the flexural wavelength reached at t_max to WAVENUMBER_SPAN[1]/a."""
+@dataclass(frozen=True)
+class WavenumberGrid:
+    """The quadrature of (P2) for several loads on one grid: `count` points up to WAVENUMBER_SPAN[1]/`radius` (the
+    smallest load's) whatever the load's radius, so that the loads' quadrature errors are the same (smooth in the
+    radius: analytic.unified_plate interpolates responses across radii). A plain count: the grid of the load's own
+    radius."""
+    count: int
+    radius: float
+
+
+def _wavenumbers(case: CoatedPlateCase, load_radius: float, t_max: float,
+                 wavenumbers: "int | WavenumberGrid") -> np.ndarray:
+    """The quadrature wavenumbers of (P2): from the flexural wavelength reached at t_max to WAVENUMBER_SPAN[1]/a (a
+    the load's radius, or a WavenumberGrid's)."""
     lo, hi = WAVENUMBER_SPAN
+    if isinstance(wavenumbers, WavenumberGrid):
+        load_radius, wavenumbers = wavenumbers.radius, wavenumbers.count
     return np.geomspace(lo * (mass_per_area(case) / bending_stiffness_exact(case)) ** 0.25 / math.sqrt(t_max),
                         hi / load_radius, wavenumbers)
 
 
-def _mindlin_terms(case: CoatedPlateCase, load_radius: float, t_max: float, shear: bool, wavenumbers: int):
+def _mindlin_terms(case: CoatedPlateCase, load_radius: float, t_max: float, shear: bool,
+                   wavenumbers: "int | WavenumberGrid"):
     """(amplitudes, omega) of (P2) for one plate, both branches side by side."""
     k = _wavenumbers(case, load_radius, t_max, wavenumbers)
     w2, phi2 = mindlin_modes(case, k, shear)
@@ -255,7 +271,8 @@ def _mindlin_terms(case: CoatedPlateCase, load_radius: float, t_max: float, shea
     return (weight * phi2 / w2).ravel(), np.sqrt(w2).ravel()
 
 
-def _laminate_terms(case: CoatedPlateCase, load_radius: float, t_max: float, wavenumbers: int) -> list:
+def _laminate_terms(case: CoatedPlateCase, load_radius: float, t_max: float,
+                    wavenumbers: "int | WavenumberGrid") -> list:
     """[(amplitudes, omega)] of (4) for the coated plate, per branch, of the deflection, phi_wj (phi_j . f) /
     omega_j^2, and of the in-plane dilatation at the film's mid-thickness z_c (order 0), k (phi_uj + z_c phi_psij)
     (phi_j . f) / omega_j^2 (5)."""
@@ -308,7 +325,8 @@ def mindlin_step_response(case: CoatedPlateCase, load_radius: float, dt: float, 
                           wavenumbers: int = WAVENUMBERS, offset: float = 0.5, span: float | None = None) -> np.ndarray:
     """w(0, t) / F [m/N] of the plate midplane under a force step of the parabolic load (P2), at the `count` times
     t_m = (m + offset) dt (_step_sums). `span` [s] (default: the last time) sets the wavenumber grid's lower end; a
-    caller whose count jumps with its inputs passes a span that does not, so that the result stays smooth."""
+    caller whose count jumps with its inputs passes a span that does not, so that the result stays smooth.
+    `wavenumbers`: the grid's points, or a WavenumberGrid (also its upper end)."""
     _check_times(load_radius, dt, count, offset)
     t_max = _span(dt, count, offset, span)
     return _step_sums([_mindlin_terms(case, load_radius, t_max, shear, wavenumbers)], dt, count, offset)[0]
@@ -331,6 +349,10 @@ def film_responses(case: CoatedPlateCase, load_radius: float, dt: float, count: 
 
 #: The FEM table is used down to its smallest load radius over this factor (the small-load asymptote, KernelTable.responses).
 SMALL_LOAD_EXTENSION = 4.0
+#: The span of tau (t c/2h2) at the end of the FEM table over which its responses are averaged (a least-squares line)
+#: before Mindlin's plate continues them: several periods of the thickness modes (tau of about 2 to 3), whose ringing a
+#: continuation from the last value would hold as an offset at every later time, different for every load radius.
+TAIL_WINDOW = 20.0
 #: The FEM table of the bare plate's step response (module docstring, 3).
 KERNEL_TABLE = Path(__file__).resolve().parent / "data" / "plate_kernel.json"
 
@@ -433,11 +455,23 @@ def tabulated_step_response(case: CoatedPlateCase, load_radius: float, dt: float
         raise ValueError(f"no FEM plate table at {KERNEL_TABLE} (run `coatimpact plate-kernel --promote`)")
     T, E2 = case.plate_thickness, case.plate_youngs_modulus
     tau = (np.arange(count) + offset) * dt * math.sqrt(E2 / case.plate_density) / T
-    inside = np.minimum(tau, table.tau_max)
-    f_mid, f_local = table.responses(case, load_radius / T, np.r_[inside, table.tau_max])
-    mid, local = f_mid[:-1] / (E2 * T), f_local[:-1] / (E2 * T)      # the local part held beyond tau_max
-    film, thickening, plain = film_responses(case, load_radius, dt, count, wavenumbers, offset, span)
     late = tau > table.tau_max
-    if late.any():          # Mindlin's bare plate from the table's last value on
-        mid[late] = plain[late] - np.interp(table.tau_max, tau, plain) + f_mid[-1] / (E2 * T)
-    return mid + local + film - thickening, mid + film
+    f_mid, f_local = (f / (E2 * T) for f in table.responses(case, load_radius / T, np.minimum(tau, table.tau_max)))
+    film, thickening, plain = film_responses(case, load_radius, dt, count, wavenumbers, offset, span)
+    if late.any():          # Mindlin's bare plate from the table's end on, the local part held
+        window = np.linspace(table.tau_max - TAIL_WINDOW, table.tau_max, 201)
+        end_mid, end_local = (_line_end(window, f / (E2 * T), table.tau_max)
+                              for f in table.responses(case, load_radius / T, window))
+        f_local[late] = end_local
+        f_mid[late] = plain[late] - _line_end(tau, plain, table.tau_max) + end_mid
+    return f_mid + f_local + film - thickening, f_mid + film
+
+
+def _line_end(tau: np.ndarray, y: np.ndarray, end: float) -> float:
+    """y at tau = `end` by the least-squares line through the samples with tau in [end - TAIL_WINDOW, end]: the end
+    value of a response without its thickness modes' ringing (linear interpolation where fewer than 3 samples)."""
+    sel = (tau >= end - TAIL_WINDOW) & (tau <= end)
+    if sel.sum() < 3:
+        return float(np.interp(end, tau, y))
+    slope, intercept = np.polyfit(tau[sel] - end, y[sel], 1)
+    return float(intercept)

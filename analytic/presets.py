@@ -90,5 +90,5 @@ def case_file_text(case: CoatedPlateCase) -> str:
     lines = ["# coatimpact case file: SI units throughout", "[case]"]
     for k, v in case.as_dict().items():
         if v is not None:
-            lines.append(f"{k} = {v!r}  # {UNITS[k]}")
+            lines.append(f"{k} = {float(v)!r}  # {UNITS[k]}")
     return "\n".join(lines) + "\n"

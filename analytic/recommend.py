@@ -261,6 +261,32 @@ def _extrapolated_reason(model: str | None, outside: list[dict], k: int, where: 
             + f" (the {k} nearest validated points: {where})")
 
 
+def neighbourhood(case: CoatedPlateCase, table: dict, k: int = 3, depth_ratio: float | None = None,
+                  exclude: tuple = ()) -> dict:
+    """The k points of `table` (checked) nearest to `case` (Eqs. R1, R1', R2), the points labelled in `exclude` left
+    out (a leave-one-out evaluation): dict(near = the points, nearest first; index = their positions in the points
+    kept, distance = the distances of all points kept, table_descriptors, case_descriptors, names, value = (v, j) ->
+    descriptor j as a ratio or Poisson ratio, outside = [dict(name, value, low, high)]: the case's descriptors more
+    than EXTRAPOLATION_MARGIN beyond the kept points' range)."""
+    k = _check_k(k)
+    points = [p for p in table["points"] if p.get("label") not in set(exclude)]
+    if not points:
+        raise ValueError(f"exclude leaves no point of the table ({len(table['points'])} points, {len(exclude)} left out)")
+    extra = table_extras(points)
+    names = DESCRIPTOR_NAMES + tuple(name for name, _, _ in extra)
+    scales = (None,) * len(DESCRIPTOR_NAMES) + tuple(scale for _, _, scale in extra)
+    x = case_descriptors(case, extra, depth_ratio)
+    xp = np.array([point_descriptors(p, extra) for p in points])
+    dist = np.sqrt(np.sum((xp - x) ** 2, axis=1))
+    idx = [int(i) for i in np.argsort(dist, kind="stable")[:min(k, len(points))]]
+    value = lambda v, j: float(np.exp(v)) if scales[j] is None else float(v * scales[j])      # noqa: E731
+    lo, hi = xp.min(axis=0), xp.max(axis=0)
+    outside = [dict(name=names[j], value=value(x[j], j), low=value(lo[j], j), high=value(hi[j], j))
+               for j in range(len(x)) if x[j] < lo[j] - EXTRAPOLATION_MARGIN or x[j] > hi[j] + EXTRAPOLATION_MARGIN]
+    return dict(near=[points[i] for i in idx], index=idx, distance=dist, table_descriptors=xp, case_descriptors=x,
+                names=names, value=value, outside=outside, points=points)
+
+
 def recommend(case: CoatedPlateCase, table: dict | None = None, k: int = 3, depth_ratio: float | None = None) -> dict | None:
     """The recommended model for `case` and why (Eqs. R2-R4), or None when there is no table (`table` None and no
     file at `table_path()`).
@@ -284,36 +310,24 @@ def recommend(case: CoatedPlateCase, table: dict | None = None, k: int = 3, dept
             return None
     else:
         check_table(table)
-    points = table["points"]
-    extra = table_extras(points)
-    names = DESCRIPTOR_NAMES + tuple(name for name, _, _ in extra)
-    scales = (None,) * len(DESCRIPTOR_NAMES) + tuple(scale for _, _, scale in extra)
-    x = case_descriptors(case, extra, depth_ratio)
-    xp = np.array([point_descriptors(p, extra) for p in points])
-    dist = np.sqrt(np.sum((xp - x) ** 2, axis=1))
-    k = min(k, len(points))
-    idx = [int(i) for i in np.argsort(dist, kind="stable")[:k]]
-    near = [points[i] for i in idx]
-    regime = "deep" if x[0] > 0.0 else "shallow"        # V0 > V_cr (Eq. 61), as analytic.model.predict
+    hood = neighbourhood(case, table, k, depth_ratio)
+    near, idx, dist, xp, names = hood["near"], hood["index"], hood["distance"], hood["table_descriptors"], hood["names"]
+    k = len(near)
+    regime = "deep" if hood["case_descriptors"][0] > 0.0 else "shallow"     # V0 > V_cr (Eq. 61), as analytic.model
 
     errors, restitution, missing = _worst_errors(near)
     model = _best_model(errors, regime)
 
-    lo, hi = xp.min(axis=0), xp.max(axis=0)
-    outside = [j for j in range(len(x)) if x[j] < lo[j] - EXTRAPOLATION_MARGIN or x[j] > hi[j] + EXTRAPOLATION_MARGIN]
-    value = lambda v, j: float(np.exp(v)) if scales[j] is None else float(v * scales[j])      # noqa: E731
-
+    value, outside_rows = hood["value"], hood["outside"]
     nearest = [dict(label=p.get("label"), source=p.get("source"), descriptors=xp[i].tolist(),
                     ratios={n: value(xp[i, j], j) for j, n in enumerate(names)}, distance=float(dist[i]))
                for i, p in zip(idx, near)]
     order = REASON_ORDER + tuple(range(len(DESCRIPTOR_NAMES), len(names)))
     where = ", ".join(f"{names[j]} = {_span([value(xp[i, j], j) for i in idx])}" for j in order)
-    outside_rows = [dict(name=names[j], value=value(x[j], j), low=value(lo[j], j), high=value(hi[j], j))
-                    for j in outside]
-    reason = (_extrapolated_reason(model, outside_rows, k, where) if outside else
+    reason = (_extrapolated_reason(model, outside_rows, k, where) if outside_rows else
               _reason(model, errors, missing, k, where))
     provenance = table.get("provenance") if isinstance(table.get("provenance"), dict) else {}
     return dict(model=model, errors=errors, restitution_errors=restitution, missing=missing, nearest=nearest,
-                distance=float(dist[idx[-1]]), descriptors=list(names), extrapolated=bool(outside),
+                distance=float(dist[idx[-1]]), descriptors=list(names), extrapolated=bool(outside_rows),
                 outside=outside_rows, regime=regime, k=k, reason=reason, source=table.get("description"),
                 provenance=provenance.get("code_revision"))

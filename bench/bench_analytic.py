@@ -39,7 +39,11 @@ def unified_model_times(cases):
     from coatimpact.analytic.unified import solve_unified
     from coatimpact.analytic.unified_plate import solve_unified_plate
     out = {}
+    from coatimpact.analytic.unified_plate import PlateModelSettings
+    following = PlateModelSettings(load_radius="following", radius_rule="exponent")
     for name, solve, target in (("unified (FEM-tabulated plate, compliance split)", solve_unified_plate, "<= 0.05 s"),
+                                ("unified, load radius following the contact (Eq. M3')",
+                                 lambda c: solve_unified_plate(c, following), "-"),
                                 ("unified-zener (Zener's Eq. 4)", solve_unified, "-")):
         times = [timed(lambda c=c: solve(c), repeat=2) for c in cases]
         out[name] = (float(np.median(times)), max(times), target)
@@ -118,3 +122,27 @@ n_ok = outcomes.count("prediction")
 name = f"predict: slowest of {len(cases)} cases ({n_ok} predictions, {len(cases) - n_ok} named errors)"
 print(f"{name:66s}{max(times):10.4f}   < 1 s per case")
 print(f"{'predict: median of the same cases':66s}{float(np.median(times)):10.4f}   -")
+
+
+# --- the inverse problem: a film from three drop tests, and the design of the drop tests ---------------------------
+def lab_times():
+    """Wall time of `identify` (2h1 and E1 from t_t, e, F_m of three impacts, the model's error included) and of
+    `design_experiment` (the default grid) at the Fig. 12 case."""
+    from coatimpact.analytic.critical import critical_velocity_eq61
+    from coatimpact.analytic.design import DEFAULT_INSTRUMENTS, Prior, design_experiment, measurements_for
+    from coatimpact.analytic.identify import forward, identify
+    from coatimpact.analytic.presets import preset
+    case = preset("fig12").with_(impact_velocity=1.0)
+    v_cr = critical_velocity_eq61(case)
+    data = measurements_for({v: forward(case.with_(impact_velocity=v)) for v in (v_cr / 10, v_cr, 10 * v_cr)},
+                            DEFAULT_INSTRUMENTS)
+    start = case.with_(film_thickness=1.4 * case.film_thickness, film_youngs_modulus=case.film_youngs_modulus / 1.4)
+    h, e = case.film_thickness, case.film_youngs_modulus
+    return [("identify: 2h1 and E1 from 3 drop tests (t_t, e, F_m), model error in C",
+             timed(lambda: identify(start, data, ("film_thickness", "film_youngs_modulus")), repeat=2), "< 10 s"),
+            ("design: 2-4 drop tests, 13 candidate V0, 9 prior samples (the CLI's default)",
+             timed(lambda: design_experiment(case, Prior((h / 2, 2 * h), (e / 2, 2 * e))), repeat=1), "< 60 s")]
+
+
+for name, seconds, target in lab_times():
+    print(f"{name:66s}{seconds:10.4f}   {target}")

@@ -2,6 +2,7 @@
 
   predict              the model's answer for one coated plate (deep, Eq. 2 / Eq. 15; shallow, Hertz / Eq. 10; unified)
   identify             the film (2h1 and/or E1) from measured impact quantities, with a confidence interval
+  design               which impacts to run (velocities, quantities) to identify a film's 2h1 and E1
   fem-check            the prediction plus dynamic FEM runs at three resolutions, with the observed order
   export               the FEM model as a CalculiX/Abaqus .inp deck
   show                 the summary of a stored run (an FEM run record .h5, or a folder of them)
@@ -33,7 +34,7 @@ import warnings
 from pathlib import Path
 from typing import NamedTuple
 
-from coatimpact.analytic.case_args import add_case_arguments, case_from_args
+from coatimpact.analytic.case_args import add_case_arguments, add_film_model_arguments, case_from_args
 from coatimpact.analytic.model import predict as model_predict
 from coatimpact.analytic.validity import MODELS
 from coatimpact.runs.text import jsonable
@@ -85,6 +86,10 @@ DRIVERS = {
                        "  coatimpact identify --preset fig12 --impact-velocity 3.8 --max-depth 8.07e-6 "
                        "--max-depth-sd 0.08e-6 --restitution 0.608 --restitution-sd 0.005 --unknown film_thickness "
                        "--unknown film_youngs_modulus --json"),
+    "design": Driver("coatimpact.analytic.design_args",
+                     "which impacts to run (velocities, measured quantities) to identify a film's 2h1 and E1: the "
+                     "expected interval over a prior range, by exhaustive search (analytic.design)",
+                     "coatimpact design --preset fig12 --film-youngs-modulus-range 3e9 12e9 --plot design.png"),
 }
 #: `coatimpact study NAME`: the paper's studies (verification/studies), each a driver like those above.
 STUDY = "study"
@@ -104,8 +109,8 @@ HELP = {
     "show": "the summary of a stored FEM run (.h5 record) or of a folder of runs",
     STUDY: "one of the paper's studies by FEM (verification/studies): its runs, figures, report and findings",
 }
-ORDER = ("predict", "identify", "fem-check", "export", "show", "figures-analytic", "calibrate", "verify-fig4", STUDY,
-         "unified", "unified-fit", "plate-kernel", "crosscheck-calculix", "reproduce", "findings", "pictures")
+ORDER = ("predict", "identify", "design", "fem-check", "export", "show", "figures-analytic", "calibrate", "verify-fig4",
+         STUDY, "unified", "unified-fit", "plate-kernel", "crosscheck-calculix", "reproduce", "findings", "pictures")
 
 
 class Parser(argparse.ArgumentParser):
@@ -207,11 +212,7 @@ def add_studies(sp, study: str | None) -> None:
 
 def add_predict_arguments(sp):
     add_case_arguments(sp)
-    sp.add_argument("--kinematics", default="small",
-                    help="the film's kinematics the unified law was fitted in: small (default) or neo-hookean "
-                         "(finite strain; analytic/data/unified_law.json lists the fits)")
-    sp.add_argument("--gap", default="paraboloid",
-                    help="the contact gap of that fit: paraboloid (default, with small) or sphere (with neo-hookean)")
+    add_film_model_arguments(sp)
     sp.add_argument("--json", action="store_true",
                     help="print the prediction as JSON (SI units); on an error, the error as JSON (exit 2)")
     sp.add_argument("--debug", action="store_true", help="show the traceback of an error")

@@ -16,7 +16,16 @@ from scipy.stats import binom, norm
 from coatimpact.analytic.case import table_a1_case
 from coatimpact.analytic.contact import contact_gamma
 from coatimpact.analytic.identify import (FIT_XTOL, MAX_CONDITION, MAX_RELATIVE_HALF_WIDTH, Measurement,
-                                          Undecidable, centred_start, forward, identify)
+                                          Undecidable, centred_start, forward)
+from coatimpact.analytic.identify import identify as identify_with_model_error
+
+
+def identify(*args, **kwargs):
+    """The procedure on the forward model's own values: the noise alone in the covariance (the model's error,
+    Eq. I3, has its own tests in tests/test_identify_lab.py)."""
+    kwargs.setdefault("model_error", False)
+    return identify_with_model_error(*args, **kwargs)
+
 
 #: The Fig. 12 material (E1 = 6 GPa) on the h2 = 0.3 mm plate at V0 = 3.8 m/s: between Hertz and the deep law,
 #: where d_m and e depend on 2h1 and E1 differently (verification.studies.model_errors.map_case).
@@ -185,9 +194,17 @@ def test_a_bad_request_names_its_parameter(q, kwargs, name):
     assert not isinstance(exc.value, Undecidable)
 
 
+def test_a_repeated_measurement_counts_as_one_with_the_smaller_sd(q):
+    # n independent measurements of one quantity with sd s carry the information of one with sd s / sqrt(n)
+    twice = identify(CASE, [depth(q, 0.01), depth(q, 0.01)])
+    once = identify(CASE, [depth(q, 0.01 / math.sqrt(2))])
+    assert twice.log_covariance[0, 0] == pytest.approx(once.log_covariance[0, 0], rel=1e-6)
+    assert twice.labels == ("max_depth at 3.8 m/s", "max_depth at 3.8 m/s #2")
+
+
 def test_bad_measurement_lists_and_cases_name_the_parameter(q):
     with pytest.raises(ValueError, match="measurements"):
-        identify(CASE, [depth(q), depth(q, 0.02)])
+        identify(CASE, [depth(q), ("max_depth", 1e-5, 1e-7)])
     with pytest.raises(ValueError, match="impact_velocity"):
         identify(CASE.with_(impact_velocity=None), [depth(q)])
 

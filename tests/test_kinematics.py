@@ -14,8 +14,8 @@ import pytest
 import dolfinx_solver  # noqa: E402,F401  (a missing FEM stack fails the run; it never skips)
 
 from coatimpact.fem.elasticity import (HYPERELASTIC, KINEMATICS, TWO_PI, cauchy_stress,  # noqa: E402
-                                       deformation_gradient, energy_density, first_piola_kirchhoff, hencky_energy,
-                                       lame, residual_density)
+                                       deformation_gradient, displacement_gradient, energy_density,
+                                       first_piola_kirchhoff, hencky_energy, lame, residual_density)
 
 pytestmark = pytest.mark.fem
 
@@ -157,7 +157,7 @@ def test_residual_forms_are_the_energy_derivatives_and_J_times_hencky():
         by_stress = vec(residual_density(c.u, c.v, c.r, c.lam, c.mu, k))
         assert np.allclose(by_stress, by_energy, rtol=0, atol=1e-11 * np.abs(by_energy).max()), k
     F = deformation_gradient(c.u, c.r)
-    j_times = vec(ufl.det(F) * ufl.derivative(hencky_energy(F, c.lam, c.mu), c.u, c.v))
+    j_times = vec(ufl.det(F) * ufl.derivative(hencky_energy(displacement_gradient(c.u, c.r), c.lam, c.mu), c.u, c.v))
     abaqus = vec(residual_density(c.u, c.v, c.r, c.lam, c.mu, "abaqus-nlgeom"))
     assert np.allclose(abaqus, j_times, rtol=0, atol=1e-11 * np.abs(j_times).max())
     hencky = vec(residual_density(c.u, c.v, c.r, c.lam, c.mu, "hencky"))
@@ -370,7 +370,7 @@ def test_abaqus_nlgeom_impact_at_low_velocity_is_the_small_strain_impact():
         assert abs(ab[key] / small[key] - 1) <= eps, key
     assert not ab["recontact"]
     run, m = runs["abaqus-nlgeom"], case.sphere_mass
-    h, dt, v0 = run.history, run.info["dt"], case.impact_velocity
+    h, dt = run.history, run.info["dt"]
     # Newmark's average acceleration keeps the sphere's momentum exactly, m_s (V0 - V_end) = int F dt (trapezoid):
     # up to the residual of each step's sphere equation, <= tol [N], i.e. (steps) tol dt in momentum
     momentum = m * (h["sphere_velocity"][0] - h["sphere_velocity"][-1])

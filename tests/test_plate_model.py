@@ -64,11 +64,12 @@ def test_mindlin_plate_moves_at_zeners_velocity_at_long_times():
     assert (H[399] - H[199]) / 200e-6 / alpha_exact(case) == pytest.approx(1.0, abs=2e-3)
 
 
+@pytest.mark.parametrize("load_radius", ["following", "maximum"])
 @pytest.mark.parametrize("steps", [400, 800])
-def test_rigid_plate_conserves_energy(steps):
-    # no plate response, no split: the law alone, e = 1; velocity Verlet's energy error and so 1 - e and the d_m error
-    # are O(dt^2) (bounds that scale so)
-    u = solve_unified_plate(FIG12, PlateModelSettings(plate="rigid", steps_per_contact=steps))
+def test_rigid_plate_conserves_energy(steps, load_radius):
+    # no plate response, no split: the law alone, e = 1, whatever the load radius does; velocity Verlet's energy error
+    # and so 1 - e and the d_m error are O(dt^2) (bounds that scale so)
+    u = solve_unified_plate(FIG12, PlateModelSettings(plate="rigid", steps_per_contact=steps, load_radius=load_radius))
     assert u.restitution == pytest.approx(1.0, abs=1e-6 * (400 / steps) ** 2)
     assert u.max_depth_si / conservative_max_depth(FIG12) - 1 == pytest.approx(0.0, abs=1e-5 * (400 / steps) ** 2)
 
@@ -123,6 +124,92 @@ def test_converged_in_time_step_and_wavenumbers():
     for name in ("max_depth_si", "contact_duration_si", "max_force_si"):
         assert getattr(u, name) / getattr(fine, name) == pytest.approx(1.0, abs=1e-3), name
     assert u.restitution == pytest.approx(fine.restitution, abs=1e-4)
+
+
+def test_a_constant_radius_rule_makes_the_following_load_the_fixed_one(monkeypatch):
+    # (M3') with the radius rule replaced by a constant a0, the largest of the K radii at a0 and every radius on one
+    # wavenumber grid: the whole force sits on a0 at every step (G_K = F, the other G_k = 0), which is the
+    # fixed-radius model (one radius, w = sum_j H(t_n - t_{j-1/2}) dF_j) to round-off: the first pass's forces agree
+    # to 1e-15; each later pass's dt = t_t/steps inherits the difference, which the responses' cosine recurrences and
+    # the table's time axis amplify to about 1e-9 in the results
+    import coatimpact.analytic.unified_plate as up
+    a0 = 0.3e-3                       # about the contact's largest radius (a/2h2 = 0.7)
+    monkeypatch.setattr(up, "contact_radius", lambda case, law, depth, rule: a0)
+    monkeypatch.setattr(up, "TOP_MARGIN", 1.0)
+    kernels = up.plate_kernels
+    monkeypatch.setattr(up, "plate_kernels", lambda *args: kernels(*args[:7], a0 / 10))
+    fixed, following = (up.solve_unified_plate(THIN_FAST, PlateModelSettings(load_radius=r))
+                        for r in ("maximum", "following"))
+    assert fixed.plate == following.plate == "table"
+    for name in ("max_depth_si", "contact_duration_si", "max_force_si", "restitution"):
+        assert getattr(following, name) == pytest.approx(getattr(fixed, name), rel=1e-8, abs=0.0), name
+
+
+@pytest.mark.parametrize("case", [THIN_FAST, FIG12], ids=["lambda=1.3", "fig12"])
+def test_converged_in_load_radii(case):
+    # the following load's K radii (radius_nodes, default 8, over radius_span = 10): doubling K and tripling the span
+    # change the results by less than the bounds (as over the whole development set)
+    u = solve_unified_plate(case)
+    for kw, bound in ((dict(radius_nodes=16), 5e-4), (dict(radius_nodes=12, radius_span=30.0), 2e-3)):
+        v = solve_unified_plate(case, PlateModelSettings(**kw))
+        for name in ("max_depth_si", "contact_duration_si", "max_force_si"):
+            assert getattr(v, name) / getattr(u, name) == pytest.approx(1.0, abs=bound), (kw, name)
+        assert v.restitution == pytest.approx(u.restitution, abs=bound / 2), kw
+
+
+@pytest.mark.parametrize("m", [0.5, 0.75, 1.0, 1.25])
+def test_equivalent_parabola_has_the_centre_compression_of_the_pressure(m):
+    # Boussinesq: w(0) = 2 (1 - nu^2)/E int_0^a p dr; p = p0 (1 - r^2/a^2)^m of force F = pi a^2 p0/(m + 1) and the
+    # parabola 2F/(pi a_p^2) (1 - r^2/a_p^2) press the centre alike when a_p/a = 4 / (3 (m + 1) int_0^1 (1 - x^2)^m dx)
+    from scipy.integrate import quad
+    from coatimpact.analytic.unified_plate import equivalent_parabola
+    integral = quad(lambda x: (1 - x * x) ** m, 0.0, 1.0)[0]
+    assert equivalent_parabola(m) == pytest.approx(4.0 / (3.0 * (m + 1.0) * integral), rel=1e-9)
+
+
+def _layer_contact(R, H, E, nu, delta, rings=120):
+    """(F, int_0^a p dr) of a frictionless paraboloid (radius R) pressed delta into an elastic layer (thickness H,
+    E, nu) bonded to a rigid base: uniform pressure on `rings` rings out to 1.8 sqrt(2 R delta), the layer's surface
+    displacement by plate_response's Burmister layer, the contact (p >= 0, the gap closed where p > 0) by
+    non-negative least squares on the energy's Cholesky factor."""
+    from scipy.optimize import nnls
+    from scipy.special import j0, j1
+    from coatimpact.analytic.plate_response import _layer_families, _pressed_layer
+    edges = np.linspace(0.0, 1.8 * math.sqrt(2 * R * delta), rings + 1)
+    mid, area = 0.5 * (edges[1:] + edges[:-1]), np.pi * np.diff(edges**2)
+    k = np.geomspace(1e-3 / max(H, edges[-1]), 400.0 / (edges[1] - edges[0]), 20000)
+    lam, mu, c = _pressed_layer(k, H, E, nu)
+    W = np.sum(_layer_families(k, H, 0.0, lam, mu)[1] * c, -1)       # top u_z per unit pressure amplitude
+    ring = (edges[None, 1:] * j1(np.outer(k, edges[1:])) - edges[None, :-1] * j1(np.outer(k, edges[:-1]))) / k[:, None]
+    A = (j0(np.outer(k, mid)) * (W * np.gradient(np.log(k)) * k * k)[:, None]).T @ ring
+    B = area[:, None] * A
+    L = np.linalg.cholesky(0.5 * (B + B.T))
+    p = nnls(L.T, np.linalg.solve(L, area * (delta - mid**2 / (2 * R))), maxiter=5000)[0]
+    return float(np.sum(p * area)), float(np.sum(p) * (edges[1] - edges[0]))
+
+
+@pytest.mark.parametrize("nu", [0.21, 0.45])
+def test_exponent_radius_rule_against_the_layer_contact(nu):
+    """The radius rule (M4) against the contact of a paraboloid on a film bonded to a rigid base, from Hertz to the
+    thin layer (s = sqrt(R delta)/2h1 from 0.2 to 2): the rule, given the layer's own exponent n = d ln F/d ln delta,
+    gives the radius of the parabolic load that presses the centre as the layer's pressure does (4F/(3 pi int p dr))
+    within 1.5 %; Conway's sqrt(2 R delta) is more than 10 % too large on the Hertz side."""
+    import coatimpact.analytic.unified_plate as up
+    R, H, E = 18e-3, 2e-3, 1e9
+    case = FIG12.with_(sphere_radius=R)
+
+    class Power:                      # a law of exponent n at the depth it is asked about
+        def force_and_stiffness(self, depth):
+            return 1.0, n / depth
+
+    for s in (0.2, 0.7, 2.0):
+        delta = (s * H) ** 2 / R
+        (f1, moment), f2 = _layer_contact(R, H, E, nu, delta), _layer_contact(R, H, E, nu, 1.02 * delta)[0]
+        n = math.log(f2 / f1) / math.log(1.02)
+        equivalent = 4.0 * f1 / (3.0 * math.pi * moment)
+        assert up.contact_radius(case, Power(), delta, "exponent") / equivalent == pytest.approx(1.0, abs=0.015), s
+        if s == 0.2:
+            assert up.contact_radius(case, Power(), delta, "conway") / equivalent > 1.1
 
 
 def test_calibration_substrate_is_the_calibrations():
@@ -272,7 +359,8 @@ def test_fem_table_convergence_evidence():
     assert all(abs(r["last_change"]) < 0.005 for r in rows if r["tau"] >= 20)
 
 
-@pytest.mark.parametrize("kw", [dict(plate="kirchhof"), dict(steps_per_contact=10), dict(max_contact_factor=1.0)])
+@pytest.mark.parametrize("kw", [dict(plate="kirchhof"), dict(steps_per_contact=10), dict(max_contact_factor=1.0),
+                                dict(load_radius="fixed"), dict(radius_rule="hertz"), dict(radius_nodes=1)])
 def test_bad_settings_name_the_parameter(kw):
     with pytest.raises(ValueError, match=next(iter(kw))):
         PlateModelSettings(**kw)

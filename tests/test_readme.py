@@ -62,12 +62,21 @@ def test_readme_has_the_examples_the_manual_promises():
     assert blocks("python") and blocks("toml")
 
 
+def write_named_blocks(folder: Path) -> None:
+    """Every ```toml and ```csv block whose first line is `# <name>` as the file <name> in `folder`."""
+    for kind in ("toml", "csv"):
+        for block in blocks(kind):
+            name = block.splitlines()[0].lstrip("# ").strip()
+            (folder / name).write_text(block)
+
+
 @pytest.mark.fem
 def test_every_readme_example_runs(tmp_path):
-    for block in blocks("toml"):
-        name = block.splitlines()[0].lstrip("# ").strip()
-        (tmp_path / name).write_text(block)
+    write_named_blocks(tmp_path)
+    checked = [argv for page in OUTPUT_PAGES for argv, _ in shown_examples(page)]    # run and compared there
     for argv in console_commands():
+        if argv in checked:
+            continue
         p = run(argv, tmp_path)
         if "--json" in argv:
             json.loads(p.stdout)
@@ -90,9 +99,70 @@ def test_every_readme_example_runs(tmp_path):
         assert 0 < e < 1 and 0 < d_m < 1e-4
 
 
+#: The pages whose console examples show the commands' output (no FEM run in them): every shown line must be a
+#: line the command prints now (same_printed_line), in order.
+OUTPUT_PAGES = ("identify-a-film.md", "experiment-design.md")
+#: A number as printed (sign, digits, decimals, exponent).
+NUMBER = re.compile(r"[-+]?\d+(?:\.(\d+))?(?:[eE]([-+]?\d+))?")
+
+
+def same_printed_line(shown: str, printed: str) -> bool:
+    """The same words, and every number the same to one unit of the last digit the page shows: a value that moved
+    by round-off (another CPU, another BLAS) may round the other way, a changed result moves more. A number of one
+    significant digit (a count, a label, an input such as 0.2 m/s) must be the same."""
+    if NUMBER.sub("#", shown).split() != NUMBER.sub("#", printed).split():
+        return False
+    for a, b in zip(NUMBER.finditer(shown), NUMBER.finditer(printed)):
+        digits = re.sub(r"[eE].*|[-+.]", "", a.group(0)).lstrip("0")
+        unit = 10.0 ** (int(a.group(2) or 0) - len(a.group(1) or "")) if len(digits) > 1 else 0.0
+        if abs(float(a.group(0)) - float(b.group(0))) > 1.001 * unit + 1e-12 * abs(float(a.group(0))):
+            return False
+    return True
+
+
+def shown_examples(page: str) -> list[tuple[list[str], list[str]]]:
+    """(argv, the output lines shown under it) of every command of the page's ```console blocks."""
+    out = []
+    for block in re.findall(r"^```console\n(.*?)^```", (ROOT / "docs" / page).read_text(), flags=re.S | re.M):
+        for chunk in re.split(r"^(?=\$ )", block.replace("\\\n", " "), flags=re.M):
+            if chunk.startswith("$ "):
+                first, *rest = chunk.splitlines()
+                out.append((shlex.split(first[2:]), [line for line in rest if line.strip()]))
+    return out
+
+
+@pytest.mark.parametrize("page", OUTPUT_PAGES)
+def test_the_output_a_page_shows_is_what_its_commands_print(page, tmp_path):
+    # Against the commands themselves, run now: the page's numbers are theirs, not typed
+    write_named_blocks(tmp_path)
+    examples = shown_examples(page)
+    assert examples and any(shown for _, shown in examples), page
+    for argv, shown in examples:
+        printed = run(argv, tmp_path).stdout.splitlines()
+        it = iter(printed)
+        missing = [line for line in shown if not any(same_printed_line(line, p) for p in it)]
+        assert not missing, f"{shlex.join(argv)}: shown but not printed (to its last digit, in order): {missing}\n" \
+            "printed:\n" + \
+            "\n".join(printed)
+
+
+def test_the_worked_example_identifies_the_true_film(tmp_path):
+    # Against the FEM's true film of the example's drop tests (its measurement file says it): inside the intervals
+    write_named_blocks(tmp_path)
+    (csv,) = [b for b in blocks("csv") if "true film" in b]
+    line = csv.split("true film:")[1].splitlines()[0]
+    truth = {k: float(v) for k, v in re.findall(r"(film_\w+) = (\S+)", line)}
+    (argv,) = [a for a, _ in shown_examples("identify-a-film.md") if a[1] == "identify"]
+    intervals = json.loads(run(argv + ["--json"], tmp_path).stdout)["identification"]["intervals"]
+    assert set(truth) == {"film_thickness", "film_youngs_modulus"}
+    for name, value in truth.items():
+        lo, hi = intervals[name]
+        assert lo <= value <= hi, (name, value, lo, hi)
+
+
 def test_case_file_of_the_readme_loads_and_overrides_its_preset(tmp_path):
     import coatimpact
-    (block,) = [b for b in blocks("toml")]
+    (block,) = [b for b in blocks("toml") if b.startswith("# my_plate.toml")]
     f = tmp_path / "case.toml"
     f.write_text(block)
     case = coatimpact.load_case(f)

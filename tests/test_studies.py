@@ -80,6 +80,12 @@ def validation(results):
 
 
 @pytest.fixture(scope="session")
+def identify_lab(results):
+    mod, out, _ = run_study("identify_lab", results)
+    return mod, json.loads((out / "identify_lab.json").read_text()), out
+
+
+@pytest.fixture(scope="session")
 def model_errors(results, fig12, lambda_sweep):
     mod, out, _ = run_study("model_errors", results)       # the Fig. 12 and lambda-sweep runs are reused
     return mod.compute(PRESET, out, 1), out
@@ -380,10 +386,33 @@ def test_validation_convergence_of_a_second_order_sequence():
     assert fem_convergence(vals[:1]) == dict(value=vals[0], change=None, order=None)
 
 
+# --- the film from designed drop tests ---------------------------------------------------------------------------
+
+def test_identify_lab_designs_a_hertz_and_a_deep_impact_and_recovers_the_fem_film(identify_lab):
+    # Against the physics of the design (one impact below V_cr, Eq. 61, where the Hertz contact depends on E1 alone,
+    # one above, where the deep law depends on E1/2h1) and against the FEM's true film: the coarse case's designed
+    # velocities straddle V_cr, and the film identified from the FEM's noisy t_t, e and F_m lies within the
+    # targets with the truth inside both intervals. One coarse level: no convergence evidence, so nothing counts.
+    mod, table, out = identify_lab
+    (row,) = table["rows"]
+    v_cr = row["descriptors"]["critical_velocity"]
+    assert min(row["design"]["velocities"]) < v_cr < max(row["design"]["velocities"])
+    draw = row["draws"][0]
+    assert draw["refused"] is None and all(draw["inside"].values())
+    assert all(abs(draw["error"][u]) <= mod.TARGETS[u] for u in mod.UNKNOWNS)
+    assert not row["fem"]["counts"]
+    # the lab's files repeat the identification from the command line
+    from coatimpact.cli import main
+    name = row["label"].replace(" ", "-")
+    assert main(["identify", "--case", str(out / "examples" / f"case-{name}.toml"), "--measurements",
+                 str(out / "examples" / f"drops-{name}.csv"), "--unknown", "film_thickness", "--unknown",
+                 "film_youngs_modulus"]) == 0
+
+
 # --- make reproduce ---------------------------------------------------------------------------------------------
 
 def test_reproduce_index_links_exist(results, fig6, fig8a, lambda_sweep, fig11, fig12, conclusion2, model_errors,
-                                     validation):
+                                     validation, identify_lab):
     # Against the files on disk: verification.reproduce (coarse preset, the studies' runs reused from the store)
     # writes index.md and index.html with the same claims; every image and every link on the page exists.
     from coatimpact.verification.reproduce import main

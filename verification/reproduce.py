@@ -9,6 +9,7 @@ line as the `coatimpact` script; its output streamed with a prefix and kept in <
   model_errors    coatimpact study model_errors      the three impact models vs FEM over (V0, h2), lambda sweep
   identify        coatimpact study identify          Sec. 3.6: the film thickness from the FEM's d_m (and e), no FEM run
   validation      coatimpact study validation        every impact model on the frozen validation set (beyond the paper)
+  identify_lab    coatimpact study identify_lab      Sec. 3.6: the film from designed drop tests on validation cases
   unified         coatimpact unified                 one contact law and the unified impact model vs the Fig. 12 FEM
 Each job writes its figures and claim rows (claim, where in the paper, paper value, ours, computed verdict,
 evidence file, paper figure) to its summary file (coatimpact.runs.summary); this module reads only those. Then
@@ -41,14 +42,15 @@ from coatimpact.runs.summary import SUMMARY_FILE, read_summary
 #: Wall times [s] per job measured on the shared 2-core machine (workers = 1, load average 5-7), for the ETA only;
 #: calibration and fig4 are estimates (fig8a's time when it had to compute verify-fig4's runs itself); fig6 with its
 #: bare-plate panel (b): 125-139 s default, 22 s quick, 10-15 s coarse, measured at load average ~4; identify (no FEM,
-#: ~1300-3000 forward solves of ~15-60 ms): 125 s default, 117 s quick, at load average ~4 with one worker.
+#: ~1300-3000 forward solves of ~15-60 ms): 125 s default, 117 s quick, at load average ~4 with one worker;
+#: identify_lab (designs, FEM at the designed velocities, identifications): 1005 s default, 153 s quick, 2 workers.
 EXPECTED = {
     "default": dict(analytic=27, calibration=900, fig4=450, fig6=140, fig8a=20, lambda_sweep=800, fig11=180,
-                    fig12=325, conclusion2=242, fig13=10, model_errors=300, identify=130, validation=600, unified=900),
+                    fig12=325, conclusion2=242, fig13=10, model_errors=300, identify=130, validation=600, identify_lab=1000, unified=900),
     "quick": dict(analytic=27, calibration=120, fig4=110, fig6=30, fig8a=15, lambda_sweep=70, fig11=49, fig12=64,
-                  conclusion2=33, fig13=14, model_errors=90, identify=120, validation=190, unified=60),
+                  conclusion2=33, fig13=14, model_errors=90, identify=120, validation=190, identify_lab=180, unified=60),
     "coarse": dict(analytic=20, calibration=120, fig4=150, fig6=20, fig8a=15, lambda_sweep=25, fig11=20, fig12=25,
-                   conclusion2=25, fig13=10, model_errors=30, identify=35, validation=20, unified=40),
+                   conclusion2=25, fig13=10, model_errors=30, identify=35, validation=20, identify_lab=30, unified=40),
 }
 #: Wall-time budgets [s] of a whole `make reproduce` on this 2-core machine: QUICK=1 at most 10 min, the
 #: full (default) run at most 60 min. The coarse preset (tests) has none.

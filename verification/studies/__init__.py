@@ -14,7 +14,7 @@ resolutions refined by 2 for the convergence evidence).
 
 #: The studies in the order `make reproduce` runs them (module names under verification.studies).
 STUDIES = ("fig6", "fig8a", "lambda_sweep", "fig11", "fig12", "conclusion2", "fig13", "model_errors", "identify",
-           "validation")
+           "validation", "identify_lab")
 #: Studies `make reproduce` leaves out, each with the reason; they run alone (`coatimpact study NAME`).
 LEFT_OUT: dict[str, str] = {}
 #: The studies `make reproduce` runs, in its order.
@@ -33,4 +33,6 @@ ABOUT = {
                 "no FEM run",
     "validation": "beyond the paper: every impact model vs the FEM on the frozen validation set (domain-wide Latin "
                   "hypercube and users' material pairs, three resolutions)",
+    "identify_lab": "Sec. 3.6, beyond the paper: 2h1 and E1 identified from designed drop tests (t_t, e, F_m with "
+                    "noise) on validation cases, the FEM as the truth",
 }

@@ -12,8 +12,10 @@ builders and checked against the table's descriptors. At each point:
 - 2h1 from d_m alone (E1 known), and 2h1 with E1 from (d_m, e) (both unknown);
 - each from the FEM values (no noise) and from the FEM values with seeded Gaussian noise (sd DEPTH_SD of d_m,
   RESTITUTION_SD on e; numpy default_rng((NOISE_SEED, point index)));
-- the sd given to the identification are those sd; the starting values are the geometric centre of the forward
-  model's valid range (analytic.identify.centred_start), not the truth.
+- the sd given to the identification are those sd, and the covariance adds the forward model's own error measured
+  on the validation set (analytic.identify, Eq. I3; these points are the development set's, not in that table); the
+  starting values are the geometric centre of the forward model's valid range (analytic.identify.centred_start),
+  not the truth.
 
 Reported: recovered/true - 1, the interval, whether the truth lies inside, the refusals with their reasons, the
 forward model's own error at the true film (model/FEM - 1, computed now) and its first-order consequence
@@ -211,7 +213,8 @@ def within_claim(summary: Summary, rows, kind: str, noise: str, where_text: str)
 
 
 def coverage_claim(summary: Summary, rows) -> None:
-    """The linearised LEVEL interval (d_m alone) against the truth: it carries the measurement sd only."""
+    """The linearised LEVEL interval (d_m alone) against the truth: it carries the measurement sd and the forward
+    model's measured error (analytic.identify, Eq. I3: from the validation set, whose points these are not)."""
     for noise in ("clean", "noisy"):
         ok = decided(rows, "d_m", noise)
         k = sum(r["runs"]["d_m"][noise]["inside"]["film_thickness"] for r in ok)
@@ -219,7 +222,7 @@ def coverage_claim(summary: Summary, rows) -> None:
         summary.claim(f"The {level} interval of 2h1 from d_m alone ({'FEM values' if noise == 'clean' else 'with noise'}) "
                       f"holds the true 2h1 at >= {level} of the points", "beyond the paper; Sec. 3.6", f"target: {level}",
                       f"{k} of {len(ok)} decided points ({100 * k / max(len(ok), 1):.0f} %); the interval propagates "
-                      "the measurement sd only, not the forward model's error",
+                      "the measurement sd and the forward model's error measured on the validation set",
                       verdict(k >= LEVEL * len(ok) if ok else None))
 
 

@@ -170,7 +170,7 @@ def compute(preset: str, out: Path, workers: int, seeds=(), kinematics: str = "s
     rr = runs[rigid_point] if rigid_point is not None else None
     rigid_row = dict(fem=dimensionless(rigid, rr), run=rr) if rr is not None else None
     return dict(points=points, runs=runs, rows=rows, rigid=rigid_row, levels=levels, main=(m, n),
-                conv_points=conv_points)
+                conv_points=conv_points, film_model=f"{kinematics}/{gap}")
 
 
 def curves():
@@ -288,12 +288,61 @@ def _impulse_and_fit_claims(d: dict, rows: list[dict], summary: Summary) -> None
                           f"{dev['lam']:.3f}", MEASURED, figure=[figure])
 
 
+#: The unified model's target against the FEM, as on the validation set: |d_m|, |t_t|, |F_m error| <= 2 %,
+#: |e difference| <= 0.02.
+UNIFIED_TOLERANCE, UNIFIED_RESTITUTION_TOLERANCE = 0.02, 0.02
+#: The unified model's quantities against the FEM scalars (analytic.unified_plate's field, the FEM's field).
+UNIFIED_QUANTITIES = (("d_m", "max_depth_si", "max_depth_plate"), ("e", "restitution", "restitution"),
+                      ("t_t", "contact_duration_si", "contact_duration"), ("F_m", "max_force_si", "max_force"))
+
+
+def unified_rows(d: dict) -> list[tuple] | None:
+    """The unified model (analytic.unified_plate, the law fitted in this sweep's film model) against each FEM
+    point: (printed lambda, {symbol: error}) with errors relative (the difference for e); None when no law was
+    fitted in this film model (analytic/data/unified_law.json)."""
+    from coatimpact.analytic.unified import load_law
+    from coatimpact.analytic.unified_plate import solve_unified_plate
+    law = load_law()
+    if law is None or d["film_model"] not in law["settings"]:
+        return None
+    out = []
+    for r in d["rows"]:
+        if r.get("run") is None:
+            continue
+        u, s = solve_unified_plate(r["case"], setting=d["film_model"], law=law), r["run"].scalars
+        out.append((r["printed"], {sym: (float(getattr(u, a) - getattr(s, b)) if sym == "e" else
+                                         float(getattr(u, a) / getattr(s, b) - 1)) for sym, a, b in UNIFIED_QUANTITIES}))
+    return out
+
+
+def unified_section(d: dict, summary: Summary) -> list[str]:
+    """The unified model against this sweep's FEM, with its claim (beyond the paper)."""
+    rows = unified_rows(d)
+    if rows is None:
+        return []
+    tol = {"e": UNIFIED_RESTITUTION_TOLERANCE}
+    worst = {sym: max(abs(e[sym]) for _, e in rows) for sym, _, _ in UNIFIED_QUANTITIES} if rows else {}
+    within = sum(all(abs(e[k]) <= tol.get(k, UNIFIED_TOLERANCE) for k in e) for _, e in rows)
+    sample = (" (in-sample: the small-strain sweep is among the points the model's terms were chosen on)"
+              if d["film_model"] == "small/paraboloid" else "")
+    summary.claim(f"The unified model (law fitted in {d['film_model']}) within 2 % in d_m, t_t, F_m and 0.02 in e of "
+                  f"this FEM ({d['film_model']}) at every lambda of the sweep{sample}", "beyond the paper; Figs. 7, 10",
+                  "(not claimed)", f"{within} of {len(rows)} points within; largest |error| "
+                  + ", ".join(f"{k} {v:.4f}" if k == "e" else f"{k} {100 * v:.2f} %" for k, v in worst.items()),
+                  verdict(within == len(rows) if rows else None))
+    table = [(f"{lam:.2f}", *(f"{e[k]:+.4f}" if k == "e" else f"{100 * e[k]:+.2f} %" for k, _, _ in UNIFIED_QUANTITIES))
+             for lam, e in rows]
+    return [f"## The unified model against this FEM (law fitted in {d['film_model']})", "",
+            md_table(table, ["printed lambda", *(f"{k} error" for k, _, _ in UNIFIED_QUANTITIES)]), ""]
+
+
 def report(d: dict, summary: Summary) -> list[str]:
     """report.md of the job (its claims added to `summary` first)."""
     rows = [r for r in d["rows"] if "fem" in r]
     table = _point_rows(rows)
     _rebound_claims(d, rows, summary)
     _impulse_and_fit_claims(d, rows, summary)
+    unified = unified_section(d, summary)
     small = [r for r in rows if r["lam"] < 0.12]
     if small:
         summary.statements.append("xi near the origin (Eq. 56: xi = 3.460 lambda): " + ", ".join(
@@ -315,7 +364,7 @@ def report(d: dict, summary: Summary) -> list[str]:
              f"## Convergence (lambda = {CONVERGENCE_LAMBDA}, {levels_text(d['levels'])}; h0 = {PAPER_H0_TEXT})", "",
              md_table(conv_rows, ["lambda", "quantity", *(f"{mm:g} h0, t_t/{nn}" for mm, nn in d["levels"]),
                                   "last change", "observed order", "Richardson"]) if conv_rows else "(not run)", "",
-             "## Re-contact", "", d["runs"].recontact(), "", d["runs"].provenance(), ""]
+             *unified, "## Re-contact", "", d["runs"].recontact(), "", d["runs"].provenance(), ""]
     chains = {f"{r['printed']:.2f}": r["chain"] for r in rows if "chain" in r}
     if chains:
         chain_lines, chain_verdicts = chain.report_section(chains, settings_text(d["points"][0].settings))
