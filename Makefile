@@ -60,10 +60,13 @@ lock:
 	rm -rf .lock-venv build
 	@echo "wrote $(LOCK) ($$(grep -vc '^#' $(LOCK)) packages)"
 
-# PYTEST_ARGS: e.g. "-p randomly --randomly-seed=N" (replay an order) or "-p no:randomly --reverse"
+# PYTEST_ARGS: e.g. "-p randomly --randomly-seed=N" (replay an order) or "-p no:randomly --reverse".
+# TEST_WORKERS: processes the test files are shared among (pytest-xdist; a file's tests stay in one process, so a
+# module's fixture runs once); 0 runs them in this process.
 PYTEST_ARGS ?=
+TEST_WORKERS ?= 2
 test: $(STAMP)
-	$(PY) -m pytest -q --durations=10 $(PYTEST_ARGS)
+	$(PY) -m pytest -q --durations=10 -n $(TEST_WORKERS) --dist loadfile $(PYTEST_ARGS)
 
 test-full: $(STAMP)
 	@$(CHROMIUM_INSTALL)

@@ -84,7 +84,7 @@ def add_forward_model_arguments(group, models, strict_help: str) -> None:
     """--model (one of `models`, default unified), --strict (`strict_help`) and the film model
     (add_film_model_arguments): the forward model of identify and design."""
     group.add_argument("--model", choices=tuple(models), default="unified",
-                       help="the forward model (analytic.identify.FORWARD_MODELS; default: unified)")
+                       help="the forward model (analytic.forward.FORWARD_MODELS; default: unified)")
     group.add_argument("--strict", action="store_true", help=strict_help)
     add_film_model_arguments(group)
 

@@ -15,7 +15,7 @@ design is judged over all of it:
        V_k = V_cr(theta_c) a_lo^(1 - u_k) a_hi^u_k,   u_k = (k - 1)/(K - 1),  k = 1..K                    (D1)
 
 3. At each sample and candidate velocity, the forward quantities q(x_s, V_k) of the forward model
-   (analytic.identify.forward_model; the unified model by default) and their Jacobian in x = ln theta by forward
+   (analytic.forward.forward_model; the unified model by default) and their Jacobian in x = ln theta by forward
    differences of identify's step h = JACOBIAN_STEP (backward at the upper bound of the model's valid range, as
    identify's), 3 solves, each cached:
 
@@ -59,7 +59,9 @@ and independent between impacts and quantities; the velocities are exact; the mo
 validation table analytic.model_error reads (analytic/data/validation_errors.json), taken at the k = 3 nearest
 validated points, the worst of the table where the case lies outside them (noted).
 
-Pure numpy/scipy; imports nothing from fem/ or verification/ (plot_design imports matplotlib when it is called).
+The inputs are analytic.design_inputs', the table and figure analytic.design_text's.
+
+Pure numpy/scipy; imports nothing from fem/ or verification/.
 """
 from __future__ import annotations
 
@@ -71,9 +73,11 @@ import numpy as np
 from scipy.stats import norm
 
 from .case import CoatedPlateCase
+from .design_inputs import DEFAULT_INSTRUMENTS, DesignOptions, Instrument, Prior, check_instruments
 from .errors import number_text, range_text
-from .identify import (FORWARD_MODELS, JACOBIAN_STEP, QUANTITIES, SYMBOLS, UNITS, UNKNOWNS, Measurement, check_known,
-                       forward_model, parameter_bounds)
+from .forward import QUANTITIES, UNITS, UNKNOWNS, forward_model, parameter_bounds
+from .identification import plain
+from .identify import JACOBIAN_STEP, Measurement, check_known
 
 #: A design whose criterion is within this fraction of the best of its number of impacts counts as good as the best;
 #: of those the one with the fewest measured quantities is chosen (5 %: well below the change of sd between
@@ -87,135 +91,6 @@ RECOMMEND_TOLERANCE = 0.2
 SINGULAR = 1e-12
 #: The most (combinations x instrument subsets x prior samples) evaluated by the exhaustive search (~0.3 GB).
 MAX_EVALUATIONS = 10_000_000
-
-
-def _positive(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0
-
-
-@dataclass(frozen=True)
-class Instrument:
-    """One measured quantity (one of analytic.identify.QUANTITIES) and its standard uncertainty `sd` (> 0): relative
-    to the value (`relative`) or absolute in SI units."""
-    quantity: str
-    sd: float
-    relative: bool = True
-
-    def __post_init__(self):
-        if self.quantity not in QUANTITIES:
-            raise ValueError(f"instrument quantity must be one of {', '.join(QUANTITIES)}, got {self.quantity!r}")
-        if not _positive(self.sd):
-            raise ValueError(f"sd of the {self.quantity} instrument must be a finite number > 0, got {self.sd!r}")
-        if not isinstance(self.relative, bool):
-            raise ValueError(f"relative of the {self.quantity} instrument must be True or False, got "
-                             f"{self.relative!r}")
-
-    def sd_at(self, value: float) -> float:
-        """The standard uncertainty of a measured `value` (SI units)."""
-        return self.sd * abs(value) if self.relative else self.sd
-
-    def text(self) -> str:
-        """'t_t 1 %' or 'e 0.01'."""
-        unit = UNITS[self.quantity]
-        return (f"{SYMBOLS[self.quantity]} {100 * self.sd:.3g} %" if self.relative else
-                f"{SYMBOLS[self.quantity]} {self.sd:.3g}" + (f" {unit}" if unit else ""))
-
-
-#: The instruments of a drop test: t_t by electrical contact or a force sensor (1 %), e from the rebound velocity
-#: (0.01 absolute), F_m by the force sensor (2 %).
-DEFAULT_INSTRUMENTS = (Instrument("contact_duration", 0.01, True), Instrument("restitution", 0.01, False),
-                       Instrument("max_force", 0.02, True))
-
-
-def check_instruments(instruments) -> tuple:
-    """The instruments as a tuple of Instrument, one per quantity, at least one (a ValueError names them)."""
-    instruments = tuple(instruments)
-    if not instruments or not all(isinstance(i, Instrument) for i in instruments):
-        raise ValueError(f"instruments must be one or more Instrument objects, got {instruments!r}")
-    names = [i.quantity for i in instruments]
-    twice = sorted({q for q in names if names.count(q) > 1})
-    if twice:
-        raise ValueError(f"instruments: one per quantity, got {', '.join(twice)} more than once")
-    return instruments
-
-
-@dataclass(frozen=True)
-class Prior:
-    """The film's prior range: (lo, hi) of 2h1 [m] and of E1 [Pa]; `samples` per axis of the log grid over the box
-    the design is judged on (1: its centre alone; 3: its corners, edge midpoints and centre)."""
-    film_thickness: tuple
-    film_youngs_modulus: tuple
-    samples: int = 3
-
-    def __post_init__(self):
-        for name in UNKNOWNS:
-            r = getattr(self, name)
-            if not (isinstance(r, (tuple, list)) and len(r) == 2 and all(_positive(v) for v in r)):
-                raise ValueError(f"prior {name} must be (lo, hi), two finite numbers > 0 [{UNITS[name]}], got {r!r}")
-            if not r[0] < r[1]:
-                raise ValueError(f"prior {name}: lo must be < hi [{UNITS[name]}], got ({r[0]!r}, {r[1]!r})")
-            object.__setattr__(self, name, (float(r[0]), float(r[1])))
-        if isinstance(self.samples, bool) or not isinstance(self.samples, int) or self.samples < 1:
-            raise ValueError(f"prior samples must be an integer >= 1 (per axis), got {self.samples!r}")
-
-    def centre(self) -> dict:
-        """The box's geometric centre {unknown: value}."""
-        return {u: math.sqrt(getattr(self, u)[0] * getattr(self, u)[1]) for u in UNKNOWNS}
-
-    def points(self) -> tuple:
-        """The prior samples {unknown: value}: the log grid (samples per axis; 1: the centre), and the centre."""
-        axes = [np.geomspace(*getattr(self, u), self.samples) if self.samples > 1 else [self.centre()[u]]
-                for u in UNKNOWNS]
-        grid = [dict(zip(UNKNOWNS, map(float, p))) for p in itertools.product(*axes)]
-        centre = self.centre()
-        if not any(all(math.isclose(p[u], centre[u], rel_tol=1e-12) for u in UNKNOWNS) for p in grid):
-            grid.append(centre)
-        return tuple(grid)
-
-    def text(self) -> str:
-        return (f"2h1 in {range_text(self.film_thickness)} m, E1 in {range_text(self.film_youngs_modulus)} Pa "
-                f"({len(self.points())} samples)")
-
-
-@dataclass(frozen=True)
-class DesignOptions:
-    """How the design is searched: the numbers of `impacts` to design (each >= 2); the candidate `velocities` [m/s]
-    (None: `velocity_count` log-spaced over `velocity_span` x V_cr of Eq. 61 at the prior's centre, Eq. D1); the
-    forward `model` (analytic.identify.FORWARD_MODELS) and the unified law's `film_model`; `model_error`: the forward
-    model's own error in the row variance (Eq. D3), from `error_table` (None: analytic.model_error's) without the
-    points labelled in `exclude`; the `confidence` of the expected interval (Eq. D6)."""
-    impacts: tuple = (2, 3, 4)
-    velocities: tuple | None = None
-    velocity_count: int = 13
-    velocity_span: tuple = (1 / 20, 20)
-    model: str = "unified"
-    film_model: str | None = None
-    model_error: bool = True
-    error_table: dict | None = None
-    exclude: tuple = ()
-    confidence: float = 0.95
-
-    def __post_init__(self):
-        impacts = tuple(self.impacts) if isinstance(self.impacts, (tuple, list)) else ()
-        if not impacts or not all(isinstance(n, int) and not isinstance(n, bool) and n >= 2 for n in impacts):
-            raise ValueError(f"impacts must be one or more integers >= 2 (two unknowns need two impacts to be told "
-                             f"apart), got {self.impacts!r}")
-        object.__setattr__(self, "impacts", tuple(sorted(set(impacts))))
-        if self.velocities is not None:
-            v = tuple(self.velocities)
-            if not v or not all(_positive(x) for x in v) or len(set(v)) != len(v):
-                raise ValueError(f"velocities must be distinct finite numbers > 0 [m/s], got {self.velocities!r}")
-            object.__setattr__(self, "velocities", tuple(sorted(float(x) for x in v)))
-        if isinstance(self.velocity_count, bool) or not isinstance(self.velocity_count, int) or self.velocity_count < 2:
-            raise ValueError(f"velocity_count must be an integer >= 2, got {self.velocity_count!r}")
-        span = tuple(self.velocity_span)
-        if len(span) != 2 or not all(_positive(x) for x in span) or not span[0] < span[1]:
-            raise ValueError(f"velocity_span must be (lo, hi), 0 < lo < hi (multiples of V_cr), got "
-                             f"{self.velocity_span!r}")
-        if self.model not in FORWARD_MODELS:
-            raise ValueError(f"model must be one of {', '.join(FORWARD_MODELS)}, got {self.model!r}")
-        if not (isinstance(self.confidence, float) and 0.0 < self.confidence < 1.0):
-            raise ValueError(f"confidence must lie in the open interval (0, 1), got {self.confidence!r}")
 
 
 # --- the sensitivities ----------------------------------------------------------------------------------------
@@ -355,23 +230,12 @@ class Design:
         return len(self.velocities)
 
     def as_dict(self) -> dict:
-        return _plain(dict(impacts=self.impacts, velocities=self.velocities, quantities=self.quantities,
+        return plain(dict(impacts=self.impacts, velocities=self.velocities, quantities=self.quantities,
                            instruments=[dict(quantity=i.quantity, sd=i.sd, relative=i.relative)
                                         for i in self.instruments],
                            worst_log_sd=self.worst_sd, worst_at=self.worst_at, relative_half_width=self.half_width,
                            centre_log_sd=self.centre_sd, centre_log_covariance=self.centre_covariance,
                            model_share=self.model_share))
-
-
-def _plain(obj):
-    """numpy arrays and scalars as lists and floats, non-finite numbers as None (for JSON)."""
-    if isinstance(obj, dict):
-        return {k: _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple, np.ndarray)):
-        return [_plain(v) for v in obj]
-    if isinstance(obj, (float, np.floating)):
-        return float(obj) if math.isfinite(obj) else None
-    return obj.item() if isinstance(obj, np.generic) else obj
 
 
 def _subsets(count: int) -> list:
@@ -455,7 +319,7 @@ class ExperimentDesign:
 
     def as_dict(self) -> dict:
         o = self.options
-        return _plain(dict(
+        return plain(dict(
             case=self.case.as_dict(), prior=dict(film_thickness=self.prior.film_thickness,
                                                  film_youngs_modulus=self.prior.film_youngs_modulus,
                                                  samples=self.prior.samples),
@@ -469,8 +333,16 @@ class ExperimentDesign:
             single_impact=dict(velocities=self.candidates, worst_log_sd_film_thickness=self.single_impact),
             pair_criterion=self.pair_criterion, notes=self.notes, solves=self.solves, method=method_text(self)))
 
-    def table_lines(self) -> list[str]:
-        return design_lines(self)
+def method_text(ed: ExperimentDesign) -> str:
+    o = ed.options
+    error = ("noise plus the forward model's measured error (analytic.model_error, Eq. M1) in each row's variance "
+             "(Eq. D3, identify's Eq. I3)" if o.model_error else "the measurement noise alone")
+    return (f"expected covariance of (ln 2h1, ln E1) by identify's Eq. I2 at {len(ed.samples)} prior samples "
+            f"({ed.prior.samples} per axis of a log grid over the prior, and its centre), forward model: "
+            f"{ed.model_text}, Jacobian by forward differences (step {JACOBIAN_STEP:g}); variance: {error}; "
+            f"criterion: the worst sd of ln 2h1 over the samples (then of ln E1); exhaustive search over the "
+            f"{len(ed.candidates)} candidate velocities and the instrument subsets; of the designs within "
+            f"{100 * DESIGN_TOLERANCE:g} % of the best, the fewest quantities; {ed.solves} forward solves")
 
 
 def _design(ed: ExperimentDesign, velocity_idx: tuple, instrument_idx: tuple) -> Design:
@@ -613,100 +485,5 @@ def measurements_for(velocity_values: dict, instruments) -> list[Measurement]:
     return out
 
 
-# --- the text and the figure ------------------------------------------------------------------------------------
-
-def instruments_text(instruments) -> str:
-    return ", ".join(i.text() for i in instruments)
-
-
-def method_text(ed: ExperimentDesign) -> str:
-    o = ed.options
-    error = ("noise plus the forward model's measured error (analytic.model_error, Eq. M1) in each row's variance "
-             "(Eq. D3, identify's Eq. I3)" if o.model_error else "the measurement noise alone")
-    return (f"expected covariance of (ln 2h1, ln E1) by identify's Eq. I2 at {len(ed.samples)} prior samples "
-            f"({ed.prior.samples} per axis of a log grid over the prior, and its centre), forward model: "
-            f"{ed.model_text}, Jacobian by forward differences (step {JACOBIAN_STEP:g}); variance: {error}; "
-            f"criterion: the worst sd of ln 2h1 over the samples (then of ln E1); exhaustive search over the "
-            f"{len(ed.candidates)} candidate velocities and the instrument subsets; of the designs within "
-            f"{100 * DESIGN_TOLERANCE:g} % of the best, the fewest quantities; {ed.solves} forward solves")
-
-
-def design_lines(ed: ExperimentDesign) -> list[str]:
-    """The design as printed: the setting, one row per number of impacts, the single-impact optimum, the notes."""
-    o, pct = ed.options, f"{100 * ed.options.confidence:g} %"
-    vcr = f"V_cr (Eq. 61) at the prior's centre {ed.critical_velocity:.4g} m/s; " if ed.critical_velocity else ""
-    lines = [f"experiment design for the film: {ed.prior.text()}",
-             f"instruments: {instruments_text(ed.instruments)}; model error "
-             f"{'included (Eq. I3)' if o.model_error else 'not included'}; forward model: {ed.model_text}",
-             f"{vcr}{len(ed.candidates)} candidate V0 [m/s]: " + ", ".join(f"{v:.3g}" for v in ed.candidates),
-             f"{'n':>2}  {'V0 [m/s]':<28} {'measured':<16} {'worst sd ln 2h1':>15} {'ln E1':>7}  "
-             f"{pct + ' half-width 2h1':>20} {'E1':>7}  {'at centre sd ln 2h1':>19} {'ln E1':>7}"]
-    for n, d in ed.designs.items():
-        lines.append(f"{n:>2}  {', '.join(f'{v:.3g}' for v in d.velocities):<28} "
-                     f"{', '.join(SYMBOLS[q] for q in d.quantities):<16} {d.worst_sd['film_thickness']:>15.3g} "
-                     f"{d.worst_sd['film_youngs_modulus']:>7.3g}  {100 * d.half_width['film_thickness']:>18.3g} % "
-                     f"{100 * d.half_width['film_youngs_modulus']:>5.3g} %  {d.centre_sd['film_thickness']:>19.3g} "
-                     f"{d.centre_sd['film_youngs_modulus']:>7.3g}")
-    rec = ed.recommended
-    if rec is not None:
-        lines.append(f"recommended: {rec.impacts} impacts at {', '.join(f'{v:.3g}' for v in rec.velocities)} m/s, "
-                     f"measuring {', '.join(SYMBOLS[q] for q in rec.quantities)} (the fewest impacts within "
-                     f"{100 * RECOMMEND_TOLERANCE:g} % of the best worst sd ln 2h1)")
-    if np.isfinite(ed.single_impact).any():
-        k = int(np.nanargmin(ed.single_impact))
-        lines.append(f"one impact with all the instruments: at best worst sd ln 2h1 = {ed.single_impact[k]:.3g} "
-                     f"(V0 = {ed.candidates[k]:.3g} m/s)")
-    else:
-        lines.append("one impact with all the instruments: cannot tell 2h1 from E1 at any candidate velocity")
-    lines.append(f"method: {method_text(ed)}")
-    lines += [f"note: {n}" for n in ed.notes]
-    return lines
-
-
-def case_text(case: CoatedPlateCase) -> str:
-    """The known case in a figure title: sphere, plate, film's nu1."""
-    return (f"R = {1e3 * case.sphere_radius:.3g} mm, rho_s = {case.sphere_density:.4g} kg/m^3; plate 2h2 = "
-            f"{1e3 * case.plate_thickness:.3g} mm, E2 = {case.plate_youngs_modulus / 1e9:.3g} GPa; "
-            f"film nu1 = {case.film_poisson_ratio:.3g}")
-
-
-def plot_design(ed: ExperimentDesign, path) -> str:
-    """A PNG at `path`: the worst sd of ln 2h1 over the pairs (V_a, V_b) with all the instruments (the chosen
-    2-impact design marked), and that of one impact against V0; V_cr marked. Returns the path."""
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import LogNorm
-    v = np.array(ed.candidates)
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 5.2), constrained_layout=True)
-    pair = np.array(ed.pair_criterion, float)
-    pair[np.triu_indices(len(v))] = np.nan               # each pair once: V_b > V_a (rows are V_b)
-    pair = np.ma.masked_invalid(pair)
-    mesh = ax.pcolormesh(v, v, pair, shading="nearest", norm=LogNorm(vmin=pair.min(), vmax=pair.max()))
-    fig.colorbar(mesh, ax=ax, label="worst sd of ln 2h1 over the prior (all the instruments)")
-    if 2 in ed.designs:
-        d = ed.designs[2]
-        ax.plot(*d.velocities, "r*", ms=14, label=f"chosen pair ({', '.join(SYMBOLS[q] for q in d.quantities)}): "
-                                                  f"{d.worst_sd['film_thickness']:.3g}")
-        ax.legend(loc="lower right", fontsize=8)
-    bx.plot(v, ed.single_impact, "o-", label="one impact (all the instruments)")
-    for n, d in ed.designs.items():
-        bx.axhline(d.worst_sd["film_thickness"], ls=":", color=f"C{n}", label=f"chosen design of {n} impacts")
-    for a in (ax, bx):
-        a.set_xscale("log")
-        if ed.critical_velocity:
-            a.axvline(ed.critical_velocity, color="k", lw=0.8, ls="--")
-    ax.set_yscale("log")
-    if ed.critical_velocity:
-        ax.axhline(ed.critical_velocity, color="k", lw=0.8, ls="--")
-    ax.set(xlabel="V_a [m/s]", ylabel="V_b [m/s]", title="two impacts (dashed: V_cr, Eq. 61)")
-    bx.set(yscale="log", xlabel="V0 [m/s]", ylabel="worst sd of ln 2h1 over the prior", title="one impact")
-    bx.legend(fontsize=8)
-    fig.suptitle(f"{case_text(ed.case)}\nprior {ed.prior.text()}; instruments {instruments_text(ed.instruments)}; "
-                 f"{ed.options.model} model" + (", model error included" if ed.options.model_error else ""),
-                 fontsize=9)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return str(path)
-
-
 __all__ = ["Instrument", "DEFAULT_INSTRUMENTS", "Prior", "DesignOptions", "Design", "ExperimentDesign",
-           "DESIGN_TOLERANCE", "design_experiment", "measurements_for", "plot_design", "log_sd"]
+           "DESIGN_TOLERANCE", "RECOMMEND_TOLERANCE", "design_experiment", "measurements_for", "log_sd"]

@@ -16,8 +16,9 @@ import math
 import sys
 
 from .case_args import add_case_arguments, add_forward_model_arguments, case_from_args
-from .design import DEFAULT_INSTRUMENTS, DesignOptions, Instrument, Prior, check_prior, design_experiment, plot_design
-from .identify import FORWARD_MODELS, QUANTITIES, UNKNOWNS, forward_model, parameter_bounds
+from .design import DEFAULT_INSTRUMENTS, DesignOptions, Instrument, Prior, check_prior, design_experiment
+from .design_text import design_lines, plot_design
+from .forward import FORWARD_MODELS, QUANTITIES, UNKNOWNS, forward_model, parameter_bounds
 from .identify_args import film_model_of
 
 #: The default prior: this factor either side of the case's film values.
@@ -125,7 +126,7 @@ def run(args, parser) -> int:
     if args.json:
         print(json.dumps(ed.as_dict(), indent=2))
     else:
-        print("\n".join(ed.table_lines()))
+        print("\n".join(design_lines(ed)))
         if args.plot:
             print(f"wrote {args.plot}")
     if args.strict and ed.notes:

@@ -9,9 +9,9 @@ F_m; each a `Measurement` with its standard uncertainty sd_i), the unknowns thet
     chi^2(x) = sum_i r_i(x)^2,   r_i = (q_i(theta) - q_i,measured) / sd_i,   x_j = ln theta_j              (I1)
 
 (weighted least squares in log parameters, here with a diagonal covariance, generalised by Eq. I3 below;
-scipy.optimize.least_squares, method dogbox: a rectangular trust region intersected with the bounds), with q_i(theta) the forward model (`forward`: the unified model, the contact law U1 on
+scipy.optimize.least_squares, method dogbox: a rectangular trust region intersected with the bounds), with q_i(theta) the forward model (analytic.forward: the unified model, the contact law U1 on
 the plate's own response, by default; unified-zener or the deep model of Eq. 15 on request) and x bounded to the
-range where that model is valid (`parameter_bounds`: R/(2h1) and E2/E1 in the ranges its contact law was fitted on,
+range where that model is valid (analytic.forward.parameter_bounds: R/(2h1) and E2/E1 in the ranges its contact law was fitted on,
 analytic.unified.law_ranges, or Eq. 63's for the deep model, analytic.validity). The Jacobian J_ij = d q_i / d x_j
 is a forward difference with the step JACOBIAN_STEP in ln theta (one forward solve per unknown per iteration; every
 solve is cached).
@@ -56,10 +56,8 @@ Pure numpy/scipy; imports nothing from fem/.
 """
 from __future__ import annotations
 
-import functools
 import math
-from dataclasses import dataclass, field, fields, replace
-from typing import Callable
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 from scipy.linalg import solve_triangular
@@ -68,17 +66,9 @@ from scipy.stats import chi2, norm
 
 from .case import CoatedPlateCase
 from .errors import number_text, range_text
+from .forward import SYMBOLS, UNKNOWNS, ForwardModel, forward_model, parameter_bounds
+from .identification import Identification, Measurement, MonteCarlo, Undecidable
 
-#: The measurable impact quantities (SI units: s, -, m, N), the keys of `forward`'s dict.
-QUANTITIES = ("contact_duration", "restitution", "max_depth", "max_force")
-#: Their symbols in the text of results and refusals.
-SYMBOLS = {"contact_duration": "t_t", "restitution": "e", "max_depth": "d_m", "max_force": "F_m",
-           "film_thickness": "2h1", "film_youngs_modulus": "E1"}
-#: The SI unit of each quantity and unknown ('' for the dimensionless restitution).
-UNITS = {"contact_duration": "s", "restitution": "", "max_depth": "m", "max_force": "N", "film_thickness": "m",
-         "film_youngs_modulus": "Pa"}
-#: The unknowns that can be identified (fields of CoatedPlateCase).
-UNKNOWNS = ("film_thickness", "film_youngs_modulus")
 #: Forward-difference step of the Jacobian in ln(theta): truncation error ~ step/2 x (d2q/dx2)/(dq/dx) ~ 1e-4
 #: relative; the solvers' noise over the step: ~ (ODE rtol 1e-10)/step = 1e-6 relative for the ODEs, and for the
 #: time-stepped unified model (smooth in the parameters to ~1e-8 in d_m and F_m, 1e-7 in e, 3e-7 in t_t, relative:
@@ -107,170 +97,7 @@ FIT_GTOL = 1e-6
 MAX_EVALUATIONS = 60
 
 
-class Undecidable(ValueError):
-    """The data cannot decide the unknown: `quantity` (the unknown or the measured quantity at fault), `reason` and
-    the `numbers` behind it."""
-
-    def __init__(self, quantity: str, reason: str, numbers: dict | None = None):
-        self.quantity, self.reason, self.numbers = quantity, reason, dict(numbers or {})
-        text = f"{quantity}: {reason}"
-        if self.numbers:
-            text += " (" + ", ".join(f"{k} = {_text(v)}" for k, v in self.numbers.items()) + ")"
-        super().__init__(text)
-
-    def as_dict(self) -> dict:
-        return dict(type="Undecidable", quantity=self.quantity, reason=self.reason, numbers=_plain(self.numbers),
-                    message=str(self))
-
-
-def _text(v) -> str:
-    if isinstance(v, (tuple, list)):
-        return "[" + ", ".join(_text(x) for x in v) + "]"
-    return number_text(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v)
-
-
-def _plain(obj):
-    """numpy arrays and scalars as lists and floats (for JSON)."""
-    if isinstance(obj, dict):
-        return {k: _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple, np.ndarray)):
-        return [_plain(v) for v in obj]
-    if isinstance(obj, np.generic):
-        return obj.item()
-    return obj
-
-
-@dataclass(frozen=True)
-class Measurement:
-    """One measured impact quantity: `quantity` (one of QUANTITIES), its `value` in SI units, its standard
-    uncertainty `standard_uncertainty` (same units, > 0) and the `impact_velocity` V0 [m/s] of its impact (None: the
-    case's). Several impacts of one sphere on one plate are measurements at several velocities; a repeated
-    (quantity, velocity) is a repeated measurement of that impact."""
-    quantity: str
-    value: float
-    standard_uncertainty: float
-    impact_velocity: float | None = None
-
-    def __post_init__(self):
-        if self.quantity not in QUANTITIES:
-            raise ValueError(f"quantity must be one of {', '.join(QUANTITIES)}, got {self.quantity!r}")
-        names = ("value", "standard_uncertainty") + (("impact_velocity",) if self.impact_velocity is not None else ())
-        for name in names:
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0):
-                raise ValueError(f"{name} of the {self.quantity} measurement must be a finite number > 0, got {v!r}")
-        if self.quantity == "restitution" and self.value > 1.0:
-            raise ValueError(f"value of the restitution measurement must lie in (0, 1], got {self.value!r}")
-
-
-# --- the forward model ----------------------------------------------------------------------------------------
-
-def unified_values(u) -> dict:
-    """The four QUANTITIES of an analytic.unified.UnifiedImpact (SI units)."""
-    return dict(contact_duration=u.contact_duration_si, restitution=u.restitution, max_depth=u.max_depth_si,
-                max_force=u.max_force_si)
-
-
-def unified_solver(film_model: str | None = None) -> Callable[[CoatedPlateCase], dict]:
-    """case -> the four quantities of the unified model (analytic.unified_plate.solve_unified_plate: the law U1 fitted
-    in `film_model`, default small/paraboloid, on the FEM-tabulated plate, or Mindlin's where the table does not
-    cover the case), the law file read once."""
-    from .unified import load_law
-    from .unified_plate import solve_unified_plate
-    law = load_law()
-    return lambda case: unified_values(solve_unified_plate(case, setting=film_model, law=law))
-
-
-def unified_zener_solver(film_model: str | None = None) -> Callable[[CoatedPlateCase], dict]:
-    """case -> the four quantities of the unified-zener model (analytic.unified.solve_unified: Zener's Eq. 4 with
-    the law U1 fitted in `film_model`), the law file read once."""
-    from .unified import load_law, solve_unified
-    law = load_law()
-    return lambda case: unified_values(solve_unified(case, setting=film_model, law=law))
-
-
-def deep_solver() -> Callable[[CoatedPlateCase], dict]:
-    """case -> the four quantities of the deep model (Eq. 2 in Zener's Eq. 4, the ODE of Eq. 15:
-    analytic.model.model_row's *_ode values)."""
-    from .model import model_row, regime_models
-
-    def solve(case: CoatedPlateCase) -> dict:
-        row = model_row(case, regime_models(case)["deep"], case.require_velocity())
-        return {q: row[f"{q}_ode"] for q in QUANTITIES}
-    return solve
-
-
-def unified_ranges(film_model: str | None = None) -> dict:
-    """modulus_ratio, radius_ratio, nu1, depth_ratio: the ranges the unified law (of `film_model`) was fitted on
-    (law_ranges)."""
-    from .unified import law_ranges
-    return law_ranges(film_model)
-
-
-def deep_ranges() -> dict:
-    """Eq. (63)'s fitted E2/E1, R/(2h1) (Appendix A1), Eq. (64)'s nu1 and gamma's calibration depth
-    d_m/(2h1) <= 0.4 (Appendix A2): analytic.validity's ranges of the deep model."""
-    from .contact import MODULUS_RATIO_RANGE, RADIUS_RATIO_RANGE, gamma2_ranges, load_coefficients
-    from .validity import GAMMA_DEPTH_RATIO
-    data = load_coefficients()
-    nu1 = gamma2_ranges(data)[0] if data is not None else (0.21, 0.21)
-    return dict(modulus_ratio=MODULUS_RATIO_RANGE, radius_ratio=RADIUS_RATIO_RANGE, nu1=nu1,
-                depth_ratio=(0.0, GAMMA_DEPTH_RATIO))
-
-
-@dataclass(frozen=True)
-class ForwardModel:
-    """A forward model: `solver()` -> a function case -> the four QUANTITIES in SI units (its data read once),
-    `ranges()` -> where it is valid (modulus_ratio E2/E1, radius_ratio R/(2h1), nu1, depth_ratio d_m/(2h1)), and
-    its description."""
-    solver: Callable[[], Callable[[CoatedPlateCase], dict]]
-    ranges: Callable[[], dict]
-    text: str
-
-
-#: The forward models by name: another model is registered by adding one entry.
-FORWARD_MODELS = {
-    "unified": ForwardModel(unified_solver, unified_ranges,
-                            "unified model (the contact law U1 on the FEM-tabulated plate, analytic.unified_plate)"),
-    "unified-zener": ForwardModel(unified_zener_solver, unified_ranges,
-                                  "unified-zener model (Zener's Eq. 4 with the contact law U1, analytic.unified)"),
-    "deep": ForwardModel(deep_solver, deep_ranges, "deep model (Eq. 2 in Zener's Eq. 4: the ODE of Eq. 15)"),
-}
-
-
-def forward_model(model: str, film_model: str | None = None) -> ForwardModel:
-    """FORWARD_MODELS[model]; with `film_model` ('<kinematics>/<gap>' of the unified law, e.g. 'neo-hookean/sphere'),
-    the unified models with the law fitted in it (the deep model is the paper's: no film model)."""
-    if model not in FORWARD_MODELS:
-        raise ValueError(f"model must be one of {', '.join(FORWARD_MODELS)}, got {model!r}")
-    fm = FORWARD_MODELS[model]
-    if film_model is None:
-        return fm
-    if model == "deep":
-        raise ValueError("film_model applies to the unified models; the deep model (Eq. 2) has none")
-    from .model import check_film_model
-    check_film_model(film_model)
-    return ForwardModel(functools.partial(fm.solver, film_model), functools.partial(fm.ranges, film_model),
-                        f"{fm.text}, law fitted in {film_model}")
-
-
-def forward(case: CoatedPlateCase, model: str = "unified", film_model: str | None = None) -> dict:
-    """contact_duration [s], restitution, max_depth [m], max_force [N] of `case` by the forward model `model`
-    (FORWARD_MODELS; `film_model`: forward_model)."""
-    return forward_model(model, film_model).solver()(case)
-
-
 # --- the problem -----------------------------------------------------------------------------------------------
-
-def parameter_bounds(case: CoatedPlateCase, unknown: str, ranges: dict) -> tuple[float, float]:
-    """(lo, hi) of an unknown where the forward model is valid: 2h1 from R/(2h1) in ranges['radius_ratio'], E1 from
-    E2/E1 in ranges['modulus_ratio']."""
-    if unknown == "film_thickness":
-        lo, hi = ranges["radius_ratio"]
-        return case.sphere_radius / hi, case.sphere_radius / lo
-    lo, hi = ranges["modulus_ratio"]
-    return case.plate_youngs_modulus / hi, case.plate_youngs_modulus / lo
-
 
 def check_known(case: CoatedPlateCase, unknowns: tuple, ranges: dict, model: str) -> None:
     """Undecidable if a KNOWN film property puts the case outside the model's valid range (no solution inside it)."""
@@ -424,89 +251,6 @@ def model_shares(problem: _Problem, jac: np.ndarray, cx: np.ndarray) -> np.ndarr
 
 
 # --- the result ------------------------------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class MonteCarlo:
-    """The Monte Carlo check of the linearised interval: `samples` sets of measurements drawn from
-    N(measured, C) (Eq. I3; numpy default_rng(seed)), each re-identified from the estimate; `estimates` (ok samples x
-    unknowns, SI), the linearised sigma of ln(theta) of each (`log_sd`), the percentile `intervals` and the
-    number of re-identifications that `failed` (no convergence or a forward solve that failed)."""
-    samples: int
-    seed: int
-    estimates: np.ndarray
-    log_sd: np.ndarray
-    intervals: dict
-    failed: int
-
-    def coverage(self, truth: dict, confidence: float) -> dict:
-        """Per unknown, the fraction of the samples whose linearised interval holds truth[unknown] (when the
-        measurements were drawn around the truth's forward values: the interval's coverage)."""
-        z = norm.ppf(0.5 + 0.5 * confidence)
-        out = {}
-        for j, name in enumerate(self.intervals):
-            d = np.abs(np.log(self.estimates[:, j]) - math.log(truth[name]))
-            out[name] = float(np.mean(d <= z * self.log_sd[:, j]))
-        return out
-
-
-@dataclass(frozen=True)
-class Identification:
-    """The film identified from measured impact quantities (`identify`).
-
-    estimates, intervals: unknown -> value [SI], (lo, hi) at `confidence`; covariance: of theta (SI, linearised:
-    diag(theta) C_x diag(theta)), log_covariance: C_x of ln(theta) (Eq. I2); jacobian: d q_i / d ln(theta_j)
-    (SI units of q_i); sensitivities: d ln q_i / d ln(theta_j); rows in the order of `quantities` (each at its impact
-    velocity, `velocities`; `labels` name them), columns in the order of `unknowns`; forward: the four quantities at
-    the estimate at the first velocity, forward_by_velocity: at each; residuals: label -> the whitened residual
-    (with a diagonal covariance (model - measured)/sd); chi_square, degrees_of_freedom (measurements - unknowns),
-    condition_number of `sensitivities`, at_bound: the unknowns on a bound of the valid range, bounds: unknown ->
-    (lo, hi); model_error: the text of the model's error at each velocity (Eq. I3; empty without it), model_share:
-    unknown -> the share of its variance from the model's error; solves: forward solves used; method: how;
-    warnings: where the forward model is extrapolated (validity_warnings); monte_carlo: the check, if asked for.
-    """
-    model: str
-    unknowns: tuple
-    quantities: tuple
-    velocities: tuple
-    labels: tuple
-    estimates: dict
-    intervals: dict
-    confidence: float
-    covariance: np.ndarray
-    log_covariance: np.ndarray
-    jacobian: np.ndarray
-    sensitivities: np.ndarray
-    forward: dict
-    forward_by_velocity: dict
-    residuals: dict
-    chi_square: float
-    degrees_of_freedom: int
-    condition_number: float
-    at_bound: tuple
-    bounds: dict
-    model_error: tuple
-    model_share: dict
-    solves: int
-    method: str
-    warnings: tuple = ()
-    monte_carlo: MonteCarlo | None = field(default=None)
-
-    def relative_half_width(self, unknown: str) -> float:
-        lo, hi = self.intervals[unknown]
-        return 0.5 * (hi - lo) / self.estimates[unknown]
-
-    def as_dict(self) -> dict:
-        keys = ("model", "unknowns", "quantities", "velocities", "labels", "estimates", "intervals", "confidence",
-                "covariance", "log_covariance", "jacobian", "sensitivities", "forward", "residuals", "chi_square",
-                "degrees_of_freedom", "condition_number", "at_bound", "bounds", "model_error", "model_share",
-                "solves", "method", "warnings")
-        out = {k: getattr(self, k) for k in keys}
-        out["forward_by_velocity"] = [dict(impact_velocity=v, **q) for v, q in self.forward_by_velocity.items()]
-        if self.monte_carlo is not None:
-            mc = self.monte_carlo
-            out["monte_carlo"] = dict(samples=mc.samples, seed=mc.seed, failed=mc.failed, intervals=mc.intervals)
-        return _plain(out)
-
 
 #: The largest share of an unknown's variance that the model's own error may contribute before `identify` refuses:
 #: beyond it the model, not the measurement, sets the interval (its sd is then more than twice the noise's part), and
@@ -799,5 +543,5 @@ def centred_start(case: CoatedPlateCase, unknowns, model: str = "unified",
     return case.with_(**{u: math.sqrt(math.prod(parameter_bounds(case, u, ranges))) for u in unknowns})
 
 
-__all__ = ["Measurement", "Identification", "IdentifyOptions", "MonteCarlo", "Undecidable", "identify", "forward",
-           "FORWARD_MODELS", "ForwardModel", "QUANTITIES", "UNKNOWNS", "centred_start", "parameter_bounds"]
+__all__ = ["Measurement", "Identification", "IdentifyOptions", "MonteCarlo", "Undecidable", "identify",
+           "centred_start", "check_known"]

@@ -19,8 +19,9 @@ import sys
 from dataclasses import asdict
 
 from .case_args import add_case_arguments, add_forward_model_arguments, case_from_args
-from .identify import (FORWARD_MODELS, MAX_MODEL_SHARE, MAX_RELATIVE_HALF_WIDTH, QUANTITIES, SYMBOLS, UNITS, UNKNOWNS,
-                       IdentifyOptions, Measurement, Undecidable, centred_start, identify)
+from .forward import FORWARD_MODELS, QUANTITIES, SYMBOLS, UNITS, UNKNOWNS
+from .identify import (MAX_MODEL_SHARE, MAX_RELATIVE_HALF_WIDTH, IdentifyOptions, Measurement, Undecidable,
+                       centred_start, identify)
 from .measurement_file import COLUMNS, read_measurements
 
 #: The option of each measured quantity (its standard uncertainty: the same with -sd) and its unit.

@@ -7,7 +7,7 @@ One row per measured quantity per impact, in SI units:
     0.5,restitution,0.93,0.01
     4.0,max_force,310.0,6.2
 
-`quantity` is one of analytic.identify.QUANTITIES (contact_duration, restitution, max_force, max_depth); any number
+`quantity` is one of analytic.forward.QUANTITIES (contact_duration, restitution, max_force, max_depth); any number
 of impacts of the same sphere on the same plate; a repeated (impact_velocity, quantity) is a repeated measurement.
 Blank lines and lines starting with '#' are ignored; extra columns are ignored. A bad file raises a ValueError of
 one line naming the file, the line and the column.
@@ -20,7 +20,8 @@ import csv
 import math
 import os
 
-from .identify import QUANTITIES, Measurement
+from .forward import QUANTITIES
+from .identification import Measurement
 
 #: The columns a measurement file must have.
 COLUMNS = ("impact_velocity", "quantity", "value", "standard_uncertainty")

@@ -1,11 +1,18 @@
 """Speed of the analytic layer (prints a table; the speed targets are shown, not asserted)."""
+import math
 import time
+import warnings
 
 import numpy as np
+from scipy.optimize import brentq
 
 from coatimpact.analytic import fits
+from coatimpact.analytic.case import CoatedPlateCase, table_a1_case
 from coatimpact.analytic.ham import HAMSolution
+from coatimpact.analytic.model import predict
 from coatimpact.analytic.ode import DEEP, SHALLOW, solve_many, solve_reference
+from coatimpact.analytic.plate import dissipation_factor, shallow_dissipation_factor
+from coatimpact.analytic.validity import LAMBDA_LIMIT
 
 
 def timed(fn, repeat=3):
@@ -69,15 +76,8 @@ for set_name, set_cases in case_sets().items():
 
 
 # --- predict over the whole physical space: a prediction or a named error, and the slowest case -------------------
-import math  # noqa: E402
-import warnings  # noqa: E402
 
-from scipy.optimize import brentq  # noqa: E402
 
-from coatimpact.analytic.case import CoatedPlateCase, table_a1_case  # noqa: E402
-from coatimpact.analytic.model import predict  # noqa: E402
-from coatimpact.analytic.plate import dissipation_factor, shallow_dissipation_factor  # noqa: E402
-from coatimpact.analytic.validity import LAMBDA_LIMIT  # noqa: E402
 
 
 def physical_cases(n, seed=0):
@@ -130,7 +130,8 @@ def lab_times():
     `design_experiment` (the default grid) at the Fig. 12 case."""
     from coatimpact.analytic.critical import critical_velocity_eq61
     from coatimpact.analytic.design import DEFAULT_INSTRUMENTS, Prior, design_experiment, measurements_for
-    from coatimpact.analytic.identify import forward, identify
+    from coatimpact.analytic.forward import forward
+    from coatimpact.analytic.identify import identify
     from coatimpact.analytic.presets import preset
     case = preset("fig12").with_(impact_velocity=1.0)
     v_cr = critical_velocity_eq61(case)

@@ -24,7 +24,7 @@ from pathlib import Path
 from coatimpact.runs.sweep import set_parent_death_signal  # a child dies with this process (SIGKILL)
 
 sys.path.insert(0, str(Path(__file__).parent))
-from timing import REPO, baseline_tree, run  # noqa: E402
+from timing import REPO, baseline_tree, run  # noqa: E402 (bench/ is a folder of scripts, not a package)
 
 NH = dict(kinematics="neo-hookean", gap="sphere")
 ROWS = {

@@ -105,7 +105,7 @@ EXAMPLES = {
 HELP = {
     "predict": "lambda, T, regime, d_m, F_m, t_t, e, r_R of both models",
     "fem-check": "the prediction plus dynamic FEM runs at three resolutions (observed order)",
-    "export": "write the static or impact model as a CalculiX/Abaqus .inp deck (meshing.abaqus_deck)",
+    "export": "write the static or impact model as a CalculiX/Abaqus .inp deck (calculix.deck)",
     "show": "the summary of a stored FEM run (.h5 record) or of a folder of runs",
     STUDY: "one of the paper's studies by FEM (verification/studies): its runs, figures, report and findings",
 }
@@ -264,7 +264,7 @@ def add_export_arguments(e):
     g.add_argument("--steps-per-contact", type=int, default=400, help="impact: dt = t_t(theory) / this")
     g.add_argument("--alpha", type=float, default=-0.05, help="impact: HHT alpha")
     g.add_argument("--fixed-bottom", action="store_true", help="impact: clamp the plate bottom too")
-    d = e.add_argument_group("deck (meshing.abaqus_deck.DeckOptions)")
+    d = e.add_argument_group("deck (calculix.options.DeckOptions)")
     d.add_argument("--dialect", choices=("ccx", "abaqus"), default="ccx",
                    help="ccx: concentrated values per 2 degree sector (x 1/180), ROT NODE; abaqus: per full ring")
     d.add_argument("--nlgeom", action="store_true", help="*STEP, NLGEOM (use with --material neo-hooke in ccx)")
@@ -282,7 +282,7 @@ def add_export_arguments(e):
 def export(args) -> int:
     """Write the deck of `coatimpact export`; prints what was written."""
     try:
-        from coatimpact.meshing.abaqus_deck import DeckOptions, impact_deck, static_deck
+        from coatimpact.calculix.deck import DeckOptions, impact_deck, static_deck
         from coatimpact.fem.static import StaticSettings
         from coatimpact.fem.dynamic import DynamicSettings
     except ImportError as exc:

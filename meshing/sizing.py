@@ -23,9 +23,9 @@ The resolved sizes of one run (`impact_discretisation`, `static_discretisation`:
 solvers are handed: they size nothing themselves, so this rule, and the theory it calls, lie outside the solver code
 a run's key hashes; the sizes enter the key as numbers (coatimpact.runs.sweep.SweepPoint).
 
-Users: coatimpact.runs.sweep.SweepPoint and coatimpact.runs.solve (a run's sizes), meshing.abaqus_deck (the same mesh
-and dt in a deck), `coatimpact fem-check`, verify-fig4,
-the studies, calibrate-gamma and the unified fit. Pure formulas on coatimpact.analytic: no dolfinx, no gmsh.
+Users: coatimpact.runs.sweep.SweepPoint and coatimpact.runs.solve (a run's sizes), calculix.deck and
+calculix.sphere_deck (the same mesh and dt in a deck), `coatimpact fem-check`, verify-fig4, the studies,
+calibrate-gamma and the unified fit. Pure formulas on coatimpact.analytic: no dolfinx, no gmsh.
 """
 from __future__ import annotations
 
@@ -65,7 +65,7 @@ NEAR_THICKNESSES = 4
 STRUCTURED_MIN_RATIO = 2.0
 #: Static indentation: a contact element larger than a_max/STATIC_ZONE_CELLS is refused (`check_static_contact_size`).
 STATIC_ZONE_CELLS = 4
-#: The Hertz check (a rigid sphere on a thick homogeneous block, verification.crosscheck_calculix.hertz_case): the
+#: The Hertz check (a rigid sphere on a thick homogeneous block, verification.crosscheck_compare.hertz_case): the
 #: contact element is a_max/HERTZ_CHECK_CELLS, a_max = sqrt(2 R delta_max) (no film to resolve: the contact radius
 #: alone sets the size).
 HERTZ_CHECK_CELLS = 16

@@ -3,8 +3,9 @@
 Every module of the package (each .py file of the folders pyproject.toml maps into `coatimpact`) is parsed with
 `ast`; its imports, at module level and inside functions, absolute or relative, are resolved to project modules
 as the run key's source closure resolves them (`coatimpact.runs.provenance.imported_names`). The layers, from
-the bottom: `analytic` (the paper's theory), `meshing`, `fem` (the solvers), `runs` (store, sweeps, provenance),
-`calibration`, `verification`, and the front (`coatimpact.cli`, `coatimpact.prediction`).
+the bottom: `analytic` (the paper's theory), `meshing`, `calculix` (the CalculiX decks, ccx's runs and their
+results), `fem` (the solvers), `runs` (store, sweeps, provenance), `calibration`, `verification`, and the front
+(`coatimpact.cli`, `coatimpact.prediction`).
 """
 import functools
 import tomllib
@@ -15,13 +16,14 @@ from coatimpact.runs.provenance import imported_names, is_project_name, module_f
 ROOT = Path(__file__).resolve().parents[1]
 
 #: The layers from the bottom up ('' is the front): a module imports from its own layer and those before it only.
-ORDER = ("analytic", "meshing", "fem", "runs", "calibration", "verification", "")
+ORDER = ("analytic", "meshing", "calculix", "fem", "runs", "calibration", "verification", "")
 #: Layer -> the layers it must not import (the named rules; ORDER implies them all).
 FORBIDDEN = {
     "meshing": {"fem"},
+    "calculix": {"fem", "runs", "calibration", "verification"},
     "runs": {"calibration", "verification"},
     "calibration": {"verification"},
-    "analytic": {"fem", "meshing", "runs", "calibration", "verification"},
+    "analytic": {"fem", "meshing", "calculix", "runs", "calibration", "verification"},
 }
 
 
@@ -49,7 +51,7 @@ def project_files(root: Path = ROOT) -> list[str]:
                    for p in folder.glob("*.py")})
 
 
-#: The subpackages of `coatimpact` (analytic, meshing, fem, runs, calibration, verification).
+#: The subpackages of `coatimpact` (analytic, meshing, calculix, fem, runs, calibration, verification).
 LAYERS = frozenset(p.split(".")[1] for p in package_folders() if "." in p)
 
 
@@ -202,6 +204,11 @@ def test_no_import_cycles():
 
 def test_meshing_imports_nothing_from_fem():
     bad = [v for v in violations(import_graph()) if v.startswith("coatimpact.meshing")]
+    assert not bad, "\n".join(bad)
+
+
+def test_calculix_imports_nothing_from_fem_runs_calibration_or_verification():
+    bad = [v for v in violations(import_graph()) if v.startswith("coatimpact.calculix")]
     assert not bad, "\n".join(bad)
 
 

@@ -1,4 +1,4 @@
-"""The CalculiX/Abaqus deck writer (meshing.abaqus_deck) and the ccx .dat reader, without ccx.
+"""The CalculiX/Abaqus deck writers (coatimpact.calculix) and the ccx .dat reader, without ccx.
 
 The deck must carry the dolfinx model: the same mesh (node, element, set counts and coordinates against
 the dolfinx P2 space on the same Gmsh mesh), the materials, the penalty, the load. ccx itself runs under
@@ -8,14 +8,18 @@ the dolfinx P2 space on the same Gmsh mesh), the materials, the penalty, the loa
 import numpy as np
 import pytest
 
-import gmsh  # noqa: E402,F401  (a missing FEM stack fails the run; it never skips)
+import gmsh  # noqa: F401  (a missing FEM stack fails the run; it never skips)
 
-from coatimpact.calibration.cases import static_case  # noqa: E402
-from coatimpact.meshing.abaqus_deck import (AXIS, BOTTOM, CCX_SECTOR_FACTOR, FILM, PLATE, TOP, DeckOptions,  # noqa: E402
-                                 deck_counts, impact_deck, parse_deck, rigid_band, static_deck)
-from coatimpact.meshing.abaqus_deck import _plate_mesh  # noqa: E402  (meshing.coated_plate)
-from coatimpact.fem.static import StaticSettings  # noqa: E402
-from coatimpact.meshing.sizing import static_discretisation  # noqa: E402
+from coatimpact.calculix.deck import impact_deck, static_deck
+from coatimpact.calculix.mesh import AXIS, BOTTOM, FILM, PLATE, TOP, PlateMesh, axis_probe, rigid_band
+from coatimpact.calculix.options import CCX_SECTOR_FACTOR, DeckOptions
+from coatimpact.calculix.parse import deck_counts, parse_deck
+from coatimpact.calculix.sphere_deck import ElasticSphereDeck, elastic_sphere_impact_deck
+from coatimpact.calculix.sphere_mesh import revolved_volume, sphere_mesh
+from coatimpact.calibration.cases import static_case
+from coatimpact.fem.static import StaticSettings
+from coatimpact.meshing import coated_plate as _plate_mesh
+from coatimpact.meshing.sizing import Level, static_discretisation
 
 pytestmark = pytest.mark.fem
 
@@ -208,7 +212,9 @@ DAT = """
 
 
 def test_dat_reader_and_scaling():
-    from coatimpact.verification.crosscheck_calculix import CcxRun, parse_dat, static_curve
+    from coatimpact.calculix.parse import parse_dat
+    from coatimpact.calculix.results import static_curve
+    from coatimpact.calculix.run import CcxRun
     dat = parse_dat(DAT)
     run = CcxRun("x", None, 0.0, dat, 1, 1)
 
@@ -235,14 +241,11 @@ def test_cli_export(tmp_path, capsys):
 
 # --- the impact deck with an elastic sphere (the ccx impact cross-check) ------------------------------------------
 
-from coatimpact.meshing.abaqus_deck import (ElasticSphereDeck, PlateMesh, axis_probe,  # noqa: E402
-                                            elastic_sphere_impact_deck, revolved_volume, sphere_mesh)
-from coatimpact.meshing.sizing import Level  # noqa: E402
 
 
 def _impact_setup(v0=8.6, level=Level(4, 25), **fields):
     """A coarse Fig. 12 impact (E1 = 6 GPa, 2h1 = 0.1 mm, 2h2 = 0.6 mm, R = 0.9 mm) and its dolfinx settings."""
-    from coatimpact.verification.crosscheck_calculix import impact_case, impact_settings
+    from coatimpact.verification.crosscheck_compare import impact_case, impact_settings
     case = impact_case(v0)
     s = impact_settings(case, level)
     return case, (replace_settings(s, **fields) if fields else s)
@@ -365,7 +368,6 @@ def test_sphere_mesh_all_quadrilaterals_where_blossom_leaves_a_triangle():
     from dataclasses import replace
     from coatimpact.analytic.case import CoatedPlateCase
     from coatimpact.analytic.validation_set import frozen_set
-    from coatimpact.meshing.abaqus_deck import elastic_sphere_impact_deck
     from coatimpact.verification.studies.validation import settings_for
     frozen = frozen_set()
     point = next(p for p in frozen["points"] if p["label"] == "design 07")
@@ -416,7 +418,9 @@ IMPACT_DAT = """
 
 def test_impact_history_reader():
     """Signs (s, v_s downwards positive; u_z as printed), units (mm -> m) and the sector (x 180), t = 0 prepended."""
-    from coatimpact.verification.crosscheck_calculix import CcxRun, impact_history, parse_dat
+    from coatimpact.calculix.parse import parse_dat
+    from coatimpact.calculix.results import impact_history
+    from coatimpact.calculix.run import CcxRun
 
     class Fake:
         model = dict(scale=dict(length=1e3, time=1.0, force=1.0), sector_factor=CCX_SECTOR_FACTOR, velocity=8.6,
@@ -436,7 +440,8 @@ def test_ccx_impact_short_run(tmp_path):
     """ccx runs the deck: a coarse V0 = 8.6 m/s impact on a small plate for 8 increments; the sphere is pressed
     (force > 0) and decelerated, by the impulse of the printed force (momentum balance of the sphere, to the
     increments' trapezoid rule)."""
-    from coatimpact.verification.crosscheck_calculix import ccx_command, impact_history, run_ccx
+    from coatimpact.calculix.results import impact_history
+    from coatimpact.calculix.run import ccx_command, run_ccx
     if ccx_command() is None:
         pytest.skip("ccx not installed (apt-get install -y calculix-ccx)")
     case, s = _impact_setup(outer_radius=1.5e-3)
@@ -452,8 +457,8 @@ def test_ccx_impact_short_run(tmp_path):
 
 def test_impact_differences_and_verdicts():
     """Relative differences for d_m, t_t, F_m, absolute for e, against the stated targets (F_m: none)."""
-    from coatimpact.verification.crosscheck_calculix import (IMPACT_DEPTH_RTOL, IMPACT_RESTITUTION_ATOL,
-                                                              impact_differences)
+    from coatimpact.verification.crosscheck_compare import (IMPACT_DEPTH_RTOL, IMPACT_RESTITUTION_ATOL,
+                                                             impact_differences)
     ours = dict(max_depth_plate=1e-5, contact_duration=6e-6, restitution=0.5, max_force=30.0)
     ccx = dict(max_depth_plate=1e-5 * (1 + 2 * IMPACT_DEPTH_RTOL), contact_duration=6e-6 * 0.995,
                restitution=0.5 - 0.8 * IMPACT_RESTITUTION_ATOL, max_force=33.0)

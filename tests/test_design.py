@@ -18,7 +18,8 @@ from hypothesis import strategies as st
 
 from coatimpact.analytic.design import (DEFAULT_INSTRUMENTS, DESIGN_TOLERANCE, DesignOptions, Instrument, Prior,
                                         check_instruments, design_experiment, measurements_for)
-from coatimpact.analytic.identify import forward, identify
+from coatimpact.analytic.forward import forward
+from coatimpact.analytic.identify import identify
 from coatimpact.analytic.presets import preset
 
 #: The Fig. 12 case: R = 0.9 mm glass sphere on a 0.6 mm glass plate, film 2h1 = 0.1 mm, E1 = 6 GPa.

@@ -4,15 +4,15 @@ import math
 import numpy as np
 import pytest
 
-import dolfinx_solver  # noqa: E402,F401  (a missing FEM stack fails the run; it never skips)
+import dolfinx_solver  # noqa: F401  (a missing FEM stack fails the run; it never skips)
 
-from coatimpact.analytic.case import CoatedPlateCase, table_a1_case  # noqa: E402
-from coatimpact.analytic.contact import hertz_stiffness  # noqa: E402
-from coatimpact.analytic.table_a2 import table_a2_case  # noqa: E402
-from coatimpact.fem.dynamic import DynamicSettings  # noqa: E402
-from coatimpact.runs.solve import run_impact  # noqa: E402
-from coatimpact.fem.static import ConvergenceError, StaticSettings  # noqa: E402
-from coatimpact.runs.solve import run_indentation  # noqa: E402
+from coatimpact.analytic.case import CoatedPlateCase, table_a1_case
+from coatimpact.analytic.contact import hertz_stiffness
+from coatimpact.analytic.table_a2 import table_a2_case
+from coatimpact.fem.dynamic import DynamicSettings
+from coatimpact.runs.solve import run_impact
+from coatimpact.fem.static import ConvergenceError, StaticSettings
+from coatimpact.runs.solve import run_indentation
 
 pytestmark = pytest.mark.fem
 COARSE = dict(contact_size=4e-5, steps_per_contact=100)

@@ -15,6 +15,7 @@ import pytest
 import dolfinx_solver  # noqa: F401  (a missing FEM stack fails the run; it never skips)
 
 from coatimpact.fem.elasticity import energy_density, lame
+from coatimpact.fem.forms import compile_expression
 
 pytestmark = pytest.mark.fem
 
@@ -45,8 +46,8 @@ def cell():
     u = fem.Function(fem.functionspace(msh, ("Lagrange", 1, (2,))))
     r = ufl.SpatialCoordinate(msh)[0]
     lam, mu = fem.Constant(msh, LAM), fem.Constant(msh, MU)
-    expr = fem.Expression(ufl.as_vector([energy_density(u, r, lam, mu, k) for k in FINITE + ("small",)]),
-                          np.array([[0.5, 0.5]]))
+    expr = compile_expression(ufl.as_vector([energy_density(u, r, lam, mu, k) for k in FINITE + ("small",)]),
+                              np.array([[0.5, 0.5]]))
 
     def evaluate(coefficients):
         a, b, d, e, f = coefficients

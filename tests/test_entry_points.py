@@ -121,7 +121,8 @@ def test_no_python_dash_m_coatimpact_module_in_the_makefile_or_the_manual(path):
 
 
 def module_files() -> list[Path]:
-    return sorted(p for folder in ("coatimpact", "analytic", "meshing", "fem", "calibration", "verification")
+    return sorted(p for folder in ("coatimpact", "analytic", "meshing", "calculix", "fem", "calibration",
+                                   "verification")
                   for p in (ROOT / folder).rglob("*.py"))
 
 

@@ -53,10 +53,11 @@ def test_non_converged_impact_step_has_a_short_message():
 
 
 def test_every_form_is_compiled_with_the_projects_jit_options():
-    # fem.forms.compile_form / compile_expression / compiling are the only ways to the JIT in the solver code: a
-    # bare dolfinx.fem.form would wait FFCx's default 10 s for a form another process is compiling (a sweep's
-    # workers on a cold cache) and fail the case, and outside the cache folder's lock a compilation killed half-way
-    # would block every later process needing that form
+    # fem.forms.compile_form / compile_expression / compiling are the only ways to the JIT in the solver code and
+    # in the tests: a bare dolfinx.fem.form would wait FFCx's default 10 s for a form another process is compiling
+    # (a sweep's workers, or the test processes, on a cold cache) and fail the case; outside the cache folder's
+    # lock a compilation killed half-way would block every later process needing that form, and a compilation
+    # beside a locked one can have its placeholder moved aside as stale under it
     import ast
     from pathlib import Path
 
@@ -82,7 +83,7 @@ def test_every_form_is_compiled_with_the_projects_jit_options():
             id(call) not in inside or not any(k.arg == "jit_options" for k in call.keywords))
 
     offenders = []
-    for folder in ("fem", "meshing", "calibration", "verification"):
+    for folder in ("fem", "meshing", "calibration", "verification", "tests", "bench"):
         for p in sorted((root / folder).rglob("*.py")):
             if p.name != "forms.py":
                 tree = ast.parse(p.read_text())

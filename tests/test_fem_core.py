@@ -10,22 +10,23 @@ import math
 import numpy as np
 import pytest
 
-import dolfinx_solver  # noqa: E402,F401  (a missing FEM stack fails the run; it never skips)
+import dolfinx_solver  # noqa: F401  (a missing FEM stack fails the run; it never skips)
 
-from coatimpact.analytic.case import table_a1_case  # noqa: E402
-from coatimpact.analytic.contact import hertz_force  # noqa: E402
-from coatimpact.analytic.fits import max_depth_eq23, shallow_max_depth  # noqa: E402
-from coatimpact.analytic.ode import SHALLOW, solve_reference  # noqa: E402
-from coatimpact.analytic.plate import (dissipation_factor, shallow_dissipation_factor, shallow_time_scale,  # noqa: E402
+from coatimpact.analytic.case import table_a1_case
+from coatimpact.analytic.contact import hertz_force
+from coatimpact.analytic.fits import max_depth_eq23, shallow_max_depth
+from coatimpact.analytic.ode import SHALLOW, solve_reference
+from coatimpact.analytic.plate import (dissipation_factor, shallow_dissipation_factor, shallow_time_scale,
                             time_scale, zener_alpha_eq7)
-from coatimpact.analytic.table_a2 import table_a2_case  # noqa: E402
-from coatimpact.calibration.cases import static_case  # noqa: E402
-from coatimpact.fem.contact import GAPS, NodalContact, penetration, ufl_penetration  # noqa: E402
-from coatimpact.fem.dynamic import DynamicSettings  # noqa: E402
-from coatimpact.runs.solve import run_impact  # noqa: E402
-from coatimpact.meshing.sizing import impact_mesh_settings  # noqa: E402
-from coatimpact.fem.static import StaticSettings  # noqa: E402
-from coatimpact.runs.solve import run_indentation  # noqa: E402
+from coatimpact.analytic.table_a2 import table_a2_case
+from coatimpact.calibration.cases import static_case
+from coatimpact.fem.contact import GAPS, NodalContact, penetration, ufl_penetration
+from coatimpact.fem.dynamic import DynamicSettings
+from coatimpact.fem.forms import compile_expression
+from coatimpact.runs.solve import run_impact
+from coatimpact.meshing.sizing import impact_mesh_settings
+from coatimpact.fem.static import StaticSettings
+from coatimpact.runs.solve import run_indentation
 
 pytestmark = pytest.mark.fem
 R = 0.9e-3
@@ -88,7 +89,7 @@ def test_ufl_penetration_is_the_same_function():
                 nodes = ref[msh.geometry.dofmaps[0][c]][:3, :2]
                 A = np.column_stack([nodes[1] - nodes[0], nodes[2] - nodes[0]])
                 xi = np.linalg.solve(A, x[:2] - nodes[0])
-                got.append(fem.Expression(p, xi[None, :]).eval(msh, np.array([c], dtype=np.int32)).ravel()[0])
+                got.append(compile_expression(p, xi[None, :]).eval(msh, np.array([c], dtype=np.int32)).ravel()[0])
             assert np.allclose(got, expect, rtol=1e-12, atol=1e-16), (gap, finite)
 
 

@@ -142,13 +142,14 @@ def test_log_stretch_is_the_matrix_logarithm():
     from mpi4py import MPI
     from coatimpact.fem.elasticity import deformation_gradient
     from coatimpact.fem.fields import log_stretch
+    from coatimpact.fem.forms import compile_expression
     msh = mesh.create_rectangle(MPI.COMM_SELF, [[1.0, 0.0], [2.0, 1.0]], [1, 1])
     V = fem.functionspace(msh, ("Lagrange", 1, (2,)))
     u = fem.Function(V)
     G = np.array([[0.3, -0.2], [0.25, -0.35]])
     u.interpolate(lambda x: G @ x[:2])
     r = ufl.SpatialCoordinate(msh)[0]
-    expr = fem.Expression(log_stretch(deformation_gradient(u, r)), np.array([[1 / 3, 1 / 3]]))
+    expr = compile_expression(log_stretch(deformation_gradient(u, r)), np.array([[1 / 3, 1 / 3]]))
     got = expr.eval(msh, np.array([0], dtype=np.int32)).reshape(3, 3)
     x = msh.geometry.x[msh.geometry.dofmaps[0][0], :2].mean(axis=0)
     F = np.eye(3)

@@ -18,7 +18,7 @@ from coatimpact.verification.figures import FIGURES
 
 ROOT = Path(__file__).resolve().parents[1]
 #: The folders of the package (pyproject.toml's package-dir) whose modules draw.
-DRAWING_FOLDERS = ("verification", "calibration", "coatimpact", "analytic", "meshing", "fem")
+DRAWING_FOLDERS = ("verification", "calibration", "coatimpact", "analytic", "meshing", "calculix", "fem")
 PICTURE = re.compile(r"^fig(A?\d+[a-z]?(?:_A?\d+[a-z]?)*)(?:_[a-z]\w*)?(?:\.png)?$")
 FIGURE_KEY = re.compile(r"^Fig\. (A?\d+)(?:\(([a-z])\))?$")
 

@@ -1,11 +1,11 @@
 """No function of the package is longer than 60 lines or takes more than 8 parameters.
 
 Every module of the package (each .py file below the folders pyproject.toml's package-dir maps into `coatimpact`:
-coatimpact/, analytic/, meshing/, fem/, calibration/, verification/; tests/ and bench/ are not in it) is parsed with
-`ast`. A function's length is counted from its `def` line to its last line, both included, so its docstring,
-comments and blank lines inside count; decorators above the `def` do not. A nested function counts in its outer
-function's length and is checked on its own as well. Its parameters are all it names: positional-only, positional,
-keyword-only, `*args` and `**kwargs`, less a leading `self` or `cls`.
+coatimpact/, analytic/, meshing/, calculix/, fem/, calibration/, verification/; tests/ and bench/ are not in it) is
+parsed with `ast`. A function's length is counted from its `def` line to its last line, both included, so its
+docstring, comments and blank lines inside count; decorators above the `def` do not. A nested function counts in its
+outer function's length and is checked on its own as well. Its parameters are all it names: positional-only,
+positional, keyword-only, `*args` and `**kwargs`, less a leading `self` or `cls`.
 """
 import ast
 import tomllib

@@ -15,8 +15,9 @@ from scipy.stats import binom, norm
 
 from coatimpact.analytic.case import table_a1_case
 from coatimpact.analytic.contact import contact_gamma
+from coatimpact.analytic.forward import forward
 from coatimpact.analytic.identify import (FIT_XTOL, MAX_CONDITION, MAX_RELATIVE_HALF_WIDTH, Measurement,
-                                          Undecidable, centred_start, forward)
+                                          Undecidable, centred_start)
 from coatimpact.analytic.identify import identify as identify_with_model_error
 
 

@@ -12,7 +12,8 @@ import pytest
 
 from coatimpact.analytic.case import table_a1_case
 from coatimpact.analytic.critical import critical_velocity_eq61
-from coatimpact.analytic.identify import Measurement, Undecidable, forward, identify
+from coatimpact.analytic.forward import forward
+from coatimpact.analytic.identify import Measurement, Undecidable, identify
 from coatimpact.analytic.measurement_file import read_measurements
 from coatimpact.analytic.model_error import model_error
 from coatimpact.analytic.recommend import descriptors

@@ -18,7 +18,7 @@ from pathlib import Path
 from conftest import LAMBDA06_OPTIONS
 
 REPO = Path(__file__).resolve().parents[1]
-FOLDERS = ("coatimpact", "analytic", "meshing", "fem", "calibration", "verification")   # pyproject package-dir
+FOLDERS = ("coatimpact", "analytic", "meshing", "calculix", "fem", "calibration", "verification")  # package-dir
 
 
 def run(cmd, cwd, env, timeout=300):

@@ -11,11 +11,12 @@
 import numpy as np
 import pytest
 
-import dolfinx_solver  # noqa: E402,F401  (a missing FEM stack fails the run; it never skips)
+import dolfinx_solver  # noqa: F401  (a missing FEM stack fails the run; it never skips)
 
-from coatimpact.fem.elasticity import (HYPERELASTIC, KINEMATICS, TWO_PI, cauchy_stress,  # noqa: E402
+from coatimpact.fem.elasticity import (HYPERELASTIC, KINEMATICS, TWO_PI, cauchy_stress,
                                        deformation_gradient, displacement_gradient, energy_density,
                                        first_piola_kirchhoff, hencky_energy, lame, residual_density)
+from coatimpact.fem.forms import compile_expression, compile_form
 
 pytestmark = pytest.mark.fem
 
@@ -60,8 +61,7 @@ class OneCell:
 
     def at_centre(self, expr) -> np.ndarray:
         """The 3x3 UFL tensor expr evaluated at the cell centre."""
-        from dolfinx import fem
-        e = fem.Expression(expr, np.array([[0.5, 0.5]]))
+        e = compile_expression(expr, np.array([[0.5, 0.5]]))
         return np.asarray(e.eval(self.mesh, np.array([0], dtype=np.int32))).reshape(3, 3)
 
     def stress(self, kind, kinematics):
@@ -150,7 +150,7 @@ def test_residual_forms_are_the_energy_derivatives_and_J_times_hencky():
     dx = ufl.Measure("dx", domain=c.mesh, metadata={"quadrature_degree": 6})
 
     def vec(density):
-        return fem.assemble_vector(fem.form(TWO_PI * density * c.r * dx)).array
+        return fem.assemble_vector(compile_form(TWO_PI * density * c.r * dx)).array
 
     for k in ("neo-hookean", "hencky", "neo-hookean-abaqus"):
         by_energy = vec(ufl.derivative(energy_density(c.u, c.r, c.lam, c.mu, k), c.u, c.v))
@@ -176,7 +176,7 @@ def test_abaqus_nlgeom_tangent_is_the_residual_derivative_and_not_symmetric():
     c.u.interpolate(lambda x: np.vstack([0.06 * x[0] + 0.02 * x[0] * x[1], -0.25 * x[1] + 0.04 * x[0] ** 2]))
     dx = ufl.Measure("dx", domain=c.mesh, metadata={"quadrature_degree": 6})
     R = TWO_PI * residual_density(c.u, c.v, c.r, c.lam, c.mu, "abaqus-nlgeom") * c.r * dx
-    Rf, Kf = fem.form(R), fem.form(ufl.derivative(R, c.u, ufl.TrialFunction(c.V)))
+    Rf, Kf = compile_form(R), compile_form(ufl.derivative(R, c.u, ufl.TrialFunction(c.V)))
     A = fpetsc.assemble_matrix(Kf)
     A.assemble()
     K = A.convert("dense").getDenseArray()
@@ -417,7 +417,6 @@ def test_every_kinematics_compiles_its_forms_under_a_deep_stack(kinematics, tmp_
 
     import ufl
 
-    from coatimpact.fem.forms import compile_form
     from coatimpact.fem.problem import elastic_forms
     assert sys.getrecursionlimit() >= 1000
     c = OneCell(degree=2)
@@ -442,7 +441,6 @@ def test_a_form_too_deep_for_the_stack_raises_a_short_error(tmp_path):
 
     import ufl
 
-    from coatimpact.fem.forms import compile_form
     from coatimpact.fem.problem import elastic_forms
     c = OneCell(degree=2)
     dx = ufl.Measure("dx", domain=c.mesh, metadata={"quadrature_degree": 4})

@@ -5,7 +5,7 @@ import h5py
 import pytest
 from conftest import LAMBDA06_OPTIONS
 
-import dolfinx_solver  # noqa: E402,F401  (a missing FEM stack fails the run; it never skips)
+import dolfinx_solver  # noqa: F401  (a missing FEM stack fails the run; it never skips)
 
 pytestmark = pytest.mark.fem
 

@@ -7,14 +7,14 @@ import math
 import numpy as np
 import pytest
 
-import dolfinx_solver  # noqa: E402,F401  (a missing FEM stack fails the run; it never skips)
-import dolfinx.fem  # noqa: E402
+import dolfinx_solver  # noqa: F401  (a missing FEM stack fails the run; it never skips)
+import dolfinx.fem
 
-from coatimpact.analytic.case import table_a1_case  # noqa: E402
-from coatimpact.analytic.contact import constrained_modulus_factor, gamma1, hertz_force  # noqa: E402
-from coatimpact.fem.static import CondensedLoadStep, ConvergenceError, StaticSettings  # noqa: E402
-from coatimpact.runs.solve import run_indentation  # noqa: E402
-from coatimpact.analytic.contact import conway_force  # noqa: E402
+from coatimpact.analytic.case import table_a1_case
+from coatimpact.analytic.contact import constrained_modulus_factor, gamma1, hertz_force
+from coatimpact.fem.static import CondensedLoadStep, ConvergenceError, StaticSettings
+from coatimpact.runs.solve import run_indentation
+from coatimpact.analytic.contact import conway_force
 
 pytestmark = pytest.mark.fem
 

@@ -19,20 +19,20 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import dolfinx_solver  # noqa: E402,F401  (a missing FEM stack fails the run; it never skips)
+import dolfinx_solver  # noqa: F401  (a missing FEM stack fails the run; it never skips)
 
-from coatimpact.analytic.contact import conway_force  # noqa: E402
-from coatimpact.analytic.table_a2 import table_a2_case  # noqa: E402
-from coatimpact.calibration.cases import static_case  # noqa: E402
-from coatimpact.fem.condensed import COLUMN_COST_IN_SOLVES, FrozenTangent  # noqa: E402
-from coatimpact.fem.contact import ContactDofs, NodalContact, SparseTangent  # noqa: E402
-from coatimpact.fem.dynamic import DynamicSettings, Impact  # noqa: E402
-from coatimpact.fem.friction import FrictionalNodalContact  # noqa: E402
-from coatimpact.fem.linalg import DirectSolver  # noqa: E402
-from coatimpact.fem.protocols import (ContactModel, ContactTangent, NodalContactModel, StepEquations,  # noqa: E402
+from coatimpact.analytic.contact import conway_force
+from coatimpact.analytic.table_a2 import table_a2_case
+from coatimpact.calibration.cases import static_case
+from coatimpact.fem.condensed import COLUMN_COST_IN_SOLVES, FrozenTangent
+from coatimpact.fem.contact import ContactDofs, NodalContact, SparseTangent
+from coatimpact.fem.dynamic import DynamicSettings, Impact
+from coatimpact.fem.friction import FrictionalNodalContact
+from coatimpact.fem.linalg import DirectSolver
+from coatimpact.fem.protocols import (ContactModel, ContactTangent, NodalContactModel, StepEquations,
                                       Tolerance)
-from coatimpact.fem.static import Indentation, StaticSettings, solve_load_step  # noqa: E402
-from coatimpact.runs.solve import setup_impact, setup_indentation  # noqa: E402
+from coatimpact.fem.static import Indentation, StaticSettings, solve_load_step
+from coatimpact.runs.solve import setup_impact, setup_indentation
 
 FEM = Path(__file__).resolve().parents[1] / "fem"
 SOLVER_FILES = ("condensed.py", "static.py", "dynamic.py", "fields.py")

@@ -215,7 +215,7 @@ def test_the_run_key_covers_the_code_the_solver_runs(tmp_path):
     # condensed Newton or the mesh generator changes it. The plate kernel's runs have a key of their own.
     import shutil
     repo = tmp_path / "repo"
-    for folder in ("analytic", "meshing", "fem", "calibration", "verification", "coatimpact"):
+    for folder in ("analytic", "meshing", "calculix", "fem", "calibration", "verification", "coatimpact"):
         shutil.copytree(provenance.REPO / folder, repo / folder, ignore=shutil.ignore_patterns("__pycache__"))
     files = provenance.solver_sources(repo)
     assert {"fem/dynamic.py", "fem/static.py", "fem/contact.py", "analytic/case.py", "meshing/coated_plate.py",
@@ -234,7 +234,8 @@ def test_the_run_key_covers_the_code_the_solver_runs(tmp_path):
     base = hashes()
     untouched = ("analytic/unified.py", "analytic/unified_plate.py", "analytic/plate_response.py",
                  "analytic/recommend.py", "analytic/identify.py", "analytic/model.py", "analytic/fits.py",
-                 "meshing/sizing.py", "meshing/abaqus_deck.py", "analytic/case_args.py", "coatimpact/cli.py",
+                 "meshing/sizing.py", "calculix/deck.py", "calculix/sphere_deck.py", "analytic/case_args.py",
+                 "coatimpact/cli.py",
                  *sorted(p.relative_to(repo).as_posix() for p in (repo / "verification").rglob("*.py")))
     for rel in untouched:
         assert edited(rel) == base, rel

@@ -6,12 +6,12 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-import dolfinx_solver  # noqa: E402,F401  (a missing FEM stack fails the run; it never skips)
+import dolfinx_solver  # noqa: F401  (a missing FEM stack fails the run; it never skips)
 
-from coatimpact.calibration.cases import static_case  # noqa: E402
-from coatimpact.fem.static import StaticSettings  # noqa: E402
-from coatimpact.runs import provenance  # noqa: E402
-from coatimpact.runs.sweep import (SweepError, SweepOutcome, SweepPoint, case_file, load_point,  # noqa: E402
+from coatimpact.calibration.cases import static_case
+from coatimpact.fem.static import StaticSettings
+from coatimpact.runs import provenance
+from coatimpact.runs.sweep import (SweepError, SweepOutcome, SweepPoint, case_file, load_point,
                                 run_sweep)
 
 pytestmark = pytest.mark.fem

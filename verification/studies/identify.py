@@ -36,8 +36,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from coatimpact.analytic.critical import critical_velocity_eq61
-from coatimpact.analytic.identify import (FORWARD_MODELS, MAX_CONDITION, MAX_RELATIVE_HALF_WIDTH,
-                                          Measurement, Undecidable, centred_start, forward, identify)
+from coatimpact.analytic.forward import FORWARD_MODELS, forward
+from coatimpact.analytic.identify import (MAX_CONDITION, MAX_RELATIVE_HALF_WIDTH, Measurement, Undecidable,
+                                          centred_start, identify)
 from coatimpact.analytic.plate import dissipation_factor
 from coatimpact.runs.job import job_main
 from coatimpact.runs.text import md_table, pct, save, wrap
@@ -322,7 +323,7 @@ def table_rows(rows) -> list[tuple]:
         dm = r["runs"]["d_m"]["clean"]
         s = dm["sensitivities"][0][0] if dm["refused"] is None else float("nan")
         both = r["runs"]["d_m, e"]
-        out.append((r["source"], r["label"].split(" 1h0")[0], f"{r['lam']:.3g}", r["regime"], f"{r['depth_ratio']:.3g}",
+        out.append((r["source"], r["label"], f"{r['lam']:.3g}", r["regime"], f"{r['depth_ratio']:.3g}",
                     pct(r["model_error"]["max_depth"], 2), pct(r["model_error"]["restitution"], 2),
                     f"{s:.3g}", pct(-r["model_error"]["max_depth"] / s, 1) if np.isfinite(s) else "n/a",
                     run_cell(dm), run_cell(r["runs"]["d_m"]["noisy"]), run_cell(both["clean"]),
@@ -410,7 +411,7 @@ def report(d: dict, summary: Summary, caption: str) -> list[str]:
 def add_arguments(ap) -> None:
     add_study_arguments(ap, NAME)
     ap.add_argument("--model", choices=tuple(FORWARD_MODELS), default="unified",
-                    help="the forward model (analytic.identify.FORWARD_MODELS; default unified); another than unified "
+                    help="the forward model (analytic.forward.FORWARD_MODELS; default unified); another than unified "
                          "writes to results/identify-<model>[-<preset>]")
     ap.add_argument("--table", type=Path, default=TABLE,
                     help="the table of FEM runs with known films (default: the committed "

@@ -8,7 +8,7 @@ plays the lab on the frozen validation set (analytic.validation_set: cases commi
 on them), with the project's dynamic FEM as the truth:
 
 1. the cases: every STRIDE-th point of the set whose E2/E1, R/(2h1) and nu1 lie where the unified law was fitted
-   (outside it the identification has no valid range to search: analytic.identify.parameter_bounds), in the set's
+   (outside it the identification has no valid range to search: analytic.forward.parameter_bounds), in the set's
    order;
 2. the lab's prior: a nominal film off the truth by a seeded factor (numpy default_rng((PRIOR_SEED, point index)),
    ln factor uniform in +-ln NOMINAL_SPREAD, each of 2h1 and E1), and the box nominal /PRIOR_FACTOR .. x PRIOR_FACTOR
@@ -46,7 +46,8 @@ import numpy as np
 from coatimpact.analytic.case import CoatedPlateCase
 from coatimpact.analytic.critical import critical_velocity_eq61
 from coatimpact.analytic.design import DesignOptions, Instrument, Prior, design_experiment, measurements_for
-from coatimpact.analytic.identify import SYMBOLS, Undecidable, identify, parameter_bounds
+from coatimpact.analytic.forward import SYMBOLS, parameter_bounds
+from coatimpact.analytic.identify import Undecidable, identify
 from coatimpact.analytic.unified import law_ranges
 from coatimpact.analytic.validation_set import frozen_set
 from coatimpact.runs.job import job_main

@@ -138,6 +138,11 @@ def law_name(law_file: str | None) -> str:
     return "analytic/data/unified_law.json (committed)" if p.resolve() == DEFAULT_LAW.resolve() else str(p)
 
 
+def map_label(plate_half_thickness: float, velocity: float) -> str:
+    """A map point's label in the table: its plate and velocity (the run's label adds its resolution)."""
+    return f"h2={plate_half_thickness * 1e3:g}mm V0={velocity:.5g}"
+
+
 def compute(preset: str, out: Path, workers: int, law_file: str | None = None) -> dict:
     levels, main = preset_levels(preset)
     law = load_law(law_file)
@@ -149,7 +154,7 @@ def compute(preset: str, out: Path, workers: int, law_file: str | None = None) -
         for v in map_velocities(h2, preset):
             case = map_case(h2, float(v))
             grid[(h2, float(v))] = SweepPoint(case, fig12.settings_for(case, *main),
-                                              f"h2={h2 * 1e3:g}mm V0={v:.5g} {main[0]}h0/{main[1]}")
+                                              f"{map_label(h2, v)} {main[0]}h0/{main[1]}")
             points.append(grid[(h2, float(v))])
     # convergence: the thickest plate at the lowest speed (the smallest contact of the map)
     h2c = plates[-1]
@@ -160,7 +165,7 @@ def compute(preset: str, out: Path, workers: int, law_file: str | None = None) -
             conv_points.append(grid[(h2c, vc)])
         else:
             conv_points.append(SweepPoint(map_case(h2c, vc), fig12.settings_for(map_case(h2c, vc), m, n),
-                                          f"h2={h2c * 1e3:g}mm V0={vc:.5g} {m}h0/{n}"))
+                                          f"{map_label(h2c, vc)} {m}h0/{n}"))
             points.append(conv_points[-1])
     root = out.parent
     runs = run_points(points, out / "runs", workers, seeds=[out_folder("fig12", preset, root) / "runs"])
@@ -168,7 +173,7 @@ def compute(preset: str, out: Path, workers: int, law_file: str | None = None) -
     for (h2, v), point in grid.items():
         r = runs[point]
         if r is not None:
-            table.append(table_point("map" if abs(h2 - 0.3e-3) > 1e-12 else "fig12", point.label, map_case(h2, v), r,
+            table.append(table_point("map" if abs(h2 - 0.3e-3) > 1e-12 else "fig12", map_label(h2, v), map_case(h2, v), r,
                                      law))
     # the lambda sweep (its runs; the Fig. 4 cases among them)
     lam_out = out_folder("lambda_sweep", preset, root)
@@ -358,7 +363,7 @@ def miss_lines(points: list[dict], law: dict) -> list[str]:
         law_case = UnifiedLaw(case, law=law)
         dm = p["fem"]["max_depth"]
         n = float(law_case.stiffness(dm) * dm / law_case.force(dm))
-        rows.append((p["label"].split(" 1h0")[0], ", ".join(missed), f"{dm / case.film_thickness:.3f}",
+        rows.append((p["label"], ", ".join(missed), f"{dm / case.film_thickness:.3f}",
                      pct(err["max_depth"], 2), pct(err["contact_duration"], 2), pct(err["max_force"], 2),
                      f"{n:.3f}", pct(n * err["max_depth"], 2), pct(err["max_force"] - n * err["max_depth"], 2),
                      *film_split(case, law_case, p.get("fem_at_peak"))))

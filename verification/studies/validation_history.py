@@ -89,12 +89,15 @@ def history_lines(history: dict, quantities) -> list[str]:
     rows = []
     for e in history["entries"]:
         s = e["summary"]["unified"]
-        rows.append((e["date"][:10], e["code_revision"][:12], e["preset"], e["runs"], e["change"],
+        revision = e["code_revision"][:12] + (" *" if e.get("revision_note") else "")
+        rows.append((e["date"][:10], revision, e["preset"], e["runs"], e["change"],
                      *(f"{s[q]['within']}/{s[q]['counted']}, {fmt(q, s[q]['largest'])}" for q in quantities)))
     if not rows:
         return ["No entry yet."]
+    notes = sorted({e["revision_note"] for e in history["entries"] if e.get("revision_note")})
     return [md_table(rows, ["date", "revision", "preset", "FEM runs", "change",
-                            *(f"unified {q}: within / counted, largest |error|" for q in quantities)])]
+                            *(f"unified {q}: within / counted, largest |error|" for q in quantities)]),
+            *(["", *(f"\\* The revision was {n}." for n in notes)] if notes else [])]
 
 
 def moves(current: dict, previous: dict, quantities) -> list[str]:
