@@ -22,7 +22,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from coatimpact.runs.sweep import set_parent_death_signal  # a child dies with this process (SIGKILL)
+from coatimpact.runs.processes import set_parent_death_signal  # a child dies with this process (SIGKILL)
 
 REPO = Path(__file__).resolve().parents[1]
 PAIRS = ((6, 2), (18, 4), (30, 4), (60, 3), (18, 9), (100, 5))

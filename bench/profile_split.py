@@ -21,7 +21,7 @@ import sys
 import time
 from pathlib import Path
 
-from coatimpact.runs.sweep import set_parent_death_signal  # a child dies with this process (SIGKILL)
+from coatimpact.runs.processes import set_parent_death_signal  # a child dies with this process (SIGKILL)
 
 sys.path.insert(0, str(Path(__file__).parent))
 from timing import REPO, baseline_tree, run  # noqa: E402 (bench/ is a folder of scripts, not a package)

@@ -15,7 +15,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from coatimpact.runs.sweep import set_parent_death_signal  # a child dies with this process (SIGKILL)
+from coatimpact.runs.processes import set_parent_death_signal  # a child dies with this process (SIGKILL)
 
 REPO = Path(__file__).resolve().parents[1]
 #: The reference (unaccelerated) solver code: fem/ and meshing/ of this commit (before the condensed contact

@@ -331,7 +331,7 @@ class StaticLevel:
         return self.contact_size_factor * h0
 
 
-#: calibrate-gamma's sweeps (calibration.run.base_settings): the paper's element at the default preset, one
+#: calibrate-gamma's sweeps (calibration.points.base_settings): the paper's element at the default preset, one
 #: REFINEMENT coarser at quick.
 CALIBRATION_LEVELS = {"quick": StaticLevel(REFINEMENT, 6), "default": StaticLevel(1, 8)}
 

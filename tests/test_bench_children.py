@@ -40,7 +40,7 @@ def test_a_child_started_that_way_dies_when_its_parent_is_killed(tmp_path):
     pid_file = tmp_path / "child.pid"
     parent = subprocess.Popen([sys.executable, "-c", (
         "import subprocess, sys, time\n"
-        "from coatimpact.runs.sweep import set_parent_death_signal\n"
+        "from coatimpact.runs.processes import set_parent_death_signal\n"
         "c = subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(120)'], "
         "preexec_fn=set_parent_death_signal)\n"
         f"open({str(pid_file)!r}, 'w').write(str(c.pid))\n"

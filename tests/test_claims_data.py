@@ -97,7 +97,7 @@ def fake_theory(errors):
 
 
 def test_fig4_ham_rows_carry_the_bounds_and_computed_verdicts():
-    from coatimpact.verification.fig4 import HAM_BOUNDS, ham_error_rows
+    from coatimpact.verification.fig4_compare import HAM_BOUNDS, ham_error_rows
     rows = ham_error_rows(1.2, fake_theory((0.02, -0.0373, 0.001)))
     assert HAM_BOUNDS == (0.039, 0.033, 0.009)
     assert rows == [("1.2", "HAM 0th", "2.00 %", "3.9 %", HOLDS), ("1.2", "HAM 1st", "3.73 %", "3.3 %", FAILS),
@@ -105,7 +105,7 @@ def test_fig4_ham_rows_carry_the_bounds_and_computed_verdicts():
 
 
 def test_fig4_claims_are_its_report_table_and_verdict_lines():
-    from coatimpact.verification.fig4 import fig4_claims, ham_error_rows
+    from coatimpact.verification.fig4_compare import fig4_claims, ham_error_rows
     ham = ham_error_rows(0.1, fake_theory((0.0235, 0.0062, 0.0012)))
     fem = [("d_m", "FEM vs the ODE (Eq. 15 with the paper's gamma) -1.73 % at lambda = 0.1"),
            ("e", "FEM vs the ODE (Eq. 15 with the paper's gamma) ")]            # no FEM run: nothing after it
@@ -123,7 +123,8 @@ def test_fig4_claims_are_its_report_table_and_verdict_lines():
 
 def test_fig4_fem_lines_compare_the_fem_with_the_ode():
     from coatimpact.analytic.plate import time_scale
-    from coatimpact.verification.fig4 import fem_theory_lines, fig4_case
+    from coatimpact.verification.fig4_cases import fig4_case
+    from coatimpact.verification.fig4_compare import fem_theory_lines
     case = fig4_case(0.6)[0]
     th = {0.6: dict(ref_scalars=dict(max_depth=0.8, contact_duration=4.0, restitution=0.5))}
     T, v0 = time_scale(case), case.impact_velocity
@@ -137,7 +138,7 @@ def test_fig4_fem_lines_compare_the_fem_with_the_ode():
 # --- calibration: from its fit results -----------------------------------------------------------------------
 
 def test_calibration_claims_from_its_fits():
-    from coatimpact.calibration.run import TREND_CLAIM, calibration_claims, reproducing_settings
+    from coatimpact.calibration.report import TREND_CLAIM, calibration_claims, reproducing_settings
     fits = {("small", "paraboloid"): dict(reproduces_paper=False), ("neo-hookean", "sphere"): dict(reproduces_paper=True)}
     assert reproducing_settings(fits) == ["neo-hookean/sphere"]
     trend = dict(holds=False, text="|gamma1 - 1| grows in 2 of 6 steps up in E2/E1")

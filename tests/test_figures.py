@@ -113,7 +113,7 @@ def test_the_scan_finds_the_pictures_of_the_paper_figures():
         for fn in top_functions(path):
             if saves(fn):
                 found[f"{path.relative_to(ROOT).as_posix()}:{fn.name}"] = pictures(fn)
-    assert found["verification/fig4.py:plot_fig7_8_10"] == {"7", "8", "10"}
+    assert found["verification/fig4_figures.py:plot_fig7_8_10"] == {"7", "8", "10"}
     assert found["verification/studies/lambda_sweep.py:plot"] == {"7", "10", "A6", "A7"}
     assert found["verification/figures_analytic.py:figA6_A7_7_10"] == {"A6", "A7", "7", "10"}
     assert found["verification/studies/fig8a.py:plot"] == {"8a", "8b"}

@@ -228,9 +228,9 @@ def test_fig8a_sphere_velocity_follows_the_impulse_of_the_force(fig8a):
 
 
 def test_fig8a_uses_verify_fig4_store_keys():
-    # Against verification.fig4.fig4_points (the points verify-fig4 runs): every fig8a point is one of them, so
+    # Against verification.fig4_cases.fig4_points (the points verify-fig4 runs): every fig8a point is one of them, so
     # the runs are shared through the store.
-    from coatimpact.verification.fig4 import fig4_points
+    from coatimpact.verification.fig4_cases import fig4_points
     from coatimpact.verification.studies.fig8a import fig8_points
     for preset, quick in (("default", False), ("quick", True), ("coarse", True)):
         keys = {p.key() for p in fig4_points(quick)[0]}

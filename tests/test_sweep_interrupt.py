@@ -244,7 +244,7 @@ def test_parent_death_signal_is_set_on_linux():
         pytest.fail("these checks are written for Linux (/proc, prctl)")
     r = python('''
         import ctypes, signal
-        from coatimpact.runs.sweep import set_parent_death_signal
+        from coatimpact.runs.processes import set_parent_death_signal
         assert set_parent_death_signal(signal.SIGKILL)
         sig = ctypes.c_int(0)
         ctypes.CDLL(None).prctl(2, ctypes.byref(sig), 0, 0, 0)    # PR_GET_PDEATHSIG
@@ -261,7 +261,7 @@ def test_watchdog_ends_a_worker_whose_parent_died(tmp_path):
         import os, subprocess, sys, time
         child = subprocess.Popen([sys.executable, "-c",
             "import os, pathlib, time\\n"
-            "from coatimpact.runs.sweep import watch_parent\\n"
+            "from coatimpact.runs.processes import watch_parent\\n"
             "watch_parent(os.getppid(), interval=0.1)\\n"
             "pathlib.Path({str(ready)!r}).write_text('x')\\n"
             "time.sleep(60)\\n"])
@@ -283,8 +283,8 @@ def test_watchdog_ends_a_worker_whose_parent_died(tmp_path):
 def test_worker_exits_if_its_parent_is_already_gone():
     r = python('''
         import time
-        from coatimpact.runs.sweep import _worker_init
-        _worker_init(-1)          # not our parent's pid: as if the parent died before the initializer ran
+        from coatimpact.runs.processes import worker_init
+        worker_init(-1)          # not our parent's pid: as if the parent died before the initializer ran
         time.sleep(30)
     ''')
     assert r.returncode == 1

@@ -28,10 +28,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from coatimpact.runs import sweep
+from coatimpact.runs import mpi_sweep, sweep
+from coatimpact.runs.mpi_sweep import RemoteCaseError
+from coatimpact.runs.processes import without_launcher_env
 from coatimpact.runs.provenance import REPO
 from coatimpact.runs.store import read_record
-from coatimpact.runs.sweep import RemoteCaseError, SweepError, load_point, pool_size, resolve_backend
+from coatimpact.runs.sweep import SweepError, load_point, pool_size, resolve_backend
 
 pytestmark = pytest.mark.fem
 
@@ -274,13 +276,13 @@ def test_local_pool_workers_start_without_the_launchers_variables(monkeypatch):
     monkeypatch.setenv("PMI_RANK", "0")
     monkeypatch.setenv("HYDI_CONTROL_FD", "7")
     monkeypatch.setenv("OMP_NUM_THREADS", "1")
-    with sweep._without_launcher_env():
+    with without_launcher_env():
         assert not any(k.startswith(("PMI_", "HYDI_")) for k in os.environ) and os.environ["OMP_NUM_THREADS"] == "1"
     assert os.environ["PMI_FD"] == "9" and os.environ["HYDI_CONTROL_FD"] == "7"
 
 
 def test_the_mpi_loop_keeps_at_most_workers_cases_in_flight_and_the_root_writes_everything(tmp_path, monkeypatch):
-    """_run_mpi with a thread pool standing in for MPIPoolExecutor (2 "ranks"): `workers` caps the cases in
+    """mpi_sweep.run_mpi with a thread pool standing in for MPIPoolExecutor (2 "ranks"): `workers` caps the cases in
     flight, results and a failed case's partial history are written by the caller's process, a failure does not
     stop the rest."""
     import threading
@@ -326,9 +328,9 @@ def test_the_mpi_loop_keeps_at_most_workers_cases_in_flight_and_the_root_writes_
 
     monkeypatch.setattr(mpi4py.futures, "MPIPoolExecutor", FakePool)
     monkeypatch.setattr(sweep, "solve_point_mpi", fake_solve)
-    monkeypatch.setattr(sweep, "under_mpi4py_futures", lambda: True)
-    monkeypatch.setattr(sweep, "mpi_world_size", lambda: 3)
-    monkeypatch.setattr(sweep, "use_petsc_comm_self", lambda: False)
+    monkeypatch.setattr(mpi_sweep, "under_mpi4py_futures", lambda: True)
+    monkeypatch.setattr(mpi_sweep, "mpi_world_size", lambda: 3)
+    monkeypatch.setattr(mpi_sweep, "use_petsc_comm_self", lambda: False)
     points = [SweepPoint(static_case(18, 4), Settings(i), f"p{i}", GRID) for i in range(5)]
     for workers, expect in ((1, 1), (None, 2), (8, 2)):
         state.update(now=0, max=0, threads=set())

@@ -25,7 +25,7 @@ FIGURES = {
     "Fig. 7": "verification.figures.draw_fig7",
     "Fig. 8(a)": "verification.studies.fig8a.plot",
     "Fig. 8(b)": "verification.figures.draw_fig8b",
-    "Fig. 9": "verification.fig4.plot_fig9",
+    "Fig. 9": "verification.fig4_figures.plot_fig9",
     "Fig. 10": "verification.figures.draw_fig10",
     "Fig. 11": "verification.studies.fig11.plot",
     "Fig. 12": "verification.studies.fig12.plot",

@@ -1,9 +1,10 @@
 """Runs: the bottom layer of every FEM job.
 
 The run store (`store`: one checksummed HDF5 record per run; `records`: a stored run's typed view, StoredImpact
-or StoredIndentation), the resumable sweeps over it (`sweep`: local process pool or MPI), the provenance every
-record carries and the solver sources' hash that keys a run (`provenance`), the progress bars of long runs
-(`progress`), the observed order of a resolution study (`convergence`), the jobs' text and table helpers
-(`text`) and the shape of a job module (`job`: add_arguments and run, what `coatimpact <subcommand>` calls).
+or StoredIndentation), the resumable sweeps over it (`sweep`; its backends, the local process pool `pool` and the
+MPI ranks `mpi_sweep`, and their process plumbing `processes`), the provenance every record carries and the solver
+sources' hash that keys a run (`provenance`), the progress bars of long runs (`progress`), the observed order of
+a resolution study (`convergence`), the jobs' text and table helpers (`text`) and the shape of a job module
+(`job`: add_arguments and run, what `coatimpact <subcommand>` calls).
 It imports the analytic model, meshing and fem only: nothing from calibration or verification.
 """

@@ -9,62 +9,48 @@ checksum, is incomplete or belongs to other inputs or code is redone. Points wit
 diverged impact keeps its partial history in `case_<key>.partial.h5` (attribute complete = False). Cases run on a backend (below) with a progress line and an ETA.
 
 `run_sweep` returns a SweepOutcome: the list of results in point order (None = failed) plus which cases were
-reused, computed or failed (with the reason) and a one-line summary.
+reused, computed or failed (with the reason) and a one-line summary. This module is the sweeps' public face: the
+points, the outcome, the case files, the case a worker solves (`solve_point`; on an MPI rank `solve_point_mpi`)
+and the driver. The backends that run the cases are modules of their own, and so is the process plumbing they
+share (coatimpact.runs.processes).
 
 Backends (`run_sweep(..., backend=)`, else the environment variable COATIMPACT_SWEEP_BACKEND, else "auto"):
 
-- "local" (the default): a process pool (spawn) on this machine, `workers` processes (default 2: both cores).
-  Workers die with the parent, even on SIGKILL (Linux PR_SET_PDEATHSIG, plus a thread that watches the parent
-  pid). SIGINT / SIGTERM during a sweep: the finished results are kept, pending cases are cancelled, the
-  workers are killed, temporary files are removed, one line is logged, and KeyboardInterrupt (uncaught: Python
-  ends as killed by SIGINT, shell status 130) or SweepTerminated (a SystemExit(143)) is raised. A rerun
-  resumes. Started inside an MPI job, the pool's workers are started without the launcher's variables (PMI_*,
-  ...), so each initialises MPI as a singleton instead of failing to join the job.
-- "mpi": the worker ranks of an mpi4py.futures job,
+- "local" (the default): a process pool (spawn) on this machine, `workers` processes (default 2: both cores;
+  coatimpact.runs.pool). Workers die with the parent, even on SIGKILL; SIGINT / SIGTERM during a sweep stop it
+  cleanly (the finished results are kept) and raise KeyboardInterrupt or coatimpact.runs.pool.SweepTerminated (a
+  SystemExit(143)). A rerun resumes.
+- "mpi": the worker ranks of an mpi4py.futures job (coatimpact.runs.mpi_sweep),
 
       mpiexec -n N python -m mpi4py.futures -m coatimpact calibrate --workers W ...
 
-  Rank 0 runs the driver and the store (lock, resume, HDF5 writes, checksums: all as for "local"); ranks
-  1..N-1 solve cases, each one case at a time on MPI.COMM_SELF. `workers` caps the cases in flight (default,
-  or more than N-1: all N-1 worker ranks). A worker whose solver sources differ from the root's (another
-  checkout on a node) refuses its cases. A case that raises on a worker is a failed case, like a local one
-  (same reason text); a diverged impact's partial history is sent back and written by the root. Signals are
-  not handled here: mpiexec / srun forward SIGINT / SIGTERM (Ctrl-C, scancel, the time limit) to every rank
-  and tear the whole job down; the cases stored until then are complete files (written to a temporary name,
-  then renamed), a half-written temporary is removed by the next run, and rerunning the same command resumes.
-  A rank that crashes (SIGSEGV, out of memory) ends the job the same way.
+  Rank 0 runs the driver and the store (all as for "local"); ranks 1..N-1 solve cases, each one case at a time
+  on MPI.COMM_SELF (`solve_point_mpi`). `workers` caps the cases in flight (default: all N-1 worker ranks).
+  Signals are not handled here: mpiexec / srun tear the whole job down, and rerunning the same command resumes.
 - "auto": "mpi" when this process is the root of `python -m mpi4py.futures` with at least one worker rank,
   else "local". MPI processes started without mpi4py.futures (`mpiexec -n 4 coatimpact calibrate`) would
   each run the whole sweep: "auto" and "mpi" refuse that with SweepError (saying how to launch).
 
-PETSc under mpi4py.futures: PetscInitialize is collective over PETSC_COMM_WORLD (MPI.COMM_WORLD by default),
-but the root and the worker ranks are not in lockstep, so the first rank that imports PETSc would wait forever.
-Importing this module under `python -m mpi4py.futures` therefore initialises PETSc on MPI.COMM_SELF (each rank
-on its own); a script run that way must import coatimpact.runs.sweep (or call `use_petsc_comm_self()`) before
-it imports dolfinx or petsc4py.PETSc. The drivers (calibration.run, verification.fig4) do.
+Importing this module under `python -m mpi4py.futures` initialises PETSc on MPI.COMM_SELF (it imports
+coatimpact.runs.mpi_sweep, whose docstring says why); a script run that way must import it before it imports
+dolfinx or petsc4py.PETSc. The drivers (calibration.run, verification.fig4) do.
 """
 from __future__ import annotations
 
 import contextlib
-import ctypes
 import hashlib
 import json
 import os
 import platform
 import shutil
-import signal
-import sys
-import threading
 import time
-from collections import deque
 from collections.abc import Sequence
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
-from multiprocessing import get_context
 from pathlib import Path
 
 from coatimpact.analytic.case import CoatedPlateCase
-from coatimpact.runs import provenance
+from coatimpact.runs import mpi_sweep, provenance
+from coatimpact.runs.pool import run_local
 from coatimpact.runs.progress import count_progress
 from coatimpact.runs.records import StoredImpact, StoredIndentation, load_run
 from coatimpact.runs.store import read_record, temporary_path, write_record
@@ -74,19 +60,12 @@ try:
 except ImportError:  # non-POSIX: no folder lock
     fcntl = None
 
-#: Exit status of a process stopped by SIGTERM during a sweep (128 + 15).
-SIGTERM_EXIT_CODE = 128 + signal.SIGTERM
-#: How often (s) a worker's fallback watchdog checks that its parent is alive.
-PARENT_POLL_INTERVAL = 0.5
 #: Sweep backends (see the module docstring).
 BACKENDS = ("auto", "local", "mpi")
 #: Environment variable choosing the backend when run_sweep is not given one.
 BACKEND_ENV = "COATIMPACT_SWEEP_BACKEND"
 #: Local pool size when `workers` is not given (both cores of the reference machine).
 LOCAL_WORKERS = 2
-#: Prefixes of the variables an MPI launcher sets for its ranks (MPICH hydra, Slurm PMI/PMI2/PMIx, Open MPI).
-LAUNCHER_ENV_PREFIXES = ("PMI_", "PMI2_", "PMIX_", "HYDI_", "MPI_LOCALNRANKS", "MPI_LOCALRANKID",
-                         "OMPI_COMM_WORLD_", "OMPI_UNIVERSE_SIZE", "OMPI_FIRST_RANKS")
 
 
 @dataclass(frozen=True)
@@ -144,17 +123,6 @@ class SweepError(RuntimeError):
 
 class SweepBusy(RuntimeError):
     """Another process is running a sweep in the same folder."""
-
-
-class SweepTerminated(SystemExit):
-    """SIGTERM during a sweep (finished cases are stored; a rerun resumes). Exit status 143."""
-
-    def __init__(self, message: str):
-        super().__init__(SIGTERM_EXIT_CODE)
-        self.message = message
-
-    def __str__(self) -> str:
-        return self.message
 
 
 def one_line(exc: BaseException, limit: int = 300) -> str:
@@ -355,38 +323,21 @@ def solve_point(point: SweepPoint, partial_path: str | None = None, code: str | 
     return out
 
 
-class RemoteCaseError(Exception):
-    """A case that failed on an MPI worker rank: `reason` is the one-line reason of the original exception
-    (the text a local failure gives), `partial` the record of a diverged impact's partial history (or None),
-    `where` the rank and host. Holds only plain data, so it always pickles back to the root."""
-
-    def __init__(self, reason: str, partial: dict | None = None, where: str = ""):
-        super().__init__(reason, partial, where)
-        self.reason, self.partial, self.where = reason, partial, where
-
-    def __str__(self) -> str:
-        return self.reason
-
-
-def _mpi_rank() -> int:
-    mpi = sys.modules.get("mpi4py.MPI")
-    return mpi.COMM_WORLD.Get_rank() if mpi is not None else 0
-
-
 def solve_point_mpi(point: SweepPoint, code: str) -> dict:
     """MPI worker rank: solve_point on this rank alone (COMM_SELF), nothing written here. A failure comes back
     as RemoteCaseError with its reason and any partial history; the result names the rank and host."""
-    use_petsc_comm_self()
-    where = f"rank {_mpi_rank()} on {platform.node()}"
+    mpi_sweep.use_petsc_comm_self()
+    where = f"rank {mpi_sweep.mpi_rank()} on {platform.node()}"
     mine = provenance.source_hash()
     if mine != code:
-        raise RemoteCaseError(f"SweepError: {where} has other solver sources than the sweep's root (worker "
-                              f"{mine[:12]}, root {code[:12]}): every rank must run the same checkout", None, where)
+        raise mpi_sweep.RemoteCaseError(f"SweepError: {where} has other solver sources than the sweep's root "
+                                        f"(worker {mine[:12]}, root {code[:12]}): every rank must run the same "
+                                        "checkout", None, where)
     partial: list[dict] = []
     try:
         out = solve_point(point, None, code, on_partial=partial.append)
     except Exception as exc:  # noqa: BLE001  (any failure of the case is reported, like a local one)
-        raise RemoteCaseError(one_line(exc), partial[-1] if partial else None, where) from None
+        raise mpi_sweep.RemoteCaseError(one_line(exc), partial[-1] if partial else None, where) from None
     out["attrs"]["worker"] = where
     return out
 
@@ -396,51 +347,7 @@ def dynamic_record(run) -> dict:
                                                      timings=run.info["timings"]))
 
 
-# --- workers that do not outlive the parent ----------------------------------------------------------------
-
-def set_parent_death_signal(sig: int = signal.SIGKILL) -> bool:
-    """Linux: have the kernel send `sig` to this process when its parent dies. False where unavailable."""
-    if not sys.platform.startswith("linux"):
-        return False
-    try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        pr_set_pdeathsig = 1
-        return libc.prctl(pr_set_pdeathsig, ctypes.c_ulong(int(sig)), ctypes.c_ulong(0), ctypes.c_ulong(0),
-                          ctypes.c_ulong(0)) == 0
-    except (OSError, AttributeError):
-        return False
-
-
-def watch_parent(parent_pid: int, interval: float = PARENT_POLL_INTERVAL) -> threading.Thread:
-    """Start a daemon thread that ends this process (os._exit) as soon as its parent is no longer `parent_pid`
-    (the fallback where PR_SET_PDEATHSIG is unavailable, and the race of a parent dying at start-up)."""
-    def run():
-        while os.getppid() == parent_pid:
-            time.sleep(interval)
-        os._exit(1)
-    t = threading.Thread(target=run, name="parent-watchdog", daemon=True)
-    t.start()
-    return t
-
-
-def _worker_init(parent_pid: int) -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)   # the parent decides what an interrupt means
-    set_parent_death_signal(signal.SIGKILL)
-    if os.getppid() != parent_pid:                 # the parent died before the death signal was set
-        os._exit(1)
-    watch_parent(parent_pid)
-
-
-def _kill_pool(pool: ProcessPoolExecutor) -> None:
-    procs = list((getattr(pool, "_processes", None) or {}).values())
-    for p in procs:
-        with contextlib.suppress(Exception):
-            p.kill()
-    pool.shutdown(wait=False, cancel_futures=True)
-    for p in procs:
-        with contextlib.suppress(Exception):
-            p.join(timeout=5)
-
+# --- the sweep's folder ------------------------------------------------------------------------------------
 
 def _remove_temporaries(directory: Path, points: list[SweepPoint]) -> None:
     for p in points:
@@ -474,81 +381,7 @@ def _folder_lock(directory: Path):
             fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
 
 
-class _StopSignals:
-    """Within: SIGINT/SIGTERM only record the signal (in `received`); the previous handlers come back after.
-    An inherited SIG_IGN is respected; outside the main thread nothing is installed. `reassert()` installs the
-    handlers again (PETSc, initialised when the FEM stack is first imported, installs its own SIGTERM handler)."""
-
-    def __init__(self):
-        self.received: list[int] = []
-        self.previous: dict = {}
-
-    def _handler(self, signum, frame):
-        self.received.append(signum)
-
-    def reassert(self) -> None:
-        for sig in self.previous:
-            signal.signal(sig, self._handler)
-
-    def __enter__(self):
-        if threading.current_thread() is threading.main_thread():
-            for sig in (signal.SIGINT, signal.SIGTERM):
-                old = signal.getsignal(sig)
-                if old is not signal.SIG_IGN:
-                    self.previous[sig] = old
-            self.reassert()
-        return self
-
-    def __exit__(self, *exc):
-        for sig, old in self.previous.items():
-            signal.signal(sig, old if old is not None else signal.SIG_DFL)
-        return False
-
-
 # --- backends -------------------------------------------------------------------------------------------
-
-def _launched_by_mpi() -> bool:
-    return any(k.startswith(LAUNCHER_ENV_PREFIXES) for k in os.environ)
-
-
-def under_mpi4py_futures() -> bool:
-    """True in every rank of `python -m mpi4py.futures ...` (its shared worker pool is set up)."""
-    core = sys.modules.get("mpi4py.futures._core")
-    return core is not None and getattr(core, "SharedPool", None) is not None
-
-
-def mpi_world_size() -> int:
-    """Processes in MPI.COMM_WORLD; 1 without MPI (mpi4py is imported only if a launcher started us or it
-    already is)."""
-    if "mpi4py.MPI" not in sys.modules and not _launched_by_mpi():
-        return 1
-    try:
-        from mpi4py import MPI
-    except ImportError:
-        return 1
-    return MPI.COMM_WORLD.Get_size()
-
-
-def mpi_worker_ranks() -> int:
-    """Worker ranks of the mpi4py.futures pool this process is the root of (COMM_WORLD size - 1), 0 when not
-    run under `python -m mpi4py.futures`."""
-    return mpi_world_size() - 1 if under_mpi4py_futures() else 0
-
-
-def use_petsc_comm_self() -> bool:
-    """Initialise PETSc on MPI.COMM_SELF, before anything imports petsc4py.PETSc (see the module docstring).
-    False if PETSc (or the FEM stack) is unavailable or was already initialised."""
-    if "petsc4py.PETSc" in sys.modules:
-        return False
-    try:
-        import dolfinx_solver  # noqa: F401  (orders mpi4py.MPI ahead of the bindings)
-        import petsc4py
-        from mpi4py import MPI
-    except ImportError:
-        return False
-    petsc4py.init(comm=MPI.COMM_SELF)
-    return True
-
 
 def resolve_backend(backend: str | None = None) -> str:
     """"local" or "mpi": `backend`, else $COATIMPACT_SWEEP_BACKEND, else "auto" ("mpi" as the root of
@@ -561,37 +394,26 @@ def resolve_backend(backend: str | None = None) -> str:
     if choice == "local":
         return "local"
     launch = "mpiexec -n N python -m mpi4py.futures -m <module> ... (or: ... -m mpi4py.futures <script.py> ...)"
-    if not under_mpi4py_futures() and (world := mpi_world_size()) > 1:
+    if not mpi_sweep.under_mpi4py_futures() and (world := mpi_sweep.mpi_world_size()) > 1:
         raise SweepError(f"this process is one of {world} MPI processes started without mpi4py.futures: each would "
                          f"run the whole sweep; launch it as {launch}, or choose backend local")
-    ranks = mpi_worker_ranks()
+    ranks = mpi_sweep.mpi_worker_ranks()
     if choice == "mpi" and ranks < 1:
+        one = " (this job has one process)" if mpi_sweep.under_mpi4py_futures() else ""
         raise SweepError(f"sweep backend mpi ({source}) needs mpi4py.futures worker ranks: launch as {launch} "
-                         f"with N >= 2" + (" (this job has one process)" if under_mpi4py_futures() else ""))
+                         f"with N >= 2" + one)
     return "mpi" if ranks > 0 else "local"
 
 
 def pool_size(backend: str, workers: int | None, n_runs: int) -> tuple[int, str]:
     """(cases run at once, how the log describes it)."""
     if backend == "mpi":
-        ranks = mpi_worker_ranks()
+        ranks = mpi_sweep.mpi_worker_ranks()
         n = max(1, min(ranks if workers is None else workers, ranks, n_runs))
         note = f"; {workers} asked for" if workers is not None and workers > ranks else ""
         return n, f"on MPI: {n} of {ranks} worker rank{'s' if ranks > 1 else ''}{note}"
     n = max(1, min(LOCAL_WORKERS if workers is None else workers, n_runs))
     return n, f"in a local pool of {n} worker{'s' if n > 1 else ''}"
-
-
-@contextlib.contextmanager
-def _without_launcher_env():
-    """Within: os.environ without the variables an MPI launcher gives its ranks (nothing changes outside an MPI
-    job). A local pool worker started meanwhile would otherwise join the launcher's job as a duplicate rank when
-    the FEM stack initialises MPI (MPICH: "PMI_Init returned -1", a broken pool); without them it is a singleton."""
-    saved = {k: os.environ.pop(k) for k in list(os.environ) if k.startswith(LAUNCHER_ENV_PREFIXES)}
-    try:
-        yield
-    finally:
-        os.environ.update(saved)
 
 
 # --- the sweep ---------------------------------------------------------------------------------------------
@@ -615,12 +437,12 @@ def run_sweep(points: list[SweepPoint], directory: str | Path, workers: int | No
     `backend`: "local", "mpi" or "auto" (None: $COATIMPACT_SWEEP_BACKEND, else "auto"; see the module
     docstring). `workers`: cases run at once (local: processes, default 2; mpi: default all worker ranks).
 
-    Local backend: raises KeyboardInterrupt (SIGINT) or SweepTerminated (SIGTERM, exit status 143) after a
-    clean stop. Raises SweepBusy if another sweep runs in the same folder, SweepError if the backend cannot run
-    here (see resolve_backend)."""
+    Local backend: raises KeyboardInterrupt (SIGINT) or coatimpact.runs.pool.SweepTerminated (SIGTERM, exit
+    status 143) after a clean stop. Raises SweepBusy if another sweep runs in the same folder, SweepError if the
+    backend cannot run here (see resolve_backend)."""
     kind = resolve_backend(backend)
     if kind == "mpi":
-        use_petsc_comm_self()    # before the store imports the FEM stack (library versions)
+        mpi_sweep.use_petsc_comm_self()    # before the store imports the FEM stack (library versions)
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     tag = f"[sweep {directory.name}]"
@@ -653,7 +475,7 @@ def run_sweep(points: list[SweepPoint], directory: str | Path, workers: int | No
             rec = _Recorder(points, directory, runs, log, tag, _PointStates(results, status, reasons), kind)
             with count_progress(f"{tag} cases", len(runs)) as bar:   # drawn on a terminal only
                 rec.on_done = bar
-                (_run_mpi if kind == "mpi" else _run_local)(rec, size)
+                (mpi_sweep.run_mpi if kind == "mpi" else run_local)(rec, size)
     outcome = SweepOutcome(directory, points, results, status, reasons, backend=kind)
     log(outcome.summary())
     return outcome
@@ -678,6 +500,19 @@ class _Recorder:
         self.code = provenance.source_hash()
         self.on_done = lambda done: None      # the progress bar's callback (coatimpact.runs.progress)
 
+    def task(self, idx) -> tuple:
+        """What a backend submits for the run of the points `idx`: the worker function and its arguments, as
+        (function, *arguments). Locally the worker writes a diverged impact's partial history itself; on MPI it
+        sends it back and `finish` writes it here."""
+        p = self.points[idx[0]]
+        if self.backend == "mpi":
+            return solve_point_mpi, p, self.code
+        return solve_point, p, str(partial_file(self.directory, p)), self.code
+
+    def remove_temporaries(self) -> None:
+        """Remove the temporary files of this sweep's case files (a stopped run's half-written ones)."""
+        _remove_temporaries(self.directory, self.points)
+
     def fail(self, idx, reason) -> None:
         for i in idx:
             self.status[i], self.reasons[i] = "failed", reason
@@ -691,7 +526,7 @@ class _Recorder:
         eta = elapsed / self.done * (self.n_runs - self.done)
         try:
             res = fut.result()
-        except RemoteCaseError as exc:  # failed on an MPI rank; retried on the next run
+        except mpi_sweep.RemoteCaseError as exc:  # failed on an MPI rank; retried on the next run
             if exc.partial is not None:
                 write_point(partial_file(self.directory, p), p, exc.partial, complete=False)
             self.fail(idx, exc.reason)
@@ -716,78 +551,3 @@ class _Recorder:
                  f"({attrs.get('timings', {}).get('total', float('nan')):.1f} s, {attrs.get('dofs', '?')} dofs{on})  "
                  f"elapsed {elapsed:.0f} s, ETA {eta:.0f} s")
         self.on_done(self.done)
-
-
-def _run_mpi(rec: _Recorder, size: int) -> None:
-    """The cases on the mpi4py.futures worker ranks, at most `size` at once, in point order. No signal
-    handling: mpiexec / srun tear the job down (finished cases are stored; a rerun resumes)."""
-    from mpi4py.futures import MPIPoolExecutor
-    points, directory = rec.points, rec.directory
-    provenance.library_versions()     # import the FEM stack on the root once, before the first result arrives
-    queue = deque(rec.runs.values())
-    pool = MPIPoolExecutor()
-    try:
-        in_flight = {}
-        while queue or in_flight:
-            while queue and len(in_flight) < size:
-                idx = queue.popleft()
-                in_flight[pool.submit(solve_point_mpi, points[idx[0]], rec.code)] = idx
-            finished, _ = wait(in_flight, timeout=1.0, return_when=FIRST_COMPLETED)
-            for fut in finished:
-                rec.finish(fut, in_flight.pop(fut))
-    except BaseException:
-        pool.shutdown(wait=False, cancel_futures=True)
-        _remove_temporaries(directory, points)
-        raise
-    pool.shutdown(wait=True)
-
-
-def _run_local(rec: _Recorder, size: int) -> None:
-    points, directory, results, status = rec.points, rec.directory, rec.results, rec.status
-    provenance.library_versions()     # import (and so initialise) the FEM stack before installing the handlers
-    with _StopSignals() as stop:
-        received = stop.received
-        pool = ProcessPoolExecutor(max_workers=size, mp_context=get_context("spawn"),
-                                   initializer=_worker_init, initargs=(os.getpid(),))
-        try:
-            futures = {}
-            with _without_launcher_env():       # the workers start during the submissions
-                for idx in rec.runs.values():
-                    if received:
-                        break
-                    p = points[idx[0]]
-                    futures[pool.submit(solve_point, p, str(partial_file(directory, p)), rec.code)] = idx
-            pending = set(futures)
-            while pending and not received:
-                finished, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
-                for fut in finished:
-                    # finished work is stored even if a signal came meanwhile; a worker that died with the
-                    # signal (Ctrl-C reaches the whole process group) is not a failed case
-                    if received and (fut.cancelled() or fut.exception() is not None):
-                        continue
-                    rec.finish(fut, futures[fut])
-                stop.reassert()
-        except BaseException:
-            _kill_pool(pool)
-            _remove_temporaries(directory, points)
-            raise
-        if not received:
-            pool.shutdown(wait=True)
-            return
-        _kill_pool(pool)
-        _remove_temporaries(directory, points)
-        signum = received[0]
-        name = signal.Signals(signum).name
-        stored = sum(r is not None for r in results)
-        message = (f"{rec.tag} interrupted by {name}: {stored}/{len(points)} cases stored "
-                   f"({sum(s == 'computed' for s in status)} computed in this run), "
-                   f"{len(points) - stored} not stored; rerun the same command to resume")
-        rec.log(message)
-    if signum == signal.SIGINT:
-        # exactly KeyboardInterrupt (not a subclass): uncaught, Python then ends as killed by SIGINT (status 130)
-        raise KeyboardInterrupt(message)
-    raise SweepTerminated(message)
-
-
-if under_mpi4py_futures():   # every rank of `python -m mpi4py.futures`: PETSc on COMM_SELF (module docstring)
-    use_petsc_comm_self()

@@ -1,5 +1,6 @@
 """What the studies share: presets and resolution levels, FEM settings that follow the predicted contact,
-the sweep call, convergence tables, verdicts, and the summary/report/findings files.
+the sweep call and the provenance and re-contact lines of its runs (verify-fig4's report prints them too),
+convergence tables, verdicts, and the summary/report/findings files.
 
 Resolution levels: the presets' ladders of meshing.sizing (LADDERS, `preset_levels`). A level is (m, n): contact
 element size m * h0 and time step t_t/n, with the nodal penalty k = penalty_factor E1'/h following h (fem.dynamic);
@@ -20,6 +21,7 @@ from coatimpact.analytic.case import CoatedPlateCase
 from coatimpact.meshing.sizing import (CELLS_ACROSS, FILM_CELLS, LADDERS, PAPER_CONTACT_SIZE, REFINEMENT, Level,
                                       contact_fields)
 from coatimpact.runs.convergence import observed_order
+from coatimpact.runs.records import StoredImpact
 from coatimpact.runs.summary import write_findings
 from coatimpact.runs.summary import (NOT_AVAILABLE, JobHeading, claim_row, figure_entry, verdict as summary_verdict,
                                      write_summary)
@@ -102,12 +104,41 @@ class Runs:
         return self.outcome.run(point)
 
     def provenance(self) -> str:
-        from coatimpact.verification.fig4 import run_provenance
         return run_provenance(self.points, self.outcome)
 
     def recontact(self) -> str:
-        from coatimpact.verification.fig4 import recontact_text
         return recontact_text(self.points, self.outcome)
+
+
+def run_provenance(points, results) -> str:
+    """Which runs were computed now and which were reused from the store, with their code revisions."""
+    reused = set(getattr(results, "reused", []))
+    revisions = getattr(results, "revisions", {})
+    computed = [p.label for p, r in zip(points, results) if r is not None and p.label not in reused]
+    text = f"Runs: {len(computed)} computed in this invocation"
+    if reused:
+        by_rev = {}
+        for label in reused:
+            by_rev.setdefault(revisions.get(label, "unknown"), []).append(label)
+        text += ", " + "; ".join(f"{len(v)} reused from the store (revision {k})" for k, v in by_rev.items())
+    return text + "."
+
+
+def recontact_text(points, results) -> str:
+    """The runs in which the sphere touched the plate again after the first separation (flagged by the FEM), from
+    the typed runs of the sweep `results` (a SweepOutcome of `points`)."""
+    rows = [(p.label, run.scalars) for p, run in zip(points, results.runs())       # the impacts
+            if isinstance(run, StoredImpact) and run.scalars is not None]
+    hit = [(label, s) for label, s in rows if s.recontact]
+    if not rows:
+        return "Not recorded by these runs."
+    if not hit:
+        return f"None of the {len(rows)} runs touches again after the first separation (within its tail)."
+    return (f"{len(hit)} of {len(rows)} runs touch again after the first separation (their scalars are read at the "
+            "first separation): " + "; ".join(
+                f"{label} at t = {s.time_recontact:.3e} s (e at separation "
+                f"{s.restitution:.4f}, at the end of the run {s.restitution_end:.4f})"
+                for label, s in hit))
 
 
 def run_points(points, folder: Path, workers: int, seeds=()) -> Runs:

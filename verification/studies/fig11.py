@@ -29,7 +29,7 @@ from coatimpact.analytic.deflection import deflection_convolution, deflection_di
 from coatimpact.analytic.fits import shallow_contact_duration, shallow_total_impulse
 from coatimpact.analytic.plate import (bending_stiffness, shallow_dissipation_factor, shallow_time_scale,
                             zener_alpha_eq7)
-from coatimpact.verification.fig4 import PROBE_RADII
+from coatimpact.verification.fig4_cases import PROBE_RADII
 from coatimpact.meshing.sizing import CELLS_ACROSS, predicted_contact, preset_levels
 from coatimpact.verification.studies.common import (levels_text, Summary, contact_settings, convergence_rows,
                                          add_study_arguments, prepared, quiet_predict,

@@ -77,7 +77,7 @@ def compute() -> dict:
     b = [bounds(table_a1_case(h, 1.0)) for h in h2]
     b6 = [bounds(table_a1_case(h, 1.0, film_youngs_modulus=6e9)) for h in h2]
     pts = []
-    from coatimpact.verification.fig4 import fig4_case
+    from coatimpact.verification.fig4_cases import fig4_case
     for lam, h, v in TABLE_A2:
         case, _ = fig4_case(lam)
         pts.append(dict(label=f"Table A2 lambda = {lam}", h2=h * 1e-3, v0=case.impact_velocity, kind="A2",

@@ -43,7 +43,7 @@ from coatimpact.analytic.waves import (longitudinal_wave_speed, minimum_plate_ra
                                        shear_wave_speed)
 from coatimpact.fem.dynamic import DynamicSettings
 from coatimpact.fem.impact_scalars import depth_candidates
-from coatimpact.verification.fig4 import fig4_case
+from coatimpact.verification.fig4_cases import fig4_case
 from coatimpact.meshing.sizing import preset_levels
 from coatimpact.verification.studies.common import (H0_RULE, PAPER_H0_TEXT, levels_text, Runs, Summary, contact_settings, convergence_rows,
                                                     add_study_arguments, prepared, run_points,

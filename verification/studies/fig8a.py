@@ -5,7 +5,7 @@ Theory (Sec. 3.2): V/V0 = 1 - I(t) (Eq. 45) with I the dimensionless impulse of 
 ODE's I is exact, the HAM's is the integral of F = max(d_n, 0)^2 up to the HAM's own separation. The plate centre
 moves by U = alpha I (Eqs. 46, 47). FEM: the sphere velocity and the plate-midplane deflection at the axis.
 
-The FEM runs are verify-fig4's (verification.fig4.fig4_points: the same points, hence the same store keys):
+The FEM runs are verify-fig4's (verification.fig4_cases.fig4_points: the same points, hence the same store keys):
 `--fig4-runs` points at its run folder and the stored runs are copied (and verified) instead of recomputed;
 missing ones are run here.
 The convergence evidence is verify-fig4's three resolutions of every case; the comparison uses the finest.
@@ -22,7 +22,7 @@ from scipy.integrate import cumulative_trapezoid
 from coatimpact.analytic.ham import HAMSolution
 from coatimpact.analytic.ode import solve_reference
 from coatimpact.analytic.plate import time_scale, zener_alpha_eq7
-from coatimpact.verification.fig4 import FIG4_LAMBDAS, fig4_case, fig4_points, resolutions
+from coatimpact.verification.fig4_cases import FIG4_LAMBDAS, fig4_case, fig4_points, resolutions
 from coatimpact.verification.figures_analytic import ORDERS
 from coatimpact.verification.figures import Series, draw_fig8b
 from coatimpact.verification.studies.common import (Summary, convergence_rows, out_folder,
@@ -45,7 +45,7 @@ def fig4_levels(preset: str):
 
 
 def fig8_points(preset: str) -> list[SweepPoint]:
-    """verify-fig4's FEM points (verification.fig4.fig4_points): every Fig. 4 case at its three resolutions and
+    """verify-fig4's FEM points (verification.fig4_cases.fig4_points): every Fig. 4 case at its three resolutions and
     the rigid-base lambda -> 0 run (its outer-radius check and the static chain points are not needed here). The coarse preset keeps
     COARSE_LAMBDAS at the coarsest quick level."""
     P = fig4_points(preset != "default")

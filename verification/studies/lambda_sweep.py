@@ -2,7 +2,7 @@
 
 lambda is set as Table A2 does, through the plate half thickness h2 and V0 (Table A1 materials, R = 0.9 mm,
 2h1 = 0.1 mm): 15 of its rows (0.05 to 1.20; the lambda = 0.30 row, whose (h2, V0) gives 0.526 by Eq. 19, with V0
-recomputed for its h2 as verify-fig4 does, verification.fig4.fig4_case), two rows beyond the table at
+recomputed for its h2 as verify-fig4 does, verification.fig4_cases.fig4_case), two rows beyond the table at
 lambda = 1.25 and 1.30 (the h2 = 0.22 mm plate of its last rows, V0 from Eq. 19) for the claim about
 lambda > 1.2, and lambda -> 0 (the film on a fixed, rigid base, as verify-fig4). Each point is plotted at the
 lambda of Eq. 17 for its case (the package's gamma, not the printed value).
@@ -37,7 +37,7 @@ from coatimpact.fem.impact_scalars import depth_candidates
 from coatimpact.meshing.sizing import PAPER_CONTACT_SIZE
 from coatimpact.fem.elasticity import KINEMATICS
 from coatimpact.verification.claims import ham_scalars
-from coatimpact.verification.fig4 import PROBE_RADII, fig4_case
+from coatimpact.verification.fig4_cases import PROBE_RADII, fig4_case
 from coatimpact.verification.figures import (FIGA7_PANELS, LambdaPanel, Series, draw_fig7, draw_fig10,
                                              draw_figA6, draw_figA7)
 from coatimpact.meshing.sizing import preset_levels
@@ -75,7 +75,7 @@ QUANTITIES = (("restitution", "e"), ("total_impulse", "I_t [N s]"), ("max_force"
 
 
 def sweep_case(lam: float):
-    """(case, note) of a sweep point: a Table A2 row (verification.fig4.fig4_case), or beyond the table the
+    """(case, note) of a sweep point: a Table A2 row (verification.fig4_cases.fig4_case), or beyond the table the
     h2 = 0.22 mm plate with V0 from Eq. 19."""
     if lam in PRINTED:
         return fig4_case(lam)
@@ -86,7 +86,7 @@ def sweep_case(lam: float):
 
 def settings_for(case, m: float, n: int, rigid: bool = False, kinematics: str = "small",
                  gap: str = "paraboloid") -> DynamicSettings:
-    """verify-fig4's settings at level (m, n): contact element m * 0.01 mm, dt = t_t/n (verification.fig4.fig4_points:
+    """verify-fig4's settings at level (m, n): contact element m * 0.01 mm, dt = t_t/n (verification.fig4_cases.fig4_points:
     probes at 1, 2, 4 mm, one t_t of tail; its rigid-base run has no probes, a fixed bottom and a 4 mm radius).
     Built by common.contact_settings, which gives exactly these for the Table A2 cases and adds a wider fine zone
     where fem.dynamic's own would be too small for a coarse level (lambda = 0.15: V0 = 4.6 m/s, a small contact)."""

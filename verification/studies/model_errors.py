@@ -33,7 +33,6 @@ import shutil
 import sys
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from coatimpact.analytic.case import table_a1_case
@@ -42,6 +41,7 @@ from coatimpact.analytic.plate import dissipation_factor
 from coatimpact.analytic.validity import MODELS as PREDICT_MODELS
 from coatimpact.analytic.unified import DEFAULT_LAW, UnifiedLaw, law_path, load_law, solve_unified
 from coatimpact.analytic.unified_plate import solve_unified_plate
+from coatimpact.verification.fig4_cases import FIG4_LAMBDAS
 from coatimpact.verification.studies import fig12, lambda_sweep
 from coatimpact.meshing.sizing import preset_levels
 from coatimpact.verification.studies.common import (H0_RULE, Summary, convergence_rows, out_folder,
@@ -49,8 +49,9 @@ from coatimpact.verification.studies.common import (H0_RULE, Summary, convergenc
                                                     settings_text, verdict)
 from coatimpact.runs.job import job_main
 from coatimpact.runs.records import StoredImpact
-from coatimpact.runs.text import md_table, pct, save, wrap
+from coatimpact.runs.text import md_table, pct
 from coatimpact.runs.sweep import SweepPoint
+from coatimpact.verification.studies.model_errors_figures import plot_lambda, plot_map
 
 NAME = "model_errors"
 MODELS = PREDICT_MODELS
@@ -64,8 +65,6 @@ PLATES = {"default": (0.15e-3, 0.3e-3, 0.6e-3, 1.2e-3), "quick": (0.15e-3, 0.3e-
 #: The target for the unified model: |d_m|, |t_t|, |F_m error| <= 2 % and |e difference| <= 0.02; "the deep and the
 #: shallow each exceed 10 %" somewhere on the map.
 UNIFIED_TOL, RESTITUTION_TOL, OTHERS_EXCEED = 0.02, 0.02, 0.10
-#: The Fig. 4 cases among the lambda sweep's rows (verification.fig4.FIG4_LAMBDAS).
-FIG4_LAMBDAS = (0.1, 0.3, 0.6, 1.2)
 PACKAGE_TABLE = Path(__file__).resolve().parents[2] / "analytic" / "data" / "model_errors.json"
 #: The description written into model_errors.json.
 TABLE_DESCRIPTION = (f"{', '.join(QUANTITIES)} of the {', '.join(MODELS)} impact models against the dynamic FEM "
@@ -191,58 +190,6 @@ def compute(preset: str, out: Path, workers: int, law_file: str | None = None) -
     return dict(points=points, runs=runs, table=table, lam_rows=lam_rows, lam=ld, plates=plates, levels=levels,
                 main=main, conv_points=conv_points, failures=failures, law=law, law_file=law_name(law_file),
                 expected=len(grid))
-
-
-# --- figures --------------------------------------------------------------------------------------------------
-
-def plot_map(d: dict, out: Path, caption: str) -> str:
-    """One panel per model (deep, shallow, unified, unified-zener): the signed d_m error (%) at each (V0/V_cr, h2) cell, coloured by its
-    magnitude."""
-    pts = d["table"]
-    plates = sorted({p["plate_half_thickness"] for p in pts})
-    cols = sorted({round(np.log10(p["velocity_ratio"]), 6) for p in pts})
-    fig, axes = plt.subplots(1, len(MODELS), figsize=(5 * len(MODELS), 4.6), sharey=True)
-    vmax = 30.0
-    for ax, m in zip(axes, MODELS):
-        Z = np.full((len(plates), len(cols)), np.nan)
-        for p in pts:
-            e = p["errors"][m]
-            if e is not None:
-                Z[plates.index(p["plate_half_thickness"]), cols.index(round(np.log10(p["velocity_ratio"]), 6))] = \
-                    100 * e["max_depth"]
-        im = ax.imshow(np.abs(Z), origin="lower", cmap="viridis_r", vmin=0, vmax=vmax, aspect="auto")
-        for i in range(len(plates)):
-            for j in range(len(cols)):
-                if np.isfinite(Z[i, j]):
-                    ax.text(j, i, f"{Z[i, j]:+.1f}", ha="center", va="center", fontsize=8,
-                            color="w" if abs(Z[i, j]) > 0.6 * vmax else "k")
-        worst = np.nanmax(np.abs(Z)) if np.isfinite(Z).any() else float("nan")
-        ax.set(xticks=range(len(cols)), xticklabels=[f"{10 ** c:.3g}" for c in cols], xlabel="V0 / V_cr (Eq. 61)")
-        ax.set_title(f"{m}: d_m error [%], max |.| {worst:.1f} %", fontsize=9)
-        ax.set_yticks(range(len(plates)))
-        ax.set_yticklabels([f"{h * 1e3:g}" for h in plates])
-    axes[0].set_ylabel("h2 [mm]")
-    fig.colorbar(im, ax=axes, shrink=0.85, label="|model/FEM - 1| [%] (capped at 30)")
-    fig.suptitle(wrap(caption, 190), fontsize=7, y=1.06)
-    fig.savefig(out / "model_map.png", dpi=130, bbox_inches="tight")
-    plt.close(fig)
-    return "model_map.png"
-
-
-def plot_lambda(d: dict, out: Path, caption: str) -> str:
-    rows = sorted(d["lam_rows"], key=lambda p: p["lam"])
-    fig, ax = plt.subplots(1, 2, figsize=(12, 4.2))
-    for k, (q, name) in enumerate((("max_depth", "d_m"), ("restitution", "e"))):
-        for m, st in zip(MODELS, ("bo-", "gs--", "r^-", "mv:")):
-            xs = [p["lam"] for p in rows if p["errors"][m] is not None]
-            ax[k].plot(xs, [100 * p["errors"][m][q] for p in rows if p["errors"][m] is not None], st, ms=4, label=m)
-        f4 = [p for p in rows if p.get("fig4")]
-        ax[k].plot([p["lam"] for p in f4], [100 * p["errors"]["unified"][q] for p in f4 if p["errors"]["unified"]],
-                   "ko", mfc="none", ms=9, label="Fig. 4 cases (unified)")
-        ax[k].axhline(0, color="0.5", lw=0.6)
-        ax[k].set(xlabel="lambda (Eq. 19)", ylabel=f"({name} model - FEM)/FEM [%]", title=f"{name} error along the lambda sweep")
-        ax[k].legend(fontsize=7)
-    return save(fig, out, "lambda_errors", wrap(caption, 170))
 
 
 # --- report ---------------------------------------------------------------------------------------------------
@@ -532,7 +479,7 @@ def reevaluated_report(table: Path, summary: Summary, law_file: str | None = Non
     _claims(d, summary)
     limits = limit_lines(summary, law) + miss_lines(pts + lam, law)
     map_rows, lam_rows = error_rows(pts, lam)
-    return [f"# The four impact models against the FEM over (V0, h2), the Fig. 4 cases and the lambda sweep -- models "
+    return ["# The four impact models against the FEM over (V0, h2), the Fig. 4 cases and the lambda sweep -- models "
             "re-evaluated", "",
             f"The FEM values are those of `{source or table}` (FEM: {prov.get('command', 'n/a')}, revision "
             f"{prov.get('code_revision', 'unknown')}, {str(prov.get('date', ''))[:10]}; preset {prov.get('preset')}; "
