@@ -8,6 +8,7 @@ The studies' `Summary` writes the same rows; `make reproduce` reads only the sum
 import json
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
 from coatimpact.runs.summary import (CLAIM_FIELDS, FAILS, HOLDS, MEASURED, NOT_AVAILABLE, NOT_CHECKABLE, VERDICTS, caption_figures,
@@ -49,12 +50,26 @@ def test_a_claim_row_has_the_contract_fields_and_an_explicit_figure_wins():
 
 
 def test_the_verdict_vocabulary_is_one():
-    from coatimpact.verification.claims import verdict as claims_verdict
-    from coatimpact.verification.studies.common import verdict as study_verdict
     assert [verdict(True), verdict(False), verdict(None)] == [HOLDS, FAILS, MEASURED]
-    assert [claims_verdict(True), claims_verdict(False), claims_verdict(None)] == [HOLDS, FAILS, MEASURED]
-    assert [study_verdict(True), study_verdict(False), study_verdict(None)] == [HOLDS, FAILS, NOT_AVAILABLE]
+    assert [verdict(True, NOT_AVAILABLE), verdict(False, NOT_AVAILABLE), verdict(None, NOT_AVAILABLE)] == [
+        HOLDS, FAILS, NOT_AVAILABLE]
     assert set(VERDICTS) == {HOLDS, FAILS, MEASURED, NOT_AVAILABLE, NOT_CHECKABLE}
+
+
+def test_a_claim_without_a_verdict_is_measured_in_claims_md_and_not_available_in_a_study(tmp_path):
+    # claims.md: the fits the paper gives no number for are measured
+    from coatimpact.verification import claims
+    from coatimpact.verification.studies import lambda_sweep
+    from coatimpact.verification.studies.common import Summary
+    lam = np.linspace(0.0, 1.3, 5)
+    keys = ("max_force", "contact_duration", "compression_duration", "total_impulse", "restitution")
+    rows = claims._fit_claims({"lam": lam, **{f"{src}_{k}": np.ones_like(lam) for src in ("fit", "ode") for k in keys}})
+    assert [r["verdict"] for r in rows[:len(keys)]] == [MEASURED] * len(keys)
+    assert rows[len(keys)]["verdict"] == HOLDS
+    # a study whose runs failed: its claims are not available
+    s = Summary("lambda_sweep", "the lambda sweep", "make reproduce", "coarse", tmp_path)
+    lambda_sweep._rebound_claims({"rows": [dict(lam=0.6), dict(lam=1.3)]}, [], s)
+    assert [c["verdict"] for c in s.claims] == [NOT_AVAILABLE, NOT_AVAILABLE]
 
 
 def test_a_summary_file_round_trips_and_an_older_one_gets_its_figures(tmp_path):
@@ -76,11 +91,11 @@ def test_a_summary_file_round_trips_and_an_older_one_gets_its_figures(tmp_path):
 
 
 def test_a_study_summary_writes_claim_rows(tmp_path):
-    from coatimpact.verification.studies.common import Summary, verdict as study_verdict
+    from coatimpact.verification.studies.common import Summary
     s = Summary("fig99", "Fig. 99: a study", "make reproduce", "coarse", tmp_path)
     s.figure("fig99.png", "Fig. 99 layout: something")
-    s.claim("x holds", "Sec. 3.2, Fig. 8(b)", "< 3 %", "2 %", study_verdict(True))
-    s.claim("y", "App. A4, Figs. A6, A7, 7", "-", "1 %", study_verdict(None), figure=["Fig. 7"])
+    s.claim("x holds", "Sec. 3.2, Fig. 8(b)", "< 3 %", "2 %", verdict(True, NOT_AVAILABLE))
+    s.claim("y", "App. A4, Figs. A6, A7, 7", "-", "1 %", verdict(None, NOT_AVAILABLE), figure=["Fig. 7"])
     assert s.write(["# Fig. 99", ""]) == 0
     data = read_summary(tmp_path / "summary.json")
     assert [c["figure"] for c in data["claims"]] == [["Fig. 8"], ["Fig. 7"]]

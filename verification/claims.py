@@ -19,7 +19,7 @@ from coatimpact.analytic.ode import SHALLOW, solve_reference
 from coatimpact.analytic.plate import bending_stiffness, bending_stiffness_exact, dissipation_factor, dissipation_factor_eq19
 from coatimpact.analytic.table_a2 import TABLE_A2, table_a2_summary
 from coatimpact.calibration.fit import approach_to_one
-from coatimpact.runs.summary import verdict as summary_verdict
+from coatimpact.runs.summary import verdict
 from coatimpact.runs.text import md_table
 
 LAMBDAS = np.linspace(0.0, 1.3, 53)
@@ -75,14 +75,9 @@ def sweep(lams=LAMBDAS):
     return out
 
 
-def verdict(ok):
-    """'holds' / 'FAILS' / 'measured (no number claimed)' (None: no number to hold it to; coatimpact.runs.summary's
-    vocabulary)."""
-    return summary_verdict(ok)
-
-
 def _add(rows: list, claim: str, where: str, paper: str, ours: str, ok) -> None:
-    """Append one claim row of `claims` (claim, where, paper, ours and the verdict of `ok`, `verdict`)."""
+    """Append one claim row of `claims` (claim, where, paper, ours and the verdict of `ok`: coatimpact.runs.summary's
+    `verdict`, MEASURED where ok is None, the claim having no number to hold it to)."""
     rows.append(dict(claim=claim, where=where, paper=paper, ours=ours, verdict=verdict(ok)))
 
 

@@ -25,7 +25,6 @@ from coatimpact.fem.contact import GAPS
 from coatimpact.fem.elasticity import KINEMATICS
 from coatimpact.meshing.sizing import preset_name
 from coatimpact.runs.store import write_group
-from coatimpact.runs.convergence import observed_order
 from coatimpact.runs.summary import write_findings
 from coatimpact.runs.summary import JobHeading, write_summary
 from coatimpact.runs.sweep import run_sweep, seed_store
@@ -40,7 +39,7 @@ from coatimpact.verification.fig4_figures import (A5_TAGS, depth_panel, force_pa
 from coatimpact.verification.fig4_report import Fig4Run, report
 from coatimpact.verification.folders import DEFAULT_MODEL, fig4_out
 from coatimpact.verification.figures_analytic import ORDERS, ORDERS_TEXT
-from coatimpact.verification.studies.common import recontact_text
+from coatimpact.verification.studies.common import level_convergence, recontact_text
 
 
 #: The job's figures: (file, caption, the paper figures it shows).
@@ -88,8 +87,9 @@ def plot_depth_and_force(out, th, th0, runs, P: Fig4Points, res_pair, evidence, 
         table_rows += method_rows(lam, T, case, levels, res_pair)
         ham_rows += ham_error_rows(lam, T)
         if all(res is not None for res in levels):
-            rows, changes, depth = convergence_and_depth_rows(lam, T, case, levels)
-            conv_rows, conv_changes, depth_rows = conv_rows + rows, conv_changes + changes, depth_rows + depth
+            rows, change, depth = convergence_and_depth_rows(lam, T, case, levels)
+            conv_rows, depth_rows = conv_rows + rows, depth_rows + depth
+            conv_changes.append(change)
         write_case_groups(h5, k == 0, lam, T, case, P.notes[lam], fine)
     # A5(a): lambda -> 0 (rigid base) against the conservative ODE
     rb = runs.run(P.rigid_base)
@@ -237,7 +237,7 @@ def side_by_side(args, out, cases, res_pair, main_scalars, main_chains) -> tuple
         ch = chain.split_errors(cases[lam], static, fine.scalars) if static is not None else None
         for key, label in chain.QUANTITIES:
             a, b = getattr(main_scalars[lam], key), getattr(fine.scalars, key)
-            change = (observed_order(*(getattr(r.scalars, key) for r in levels))["change"]
+            change = (level_convergence([getattr(r.scalars, key) for r in levels])["change"]
                       if all(r is not None for r in levels) else float("nan"))
             diffs[label].append(100 * (b / a - 1))
             rows.append((f"{lam}", label, f"{a:.5g}", f"{b:.5g}", f"{100 * (b / a - 1):+.2f} %",

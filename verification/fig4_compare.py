@@ -2,10 +2,10 @@
 
 `theory` solves one case by the adaptive ODE reference (Eq. 15), RK4 and the HAM orders (Sec. 3.1); `method_rows`
 puts d_m, t_t, t_c and e of each method and of the FEM at each resolution against the reference,
-`convergence_and_depth_rows` gives the FEM's observed order over the three resolutions and its three depth
-definitions (DEPTHS; the compared one is s - U, Zener's Eq. 4), `ham_error_rows` the HAM's d_m error against the
-paper's bounds (HAM_BOUNDS), `fem_theory_lines` the FEM against the ODE per quantity, and `fig4_claims` the claim
-rows of the job (coatimpact.runs.summary).
+`convergence_and_depth_rows` gives the FEM's observed order over the three resolutions (the studies'
+convergence_rows) and its three depth definitions (DEPTHS; the compared one is s - U, Zener's Eq. 4),
+`ham_error_rows` the HAM's d_m error against the paper's bounds (HAM_BOUNDS), `fem_theory_lines` the FEM against the
+ODE per quantity, and `fig4_claims` the claim rows of the job (coatimpact.runs.summary).
 """
 from __future__ import annotations
 
@@ -15,13 +15,11 @@ from coatimpact.analytic.ham import HAMSolution
 from coatimpact.analytic.ode import solve_reference, solve_rk4
 from coatimpact.analytic.plate import time_scale
 from coatimpact.fem.impact_scalars import depth_candidates
-from coatimpact.meshing.sizing import REFINEMENT
-from coatimpact.runs.convergence import observed_order
 from coatimpact.runs.records import StoredImpact
-from coatimpact.runs.summary import claim_row
+from coatimpact.runs.summary import MEASURED, claim_row, verdict
 from coatimpact.runs.text import rel_percent
-from coatimpact.verification.claims import verdict as claim_verdict
 from coatimpact.verification.figures_analytic import ORDERS, RK4_STEP
+from coatimpact.verification.studies.common import convergence_rows
 
 DEPTHS = (("depth_plate", "s - U (sphere minus plate midplane)"), ("film_compression", "film compression at axis"),
           ("depth_from_force", "sqrt(F/k)"))
@@ -56,7 +54,7 @@ def ham_error_rows(lam: float, T: dict) -> list[tuple]:
     for n, label, _ in ORDERS:
         err = abs(T[f"ham{n}_scalars"]["max_depth"] / ref - 1)
         rows.append((f"{lam}", label, f"{100 * err:.2f} %", f"{100 * HAM_BOUNDS[n]:.1f} %",
-                     claim_verdict(err < HAM_BOUNDS[n])))
+                     verdict(err < HAM_BOUNDS[n])))
     return rows
 
 
@@ -88,7 +86,7 @@ def fig4_claims(ham_rows: list[tuple], fem_lines: list[tuple[str, str]], evidenc
     claims = [claim_row(f"HAM {order[4:]} order: d_m error below {bound} (lambda = {lam}, vs the ODE)", WHERE,
                         f"< {bound}", err, v, evidence) for lam, order, err, bound, v in ham_rows]
     claims += [claim_row(f"Fig. 4: the FEM's {label} against the theory (ODE, Eq. 15)", WHERE, "'agrees' (no number)",
-                         text.strip(), claim_verdict(None), evidence) for label, text in fem_lines]
+                         text.strip(), MEASURED, evidence) for label, text in fem_lines]
     return claims
 
 
@@ -116,18 +114,17 @@ def method_rows(lam, T, case, levels, res_pair) -> list[tuple]:
             for name, dm, tt, tc, e in row]
 
 
-def convergence_and_depth_rows(lam, T, case, levels) -> tuple[list, list, list]:
-    """(convergence rows, their |last change|s, the depth-definition row) of one Fig. 4 case run at all three
-    resolutions (observed order with the refinement ratio REFINEMENT)."""
-    conv_rows, conv_changes = [], []
-    for key in ("max_depth_plate", "contact_duration", "restitution", "max_force"):
-        vals = [getattr(res.scalars, key) for res in levels]
-        c = observed_order(*vals, ratio=REFINEMENT)
-        conv_changes.append(abs(c["change"]))
-        conv_rows.append((f"{lam}", key, *(f"{v:.6g}" for v in vals), f"{100 * c['change']:+.3f} %",
-                          "not monotone" if c["order"] is None else f"{c['order']:.2f}",
-                          "-" if c["extrapolated"] is None else f"{c['extrapolated']:.6g}"))
+#: The scalars of the convergence table, each named by its field.
+CONVERGENCE_QUANTITIES = tuple((key, key) for key in ("max_depth_plate", "contact_duration", "restitution",
+                                                      "max_force"))
+
+
+def convergence_and_depth_rows(lam, T, case, levels) -> tuple[list, float, list]:
+    """(convergence rows, their largest |last change|, the depth-definition row) of one Fig. 4 case run at all three
+    resolutions (`levels`: its runs, coarse to fine; the observed order with the refinement ratio REFINEMENT,
+    studies.common.convergence_rows)."""
+    conv_rows, worst = convergence_rows(f"{lam}", levels, CONVERGENCE_QUANTITIES, levels)
     s, Tt, v0 = levels[-1].scalars, time_scale(case), case.impact_velocity
     depth_row = (f"{lam}", *(f"{getattr(s, 'max_' + k) / (Tt * v0):.4f}" for k, _ in DEPTHS),
                  f"{T['ref_scalars']['max_depth']:.4f}", f"{100 * s.max_film_strain:.0f} %")
-    return conv_rows, conv_changes, [depth_row]
+    return conv_rows, worst, [depth_row]

@@ -24,7 +24,7 @@ from coatimpact.runs.sweep import SweepOutcome
 from coatimpact.runs.text import describe_impact, md_table, rel_percent
 from coatimpact.verification.fig4_cases import FIG4_LAMBDAS, FIG9_LAMBDA, FRICTION, PROBE_RADII, Fig4Points
 from coatimpact.verification.fig4_compare import DEPTHS, fem_theory_lines
-from coatimpact.verification.studies.common import recontact_text, run_provenance
+from coatimpact.verification.studies.common import convergence_table, recontact_text, run_provenance, size_header
 
 
 @dataclass(frozen=True)
@@ -95,8 +95,7 @@ def _method_lines(job: Fig4Run, mq: dict, outer06: float, tables: dict) -> list[
             md_table(ham_rows, ["lambda", "order", "d_m error", "claimed bound", "verdict"]), "",
             f"## FEM convergence (three resolutions refined by {REFINEMENT:g}; observed order p = "
             f"log(|f1 - f2| / |f2 - f3|) / log {REFINEMENT:g}; Richardson extrapolation with the observed p)", "",
-            md_table(conv_rows, ["lambda", "quantity", *(f"h = {h_ * 1e3:g} mm, t_t/{n_}" for h_, n_ in res_pair),
-                              "last change", "observed order", "Richardson"]), "",
+            convergence_table(conv_rows, "lambda", size_header(res_pair)), "",
             "## Re-contact after the first separation", "", recontact_text(points, results), "",
             "## Which FEM depth is the theory's delta", "",
             "The theory's delta is the indentation in F = k delta^2 and, in Zener's Eq. (4), delta = x_s - U with U the "

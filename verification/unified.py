@@ -34,9 +34,10 @@ from pathlib import Path
 import numpy as np
 
 from coatimpact.runs.job import job_main
+from coatimpact.runs.summary import NOT_AVAILABLE, verdict
 from coatimpact.calibration import unified_fit as UF
 from coatimpact.meshing.sizing import FILM_CELLS, WINDOW_LEVELS, preset_name
-from coatimpact.verification.studies.common import Summary, convergence_rows, out_folder, verdict
+from coatimpact.verification.studies.common import Summary, convergence_rows, out_folder
 from coatimpact.runs.text import wrap
 from coatimpact.verification.unified_compare import (OTHERS_EXCEED, UNIFIED_TOL, committed_gamma_check,
                                                      convergence_table, impact, limits, monotonicity, percent,
@@ -163,7 +164,7 @@ def run(args, ap) -> int:
     from coatimpact.verification.studies.fig12 import SPAN
     summary.claim(f"The unified model is within {percent(UNIFIED_TOL)} of the FEM d_m over V_cr/{SPAN:g} ... {SPAN:g} "
                   f"V_cr, while the deep and the shallow model each exceed {percent(OTHERS_EXCEED)} somewhere",
-                  "beyond the paper; Fig. 12, Sec. 3.5", "target", vtext, verdict(vok))
+                  "beyond the paper; Fig. 12, Sec. 3.5", "target", vtext, verdict(vok, NOT_AVAILABLE))
     limit_claims(summary, lim, gcheck)
     lines = (law_lines(quick, summary, data, mono) + fit_lines(data, curves, overlap, gcheck)
              + resolution_lines(quick, res_rows, a_over_h_min, conv_rows, lim["hertz"])

@@ -16,8 +16,9 @@ import numpy as np
 from coatimpact.calibration import unified_fit as UF
 from coatimpact.calibration.cases import PLATE_DEPTH_FACTOR, static_case
 from coatimpact.meshing.sizing import FILM_CELLS, WINDOW_LEVELS, preset_name
+from coatimpact.runs.summary import NOT_AVAILABLE, verdict
 from coatimpact.runs.text import md_table, pct
-from coatimpact.verification.studies.common import Summary, verdict
+from coatimpact.verification.studies.common import Summary, convergence_table, level_header
 from coatimpact.verification.unified_compare import (CONVERGENCE_CELLS, FIG12_STATIC_PAIR, HERTZ_CHECK_DEPTH, LIMIT_TOL,
                                                      MONOTONE_DEPTHS, PLATE_VARIANTS, depth_text, pair_text, percent)
 
@@ -45,7 +46,7 @@ def limit_claims(summary: Summary, lim: dict, gcheck: dict | None) -> None:
                   "FEM depth of every case", "beyond the paper", f"law within {percent(LIMIT_TOL)} of the FEM",
                   f"max |law/FEM - 1| = {100 * abs(worst_min['law_at_min'] / worst_min['fem_at_min'] - 1):.2f} % "
                   f"(delta/2h1 = {worst_min['x_min']:.2g}, F/F_Hertz = {worst_min['fem_at_min']:.4f})",
-                  verdict(abs(worst_min["law_at_min"] / worst_min["fem_at_min"] - 1) <= LIMIT_TOL))
+                  verdict(abs(worst_min["law_at_min"] / worst_min["fem_at_min"] - 1) <= LIMIT_TOL, NOT_AVAILABLE))
     fem1e3 = [r["fem_at_1e3"] for r in h_rows if np.isfinite(r["fem_at_1e3"])]
     summary.claim(f"'Hertz to {percent(LIMIT_TOL)} at delta/2h1 = {depth_text(HERTZ_CHECK_DEPTH)}' (the target first set for "
                   "the law)", "beyond the paper", f"|F/F_Hertz - 1| <= {percent(LIMIT_TOL)}",
@@ -54,19 +55,20 @@ def limit_claims(summary: Summary, lim: dict, gcheck: dict | None) -> None:
                    f"{min(r['x_1pct'] for r in h_rows):.2g} to "
                    f"{max(r['x_1pct'] for r in h_rows):.2g} (s = a_H/2h1 <= {min(r['s_1pct'] for r in h_rows):.4f} to "
                    f"{max(r['s_1pct'] for r in h_rows):.4f})") if fem1e3 else f"no FEM point at {depth_text(HERTZ_CHECK_DEPTH)}",
-                  verdict(bool(fem1e3) and max(abs(v - 1) for v in fem1e3) <= LIMIT_TOL))
+                  verdict(bool(fem1e3) and max(abs(v - 1) for v in fem1e3) <= LIMIT_TOL, NOT_AVAILABLE))
     deep_err = max(abs(r["gamma_law"] / r["gamma_fem"] - 1) for r in lim["deep"])
     deepest = max(r["x"] for r in lim["deep"])
     summary.claim(f"At delta/2h1 = {deepest:.3g} the law is Eq. 2 with the FEM's gamma (small strain, the fitted grid)",
                   "beyond the paper; Eq. 2",
                   f"within {percent(LIMIT_TOL)}", f"max |gamma_law/gamma_FEM - 1| = {100 * deep_err:.2f} %",
-                  verdict(deep_err <= LIMIT_TOL))
+                  verdict(deep_err <= LIMIT_TOL, NOT_AVAILABLE))
     if gcheck:
         summary.claim(f"At delta/2h1 = {gcheck['depth_ratio']:g} the finite-strain law is Eq. 2 with our committed "
                       f"gamma1 FEM points (neo-Hookean + sphere gap, {gcheck['points']} points, another mesh)",
                       "beyond the paper; App. A2", f"within {percent(LIMIT_TOL)}",
                       f"max {100 * gcheck['max_abs']:.2f} %, rms {100 * gcheck['rms']:.2f} %, {gcheck['within']} of "
-                      f"{gcheck['points']} within {percent(LIMIT_TOL)}", verdict(gcheck["max_abs"] <= LIMIT_TOL))
+                      f"{gcheck['points']} within {percent(LIMIT_TOL)}",
+                      verdict(gcheck["max_abs"] <= LIMIT_TOL, NOT_AVAILABLE))
 
 
 def _statistics_rows(data: dict) -> list[tuple]:
@@ -205,7 +207,7 @@ def impact_lines(d: dict, rows: list[dict], impact_caption: str, vtext: str, vok
                                 "shallow [um]", "unified [um]", "unified-zener [um]", "deep error", "shallow error",
                                 "unified error", "unified-zener error",
                                 "deep (fit, Eq. 23) error", "FEM a/h"]), "",
-            f"Verdict: {vtext} -> **{verdict(vok)}**.", "",
+            f"Verdict: {vtext} -> **{verdict(vok, NOT_AVAILABLE)}**.", "",
             f"Where unified-zener's error comes from: the law is the static F(delta) of a plate {PLATE_DEPTH_FACTOR:g} "
             f"a_max thick with its bottom fixed (the calibration's convention, Appendix A1; at this case "
             f"{static_case(*FIG12_STATIC_PAIR).plate_thickness * 1e3:.3g} mm), while the impact FEM's "
@@ -215,8 +217,7 @@ def impact_lines(d: dict, rows: list[dict], impact_caption: str, vtext: str, vok
             "calibration's plate at the same depths (small strain, the fit's mesh):", "",
             md_table(pl_rows, ["plate [mm]", "calibration plate [mm]", "delta/2h1", "F / F(calibration plate) - 1"]), "",
             "Convergence of the FEM (lowest speed):", "",
-            md_table(conv12, ["case", "quantity", *(f"{m:g} h0, t_t/{n}" for m, n in d["levels"]), "last change",
-                              "observed order", "Richardson"]), "",
+            convergence_table(conv12, "case", level_header(d["levels"])), "",
             d["runs"].provenance(), ""]
 
 

@@ -9,8 +9,8 @@ A claim row has the fields of CLAIM_FIELDS:
   where     where the paper makes it ("Sec. 3.1, Fig. 4", "App. A2", "beyond the paper; Fig. 12");
   paper     the paper's number ('agrees' when it gives none);
   ours      our number, as the job computed it;
-  verdict   the job's computed verdict: one of VERDICTS (`verdict`; verification.claims.verdict and
-            verification.studies.common.verdict return them);
+  verdict   the job's computed verdict: one of VERDICTS (`verdict`, the one function every job calls; a job says
+            which verdict a claim without its number gets: MEASURED, or NOT_AVAILABLE where its runs failed);
   evidence  the file of the job's folder that holds the numbers (report.md, claims.md, ...);
   figure    the paper figures the claim is about (["Fig. 4"], ["Fig. A6", "Fig. 7"], or [] for none), read from
             `where` by paper_figures unless the job gives them.

@@ -1,6 +1,8 @@
-"""What the studies share: presets and resolution levels, FEM settings that follow the predicted contact,
-the sweep call and the provenance and re-contact lines of its runs (verify-fig4's report prints them too),
-convergence tables, verdicts, and the summary/report/findings files.
+"""What the studies share: presets and resolution levels, the FEM settings of one run at one level, the sweep
+call and the provenance and re-contact lines of its runs (verify-fig4's report prints them too), the convergence
+evidence (a case at every level of a preset, the observed order per quantity and its table), and the
+summary/report/findings files. The verdicts are coatimpact.runs.summary.verdict's; a study's claim whose runs
+failed reads NOT_AVAILABLE.
 
 Resolution levels: the presets' ladders of meshing.sizing (LADDERS, `preset_levels`). A level is (m, n): contact
 element size m * h0 and time step t_t/n, with the nodal penalty k = penalty_factor E1'/h following h (fem.dynamic);
@@ -18,13 +20,12 @@ from pathlib import Path
 import numpy as np
 
 from coatimpact.analytic.case import CoatedPlateCase
+from coatimpact.analytic.waves import minimum_plate_radii
 from coatimpact.meshing.sizing import (CELLS_ACROSS, FILM_CELLS, LADDERS, PAPER_CONTACT_SIZE, REFINEMENT, Level,
-                                      contact_fields)
+                                      contact_fields, predicted_contact)
 from coatimpact.runs.convergence import observed_order
 from coatimpact.runs.records import StoredImpact
-from coatimpact.runs.summary import write_findings
-from coatimpact.runs.summary import (NOT_AVAILABLE, JobHeading, claim_row, figure_entry, verdict as summary_verdict,
-                                     write_summary)
+from coatimpact.runs.summary import JobHeading, claim_row, figure_entry, write_findings, write_summary
 from coatimpact.runs.text import describe_impact, md_table
 
 
@@ -69,11 +70,33 @@ def without_film(case: CoatedPlateCase) -> CoatedPlateCase:
                       gamma=1.0)
 
 
-def contact_settings(case: CoatedPlateCase, level: float = 1, steps: int = 400, model: str = "auto", **fields):
-    """DynamicSettings whose mesh and time step follow the predicted contact at resolution level (level, steps):
-    meshing.sizing.contact_fields (its docstring gives the rule). Explicit `fields` win."""
+def contact_settings(case: CoatedPlateCase, level: float = 1, steps: int = 400, model: str = "auto",
+                     element: float | None = None, outer_factor: float | None = None, **fields):
+    """The DynamicSettings of one run of `case` at resolution level (level, steps): the contact element level * h0
+    and dt = t_t/steps.
+
+    h0 follows the predicted contact of `model` (meshing.sizing.contact_fields, whose docstring gives the rule:
+    h0 = min(2h1/10, a_m/12), the fine zone, the time scale and the outer radius of a shallow case), or is the
+    fixed base element `element` [m] (verify-fig4's 0.01 mm), the zone, dt and outer radius then fem.dynamic's own.
+    `outer_factor`: the outer radius outer_factor r_R (Eq. 38) of the predicted t_t, for studies that read the first
+    contact only (`outer_fields`). Explicit `fields` win."""
     from coatimpact.fem.dynamic import DynamicSettings
-    return DynamicSettings(**{**contact_fields(case, Level(level, steps), model), **fields})
+    at = Level(level, steps)
+    sizing = (dict(contact_size=at.contact_size(element), steps_per_contact=steps) if element is not None
+              else contact_fields(case, at, model))
+    if outer_factor is not None:
+        sizing.update(outer_fields(case, outer_factor, model))
+    return DynamicSettings(**{**sizing, **fields})
+
+
+def outer_fields(case: CoatedPlateCase, factor: float, model: str = "auto") -> dict:
+    """The DynamicSettings fields of an outer radius `factor` r_R (Eq. 38) of the predicted t_t: given explicitly
+    for a shallow contact (t_t of Table 1, as contact_fields gives it), as radius_safety for a deep one (t_t of
+    Eq. 36, fem.dynamic's own rule)."""
+    pc = predicted_contact(case, model)
+    if pc["model"] == "shallow":
+        return dict(outer_radius=factor * minimum_plate_radii(case, pc["t_t"])["r_R"])
+    return dict(radius_safety=factor)
 
 
 def settings_text(s, case: CoatedPlateCase | None = None) -> str:
@@ -152,28 +175,46 @@ def run_points(points, folder: Path, workers: int, seeds=()) -> Runs:
 
 # --- convergence ----------------------------------------------------------------------------------------------
 
+def level_points(main_point, levels, main, point_at) -> list:
+    """The convergence case at each of `levels`, coarse to fine: `main_point` (its point at the preset's main level)
+    at `main`, point_at(m, n) at every other level (m, n)."""
+    return [main_point if (m, n) == tuple(main) else point_at(m, n) for m, n in levels]
+
+
+def level_convergence(values) -> dict:
+    """The convergence of one quantity over levels coarse to fine (each refining the one before by REFINEMENT):
+    change (the relative last change), order and extrapolated (Richardson) of the three finest
+    (coatimpact.runs.convergence.observed_order); with two levels the change alone, with one none (None)."""
+    if len(values) >= 3:
+        return observed_order(*values[-3:], ratio=REFINEMENT)
+    change = (values[-1] - values[-2]) / values[-1] if len(values) == 2 else None
+    return dict(order=None, extrapolated=None, change=change)
+
+
 def convergence_rows(label: str, runs: list, quantities, levels) -> tuple[list, float]:
     """Rows (label, quantity, values per level, last change, observed order, Richardson) and the largest
-    |last change| (relative), from the scalars of runs at `levels` (coarse to fine). With fewer than three
-    levels only the values and the last change are given."""
+    |last change| (relative), from the scalars of runs at `levels` (coarse to fine; `level_convergence`). With
+    fewer than three levels only the values and the last change are given."""
     rows, worst = [], 0.0
     if any(r is None for r in runs):
         return [(label, "-", *(["failed"] * len(levels)), "-", "-", "-")], float("nan")
     for key, name in quantities:
         vals = [float(key(r)) if callable(key) else float(getattr(r.scalars, key)) for r in runs]
-        if len(vals) >= 3:
-            c = observed_order(*vals[-3:], ratio=REFINEMENT)
-            order = "not monotone" if c["order"] is None else f"{c['order']:.2f}"
-            rich = "-" if c["extrapolated"] is None else f"{c['extrapolated']:.6g}"
-            change = c["change"]
-        else:
-            change = (vals[-1] - vals[-2]) / vals[-1] if len(vals) == 2 else float("nan")
-            order, rich = "-", "-"
+        c = level_convergence(vals)
+        change = float("nan") if c["change"] is None else c["change"]
+        order = ("not monotone" if c["order"] is None else f"{c['order']:.2f}") if len(vals) >= 3 else "-"
+        rich = "-" if c["extrapolated"] is None else f"{c['extrapolated']:.6g}"
         if np.isfinite(change):
             worst = max(worst, abs(change))
         rows.append((label, name, *(f"{v:.6g}" for v in vals),
                      "-" if not np.isfinite(change) else f"{100 * change:+.3f} %", order, rich))
     return rows, worst
+
+
+def convergence_table(rows: list, first: str, columns) -> str:
+    """The markdown table of `convergence_rows`: the case column `first`, one column per level (`columns`:
+    level_header or size_header), the last change, the observed order and the Richardson extrapolation."""
+    return md_table(rows, [first, "quantity", *columns, "last change", "observed order", "Richardson"])
 
 
 def peak_time(t, y) -> float:
@@ -190,16 +231,18 @@ def peak_time(t, y) -> float:
     return float(t[j] + 0.5 * (y0 - y2) / den * (t[j + 1] - t[j]))
 
 
-def level_header(levels, h0_text="h0") -> list[str]:
-    return [f"{m:g} {h0_text}, t_t/{n}" for m, n in levels]
+def level_header(levels, duration: str = "t_t") -> list[str]:
+    """The column of each level (m, n) of a convergence table: 'm h0, t_t/n' (`duration`: the contact duration's
+    symbol, t*_t for a shallow study)."""
+    return [f"{m:g} h0, {duration}/{n}" for m, n in levels]
 
 
-# --- verdicts and text ----------------------------------------------------------------------------------------
+def size_header(sizes) -> list[str]:
+    """The column of each resolution (h [m], n) of a convergence table: 'h = ... mm, t_t/n' (verify-fig4's)."""
+    return [f"h = {h * 1e3:g} mm, t_t/{n}" for h, n in sizes]
 
-def verdict(ok) -> str:
-    """'holds' / 'FAILS' / 'not available' (None: the runs it needs failed; coatimpact.runs.summary's vocabulary)."""
-    return summary_verdict(ok, NOT_AVAILABLE)
 
+# --- summary and text -----------------------------------------------------------------------------------------
 
 class Summary:
     """What a study hands to the index: figures (file, caption), claim rows, failures and the run time."""

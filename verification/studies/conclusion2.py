@@ -40,11 +40,12 @@ from coatimpact.analytic.plate import (bending_stiffness_exact, dissipation_fact
                             zener_alpha)
 from coatimpact.meshing.sizing import preset_levels
 from coatimpact.verification.studies.common import (H0_RULE, levels_text, Summary, contact_settings, convergence_rows,
-                                         add_study_arguments, prepared, run_points, settings_text, verdict)
+                                         add_study_arguments, convergence_table, level_header, level_points,
+                                         prepared, run_points, settings_text)
 from coatimpact.runs.job import job_main
 from coatimpact.runs.text import md_table, save, wrap
 from coatimpact.runs.sweep import SweepPoint
-from coatimpact.runs.summary import MEASURED
+from coatimpact.runs.summary import MEASURED, NOT_AVAILABLE, verdict
 
 NAME = "conclusion2"
 PLATE_HALF = 0.8e-3
@@ -88,6 +89,8 @@ def slope(v, xi) -> tuple[float, float]:
 
 
 def settings_for(plate, case, m, n):
+    """common.contact_settings at level (m, n): the predicted contact of the coated plate, Hertz's of the bare one
+    (model 'shallow')."""
     return contact_settings(case, m, n, model="auto" if plate == "coated" else "shallow")
 
 
@@ -103,14 +106,10 @@ def compute(preset: str, out: Path, workers: int) -> dict:
             at_speed[(plate, float(v))] = SweepPoint(case, settings_for(plate, case, *main),
                                                      f"{plate} V0={v:.4g} {main[0]}h0/{main[1]}")
             points.append(at_speed[(plate, float(v))])
-        conv[plate] = []
-        for m, n in levels:
-            if (m, n) == tuple(main):
-                conv[plate].append(at_speed[(plate, vmid)])
-            else:
-                case = make[plate](vmid)
-                conv[plate].append(SweepPoint(case, settings_for(plate, case, m, n), f"{plate} V0={vmid:.4g} {m}h0/{n}"))
-                points.append(conv[plate][-1])
+        mid = make[plate](vmid)
+        conv[plate] = level_points(at_speed[(plate, vmid)], levels, main, lambda m, n: SweepPoint(
+            mid, settings_for(plate, mid, m, n), f"{plate} V0={vmid:.4g} {m}h0/{n}"))
+        points += [p for p in conv[plate] if p is not at_speed[(plate, vmid)]]
     runs = run_points(points, out / "runs", workers)
     data = {}
     for plate in PLATES:
@@ -194,7 +193,7 @@ def report(d: dict, summary: Summary) -> list[str]:
                       "slope at these lambda, + 2 sigma)", "Conclusion (2), Sec. 3.3, Eq. 57", f"exponent {claimed:.4f}",
                       f"FEM slope {p['b']:.4f} +- {p['sigma']:.4f} (fit SE {p['se']:.4f}, discretisation {p['disc']:.4f}); "
                       f"theory's slope over the same V0 (lambda {min(lam):.3f}-{max(lam):.3f}) {p['b_theory']:.4f}; "
-                      f"FEM slope scaled to lambda -> 0: {corrected:.4f}", verdict(ok))
+                      f"FEM slope scaled to lambda -> 0: {corrected:.4f}", verdict(ok, NOT_AVAILABLE))
         dev = [r["xi"] / r["xi_theory"] - 1 for r in p["rows"] if "xi" in r]
         agree = "within" if abs(p["b"] - p["b_theory"]) <= 2 * p["sigma"] else "outside"
         summary.claim(f"{plate} plate at these finite lambda: the FEM slope against the theory's slope (no claim in the "
@@ -203,12 +202,12 @@ def report(d: dict, summary: Summary) -> list[str]:
                       f"{p['b_theory']:.4f} (ODE at these lambda)",
                       f"{p['b']:.4f} +- {p['sigma']:.4f} ({agree} 2 sigma of the theory's); FEM xi vs theory "
                       + (f"{100 * min(dev):+.1f} to {100 * max(dev):+.1f} %" if dev else "n/a"),
-                      MEASURED if have else verdict(None))
+                      MEASURED if have else NOT_AVAILABLE)
     c, b = D["coated"], D["bare"]
     sig = math.hypot(c["sigma"], b["sigma"])
     summary.claim("The coated plate's exponent exceeds the bare plate's (1/3 vs 1/5)", "Conclusion (2)",
                   "1/3 > 1/5", f"difference of the FEM slopes {c['b'] - b['b']:.4f} +- {sig:.4f}",
-                  verdict(c["b"] - b["b"] > 2 * sig if c["complete"] and b["complete"] else None))
+                  verdict(c["b"] - b["b"] > 2 * sig if c["complete"] and b["complete"] else None, NOT_AVAILABLE))
     rows = []
     for plate in PLATES:
         for r in D[plate]["rows"]:
@@ -232,9 +231,8 @@ def report(d: dict, summary: Summary) -> list[str]:
              md_table(rows, ["plate", "V0 [m/s]", "lambda or lambda*", "e FEM", "xi FEM", "xi theory (ODE)",
                              "FEM vs theory", "re-contact"]), "",
              f"## Convergence (V0 = {d['vmid']:.4g} m/s on each plate, {levels_text(d['levels'])})", "",
-             md_table(D["coated"]["conv_rows"] + D["bare"]["conv_rows"],
-                      ["plate", "quantity", *(f"{m:g} h0, t_t/{n}" for m, n in d["levels"]), "last change",
-                       "observed order", "Richardson"]), "",
+             convergence_table(D["coated"]["conv_rows"] + D["bare"]["conv_rows"], "plate", level_header(d["levels"])),
+             "",
              "## Re-contact", "", d["runs"].recontact(), "", d["runs"].provenance(), ""]
     return lines
 

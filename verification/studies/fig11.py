@@ -32,12 +32,12 @@ from coatimpact.analytic.plate import (bending_stiffness, shallow_dissipation_fa
 from coatimpact.verification.fig4_cases import PROBE_RADII
 from coatimpact.meshing.sizing import CELLS_ACROSS, predicted_contact, preset_levels
 from coatimpact.verification.studies.common import (levels_text, Summary, contact_settings, convergence_rows,
-                                         add_study_arguments, prepared, quiet_predict,
-                                         run_points, settings_text, verdict)
+                                         add_study_arguments, convergence_table, level_header, prepared,
+                                         quiet_predict, run_points, settings_text)
 from coatimpact.runs.job import job_main
 from coatimpact.runs.text import md_table, pct, rel_fraction, save, wrap
 from coatimpact.runs.sweep import SweepPoint
-from coatimpact.runs.summary import MEASURED
+from coatimpact.runs.summary import MEASURED, NOT_AVAILABLE, verdict
 
 NAME = "fig11"
 V0 = 0.2
@@ -131,7 +131,7 @@ def _claims(d: dict, summary: Summary) -> None:
                   f"FEM deflection (criterion: within {100 * AGREE_TOL:g} % of the FEM peak at r = 1, 2, 4 mm)",
                   "Sec. 3.4, Fig. 11", "agrees well",
                   ", ".join(f"r = {c['r'] * 1e3:g} mm: {100 * c['err50']:.1f} %" for c in curves) or "run failed",
-                  verdict(ok50))
+                  verdict(ok50, NOT_AVAILABLE))
     vals = [c["valley_fem"] for c in curves]
     summary.claim("The closer to the impact centre, the shallower the valley of the deflection curve (FEM; verdict: "
                   "non-decreasing with r and deeper at 4 mm than at 1 mm)",
@@ -140,11 +140,11 @@ def _claims(d: dict, summary: Summary) -> None:
                   + ", ".join(f"{v:.4f}" for v in vals) + " (Eq. 50: " + ", ".join(f"{c['valley50']:.4f}" for c in curves)
                   + ")" if curves else "run failed",
                   verdict(all(b >= a - VALLEY_NOISE for a, b in zip(vals, vals[1:])) and vals[-1] > vals[0] + VALLEY_NOISE
-                          if len(vals) == len(PROBE_RADII) else None))
+                          if len(vals) == len(PROBE_RADII) else None, NOT_AVAILABLE))
     summary.claim("Eq. 48 (Sneddon) with the FEM's own force history reproduces the FEM deflection",
                   "Sec. 3.2, Eq. 48", "(basis of Eqs. 49, 50)",
                   ", ".join(f"r = {c['r'] * 1e3:g} mm: {100 * c['err48']:.1f} % of the peak" for c in curves)
-                  or "run failed", MEASURED if curves else verdict(None))
+                  or "run failed", MEASURED if curves else NOT_AVAILABLE)
 
 
 def _scalar_rows(p: dict, fine) -> list[tuple]:
@@ -226,8 +226,7 @@ def report(d: dict, summary: Summary) -> list[str]:
              f"## Convergence ({levels_text(d['levels'])})", "",
              "The contact radius is where the penalty penetration changes sign between two top-surface nodes (linear "
              "interpolation); with the penalty stiffness following h it is the least converged quantity.", "",
-             md_table(conv_rows, ["case", "quantity", *(f"{m:g} h0, t*_t/{n}" for m, n in d["levels"]),
-                                  "last change", "observed order", "Richardson"]), "",
+             convergence_table(conv_rows, "case", level_header(d["levels"], "t*_t")), "",
              "## Re-contact", "", d["runs"].recontact(), "", d["runs"].provenance(), ""]
     return lines
 

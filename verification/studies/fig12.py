@@ -27,15 +27,14 @@ import numpy as np
 
 from coatimpact.analytic.case import table_a1_case
 from coatimpact.analytic.critical import critical_depth, critical_velocity_eq61
-from coatimpact.analytic.waves import minimum_plate_radii
-from coatimpact.meshing.sizing import predicted_contact, preset_levels
+from coatimpact.meshing.sizing import preset_levels
 from coatimpact.verification.studies.common import (H0_RULE, levels_text, Summary, contact_settings, convergence_rows,
-                                         add_study_arguments, prepared, quiet_predict,
-                                         run_points, settings_text, verdict)
+                                         add_study_arguments, convergence_table, level_header, level_points,
+                                         prepared, quiet_predict, run_points, settings_text)
 from coatimpact.runs.job import job_main
 from coatimpact.runs.text import md_table, pct, rel_fraction, save, wrap
 from coatimpact.runs.sweep import SweepPoint
-from coatimpact.runs.summary import MEASURED
+from coatimpact.runs.summary import MEASURED, NOT_AVAILABLE, verdict
 
 NAME = "fig12"
 FILM_MODULUS = 6e9
@@ -59,13 +58,9 @@ def velocities(preset: str) -> np.ndarray:
 
 
 def settings_for(case, m, n, outer_factor: float = OUTER_FACTOR, **fields):
-    """contact_settings with the outer radius outer_factor r_R of the predicted t_t (first contact only); `fields`:
-    further DynamicSettings fields (the film model)."""
-    pc = predicted_contact(case)
-    if pc["model"] == "shallow":
-        return contact_settings(case, m, n, outer_radius=outer_factor * minimum_plate_radii(case, pc["t_t"])["r_R"],
-                                **fields)
-    return contact_settings(case, m, n, radius_safety=outer_factor, **fields)
+    """common.contact_settings at level (m, n) with the outer radius outer_factor r_R of the predicted t_t (first
+    contact only); `fields`: further DynamicSettings fields (the film model)."""
+    return contact_settings(case, m, n, outer_factor=outer_factor, **fields)
 
 
 def compute(preset: str, out: Path, workers: int) -> dict:
@@ -77,15 +72,10 @@ def compute(preset: str, out: Path, workers: int) -> dict:
     for v in vs:
         case = fig12_case(float(v))
         at_speed.append(SweepPoint(case, settings_for(case, *main), f"V0={v:.5g} {main[0]}h0/{main[1]}"))
-    points = list(at_speed)
-    conv_points = []            # the lowest speed at each level, coarse to fine
-    for m, n in levels:
-        if (m, n) == tuple(main):
-            conv_points.append(at_speed[0])
-        else:
-            conv_points.append(SweepPoint(fig12_case(float(vs[0])), settings_for(fig12_case(float(vs[0])), m, n),
-                                          f"V0={vs[0]:.5g} {m}h0/{n}"))
-            points.append(conv_points[-1])
+    low = fig12_case(float(vs[0]))          # the convergence case: the lowest speed at each level, coarse to fine
+    conv_points = level_points(at_speed[0], levels, main,
+                               lambda m, n: SweepPoint(low, settings_for(low, m, n), f"V0={vs[0]:.5g} {m}h0/{n}"))
+    points = at_speed + [p for p in conv_points if p is not at_speed[0]]
     runs = run_points(points, out / "runs", workers)
     rows = []
     for v, point in zip(vs, at_speed):
@@ -162,16 +152,17 @@ def report(d: dict, summary: Summary) -> list[str]:
     summary.claim("The deep model's error exceeds 20 % at low speed", "Sec. 3.5, Fig. 12(b)", "> 20 %",
                   f"at V0 = {low['v0']:.4f} m/s (V_cr/{vcr / low['v0']:.0f}): {pct(low['err_deep'], 1)}" if low
                   else "runs failed",
-                  verdict(abs(low["err_deep"]) > DEEP_LOW_SPEED_ERROR if low and d["rows"][0]["run"] is not None else None))
+                  verdict(abs(low["err_deep"]) > DEEP_LOW_SPEED_ERROR if low and d["rows"][0]["run"] is not None
+                          else None, NOT_AVAILABLE))
     summary.claim("... and the deep model's error decreases as the speed increases (V0 <= V_cr)", "Sec. 3.5, Fig. 12(b)",
                   "decreases", "|deep error| = " + ", ".join(f"{100 * abs(r['err_deep']):.1f} %" for r in below)
-                  if below else "runs failed", verdict(dec if len(below) >= 2 and complete else None))
+                  if below else "runs failed", verdict(dec if len(below) >= 2 and complete else None, NOT_AVAILABLE))
     wrong = [r for r in rows if (abs(r["err_shallow"]) < abs(r["err_deep"])) != (r["v0"] <= vcr)]
     summary.claim("Below V_cr the shallow (Hertz) model is better, above it the deep model", "Sec. 3.5, Eq. 61, Fig. 12",
                   "V_cr separates them",
                   (f"{len(rows) - len(wrong)} of {len(rows)} FEM points agree"
                    + ("" if not wrong else "; not at V0 = " + ", ".join(f"{r['v0']:.4g}" for r in wrong) + " m/s")),
-                  verdict(not wrong if complete and rows else None))
+                  verdict(not wrong if complete and rows else None, NOT_AVAILABLE))
     xs = crossings(rows)
     summary.data.update(critical_velocity=vcr, critical_depth=dcr, crossings=xs, film_youngs_modulus=FILM_MODULUS,
                         plate_half_thickness=0.3e-3, fem_points=[(r["v0"], r["fem"]) for r in rows])
@@ -203,8 +194,7 @@ def report(d: dict, summary: Summary) -> list[str]:
                               "deep error", "shallow error", "deep ODE error", "shallow ODE error", "better",
                               "FEM contact radius [um] / elements"]), "",
              f"## Convergence (lowest speed, {levels_text(d['levels'])})", "",
-             md_table(conv_rows, ["case", "quantity", *(f"{m:g} h0, t_t/{n}" for m, n in d["levels"]), "last change",
-                                  "observed order", "Richardson"]), "",
+             convergence_table(conv_rows, "case", level_header(d["levels"])), "",
              "## Re-contact", "", d["runs"].recontact(), "", d["runs"].provenance(), ""]
     return lines
 

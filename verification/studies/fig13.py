@@ -30,11 +30,10 @@ from coatimpact.analytic.plate import (dissipation_factor, shallow_dissipation_f
                             velocity_for_dissipation_factor)
 from coatimpact.analytic.table_a2 import TABLE_A2
 from coatimpact.analytic.validity import GAMMA_DEPTH_RATIO, LAMBDA_RANGE, SHALLOW_LAMBDA_RANGE
-from coatimpact.verification.studies.common import (Summary, add_study_arguments, out_folder, prepared,
-                                                    verdict)
+from coatimpact.verification.studies.common import Summary, add_study_arguments, out_folder, prepared
 from coatimpact.runs.job import job_main
 from coatimpact.runs.text import md_table, save, wrap
-from coatimpact.runs.summary import MEASURED, NOT_CHECKABLE
+from coatimpact.runs.summary import MEASURED, NOT_AVAILABLE, NOT_CHECKABLE, verdict
 
 NAME = "fig13"
 V_LIMITS = (1e-3, 1e4)
@@ -146,7 +145,7 @@ def report(d: dict, summary: Summary, fig12: dict | None) -> list[str]:
     deep_all = all(p["v0"] > p["vcr"] for p in a2)
     summary.claim("The paper's FEM cases (Table A2) are deep impacts (V0 > V_cr), as the deep model assumes",
                   "Sec. 3.5, Table A2", "deep", f"{sum(p['v0'] > p['vcr'] for p in a2)} of {len(a2)} rows have V0 > V_cr; "
-                  f"smallest V0/V_cr = {min(p['v0'] / p['vcr'] for p in a2):.1f}", verdict(deep_all))
+                  f"smallest V0/V_cr = {min(p['v0'] / p['vcr'] for p in a2):.1f}", verdict(deep_all, NOT_AVAILABLE))
     over = [p for p in a2 if p["dm_ratio"] > GAMMA_DEPTH_RATIO]
     summary.claim(f"Table A2 rows inside gamma's calibration depth d_m/(2h1) <= {GAMMA_DEPTH_RATIO} (App. A2)",
                   "App. A1, A2", "(not discussed)", f"{len(a2) - len(over)} of {len(a2)} rows; beyond: "
@@ -154,7 +153,7 @@ def report(d: dict, summary: Summary, fig12: dict | None) -> list[str]:
                   MEASURED)
     f11 = next(p for p in pts if p["kind"] == "fig11")
     summary.claim("Fig. 11's case (V0 = 0.2 m/s) is a shallow impact", "Sec. 3.4, Fig. 11", "shallow",
-                  f"V_cr = {f11['vcr']:.4f} m/s > V0 = 0.2 m/s", verdict(f11["v0"] <= f11["vcr"]))
+                  f"V_cr = {f11['vcr']:.4f} m/s > V0 = 0.2 m/s", verdict(f11["v0"] <= f11["vcr"], NOT_AVAILABLE))
     summary.claim("Most literature experiments lie in the deep regime; Chiu and Liou's in the shallow one; Conway "
                   "et al.'s near V_cr", "Sec. 3.5, Fig. 13", "(placed on the map)",
                   "their parameters are not in the paper's text", NOT_CHECKABLE)

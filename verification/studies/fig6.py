@@ -41,18 +41,17 @@ from coatimpact.analytic.ode import DEEP, SHALLOW, solve_reference
 from coatimpact.analytic.plate import dissipation_factor, shallow_time_scale, time_scale
 from coatimpact.analytic.waves import (longitudinal_wave_speed, minimum_plate_radii, rayleigh_wave_speed,
                                        shear_wave_speed)
-from coatimpact.fem.dynamic import DynamicSettings
 from coatimpact.fem.impact_scalars import depth_candidates
 from coatimpact.verification.fig4_cases import fig4_case
-from coatimpact.meshing.sizing import preset_levels
+from coatimpact.meshing.sizing import PAPER_CONTACT_SIZE, preset_levels
 from coatimpact.verification.studies.common import (H0_RULE, PAPER_H0_TEXT, levels_text, Runs, Summary, contact_settings, convergence_rows,
-                                                    add_study_arguments, prepared, run_points,
-                                                    settings_text, verdict, without_film)
+                                                    add_study_arguments, convergence_table, level_header,
+                                                    level_points, prepared, run_points, settings_text, without_film)
 from coatimpact.runs.job import job_main
 from coatimpact.runs.text import md_table, pct, rel_fraction, save, wrap
 from coatimpact.verification.studies.conclusion2 import theory_lambda
 from coatimpact.runs.sweep import SweepPoint
-from coatimpact.runs.summary import MEASURED
+from coatimpact.runs.summary import MEASURED, NOT_AVAILABLE, verdict
 
 NAME = "fig6"
 LAM = 0.6
@@ -106,13 +105,17 @@ def band_radii(case, contact_duration: float):
     return w, (0.5 * rR, 0.5 * (rR + rS), 0.5 * (rS + rP), 1.5 * rP)
 
 
-def settings_for(plate, case, r0, m, n, h0=1e-5):
+#: The element rule of each panel (common.contact_settings): verify-fig4's fixed element for the coated plate, the
+#: predicted Hertz contact for the bare one.
+PLATE_ELEMENT = {"coated": dict(element=PAPER_CONTACT_SIZE), "bare": dict(model="shallow")}
+
+
+def settings_for(plate, case, r0, m, n):
     """The coated plate: verify-fig4's mesh (h = m h0, h0 = 2h1/10 = 0.01 mm) and dt = t_t(Eq. 36)/n; the bare
-    plate: h and dt from the predicted Hertz contact (contact_settings, model 'shallow'). Outer radius r0 (edge
-    fixed); each run continues one theory t_t after the first separation (re-contacts are flagged)."""
-    if plate == "coated":
-        return DynamicSettings(contact_size=m * h0, steps_per_contact=n, outer_radius=r0, tail_factor=1.0)
-    return contact_settings(case, m, n, model="shallow", outer_radius=r0, tail_factor=1.0)
+    plate: h and dt from the predicted Hertz contact (model 'shallow'); both by common.contact_settings
+    (PLATE_ELEMENT). Outer radius r0 (edge fixed); each run continues one theory t_t after the first separation
+    (re-contacts are flagged)."""
+    return contact_settings(case, m, n, **PLATE_ELEMENT[plate], outer_radius=r0, tail_factor=1.0)
 
 
 def compute(preset: str, out, workers: int = 1) -> dict:
@@ -129,14 +132,10 @@ def compute(preset: str, out, workers: int = 1) -> dict:
                 for band, r0 in zip(BANDS, radii)]
         band_points = list(mine)
         r_conv = radii[CONVERGENCE_BAND]
-        conv_points = []
-        for mm, nn in levels:
-            if (mm, nn) == (m, n):
-                conv_points.append(band_points[CONVERGENCE_BAND])
-            else:
-                conv_points.append(SweepPoint(case, settings_for(plate, case, r_conv, mm, nn),
-                                              f"{plate} {BANDS[CONVERGENCE_BAND]} r0={r_conv * 1e3:.3f}mm {mm}h0/{nn}"))
-                mine.append(conv_points[-1])
+        conv_points = level_points(band_points[CONVERGENCE_BAND], levels, (m, n), lambda mm, nn: SweepPoint(
+            case, settings_for(plate, case, r_conv, mm, nn),
+            f"{plate} {BANDS[CONVERGENCE_BAND]} r0={r_conv * 1e3:.3f}mm {mm}h0/{nn}"))
+        mine += [p for p in conv_points if p is not band_points[CONVERGENCE_BAND]]
         points += mine
         plates[plate] = dict(plate=plate, case=case, note=note, theory=th, waves=waves, radii=radii, points=mine,
                              band_points=band_points, conv_points=conv_points,
@@ -308,21 +307,21 @@ def plate_claims(d: dict, c: dict, plate: str, summary: Summary) -> dict:
     ours_changed = (f"r0 = {P['radii'][0] * 1e3:.2f} mm: d_m {pct(small['d_m'])}, t_t {pct(small['t_t'])}, e "
                     f"{pct(small['e'])}, history {100 * small['history']:.1f} % of d_m") if v["have"] else "runs failed"
     summary.claim(who("The contact history is (almost) unchanged as long as r0 >= r_R (Eq. 38)"), f"Sec. 3.1, {fig}",
-                  paper("almost the same"), ours_unchanged, verdict(v["unchanged"]))
+                  paper("almost the same"), ours_unchanged, verdict(v["unchanged"], NOT_AVAILABLE))
     summary.claim(who("With r0 < r_R the contact history changes (Rayleigh-wave reflection matters)"),
-                  f"Sec. 3.1, {fig}", paper("changes"), ours_changed, verdict(v["changed"]))
+                  f"Sec. 3.1, {fig}", paper("changes"), ours_changed, verdict(v["changed"], NOT_AVAILABLE))
     summary.claim(who("Longitudinal (P) and shear (S) wave reflections are negligible (r0 between r_R and r_P agrees "
                       "with r0 >= r_P)"), f"Sec. 3.1, {fig}", paper("negligible"),
                   (f"r_R <= r0 < r_S: {100 * largest_change(above[0]):.2f} %, "
                    f"r_S <= r0 < r_P: {100 * largest_change(above[1]):.2f} %") if v["have"] else "runs failed",
-                  verdict(v["unchanged"]))
+                  verdict(v["unchanged"], NOT_AVAILABLE))
     vt = c["vs_theory"]
     summary.claim(f"{'Coated' if plate == 'coated' else 'Bare'} plate, largest radius: FEM against the theory "
                   f"({P['theory']['name']}; no number claimed)", f"Sec. 3.1, {fig}", "compared (no number)",
                   (f"d_m {pct(vt['d_m'])}, t_t {pct(vt['t_t'])}, e {pct(vt['e'])} (theory: d_m = "
                    f"{vt['theory']['d_m'] * 1e6:.4g} um, t_t = {vt['theory']['t_t'] * 1e6:.4g} us, e = "
                    f"{vt['theory']['e']:.4f})") if vt else "run failed",
-                  MEASURED if vt else verdict(None))
+                  MEASURED if vt else NOT_AVAILABLE)
     return v
 
 
@@ -356,9 +355,10 @@ def report(d: dict, c: dict, summary: Summary) -> list[str]:
     both = all(v[p]["have"] for p in PLATES)
     summary.claim("The bare plate's results are the same as the coated plate's: unchanged for r0 >= r_R, changed for "
                   "r0 < r_R (verdict: both statements hold on both plates)", "Sec. 3.1, Fig. 6(b)", "the same",
-                  "; ".join(f"{p}: unchanged {verdict(v[p]['unchanged'])}, changed {verdict(v[p]['changed'])}"
+                  "; ".join(f"{p}: unchanged {verdict(v[p]['unchanged'], NOT_AVAILABLE)}, changed "
+                            f"{verdict(v[p]['changed'], NOT_AVAILABLE)}"
                             for p in PLATES),
-                  verdict(all(v[p]["unchanged"] and v[p]["changed"] for p in PLATES) if both else None))
+                  verdict(all(v[p]["unchanged"] and v[p]["changed"] for p in PLATES) if both else None, NOT_AVAILABLE))
     for plate in PLATES:
         cp, th = c[plate], d["plates"][plate]["theory"]
         text = onset_text(plate, v[plate]["small"])
@@ -403,9 +403,8 @@ def report(d: dict, c: dict, summary: Summary) -> list[str]:
                   f"fixed); agreement tolerance {100 * cp['tol']:.2f} %.", "",
                   "Runs against the largest radius:", "", run_table(cp["rows"]), ""]
     lines += [f"## Convergence ({levels_text(d['levels'])}; coated h0 = {PAPER_H0_TEXT}, bare h0 = {H0_RULE})", "",
-              md_table(c["coated"]["conv_rows"] + c["bare"]["conv_rows"],
-                       ["case", "quantity", *(f"{mm:g} h0, t_t/{nn}" for mm, nn in d["levels"]), "last change",
-                        "observed order", "Richardson"]), "",
+              convergence_table(c["coated"]["conv_rows"] + c["bare"]["conv_rows"], "case", level_header(d["levels"])),
+              "",
               d["runs"].provenance(), ""]
     return lines
 

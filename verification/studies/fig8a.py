@@ -25,10 +25,11 @@ from coatimpact.analytic.plate import time_scale, zener_alpha_eq7
 from coatimpact.verification.fig4_cases import FIG4_LAMBDAS, fig4_case, fig4_points, resolutions
 from coatimpact.verification.figures_analytic import ORDERS
 from coatimpact.verification.figures import Series, draw_fig8b
-from coatimpact.verification.studies.common import (Summary, convergence_rows, out_folder,
-                                         add_study_arguments, prepared, run_points, settings_text, verdict)
+from coatimpact.verification.studies.common import (Summary, convergence_rows, convergence_table, out_folder,
+                                         add_study_arguments, prepared, run_points, settings_text, size_header)
 from coatimpact.runs.job import job_main
 from coatimpact.runs.records import StoredImpact
+from coatimpact.runs.summary import NOT_AVAILABLE, verdict
 from coatimpact.runs.text import md_table, save, wrap
 from coatimpact.runs.sweep import SweepPoint  # noqa: F401  (type of the points)
 
@@ -181,17 +182,17 @@ def report(d: dict, summary: Summary) -> list[str]:
     mono = have and all(b < a for a, b in zip(es, es[1:]))
     summary.claim("As lambda increases, the rebound velocity of the sphere becomes smaller", "Sec. 3.2, Fig. 8(a)",
                   "decreases", "FEM e = " + ", ".join(f"{e:.4f}" for e in es) + f" at lambda = {', '.join(map(str, lams))}"
-                  if have else "runs failed", verdict(mono if have else None))
+                  if have else "runs failed", verdict(mono if have else None, NOT_AVAILABLE))
     f8b = [per[lam]["fig8b_max"] for lam in lams if "fig8b_max" in per[lam]]
     summary.claim("The 1st-order HAM gives the plate-centre deflection within 3 % of the FEM", "Sec. 3.2, Fig. 8(b)",
                   "< 3 %", ("max |U_HAM1 - U_FEM| over the contact / U_FEM(t_t): "
                             + ", ".join(f"{100 * x:.1f} %" for x in f8b)) if f8b else "runs failed",
-                  verdict(max(f8b) < FIG8B_BOUND if len(f8b) == len(lams) else None))
+                  verdict(max(f8b) < FIG8B_BOUND if len(f8b) == len(lams) else None, NOT_AVAILABLE))
     rigid = d["rigid"]
     if rigid is not None:
         e0 = rigid.scalars.restitution
         summary.claim("lambda = 0 (Conway, rigid base): the restitution is 1", "Sec. 3.2, Fig. 8(a)", "e = 1",
-                      f"FEM film on a fixed rigid base: e = {e0:.4f}", verdict(abs(e0 - 1) < 0.01))
+                      f"FEM film on a fixed rigid base: e = {e0:.4f}", verdict(abs(e0 - 1) < 0.01, NOT_AVAILABLE))
     best = {lam: min((k for k in per[lam]["err"]), key=lambda k: per[lam]["err"][k]) for lam in lams if "err" in per[lam]}
     summary.statements.append("Sphere velocity, max |V - V_FEM|/V0 over the contact: " + "; ".join(
         f"lambda = {lam}: ODE {per[lam]['err']['ODE']:.3f}, HAM 0/1/2 "
@@ -210,8 +211,7 @@ def report(d: dict, summary: Summary) -> list[str]:
              md_table(e_rows, ["lambda", "FEM", "ODE", *[lab for _, lab, _ in ORDERS],
                                "Fig. 8b: max |U_HAM1 - U_FEM| / U_FEM(t_t)", "at t_t"]), "",
              "## Convergence (verify-fig4's resolutions)", "",
-             md_table(conv_rows, ["lambda", "quantity", *(f"h = {h * 1e3:g} mm, t_t/{n}" for h, n in d["levels"]),
-                                  "last change", "observed order", "Richardson"]), "",
+             convergence_table(conv_rows, "lambda", size_header(d["levels"])), "",
              "## Re-contact", "", d["runs"].recontact(), ""]
     return lines
 

@@ -41,9 +41,10 @@ from coatimpact.analytic.identify import (MAX_CONDITION, MAX_RELATIVE_HALF_WIDTH
                                           centred_start, identify)
 from coatimpact.analytic.plate import dissipation_factor
 from coatimpact.runs.job import job_main
+from coatimpact.runs.summary import NOT_AVAILABLE, verdict
 from coatimpact.runs.text import md_table, pct, save, wrap
 from coatimpact.verification.studies import lambda_sweep, model_errors
-from coatimpact.verification.studies.common import Summary, add_study_arguments, prepared, verdict
+from coatimpact.verification.studies.common import Summary, add_study_arguments, prepared
 
 NAME = "identify"
 #: The committed table of FEM runs with known films (written by the model_errors study).
@@ -209,7 +210,8 @@ def within_claim(summary: Summary, rows, kind: str, noise: str, where_text: str)
     summary.claim(f"2h1 recovered within {target} from {kind} ({unknowns} unknown) over {where_text}, from {noise_text}",
                   "beyond the paper; Sec. 3.6", f"target: within {target}",
                   f"{n_in} of {len(rows)} points within {target}, {len(rows) - len(ok)} refused; max |2h1 error| "
-                  f"{100 * worst_error(rows, kind, noise):.2f} % over the decided points", verdict(holds))
+                  f"{100 * worst_error(rows, kind, noise):.2f} % over the decided points",
+                  verdict(holds, NOT_AVAILABLE))
     return holds
 
 
@@ -224,7 +226,7 @@ def coverage_claim(summary: Summary, rows) -> None:
                       f"holds the true 2h1 at >= {level} of the points", "beyond the paper; Sec. 3.6", f"target: {level}",
                       f"{k} of {len(ok)} decided points ({100 * k / max(len(ok), 1):.0f} %); the interval propagates "
                       "the measurement sd and the forward model's error measured on the validation set",
-                      verdict(k >= LEVEL * len(ok) if ok else None))
+                      verdict(k >= LEVEL * len(ok) if ok else None, NOT_AVAILABLE))
 
 
 def monte_carlo_claim(summary: Summary, rows) -> None:
@@ -239,7 +241,7 @@ def monte_carlo_claim(summary: Summary, rows) -> None:
             summary.claim(f"Gauss' linearised {100 * LEVEL:g} % interval ({kind}) agrees with the Monte Carlo percentile interval",
                           "beyond the paper; Sec. 3.6", agrees,
                           "no Monte Carlo check (its point is refused or not among this preset's points)",
-                          verdict(None))
+                          NOT_AVAILABLE)
             continue
         mc = row["runs"][kind]["clean"]["monte_carlo"]
         n = mc["samples"] - mc["failed"]
@@ -251,7 +253,7 @@ def monte_carlo_claim(summary: Summary, rows) -> None:
         summary.claim(f"Gauss' linearised {100 * LEVEL:g} % interval ({kind}) agrees with the Monte Carlo percentile interval",
                       "beyond the paper; Sec. 3.6", agrees,
                       f"{n} samples at {row['label']}: largest endpoint difference {worst:.2f} standard errors",
-                      verdict(worst <= MC_AGREEMENT))
+                      verdict(worst <= MC_AGREEMENT, NOT_AVAILABLE))
 
 
 def claims(d: dict, summary: Summary) -> None:

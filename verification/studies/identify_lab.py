@@ -51,10 +51,11 @@ from coatimpact.analytic.identify import Undecidable, identify
 from coatimpact.analytic.unified import law_ranges
 from coatimpact.analytic.validation_set import frozen_set
 from coatimpact.runs.job import job_main
+from coatimpact.runs.summary import NOT_AVAILABLE, verdict
 from coatimpact.runs.sweep import SweepPoint
 from coatimpact.runs.text import md_table, save, wrap
 from coatimpact.verification.studies.common import (Summary, add_study_arguments, prepared, run_points,
-                                                    settings_text, verdict)
+                                                    settings_text)
 from coatimpact.verification.studies.validation import FEM_FIELD, fem_convergence, settings_for
 
 NAME = "identify_lab"
@@ -286,7 +287,7 @@ def calculix_claim(d: dict, summary: Summary) -> None:
                   "known) holds the true film of an independent code's impacts (CalculiX) in >= "
                   f"{100 * COVERAGE_TARGET:g} % of the draws", "beyond the paper; Sec. 3.6",
                   f"target: {100 * COVERAGE_TARGET:g} %", ours,
-                  verdict(cover >= COVERAGE_TARGET if rows and d["preset"] != "coarse" else None))
+                  verdict(cover >= COVERAGE_TARGET if rows and d["preset"] != "coarse" else None, NOT_AVAILABLE))
 
 
 def calculix_lines(d: dict) -> list[str]:
@@ -333,7 +334,7 @@ def claims(d: dict, summary: Summary) -> None:
                   f"{n_ok} of {len(rows)} counted cases ({100 * share:.0f} %); "
                   f"{sum(r['draws'][0]['refused'] is not None for r in rows)} refused; "
                   f"{len(d['rows']) - len(rows)} not counted (no design, a failed or unconverged FEM run)",
-                  verdict(share >= TARGET_SHARE if rows and d["preset"] != "coarse" else None))
+                  verdict(share >= TARGET_SHARE if rows and d["preset"] != "coarse" else None, NOT_AVAILABLE))
     draws = [x for r in rows for x in r["draws"] if x["refused"] is None]
     for u in UNKNOWNS:
         k = sum(x["inside"][u] for x in draws)
@@ -343,7 +344,7 @@ def claims(d: dict, summary: Summary) -> None:
                       f"{100 * COVERAGE_TARGET:g} % of the draws and cases", "beyond the paper; Sec. 3.6",
                       f"target: {100 * COVERAGE_TARGET:g} %",
                       f"{k} of {len(draws)} decided draws ({100 * cover:.0f} %) over {len(rows)} cases",
-                      verdict(cover >= COVERAGE_TARGET if draws and d["preset"] != "coarse" else None))
+                      verdict(cover >= COVERAGE_TARGET if draws and d["preset"] != "coarse" else None, NOT_AVAILABLE))
     calculix_claim(d, summary)
 
 

@@ -42,14 +42,15 @@ from coatimpact.verification.figures import (FIGA7_PANELS, LambdaPanel, Series, 
                                              draw_figA6, draw_figA7)
 from coatimpact.meshing.sizing import preset_levels
 from coatimpact.verification.studies.common import (PAPER_H0_TEXT, levels_text, Summary, contact_settings, convergence_rows,
-                                         out_folder, add_study_arguments, prepared, peak_time, run_points, settings_text, verdict)
+                                         convergence_table, level_header, level_points, out_folder,
+                                         add_study_arguments, prepared, peak_time, run_points, settings_text)
 from coatimpact.runs.job import job_main
 from coatimpact.runs.records import StoredImpact
 from coatimpact.runs.text import md_table, pct, save, wrap
 from coatimpact.runs.sweep import SweepPoint
 from coatimpact.verification import chain
 from coatimpact.verification.folders import fig4_out, model_suffix
-from coatimpact.runs.summary import MEASURED
+from coatimpact.runs.summary import MEASURED, NOT_AVAILABLE, verdict
 
 NAME = "lambda_sweep"
 PRINTED = (0.05, 0.10, 0.15, 0.20, 0.25, 0.30, 0.40, 0.50, 0.60, 0.70, 0.80, 0.90, 1.00, 1.10, 1.20)
@@ -92,7 +93,7 @@ def settings_for(case, m: float, n: int, rigid: bool = False, kinematics: str = 
     where fem.dynamic's own would be too small for a coarse level (lambda = 0.15: V0 = 4.6 m/s, a small contact)."""
     model = dict(kinematics=kinematics, gap=gap, tail_factor=1.0)
     if rigid:
-        return DynamicSettings(contact_size=m * H0, steps_per_contact=n, fixed_bottom=True, outer_radius=4e-3, **model)
+        return contact_settings(case, m, n, element=H0, fixed_bottom=True, outer_radius=4e-3, **model)
     return contact_settings(case, m, n, probe_radii=PROBE_RADII, **model)
 
 
@@ -131,14 +132,10 @@ def compute(preset: str, out: Path, workers: int, seeds=(), kinematics: str = "s
     points = list(impact.values())
     conv_points = []            # the convergence case at each level, coarse to fine
     if CONVERGENCE_LAMBDA in lams:
-        for mm, nn in levels:
-            if (mm, nn) == (m, n):
-                conv_points.append(impact[CONVERGENCE_LAMBDA])
-            else:
-                conv_points.append(SweepPoint(cases[CONVERGENCE_LAMBDA][0],
-                                              settings_for(cases[CONVERGENCE_LAMBDA][0], mm, nn, **model),
-                                              f"lambda={CONVERGENCE_LAMBDA} {mm}h0/{nn}"))
-                points.append(conv_points[-1])
+        conv_case = cases[CONVERGENCE_LAMBDA][0]
+        conv_points = level_points(impact[CONVERGENCE_LAMBDA], levels, (m, n), lambda mm, nn: SweepPoint(
+            conv_case, settings_for(conv_case, mm, nn, **model), f"lambda={CONVERGENCE_LAMBDA} {mm}h0/{nn}"))
+        points += [p for p in conv_points if p is not impact[CONVERGENCE_LAMBDA]]
     # our gamma in each case's own setting (verification.chain: contact-law vs plate-model error)
     static = {}
     for lam in lams:
@@ -252,13 +249,14 @@ def _rebound_claims(d: dict, rows: list[dict], summary: Summary) -> None:
     summary.claim("e of Eq. 55 within 5 % of the FEM for lambda > 0.2", "Sec. 3.3, Fig. 10(b)", "< 5 %",
                   (f"max |Eq. 55 / FEM - 1| = {100 * abs(worst[1]):.2f} % (lambda = {worst[0]:.3f}) over {len(e55)} "
                    "FEM points") if worst else "runs failed",
-                  verdict(all(abs(x) < E55_BOUND for _, x in e55) if e55 and len(e55) == n_expected else None))
+                  verdict(all(abs(x) < E55_BOUND for _, x in e55) if e55 and len(e55) == n_expected else None,
+                          NOT_AVAILABLE))
     big = [r for r in rows if r["lam"] > REBOUND_FROM + 1e-9]
     summary.claim("lambda > 1.2: rebound below V0/10, more than 99 % of the kinetic energy dissipated (FEM)",
                   "Sec. 3.2, Fig. 8(a)", "e < 0.1, xi > 0.99",
                   "; ".join(f"lambda = {r['lam']:.3f}: e = {r['fem']['restitution']:.4f}, xi = "
                             f"{r['fem']['energy_loss']:.4f}" for r in big) or "no FEM point above 1.2",
-                  verdict(all(r["fem"]["restitution"] < REBOUND_BOUND for r in big) if big else None))
+                  verdict(all(r["fem"]["restitution"] < REBOUND_BOUND for r in big) if big else None, NOT_AVAILABLE))
 
 
 def _impulse_and_fit_claims(d: dict, rows: list[dict], summary: Summary) -> None:
@@ -270,12 +268,13 @@ def _impulse_and_fit_claims(d: dict, rows: list[dict], summary: Summary) -> None
                       "with the FEM (verdict: order 0 is the worst of the three)", "Sec. 3.2, Fig. 7",
                       "order 0 worse than 1, 2", "max |I_t,HAM / I_t,FEM - 1|: " + ", ".join(
                           f"order {k} {100 * v:.2f} %" for k, v in ham_err.items()),
-                      verdict(ham_err[0] > ham_err[1] and ham_err[0] > ham_err[2]))
+                      verdict(ham_err[0] > ham_err[1] and ham_err[0] > ham_err[2], NOT_AVAILABLE))
     rg = d["rigid"]
     if rg is not None:
         summary.claim("lambda = 0 (conservative): I_t = 2 (and e = 1)", "Sec. 3.2, Fig. 7", "I_t = 2",
                       f"FEM, film on a fixed rigid base: I_t = {rg['fem']['total_impulse']:.4f}, e = "
-                      f"{rg['fem']['restitution']:.4f}", verdict(abs(rg["fem"]["total_impulse"] - 2) < 0.02))
+                      f"{rg['fem']['restitution']:.4f}",
+                      verdict(abs(rg["fem"]["total_impulse"] - 2) < 0.02, NOT_AVAILABLE))
     for key, label, figure in (("max_force", "Eq. 35 (F_m)", "Fig. A6"), ("contact_duration", "Eq. 36 (t_t)", "Fig. A7"),
                                ("compression_duration", "Eq. 37 (t_c)", "Fig. A7"),
                                ("total_impulse", "Eq. 43 (I_t)", "Fig. 7")):
@@ -329,7 +328,7 @@ def unified_section(d: dict, summary: Summary) -> list[str]:
                   f"this FEM ({d['film_model']}) at every lambda of the sweep{sample}", "beyond the paper; Figs. 7, 10",
                   "(not claimed)", f"{within} of {len(rows)} points within; largest |error| "
                   + ", ".join(f"{k} {v:.4f}" if k == "e" else f"{k} {100 * v:.2f} %" for k, v in worst.items()),
-                  verdict(within == len(rows) if rows else None))
+                  verdict(within == len(rows) if rows else None, NOT_AVAILABLE))
     table = [(f"{lam:.2f}", *(f"{e[k]:+.4f}" if k == "e" else f"{100 * e[k]:+.2f} %" for k, _, _ in UNIFIED_QUANTITIES))
              for lam, e in rows]
     return [f"## The unified model against this FEM (law fitted in {d['film_model']})", "",
@@ -362,8 +361,7 @@ def report(d: dict, summary: Summary) -> list[str]:
              "Cases: " + "; ".join(f"{r['printed']:.2f}: {r['note']}" for r in d["rows"]
                                    if "recomputed" in r["note"] or "beyond" in r["note"]) + ".", "",
              f"## Convergence (lambda = {CONVERGENCE_LAMBDA}, {levels_text(d['levels'])}; h0 = {PAPER_H0_TEXT})", "",
-             md_table(conv_rows, ["lambda", "quantity", *(f"{mm:g} h0, t_t/{nn}" for mm, nn in d["levels"]),
-                                  "last change", "observed order", "Richardson"]) if conv_rows else "(not run)", "",
+             convergence_table(conv_rows, "lambda", level_header(d["levels"])) if conv_rows else "(not run)", "",
              *unified, "## Re-contact", "", d["runs"].recontact(), "", d["runs"].provenance(), ""]
     chains = {f"{r['printed']:.2f}": r["chain"] for r in rows if "chain" in r}
     if chains:

@@ -44,9 +44,10 @@ from coatimpact.analytic.unified_plate import solve_unified_plate
 from coatimpact.verification.fig4_cases import FIG4_LAMBDAS
 from coatimpact.verification.studies import fig12, lambda_sweep
 from coatimpact.meshing.sizing import preset_levels
-from coatimpact.verification.studies.common import (H0_RULE, Summary, convergence_rows, out_folder,
-                                                    add_study_arguments, prepared, quiet_predict, run_points,
-                                                    settings_text, verdict)
+from coatimpact.verification.studies.common import (H0_RULE, Summary, convergence_rows, convergence_table,
+                                                    level_header, level_points, out_folder, add_study_arguments,
+                                                    prepared, quiet_predict, run_points, settings_text)
+from coatimpact.runs.summary import NOT_AVAILABLE, verdict
 from coatimpact.runs.job import job_main
 from coatimpact.runs.records import StoredImpact
 from coatimpact.runs.text import md_table, pct
@@ -158,14 +159,10 @@ def compute(preset: str, out: Path, workers: int, law_file: str | None = None) -
     # convergence: the thickest plate at the lowest speed (the smallest contact of the map)
     h2c = plates[-1]
     vc = float(map_velocities(h2c, preset)[0])
-    conv_points = []            # that case at each level, coarse to fine
-    for m, n in levels:
-        if (m, n) == tuple(main):
-            conv_points.append(grid[(h2c, vc)])
-        else:
-            conv_points.append(SweepPoint(map_case(h2c, vc), fig12.settings_for(map_case(h2c, vc), m, n),
-                                          f"{map_label(h2c, vc)} {m}h0/{n}"))
-            points.append(conv_points[-1])
+    conv_case = map_case(h2c, vc)           # that case at each level, coarse to fine
+    conv_points = level_points(grid[(h2c, vc)], levels, main, lambda m, n: SweepPoint(
+        conv_case, fig12.settings_for(conv_case, m, n), f"{map_label(h2c, vc)} {m}h0/{n}"))
+    points += [p for p in conv_points if p is not grid[(h2c, vc)]]
     root = out.parent
     runs = run_points(points, out / "runs", workers, seeds=[out_folder("fig12", preset, root) / "runs"])
     table = []
@@ -248,12 +245,13 @@ def _claims(d: dict, summary: Summary) -> None:
                       f"{100 * UNIFIED_TOL:g} % of the FEM and e within {RESTITUTION_TOL:g}", ref, "target",
                       f"worst over {len(points)} FEM points: unified {target_text(points, 'unified')}; unified-zener "
                       f"{target_text(points, 'unified-zener')}; deep d_m {100 * worst(points, 'deep'):.2f} %",
-                      verdict(meets_target(points, complete)))
+                      verdict(meets_target(points, complete), NOT_AVAILABLE))
     wd, ws = worst(pts, "deep"), worst(pts, "shallow")
     summary.claim("The deep and the shallow model each exceed 10 % in d_m somewhere on the (V0, h2) map",
                   "beyond the paper", "> 10 %", f"max |d_m error| over {len(pts)} FEM points: deep {100 * wd:.2f} %, "
                   f"shallow {100 * ws:.2f} %",
-                  verdict(wd > OTHERS_EXCEED and ws > OTHERS_EXCEED if len(pts) == d["expected"] and pts else None))
+                  verdict(wd > OTHERS_EXCEED and ws > OTHERS_EXCEED if len(pts) == d["expected"] and pts else None,
+                          NOT_AVAILABLE))
     counts, lam_counts = best_counts(pts), best_counts(lam)
     summary.statements.append("Best model per FEM point (smallest |d_m error|): map " + ", ".join(
         f"{m} {counts[m]}" for m in MODELS) + f" of {len(pts)}; lambda sweep " + ", ".join(
@@ -356,13 +354,15 @@ def limit_lines(summary: Summary, law: dict) -> list[str]:
     summary.claim(f"On a rigid plate the unified model is its law alone: e = 1 and d_m = the root of int F = m_s V0^2/2 "
                   f"({where})", "beyond the paper; Eq. 22", f"within {RIGID_TOL:g}",
                   f"e - 1 = {rigid.restitution - 1:+.2e}, d_m / root - 1 = {rigid.max_depth_si / dm_energy - 1:+.2e}",
-                  verdict(abs(rigid.restitution - 1) < RIGID_TOL and abs(rigid.max_depth_si / dm_energy - 1) < RIGID_TOL))
+                  verdict(abs(rigid.restitution - 1) < RIGID_TOL and abs(rigid.max_depth_si / dm_energy - 1) < RIGID_TOL,
+                          NOT_AVAILABLE))
     worst = max(map(abs, rel.values()))
     summary.claim(f"On Kirchhoff's plate without the compliance split the unified model is Zener's Eq. (4) ({where})",
                   "beyond the paper; Eqs. 4, 5", f"within {100 * ZENER_TOL:g} %",
                   ", ".join(f"{k.split('_si')[0]} {100 * v:+.3f} %" for k, v in rel.items())
                   + f", e {kirchhoff.restitution - zener.restitution:+.2e}",
-                  verdict(worst < ZENER_TOL and abs(kirchhoff.restitution - zener.restitution) < ZENER_TOL))
+                  verdict(worst < ZENER_TOL and abs(kirchhoff.restitution - zener.restitution) < ZENER_TOL,
+                          NOT_AVAILABLE))
     return ["## The unified model's limits", "",
             f"At {where}: the rigid plate (plate='rigid') against the energy root of its law, and Kirchhoff's plate "
             "without the compliance split against Zener's Eq. (4) with the same alpha (Eq. 5, the exact bending "
@@ -409,8 +409,7 @@ def report(d: dict, summary: Summary, map_caption: str, lam_caption: str) -> lis
             "## The lambda sweep and the Fig. 4 cases", "", lam_caption, "",
             md_table(lam_rows, ["lambda (Table A2)", *head]), "",
             "## Convergence (thickest plate, lowest speed: the smallest contact of the map)", "",
-            md_table(conv_rows, ["case", "quantity", *(f"{m:g} h0, t_t/{n}" for m, n in d["levels"]), "last change",
-                                 "observed order", "Richardson"]), "",
+            convergence_table(conv_rows, "case", level_header(d["levels"])), "",
             "## The table for `coatimpact predict`", "",
             f"`model_errors.json` ({len(pts) + len(lam)} points): descriptors (V0/V_cr, E2/E1, R/2h1, h2/2h1), the FEM "
             "d_m and e and each model's error; `predict` recommends the model with the smallest worst |d_m error| at the "

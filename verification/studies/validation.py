@@ -7,14 +7,15 @@ The set (analytic.validation_set, analytic/data/validation_set.json) was committ
 settings, before any model was evaluated on it: a Latin hypercube over the domain (E2/E1, R/2h1, nu1, nu2, lambda,
 V0/V_cr) and users' material pairs. This study reads everything from that file: the points, the levels of each preset
 (coarse to fine, each refining the one before by 2; the finest is the reference), the film model, the outer radius
-rule (fig12.settings_for: OUTER_FACTOR r_R of the predicted t_t, the first contact read) and the targets.
+rule (outer_factor r_R of the predicted t_t, the first contact read, as fig12's; common.contact_settings) and the
+targets.
 
 Per point: the FEM at each level of the preset, the change between the two finest levels and the observed order of
-the three (coatimpact.runs.convergence.observed_order), and the deep (Eq. 15), shallow (Eq. 10), unified
-(analytic.unified_plate) and unified-zener (analytic.unified) models' d_m (Zener's depth, sphere minus plate
-midplane), e, t_t and F_m (model_errors.model_values), their errors against the finest FEM level: relative for d_m,
-t_t, F_m, the difference for e. A point counts for a quantity where its FEM is converged (the frozen fem_converged);
-elsewhere its FEM change is reported beside the models' errors and it counts for no model.
+the three (common.level_convergence), and the deep (Eq. 15), shallow (Eq. 10), unified (analytic.unified_plate) and
+unified-zener (analytic.unified) models' d_m (Zener's depth, sphere minus plate midplane), e, t_t and F_m
+(model_errors.model_values), their errors against the finest FEM level: relative for d_m, t_t, F_m, the difference
+for e. A point counts for a quantity where its FEM is converged (the frozen fem_converged); elsewhere its FEM change
+is reported beside the models' errors and it counts for no model.
 
 The coarse preset (the tests) runs COARSE_POINTS at its one level: a smoke test of the machinery, no verdict.
 Writes report.md, validation.json (every point: descriptors, FEM values per level, convergence, the models' values
@@ -33,13 +34,13 @@ from coatimpact.analytic.case import CoatedPlateCase
 from coatimpact.analytic.unified import load_law, law_path
 from coatimpact.analytic.validation_set import FROZEN_SET, frozen_set
 from coatimpact.analytic.validity import check_unified
-from coatimpact.runs.convergence import observed_order
 from coatimpact.runs.job import job_main
+from coatimpact.runs.summary import NOT_AVAILABLE, verdict
 from coatimpact.runs.sweep import SweepPoint
 from coatimpact.runs.text import md_table, save, wrap
-from coatimpact.verification.studies import fig12
-from coatimpact.verification.studies.common import (Runs, Summary, add_study_arguments, out_folder, prepared,
-                                                    run_points, settings_text, verdict)
+from coatimpact.verification.studies.common import (Runs, Summary, add_study_arguments, contact_settings,
+                                                    level_convergence, out_folder, prepared, run_points,
+                                                    settings_text)
 from coatimpact.verification.studies.model_errors import QUANTITIES, model_values
 from coatimpact.verification.studies import validation_history as history
 from coatimpact.verification.studies.validation_history import tolerance
@@ -63,8 +64,8 @@ def settings_for(case: CoatedPlateCase, level, fem: dict):
     exact sphere gap, the Newton tolerance SPHERE_GAP_ATOL_FACTOR."""
     m, n = level
     extra = {"newton_atol_factor": SPHERE_GAP_ATOL_FACTOR} if fem["gap"] == "sphere" else {}
-    return fig12.settings_for(case, m, n, outer_factor=fem["outer_factor"], kinematics=fem["kinematics"],
-                              gap=fem["gap"], **extra)
+    return contact_settings(case, m, n, outer_factor=fem["outer_factor"], kinematics=fem["kinematics"],
+                            gap=fem["gap"], **extra)
 
 
 def set_points(preset: str, frozen: dict) -> list[dict]:
@@ -82,13 +83,9 @@ def set_points(preset: str, frozen: dict) -> list[dict]:
 
 def fem_convergence(values: list[float]) -> dict:
     """The finest value, the change between the two finest levels (relative) and the observed order of the
-    three finest (None where fewer levels, or not monotone)."""
-    if len(values) < 2:
-        return dict(value=values[-1], change=None, order=None)
-    if len(values) >= 3:
-        c = observed_order(*values[-3:])
-        return dict(value=values[-1], change=float(c["change"]), order=c["order"])
-    return dict(value=values[-1], change=float((values[-1] - values[-2]) / values[-1]), order=None)
+    three finest (None where fewer levels, or not monotone; common.level_convergence)."""
+    c = level_convergence(values)
+    return dict(value=values[-1], change=None if c["change"] is None else float(c["change"]), order=c["order"])
 
 
 def energy_defect(history: dict) -> float:
@@ -318,7 +315,7 @@ def share_claim(rows: list[dict], targets: dict) -> tuple:
             + (f"; misses: {', '.join(misses)}" if misses else "")) if pts else "no point counts"
     return (f"The unified model within its target in d_m, t_t, F_m and e at >= {100 * SHARE_TARGET:g} % of the "
             "validation points (those whose FEM is converged in all four)", "beyond the paper", "(not claimed)", ours,
-            verdict(len(ok) >= SHARE_TARGET * len(pts) if pts else None))
+            verdict(len(ok) >= SHARE_TARGET * len(pts) if pts else None, NOT_AVAILABLE))
 
 
 #: The FEM's energy balance at a point holds where its defect is below this fraction of the energy the plate takes.
@@ -338,7 +335,7 @@ def energy_claim(rows: list[dict]) -> tuple:
     return (f"At every validation point the FEM's energy balances: the sphere's lost kinetic energy is in the plate "
             f"(solid kinetic + strain) and the contact penalty, the defect below {ENERGY_BALANCE_FRACTION:g} of the "
             "1 - e^2 the plate takes", "beyond the paper", "(not claimed)", ours,
-            verdict(None if worst is None else worst[0] <= ENERGY_BALANCE_FRACTION))
+            verdict(None if worst is None else worst[0] <= ENERGY_BALANCE_FRACTION, NOT_AVAILABLE))
 
 
 def worst_text(rows: list[dict], model: str, targets: dict) -> str:
@@ -351,7 +348,7 @@ def report(d: dict, summary: Summary) -> list[str]:
     targets = d["frozen"]["targets"]
     ok = unified_target(d["rows"], targets)
     summary.claim(f"The unified model on the frozen validation set: {targets['statement']}", "beyond the paper",
-                  "(not claimed)", worst_text(d["rows"], "unified", targets), verdict(ok))
+                  "(not claimed)", worst_text(d["rows"], "unified", targets), verdict(ok, NOT_AVAILABLE))
     summary.claim(*share_claim(d["rows"], targets))
     summary.claim(*energy_claim(d["rows"]))
     lines = [f"# Blind validation set: the impact models against the dynamic FEM -- {summary.preset} preset", "",
