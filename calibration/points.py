@@ -25,6 +25,9 @@ COMMITTED = ("neo-hookean", "sphere")
 SETTINGS_COMPARED = (("small", "paraboloid"), ("neo-hookean", "sphere"))
 #: A third gamma1 sweep in full runs only: Hencky (log strain), the closest to a linear-elastic material under NLGEOM.
 SETTINGS_FULL_ONLY = (("hencky", "sphere"),)
+#: The film models of the setting sweep (`setting_points`), each with its default gap (fem.film_models): a new film
+#: model joins the calibration by being named here.
+SETTING_MODELS = ("small", "neo-hookean", "hencky", "abaqus-nlgeom", "neo-hookean-abaqus")
 #: (E2/E1, R/2h1) of the Fig. 4 cases (Table A1: E2/E1 = 72/4, R/2h1 = 0.9/0.1).
 FIG4_RATIOS = (18.0, 9.0)
 
@@ -140,14 +143,14 @@ def ratio_pair(point: SweepPoint) -> tuple[str, str]:
 
 
 def setting_points(quick: bool) -> list[SweepPoint]:
-    """Every film model of the solvers (fem.elasticity.KINEMATICS; small strain with the paraboloid gap, finite
-    strain with the exact sphere) x plate thickness, at (18, 9) and the Fig. 2 points: which setting reproduces the
-    paper's gamma?"""
-    from coatimpact.fem.elasticity import KINEMATICS
+    """The film models of SETTING_MODELS, each with its default gap (fem.film_models: small strain with the
+    paraboloid gap, finite strain with the exact sphere) x plate thickness, at (18, 9) and the Fig. 2 points: which
+    setting reproduces the paper's gamma?"""
+    from coatimpact.fem.film_models import FILM_MODELS
     pairs = ((FIG4_RATIOS[1], FIG4_RATIOS[0]),) + (FIG2_PAIRS[:1] if quick else FIG2_PAIRS)
     pts = []
-    for kin in KINEMATICS:
-        gap = "paraboloid" if kin == "small" else "sphere"
+    for kin in SETTING_MODELS:
+        gap = FILM_MODELS[kin].default_gap
         s = base_settings(quick, kin, gap)
         for th in (PLATE_THICKNESSES_QUICK if quick else PLATE_THICKNESSES_FULL):
             for r, m in pairs:

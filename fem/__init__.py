@@ -1,6 +1,8 @@
 """dolfinx solvers for the axisymmetric coated-plate problems (Appendix A1 of the paper).
 
-Layout: `elasticity` (stored energies W(u), and the stress of "abaqus-nlgeom", which has none), `contact` (the
+Layout: `film_models` (the film and plate models, one `FilmModel` entry each in `FILM_MODELS`), `strain` (the
+axisymmetric kinematics), `elasticity` (stored energies W(u), and the stress of "abaqus-nlgeom", which has none,
+by a model's name), `contact` (the
 sphere's penetration and the penalty contact, Gauss-point or nodal), `friction` (nodal Coulomb friction, static),
 `problem` (mesh, space, materials, forms, supports: one set-up for both solvers), `settings` (shared settings
 and their validation), `linalg` (MUMPS factorisations),

@@ -37,7 +37,9 @@ import ufl
 from coatimpact.meshing.coated_plate import TOP
 from .contact import ufl_penetration
 from .forms import compile_expression, compile_form
-from .elasticity import TWO_PI, artanh_ratio_series, cauchy_stress, deformation_gradient, small_strain
+from .elasticity import TWO_PI, cauchy_stress
+from .film_models import film_model
+from .strain import artanh_ratio_series, deformation_gradient, small_strain
 
 #: Impact: instants written per (theory) contact duration.
 INSTANTS_PER_CONTACT = 20
@@ -65,7 +67,7 @@ def field_folder(record_path) -> Path:
 # --- stress and strain of the run's kinematics ------------------------------------------------------------------
 
 def log_stretch(F):
-    """ln V = (1/2) ln(F F^T) of an axisymmetric F (fem.elasticity): the (r, z) block by
+    """ln V = (1/2) ln(F F^T) of an axisymmetric F (fem.strain): the (r, z) block by
     ln B = (ln(det B)/2 - S) I + (2 S/tr B) B, S = artanh(sqrt y)/sqrt y, y = 1 - 4 det B/tr(B)^2
     (exact for a 2x2 symmetric B, smooth at equal stretches), and ln V_thth = ln F_thth."""
     F2 = ufl.as_matrix([[F[0, 0], F[0, 1]], [F[1, 0], F[1, 1]]])
@@ -79,7 +81,7 @@ def log_stretch(F):
 
 def strain_measure(u, r, kinematics: str):
     """The strain written as `strain_zz`: eps (small strain) or the logarithmic strain ln V (finite strain)."""
-    return small_strain(u, r) if kinematics == "small" else log_stretch(deformation_gradient(u, r))
+    return log_stretch(deformation_gradient(u, r)) if film_model(kinematics).finite_strain else small_strain(u, r)
 
 
 def von_mises(sigma):

@@ -28,7 +28,8 @@ import numpy as np
 from coatimpact.analytic.case import CoatedPlateCase
 from coatimpact.meshing.coated_plate import AXIS, BOTTOM, FILM, OUTER, PLATE, TOP, MeshSettings, create_mesh, quality_summary
 from .forms import compile_form
-from .elasticity import TWO_PI, energy_density, is_hyperelastic, lame, residual_density
+from .elasticity import TWO_PI, energy_density, lame, residual_density
+from .film_models import film_model
 
 SUPPORTS = {"axis": (AXIS, (0,)), "bottom": (BOTTOM, (0, 1)), "outer": (OUTER, (0, 1))}
 
@@ -85,7 +86,7 @@ def elastic_forms(u, v, du, r, lam, mu, kinematics: str, dx):
     K = dR_el/du[du] for a hyperelastic model; for "abaqus-nlgeom" (no stored energy) energy is None and
     R_el = int P : grad_axisym(v) 2 pi r dx (`fem.elasticity`)."""
     import ufl
-    if is_hyperelastic(kinematics):
+    if film_model(kinematics).hyperelastic:
         energy = TWO_PI * energy_density(u, r, lam, mu, kinematics) * r * dx
         residual = ufl.derivative(energy, u, v)
     else:
@@ -96,7 +97,7 @@ def elastic_forms(u, v, du, r, lam, mu, kinematics: str, dx):
 
 @dataclass(frozen=True)
 class ElasticModel:
-    """The discrete elastic body: the Lagrange degree of the displacement, the kinematics (`fem.elasticity`) and the
+    """The discrete elastic body: the Lagrange degree of the displacement, the kinematics (`fem.film_models`) and the
     quadrature degree of its forms."""
     degree: int
     kinematics: str
@@ -131,7 +132,8 @@ class CoatedPlateProblem:
         self.u, self.v, self.du = fem.Function(self.V), ufl.TestFunction(self.V), ufl.TrialFunction(self.V)
         self.r = ufl.SpatialCoordinate(self.mesh)[0]
         self.dx = ufl.Measure("dx", domain=self.mesh, metadata={"quadrature_degree": quadrature_degree})
-        self.hyperelastic = is_hyperelastic(kinematics)
+        self.film_model = film_model(kinematics)            # fem.film_models.FILM_MODELS[kinematics]
+        self.hyperelastic = self.film_model.hyperelastic
         self.energy, self.residual, self.tangent = elastic_forms(self.u, self.v, self.du, self.r, self.lam, self.mu,
                                                                  kinematics, self.dx)
         self.energy_form = compile_form(self.energy, "energy", kinematics) if self.energy is not None else None
@@ -150,12 +152,13 @@ class CoatedPlateProblem:
     @property
     def linear(self) -> bool:
         """The elastic residual is linear in u (small strain)."""
-        return self.kinematics == "small"
+        return not self.film_model.finite_strain
 
     @property
     def symmetric_tangent(self) -> bool:
-        """K = dR_el/du is symmetric (a hyperelastic model); "abaqus-nlgeom"'s is not (LU, not LDL^T)."""
-        return self.hyperelastic
+        """K = dR_el/du is symmetric (the film model's `symmetric_tangent`: the hyperelastic models);
+        "abaqus-nlgeom"'s is not (LU, not LDL^T)."""
+        return self.film_model.symmetric_tangent
 
     def material_fields(self):
         """DG0 fields (lambda, mu, rho) of the film and the plate."""

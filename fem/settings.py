@@ -19,11 +19,12 @@ from typing import ClassVar
 
 from .contact import GAPS
 from .elasticity import KINEMATICS
+from .film_models import film_model
 
 
 @dataclass(frozen=True)
 class ModelSettings:
-    kinematics: str = "small"          # fem.elasticity.KINEMATICS: "small", "neo-hookean", "hencky", "abaqus-nlgeom", "neo-hookean-abaqus"
+    kinematics: str = "small"          # fem.film_models.FILM_MODELS: "small", "neo-hookean", "hencky", "abaqus-nlgeom", "neo-hookean-abaqus"
     gap: str = "paraboloid"            # "paraboloid" (vertical gap) or "sphere" (exact distance), fem.contact
     degree: int = 2                    # Lagrange degree of the displacement
     solver: str = "auto"               # see the module docstring
@@ -79,7 +80,7 @@ class ModelSettings:
 
     @property
     def finite_strain(self) -> bool:
-        return self.kinematics != "small"
+        return film_model(self.kinematics).finite_strain
 
     def as_dict(self):
         return asdict(self)

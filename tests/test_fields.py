@@ -140,7 +140,7 @@ def test_log_stretch_is_the_matrix_logarithm():
     import ufl
     from dolfinx import fem, mesh
     from mpi4py import MPI
-    from coatimpact.fem.elasticity import deformation_gradient
+    from coatimpact.fem.strain import deformation_gradient
     from coatimpact.fem.fields import log_stretch
     from coatimpact.fem.forms import compile_expression
     msh = mesh.create_rectangle(MPI.COMM_SELF, [[1.0, 0.0], [2.0, 1.0]], [1, 1])

@@ -13,9 +13,10 @@ import pytest
 
 import dolfinx_solver  # noqa: F401  (a missing FEM stack fails the run; it never skips)
 
-from coatimpact.fem.elasticity import (HYPERELASTIC, KINEMATICS, TWO_PI, cauchy_stress,
-                                       deformation_gradient, displacement_gradient, energy_density,
-                                       first_piola_kirchhoff, hencky_energy, lame, residual_density)
+from coatimpact.fem.elasticity import (HYPERELASTIC, KINEMATICS, TWO_PI, cauchy_stress, energy_density,
+                                       first_piola_kirchhoff, lame, residual_density)
+from coatimpact.fem.film_models import hencky_energy
+from coatimpact.fem.strain import deformation_gradient, displacement_gradient
 from coatimpact.fem.forms import compile_expression, compile_form
 
 pytestmark = pytest.mark.fem

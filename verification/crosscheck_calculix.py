@@ -59,6 +59,8 @@ from .crosscheck_report import write_report
 IMPACT_VELOCITIES = (0.1, 0.86, 8.6)
 #: the gamma points: Fig. 2's four (R/2h1, E2/E1) pairs (calibration.cases.FIG2_PAIRS) and App. A2's (9, 18)
 EXTRA_PAIRS = ((9, 18),)
+#: the dolfinx film model of the finite-strain comparison; its deck (material, NLGEOM) is its FILM_MODELS entry's
+FINITE_MODEL = "neo-hookean"
 
 
 def add_arguments(p) -> None:
@@ -114,15 +116,15 @@ def _point(rr: float, mr: float, what: str, contact_size_factor: float):
     """(case, StaticSettings, DeckOptions, name) of one comparison (`_runs`)."""
     from coatimpact.calculix.options import DeckOptions
     from coatimpact.calibration.cases import static_case
+    from coatimpact.fem.film_models import FILM_MODELS
     from coatimpact.fem.static import StaticSettings
     case = static_case(mr, rr)
     h = case.film_thickness / contact_size_factor
     name = f"static_R{rr:g}_E{mr:g}_{what}"
-    if what == "finite":
-        s = StaticSettings(kinematics="neo-hookean", gap="sphere", contact_size=h)
-        opts = DeckOptions(rigid_shape="sphere", nlgeom=True, material="neo-hooke", field_output=False)
-    else:
-        s, opts = StaticSettings(gap=what, contact_size=h), DeckOptions(rigid_shape=what, field_output=False)
+    model = FILM_MODELS[FINITE_MODEL if what == "finite" else "small"]
+    gap = model.default_gap if what == "finite" else what
+    s = StaticSettings(kinematics=model.name, gap=gap, contact_size=h)
+    opts = DeckOptions(rigid_shape=gap, nlgeom=model.deck_nlgeom, material=model.deck_material, field_output=False)
     return case, s, opts, name
 
 
