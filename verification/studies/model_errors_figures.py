@@ -39,7 +39,7 @@ def plot_map(d: dict, out: Path, caption: str) -> str:
         ax.set_yticks(range(len(plates)))
         ax.set_yticklabels([f"{h * 1e3:g}" for h in plates])
     axes[0].set_ylabel("h2 [mm]")
-    fig.colorbar(im, ax=axes, shrink=0.85, label="|model/FEM - 1| [%] (capped at 30)")
+    fig.colorbar(im, ax=axes, shrink=0.85, label=f"|model/FEM - 1| [%] (capped at {vmax:g})")
     fig.suptitle(wrap(caption, 190), fontsize=7, y=1.06)
     fig.savefig(out / "model_map.png", dpi=130, bbox_inches="tight")
     plt.close(fig)
