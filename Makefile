@@ -102,7 +102,7 @@ plate-kernel: $(STAMP)
 
 crosscheck-calculix: $(STAMP)
 	@command -v ccx >/dev/null 2>&1 || { apt-get update && apt-get install -y calculix-ccx; }
-	$(CLI) crosscheck-calculix --out results/crosscheck_calculix$(if $(filter 1,$(QUICK)),-quick --quick,) $(if $(filter 1,$(IMPACT)),--impact,) $(if $(filter 1,$(VALIDATION)),--validation,)
+	$(CLI) crosscheck-calculix --out results/crosscheck_calculix$(if $(filter 1,$(QUICK)),-quick --quick,) $(if $(filter 1,$(IMPACT)),--impact,) $(if $(filter 1,$(VALIDATION)),--validation,) $(if $(filter 1,$(PROMOTE)),--promote,)
 
 # the generated blocks of the manual (docs/); readme-findings is its old name, kept so that old instructions work
 findings readme-findings: $(STAMP)

@@ -134,10 +134,11 @@ def _point(forward: _Forward, film: dict, velocity: float, upper: dict) -> tuple
 
 def _model_sd(forward: _Forward, film: dict, velocity: float, q: np.ndarray, options: DesignOptions) -> tuple:
     """(the model's error sd of each quantity at q (Eq. M1), extrapolated?)."""
-    from .model_error import model_error
+    from .model_error import TABLE_SPREAD, model_error
     case = forward.case_at(film, velocity)
     me = model_error(case, options.model, options.error_table, depth_ratio=q[QUANTITIES.index("max_depth")]
-                     / case.film_thickness, exclude=tuple(options.exclude))
+                     / case.film_thickness, exclude=tuple(options.exclude),
+                     spread=TABLE_SPREAD if options.fem_spread else None)
     return np.array([me.sd(name, v) for name, v in zip(QUANTITIES, q)], float), me.extrapolated
 
 
@@ -325,7 +326,8 @@ class ExperimentDesign:
                                                  samples=self.prior.samples),
             instruments=[dict(quantity=i.quantity, sd=i.sd, relative=i.relative) for i in self.instruments],
             options=dict(impacts=o.impacts, model=o.model, film_model=o.film_model, model_error=o.model_error,
-                         exclude=o.exclude, confidence=o.confidence, velocity_span=o.velocity_span,
+                         fem_spread=o.fem_spread, exclude=o.exclude, confidence=o.confidence,
+                         velocity_span=o.velocity_span,
                          design_tolerance=DESIGN_TOLERANCE),
             model=self.model_text, critical_velocity=self.critical_velocity, candidates=self.candidates,
             samples=self.samples, designs=[d.as_dict() for d in self.designs.values()],
@@ -335,8 +337,9 @@ class ExperimentDesign:
 
 def method_text(ed: ExperimentDesign) -> str:
     o = ed.options
-    error = ("noise plus the forward model's measured error (analytic.model_error, Eq. M1) in each row's variance "
-             "(Eq. D3, identify's Eq. I3)" if o.model_error else "the measurement noise alone")
+    error = ("noise plus the forward model's measured error (analytic.model_error, Eq. M1"
+             + (", with the FEM's code-to-code spread in quadrature, Eq. M3" if o.fem_spread else "")
+             + ") in each row's variance (Eq. D3, identify's Eq. I3)" if o.model_error else "the measurement noise alone")
     return (f"expected covariance of (ln 2h1, ln E1) by identify's Eq. I2 at {len(ed.samples)} prior samples "
             f"({ed.prior.samples} per axis of a log grid over the prior, and its centre), forward model: "
             f"{ed.model_text}, Jacobian by forward differences (step {JACOBIAN_STEP:g}); variance: {error}; "

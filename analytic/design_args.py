@@ -56,6 +56,9 @@ def add_arguments(parser) -> None:
     g.add_argument("--velocity-span", type=float, nargs=2, default=[1 / 20, 20], metavar=("LO", "HI"),
                    help="the candidates' span in multiples of V_cr (default 0.05 20)")
     g.add_argument("--velocity-count", type=int, default=13, metavar="N", help="the candidates (default 13)")
+    g.add_argument("--no-fem-spread", action="store_true",
+                   help="leave the FEM's code-to-code spread (analytic.fem_spread: CalculiX against dolfinx at the "
+                        "validation set's corners) out of the model's error (Eq. M3): the error against one FEM code")
     g.add_argument("--no-model-error", action="store_true",
                    help="the measurement noise alone (default: plus the forward model's measured error, Eq. I3)")
     g.add_argument("--confidence", type=float, default=0.95, help="of the expected interval (default 0.95)")
@@ -119,7 +122,7 @@ def run(args, parser) -> int:
     options = DesignOptions(impacts=tuple(args.impacts), velocities=tuple(args.velocities) if args.velocities else None,
                             velocity_count=args.velocity_count, velocity_span=tuple(args.velocity_span),
                             model=args.model, film_model=film_model_of(args), model_error=not args.no_model_error,
-                            confidence=args.confidence)
+                            fem_spread=not args.no_fem_spread, confidence=args.confidence)
     ed = design_experiment(case, prior_of(args, case), instruments, options)
     if args.plot:
         plot_design(ed, args.plot)

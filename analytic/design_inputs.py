@@ -110,7 +110,8 @@ class DesignOptions:
     (None: `velocity_count` log-spaced over `velocity_span` x V_cr of Eq. 61 at the prior's centre, Eq. D1); the
     forward `model` (analytic.forward.FORWARD_MODELS) and the unified law's `film_model`; `model_error`: the forward
     model's own error in the row variance (Eq. D3), from `error_table` (None: analytic.model_error's) without the
-    points labelled in `exclude`; the `confidence` of the expected interval (Eq. D6)."""
+    points labelled in `exclude`, with the FEM's code-to-code spread in quadrature where `fem_spread` (Eq. M3); the
+    `confidence` of the expected interval (Eq. D6)."""
     impacts: tuple = (2, 3, 4)
     velocities: tuple | None = None
     velocity_count: int = 13
@@ -121,6 +122,7 @@ class DesignOptions:
     error_table: dict | None = None
     exclude: tuple = ()
     confidence: float = 0.95
+    fem_spread: bool = True
 
     def __post_init__(self):
         impacts = tuple(self.impacts) if isinstance(self.impacts, (tuple, list)) else ()

@@ -25,7 +25,9 @@ The covariance of the measured values is that of the noise plus that of the forw
     C = diag(sd_i^2) + M,   M_ij = sigma_i sigma_j if rows i, j are the same quantity at the same velocity, else 0  (I3)
 
 sigma_i the model's measured error at that impact (analytic.model_error, Eq. M1: the worst error of the validation
-set's nearest points, relative for t_t, d_m, F_m, absolute for e); the errors of different quantities and impacts are
+set's nearest points, relative for t_t, d_m, F_m, absolute for e), with the FEM's own code-to-code spread in
+quadrature (Eq. M3: the error was measured against one FEM code, which another code does not reproduce exactly;
+`fem_spread=False` leaves it out); the errors of different quantities and impacts are
 taken as independent, the repeats of one impact as one error. (I1) is then solved for the whitened residuals
 r = L^-1 (q(theta) - q_measured), C = L L^T (generalised least squares). With `model_error=False`, M = 0 and C is
 the noise alone.
@@ -206,13 +208,15 @@ def with_model_error(problem: _Problem, x, options: "IdentifyOptions", model: st
     (analytic.model_error, the case's d_m/(2h1) of the forward model), sigma_i = its sd at the model's value, and
     model_covariance_ij = sigma_i sigma_j for rows of the same quantity and velocity (one error, measured twice),
     0 otherwise."""
-    from .model_error import model_error
+    from .model_error import TABLE_SPREAD, model_error
+    spread = TABLE_SPREAD if options.fem_spread else None
     errors, sigma = {}, np.zeros(len(problem.values))
     for i, (q, v) in enumerate(zip(problem.quantities, problem.velocities)):
         if v not in errors:
             case = problem.evaluate.case_at(x, v)
             depth = problem.evaluate(x, v)["max_depth"] / case.film_thickness
-            errors[v] = model_error(case, model, options.error_table, depth_ratio=depth, exclude=options.exclude)
+            errors[v] = model_error(case, model, options.error_table, depth_ratio=depth, exclude=options.exclude,
+                                    spread=spread)
         sigma[i] = errors[v].sd(q, problem.evaluate(x, v)[q])
     same = np.array([[qa == qb and va == vb for qb, vb in zip(problem.quantities, problem.velocities)]
                      for qa, va in zip(problem.quantities, problem.velocities)], float)
@@ -263,7 +267,8 @@ class IdentifyOptions:
     """How `identify` decides: the interval's `confidence`; `monte_carlo` samples (0: none) and their `seed`; the
     unified law's `film_model` ('<kinematics>/<gap>'; None: small/paraboloid); `model_error`: include the forward
     model's measured error in the covariance (Eq. I3), from `error_table` (None: the recommender's,
-    analytic/data/validation_errors.json) without the points labelled in `exclude`; the refusals' bounds:
+    analytic/data/validation_errors.json) without the points labelled in `exclude`, and with it, where `fem_spread`,
+    the FEM's code-to-code spread in quadrature (analytic.model_error, Eq. M3); the refusals' bounds:
     `max_half_width` (of an interval, as a fraction of its estimate) and `max_model_share` (of an unknown's variance
     from the model's error)."""
     confidence: float = 0.95
@@ -275,6 +280,7 @@ class IdentifyOptions:
     exclude: tuple = ()
     max_half_width: float = MAX_RELATIVE_HALF_WIDTH
     max_model_share: float = MAX_MODEL_SHARE
+    fem_spread: bool = True
 
     def __post_init__(self):
         if not (isinstance(self.confidence, float) and 0.0 < self.confidence < 1.0):
@@ -400,8 +406,10 @@ def method_text(problem: _Problem, model: str, confidence: float, solves: int) -
     bounds = ", ".join(f"{SYMBOLS[k]} in [{number_text(math.exp(lo))}, {number_text(math.exp(hi))}]"
                        for k, lo, hi in zip(u, problem.lower, problem.upper))
     impacts = len(set(problem.velocities))
-    error = ("the forward model's measured error at each impact (analytic.model_error, Eq. M1) added to the "
-             "measurement covariance (Eq. I3)" if problem.model_errors else "the measurement noise only")
+    spread = any(me.spread is not None for _, me in problem.model_errors)
+    error = ("the forward model's measured error at each impact (analytic.model_error, Eq. M1"
+             + (", with the FEM's code-to-code spread in quadrature, Eq. M3" if spread else "")
+             + ") added to the measurement covariance (Eq. I3)" if problem.model_errors else "the measurement noise only")
     return (f"generalised least squares in {', '.join(f'ln {SYMBOLS[k]}' for k in u)} (scipy least_squares, dogbox "
             f"trust region) of {len(problem.quantities)} measured values of "
             f"{', '.join(SYMBOLS[q] for q in dict.fromkeys(problem.quantities))} at {impacts} impact velocit"
@@ -480,7 +488,7 @@ def identify(case: CoatedPlateCase, measurements, unknowns=("film_thickness",), 
     least squares in ln(theta) through the forward model `model` (FORWARD_MODELS), with the confidence interval of
     Gauss' linearised propagation (Eq. I2) of the measurement noise and, by default, of the model's own measured
     error (Eq. I3; the module's docstring). `options` (IdentifyOptions), or its fields as keywords (confidence,
-    monte_carlo, seed, film_model, model_error, error_table, exclude, max_half_width, max_model_share).
+    monte_carlo, seed, film_model, model_error, error_table, exclude, max_half_width, max_model_share, fem_spread).
 
     Raises ValueError for bad input (naming the parameter) and Undecidable (a ValueError) where the data cannot
     decide: fewer measured quantities than unknowns, no solution compatible with the measurements inside the model's

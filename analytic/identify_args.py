@@ -44,6 +44,9 @@ def add_arguments(parser) -> None:
     g.add_argument("--monte-carlo", type=int, default=0, metavar="N",
                    help="also check the interval by N re-identifications of measurements drawn from N(value, C), C the noise and the model error (Eq. I3)")
     g.add_argument("--seed", type=int, default=0, help="of the Monte Carlo draws (default 0)")
+    g.add_argument("--no-fem-spread", action="store_true",
+                   help="leave the FEM's code-to-code spread (analytic.fem_spread: CalculiX against dolfinx at the "
+                        "validation set's corners) out of the model's error (Eq. M3): the error against one FEM code")
     g.add_argument("--no-model-error", action="store_true",
                    help="leave the forward model's measured error (analytic.model_error, from the validation set) out "
                         "of the covariance: the interval then carries the measurement noise only")
@@ -165,6 +168,7 @@ def run(args, parser) -> int:
     try:
         options = IdentifyOptions(confidence=args.confidence, monte_carlo=args.monte_carlo, seed=args.seed,
                                   film_model=film_model_of(args), model_error=not args.no_model_error,
+                                  fem_spread=not args.no_fem_spread,
                                   max_half_width=args.max_half_width, max_model_share=args.max_model_share)
         r = identify(case, measurements, unknowns, model=args.model, options=options)
     except Undecidable as exc:

@@ -106,9 +106,35 @@ def recommendation_entry(case: CoatedPlateCase, prediction: dict | None = None) 
         out["recommendation"] = recommend(case, depth_ratio=depth_ratio)
         if out["recommendation"] is None:
             out["recommendation_error"] = missing_table_reason()
+        else:
+            with_fem_spread(out["recommendation"])
     except ValueError as exc:
         out["recommendation"], out["recommendation_error"] = None, str(exc)
     return out
+
+
+def with_fem_spread(recommendation: dict) -> None:
+    """Add the FEM's code-to-code spread (analytic.fem_spread, Eq. M2') to `recommendation`: 'fem_spread' (the
+    rms and the worst spread per quantity, the corners, the table) and, beside a quoted accuracy, one clause with its
+    d_m spread, saying so where the model's error against the FEM is below the worst corner's (then the evidence does
+    not resolve that error).
+    Nothing where there is no spread table."""
+    from .fem_spread import fem_spread
+    spread = fem_spread()
+    if spread is None:
+        return
+    recommendation["fem_spread"] = dict(errors=spread.errors, worst=spread.worst, labels=list(spread.labels),
+                                        source=spread.source)
+    model = recommendation.get("model")
+    if model is None or recommendation.get("extrapolated"):
+        return
+    rms, worst = spread.errors["max_depth"], spread.worst["max_depth"]
+    below = recommendation["errors"][model] < worst
+    recommendation["reason"] += (f"; the FEM's own code-to-code spread in d_m (CalculiX against dolfinx at "
+                                 f"{len(spread.labels)} corners of the validation set): rms {100 * rms:.1f} %, worst "
+                                 f"{100 * worst:.1f} %"
+                                 + (f", more than {model}'s error: the FEM evidence does not resolve an error that "
+                                    "small" if below else ""))
 
 
 def mindlin_fallback_findings(case: CoatedPlateCase, row: dict) -> list[ValidityWarning]:

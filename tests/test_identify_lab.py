@@ -87,7 +87,7 @@ def test_the_model_error_is_the_worst_of_the_nearest_points_and_leaves_one_out()
                                                                    max_depth=0.02, max_force=0.03))
     assert model_error(CASE, table=table, k=2).errors["max_force"] == pytest.approx(0.06)
     assert model_error(CASE, table=table, k=1, exclude=("at",)).labels == ("near",)
-    assert model_error(CASE, table=table, k=3).sd("max_force", 200.0) == pytest.approx(0.15 * 200.0)
+    assert model_error(CASE, table=table, k=3, spread=None).sd("max_force", 200.0) == pytest.approx(0.15 * 200.0)
     # far beyond the table: the worst error over the whole table, flagged
     out = model_error(CASE.with_(impact_velocity=4000.0), table=table, k=1)
     assert out.extrapolated and out.errors["max_depth"] == pytest.approx(0.1)

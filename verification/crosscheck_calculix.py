@@ -90,6 +90,9 @@ def add_arguments(p) -> None:
                    help="also the impact at the validation set's corner points (VALIDATION_CORNERS: the design points "
                         "at the extremes of E2/E1, R/2h1 and lambda), with the set's FEM settings and the sphere gap; "
                         "the spread beside the unified model's error there")
+    p.add_argument("--promote", action="store_true",
+                   help="with --validation: write the corners' spread to analytic/data/fem_spread.json, the table "
+                        "identify and design add to the model's error (analytic.fem_spread, Eq. M3)")
     p.add_argument("--validation-level", default="2,100",
                    help="the set's level (contact element factor, steps per t_t) of those runs (default 2,100: the "
                         "quick preset's middle one)")
@@ -235,8 +238,24 @@ def write_histories(path: Path, impact: list) -> Path:
     return path
 
 
+def promote_spread(corners: list, failures: list, meta: dict) -> None:
+    """Write the corners' spread table (crosscheck_compare.spread_table) to analytic/data/fem_spread.json, or refuse
+    (SystemExit 2) where a corner failed or none ran."""
+    from coatimpact.verification.crosscheck_compare import SPREAD_TABLE, spread_table
+    bad = [f for f in failures if f.startswith("impact at ")]
+    if not corners or bad:
+        print(f"crosscheck-calculix --promote: {len(bad)} corner run(s) failed, {len(corners)} ran; promote a "
+              "complete --validation run", file=sys.stderr)
+        raise SystemExit(2)
+    SPREAD_TABLE.write_text(json.dumps(jsonable(spread_table(corners, meta["ccx"], meta["ccx_version"])), indent=1)
+                            + "\n")
+    print(f"wrote {SPREAD_TABLE}")
+
+
 def run(args, ap) -> int:
-    """The cross-check with parsed options (add_arguments); `ap`, its parser, is not needed."""
+    """The cross-check with parsed options (add_arguments); `ap`, its parser, reports a bad combination."""
+    if args.promote and not args.validation:
+        ap.error("--promote: only with --validation (the corners' impacts are what it promotes)")
     if args.quick:
         args.contact_size_factor, args.paraboloid_points, args.finite_points = 5.0, "", ""
     exe = ccx_command()
@@ -264,6 +283,8 @@ def run(args, ap) -> int:
             fh.write("\n## Failed runs\n\n" + "\n".join(f"- {f}" for f in failures) + "\n")
     if impact or corners:
         write_histories(out / "impact_histories.h5", [*impact, *corners])
+    if args.promote:
+        promote_spread(corners, failures, meta)
     summary = [{k: v for k, v in r.items() if not k.startswith("history_")} for r in impact]
     corner_summary = [{k: v for k, v in r.items() if not k.startswith("history_")} for r in corners]
     (out / "results.json").write_text(json.dumps(jsonable(dict(small=small, finite=finite, hertz=hertz, impact=summary,

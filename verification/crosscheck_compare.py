@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import asdict
+from pathlib import Path
 
 import numpy as np
 
@@ -208,3 +210,32 @@ def validation_corners(frozen: dict) -> list[dict]:
             if p not in out:
                 out.append(p)
     return out
+
+
+#: The FEM spread table (analytic.fem_spread.DEFAULT_TABLE), written by `crosscheck-calculix --validation --promote`.
+SPREAD_TABLE = Path(__file__).resolve().parents[1] / "analytic" / "data" / "fem_spread.json"
+#: The cross-check's scalar of each quantity of analytic.fem_spread (d_m: the depth into the plate's surface).
+SPREAD_FIELDS = {"contact_duration": "contact_duration", "restitution": "restitution",
+                 "max_depth": "max_depth_plate", "max_force": "max_force"}
+
+
+def spread_table(corners: list, ccx: str, ccx_version: str) -> dict:
+    """The validation corners' impacts in the schema of analytic.fem_spread: at each, both codes' scalars (SI) and
+    their spread (Eq. M2), with the case, its descriptors, the level and the settings that ran."""
+    from coatimpact.analytic.fem_spread import spread_of
+    from coatimpact.runs.provenance import code_revision
+    points = []
+    for r in corners:
+        ccx_values = {q: float(r["ccx"][f]) for q, f in SPREAD_FIELDS.items()}
+        ours = {q: float(r["dolfinx"][f]) for q, f in SPREAD_FIELDS.items()}
+        points.append(dict(label=r["label"], case=asdict(r["case"]), descriptors=r["descriptors"],
+                           level=list(r["level"]), gap=r["settings"].gap, dt=r["dt"],
+                           mesh_cells=r["deck_counts"]["elements"].get("CAX6"), same_mesh=r["same_mesh"],
+                           same_time_step=r["same_time_step"], ccx=ccx_values, dolfinx=ours,
+                           spread=spread_of(ccx_values, ours)))
+    return dict(description=f"the FEM's code-to-code spread: CalculiX ({ccx_version}) against dolfinx on the same "
+                            f"mesh, time step and sphere gap at {len(points)} corner points of the frozen validation "
+                            "set",
+                provenance=dict(code_revision=code_revision(), ccx=ccx, ccx_version=ccx_version,
+                                command="coatimpact crosscheck-calculix --validation --promote"),
+                points=points)

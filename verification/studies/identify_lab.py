@@ -46,6 +46,7 @@ import numpy as np
 from coatimpact.analytic.case import CoatedPlateCase
 from coatimpact.analytic.critical import critical_velocity_eq61
 from coatimpact.analytic.design import DesignOptions, Instrument, Prior, design_experiment, measurements_for
+from coatimpact.analytic.fem_spread import load_spread_table, spread_path
 from coatimpact.analytic.forward import SYMBOLS, parameter_bounds
 from coatimpact.analytic.identify import Undecidable, identify
 from coatimpact.analytic.unified import law_ranges
@@ -223,23 +224,24 @@ def compute(preset: str, out: Path, workers: int) -> dict:
 
 # --- an independent code's data: the CalculiX impacts at the set's corners ---------------------------------------
 
-#: The CalculiX impacts of the validation set's corner points (`make crosscheck-calculix VALIDATION=1`; minutes per
-#: run, so read if present, not run here). One impact each: 2h1 is identified with E1 known.
-CALCULIX_RESULTS = Path("results") / "crosscheck_calculix_validation" / "results.json"
+#: The CalculiX impacts of the validation set's corner points: the committed FEM spread table (analytic.fem_spread,
+#: written by `coatimpact crosscheck-calculix --validation --promote`; minutes per ccx run, so read, not run here).
+#: One impact each: 2h1 is identified with E1 known.
+CALCULIX_RESULTS = spread_path()
 #: Noisy draws per CalculiX point, by preset.
 CALCULIX_DRAWS = {"coarse": 1, "quick": 4, "default": 10}
 
 
 def calculix_entries(path: Path) -> list[dict] | None:
-    """dict(index, label, case, values {V0: {quantity: {"value": x}}}) of each CalculiX impact, or None (no file)."""
-    path = Path(path)
-    if not path.exists():
+    """dict(index, label, case, level, values {V0: {quantity: {"value": x}}}) of each CalculiX impact of the spread
+    table at `path`, or None (no file)."""
+    table = load_spread_table(path)
+    if table is None:
         return None
-    data = json.loads(path.read_text())
     labels = {p["label"]: i for i, p in enumerate(frozen_set()["points"])}
     out = []
-    for row in data.get("validation") or []:
-        if not isinstance(row.get("ccx"), dict) or row.get("label") not in labels:
+    for row in table["points"]:
+        if row.get("label") not in labels:
             continue
         case = CoatedPlateCase(**row["case"])
         out.append(dict(index=labels[row["label"]], label=row["label"], case=case, level=row.get("level"),
@@ -282,7 +284,7 @@ def calculix_claim(d: dict, summary: Summary) -> None:
     cover = k / len(rows) if rows else float("nan")
     ours = (f"{k} of {len(rows)} decided draws ({100 * cover:.0f} %) at {len({x['label'] for x in rows})} CalculiX "
             f"impacts, {sum(x['refused'] is not None for x in c['rows'])} refused" if c["rows"] is not None else
-            f"no CalculiX results at {c['path']} (`make crosscheck-calculix VALIDATION=1` writes them)")
+            f"no CalculiX results at {c['path']} (`coatimpact crosscheck-calculix --validation --promote` writes them)")
     summary.claim(f"The {100 * LEVEL:g} % interval of 2h1 from one impact (t_t, e, F_m, {100 * NOISE:g} % noise; E1 "
                   "known) holds the true film of an independent code's impacts (CalculiX) in >= "
                   f"{100 * COVERAGE_TARGET:g} % of the draws", "beyond the paper; Sec. 3.6",
