@@ -76,7 +76,7 @@ from .case import CoatedPlateCase
 from .design_inputs import DEFAULT_INSTRUMENTS, DesignOptions, Instrument, Prior, check_instruments
 from .errors import number_text, range_text
 from .forward import QUANTITIES, UNITS, UNKNOWNS, forward_model, parameter_bounds
-from .identification import plain
+from .jsonable import jsonable
 from .identify import JACOBIAN_STEP, Measurement, check_known
 
 #: A design whose criterion is within this fraction of the best of its number of impacts counts as good as the best;
@@ -231,7 +231,7 @@ class Design:
         return len(self.velocities)
 
     def as_dict(self) -> dict:
-        return plain(dict(impacts=self.impacts, velocities=self.velocities, quantities=self.quantities,
+        return jsonable(dict(impacts=self.impacts, velocities=self.velocities, quantities=self.quantities,
                            instruments=[dict(quantity=i.quantity, sd=i.sd, relative=i.relative)
                                         for i in self.instruments],
                            worst_log_sd=self.worst_sd, worst_at=self.worst_at, relative_half_width=self.half_width,
@@ -320,7 +320,7 @@ class ExperimentDesign:
 
     def as_dict(self) -> dict:
         o = self.options
-        return plain(dict(
+        return jsonable(dict(
             case=self.case.as_dict(), prior=dict(film_thickness=self.prior.film_thickness,
                                                  film_youngs_modulus=self.prior.film_youngs_modulus,
                                                  samples=self.prior.samples),

@@ -14,6 +14,7 @@ from scipy.stats import norm
 
 from .errors import number_text
 from .forward import QUANTITIES
+from .jsonable import jsonable
 
 
 class Undecidable(ValueError):
@@ -28,7 +29,7 @@ class Undecidable(ValueError):
         super().__init__(text)
 
     def as_dict(self) -> dict:
-        return dict(type="Undecidable", quantity=self.quantity, reason=self.reason, numbers=plain(self.numbers),
+        return dict(type="Undecidable", quantity=self.quantity, reason=self.reason, numbers=jsonable(self.numbers),
                     message=str(self))
 
 
@@ -36,17 +37,6 @@ def _text(v) -> str:
     if isinstance(v, (tuple, list)):
         return "[" + ", ".join(_text(x) for x in v) + "]"
     return number_text(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v)
-
-
-def plain(obj):
-    """numpy arrays and scalars as lists and floats, non-finite numbers as None (for JSON)."""
-    if isinstance(obj, dict):
-        return {k: plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple, np.ndarray)):
-        return [plain(v) for v in obj]
-    if isinstance(obj, (float, np.floating)):
-        return float(obj) if math.isfinite(obj) else None
-    return obj.item() if isinstance(obj, np.generic) else obj
 
 
 @dataclass(frozen=True)
@@ -152,7 +142,7 @@ class Identification:
         if self.monte_carlo is not None:
             mc = self.monte_carlo
             out["monte_carlo"] = dict(samples=mc.samples, seed=mc.seed, failed=mc.failed, intervals=mc.intervals)
-        return plain(out)
+        return jsonable(out)
 
 
-__all__ = ["Measurement", "Identification", "MonteCarlo", "Undecidable", "plain"]
+__all__ = ["Measurement", "Identification", "MonteCarlo", "Undecidable"]

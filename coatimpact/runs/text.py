@@ -5,16 +5,17 @@
   (100 (a / b - 1)): a relative difference as a fraction or in per cent;
 - `wrap`: a long figure title broken into lines; `save`: a figure to `<out>/<name>.png`;
 - `describe_impact`, `describe_static`: the FEM model and discretisation of a run, read from its settings;
-- `jsonable`: plain JSON types from numpy values, dataclasses, paths and warnings.
+- `jsonable`: plain JSON types from numpy values, dataclasses, paths and warnings (coatimpact.analytic.jsonable,
+  shared with the reduced models).
 """
 from __future__ import annotations
 
-import dataclasses
-import math
 import textwrap
 from pathlib import Path
 
 import numpy as np
+
+from coatimpact.analytic.jsonable import jsonable   # noqa: F401  (re-exported: the jobs' JSON)
 
 
 def cell(x) -> str:
@@ -77,25 +78,3 @@ def describe_static(settings) -> str:
             f"{settings.outer_radius * 1e3:g} mm")
 
 
-def jsonable(x, keep_nonfinite: bool = False):
-    """Plain JSON types from numpy scalars/arrays, dataclasses, paths and validity findings; NaN and infinities ->
-    None (kept as floats with `keep_nonfinite`: json.dumps writes them as NaN / Infinity)."""
-    def plain(v):
-        if isinstance(v, dict):
-            return {str(k): plain(w) for k, w in v.items()}
-        if isinstance(v, (list, tuple)):
-            return [plain(w) for w in v]
-        if dataclasses.is_dataclass(v) and not isinstance(v, type):
-            return plain(dataclasses.asdict(v))
-        if isinstance(v, np.ndarray):
-            return plain(v.tolist())
-        if isinstance(v, (np.floating, float)):
-            return float(v) if keep_nonfinite or math.isfinite(float(v)) else None
-        if isinstance(v, np.integer):
-            return int(v)
-        if isinstance(v, np.bool_):
-            return bool(v)
-        if isinstance(v, (str, int, bool)) or v is None:
-            return v
-        return str(v)
-    return plain(x)
