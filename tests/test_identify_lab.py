@@ -160,3 +160,24 @@ def test_the_command_fits_a_measurement_file_of_two_impacts(tmp_path, capsys):
     f.write_text("impact_velocity,quantity,value,standard_uncertainty\n1,max_force,3,-1\n")
     assert main(base) == 2
     assert "line 2: column 'standard_uncertainty'" in capsys.readouterr().err
+
+
+def _lab_row(label, expected, error, inside=(True, True), refused=None):
+    """A case of the identify_lab study as its report reads it: the design's expected half-width and draw 0."""
+    u = ("film_thickness", "film_youngs_modulus")
+    return dict(label=label, fem=dict(counts=True), design=dict(refused=None, half_width=dict(zip(u, expected))),
+                draws=[dict(refused=refused, error=dict(zip(u, error)), inside=dict(zip(u, inside)))])
+
+
+def test_the_lab_report_splits_the_misses_by_the_designs_expected_interval():
+    # Built by hand: two designs expect 2h1 within 5 % (one recovered, one not), two expect wider intervals (one
+    # recovered by luck, one missed inside its interval), one refused; E1 is recovered everywhere it was decided.
+    from coatimpact.verification.studies.identify_lab import information_split
+    rows = [_lab_row("a", (0.04, 0.05), (0.01, 0.0)), _lab_row("b", (0.04, 0.05), (0.07, 0.0), inside=(False, True)),
+            _lab_row("c", (0.2, 0.05), (0.02, 0.0)), _lab_row("d", (0.2, 0.05), (0.15, 0.0)),
+            _lab_row("e", (0.2, 0.05), (0.0, 0.0), refused="chi-square")]
+    thickness, modulus = [line for line in information_split(rows) if line.startswith("- ")]
+    assert thickness == ("- 2h1: 3 of 5 designs expect a 95 % half-width above the 5 % target; within the target: "
+                         "1 of 2 decided cases where the design expects it, 1 of 2 where it does not; 1 of 2 misses "
+                         "lie inside their own interval.")
+    assert modulus.startswith("- E1: 0 of 5 designs expect") and "4 of 4 decided cases where" in modulus

@@ -268,12 +268,19 @@ def calculix_identified(task: tuple) -> dict:
                 model_share=r.model_share["film_thickness"])
 
 
+def _shown(path: Path) -> str:
+    """`path` relative to the repository when it lies inside it (the package data), else as given."""
+    root = Path(__file__).resolve().parents[2]
+    p = Path(path).resolve()
+    return str(p.relative_to(root)) if p.is_relative_to(root) else str(path)
+
+
 def calculix_part(preset: str, workers: int, path: Path = CALCULIX_RESULTS) -> dict:
     entries = calculix_entries(path)
     if entries is None:
-        return dict(path=str(path), rows=None)
+        return dict(path=_shown(path), rows=None)
     tasks = [(e, k) for e in entries for k in range(CALCULIX_DRAWS[preset])]
-    return dict(path=str(path), rows=_pool_map(calculix_identified, tasks, workers),
+    return dict(path=_shown(path), rows=_pool_map(calculix_identified, tasks, workers),
                 levels=sorted({str(e["level"]) for e in entries}))
 
 
@@ -431,10 +438,39 @@ def report(d: dict, summary: Summary) -> list[str]:
     if misses:
         lines += ["## Outside the targets (draw 0)", ""] + [f"- {a}: {'2h1' if u == 'film_thickness' else 'E1'} "
                                                              f"{_pct(e)}" for a, u, e in misses] + [""]
+    lines += information_split(rows)
     lines += ["## FEM convergence at the designed velocities", "",
               md_table(convergence_rows(rows), ["case", "V0 [m/s]", "quantity", "FEM (finest)", "change", "order"]),
               "", *calculix_lines(d), "## FEM runs", "", d["runs"].provenance(), ""]
     return lines
+
+
+def _decided(rows: list[dict]) -> list[dict]:
+    return [r for r in rows if r["draws"][0]["refused"] is None]
+
+
+def _within(rows: list[dict], unknown: str) -> int:
+    return sum(abs(r["draws"][0]["error"][unknown]) <= TARGETS[unknown] for r in _decided(rows))
+
+
+def information_split(rows: list[dict]) -> list[str]:
+    """The recovery target against what the data can tell (draw 0, the counted cases): how many designs expect a
+    95 % half-width wider than the target (then a recovery within the target is luck, not evidence), the recovery
+    inside and outside that group, and whether each miss lies inside its own interval (a miss inside it is the
+    noise and the model's error; outside it, a bias)."""
+    out = ["## The targets against the designs' expected intervals (draw 0)", ""]
+    cases = [r for r in counted(rows) if r["design"]["refused"] is None]
+    for u in UNKNOWNS:
+        name = "2h1" if u == "film_thickness" else "E1"
+        wide = [r for r in cases if r["design"]["half_width"][u] > TARGETS[u]]
+        narrow = [r for r in cases if r not in wide]
+        missed = [r for r in _decided(cases) if abs(r["draws"][0]["error"][u]) > TARGETS[u]]
+        out.append(f"- {name}: {len(wide)} of {len(cases)} designs expect a 95 % half-width above the "
+                   f"{100 * TARGETS[u]:g} % target; within the target: {_within(narrow, u)} of "
+                   f"{len(_decided(narrow))} decided cases where the design expects it, {_within(wide, u)} of "
+                   f"{len(_decided(wide))} where it does not; {sum(r['draws'][0]['inside'][u] for r in missed)} of "
+                   f"{len(missed)} misses lie inside their own interval.")
+    return out + [""]
 
 
 def convergence_rows(rows: list[dict]) -> list[tuple]:
