@@ -2,8 +2,8 @@
 
 The dynamic FEM reads them from its time histories (`coatimpact.fem.impact_scalars.impact_scalars`, whose module
 docstring defines each one), the run store keeps them (`as_dict()`) and a stored run loads back into them
-(`coatimpact.runs.records`). The record lives here, beneath the solvers, so that a stored run loads without the
-FEM stack (importing anything of coatimpact.fem loads it).
+(`coatimpact.fem.results.ImpactRun.from_record`, as `RunScalars`). The record lives here, beneath the solvers, so
+that the reduced models share it without importing the FEM.
 """
 from __future__ import annotations
 

@@ -58,22 +58,22 @@ def run_key(radius_ratio: float, poisson_ratio: float, settings) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def cached_run(out: Path, radius_ratio: float, poisson_ratio: float, settings) -> dict:
-    """The run's record (tau, top, middle, info), from <out>/runs/<key>.json or computed and saved (atomically)."""
+def cached_run(out: Path, radius_ratio: float, poisson_ratio: float, settings):
+    """The run (fem.kernel_run.KernelRun: tau, top, middle, info), from <out>/runs/<key>.json or computed and saved
+    (its `to_record()`, atomically)."""
+    from coatimpact.fem.kernel_run import KernelRun
     from coatimpact.fem.plate_kernel import plate_step_response
     path = out / "runs" / f"{run_key(radius_ratio, poisson_ratio, settings)}.json"
     if path.exists():
-        return json.loads(path.read_text())
+        return KernelRun.from_record(json.loads(path.read_text()))
     r = plate_step_response(radius_ratio, poisson_ratio, settings)
-    rec = dict(radius_ratio=radius_ratio, poisson_ratio=poisson_ratio, settings=asdict(settings),
-               tau=r.tau.tolist(), top=r.top.tolist(), middle=r.middle.tolist(), info=r.info)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(rec))
+    tmp.write_text(json.dumps(r.to_record()))
     tmp.replace(path)
     print(f"[plate-kernel] a/2h2 = {radius_ratio:g}, nu = {poisson_ratio:g}: {r.info['dofs']} DOFs, "
           f"{r.info['steps']} steps, {r.info['wall_time']:.0f} s", flush=True)
-    return rec
+    return r
 
 
 def convergence(out: Path, quick: bool, nu: float) -> dict:
@@ -87,7 +87,7 @@ def convergence(out: Path, quick: bool, nu: float) -> dict:
     rows = []
     for tau in (t for t in CONVERGENCE_TAUS if t <= base.tau_max):
         for key in ("top", "middle"):
-            vals = [float(np.interp(tau, r["tau"], r[key])) for r in recs]
+            vals = [float(np.interp(tau, r.tau, getattr(r, key))) for r in recs]
             c = observed_order(*vals)
             rows.append(dict(tau=tau, quantity=key, values=vals, last_change=c["change"], order=c["order"]))
     return dict(radius_ratio=CONVERGENCE_RATIO, poisson_ratio=nu, levels=[asdict(s) for s in levels], rows=rows)
@@ -165,9 +165,9 @@ def tabulate(out: Path, quick: bool) -> dict:
     table = {}
     for nu in POISSON_RATIOS:
         recs = [cached_run(out, a, nu, settings) for a in ratios]
-        table[f"{nu:g}"] = dict(top=[stored(r["top"]) for r in recs], middle=[stored(r["middle"]) for r in recs],
-                                runs=[r["info"] for r in recs])
-    tau = cached_run(out, ratios[0], POISSON_RATIOS[0], settings)["tau"]
+        table[f"{nu:g}"] = dict(top=[stored(r.top) for r in recs], middle=[stored(r.middle) for r in recs],
+                                runs=[r.info for r in recs])
+    tau = cached_run(out, ratios[0], POISSON_RATIOS[0], settings).tau
     prov = provenance()
     data = dict(description="Bare-plate axis displacement under a parabolic load step (fem.plate_kernel): w E 2h2 / F "
                             "at the top surface ('top') and the midplane ('middle') against tau = t c / 2h2, "

@@ -128,7 +128,7 @@ def run_sweeps(quick: bool, out: Path, workers: int | None, settings=SETTINGS) -
 
 
 def window_record(point, run) -> dict:
-    """One depth window of a case, from its stored indentation (coatimpact.runs.records.StoredIndentation): the
+    """One depth window of a case, from its stored indentation (coatimpact.fem.results.IndentationResult): the
     window delta_max/(2h1), depth, contact force, contact radius a, contact element size h, reaction force, DOFs
     (0 if not recorded) and the solve's wall time (NaN if not recorded)."""
     return dict(window=point.settings.max_depth_ratio, depth=np.asarray(run.depth, float),

@@ -414,39 +414,31 @@ def fem_settings(case, resolution: str, kinematics: str, gap: str) -> list:
 
 def fem_check(case, resolution: str, kinematics: str, gap: str, out: str | None = None,
               fields: bool = False) -> list[dict]:
-    """Run the three resolutions (each with a progress bar); each run's scalars with h, n (steps per contact),
-    its DynamicSettings, DOFs and outer radius. With `out`, each run is stored as a record (coatimpact.runs.sweep's
-    case file, with provenance) and a valid stored run with the same inputs and code is reused."""
-    from coatimpact.fem.dynamic import solve_impact
+    """Run the three resolutions as a sweep (coatimpact.runs.sweep.run_sweep, in this process, a progress bar per
+    run) into the store `out` (a rerun reuses its valid stored runs; None: a temporary store, removed after); each
+    run's scalars with h, n (steps per contact), its DynamicSettings, DOFs and outer radius and its record's path
+    (None without `out`). A failed run raises its own error (ValueError: a setup the sizing or the solver refused;
+    fem.errors.ConvergenceError) after the others have run."""
+    import contextlib
+    import tempfile
     from coatimpact.runs.progress import impact_progress
-    from coatimpact.runs.records import load_impact
-    from coatimpact.runs.sweep import SweepPoint, case_file, check_point, dynamic_record, write_point
-    runs = []
+    from coatimpact.runs.sweep import SweepPoint, case_file, run_sweep
     settings = fem_settings(case, resolution, kinematics, gap)
-    for i, s in enumerate(settings, 1):
-        label = f"h={s.contact_size:.4g} n={s.steps_per_contact}"
-        point = SweepPoint(case, s, label)
-        path = case_file(Path(out), point) if out else None
-        stored = check_point(path, point)[0] if path else None
-        if stored is None:
-            grid, kw = point.resolved(), {}       # the sizing's refusal (a mesh too coarse) before any bar
-            if fields:
-                from coatimpact.fem.fields import field_folder
-                kw["fields_dir"] = field_folder(path)
-            with impact_progress(f"FEM {i}/{len(settings)}: {label}", case, s) as bar:
-                run = solve_impact(case, s, grid, progress=bar, **kw)
-            stored = dynamic_record(run)
-            if path:
-                Path(out).mkdir(parents=True, exist_ok=True)
-                write_point(path, point, stored)
-        if "attrs" in stored:       # a fresh record {"arrays", "attrs"}: flat, with its point's inputs, as stored
-            stored = {**stored["arrays"], **stored["attrs"], "key": point.key(), "label": label,
-                      "case": case.as_dict(), "settings": s.as_dict(), "discretisation": point.discretisation.as_dict()}
-        run = load_impact(stored)
+    points = [SweepPoint(case, s, f"h={s.contact_size:.4g} n={s.steps_per_contact}") for s in settings]
+
+    def bar(i, point):
+        return impact_progress(f"FEM {i + 1}/{len(points)}: {point.label}", point.case, point.settings)
+    store = contextlib.nullcontext(out) if out else tempfile.TemporaryDirectory(prefix="fem-check-")
+    with store as folder:
+        outcome = run_sweep(points, folder, log=lambda line: None, backend="inline", progress=bar, fields=fields)
+    outcome.raise_first_failure()
+    runs = []
+    for s, point in zip(settings, points):
+        run = outcome.run(point)
         runs.append(dict(h=s.contact_size, n=s.steps_per_contact, settings=s, **run.scalars.as_dict(),
                          dofs=run.dofs, outer_radius=run.info["outer_radius"],
                          contact_cells=run.info.get("contact_cells"), contact_radius=run.info.get("contact_radius_predicted"),
-                         record=str(path) if path else None))
+                         record=str(case_file(Path(out), point)) if out else None))
     return runs
 
 

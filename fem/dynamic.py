@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
@@ -54,10 +54,11 @@ from .condensed import CondensedStep, FrozenTangent, SphereEquation, StepSolutio
 from .contact import ContactDofs, NodalContact
 from .errors import ConvergenceError
 from .friction import FrictionalNodalContact
-from .impact_scalars import FORCE_ROUNDOFF_RTOL, ImpactScalars, impact_scalars
+from .impact_scalars import FORCE_ROUNDOFF_RTOL, impact_scalars
 from .linalg import DirectSolver
 from .problem import CoatedPlateProblem, ElasticModel, to_scipy
 from .protocols import NodalContactModel, Tolerance
+from .results import ImpactRun, RunScalars
 from .settings import ModelSettings
 
 @dataclass(frozen=True)
@@ -107,29 +108,6 @@ class DynamicSettings(ModelSettings):
         if not (self.newton_tol > 0 and self.newton_atol_factor >= 0 and self.max_newton >= 1):
             raise ValueError(f"need newton_tol > 0, newton_atol_factor >= 0, max_newton >= 1; got {self.newton_tol}, "
                              f"{self.newton_atol_factor}, {self.max_newton}")
-
-
-@dataclass
-class ImpactRun:
-    """Time histories (SI) and scalars of one FEM impact run.
-
-    history: per step t, sphere displacement/velocity, contact force and radius, axis probes (top,
-    interface, midplane), midplane probes, energies, max_penetration (largest penetration of the
-    force-carrying top nodes [m]: the force is > 0 iff it is > 0), newton_iterations (updates) and
-    newton_residual (||R|| of the accepted state [N]). impact: the typed `ImpactScalars` (None for an
-    incomplete run); scalars: the same as a dict. info: mesh, dt, the theory's scales, contact_cells
-    (elements across the predicted contact radius), newton_residual_reference (m_s V0/dt [N]) and
-    newton_residual_tolerance [N], timings, ..."""
-    case: CoatedPlateCase
-    settings: DynamicSettings
-    history: dict
-    impact: ImpactScalars | None
-    info: dict = field(default_factory=dict)
-    complete: bool = True
-
-    @property
-    def scalars(self) -> dict:
-        return self.impact.as_dict() if self.impact is not None else {}
 
 
 # --- HHT-alpha ------------------------------------------------------------------------------------------
@@ -484,6 +462,8 @@ class Impact:
             h[key].append(value)
 
     def run_record(self, complete: bool, t_start: float) -> ImpactRun:
+        """The run (fem.results.ImpactRun) of the steps recorded so far: its scalars if `complete`, else a diverged
+        run's partial history (no scalars); `t_start`: when the run began (perf_counter) for its total time."""
         h = {k: np.array(v) for k, v in self.history.items()}
         sc, ms = self.scales, self.mesh_settings
         info = dict(mesh=self.problem.info(), outer_radius=self.outer_radius, dt=self.dt, beta=self.hht.beta,
@@ -494,7 +474,8 @@ class Impact:
                     timings=dict(mesh=self.problem.mesh_time, factor=self.stepper.time,
                                  total=time.perf_counter() - t_start),
                     dofs=self.problem.ndof, contact_dofs=len(self.dofs), **self.stepper.info())
-        return ImpactRun(self.case, self.settings, h, impact_scalars(h, self.case) if complete else None, info, complete)
+        return ImpactRun(self.case, self.settings.as_dict(), self.discretisation.as_dict(), h,
+                         RunScalars.of(impact_scalars(h, self.case)) if complete else None, info, complete)
 
 
 def solve_impact(case: CoatedPlateCase, settings: DynamicSettings, discretisation: ImpactDiscretisation,

@@ -21,12 +21,13 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from coatimpact.analytic.case import CoatedPlateCase
 from coatimpact.meshing.coated_plate import MeshSettings
+from .kernel_run import KernelRun
 from .problem import CoatedPlateProblem, ElasticModel, to_scipy
 
 #: The plate of the runs (any values: the results are made dimensionless).
@@ -60,18 +61,6 @@ class KernelSettings:
         """The same run with `factor` times the elements in each direction and the time steps (a convergence level)."""
         return KernelSettings(self.thickness_cells * factor, self.radius_cells * factor, self.far_cells * factor,
                               self.steps_per_tau * factor, self.tau_max, self.outer_factor)
-
-
-@dataclass(frozen=True)
-class KernelRun:
-    """One run: tau (the step times), f_top and f_mid (w E 2h2 / F at the axis), the load, mesh and wall time."""
-    radius_ratio: float
-    poisson_ratio: float
-    settings: KernelSettings
-    tau: np.ndarray
-    top: np.ndarray
-    middle: np.ndarray
-    info: dict
 
 
 def bare_plate(poisson_ratio: float) -> CoatedPlateCase:
@@ -114,7 +103,8 @@ def _step_history(problem: CoatedPlateProblem, load_radius: float, dt: float, st
 
 def plate_step_response(radius_ratio: float, poisson_ratio: float,
                         settings: KernelSettings = KernelSettings()) -> KernelRun:
-    """The bare plate's axis response to a parabolic load step of radius a = radius_ratio 2h2 (module docstring)."""
+    """The bare plate's axis response to a parabolic load step of radius a = radius_ratio 2h2 (module docstring), as
+    a fem.kernel_run.KernelRun."""
     if not (radius_ratio > 0 and -1.0 < poisson_ratio < 0.5):
         raise ValueError(f"need radius_ratio > 0 and poisson_ratio in (-1, 0.5); got {radius_ratio!r}, {poisson_ratio!r}")
     t0 = time.perf_counter()
@@ -128,7 +118,7 @@ def plate_step_response(radius_ratio: float, poisson_ratio: float,
     scale = MODULUS * T                      # w E 2h2 / F, F = 1 N
     info = dict(dofs=int(problem.ndof), steps=n, contact_size=mesh.contact_size, far_size=mesh.far_size,
                 outer_radius=s.outer_factor * T, wall_time=time.perf_counter() - t0)
-    return KernelRun(radius_ratio, poisson_ratio, settings, (np.arange(1, n + 1)) / s.steps_per_tau,
+    return KernelRun(radius_ratio, poisson_ratio, asdict(settings), (np.arange(1, n + 1)) / s.steps_per_tau,
                      w[:, 0] * scale, w[:, 1] * scale, info)
 
 

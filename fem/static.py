@@ -80,6 +80,7 @@ from .friction import FrictionalNodalContact
 from .forms import compiling
 from .problem import CoatedPlateProblem, ElasticModel
 from .protocols import Tolerance
+from .results import IndentationResult
 from .settings import ModelSettings
 
 __all__ = ["ConvergenceError", "IndentationResult", "StaticSettings", "solve_indentation"]
@@ -133,67 +134,6 @@ class StaticSettings(ModelSettings):
 
     def max_depth(self, case: CoatedPlateCase) -> float:
         return self.max_depth_ratio * case.film_thickness
-
-
-@dataclass
-class IndentationResult:
-    case: CoatedPlateCase
-    settings: StaticSettings
-    depth: np.ndarray            # delta [m]
-    force_contact: np.ndarray    # contact integral [N]
-    force_reaction: np.ndarray   # bottom reaction [N]
-    contact_radius: np.ndarray   # [m]
-    newton_iterations: np.ndarray
-    mesh_info: dict
-    timings: dict = field(default_factory=dict)
-    dofs: int = 0
-    film_compression_ratio: np.ndarray | None = None  # (u_z(interface) - u_z(top)) / (2h1) at r = 0 [-]
-    newton_residual: np.ndarray | None = None         # ||R|| of the accepted state of each step [N]
-    midplane_displacement_axis: np.ndarray | None = None  # u_z of the plate midplane at r = 0 [m] (<= 0: down)
-
-    @property
-    def depth_midplane(self) -> np.ndarray:
-        """Zener's depth (Eq. 4): sphere displacement minus the plate-midplane deflection at the axis [m]. `depth`
-        is the sphere displacement against the fixed plate bottom; the two differ by the compression of the
-        plate's lower half (they agree on a rigid plate)."""
-        if self.midplane_displacement_axis is None:
-            raise ValueError("this result has no midplane displacement (written by older code)")
-        return self.depth + self.midplane_displacement_axis
-
-    @property
-    def gamma_midplane(self) -> np.ndarray:
-        """gamma(delta) with Zener's depth: F / F_conway(depth_midplane) (Eq. 2 over Eq. 1)."""
-        return self.force_contact / conway_force(self.case, self.depth_midplane)
-
-    @property
-    def max_film_strain(self) -> float:
-        """Largest film compression at the axis over the steps, a fraction of 2h1."""
-        return float(np.max(self.film_compression_ratio)) if self.film_compression_ratio is not None else float("nan")
-
-    @property
-    def gamma(self) -> np.ndarray:
-        """gamma(delta) = F / F_conway (Eq. 2 over Eq. 1)."""
-        return self.force_contact / conway_force(self.case, self.depth)
-
-    @property
-    def gamma_final(self) -> float:
-        return float(self.gamma[-1])
-
-    def record(self) -> dict:
-        """The run as plain arrays and attributes (what the run store writes to HDF5)."""
-        arrays = dict(depth=self.depth, force_contact=self.force_contact, force_reaction=self.force_reaction,
-                      contact_radius=self.contact_radius, gamma=self.gamma, newton_iterations=self.newton_iterations)
-        attrs = dict(mesh=self.mesh_info, timings=self.timings, dofs=self.dofs, gamma_final=self.gamma_final)
-        if self.film_compression_ratio is not None:
-            arrays["film_compression_ratio"] = self.film_compression_ratio
-            attrs["max_film_strain"] = self.max_film_strain
-        if self.newton_residual is not None:
-            arrays["newton_residual"] = self.newton_residual
-        if self.midplane_displacement_axis is not None:
-            arrays["midplane_displacement_axis"] = self.midplane_displacement_axis
-            arrays["depth_midplane"], arrays["gamma_midplane"] = self.depth_midplane, self.gamma_midplane
-            attrs["gamma_midplane_final"] = float(self.gamma_midplane[-1])
-        return dict(arrays=arrays, attrs=attrs)
 
 
 # --- the static problem -----------------------------------------------------------------------------
@@ -451,9 +391,18 @@ def solve_indentation(case: CoatedPlateCase, settings: StaticSettings, discretis
     if fields_dir is not None:
         from .fields import write_static_fields
         write_static_fields(fields_dir, ind, U, depth, history.rows[-1])
-    return IndentationResult(case, settings, history.array("depth"), history.array("fc"), history.array("fr"), a,
-                             history.array("its"), ind.info(),
-                             dict(mesh=t_mesh, solve=t_solve, total=time.perf_counter() - t0),
-                             dofs=ind.problem.ndof_global,
+    return indentation_result(ind, history, dict(mesh=t_mesh, solve=t_solve, total=time.perf_counter() - t0))
+
+
+def indentation_result(ind: Indentation, history: LoadHistory, timings: dict) -> IndentationResult:
+    """The result (fem.results.IndentationResult) of the accepted load steps `history` of `ind`, with gamma =
+    F/F_c at the sphere's depth and at Zener's depth (Eq. 2 over Eq. 1); `timings` [s]."""
+    case = ind.case
+    depth, force, mid = history.array("depth"), history.array("fc"), history.array("mid")
+    depth_midplane = depth + mid
+    return IndentationResult(case, ind.settings.as_dict(), ind.discretisation.as_dict(), depth, force,
+                             history.array("fr"), history.array("a"), force / conway_force(case, depth),
+                             history.array("its"), ind.info(), timings, dofs=ind.problem.ndof_global,
                              film_compression_ratio=history.array("film"), newton_residual=history.array("res"),
-                             midplane_displacement_axis=history.array("mid"))
+                             midplane_displacement_axis=mid, depth_midplane=depth_midplane,
+                             gamma_midplane=force / conway_force(case, depth_midplane))

@@ -9,7 +9,6 @@
 The restitution is not compared: Zener's alpha (Eq. 7) of the nominal 2h2 = 0.6 mm plate is not zero, the FEM's
 fixed base is.
 """
-from types import SimpleNamespace
 
 import pytest
 
@@ -38,8 +37,8 @@ def test_plate_model_error_vanishes_on_a_rigid_base():
     assert (static_settings.kinematics, static_settings.gap, static_settings.contact, static_settings.contact_size,
             static_settings.penalty_factor) == (s.kinematics, s.gap, "nodal", s.contact_size, s.penalty_factor)
     run = run_impact(rigid, s)
-    static = SimpleNamespace(**run_indentation(chain.static_case(rigid), static_settings).record()["attrs"])
-    c = chain.split_errors(rigid, static, run.impact)
+    static = run_indentation(chain.static_case(rigid), static_settings)
+    c = chain.split_errors(rigid, static, run.scalars)
     for q in ("d_m", "t_t"):
         assert abs(c["rows"][q]["plate_model"]) < 0.015, (q, c["rows"][q])
     assert abs(c["rows"]["d_m"]["contact_law"]) > abs(c["rows"]["d_m"]["plate_model"])

@@ -74,8 +74,12 @@ def test_hertz_impact_on_a_thick_block():
     assert run.scalars["time_max_depth_plate"] == pytest.approx(tt / 2, rel=0.02)  # compression time t_c
 
 
-def test_energy_and_momentum_balance_with_newmark():
-    run = run_impact(table_a2_case(0.6), DynamicSettings(alpha=0.0, **COARSE))
+def test_energy_and_momentum_balance_with_newmark(record_round_trip):
+    settings = DynamicSettings(alpha=0.0, **COARSE)
+    run = run_impact(table_a2_case(0.6), settings)
+    # the solver's result (fem.results.ImpactRun): plain data, its inputs as dicts, to its record and back exactly
+    assert run.settings == settings.as_dict() and run.complete and run.dofs == run.info["dofs"] > 0
+    record_round_trip(run)
     h = run.history
     total = h["energy_sphere"] + h["energy_kinetic_solid"] + h["energy_strain"] + h["energy_penalty"]
     assert np.max(np.abs(total / total[0] - 1)) < 0.002
@@ -181,7 +185,7 @@ def test_larger_outer_radius_does_not_change_the_impact():
         assert a[key] == pytest.approx(b[key], rel=1e-3), key
 
 
-def test_bad_input_and_divergence_keep_the_partial_history():
+def test_bad_input_and_divergence_keep_the_partial_history(record_round_trip):
     case = table_a2_case(0.6)
     with pytest.raises(ValueError, match="steps_per_contact"):
         DynamicSettings(steps_per_contact=5)
@@ -193,7 +197,8 @@ def test_bad_input_and_divergence_keep_the_partial_history():
     with pytest.raises(ConvergenceError, match="diverged"):
         run_impact(case, DynamicSettings(solver="newton", max_newton=1, contact_size=4e-5, steps_per_contact=40),
                      on_partial=kept.append)
-    assert kept and not kept[0].complete and len(kept[0].history["t"]) >= 1
+    assert kept and not kept[0].complete and len(kept[0].history["t"]) >= 1 and kept[0].scalars is None
+    assert record_round_trip(kept[-1]).complete is False
     # an unreachable residual tolerance (below the ~1e-9 N round-off floor) fails with the residuals in the message
     with pytest.raises(ConvergenceError, match=r"schur.*did not reach \|\|R\|\| <= .* N in 6 iterations: residuals"):
         run_impact(case, DynamicSettings(newton_tol=1e-16, newton_atol_factor=0.0, max_newton=6, **COARSE))

@@ -39,7 +39,7 @@ def test_hertz_on_a_block_extrapolated_in_block_size():
     assert r40.contact_radius[-1] == pytest.approx(math.sqrt(1e-3 * r40.depth[-1]), abs=5e-6)
 
 
-def test_contact_force_equals_bottom_reaction():
+def test_contact_force_equals_bottom_reaction(record_round_trip):
     case = table_a1_case(0.9e-3).with_(plate_youngs_modulus=18 * 4e9)
     r = run_indentation(case, StaticSettings(load_steps=4, contact_size=2e-5))
     assert np.allclose(r.force_reaction, r.force_contact, rtol=1e-7)
@@ -49,9 +49,13 @@ def test_contact_force_equals_bottom_reaction():
     assert len(ratio) == len(r.depth)
     assert np.all(ratio > 0) and np.all(np.diff(ratio) > 0)
     assert np.all(ratio < r.depth / case.film_thickness)
-    rec = r.record()
-    assert np.array_equal(rec["arrays"]["film_compression_ratio"], ratio)
-    assert rec["attrs"]["max_film_strain"] == pytest.approx(ratio.max(), rel=1e-12) and ratio.max() < 0.4
+    rec = r.to_record()
+    assert np.array_equal(rec["film_compression_ratio"], ratio)
+    assert rec["max_film_strain"] == pytest.approx(ratio.max(), rel=1e-12) and ratio.max() < 0.4
+    # the solver's result (fem.results.IndentationResult) goes to its record and back exactly; gamma is F/F_Conway
+    assert np.array_equal(r.gamma, r.force_contact / conway_force(case, r.depth)) and rec["gamma_final"] == r.gamma[-1]
+    assert np.array_equal(r.depth_midplane, r.depth + r.midplane_displacement_axis)
+    record_round_trip(r)
 
 
 def test_thin_layer_on_rigid_base_tends_to_constrained_modulus():

@@ -4,7 +4,7 @@ CORRUPTIONS_TRIED counts the corrupted files the property test fed to load_point
 CORRUPTIONS_REJECTED those it refused (every other one loaded identical to the original).
 """
 import hashlib
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import h5py
 import numpy as np
@@ -13,6 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from coatimpact.calibration.cases import static_case
+from coatimpact.fem.results import IndentationResult
 from coatimpact.meshing.coated_plate import MeshSettings
 from coatimpact.meshing.discretisation import StaticDiscretisation
 from coatimpact.runs import provenance
@@ -20,6 +21,7 @@ from coatimpact.runs.store import (CHECKSUM_ATTR, FILE_MAGIC, USERBLOCK_SIZE, co
                                 temporary_path, write_record)
 from coatimpact.runs.sweep import (SweepPoint, case_file, check_point, load_partial, load_point, partial_file,
                                 write_point)
+from conftest import assert_same_run
 
 CORRUPTIONS_TRIED = 0
 CORRUPTIONS_REJECTED = 0
@@ -38,12 +40,13 @@ class FakeSettings:
 GRID = StaticDiscretisation(MeshSettings(contact_size=2e-5, contact_radius=1e-4, far_size=1e-4), 6e-3)
 POINT = SweepPoint(static_case(18, 4), FakeSettings(), "E2/E1=18 R/2h1=4", GRID)
 DEPTH = np.array([1e-6, 2e-6, 4e-6])
-#: What solve_point returns for a static run (IndentationResult.record()), with made-up numbers.
-RESULT = {"arrays": {"depth": DEPTH, "force_contact": 3.0 * DEPTH ** 1.5, "force_reaction": 3.0 * DEPTH ** 1.5,
-                     "contact_radius": np.sqrt(2 * 4e-4 * DEPTH), "gamma": np.array([0.97, 0.98, 0.99]),
-                     "newton_iterations": np.array([3, 4, 4])},
-          "attrs": {"mesh": {"cells": 1234, "min_edge": 1e-6, "worst_aspect": 1.7}, "timings": {"total": 1.25},
-                    "dofs": 6252, "gamma_final": 0.99}}
+#: What solve_point returns for a static run (an IndentationResult), with made-up numbers.
+RESULT = IndentationResult(POINT.case, POINT.settings.as_dict(), GRID.as_dict(), DEPTH, 3.0 * DEPTH ** 1.5,
+                           3.0 * DEPTH ** 1.5, np.sqrt(2 * 4e-4 * DEPTH), np.array([0.97, 0.98, 0.99]),
+                           np.array([3, 4, 4]), {"cells": 1234, "min_edge": 1e-6, "worst_aspect": 1.7},
+                           {"total": 1.25}, 6252)
+#: Its datasets.
+ARRAYS = {k: v for k, v in RESULT.to_record().items() if isinstance(v, np.ndarray)}
 
 
 def assert_identical(got: dict, want: dict) -> None:
@@ -71,14 +74,18 @@ def original(tmp_path_factory):
     write_point(path, POINT, RESULT)
     loaded = load_point(path, POINT)
     # independent expectation: what went in comes out, with the inputs and the provenance
-    for k, v in RESULT["arrays"].items():
+    for k, v in ARRAYS.items():
         assert loaded[k].dtype == v.dtype and np.array_equal(loaded[k], v)
-    assert loaded["mesh"] == RESULT["attrs"]["mesh"] and loaded["gamma_final"] == 0.99 and loaded["dofs"] == 6252
-    assert loaded["key"] == POINT.key() and loaded["label"] == POINT.label and loaded["kind"] == "FakeSettings"
+    assert loaded["mesh"] == RESULT.mesh_info and loaded["gamma_final"] == 0.99 and loaded["dofs"] == 6252
+    assert loaded["key"] == POINT.key() and loaded["label"] == POINT.label and loaded["kind"] == "StaticSettings"
     assert loaded["case"] == POINT.case.as_dict() and loaded["settings"] == POINT.settings.as_dict()
     assert loaded["code_source_hash"] == provenance.source_hash() and loaded["code_revision"]
     assert bool(loaded["complete"]) is True and CHECKSUM_ATTR not in loaded
     assert not temporary_path(path).exists()
+    # the record is the run's (IndentationResult.to_record), stamped with the point's key and label and provenance
+    back = IndentationResult.from_record(loaded)
+    assert (back.key, back.label, back.provenance["code_revision"]) == (POINT.key(), POINT.label, loaded["code_revision"])
+    assert_same_run(replace(back, key="", label="", provenance={}), RESULT)
     return path.read_bytes(), loaded, folder
 
 
@@ -160,16 +167,16 @@ def test_files_of_other_inputs_or_other_solver_code_are_not_accepted(original, t
 
 def test_a_partial_history_is_kept_apart_and_never_loaded_as_a_result(tmp_path):
     path = partial_file(tmp_path, POINT)
-    write_point(path, POINT, RESULT, complete=False)      # what a diverged impact leaves
+    write_point(path, POINT, replace(RESULT, complete=False))      # as a diverged impact leaves its history
     assert path.name == f"case_{POINT.key()}.partial.h5" and not case_file(tmp_path, POINT).exists()
     assert check_point(path, POINT) == (None, "incomplete record (complete = False)")
     kept = load_partial(tmp_path, POINT)
-    assert bool(kept["complete"]) is False and np.array_equal(kept["gamma"], RESULT["arrays"]["gamma"])
+    assert bool(kept["complete"]) is False and np.array_equal(kept["gamma"], RESULT.gamma)
     assert load_partial(tmp_path, SweepPoint(static_case(30, 4), FakeSettings(), discretisation=GRID)) is None
 
 
 def test_incomplete_and_unsigned_records_are_refused(tmp_path):
-    partial = write_record(tmp_path / "case_x.partial.h5", RESULT["arrays"], {"key": "x"}, complete=False)
+    partial = write_record(tmp_path / "case_x.partial.h5", ARRAYS, {"key": "x"}, complete=False)
     assert read_record(partial) == (None, "incomplete record (complete = False)")
     plain = tmp_path / "plain.h5"                 # an HDF5 file not written by write_record
     with h5py.File(plain, "w") as f:
@@ -241,7 +248,12 @@ def test_the_run_key_covers_the_code_the_solver_runs(tmp_path):
         assert edited(rel) == base, rel
     kernel = edited("fem/plate_kernel.py")
     assert kernel[0] == base[0] and kernel[1] != base[1]
-    before = kernel
+    # the result types: the impact's and the indentation's in the solvers' key, the step response's in its own only
+    kernel_run = edited("fem/kernel_run.py")
+    assert kernel_run[0] == base[0] and kernel_run[1] != kernel[1]
+    results = edited("fem/results.py")
+    assert results[0] != base[0] and results[1] == kernel_run[1]
+    before = results
     for rel in ("fem/dynamic.py", "fem/contact.py", "fem/condensed.py", "meshing/coated_plate.py"):
         after = edited(rel)
         assert after[0] != before[0], rel

@@ -262,12 +262,28 @@ def test_backend_choice(monkeypatch):
     assert pool_size("local", 1, 3) == (1, "in a local pool of 1 worker")
 
 
+def partial_impact(t, settings=None):
+    """A diverged impact's partial history (coatimpact.fem.results.ImpactRun, complete = False), made up."""
+    from coatimpact.calibration.cases import static_case
+    from coatimpact.fem.results import ImpactRun
+    return ImpactRun(static_case(18, 4), settings or {}, {}, {"t": np.asarray(t, float)}, None, {}, complete=False)
+
+
+def fake_indentation(i: int):
+    """What a worker returns for a static point (coatimpact.fem.results.IndentationResult), made up: gamma 1 + i."""
+    from coatimpact.calibration.cases import static_case
+    from coatimpact.fem.results import IndentationResult
+    depth = np.arange(3.0) * i
+    return IndentationResult(static_case(18, 4), {"i": i}, {}, depth, depth, depth, depth, np.full(3, 1.0 + i),
+                             np.ones(3, dtype=int), {}, {"total": 0.05}, 10)
+
+
 def test_a_remote_failure_pickles_with_its_reason_and_partial_history():
-    exc = RemoteCaseError("ConvergenceError: impact step 3 diverged", {"arrays": {"t": np.arange(3.0)},
-                                                                        "attrs": {}}, "rank 2 on node7")
+    exc = RemoteCaseError("ConvergenceError: impact step 3 diverged", partial_impact(np.arange(3.0)), "rank 2 on node7")
     back = pickle.loads(pickle.dumps(exc))
     assert str(back) == back.reason == "ConvergenceError: impact step 3 diverged" and back.where == "rank 2 on node7"
-    np.testing.assert_array_equal(back.partial["arrays"]["t"], [0.0, 1.0, 2.0])
+    np.testing.assert_array_equal(back.partial.history["t"], [0.0, 1.0, 2.0])
+    assert back.partial.complete is False
     assert sweep.one_line(back) == "RemoteCaseError: ConvergenceError: impact step 3 diverged"   # not used as such
 
 
@@ -318,9 +334,8 @@ def test_the_mpi_loop_keeps_at_most_workers_cases_in_flight_and_the_root_writes_
         with lock:
             state["now"] -= 1
         if point.settings.i == 2:
-            raise RemoteCaseError("ConvergenceError: impact step 1 diverged",
-                                  {"arrays": {"t": np.array([0.0, 1e-7])}, "attrs": {}}, "rank 2 on x")
-        return {"arrays": {"depth": np.arange(3.0) * point.settings.i}, "attrs": {"gamma_final": 1.0 + point.settings.i}}
+            raise RemoteCaseError("ConvergenceError: impact step 1 diverged", partial_impact([0.0, 1e-7]), "rank 2 on x")
+        return fake_indentation(point.settings.i)
 
     class FakePool(ThreadPoolExecutor):
         def __init__(self, **kw):

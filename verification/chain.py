@@ -23,7 +23,7 @@ from coatimpact.analytic.contact import contact_gamma
 from coatimpact.analytic.validity import GAMMA_DEPTH_RATIO
 from coatimpact.analytic.ode import solve_reference
 from coatimpact.analytic.plate import dissipation_factor, time_scale
-from coatimpact.runs.records import StoredIndentation
+from coatimpact.fem.results import IndentationResult
 
 #: Depth ratio delta/2h1 at which gamma is read (the paper's calibration depth, Appendix A2).
 CALIBRATION_DEPTH_RATIO = GAMMA_DEPTH_RATIO
@@ -54,7 +54,7 @@ def ode_scalars(case: CoatedPlateCase, gamma: float | None = None) -> dict:
                 contact_duration=ref.contact_duration * T, restitution=ref.restitution)
 
 
-def split_errors(case: CoatedPlateCase, static: StoredIndentation, fem_scalars: ImpactScalars) -> dict:
+def split_errors(case: CoatedPlateCase, static: IndentationResult, fem_scalars: ImpactScalars) -> dict:
     """The chain for one case, from its static run (its gamma_midplane_final and gamma_final) and its impact's
     scalars: our gamma (both depth definitions), the ODE with each gamma, and per quantity the contact-law,
     plate-model and total errors [relative]."""

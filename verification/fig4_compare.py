@@ -15,7 +15,7 @@ from coatimpact.analytic.ham import HAMSolution
 from coatimpact.analytic.ode import solve_reference, solve_rk4
 from coatimpact.analytic.plate import time_scale
 from coatimpact.fem.impact_scalars import depth_candidates
-from coatimpact.runs.records import StoredImpact
+from coatimpact.fem.results import ImpactRun
 from coatimpact.runs.summary import MEASURED, claim_row, verdict
 from coatimpact.runs.text import rel_percent
 from coatimpact.verification.figures_analytic import ORDERS, RK4_STEP
@@ -37,7 +37,7 @@ def theory(lam: float):
     return out
 
 
-def fem_dimensionless(res: StoredImpact, case):
+def fem_dimensionless(res: ImpactRun, case):
     T, v0 = time_scale(case), case.impact_velocity
     return res.t / T, {k: v / (T * v0) for k, v in depth_candidates(res.history, case).items()}
 

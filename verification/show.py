@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from coatimpact.runs.provenance import short_revision
-from coatimpact.runs.records import IMPACT_KIND, INDENTATION_KIND, StoredImpact, StoredIndentation, load_run
+from coatimpact.fem.results import IMPACT_KIND, INDENTATION_KIND, ImpactRun, IndentationResult, load_run
 from coatimpact.runs.store import read_record
 
 #: Impact scalars shown (key, label, unit).
@@ -61,10 +61,10 @@ def _settings_text(s: dict) -> str:
     return text
 
 
-def _result_text(run: StoredImpact | StoredIndentation) -> str:
-    """The result line of a typed stored run: gamma at the last load step (indentation), the impact scalars, or
+def _result_text(run: ImpactRun | IndentationResult) -> str:
+    """The result line of a stored run (coatimpact.fem.results): gamma at the last load step (indentation), the impact scalars, or
     where an incomplete impact stopped."""
-    if isinstance(run, StoredIndentation):
+    if isinstance(run, IndentationResult):
         strain = "n/a" if run.max_film_strain is None else f"{100 * run.max_film_strain:.1f} %"
         return (f"gamma = {run.gamma_final:.6g} at delta = {np.asarray(run.depth)[-1] * 1e6:.4g} um "
                 f"(F = {np.asarray(run.force_contact)[-1]:.4g} N), peak film strain {strain}")
@@ -77,7 +77,7 @@ def _result_text(run: StoredImpact | StoredIndentation) -> str:
 
 
 def summary_lines(records: list[tuple[Path, dict]]) -> list[str]:
-    """The summary of each record (records_in), read as its typed stored run (coatimpact.runs.records.load_run);
+    """The summary of each record (records_in), read as its stored run (coatimpact.fem.results.load_run);
     ValueError naming the file for a record of another kind."""
     lines = []
     for path, rec in records:
@@ -85,7 +85,7 @@ def summary_lines(records: list[tuple[Path, dict]]) -> list[str]:
             r = load_run(rec)
         except ValueError as exc:
             raise ValueError(f"{path}: {exc}") from None
-        kind = INDENTATION_KIND if isinstance(r, StoredIndentation) else IMPACT_KIND
+        kind = INDENTATION_KIND if isinstance(r, IndentationResult) else IMPACT_KIND
         prov = r.provenance
         lines += [f"{path}: {r.label or r.key} ({kind}{'' if r.complete else ', INCOMPLETE'})",
                   f"  case:     {_case_text(r.case.as_dict())}",

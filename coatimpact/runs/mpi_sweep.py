@@ -36,8 +36,9 @@ from coatimpact.runs.processes import launched_by_mpi
 
 class RemoteCaseError(Exception):
     """A case that failed on an MPI worker rank: `reason` is the one-line reason of the original exception
-    (the text a local failure gives), `partial` the record of a diverged impact's partial history (or None),
-    `where` the rank and host. Holds only plain data, so it always pickles back to the root."""
+    (the text a local failure gives), `partial` a diverged impact's partial history (a coatimpact.fem.results.ImpactRun,
+    complete = False; or None), `where` the rank and host. Holds only plain data, so it always pickles back to the
+    root."""
 
     def __init__(self, reason: str, partial: dict | None = None, where: str = ""):
         super().__init__(reason, partial, where)

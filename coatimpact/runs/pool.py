@@ -1,4 +1,5 @@
-"""A sweep's cases in a local process pool (the "local" backend of coatimpact.runs.sweep.run_sweep, its default).
+"""A sweep's cases in a local process pool (the "local" backend of coatimpact.runs.sweep.run_sweep, its default), or
+one after another in this process (`run_inline`, the "inline" backend).
 
 `run_local` runs the cases in a process pool (spawn) on this machine, `size` processes. Workers die with the
 parent, even on SIGKILL (coatimpact.runs.processes: Linux PR_SET_PDEATHSIG, plus a thread that watches the parent
@@ -12,7 +13,7 @@ from __future__ import annotations
 
 import os
 import signal
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from multiprocessing import get_context
 
 from coatimpact.runs import provenance
@@ -80,3 +81,26 @@ def run_local(rec, size: int) -> None:
         # exactly KeyboardInterrupt (not a subclass): uncaught, Python then ends as killed by SIGINT (status 130)
         raise KeyboardInterrupt(message)
     raise SweepTerminated(message)
+
+
+def run_inline(rec, size: int = 1) -> None:
+    """The cases one after another in this process (`size` is ignored): each run by the task `rec.task` names,
+    inside `rec.case_progress` (its bar, whose callback goes to the solver), and handed to `rec.finish` as a
+    finished future, as a pool's would be (a case's exception kept with its traceback). No signal handlers of its
+    own: Ctrl-C raises KeyboardInterrupt from the running case; the cases finished before it are stored, the
+    temporaries removed."""
+    try:
+        for idx in rec.runs.values():
+            fn, *args = rec.task(idx)
+            fut = Future()
+            try:
+                with rec.case_progress(idx) as bar:
+                    result = fn(*args, progress=bar)
+            except Exception as exc:  # noqa: BLE001  (a failed case, reported as a worker's would be)
+                fut.set_exception(exc)
+            else:
+                fut.set_result(result)
+            rec.finish(fut, idx)
+    except BaseException:
+        rec.remove_temporaries()
+        raise

@@ -8,11 +8,15 @@ restarted loads the finished files and runs only the rest; a file that is unread
 checksum, is incomplete or belongs to other inputs or code is redone. Points with the same inputs run once. A
 diverged impact keeps its partial history in `case_<key>.partial.h5` (attribute complete = False). Cases run on a backend (below) with a progress line and an ETA.
 
-`run_sweep` returns a SweepOutcome: the list of results in point order (None = failed) plus which cases were
+A case's result is the solver's own type (coatimpact.fem.results: an ImpactRun or an IndentationResult), what a
+worker sends back and what the store writes (`write_point`: its `to_record()`, with the point's key and label and
+the provenance); `SweepOutcome.run(point)` loads it back into that type (`from_record`).
+
+`run_sweep` returns a SweepOutcome: the list of stored records in point order (None = failed) plus which cases were
 reused, computed or failed (with the reason) and a one-line summary. This module is the sweeps' public face: the
-points, the outcome, the case files, the case a worker solves (`solve_point`; on an MPI rank `solve_point_mpi`)
-and the driver. The backends that run the cases are modules of their own, and so is the process plumbing they
-share (coatimpact.runs.processes).
+points, the outcome (coatimpact.runs.outcome, its names imported here), the case files, the case a worker solves
+(`solve_point`; on an MPI rank `solve_point_mpi`) and the driver. The backends that run the cases are modules of
+their own, and so is the process plumbing they share (coatimpact.runs.processes).
 
 Backends (`run_sweep(..., backend=)`, else the environment variable COATIMPACT_SWEEP_BACKEND, else "auto"):
 
@@ -27,6 +31,9 @@ Backends (`run_sweep(..., backend=)`, else the environment variable COATIMPACT_S
   Rank 0 runs the driver and the store (all as for "local"); ranks 1..N-1 solve cases, each one case at a time
   on MPI.COMM_SELF (`solve_point_mpi`). `workers` caps the cases in flight (default: all N-1 worker ranks).
   Signals are not handled here: mpiexec / srun tear the whole job down, and rerunning the same command resumes.
+- "inline": the cases one after another in this process, no pool (`coatimpact fem-check`: a few cases, each with
+  its own progress bar, `run_sweep(progress=)`); Ctrl-C raises KeyboardInterrupt from the running case (the
+  finished ones are stored).
 - "auto": "mpi" when this process is the root of `python -m mpi4py.futures` with at least one worker rank,
   else "local". MPI processes started without mpi4py.futures (`mpiexec -n 4 coatimpact calibrate`) would
   each run the whole sweep: "auto" and "mpi" refuse that with SweepError (saying how to launch).
@@ -38,21 +45,24 @@ dolfinx or petsc4py.PETSc. The drivers (calibration.run, verification.fig4) do.
 from __future__ import annotations
 
 import contextlib
+import functools
 import hashlib
 import json
 import os
 import platform
 import shutil
 import time
-from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
+
+import numpy as np
 
 from coatimpact.analytic.case import CoatedPlateCase
 from coatimpact.runs import mpi_sweep, provenance
-from coatimpact.runs.pool import run_local
+from coatimpact.fem.results import ImpactRun, IndentationResult
+from coatimpact.runs.outcome import SweepError, SweepOutcome, one_line
+from coatimpact.runs.pool import run_inline, run_local
 from coatimpact.runs.progress import count_progress
-from coatimpact.runs.records import StoredImpact, StoredIndentation, load_run
 from coatimpact.runs.store import read_record, temporary_path, write_record
 
 try:
@@ -61,7 +71,7 @@ except ImportError:  # non-POSIX: no folder lock
     fcntl = None
 
 #: Sweep backends (see the module docstring).
-BACKENDS = ("auto", "local", "mpi")
+BACKENDS = ("auto", "local", "mpi", "inline")
 #: Environment variable choosing the backend when run_sweep is not given one.
 BACKEND_ENV = "COATIMPACT_SWEEP_BACKEND"
 #: Local pool size when `workers` is not given (both cores of the reference machine).
@@ -113,135 +123,8 @@ class SweepPoint:
         return self.label or f"case_{self.key()}"
 
 
-class SweepError(RuntimeError):
-    """A sweep that could not produce results; `failures` lists (label, reason)."""
-
-    def __init__(self, message: str, failures: list[tuple[str, str]] = ()):
-        super().__init__(message)
-        self.failures = list(failures)
-
-
 class SweepBusy(RuntimeError):
     """Another process is running a sweep in the same folder."""
-
-
-def one_line(exc: BaseException, limit: int = 300) -> str:
-    """`Type: first line of the message` (at most `limit` characters)."""
-    text = str(exc).strip()
-    line = text.splitlines()[0] if text else ""
-    out = f"{type(exc).__name__}: {line}" if line else type(exc).__name__
-    return out if len(out) <= limit else out[:limit - 3] + "..."
-
-
-class SweepOutcome(Sequence):
-    """The results of a sweep in the order of its points (None = failed), as a read-only list, plus:
-
-    status[i]   "reused" (loaded from the store), "computed" (run now) or "failed"
-    failures    [(label, reason)] in point order; reason = "ExceptionType: first line of the message"
-    reused      labels of the points loaded from the store; computed: labels of the points run now
-    revisions   label -> code_revision of the stored run (reused and computed points)
-    all_failed  True if the sweep has points and every one failed
-    backend     "local" or "mpi": where the cases of this run were (or would have been) computed
-    summary()   one line, e.g. "sweep runs: 12 cases, 8 reused (revision abc123), 3 computed, 1 FAILED: a: reason"
-    run(point)  the typed stored run of a point (coatimpact.runs.records), found by its store key; stored(i): of
-                the i-th point; runs(): all of them, in point order
-    """
-
-    def __init__(self, directory: str | Path, points: list[SweepPoint], results: list[dict | None],
-                 status: list[str], reasons: dict[int, str], backend: str = "local"):
-        if not (len(points) == len(results) == len(status)):
-            raise ValueError("points, results and status must have the same length")
-        self.directory = Path(directory)
-        self.backend = backend
-        self.points = list(points)
-        self.results = list(results)
-        self.status = list(status)
-        self._reasons = dict(reasons)
-        self._index: dict[str, int] | None = None     # store key -> the first point with it (`run`)
-        self._typed: dict[int, StoredImpact | StoredIndentation] = {}
-
-    def __len__(self) -> int:
-        return len(self.results)
-
-    def __getitem__(self, i):
-        return self.results[i]
-
-    def __repr__(self) -> str:
-        return f"SweepOutcome({self.summary()!r})"
-
-    def _names(self, status: str) -> list[str]:
-        return [p.name for p, s in zip(self.points, self.status) if s == status]
-
-    @property
-    def reused(self) -> list[str]:
-        return self._names("reused")
-
-    @property
-    def computed(self) -> list[str]:
-        return self._names("computed")
-
-    @property
-    def failures(self) -> list[tuple[str, str]]:
-        return [(p.name, self._reasons.get(i, "unknown reason")) for i, (p, s) in
-                enumerate(zip(self.points, self.status)) if s == "failed"]
-
-    @property
-    def revisions(self) -> dict[str, str]:
-        return {p.name: str(r.get("code_revision", "unknown")) for p, r in zip(self.points, self.results)
-                if r is not None}
-
-    @property
-    def all_failed(self) -> bool:
-        return bool(self.points) and all(s == "failed" for s in self.status)
-
-    def summary(self, max_reasons: int = 3, reason_chars: int = 200) -> str:
-        """One line. Failed cases are grouped by reason; at most `max_reasons` groups are spelled out (reasons
-        cut at `reason_chars`), the rest counted (all of them are in `failures` and in the log)."""
-        name, n = self.directory.name, len(self.points)
-        by_reason: dict[str, list[str]] = {}
-        for label, reason in self.failures:
-            by_reason.setdefault(reason, []).append(label)
-        groups = list(by_reason.items())
-        def cut(reason):
-            return reason if len(reason) <= reason_chars else reason[:reason_chars - 3] + "..."
-        details = "; ".join(f"{', '.join(labels)}: {cut(reason)}" for reason, labels in groups[:max_reasons])
-        if len(groups) > max_reasons:
-            details += f"; and {sum(len(labels) for _, labels in groups[max_reasons:])} more (see the log)"
-        if self.all_failed:
-            return f"sweep {name}: all {n} cases FAILED: {details}"
-        revs = sorted({provenance.short_revision(self.revisions[label]) for label in self.reused})
-        reused = f"{len(self.reused)} reused" + (f" (revision{'s' if len(revs) > 1 else ''} {', '.join(revs)})"
-                                                 if revs else "")
-        failed = f"{len(self.failures)} FAILED: {details}" if self.failures else "0 failed"
-        return f"sweep {name}: {n} cases, {reused}, {len(self.computed)} computed, {failed}"
-
-    def stored(self, i: int) -> StoredImpact | StoredIndentation | None:
-        """The typed stored run of the i-th point (coatimpact.runs.records.load_run), None if it failed."""
-        if self.results[i] is None:
-            return None
-        if i not in self._typed:
-            self._typed[i] = load_run(self.results[i])
-        return self._typed[i]
-
-    def runs(self) -> list[StoredImpact | StoredIndentation | None]:
-        """The typed stored runs in the order of the points (None = failed)."""
-        return [self.stored(i) for i in range(len(self.results))]
-
-    def run(self, point: SweepPoint) -> StoredImpact | StoredIndentation | None:
-        """The typed stored run of `point`, found by its store key (its case and settings, and the solver code), None
-        if it failed. KeyError if no point of this sweep has that key (a point built otherwise than the sweep's)."""
-        if self._index is None:
-            self._index = {p.key(): i for i, p in reversed(list(enumerate(self.points)))}
-        key = point.key()
-        if key not in self._index:
-            raise KeyError(f"no run of this sweep has the inputs of {point.name}")
-        return self.stored(self._index[key])
-
-    def raise_if_all_failed(self) -> "SweepOutcome":
-        """Raise SweepError(summary line) if every point failed; otherwise return the outcome."""
-        if self.all_failed:
-            raise SweepError(self.summary(), self.failures)
-        return self
 
 
 def case_file(directory: Path, point: SweepPoint) -> Path:
@@ -289,19 +172,23 @@ def load_partial(directory: Path, point: SweepPoint) -> dict | None:
     return read_record(partial_file(directory, point), expect, allow_incomplete=True)[0]
 
 
-def write_point(path: Path, point: SweepPoint, result: dict, complete: bool = True) -> None:
-    """Write a result ({"arrays": ..., "attrs": ...}) with the point's inputs and provenance, atomically."""
-    write_record(path, result["arrays"],
-                 {"key": point.key(), "label": point.label, "kind": point.kind, "case": point.case.as_dict(),
-                  "settings": point.settings.as_dict(), "discretisation": point.discretisation.as_dict(),
-                  **result["attrs"], **provenance.provenance()}, complete)
+def write_point(path: Path, point: SweepPoint, run: ImpactRun | IndentationResult, **extra) -> None:
+    """Write a run of `point` (coatimpact.fem.results; a diverged impact's partial history has complete = False)
+    atomically: its `to_record()` with the point's key and label and, after the run's own and `extra` (the sweep
+    backend), the provenance (coatimpact.runs.provenance)."""
+    record = replace(run, key=point.key(), label=point.label,
+                     provenance={**run.provenance, **extra, **provenance.provenance()}).to_record()
+    complete = record.pop("complete")
+    arrays = {k: v for k, v in record.items() if isinstance(v, np.ndarray)}
+    write_record(path, arrays, {k: v for k, v in record.items() if k not in arrays}, complete)
 
 
 def solve_point(point: SweepPoint, partial_path: str | None = None, code: str | None = None,
-                on_partial=None) -> dict:
-    """Worker: one FEM run -> plain dict of arrays and metadata (picklable). `code`: the source hash the parent
+                on_partial=None, progress=None, fields_dir: str | None = None) -> ImpactRun | IndentationResult:
+    """Worker: one FEM run -> its result (coatimpact.fem.results, picklable). `code`: the source hash the parent
     keyed the point with; a worker that imported other sources refuses to run (its result would be mislabelled).
-    A diverged impact's partial history (a record) is written to `partial_path` and/or passed to `on_partial`."""
+    A diverged impact's partial history (an ImpactRun, complete = False) is written to `partial_path` and/or passed
+    to `on_partial`. `progress`, `fields_dir`: the solver's (a progress callback; a folder for the fields)."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     from coatimpact.fem.dynamic import DynamicSettings, solve_impact
     from coatimpact.fem.static import solve_indentation
@@ -310,22 +197,21 @@ def solve_point(point: SweepPoint, partial_path: str | None = None, code: str | 
         raise SweepError(f"the solver sources changed after the sweep's process hashed them (worker {mine[:12]}, "
                          f"sweep {code[:12]}); rerun in a new process")
     grid = point.resolved()
-    if isinstance(point.settings, DynamicSettings):
-        def keep(run):
-            record = dynamic_record(run)
-            if partial_path:
-                write_point(Path(partial_path), point, record, complete=False)
-            if on_partial is not None:
-                on_partial(record)
-        out = dynamic_record(solve_impact(point.case, point.settings, grid, on_partial=keep))
-    else:
-        out = solve_indentation(point.case, point.settings, grid).record()
-    return out
+    if not isinstance(point.settings, DynamicSettings):
+        return solve_indentation(point.case, point.settings, grid, progress=progress, fields_dir=fields_dir)
+
+    def keep(run):
+        if partial_path:
+            write_point(Path(partial_path), point, run)
+        if on_partial is not None:
+            on_partial(run)
+    return solve_impact(point.case, point.settings, grid, progress=progress, on_partial=keep, fields_dir=fields_dir)
 
 
-def solve_point_mpi(point: SweepPoint, code: str) -> dict:
-    """MPI worker rank: solve_point on this rank alone (COMM_SELF), nothing written here. A failure comes back
-    as RemoteCaseError with its reason and any partial history; the result names the rank and host."""
+def solve_point_mpi(point: SweepPoint, code: str, fields_dir: str | None = None) -> ImpactRun | IndentationResult:
+    """MPI worker rank: solve_point on this rank alone (COMM_SELF), nothing written here but the fields (with
+    `fields_dir`). A failure comes back as RemoteCaseError with its reason and any partial history; the result's
+    provenance names the rank and host (`worker`)."""
     mpi_sweep.use_petsc_comm_self()
     where = f"rank {mpi_sweep.mpi_rank()} on {platform.node()}"
     mine = provenance.source_hash()
@@ -333,18 +219,12 @@ def solve_point_mpi(point: SweepPoint, code: str) -> dict:
         raise mpi_sweep.RemoteCaseError(f"SweepError: {where} has other solver sources than the sweep's root "
                                         f"(worker {mine[:12]}, root {code[:12]}): every rank must run the same "
                                         "checkout", None, where)
-    partial: list[dict] = []
+    partial: list[ImpactRun] = []
     try:
-        out = solve_point(point, None, code, on_partial=partial.append)
+        out = solve_point(point, None, code, on_partial=partial.append, fields_dir=fields_dir)
     except Exception as exc:  # noqa: BLE001  (any failure of the case is reported, like a local one)
         raise mpi_sweep.RemoteCaseError(one_line(exc), partial[-1] if partial else None, where) from None
-    out["attrs"]["worker"] = where
-    return out
-
-
-def dynamic_record(run) -> dict:
-    return dict(arrays=dict(run.history), attrs=dict(scalars=run.scalars, info=run.info, dofs=run.info["dofs"],
-                                                     timings=run.info["timings"]))
+    return replace(out, provenance={**out.provenance, "worker": where})
 
 
 # --- the sweep's folder ------------------------------------------------------------------------------------
@@ -384,15 +264,15 @@ def _folder_lock(directory: Path):
 # --- backends -------------------------------------------------------------------------------------------
 
 def resolve_backend(backend: str | None = None) -> str:
-    """"local" or "mpi": `backend`, else $COATIMPACT_SWEEP_BACKEND, else "auto" ("mpi" as the root of
+    """"local", "mpi" or "inline": `backend`, else $COATIMPACT_SWEEP_BACKEND, else "auto" ("mpi" as the root of
     `python -m mpi4py.futures` with worker ranks, else "local"). ValueError for an unknown name; SweepError for
     "mpi" without worker ranks, and for "auto" / "mpi" in an MPI job started without mpi4py.futures."""
     source = "backend" if backend is not None else f"${BACKEND_ENV}"
     choice = (backend if backend is not None else os.environ.get(BACKEND_ENV, "")).strip().lower() or "auto"
     if choice not in BACKENDS:
         raise ValueError(f"unknown sweep backend {choice!r} ({source}); use one of {', '.join(BACKENDS)}")
-    if choice == "local":
-        return "local"
+    if choice in ("local", "inline"):
+        return choice
     launch = "mpiexec -n N python -m mpi4py.futures -m <module> ... (or: ... -m mpi4py.futures <script.py> ...)"
     if not mpi_sweep.under_mpi4py_futures() and (world := mpi_sweep.mpi_world_size()) > 1:
         raise SweepError(f"this process is one of {world} MPI processes started without mpi4py.futures: each would "
@@ -412,8 +292,15 @@ def pool_size(backend: str, workers: int | None, n_runs: int) -> tuple[int, str]
         n = max(1, min(ranks if workers is None else workers, ranks, n_runs))
         note = f"; {workers} asked for" if workers is not None and workers > ranks else ""
         return n, f"on MPI: {n} of {ranks} worker rank{'s' if ranks > 1 else ''}{note}"
+    if backend == "inline":
+        return 1, "in this process"
     n = max(1, min(LOCAL_WORKERS if workers is None else workers, n_runs))
     return n, f"in a local pool of {n} worker{'s' if n > 1 else ''}"
+
+
+def runner(backend: str):
+    """The function that runs a sweep's cases on `backend` ("local", "mpi", "inline"): f(recorder, cases at once)."""
+    return {"local": run_local, "mpi": mpi_sweep.run_mpi, "inline": run_inline}[backend]
 
 
 # --- the sweep ---------------------------------------------------------------------------------------------
@@ -429,13 +316,25 @@ def cost_hint(point: SweepPoint) -> float:
     return (grid.mesh.contact_radius / grid.mesh.contact_size) ** 2 * getattr(point.settings, "degree", 1) ** 2
 
 
+@dataclass(frozen=True)
+class CaseOptions:
+    """How a sweep runs its cases: the backend ("local", "mpi" or "inline"); `progress`, the inline backend's bar per
+    case: progress(i, point) (i: the point's index) -> a context manager yielding the solver's progress callback,
+    drawn instead of the sweep's own bar of cases (None: that bar); `fields`: each case computed now writes its fields
+    (coatimpact.fem.fields) to fem.fields.field_folder(its case file)."""
+    backend: str
+    progress: object = None
+    fields: bool = False
+
+
 def run_sweep(points: list[SweepPoint], directory: str | Path, workers: int | None = None, log=print,
-              backend: str | None = None) -> SweepOutcome:
+              backend: str | None = None, progress=None, fields: bool = False) -> SweepOutcome:
     """Run (or resume) a sweep into `directory`; returns a SweepOutcome (the stored results in the order of
     `points`, None = failed, plus reused / computed / failures and a summary line, which is also logged).
 
-    `backend`: "local", "mpi" or "auto" (None: $COATIMPACT_SWEEP_BACKEND, else "auto"; see the module
-    docstring). `workers`: cases run at once (local: processes, default 2; mpi: default all worker ranks).
+    `backend`: "local", "mpi", "inline" or "auto" (None: $COATIMPACT_SWEEP_BACKEND, else "auto"; see the module
+    docstring). `workers`: cases run at once (local: processes, default 2; mpi: default all worker ranks; inline:
+    one). `progress`, `fields`: CaseOptions (a bar per case is drawn by the inline backend only).
 
     Local backend: raises KeyboardInterrupt (SIGINT) or coatimpact.runs.pool.SweepTerminated (SIGTERM, exit
     status 143) after a clean stop. Raises SweepBusy if another sweep runs in the same folder, SweepError if the
@@ -443,40 +342,28 @@ def run_sweep(points: list[SweepPoint], directory: str | Path, workers: int | No
     kind = resolve_backend(backend)
     if kind == "mpi":
         mpi_sweep.use_petsc_comm_self()    # before the store imports the FEM stack (library versions)
+    options = CaseOptions(kind, progress if kind == "inline" else None, fields)
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     tag = f"[sweep {directory.name}]"
     with _folder_lock(directory):
         _remove_temporaries(directory, points)      # left by a killed run; nothing else writes here now
-        results: list[dict | None] = [None] * len(points)
-        status = ["failed"] * len(points)
-        reasons: dict[int, str] = {}
-        runs: dict[str, list[int]] = {}             # key -> indices of the points with those inputs
-        for i, p in enumerate(points):
-            path = case_file(directory, p)
-            res, why = check_point(path, p)
-            if res is not None:
-                results[i], status[i] = res, "reused"
-            else:
-                runs.setdefault(p.key(), []).append(i)
-                if path.exists():
-                    log(f"{tag} redoing {p.name}: {why}")
-        # longest first (LPT): the big cases do not start last and leave the other workers idle at the end
-        runs = dict(sorted(runs.items(), key=lambda kv: -cost_hint(points[kv[1][0]])))
-        keys = {p.key() for p in points}
-        stale = sum(1 for f in directory.glob("case_*.h5") if not f.name.endswith(".partial.h5")
-                    and f.stem[len("case_"):] not in keys)
+        states, runs = _stored(points, directory, log, tag)
         todo = sum(len(v) for v in runs.values())
         size, where = pool_size(kind, workers, len(runs))
+        stale = _stale_files(directory, points)
         log(f"{tag} {len(points)} cases, {len(points) - todo} already done, {todo} to run"
             + (f" ({where})" if runs else "")
             + (f" ({stale} case files of other inputs or older solver code are ignored)" if stale else ""))
         if runs:
-            rec = _Recorder(points, directory, runs, log, tag, _PointStates(results, status, reasons), kind)
-            with count_progress(f"{tag} cases", len(runs)) as bar:   # drawn on a terminal only
-                rec.on_done = bar
-                (mpi_sweep.run_mpi if kind == "mpi" else run_local)(rec, size)
-    outcome = SweepOutcome(directory, points, results, status, reasons, backend=kind)
+            rec = _Recorder(points, directory, runs, log, tag, states, options)
+            bar = (count_progress(f"{tag} cases", len(runs)) if options.progress is None   # drawn on a terminal only
+                   else contextlib.nullcontext(lambda done: None))
+            with bar as on_done:
+                rec.on_done = on_done
+                runner(kind)(rec, size)
+    outcome = SweepOutcome(directory, points, states.results, states.status, states.reasons, backend=kind,
+                           errors=states.errors)
     log(outcome.summary())
     return outcome
 
@@ -484,18 +371,53 @@ def run_sweep(points: list[SweepPoint], directory: str | Path, workers: int | No
 @dataclass(frozen=True)
 class _PointStates:
     """What a sweep knows of each of its points (index i), filled in as its cases finish: results[i] (the stored run,
-    None until there is one), status[i] ("reused", "computed" or "failed") and reasons[i] (why it failed)."""
+    None until there is one), status[i] ("reused", "computed" or "failed"), reasons[i] (why it failed) and errors[i]
+    (the exception its case raised, if it raised one)."""
     results: list
     status: list
     reasons: dict
+    errors: dict
+
+
+def _stored(points: list[SweepPoint], directory: Path, log, tag: str) -> tuple[_PointStates, dict[str, list[int]]]:
+    """(the states of `points` with those already in the store reused, the runs still to do: key -> the indices of
+    the points with those inputs, longest first). A case file that is not accepted is logged and redone."""
+    states = _PointStates([None] * len(points), ["failed"] * len(points), {}, {})
+    runs: dict[str, list[int]] = {}
+    for i, p in enumerate(points):
+        path = case_file(directory, p)
+        res, why = check_point(path, p)
+        if res is not None:
+            states.results[i], states.status[i] = res, "reused"
+        else:
+            runs.setdefault(p.key(), []).append(i)
+            if path.exists():
+                log(f"{tag} redoing {p.name}: {why}")
+    # longest first (LPT): the big cases do not start last and leave the other workers idle at the end
+    return states, dict(sorted(runs.items(), key=lambda kv: -cost_hint(points[kv[1][0]])))
+
+
+def _stale_files(directory: Path, points: list[SweepPoint]) -> int:
+    """Case files in `directory` that belong to no point (other inputs or older solver code)."""
+    keys = {p.key() for p in points}
+    return sum(1 for f in directory.glob("case_*.h5") if not f.name.endswith(".partial.h5")
+               and f.stem[len("case_"):] not in keys)
+
+
+def result_line(run: ImpactRun | IndentationResult) -> str:
+    """What a sweep's log says of a computed run: gamma at the last load step, or the impact's restitution."""
+    if isinstance(run, IndentationResult):
+        return f"gamma = {run.gamma_final:.4f}"
+    return f"e = {run.scalars.restitution if run.scalars is not None else float('nan'):.4f}"
 
 
 class _Recorder:
     """Stores the finished cases of one sweep run (the root/parent side, whatever the backend)."""
 
-    def __init__(self, points, directory, runs, log, tag, states: _PointStates, backend):
+    def __init__(self, points, directory, runs, log, tag, states: _PointStates, options: CaseOptions):
         self.points, self.directory, self.runs, self.log, self.tag = points, directory, runs, log, tag
-        self.results, self.status, self.reasons, self.backend = states.results, states.status, states.reasons, backend
+        self.results, self.status, self.reasons, self.errors = states.results, states.status, states.reasons, states.errors
+        self.options, self.backend = options, options.backend
         self.t0, self.done, self.n_runs = time.perf_counter(), 0, len(runs)
         self.code = provenance.source_hash()
         self.on_done = lambda done: None      # the progress bar's callback (coatimpact.runs.progress)
@@ -505,17 +427,31 @@ class _Recorder:
         (function, *arguments). Locally the worker writes a diverged impact's partial history itself; on MPI it
         sends it back and `finish` writes it here."""
         p = self.points[idx[0]]
+        fn = solve_point_mpi if self.backend == "mpi" else solve_point
+        if self.options.fields:
+            from coatimpact.fem.fields import field_folder
+            fn = functools.partial(fn, fields_dir=str(field_folder(case_file(self.directory, p))))
         if self.backend == "mpi":
-            return solve_point_mpi, p, self.code
-        return solve_point, p, str(partial_file(self.directory, p)), self.code
+            return fn, p, self.code
+        return fn, p, str(partial_file(self.directory, p)), self.code
+
+    def case_progress(self, idx):
+        """The inline backend's bar of the run of the points `idx` (CaseOptions.progress; none for a point the sizing
+        refused, which fails before it starts): a context manager yielding the solver's callback or None."""
+        p = self.points[idx[0]]
+        if self.options.progress is None or p.refusal:
+            return contextlib.nullcontext()
+        return self.options.progress(idx[0], p)
 
     def remove_temporaries(self) -> None:
         """Remove the temporary files of this sweep's case files (a stopped run's half-written ones)."""
         _remove_temporaries(self.directory, self.points)
 
-    def fail(self, idx, reason) -> None:
+    def fail(self, idx, reason, exc: BaseException | None = None) -> None:
         for i in idx:
             self.status[i], self.reasons[i] = "failed", reason
+            if exc is not None:
+                self.errors[i] = exc
         self.log(f"{self.tag} {self.done}/{self.n_runs} FAILED {self.points[idx[0]].name}: {reason}")
         self.on_done(self.done)
 
@@ -528,26 +464,22 @@ class _Recorder:
             res = fut.result()
         except mpi_sweep.RemoteCaseError as exc:  # failed on an MPI rank; retried on the next run
             if exc.partial is not None:
-                write_point(partial_file(self.directory, p), p, exc.partial, complete=False)
-            self.fail(idx, exc.reason)
+                write_point(partial_file(self.directory, p), p, exc.partial)
+            self.fail(idx, exc.reason, exc)
             return
         except Exception as exc:  # reported; retried on the next run
-            self.fail(idx, one_line(exc))
+            self.fail(idx, one_line(exc), exc)
             return
-        res["attrs"]["sweep_backend"] = self.backend
         path = case_file(self.directory, p)
-        write_point(path, p, res)
+        write_point(path, p, res, sweep_backend=self.backend)
         stored, why = check_point(path, p)
         if stored is None:
             self.fail(idx, f"the stored file does not verify: {why}")
             return
         for i in idx:
             self.results[i], self.status[i] = stored, "computed"
-        attrs = res["attrs"]
-        summary = (f"gamma = {attrs['gamma_final']:.4f}" if "gamma_final" in attrs
-                   else f"e = {attrs.get('scalars', {}).get('restitution', float('nan')):.4f}")
-        on = f", {attrs['worker']}" if "worker" in attrs else ""
-        self.log(f"{self.tag} {self.done}/{self.n_runs} {p.name}: {summary} "
-                 f"({attrs.get('timings', {}).get('total', float('nan')):.1f} s, {attrs.get('dofs', '?')} dofs{on})  "
-                 f"elapsed {elapsed:.0f} s, ETA {eta:.0f} s")
+        on = f", {res.provenance['worker']}" if "worker" in res.provenance else ""
+        self.log(f"{self.tag} {self.done}/{self.n_runs} {p.name}: {result_line(res)} "
+                 f"({res.timings.get('total', float('nan')):.1f} s, {res.dofs if res.dofs is not None else '?'} dofs{on})"
+                 f"  elapsed {elapsed:.0f} s, ETA {eta:.0f} s")
         self.on_done(self.done)

@@ -24,7 +24,7 @@ from coatimpact.analytic.waves import minimum_plate_radii
 from coatimpact.meshing.sizing import (CELLS_ACROSS, FILM_CELLS, LADDERS, PAPER_CONTACT_SIZE, REFINEMENT, Level,
                                       contact_fields, predicted_contact)
 from coatimpact.runs.convergence import observed_order
-from coatimpact.runs.records import StoredImpact
+from coatimpact.fem.results import ImpactRun
 from coatimpact.runs.summary import JobHeading, claim_row, figure_entry, write_findings, write_summary
 from coatimpact.runs.text import describe_impact, md_table
 
@@ -114,7 +114,7 @@ def settings_text(s, case: CoatedPlateCase | None = None) -> str:
 
 
 class Runs:
-    """The stored runs of one sweep, found by their points (`runs[point]`: the typed run of coatimpact.runs.records,
+    """The stored runs of one sweep, found by their points (`runs[point]`: the run of coatimpact.fem.results,
     looked up by the point's store key, its case and settings; None if it failed), the failures and the provenance
     line."""
 
@@ -151,7 +151,7 @@ def recontact_text(points, results) -> str:
     """The runs in which the sphere touched the plate again after the first separation (flagged by the FEM), from
     the typed runs of the sweep `results` (a SweepOutcome of `points`)."""
     rows = [(p.label, run.scalars) for p, run in zip(points, results.runs())       # the impacts
-            if isinstance(run, StoredImpact) and run.scalars is not None]
+            if isinstance(run, ImpactRun) and run.scalars is not None]
     hit = [(label, s) for label, s in rows if s.recontact]
     if not rows:
         return "Not recorded by these runs."

@@ -28,7 +28,7 @@ from coatimpact.verification.figures import Series, draw_fig8b
 from coatimpact.verification.studies.common import (Summary, convergence_rows, convergence_table, out_folder,
                                          add_study_arguments, prepared, run_points, settings_text, size_header)
 from coatimpact.runs.job import job_main
-from coatimpact.runs.records import StoredImpact
+from coatimpact.fem.results import ImpactRun
 from coatimpact.runs.summary import NOT_AVAILABLE, verdict
 from coatimpact.runs.text import md_table, save, wrap
 from coatimpact.runs.sweep import SweepPoint  # noqa: F401  (type of the points)
@@ -67,7 +67,7 @@ def ham_velocity(lam: float, order: int, t: np.ndarray, t_end: float) -> tuple[n
     return 1.0 - I, I, float(np.interp(tt, grid, cumulative_trapezoid(F, grid, initial=0.0)) - 1.0)
 
 
-def velocity_error(run: StoredImpact, case, lam: float) -> float:
+def velocity_error(run: ImpactRun, case, lam: float) -> float:
     """max |V_FEM - V_ODE| / V0 over the FEM's first contact (Eq. 45 with the ODE's impulse)."""
     T, ref = time_scale(case), solve_reference(lam)
     t = run.t / T

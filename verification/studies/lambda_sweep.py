@@ -45,7 +45,7 @@ from coatimpact.verification.studies.common import (PAPER_H0_TEXT, levels_text, 
                                          convergence_table, level_header, level_points, out_folder,
                                          add_study_arguments, prepared, peak_time, run_points, settings_text)
 from coatimpact.runs.job import job_main
-from coatimpact.runs.records import StoredImpact
+from coatimpact.fem.results import ImpactRun
 from coatimpact.runs.text import md_table, pct, save, wrap
 from coatimpact.runs.sweep import SweepPoint
 from coatimpact.verification import chain
@@ -64,7 +64,7 @@ H0 = PAPER_CONTACT_SIZE         # verify-fig4's finest contact element (2h1/10)
 RIGID = "rigid base (lambda -> 0)"
 
 
-def refined_tc(run: StoredImpact) -> float:
+def refined_tc(run: ImpactRun) -> float:
     """t_c [s]: the time of the largest depth, refined between the samples (common.peak_time)."""
     first = run.t <= run.scalars.contact_duration
     depth = depth_candidates(run.history, run.case)["depth_plate"]
@@ -97,7 +97,7 @@ def settings_for(case, m: float, n: int, rigid: bool = False, kinematics: str = 
     return contact_settings(case, m, n, probe_radii=PROBE_RADII, **model)
 
 
-def dimensionless(case, run: StoredImpact) -> dict:
+def dimensionless(case, run: ImpactRun) -> dict:
     """The FEM scalars in the paper's units (Eqs. 14, 34, 41, 51, 93); t_c = the time of the largest depth
     (delta = s - U), refined between the samples (common.peak_time)."""
     s = run.scalars

@@ -49,7 +49,7 @@ from coatimpact.verification.studies.common import (H0_RULE, Summary, convergenc
                                                     prepared, quiet_predict, run_points, settings_text)
 from coatimpact.runs.summary import NOT_AVAILABLE, verdict
 from coatimpact.runs.job import job_main
-from coatimpact.runs.records import StoredImpact
+from coatimpact.fem.results import ImpactRun
 from coatimpact.runs.text import md_table, pct
 from coatimpact.runs.sweep import SweepPoint
 from coatimpact.verification.studies.model_errors_figures import plot_lambda, plot_map
@@ -114,7 +114,7 @@ def model_errors(fem: dict, vals: dict) -> dict:
     return {m: (None if vals[m] is None else {k: float(vals[m][k] / fem[k] - 1) for k in fem}) for m in MODELS}
 
 
-def table_point(source: str, label: str, case, run: StoredImpact, law) -> dict:
+def table_point(source: str, label: str, case, run: ImpactRun, law) -> dict:
     """One validated point in the schema of analytic.recommend: descriptors, the FEM values and each model's error."""
     s = run.scalars
     fem = {q: float(getattr(s, field)) for q, (field, _) in QUANTITIES.items()}
