@@ -89,7 +89,8 @@ def load_law(path: str | os.PathLike | None = None) -> dict | None:
 
 
 def law_for(setting: str | None = None, law: dict | None = None) -> dict:
-    """The fitted law of one film model ('small/paraboloid' or 'neo-hookean/sphere'); ValueError if missing."""
+    """The fitted law of one film model (a key of the law file's settings: 'small/paraboloid', 'neo-hookean/sphere',
+    ...); ValueError if missing."""
     data = law if law is not None else load_law()
     if data is None:
         raise ValueError(f"no unified contact law at {law_path()} (run `coatimpact unified-fit "

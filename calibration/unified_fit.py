@@ -14,9 +14,10 @@ delta^(3/2) (Hertz, the film as a half-space, text after Eq. 10). Its coefficien
 on log(F_FEM / F_H) over every FEM point of the grid (E2/E1 in [6, 100], R/(2h1) in [2, 100], nu1), and written to
 `<out>/unified_law.json` (full runs: also to the package data analytic/data/unified_law.json with --promote).
 
-Two film models, side by side: small strain + paraboloid gap (the linear solid of Eq. 2's Conway law, and the
-model of the dynamic FEM of Fig. 12), and the finite-strain film of the committed gamma coefficients
-(neo-Hookean + exact sphere gap, analytic/data/gamma_coefficients.json).
+Three film models, side by side: small strain + paraboloid gap (the linear solid of Eq. 2's Conway law, and the
+model of the dynamic FEM of Fig. 12), the finite-strain film of the committed gamma coefficients (neo-Hookean +
+exact sphere gap, analytic/data/gamma_coefficients.json), and the paper's own Abaqus setting (Appendix A1: NLGEOM
+with a linear elastic material, fem.film_models' abaqus-nlgeom, + exact sphere gap).
 
 `--quick`: a coarse grid and mesh in about a minute (for tests); its coefficients are never promoted.
 """
@@ -37,7 +38,7 @@ from coatimpact.calibration.cases import static_case
 from coatimpact.meshing.sizing import FILM_CELLS, WINDOW_LEVELS, preset_name, window_radius
 
 #: The film models compared: (kinematics, gap). The first is the one the unified impact model uses by default.
-SETTINGS = (("small", "paraboloid"), ("neo-hookean", "sphere"))
+SETTINGS = (("small", "paraboloid"), ("neo-hookean", "sphere"), ("abaqus-nlgeom", "sphere"))
 #: delta_max/(2h1) of the depth windows (each a separate solve with its own mesh).
 WINDOWS = {False: (0.4, 0.04, 0.004), True: (0.4, 0.01)}
 #: The finite-strain film's windows (about 4x the cost per solve): the shallowest window is not solved again and the
@@ -55,8 +56,8 @@ def grid(quick: bool, setting: str = "small/paraboloid") -> list[tuple[float, fl
     """(E2/E1, R/(2h1), nu1) of the fitted cases (log-spaced over Appendix A1's ranges; nu1 in [0, 0.45]).
 
     small/paraboloid: 5 x 5 (E2/E1, R/2h1) at nu1 = 0.21, and 3 x 3 at nu1 = 0, 0.1, 0.3, 0.4, 0.45 (70 cases).
-    neo-hookean/sphere: the same cases, in the windows of FINITE_STRAIN_WINDOWS; its law has the same form and its
-    own coefficients.
+    neo-hookean/sphere, abaqus-nlgeom/sphere: the same cases, in the windows of FINITE_STRAIN_WINDOWS; each law has
+    the same form and its own coefficients.
     quick: 2 x 2 at nu1 = 0.21."""
     if quick:
         return [(m, r, 0.21) for m in (6.0, 100.0) for r in (2.0, 100.0)]
@@ -114,7 +115,7 @@ def points(quick: bool, kinematics: str, gap: str, cases=None):
 
 
 def run_sweeps(quick: bool, out: Path, workers: int | None, settings=SETTINGS) -> dict:
-    """{name: (points, outcome)}: 'small/paraboloid', 'neo-hookean/sphere' (the fits) and 'holdout' (small strain,
+    """{name: (points, outcome)}: one per film model of `settings` (the fits) and 'holdout' (small strain,
     not fitted); resumable (one HDF5 file per solve, under <out>/sweep_<quick|full>_<name>)."""
     from coatimpact.runs.sweep import run_sweep
     tag = "quick" if quick else "full"
@@ -335,9 +336,20 @@ def own(cvs: list[dict]) -> list[dict]:
     return out
 
 
+def finite_strain_law(finite: list, small_law: dict, quick: bool) -> dict:
+    """The law of a finite-strain film model (Eqs. U1-U3, its own coefficients) fitted from the small-strain law's
+    coefficients to its curves (with the small-strain points below its shallowest window: with_shallow_points)."""
+    law = fit_law(finite, FORM[quick], starts=1, theta0=small_law["theta"])
+    law.pop("_rel")
+    law["ranges"] = small_law["ranges"]
+    shallowest = min(FINITE_STRAIN_WINDOWS[quick]) / WINDOW_LEVELS[preset_name(quick)].load_steps
+    law["shallow_points_from"] = f"small/paraboloid below the shallowest finite-strain window (delta/2h1 < {shallowest:g})"
+    return law
+
+
 def fit_all(quick: bool, sweeps: dict) -> dict:
-    """The law file: the small-strain and the finite-strain law (Eqs. U1-U3, each its own coefficients; the second
-    fitted from the first), with statistics on the fitted points (own FEM points only), on the hold-out cases (small
+    """The law file: the small-strain law and one per finite-strain film model of SETTINGS (Eqs. U1-U3, each its
+    own coefficients, fitted from the first's: finite_strain_law), with statistics on the fitted points (own FEM points only), on the hold-out cases (small
     strain) and the FEM points themselves."""
     small = curves(*sweeps["small/paraboloid"])
     if len(small) < 2:
@@ -348,16 +360,11 @@ def fit_all(quick: bool, sweeps: dict) -> dict:
                          nu1=list(RANGES["nu1"]) if not quick else [0.21, 0.21], depth_ratio=[0.0, max(WINDOWS[quick])])
     data = dict(default_setting="small/paraboloid", settings={"small/paraboloid": law})
     out = dict(data=data, curves={"small/paraboloid": small})
-    if "neo-hookean/sphere" in sweeps:
-        nh = with_shallow_points(curves(*sweeps["neo-hookean/sphere"]), small)
-        if nh:
-            nh_law = fit_law(nh, FORM[quick], starts=1, theta0=law["theta"])
-            nh_law.pop("_rel")
-            nh_law["ranges"] = law["ranges"]
-            nh_law["shallow_points_from"] = ("small/paraboloid below the shallowest finite-strain window (delta/2h1 < "
-                                             f"{min(FINITE_STRAIN_WINDOWS[quick]) / WINDOW_LEVELS[preset_name(quick)].load_steps:g})")
-            data["settings"]["neo-hookean/sphere"] = nh_law
-            out["curves"]["neo-hookean/sphere"] = nh
+    for name in (f"{k}/{g}" for k, g in SETTINGS[1:]):
+        finite = with_shallow_points(curves(*sweeps[name]), small) if name in sweeps else []
+        if finite:
+            data["settings"][name] = finite_strain_law(finite, law, quick)
+            out["curves"][name] = finite
     for name in list(data["settings"]):
         data["settings"][name]["statistics_fit"] = {k: v for k, v in statistics(data, name, own(out["curves"][name])).items()
                                                     if k != "per_case"}
@@ -386,7 +393,8 @@ def add_arguments(ap) -> None:
     ap.add_argument("--out", default="results/unified")
     ap.add_argument("--quick", action="store_true", help="coarse grid and mesh (about a minute)")
     ap.add_argument("--workers", type=int, default=1, help="FEM processes (default 1)")
-    ap.add_argument("--small-only", action="store_true", help="skip the finite-strain (neo-Hookean) sweep")
+    ap.add_argument("--small-only", action="store_true",
+                    help="skip the finite-strain sweeps (neo-Hookean and Abaqus NLGEOM films, both with the sphere)")
     ap.add_argument("--promote", action="store_true",
                     help="replace the package data analytic/data/unified_law.json with this run's law (full runs)")
 

@@ -36,7 +36,8 @@ def law_figure(out: Path, name: str, curves: dict, data: dict, quantity: str, ca
     cols = 3 if n >= 3 else n
     rows = int(math.ceil(n / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.3 * rows), squeeze=False)
-    styles = {"small/paraboloid": ("o", "-", "C0"), "neo-hookean/sphere": ("s", "--", "C3")}
+    styles = {"small/paraboloid": ("o", "-", "C0"), "neo-hookean/sphere": ("s", "--", "C3"),
+              "abaqus-nlgeom/sphere": ("^", "-.", "C2")}
     for ax, c0 in zip(axes.flat, small):
         for setting, cvs in curves.items():
             if setting not in styles:

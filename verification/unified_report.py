@@ -119,11 +119,13 @@ def law_lines(quick: bool, summary: Summary, data: dict, mono: dict) -> list[str
                          f"{v['min']:.4f} (> 0)"
                          for k, v in mono.items()) + ".",
              "", "Small-strain coefficients theta (rows: a_i then b_j; columns: features):", "", theta_table(fit), ""]
-    if "neo-hookean/sphere" in data["settings"]:
-        lines += ["Finite-strain film (neo-Hookean + exact sphere gap), the same form, its own coefficients (fitted to "
+    names = {"neo-hookean/sphere": "neo-Hookean + exact sphere gap",
+             "abaqus-nlgeom/sphere": "Abaqus NLGEOM with a linear elastic film, the paper's setting, + exact sphere gap"}
+    for setting in (k for k in data["settings"] if k != "small/paraboloid"):
+        lines += [f"Finite-strain film ({names.get(setting, setting)}), the same form, its own coefficients (fitted to "
                   f"its FEM points; below delta/2h1 = {UF.FINITE_STRAIN_WINDOWS[quick][-1] / window_level.load_steps:g} to "
                   "the small-strain points of the same case, see 'Fit against the FEM'):", "",
-                  theta_table(data["settings"]["neo-hookean/sphere"]), ""]
+                  theta_table(data["settings"][setting]), ""]
     return lines
 
 
