@@ -438,7 +438,9 @@ def report(d: dict, summary: Summary) -> list[str]:
     if misses:
         lines += ["## Outside the targets (draw 0)", ""] + [f"- {a}: {'2h1' if u == 'film_thickness' else 'E1'} "
                                                              f"{_pct(e)}" for a, u, e in misses] + [""]
-    lines += information_split(rows)
+    split = information_split(rows)
+    lines += split
+    summary.statements += [f"Designed drop tests, {line[2:]}" for line in split if line.startswith("- ")]
     lines += ["## FEM convergence at the designed velocities", "",
               md_table(convergence_rows(rows), ["case", "V0 [m/s]", "quantity", "FEM (finest)", "change", "order"]),
               "", *calculix_lines(d), "## FEM runs", "", d["runs"].provenance(), ""]
