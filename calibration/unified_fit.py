@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import json
 import math
-import shutil
 import sys
 import time
 from pathlib import Path
@@ -395,15 +394,60 @@ def add_arguments(ap) -> None:
     ap.add_argument("--workers", type=int, default=1, help="FEM processes (default 1)")
     ap.add_argument("--small-only", action="store_true",
                     help="skip the finite-strain sweeps (neo-Hookean and Abaqus NLGEOM films, both with the sphere)")
+    ap.add_argument("--settings", default=None,
+                    help="the film models to fit, comma separated (default all: "
+                         + ", ".join(f"{k}/{g}" for k, g in SETTINGS) + "); small/paraboloid is always fitted (the "
+                         "finite-strain fits start from it); --promote then replaces those laws in the package data "
+                         "and keeps the others")
     ap.add_argument("--promote", action="store_true",
-                    help="replace the package data analytic/data/unified_law.json with this run's law (full runs)")
+                    help="write this run's laws to the package data analytic/data/unified_law.json (full runs)")
+
+
+def chosen_settings(args) -> tuple:
+    """The (kinematics, gap) pairs of SETTINGS that --small-only / --settings ask for, small/paraboloid first."""
+    if getattr(args, "small_only", False):
+        return SETTINGS[:1]
+    if not getattr(args, "settings", None):
+        return SETTINGS
+    names = {f"{k}/{g}": (k, g) for k, g in SETTINGS}
+    asked = [n.strip() for n in args.settings.split(",") if n.strip()]
+    bad = [n for n in asked if n not in names]
+    if bad:
+        raise ValueError(f"--settings: unknown film model(s) {', '.join(bad)}; the fitted ones are {', '.join(names)}")
+    return SETTINGS[:1] + tuple(names[n] for n in names if n in asked and names[n] != SETTINGS[0])
+
+
+#: The law file's fields that must agree between the package data and a run merged into it (one discretisation).
+SAME_DISCRETISATION = ("quick", "windows", "load_steps", "cells_across", "film_cells")
+
+
+def merged_law(old: dict | None, new: dict) -> dict:
+    """`new` (this run's law file) with the laws of `old` (the package data) that this run did not fit kept; each law
+    records the provenance of the run that fitted it (`setting_provenance`). ValueError where the two were fitted on
+    different discretisations (SAME_DISCRETISATION)."""
+    fitted = {name: new["provenance"] for name in new["settings"]}
+    if old is None:
+        return dict(new, setting_provenance=fitted)
+    differ = [k for k in SAME_DISCRETISATION if old.get(k) != new.get(k)]
+    if differ:
+        raise ValueError(f"unified-fit --promote: the package data's laws were fitted with other {', '.join(differ)}; "
+                         "refit every film model (no --settings)")
+    kept = [name for name in old["settings"] if name not in new["settings"]]
+    out = dict(new, settings={**{n: old["settings"][n] for n in kept}, **new["settings"]})
+    for key in ("fem_points", "runs"):
+        out[key] = {**{n: old.get(key, {})[n] for n in kept if n in old.get(key, {})}, **new[key]}
+    before = old.get("setting_provenance") or {n: old["provenance"] for n in old["settings"]}
+    out["setting_provenance"] = {**{n: before[n] for n in kept}, **fitted}
+    first = [f"{k}/{g}" for k, g in SETTINGS if f"{k}/{g}" in out["settings"]]
+    out["settings"] = {n: out["settings"][n] for n in first + [n for n in out["settings"] if n not in first]}
+    return out
 
 
 def run_fit(args) -> tuple[dict, dict, dict]:
     """(sweeps, fitted, law file) of one invocation; writes <out>/unified_law[_quick].json."""
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    settings = SETTINGS[:1] if getattr(args, "small_only", False) else SETTINGS
+    settings = chosen_settings(args)
     sweeps = run_sweeps(args.quick, out, args.workers, settings)
     fitted = fit_all(args.quick, sweeps)
     data = law_file(args.quick, fitted, sweeps)
@@ -438,7 +482,8 @@ def run(args, ap) -> int:
         if failed:
             print("unified_fit: not promoting a law from an incomplete run", file=sys.stderr)
             return 1
-        shutil.copyfile(Path(args.out) / "unified_law.json", DEFAULT_LAW)
-        print(f"promoted -> {DEFAULT_LAW}")
+        from coatimpact.analytic.unified import load_law
+        DEFAULT_LAW.write_text(json.dumps(merged_law(load_law(DEFAULT_LAW), data), indent=1, default=float) + "\n")
+        print(f"promoted {', '.join(data['settings'])} -> {DEFAULT_LAW}")
     print(f"wall time {time.perf_counter() - t0:.0f} s")
     return 1 if failed else 0

@@ -227,3 +227,27 @@ def test_predict_takes_the_film_model_of_the_law():
     with pytest.raises(ValueError, match="film_model.*neo-hookean/sphere.*small/paraboloid"):
         predict(case, film_model="hencky/sphere")
     assert main(["predict", "--preset", "table-a2:0.6", "--kinematics", "hencky"]) == 2
+
+
+def test_promoting_some_film_models_keeps_the_others_laws():
+    # Built by hand: the package data holds two laws; a run that fitted small strain and a third model replaces the
+    # first, adds the third, keeps the second with the provenance of the run that fitted it.
+    from coatimpact.calibration.unified_fit import merged_law
+    same = dict(quick=False, windows=[0.4], load_steps=8, cells_across=4, film_cells=4)
+    old = dict(same, settings={"small/paraboloid": "old small", "neo-hookean/sphere": "old nh"},
+               fem_points={"small/paraboloid": 1, "neo-hookean/sphere": 2}, runs={"small/paraboloid": 1,
+                                                                                 "neo-hookean/sphere": 2},
+               provenance="rev old")
+    new = dict(same, settings={"small/paraboloid": "new small", "abaqus-nlgeom/sphere": "new ab"},
+               fem_points={"small/paraboloid": 3, "abaqus-nlgeom/sphere": 4}, runs={"small/paraboloid": 3,
+                                                                                   "abaqus-nlgeom/sphere": 4},
+               provenance="rev new")
+    out = merged_law(old, new)
+    assert out["settings"] == {"small/paraboloid": "new small", "neo-hookean/sphere": "old nh",
+                               "abaqus-nlgeom/sphere": "new ab"}
+    assert list(out["settings"]) == ["small/paraboloid", "neo-hookean/sphere", "abaqus-nlgeom/sphere"]
+    assert out["fem_points"] == {"neo-hookean/sphere": 2, "small/paraboloid": 3, "abaqus-nlgeom/sphere": 4}
+    assert out["setting_provenance"] == {"neo-hookean/sphere": "rev old", "small/paraboloid": "rev new",
+                                         "abaqus-nlgeom/sphere": "rev new"}
+    with pytest.raises(ValueError, match="load_steps"):
+        merged_law(dict(old, load_steps=16), new)
