@@ -199,12 +199,13 @@ def add_driver(sp, name: str, module_name: str) -> None:
 
 
 def add_studies(sp, study: str | None) -> None:
-    """`coatimpact study NAME`: one subcommand per study of verification.studies.STUDIES; only the named one's
-    module is imported."""
-    from coatimpact.verification.studies import ABOUT, STUDIES
+    """`coatimpact study NAME`: one subcommand per study of verification.registry (STUDIES, each entry's `about`);
+    only the named one's module is imported."""
+    from coatimpact.verification.registry import STUDIES, entry
     studies = sp.add_subparsers(dest="study", required=True, metavar="{" + ",".join(STUDIES) + "}")
     for name in STUDIES:
-        st = studies.add_parser(name, help=ABOUT[name], description=ABOUT[name],
+        about = entry(name).about
+        st = studies.add_parser(name, help=about, description=about,
                                 epilog=f"example:\n  coatimpact study {name} --preset quick",
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
         if name == study:

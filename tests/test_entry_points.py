@@ -2,7 +2,7 @@
 `make reproduce` run the jobs through it.
 
 - every command a Makefile recipe runs with the venv's Python is pip, pytest or a bench/ script; every other is the
-  `coatimpact` script with one of its subcommands (`study` with one of verification.studies.STUDIES);
+  `coatimpact` script with one of its subcommands (`study` with one of verification.registry.STUDIES);
 - each job row of docs/jobs.md (make target, command) is that make target's `coatimpact` command;
 - no `python -m coatimpact.<module>` is left in the Makefile, the README or docs/ (the generated block of
   docs/findings.md excepted: each of its headers is the command recorded in the findings file of a run made
@@ -20,7 +20,7 @@ from pathlib import Path
 import pytest
 
 from coatimpact.cli import DRIVERS, ORDER, STUDY
-from coatimpact.verification.studies import ABOUT, STUDIES
+from coatimpact.verification.registry import STUDIES, entry
 
 ROOT = Path(__file__).resolve().parents[1]
 MAKEFILE = ROOT / "Makefile"
@@ -152,7 +152,7 @@ def test_every_driver_module_has_add_arguments_and_run():
     missing = [m for m in modules if not {"add_arguments", "run"} <= defined(m)]
     assert not missing, missing
     assert set(DRIVERS) | {"predict", "fem-check", "export", "show", STUDY} == set(ORDER)
-    assert set(ABOUT) == set(STUDIES)
+    assert all(entry(name).about for name in STUDIES)
 
 
 def test_make_reproduce_runs_its_jobs_through_the_cli(tmp_path):

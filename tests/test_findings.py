@@ -121,13 +121,13 @@ def test_page_findings_section_has_no_hand_typed_lines():
 
 
 def test_every_study_is_a_findings_source_at_its_default_folder():
-    # Against verification.studies.STUDIES and common.out_folder (where `make reproduce` writes a study's default
+    # Against verification.registry.STUDIES and common.out_folder (where `make reproduce` writes a study's default
     # run): every study is a source of the findings block, read from results/<name>, after the three existing jobs;
     # then the unified report (make unified) and the Abaqus-equivalent film model's Fig. 4 and lambda sweep, read
     # from the folders verify-fig4 and the sweep name (verification.folders: results/<job>-<kinematics>-<gap>)
     from coatimpact.verification.findings import SOURCES
     from coatimpact.verification.folders import fig4_out, model_suffix
-    from coatimpact.verification.studies import STUDIES
+    from coatimpact.verification.registry import STUDIES
     from coatimpact.verification.studies.common import out_folder
     folders = [f for f, _ in SOURCES]
     assert folders[:3] == ["analytic", "calibration", fig4_out(False).name]

@@ -22,7 +22,7 @@ from pathlib import Path
 import pytest
 
 from coatimpact.cli import ORDER
-from coatimpact.verification.studies import STUDIES
+from coatimpact.verification.registry import STUDIES
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"

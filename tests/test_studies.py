@@ -13,7 +13,7 @@ import pytest
 
 import dolfinx_solver  # noqa: F401,E402  (a missing FEM stack fails the run; it never skips)
 
-from coatimpact.verification.studies import REPRODUCED, STUDIES
+from coatimpact.verification.registry import REPRODUCED, STUDIES
 from coatimpact.verification.studies.common import out_folder
 
 pytestmark = pytest.mark.fem

@@ -13,14 +13,14 @@ from pathlib import Path
 
 from coatimpact.runs.job import job_main
 from coatimpact.runs.provenance import short_revision
-from coatimpact.verification.studies import REPRODUCED, STUDIES
+from coatimpact.verification.registry import REPRODUCED, STUDIES
 
 START, END = "<!-- findings:start -->", "<!-- findings:end -->"
 #: The page that holds the section (relative to the repository, where `make findings` runs).
 PAGE = "docs/findings.md"
 
 #: The jobs whose findings the findings page shows, in order: (folder under results/, make target). The paper's
-#: studies (verification.studies, Figs. 6, 8a, 11, 12, 13, the lambda sweep, Conclusion (2)) are shown from their
+#: studies (verification.registry.STUDIES, Figs. 6, 8a, 11, 12, 13, the lambda sweep, Conclusion (2)) are shown from their
 #: default-preset folders results/<name> (`make reproduce` writes them; verification.studies.common.out_folder).
 SOURCES = (("analytic", "make figures-analytic"), ("calibration", "make calibrate-gamma"),
            ("fig4", "make verify-fig4")) + tuple(

@@ -1,7 +1,9 @@
 """`make reproduce`: every job of the project, then one page for a reviewer.
 
-Jobs, in order (each a subprocess `python -m coatimpact <subcommand> ...` of this interpreter, the same command
-line as the `coatimpact` script; its output streamed with a prefix and kept in <results>/logs/<job>.log):
+Jobs, in order: the entries of verification.registry.REGISTRY (each a verification.protocol.Study: its command,
+output folder, summary file, inputs from earlier jobs and presets), each run as a subprocess `python -m coatimpact
+<subcommand> --out OUT ...` of this interpreter, the same command line as the `coatimpact` script; its output
+streamed with a prefix and kept in <results>/logs/<job>.log:
   analytic        coatimpact figures-analytic        Figs. 3, 5, 7, 10, A4-A7 (theory), claims.md, Table A2
   calibration     coatimpact calibrate [--quick]     Figs. 2, A3, the gamma refit
   fig4            coatimpact verify-fig4 [--quick]   Figs. 4, A5, 7, 8b, 9, 10 with the FEM
@@ -20,7 +22,8 @@ measured total against the budget of its preset (`make reproduce QUICK=1` at mos
 60 min), as a computed verdict; with Chromium on PATH, a screenshot of the page's top (<results>/index.png).
 
 Presets: default (the full run), quick (`make reproduce QUICK=1`: the jobs' quick presets) and coarse (the
-studies' test preset; calibration and fig4 have none and are skipped unless named with --jobs). The exit code
+studies' test preset). A job runs at the presets its entry declares (Study.presets: calibration and fig4 have
+no coarse one and are skipped at coarse unless named with --jobs, when they run their quick one). The exit code
 is 1 if any job failed (the page is still written, with the failed jobs marked).
 """
 from __future__ import annotations
@@ -34,24 +37,10 @@ from pathlib import Path
 
 from coatimpact.runs.job import job_main
 from coatimpact.verification.page import Page, render_html, render_md, screenshot, unresolved
-from coatimpact.verification.studies import REPRODUCED
+from coatimpact.verification.registry import REGISTRY
 from coatimpact.meshing.sizing import LADDERS
-from coatimpact.verification.studies.common import out_folder
 from coatimpact.runs.summary import SUMMARY_FILE, read_summary
 
-#: Wall times [s] per job measured on the shared 2-core machine (workers = 1, load average 5-7), for the ETA only;
-#: calibration and fig4 are estimates (fig8a's time when it had to compute verify-fig4's runs itself); fig6 with its
-#: bare-plate panel (b): 125-139 s default, 22 s quick, 10-15 s coarse, measured at load average ~4; identify (no FEM,
-#: ~1300-3000 forward solves of ~15-60 ms): 125 s default, 117 s quick, at load average ~4 with one worker;
-#: identify_lab (designs, FEM at the designed velocities, identifications): 1005 s default, 153 s quick, 2 workers.
-EXPECTED = {
-    "default": dict(analytic=27, calibration=900, fig4=450, fig6=140, fig8a=20, lambda_sweep=800, fig11=180,
-                    fig12=325, conclusion2=242, fig13=10, model_errors=300, identify=130, validation=600, identify_lab=1000, unified=900),
-    "quick": dict(analytic=27, calibration=120, fig4=110, fig6=30, fig8a=15, lambda_sweep=70, fig11=49, fig12=64,
-                  conclusion2=33, fig13=14, model_errors=90, identify=120, validation=190, identify_lab=180, unified=60),
-    "coarse": dict(analytic=20, calibration=120, fig4=150, fig6=20, fig8a=15, lambda_sweep=25, fig11=20, fig12=25,
-                   conclusion2=25, fig13=10, model_errors=30, identify=35, validation=20, identify_lab=30, unified=40),
-}
 #: Wall-time budgets [s] of a whole `make reproduce` on this 2-core machine: QUICK=1 at most 10 min, the
 #: full (default) run at most 60 min. The coarse preset (tests) has none.
 BUDGET = {"quick": 600.0, "default": 3600.0}
@@ -88,6 +77,8 @@ def budget_verdict(preset: str, jobs: list, total: float, all_names) -> tuple[st
 
 @dataclass
 class Job:
+    """One job of a `make reproduce` run: its registry entry at the preset (jobs_for: command, folder, summary file,
+    expected time, presets) and what running it measured (status, wall time, exit code)."""
     name: str
     subcommand: list[str]                 # the `coatimpact` subcommand that runs it (coatimpact.cli)
     out: Path
@@ -96,6 +87,8 @@ class Job:
     wall: float = 0.0
     code: int | None = None
     summary_name: str = SUMMARY_FILE      # the job's summary file in `out` (coatimpact.runs.summary)
+    expected: float | None = None         # its expected wall time [s] at the preset (the ETA), None: unknown
+    presets: tuple[str, ...] = ()         # the presets it has a run of its own at (Study.presets)
 
     @property
     def summary(self) -> Path:
@@ -111,27 +104,16 @@ class Job:
 
 
 def jobs_for(preset: str, results: Path, workers: int) -> list[Job]:
-    q = ["--quick"] if preset != "default" else []
-    fig4 = results / ("fig4" if preset == "default" else "fig4-quick")
-    jobs = [Job("analytic", ["figures-analytic"], results / "analytic"),
-            Job("calibration", ["calibrate"], results / "calibration", [*q, "--workers", str(workers)],
-                summary_name="summary_quick.json" if q else SUMMARY_FILE),
-            Job("fig4", ["verify-fig4"], fig4, [*q, "--workers", str(workers)])]
-    for name in REPRODUCED:
-        args = ["--preset", preset, "--workers", str(workers)]
-        if name == "fig8a" and preset != "coarse":
-            args += ["--fig4-runs", str(fig4 / "runs")]
-        if name == "lambda_sweep":
-            args += ["--seed", str(fig4 / "runs"), "--seed", str(out_folder("fig8a", preset, results) / "runs")]
-        if name == "fig13":
-            args += ["--fig12", str(out_folder("fig12", preset, results) / "summary.json")]
-        jobs.append(Job(name, ["study", name], out_folder(name, preset, results), args))
-    # the unified contact law and impact model (its quick fit unless default); it reuses the Fig. 12 runs
-    f12 = "coarse" if preset == "coarse" else preset
-    jobs.append(Job("unified", ["unified"], out_folder("unified", preset, results),
-                    [*(["--quick"] if preset != "default" else []), "--workers", str(workers), "--fig12-preset", f12,
-                     "--fig12-out", str(out_folder("fig12", f12, results))]))
-    return jobs
+    """The jobs of the registry (verification.registry) at a preset, in its order, each with its command, output
+    folder, summary file and expected time (left-out studies are not jobs of `make reproduce`)."""
+    return [Job(e.name, list(e.subcommand), e.out(preset, results),
+                e.arguments(preset, workers, e.inputs(preset, results)), summary_name=e.summary_name(preset),
+                expected=e.expected.get(preset), presets=e.presets) for e in REGISTRY if not e.left_out]
+
+
+def default_names(preset: str, jobs: list[Job]) -> list[str]:
+    """The jobs run when --jobs names none: those with a run of their own at the preset (Study.presets)."""
+    return [j.name for j in jobs if preset in j.presets]
 
 
 def run_job(job: Job, log_dir: Path, index: int, total: int, t_start: float, eta: float) -> None:
@@ -210,15 +192,15 @@ def rel_link(path: str | Path, root: Path) -> str:
         return os.path.relpath(p.resolve(), root.resolve())
 
 
-def run_rows(jobs: list[Job], summaries: dict, preset: str, results: Path, total: float) -> tuple[list, list]:
-    """The run-time table (header, rows): each job's measured wall time beside the ETA table's, the total."""
-    expected = EXPECTED.get(preset, {})
+def run_rows(jobs: list[Job], summaries: dict, results: Path, total: float) -> tuple[list, list]:
+    """The run-time table (header, rows): each job's measured wall time beside its expected one (its registry
+    entry's, Study.expected, at the preset), the total."""
     header = ["job", "what", "output", "wall time [s] (measured)", "expected [s] (ETA table)", "status"]
     rows = [(j.name, summaries[j.name]["title"], ("link", rel_link(j.out, results) + "/", rel_link(j.out, results) + "/"),
-             f"{j.wall:.0f}" if j.code is not None else "-", f"{expected[j.name]:.0f}" if j.name in expected else "-",
+             f"{j.wall:.0f}" if j.code is not None else "-", f"{j.expected:.0f}" if j.expected is not None else "-",
              j.status) for j in jobs]
     rows.append(("total", "elapsed, all jobs run in this invocation", "", f"{total:.0f}",
-                 f"{sum(expected.get(j.name, 0) for j in jobs):.0f}", ""))
+                 f"{sum(j.expected or 0 for j in jobs):.0f}", ""))
     return header, rows
 
 
@@ -256,7 +238,7 @@ def index_page(jobs: list[Job], summaries: dict, preset: str, results: Path, tot
                 meta=f"Preset: {LADDERS[preset].label}. Code revision {prov['code_revision']}, {prov['date'][:19]}. "
                      f"Total wall time {total:.0f} s. Command: {command}.",
                 claims=page_claims(jobs, summaries, results), pictures=page_pictures(jobs, summaries, results),
-                runs=run_rows(jobs, summaries, preset, results, total), tables=tables, timing=timing)
+                runs=run_rows(jobs, summaries, results, total), tables=tables, timing=timing)
 
 
 def write_index(jobs: list[Job], preset: str, results: Path, total: float, timing: str | None = None
@@ -277,8 +259,8 @@ def add_arguments(ap) -> None:
     ap.add_argument("--preset", choices=tuple(LADDERS), default="default")
     ap.add_argument("--quick", action="store_true", help="same as --preset quick")
     ap.add_argument("--workers", type=int, default=1)
-    ap.add_argument("--jobs", default=None, help="comma-separated job names (default: all; coarse: all but "
-                                                  "calibration and fig4)")
+    ap.add_argument("--jobs", default=None, help="comma-separated job names (default: every job with a run of its "
+                                                  "own at the preset, the presets of its registry entry)")
     ap.add_argument("--index-only", action="store_true", help="rebuild index.md/html from the existing outputs")
 
 
@@ -293,17 +275,15 @@ def run(args, ap) -> int:
     results = args.results
     results.mkdir(parents=True, exist_ok=True)
     every = jobs_for(preset, results, args.workers)
-    names = ([n.strip() for n in args.jobs.split(",")] if args.jobs else
-             [j.name for j in every if preset != "coarse" or j.name not in ("calibration", "fig4")])
+    names = [n.strip() for n in args.jobs.split(",")] if args.jobs else default_names(preset, every)
     unknown = set(names) - {j.name for j in every}
     if unknown:
         ap.error(f"unknown job(s) {sorted(unknown)}; jobs: {[j.name for j in every]}")
     jobs = [j for j in every if j.name in names]
     t0 = time.perf_counter()
     if not args.index_only:
-        expected = EXPECTED[preset]
         for i, job in enumerate(jobs, 1):
-            eta = sum(expected.get(j.name, 60) for j in jobs[i - 1:])
+            eta = sum(60 if j.expected is None else j.expected for j in jobs[i - 1:])
             run_job(job, results / "logs", i, len(jobs), t0, eta)
     else:
         for job in jobs:

@@ -27,6 +27,7 @@ from coatimpact.runs.convergence import observed_order
 from coatimpact.fem.results import ImpactRun
 from coatimpact.runs.summary import JobHeading, claim_row, figure_entry, write_findings, write_summary
 from coatimpact.runs.text import describe_impact, md_table
+from coatimpact.verification.folders import job_folder
 
 
 #: contact_settings' element rule as the reports print it (meshing.sizing's constants).
@@ -42,8 +43,9 @@ def levels_text(levels) -> str:
     return count if n == 1 else f"{count} refined by {REFINEMENT:g}"
 
 def out_folder(name: str, preset: str, root: str | Path = "results") -> Path:
-    """results/<name> (default preset) or results/<name>-<preset>."""
-    return Path(root) / (name if preset == "default" else f"{name}-{preset}")
+    """results/<name> (default preset) or results/<name>-<preset>: verification.folders.job_folder, the rule of the
+    studies' entries in verification.registry."""
+    return job_folder(name, preset, root)
 
 
 # --- predictions and FEM settings ---------------------------------------------------------------------------
