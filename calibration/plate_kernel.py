@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from coatimpact.runs.convergence import observed_order
+from coatimpact.runs.report import Report, Section, render
 
 #: Load radii a/2h2 of the table (the validation set's contacts reach a/2h2 of about 1: a plate thinner than the
 #: contact is wide) and the Poisson ratios: 0.15 to 0.35,
@@ -182,7 +183,8 @@ def tabulate(out: Path, quick: bool) -> dict:
     return data
 
 
-def report_lines(data: dict) -> list[str]:
+def report(data: dict) -> Report:
+    """report.md of the table: its settings, the convergence check, the interpolation across nu2 and the runs."""
     from coatimpact.runs.text import md_table
     conv = data["convergence"]
     rows = [(f"{r['tau']:g}", r["quantity"], *(f"{v:.6g}" for v in r["values"]), f"{100 * r['last_change']:+.3f} %",
@@ -201,12 +203,12 @@ def report_lines(data: dict) -> list[str]:
     model_rows = [(f"{r['poisson_ratio']:g}", *(f"{100 * r[q]:.3f} %" for q in ("max_depth", "contact_duration",
                                                                               "max_force")), f"{r['restitution']:.4f}")
                   for r in data.get("model_interpolation", {}).get("rows", [])]
-    return ["# The plate's step response by FEM (package data of the unified model)", "",
-            f"Settings: {data['settings']}.", "",
-            f"## Convergence at a/2h2 = {conv['radius_ratio']:g}, nu = {conv['poisson_ratio']:g} (half, default, double "
-            "resolution)", "", md_table(rows, ["tau", "axis point", "half", "default", "double", "last change",
-                                                "observed order"]), "",
-            "## Interpolation across nu2", "",
+    return Report("The plate's step response by FEM (package data of the unified model)", (
+        Section("Settings", [f"Settings: {data['settings']}.", ""], heading=""),
+        Section(f"Convergence at a/2h2 = {conv['radius_ratio']:g}, nu = {conv['poisson_ratio']:g} (half, default, "
+                "double resolution)", [md_table(rows, ["tau", "axis point", "half", "default", "double", "last change",
+                                                "observed order"]), ""]),
+        Section("Interpolation across nu2", [
             "Each inner nu2 left out and interpolated from the others (a wider spacing than the table's: an upper "
             "bound), largest |difference| over tau relative to the largest |f|:", "",
             md_table(interp, ["nu2", f"a/2h2 <= {SMALL_RADIUS:g} (top or middle)", f"a/2h2 > {SMALL_RADIUS:g}"]),
@@ -214,9 +216,9 @@ def report_lines(data: dict) -> list[str]:
             "Compare the pointwise error with the convergence check's pointwise changes above. In what the unified model predicts (the same nu2 left out; the Fig. 12 "
             "film on plates h2 = " + ", ".join(f"{c['h2'] * 1e3:g}" for c in model_cases) + " mm), largest over the "
             "cases:", "",
-            md_table(model_rows, ["nu2 left out", "d_m", "t_t", "F_m", "e (difference)"]), "",
-            "## Runs", "", md_table(runs, ["a/2h2", "nu", "DOFs", "steps", "contact element / 2h2", "wall time [s]"]),
-            ""]
+            md_table(model_rows, ["nu2 left out", "d_m", "t_t", "F_m", "e (difference)"]), ""]),
+        Section("Runs", [md_table(runs, ["a/2h2", "nu", "DOFs", "steps", "contact element / 2h2", "wall time [s]"]),
+                         ""])))
 
 
 def add_arguments(ap) -> None:
@@ -231,7 +233,7 @@ def run(args, ap) -> int:
     out.mkdir(parents=True, exist_ok=True)
     data = tabulate(out, args.quick)
     (out / "plate_kernel.json").write_text(json.dumps(data) + "\n")
-    (out / "report.md").write_text("\n".join(report_lines(data)))
+    (out / "report.md").write_text(render(report(data)).removesuffix("\n"))   # ends with its last blank line
     print(f"[plate-kernel] wrote {out / 'plate_kernel.json'} and {out / 'report.md'}")
     if args.promote:
         if args.quick:

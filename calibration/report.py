@@ -4,7 +4,8 @@ The report's sections (the heading with the runs and the mesh convergence at (18
 and their uncertainty, the gamma2 fit of Eq. (64), the sensitivity table and the verdict on the paper's fit, gamma
 under the two depth definitions, which film setting reproduces the paper's gamma, the residuals), the captions and
 curves of Figs. 2 and A3, the claim rows of Appendix A2 and the job's summary file (coatimpact.runs.summary), and
-the headline numbers (`calibration_findings`). calibration.run assembles the report from these sections.
+the headline numbers (`calibration_findings`). calibration.run assembles the report (a coatimpact.runs.report.Report) from these
+sections (coatimpact.runs.report.Section, each named).
 """
 from __future__ import annotations
 
@@ -20,6 +21,7 @@ from coatimpact.calibration.points import COMMITTED, FIG4_RATIOS, base_settings,
 from coatimpact.calibration.sweep_fits import COMMITTED_FILE
 from coatimpact.meshing.sizing import preset_name
 from coatimpact.runs.convergence import observed_order
+from coatimpact.runs.report import Section
 from coatimpact.runs.summary import JobHeading, claim_row, verdict as claim_verdict, write_summary
 from coatimpact.runs.text import describe_static, md_table
 
@@ -84,11 +86,11 @@ def calibration_findings(fits, fit2, sweeps) -> list[str]:
     return out
 
 
-def setting_section(sweeps: dict, paper_rms: float) -> tuple[list[str], list[str]]:
-    """Report lines and findings of the setting sweep: per (kinematics, plate thickness) the FEM gamma against
+def setting_section(sweeps: dict, paper_rms: float) -> tuple[Section | None, list[str]]:
+    """The report section (None without the sweep) and findings of the setting sweep: per (kinematics, plate thickness) the FEM gamma against
     the paper's Eq. (63) at each point, and whether all lie within the paper's own fitting error."""
     if ("setting",) not in sweeps:
-        return [], []
+        return None, []
     pts, res = sweeps[("setting",)]
     groups: dict = {}
     for p in pts:
@@ -106,29 +108,28 @@ def setting_section(sweeps: dict, paper_rms: float) -> tuple[list[str], list[str
             hits.append(name)
         rows.append((name, *(f"{100 * devs[k]:+.1f} %" if k in devs else "failed" for k in pair_names),
                      f"{100 * max(map(abs, devs.values())):.1f} %" if devs else "-", "yes" if ok else "no"))
-    lines = ["## Which setting reproduces the paper's gamma? (film model x plate thickness)", "",
+    section = Section("Which setting reproduces the paper's gamma? (film model x plate thickness)", [
              f"FEM gamma (sphere minus bottom, delta/2h1 = {DEPTH_RATIO}) against the paper's Eq. (63) at each point "
              f"(R/2h1, E2/E1); 'reproduces' = every point within the paper's own fitting error "
              f"({100 * paper_rms:.1f} %, the rms residual its COD {PAPER_GAMMA1_COD} implies). Small strain with the paraboloid "
              "gap, finite strain with the exact sphere; other settings as the baseline.", "",
              md_table(rows, ["film model / plate", *(f"R/2h1={r}, E2/E1={m}" for r, m in pair_names),
-                          "max |dev|", "reproduces"], escape=False), ""]
+                          "max |dev|", "reproduces"], escape=False), ""])
     finding = ("Film model x plate thickness (2 a_max to 10 mm) at (18, 9) and the Fig. 2 points: "
                + (f"{', '.join(hits)} reproduce the paper's Eq. (63) within its fitting error"
                   if hits else "no setting reproduces the paper's Eq. (63) within its fitting error")
                + f" ({100 * paper_rms:.1f} %); closest: "
                + min(rows, key=lambda r: float(r[-2].rstrip(' %')) if r[-2] != '-' else 1e9)[0] + ".")
-    return lines, [finding]
+    return section, [finding]
 
 
-def depth_definition_section(sweeps: dict) -> list[str]:
+def depth_definition_section(sweeps: dict) -> Section:
     """gamma under both depth definitions at every gamma1 point: the sphere displacement against
     the fixed plate bottom (the calibration's, as the paper's Abaqus runs presumably) and Zener's depth, sphere
     minus plate-midplane deflection at the axis (Eq. 4, what the impact ODE and the impact FEM's compared depth
     use). The plate is PLATE_DEPTH_FACTOR a_max thick here; the impact chain (verification.chain) measures gamma
     on each impact case's own plate."""
-    lines = ["## gamma under the two depth definitions", "",
-             "gamma at delta/2h1 = 0.4 with delta = sphere displacement (plate bottom fixed; the fits above) and with "
+    lines = ["gamma at delta/2h1 = 0.4 with delta = sphere displacement (plate bottom fixed; the fits above) and with "
              "Zener's delta = sphere minus plate midplane at the axis (Eq. 4), per gamma1 point:", ""]
     summary, detail = [], []
     for key, (pts, res) in sweeps.items():
@@ -149,7 +150,7 @@ def depth_definition_section(sweeps: dict) -> list[str]:
         lines += [f"Per point, {'/'.join(COMMITTED)}:", "",
                   md_table(detail, ["E2/E1", "R/2h1", "gamma (sphere - bottom)", "gamma (sphere - midplane)",
                                  "difference"], escape=False), ""]
-    return lines
+    return Section("gamma under the two depth definitions", lines)
 
 
 def fig2_curves(sweeps: dict, n_grid: int) -> dict:
@@ -225,10 +226,15 @@ def committed_strain_text(pts_s, res_s) -> str:
             "the static runs record no film strain")
 
 
-def heading_lines(quick: bool, base, wall_time: float, sweeps: dict, mesh_q: dict, triple: list,
-                  conv: dict) -> list[str]:
-    """The report's heading: the model, the runs, the baseline mesh and the mesh convergence at (18, 9)."""
-    return [f"# gamma recalibration ({'QUICK, coarse' if quick else 'full resolution'})", "",
+def report_title(quick: bool) -> str:
+    """The report's title."""
+    return f"gamma recalibration ({'QUICK, coarse' if quick else 'full resolution'})"
+
+
+def heading_section(quick: bool, base, wall_time: float, sweeps: dict, mesh_q: dict, triple: list,
+                    conv: dict) -> Section:
+    """The text under the title: the model, the runs, the baseline mesh and the mesh convergence at (18, 9)."""
+    return Section("Overview", [
             f"Static FEM (dolfinx, axisymmetric, frictionless penalty contact), gamma = F/(pi E1' R delta^2/(2h1)) "
             f"at delta/(2h1) = {DEPTH_RATIO}; 2h1 = {FILM_THICKNESS * 1e3:g} mm, E1 = {FILM_MODULUS / 1e9:g} GPa, plate "
             f"thickness {PLATE_DEPTH_FACTOR:g} a_max, bottom fixed, outer edge free. Baseline: {describe_static(base)}. "
@@ -240,14 +246,14 @@ def heading_lines(quick: bool, base, wall_time: float, sweeps: dict, mesh_q: dic
             "Mesh convergence at (18, 9) (contact element 2h, h, h/2; penalty k = factor E1'/h follows h): gamma = "
             + " / ".join(f"{r.gamma_final:.6f}" if r else "failed" for r in triple)
             + (f", observed order {conv['order']:.2f}, Richardson estimate {conv['extrapolated']:.6f}"
-               if conv["order"] is not None else ", changes not monotone (no observed order)") + ".", ""]
+               if conv["order"] is not None else ", changes not monotone (no observed order)") + ".", ""], heading="")
 
 
-def gamma1_lines(fits: dict, chosen: dict, unc: dict, contour_text: str) -> list[str]:
+def gamma1_sections(fits: dict, chosen: dict, unc: dict, contour_text: str) -> list[Section]:
     """The gamma1 fits of Eq. (63), its well-posed form, the uncertainty and the trend (App. A2)."""
     trend = chosen.get("trend")
     g_fmt = ", ".join(repr(c) for c in chosen["G"])
-    return ["## gamma1 fits (Eq. 63)", "",
+    return [Section("gamma1 fits (Eq. 63)", [
             md_table([(f"{k[0]}/{k[1]}", str(v["points"]), f"{v['cod']:.4f}", f"{v['rms']:.4f}", f"{v['cond']:.2e}",
                     f"{max(v['point_std']):.2e}", f"{100 * v['rounding_5_significant']:.2f} %",
                     f"{v['paper_fit_cod']:.3f}", f"{v['paper_fit_mean_ratio']:.3f}", f"{100 * v['paper_fit_max_dev']:.1f} %")
@@ -261,8 +267,8 @@ def gamma1_lines(fits: dict, chosen: dict, unc: dict, contour_text: str) -> list
             f"{100 * chosen['rounding_5_significant']:.2f} %, so use the JSON file's values.", "",
             f"Paper (App. A2): COD = {PAPER_GAMMA1_COD} with G = {PAPER_G}.", "",
             f"gamma1 over (E2/E1, R/2h1), log axes (`gamma1_contour.png`): our {'/'.join(COMMITTED)} fit, the paper's "
-            f"Eq. (63) and {contour_text}; the FEM points are marked.", "",
-            "## gamma1: a well-posed form and the uncertainty", "",
+            f"Eq. (63) and {contour_text}; the FEM points are marked.", ""]),
+            Section("gamma1: a well-posed form and the uncertainty", [
             "Eq. (63) is kept for comparison with the paper. The well-posed form gamma1 = A + B x^p + (C + D x^p) ln y "
             "(x = E2/E1, y = R/2h1; Eq. 63 to first order in G6, with O(1) coefficients) fitted to the same points:", "",
             md_table([(f"{k[0]}/{k[1]}", ", ".join(repr(c) for c in v["wellposed"]["coefficients"]),
@@ -279,44 +285,44 @@ def gamma1_lines(fits: dict, chosen: dict, unc: dict, contour_text: str) -> list
             "(per point in the coefficient file).", "",
             f"The package's predictions use: {gamma_source(table_a1_case(0.3e-3, 54.398))['gamma1']['text']}.", "",
             (f"Trend (App. A2: {TREND_CLAIM}), on our FEM points: "
-             + trend["text"] + (": holds." if trend["holds"] else ": does not hold.")) if trend else "", ""]
+             + trend["text"] + (": holds." if trend["holds"] else ": does not hold.")) if trend else "", ""])]
 
 
-def gamma2_lines(fit2: dict, g2_data) -> list[str]:
+def gamma2_section(fit2: dict, g2_data) -> Section:
     """The gamma2 fit of Eq. (64) at (18, 9) and its table."""
-    return ["## gamma2 fit (Eq. 64), at (E2/E1, R/2h1) = (18, 9), setting " + "/".join(COMMITTED), "",
+    return Section("gamma2 fit (Eq. 64), at (E2/E1, R/2h1) = (18, 9), setting " + "/".join(COMMITTED), [
             f"g1..g10 = {', '.join(repr(c) for c in fit2['g'])}; COD = {fit2['cod']:.5f} (paper: {PAPER_GAMMA2_COD}); "
             f"cond(J) = {fit2['cond']:.2e}; gamma2(0.21, 0.21) = {fit2['value_at_reference']:.4f}; "
             f"max |residual| = {fit2['max_abs_residual']:.4f}.", "",
             md_table([(f"{a}", f"{b}", f"{c:.4f}", f"{float(gamma2_formula(a, b, fit2['g'])):.4f}") for a, b, c in g2_data],
-                  ["nu1", "nu2", "gamma2 FEM", "gamma2 fit"], escape=False), ""]
+                  ["nu1", "nu2", "gamma2 FEM", "gamma2 fit"], escape=False), ""])
 
 
-def verdict_lines(sens_rows: list, verdict: str, closest: tuple, strain_text: str, coef_path) -> list[str]:
+def verdict_sections(sens_rows: list, verdict: str, closest: tuple, strain_text: str, coef_path) -> list[Section]:
     """The sensitivity table at (18, 9), the verdict on the paper's gamma1 fit and the committed coefficients."""
     paper_18_9 = float(gamma1(18, 9))
-    return [f"## Sensitivity at (E2/E1, R/2h1) = (18, 9) (paper's fit: gamma1 = {paper_18_9:.3f})", "",
-            md_table(sens_rows, ["variant", "gamma", "vs baseline", "DOFs", "film compression at the axis"],
-                     escape=False), "",
-            "## Verdict on the paper's gamma1 fit", "", verdict, "",
-            f"Closest to the paper's surface on average: {closest[0]}/{closest[1]}.", "",
-            f"## Committed coefficients: {'/'.join(COMMITTED)}", "",
+    return [Section(f"Sensitivity at (E2/E1, R/2h1) = (18, 9) (paper's fit: gamma1 = {paper_18_9:.3f})", [
+                md_table(sens_rows, ["variant", "gamma", "vs baseline", "DOFs", "film compression at the axis"],
+                         escape=False), ""]),
+            Section("Verdict on the paper's gamma1 fit", [
+                verdict, "", f"Closest to the paper's surface on average: {closest[0]}/{closest[1]}.", ""]),
+            Section(f"Committed coefficients: {'/'.join(COMMITTED)}", [
             f"The committed file uses the {COMMITTED[0]} film and plate with the {COMMITTED[1]} gap: {strain_text}, "
             "beyond the range of small strain, and the exact gap is the geometry a commercial code's analytic rigid "
             "sphere uses. Which hyperelastic law the paper's Abaqus material amounts to is not stated; the spread "
             "between the laws is itself a result.", "",
-            f"Written to `{coef_path}`; the package reads `{COMMITTED_FILE}` (replaced only by `--promote`).", ""]
+            f"Written to `{coef_path}`; the package reads `{COMMITTED_FILE}` (replaced only by `--promote`).", ""])]
 
 
-def residual_lines(fits: dict) -> list[str]:
+def residual_sections(fits: dict) -> list[Section]:
     """Per setting: the gamma1 of the FEM at each point against our fit and the paper's."""
-    lines = []
+    sections = []
     for key, v in fits.items():
         rows = [(f"{a:.3g}", f"{b:.3g}", f"{c:.6f}", f"{float(gamma1_formula(a, b, v['G'])):.6f}", f"{sd:.1e}",
                  f"{float(gamma1_formula(a, b, PAPER_G)):.4f}",
                  f"{100 * (c / float(gamma1_formula(a, b, PAPER_G)) - 1):+.1f} %")
                 for (a, b, c), sd in zip(v["data"], v["point_std"])]
-        lines += [f"## Residuals, {key[0]}/{key[1]}", "",
-                  md_table(rows, ["E2/E1", "R/2h1", "gamma1 FEM", "our fit", "std of our fit", "paper's fit",
-                               "FEM vs paper"], escape=False), ""]
-    return lines
+        sections.append(Section(f"Residuals, {key[0]}/{key[1]}", [
+            md_table(rows, ["E2/E1", "R/2h1", "gamma1 FEM", "our fit", "std of our fit", "paper's fit",
+                            "FEM vs paper"], escape=False), ""]))
+    return sections

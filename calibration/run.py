@@ -26,12 +26,13 @@ from coatimpact.calibration.cases import DEPTH_RATIO, FIG2_PAIRS, PLATE_DEPTH_FA
 from coatimpact.calibration.points import COMMITTED, SETTINGS_FULL_ONLY, base_settings, grid_size, run_sweeps
 from coatimpact.calibration.report import (calibration_claims, calibration_findings, convergence_at_18_9,
                                            committed_strain_text, depth_definition_section, fig2_curves,
-                                           figure_caption, gamma1_lines, gamma2_lines, heading_lines, paper_verdict,
-                                           reproducing_settings, residual_lines, sensitivity_rows, setting_section,
-                                           verdict_lines, write_job_summary)
+                                           figure_caption, gamma1_sections, gamma2_section, heading_section,
+                                           paper_verdict, report_title, reproducing_settings, residual_sections,
+                                           sensitivity_rows, setting_section, verdict_sections, write_job_summary)
 from coatimpact.calibration.sweep_fits import (COMMITTED_FILE, coefficient_record, fit_gamma1_sweeps,
                                                fit_gamma2_sweep, mesh_error, uncertainty)
 from coatimpact.runs.job import job_main
+from coatimpact.runs.report import Report, Section, render
 from coatimpact.runs.summary import write_findings
 from coatimpact.runs.sweep import SweepError
 from coatimpact.runs.text import describe_static
@@ -81,17 +82,17 @@ def run(args, ap) -> int:
     coef_path = out / f"gamma_coefficients{'_quick' if args.quick else ''}.json"
     coef_path.write_text(json.dumps(coeffs, indent=2, default=str) + "\n")
     failures = failure_lines(sweeps)
-    lines = report(args.quick, out, sweeps, fits, g2_data, fit2, coef_path, time.perf_counter() - t0)
+    doc = report(args.quick, out, sweeps, fits, g2_data, fit2, coef_path, time.perf_counter() - t0)
     if failures:
-        lines[2:2] = ["**FEM cases that failed (the fits use the others):**", ""] + failures + [""]
+        doc = doc.placed([Section(FAILED, failures + [""], heading="bold")], first=True)
     report_name = f"report{'_quick' if args.quick else ''}.md"
-    (out / report_name).write_text("\n".join(lines))
+    (out / report_name).write_text(render(doc).removesuffix("\n"))    # ends with its last section's blank line
     write_job_summary(args.quick, out, calibration_claims(fits[COMMITTED].get("trend"), reproducing_settings(fits),
                                                           fit2["cod"], report_name), failures)
     if not args.quick:
         write_findings(out, "gamma recalibration (results/calibration/report.md)", "make calibrate-gamma",
                        calibration_findings(fits, fit2, sweeps))
-    print("\n".join(lines[:40]))
+    print("\n".join(doc.markdown_lines()[:40]))
     print(f"wrote {out}/fig2.png, figA3.png, report, {coef_path}")
     if failures:
         print(f"calibrate-gamma: {len(failures)} FEM case(s) failed:\n" + "\n".join(failures), file=sys.stderr)
@@ -108,7 +109,12 @@ def run(args, ap) -> int:
     return 0
 
 
+#: The name of the section of the failed FEM cases (placed first, after the title).
+FAILED = "FEM cases that failed (the fits use the others)"
+
+
 def failure_lines(sweeps: dict) -> list[str]:
+    """One markdown item per failed FEM case of the sweeps."""
     out = []
     for (pts, res) in sweeps.values():
         out += [f"- {label}: {reason}" for label, reason in getattr(res, "failures", [])]
@@ -190,8 +196,8 @@ def baseline_mesh(out: Path, pts_s) -> dict:
     return quality_summary(md.mesh)
 
 
-def report(quick, out, sweeps, fits, g2_data, fit2, coef_path, wall_time) -> list[str]:
-    """Figures 2 and A3 and the report lines; every statement is computed from the runs."""
+def report(quick, out, sweeps, fits, g2_data, fit2, coef_path, wall_time) -> Report:
+    """Figures 2 and A3 and the report (coatimpact.runs.report.Report); every statement is computed from the runs."""
     n_grid = grid_size(quick)
     chosen = fits[COMMITTED]
     unc = uncertainty(chosen, mesh_error(sweeps))
@@ -208,10 +214,8 @@ def report(quick, out, sweeps, fits, g2_data, fit2, coef_path, wall_time) -> lis
     verdict = paper_verdict(fits, chosen, pts_s, res_s)
     strain_text = committed_strain_text(pts_s, res_s)
     closest = min(fits, key=lambda k: abs(np.log(fits[k]["paper_fit_mean_ratio"])))
-    lines = (heading_lines(quick, base, wall_time, sweeps, mesh_q, triple, conv)
-             + gamma1_lines(fits, chosen, unc, contour_text) + gamma2_lines(fit2, g2_data)
-             + verdict_lines(sens_rows, verdict, closest, strain_text, coef_path))
-    lines += depth_definition_section(sweeps)
-    lines += setting_section(sweeps, chosen["paper_own_rms"])[0]
-    lines += residual_lines(fits)
-    return lines
+    return Report(report_title(quick), (
+        heading_section(quick, base, wall_time, sweeps, mesh_q, triple, conv),
+        *gamma1_sections(fits, chosen, unc, contour_text), gamma2_section(fit2, g2_data),
+        *verdict_sections(sens_rows, verdict, closest, strain_text, coef_path), depth_definition_section(sweeps),
+        setting_section(sweeps, chosen["paper_own_rms"])[0], *residual_sections(fits)))

@@ -11,6 +11,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from coatimpact.runs.report import Report
 from coatimpact.runs.summary import (CLAIM_FIELDS, FAILS, HOLDS, MEASURED, NOT_AVAILABLE, NOT_CHECKABLE, VERDICTS, caption_figures,
                                      JobHeading, claim_row, paper_figures, read_summary, section_of, verdict,
                                      write_summary)
@@ -96,7 +97,7 @@ def test_a_study_summary_writes_claim_rows(tmp_path):
     s.figure("fig99.png", "Fig. 99 layout: something")
     s.claim("x holds", "Sec. 3.2, Fig. 8(b)", "< 3 %", "2 %", verdict(True, NOT_AVAILABLE))
     s.claim("y", "App. A4, Figs. A6, A7, 7", "-", "1 %", verdict(None, NOT_AVAILABLE), figure=["Fig. 7"])
-    assert s.write(["# Fig. 99", ""]) == 0
+    assert s.write(Report("Fig. 99")) == 0
     data = read_summary(tmp_path / "summary.json")
     assert [c["figure"] for c in data["claims"]] == [["Fig. 8"], ["Fig. 7"]]
     assert [c["verdict"] for c in data["claims"]] == [HOLDS, NOT_AVAILABLE]

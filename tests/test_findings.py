@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 
+from coatimpact.runs.report import Report
 from coatimpact.runs.summary import write_findings
 from coatimpact.verification.findings import END, PAGE, START, render, replace_section
 
@@ -195,7 +196,7 @@ def test_render_shows_study_findings_and_names_every_missing_or_non_default_sour
     out.mkdir()
     summ = Summary("fig12", "Fig. 12 (fake test file)", "coatimpact study fig12", "coarse", out)
     summ.claim("fake fig12 claim", "Fig. 12", "x", "y", "holds")
-    assert summ.write(["# fake", ""]) == 0
+    assert summ.write(Report("fake")) == 0
     assert json.loads((out / "findings.json").read_text())["preset"] == "coarse"
     section = render(tmp_path)
     assert_generated(section)

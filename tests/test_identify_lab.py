@@ -176,7 +176,7 @@ def test_the_lab_report_splits_the_misses_by_the_designs_expected_interval():
     rows = [_lab_row("a", (0.04, 0.05), (0.01, 0.0)), _lab_row("b", (0.04, 0.05), (0.07, 0.0), inside=(False, True)),
             _lab_row("c", (0.2, 0.05), (0.02, 0.0)), _lab_row("d", (0.2, 0.05), (0.15, 0.0)),
             _lab_row("e", (0.2, 0.05), (0.0, 0.0), refused="chi-square")]
-    thickness, modulus = [line for line in information_split(rows) if line.startswith("- ")]
+    thickness, modulus = [line for line in information_split(rows).lines if line.startswith("- ")]
     assert thickness == ("- 2h1: 3 of 5 designs expect a 95 % half-width above the 5 % target; within the target: "
                          "1 of 2 decided cases where the design expects it, 1 of 2 where it does not; 1 of 2 misses "
                          "lie inside their own interval.")

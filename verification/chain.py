@@ -24,6 +24,7 @@ from coatimpact.analytic.validity import GAMMA_DEPTH_RATIO
 from coatimpact.analytic.ode import solve_reference
 from coatimpact.analytic.plate import dissipation_factor, time_scale
 from coatimpact.fem.results import IndentationResult
+from coatimpact.runs.report import Section
 
 #: Depth ratio delta/2h1 at which gamma is read (the paper's calibration depth, Appendix A2).
 CALIBRATION_DEPTH_RATIO = GAMMA_DEPTH_RATIO
@@ -69,10 +70,14 @@ def split_errors(case: CoatedPlateCase, static: IndentationResult, fem_scalars: 
                 lam_paper=paper_ode["lam"], lam_ours=our_ode["lam"], rows=rows)
 
 
-def report_section(chains: dict, setting: str) -> tuple[list[str], list[str]]:
-    """Markdown lines of the report section and the verdict lines (computed), from {lambda: split_errors(...)}."""
-    lines = ["## The chain: the contact law's error and the plate model's error", "",
-             f"Our gamma: static FEM of each case ({setting}, plate bottom fixed) at delta/2h1 = "
+#: The name of the chain's report section.
+CHAIN_SECTION = "The chain: the contact law's error and the plate model's error"
+
+
+def report_section(chains: dict, setting: str) -> tuple[Section, list[str]]:
+    """The report section (coatimpact.runs.report.Section) and the verdict lines (computed), from
+    {lambda: split_errors(...)}."""
+    lines = [f"Our gamma: static FEM of each case ({setting}, plate bottom fixed) at delta/2h1 = "
              f"{CALIBRATION_DEPTH_RATIO}, with Zener's depth (sphere minus plate midplane, Eq. 4; the impact FEM's "
              "compared depth). Contact-law error = ODE(our gamma)/ODE(paper's gamma) - 1; plate-model error = "
              "FEM/ODE(our gamma) - 1 (verification/chain.py).", "",
@@ -95,4 +100,4 @@ def report_section(chains: dict, setting: str) -> tuple[list[str], list[str]]:
             verdicts.append(f"{label}: contact-law error {min(law):+.2f} to {max(law):+.2f} %, plate-model error "
                             f"{min(plate):+.2f} to {max(plate):+.2f} % (lambda = "
                             + ", ".join(str(lam) for lam in chains) + f"; {setting})")
-    return lines + [""], verdicts
+    return Section(CHAIN_SECTION, lines + [""]), verdicts

@@ -24,6 +24,7 @@ from coatimpact.analytic.contact import contact_gamma
 from coatimpact.fem.contact import GAPS
 from coatimpact.fem.elasticity import KINEMATICS
 from coatimpact.meshing.sizing import preset_name
+from coatimpact.runs.report import Section, render
 from coatimpact.runs.store import write_group
 from coatimpact.runs.summary import write_findings
 from coatimpact.runs.summary import JobHeading, write_summary
@@ -36,7 +37,7 @@ from coatimpact.verification.fig4_compare import (convergence_and_depth_rows, fe
                                                   ham_error_rows, method_rows, theory)
 from coatimpact.verification.fig4_figures import (A5_TAGS, depth_panel, force_panel, plot_fig7_8_10, plot_fig9,
                                                   save_depth_and_force)
-from coatimpact.verification.fig4_report import Fig4Run, report
+from coatimpact.verification.fig4_report import CASES, OUTPUTS, Fig4Run, report
 from coatimpact.verification.folders import DEFAULT_MODEL, fig4_out
 from coatimpact.verification.figures_analytic import ORDERS, ORDERS_TEXT
 from coatimpact.verification.studies.common import level_convergence, recontact_text
@@ -145,23 +146,22 @@ def run(args, ap) -> int:
     tables = plot_depth_and_force(out, th, theory(0.0), results, P, res_pair, evidence, out / "fig4.h5")
     plot_fig7_8_10(out, cases, th, results, P, res_pair, tables["fem_scalars"], evidence)
     fig9_rows = plot_fig9(out, cases[FIG9_LAMBDA], results.run(P.impact[FIG9_LAMBDA, res_pair[-1]]), evidence)
-    lines, verdict = report(Fig4Run(args, t0, out, P, results, th, res_pair), tables, fig9_rows, failures)
+    doc, verdict = report(Fig4Run(args, t0, out, P, results, th, res_pair), tables, fig9_rows, failures)
     chains = {lam: chain.split_errors(cases[lam], results.run(P.static[lam]), tables["fem_scalars"][lam])
               for lam in FIG4_LAMBDAS if results.run(P.static[lam]) and lam in tables["fem_scalars"]}
-    chain_lines, chain_verdicts = chain.report_section(chains, f"{args.kinematics}/{args.gap}, nodal contact, "
-                                                       f"h = {res_pair[-1][0] * 1e3:g} mm")
-    at = lines.index("## Cases")
-    lines[at:at] = chain_lines
+    chain_section, chain_verdicts = chain.report_section(chains, f"{args.kinematics}/{args.gap}, nodal contact, "
+                                                         f"h = {res_pair[-1][0] * 1e3:g} mm")
     verdict += [f"- {v}" for v in chain_verdicts]
-    at = lines.index("## Outputs")
-    lines[at:at] = fields_lambda06(out, results, P, res_pair)
+    sbs_section = None
     if args.side_by_side:
-        sbs_lines, sbs_verdicts, sbs_failures = side_by_side(args, out, cases, res_pair, tables["fem_scalars"], chains)
-        at = lines.index("## Cases")
-        lines[at:at] = sbs_lines
+        sbs_section, sbs_verdicts, sbs_failures = side_by_side(args, out, cases, res_pair, tables["fem_scalars"],
+                                                               chains)
         verdict += [f"- {v}" for v in sbs_verdicts]
         failures += sbs_failures
-    (out / "report.md").write_text("\n".join(lines))
+    doc = (doc.placed([chain_section, sbs_section], before=CASES)
+           .placed([fields_lambda06(out, results, P, res_pair)], before=OUTPUTS))
+    text = render(doc)
+    (out / "report.md").write_text(text)
     write_job_summary(args, out, fig4_claims(tables["ham_rows"], fem_theory_lines(tables["fem_scalars"], cases, th)[0]),
                       evidence.replace(";\n", "; "), failures)
     if not args.quick and not args.side_by_side:   # the default resolution's runs of each film model own them
@@ -169,7 +169,7 @@ def run(args, ap) -> int:
         command = "make verify-fig4" + ("" if small else f" KINEMATICS={args.kinematics} GAP={args.gap}")
         write_findings(out, f"Fig. 4 verification, {args.kinematics}/{args.gap} ({out}/report.md)", command,
                        [v[2:] for v in verdict] + [recontact_text(points, results)])
-    print("\n".join(lines))
+    print(text)
     if failures:
         print(f"verify-fig4: {len(failures)} FEM run(s) failed:\n"
               + "\n".join(f"- {label}: {reason}" for label, reason in failures), file=sys.stderr)
@@ -177,7 +177,7 @@ def run(args, ap) -> int:
     return 0
 
 
-def fields_lambda06(out: Path, runs, P: Fig4Points, res_pair) -> list[str]:
+def fields_lambda06(out: Path, runs, P: Fig4Points, res_pair) -> Section | None:
     """The fields of the lambda = 0.6 case at the finest resolution (`fem.fields`) and their picture, for report.md.
 
     The sweep's workers return records only, and a SweepPoint's settings are its cache key (a field flag there would
@@ -192,37 +192,37 @@ def fields_lambda06(out: Path, runs, P: Fig4Points, res_pair) -> list[str]:
     point = P.impact[0.6, res_pair[-1]]
     stored = runs.run(point)
     if stored is None:
-        return []
+        return None
     folder = field_folder(case_file(out / "runs", point))
     index = folder / "index.json"
-    head = ["## Fields at lambda = 0.6 (finest resolution)", ""]
+    name = "Fields at lambda = 0.6 (finest resolution)"
     try:
         if not (index.is_file() and json.loads(index.read_text()).get("complete")):
             solve_impact(point.case, point.settings, point.resolved(), fields_dir=folder)
         instants = json.loads(index.read_text())["instants"]
         png, caption = contact_picture(folder, out / "fields_lambda0.6.png")
     except Exception as exc:  # noqa: BLE001  (post-processing: the report is still written)
-        return head + [f"Field output failed: {type(exc).__name__}: {exc}", ""]
+        return Section(name, [f"Field output failed: {type(exc).__name__}: {exc}", ""])
     force = stored.history["contact_force"]
     dev = max(abs(i["contact_force"] - np.interp(i["time"], stored.t, force)) for i in instants)
-    return head + [f"![deformed mesh near the contact and contact pressure]({png.name})", "", caption, "",
+    return Section(name, [f"![deformed mesh near the contact and contact pressure]({png.name})", "", caption, "",
                    f"For ParaView: `{folder.relative_to(out)}/fields.xdmf` ({len(instants)} instants: start, every "
                    "~t_t/20 during the contact, separation, end; displacement, von Mises, sigma_zz, strain_zz, contact "
                    "pressure; `index.json` lists the fields, units, times and recorded forces). The run was repeated "
                    "with field output after the sweep; its contact force at the written instants differs from the "
-                   f"stored run's by {dev / np.max(force):.1e} of the peak.", ""]
+                   f"stored run's by {dev / np.max(force):.1e} of the peak.", ""])
 
 
 #: The finite-strain model put beside the main one by --side-by-side (the committed coefficients' setting).
 FINITE_STRAIN = ("neo-hookean", "sphere")
 
 
-def side_by_side(args, out, cases, res_pair, main_scalars, main_chains) -> tuple[list, list, list]:
+def side_by_side(args, out, cases, res_pair, main_scalars, main_chains) -> tuple[Section | None, list, list]:
     """The Fig. 4 cases with the finite-strain film (FINITE_STRAIN) at the same three resolutions, with its own
-    static gamma (verification.chain), beside the main kinematics: (report lines, verdict lines, failures)."""
+    static gamma (verification.chain), beside the main kinematics: (report section, verdict lines, failures)."""
     other = "/".join(FINITE_STRAIN)
     if (args.kinematics, args.gap) == FINITE_STRAIN:
-        return [], [], []
+        return None, [], []
     Q = fig4_points(args.quick, *FINITE_STRAIN)
     pts = [p for p in Q.points if p is not Q.rigid_base and p is not Q.outer_radius]
     res = run_sweep(pts, out / f"runs-{FINITE_STRAIN[0]}-{FINITE_STRAIN[1]}", args.workers)
@@ -249,13 +249,13 @@ def side_by_side(args, out, cases, res_pair, main_scalars, main_chains) -> tuple
                      f"{ch['gamma_ours']:.4f}" if ch else "-", "", "", "", ""))
         rows.append((f"{lam}", "peak film strain", f"{100 * main_scalars[lam].max_film_strain:.0f} %",
                      f"{100 * fine.scalars.max_film_strain:.0f} %", "", "", "", ""))
-    lines = [f"## {main} and {other} side by side", "",
+    section = Section(f"{main} and {other} side by side", [
              f"The same cases, resolutions and settings with the {other} film and plate ({describe_impact(pts[0].settings)}); "
              f"runs in runs-{FINITE_STRAIN[0]}-{FINITE_STRAIN[1]}/. Finest resolution h = {res_pair[-1][0] * 1e3:g} mm, "
              f"dt = t_t/{res_pair[-1][1]}; 'last change' = the {other} value's change from the middle resolution. "
              "Plate-model error = FEM / ODE with that model's own static gamma - 1 (verification/chain.py).", "",
              md_table(rows, ["lambda", "quantity", main, other, f"{other} vs {main}", f"last change ({other})",
-                          f"plate-model error ({main})", f"plate-model error ({other})"]), ""]
+                          f"plate-model error ({main})", f"plate-model error ({other})"]), ""])
     verdicts = [f"{other} FEM vs {main} FEM: " + ", ".join(
         f"{label} {min(v):+.2f} to {max(v):+.2f} %" for label, v in diffs.items() if v)] if rows else []
-    return lines, verdicts, failures
+    return section, verdicts, failures

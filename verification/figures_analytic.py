@@ -14,6 +14,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from coatimpact.runs.job import job_main
+from coatimpact.runs.report import Report, Section, render
 from coatimpact.analytic.fits import energy_loss_eq56
 from coatimpact.analytic.ham import HAM_NODES, HAMSolution, power_series_coefficients, small_parameter_expansion
 from coatimpact.analytic.ode import REFERENCE_RTOL, solve_reference, solve_rk4
@@ -151,7 +152,14 @@ def figA6_A7_7_10(d, out):
     save(fig, out, "fig10")
 
 
-def table_a2_markdown():
+def table_a2_markdown() -> str:
+    """table_a2.md: Table A2 recomputed (`table_a2_report`, rendered)."""
+    return render(table_a2_report())
+
+
+def table_a2_report() -> Report:
+    """Table A2 recomputed with Eq. (63)'s gamma and with gamma = 1, each row flagged where neither gives the printed
+    lambda."""
     rows = table_a2_check()
     t2 = table_a2_summary(rows)
     lines = ["| printed lambda | h2 [mm] | V0 [m/s] | gamma | lambda, Eq. 19 | difference | lambda, Eq. 19 with gamma = 1 "
@@ -163,12 +171,19 @@ def table_a2_markdown():
                      f"{'NOT REPRODUCED' if r['flagged'] else ''} |")
     which = ("the printed lambdas were computed with gamma = 1, not with Eq. (63)'s gamma"
              if t2["used_gamma_one"] else "the printed lambdas are consistent with Eq. (63)'s gamma")
-    return ("# Table A2 recomputed (Table A1 materials, R = 0.9 mm, 2h1 = 0.1 mm)\n\n"
+    return Report("Table A2 recomputed (Table A1 materials, R = 0.9 mm, 2h1 = 0.1 mm)", (Section("Table A2", [
             f"gamma = gamma1(18, 9) gamma2(0.21, 0.21) = {t2['gamma']:.4f} (Eqs. 63, 64). A row is flagged when neither "
             "recomputation, rounded to the table's two decimals, gives the printed lambda. Of the "
             f"{t2['reproduced']} reproduced rows, the largest difference is {100 * t2['max_dev_our_gamma']:.3f} % with "
             f"Eq. (63)'s gamma (gamma^(1/3) - 1 = {100 * t2['gamma_cube_root_shift']:.3f} %) and "
-            f"{100 * t2['max_dev_gamma_one']:.4f} % with gamma = 1: {which}.\n\n" + "\n".join(lines) + "\n")
+            f"{100 * t2['max_dev_gamma_one']:.4f} % with gamma = 1: {which}.", "", *lines], heading=""),))
+
+
+def claims_report(rows) -> Report:
+    """claims.md: the paper's FEM-free claims, measured (`rows`: verification.claims.claims)."""
+    return Report("The paper's FEM-free claims, measured", (Section("Claims", [
+        f"Reference: adaptive DOP853 solution of Eq. (15) (rtol {REFERENCE_RTOL:g}) with event detection.", "",
+        markdown_table(rows).rstrip("\n")], heading=""),))
 
 
 def analytic_findings(rows) -> list[str]:
@@ -204,10 +219,7 @@ def run(args, ap) -> int:
     for k, v in a5.items():
         write_group(h5, f"figA5/{k}", v, {})
     rows = claims(d)
-    (out / "claims.md").write_text("# The paper's FEM-free claims, measured\n\n"
-                                   f"Reference: adaptive DOP853 solution of Eq. (15) (rtol {REFERENCE_RTOL:g}) with event "
-                                   "detection.\n\n"
-                                   + markdown_table(rows))
+    (out / "claims.md").write_text(render(claims_report(rows)))
     (out / "table_a2.md").write_text(table_a2_markdown())
     write_findings(out, "Analytic claims (results/analytic/claims.md)", "make figures-analytic", analytic_findings(rows))
     write_summary(out, JobHeading("analytic", "Analytic figures and claims", "make figures-analytic", "default"),

@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from coatimpact.runs.job import job_main
+from coatimpact.runs.report import Report
 from coatimpact.runs.summary import NOT_AVAILABLE, verdict
 from coatimpact.calibration import unified_fit as UF
 from coatimpact.meshing.sizing import FILM_CELLS, WINDOW_LEVELS, preset_name
@@ -44,8 +45,8 @@ from coatimpact.verification.unified_compare import (OTHERS_EXCEED, UNIFIED_TOL,
                                                      plate_rows, resolution_rows, run_checks, shallow_overlap,
                                                      target_verdict)
 from coatimpact.verification.unified_figures import impact_figure, law_figures
-from coatimpact.verification.unified_report import (closing_lines, fit_lines, impact_lines, law_lines, limit_claims,
-                                                    resolution_lines)
+from coatimpact.verification.unified_report import (closing_sections, fit_section, impact_section, law_sections,
+                                                    limit_claims, report_title, resolution_sections)
 
 NAME = "unified"
 
@@ -166,14 +167,15 @@ def run(args, ap) -> int:
                   f"V_cr, while the deep and the shallow model each exceed {percent(OTHERS_EXCEED)} somewhere",
                   "beyond the paper; Fig. 12, Sec. 3.5", "target", vtext, verdict(vok, NOT_AVAILABLE))
     limit_claims(summary, lim, gcheck)
-    lines = (law_lines(quick, summary, data, mono) + fit_lines(data, curves, overlap, gcheck)
-             + resolution_lines(quick, res_rows, a_over_h_min, conv_rows, lim["hertz"])
-             + impact_lines(d, rows, impact_caption, vtext, vok, pl_rows, conv12)
-             + closing_lines(t0, (t_fit, t_checks, t_impact), fitted, cres, d, data))
+    doc = Report(report_title(quick), (
+        *law_sections(quick, summary, data, mono), fit_section(data, curves, overlap, gcheck),
+        *resolution_sections(quick, res_rows, a_over_h_min, conv_rows, lim["hertz"]),
+        impact_section(d, rows, impact_caption, vtext, vok, pl_rows, conv12),
+        *closing_sections(t0, (t_fit, t_checks, t_impact), fitted, cres, d, data)))
     summary.failures = [f for _, (p, o) in sweeps.items() for f in getattr(o, "failures", [])] \
         + list(getattr(cres, "failures", [])) + list(d["runs"].failures)
     summary.settings = static_caption + "; " + impact_caption
     summary.data.update(_summary_data(rows, fit))
     (out / "impact_rows.json").write_text(json.dumps([{k: v for k, v in r.items() if k != "run"} for r in rows],
                                                      indent=1, default=str) + "\n")
-    return summary.write(lines)
+    return summary.write(doc)

@@ -1,10 +1,11 @@
 """report.md of `coatimpact unified`: the law, its fit against the FEM, the resolution, the limits, the impacts.
 
-`law_lines` writes the heading, the claims and the law (Eqs. U1-U3 of analytic.unified) with its coefficients
-(`theta_table`), `fit_lines` the fit statistics per law and per case (`stats_row`), finite against small strain and
-the committed gamma1 points, `resolution_lines` the static FEM's resolution, convergence and penalty check and the
-limits (Hertz as delta -> 0), `impact_lines` the unified impact model against the FEM of Fig. 12 with the verdict,
-the plate's share of the error and the FEM's convergence, `closing_lines` what is elsewhere and the run times;
+The report is a coatimpact.runs.report.Report of named sections: `report_title` its title, `law_sections` the
+claims (from the summary's claim rows) and the law (Eqs. U1-U3 of analytic.unified) with its coefficients
+(`theta_table`), `fit_section` the fit statistics per law and per case (`stats_row`), finite against small strain and
+the committed gamma1 points, `resolution_sections` the static FEM's resolution, convergence and penalty check and the
+limits (Hertz as delta -> 0), `impact_section` the unified impact model against the FEM of Fig. 12 with the verdict,
+the plate's share of the error and the FEM's convergence, `closing_sections` what is elsewhere and the run times;
 `limit_claims` adds the claims on the law's limits (Hertz, Eq. 2) to the job's summary.
 """
 from __future__ import annotations
@@ -16,6 +17,7 @@ import numpy as np
 from coatimpact.calibration import unified_fit as UF
 from coatimpact.calibration.cases import PLATE_DEPTH_FACTOR, static_case
 from coatimpact.meshing.sizing import FILM_CELLS, WINDOW_LEVELS, preset_name
+from coatimpact.runs.report import Section
 from coatimpact.runs.summary import NOT_AVAILABLE, verdict
 from coatimpact.runs.text import md_table, pct
 from coatimpact.verification.studies.common import Summary, convergence_table, level_header
@@ -97,16 +99,19 @@ def _per_case_rows(data: dict, curves: dict) -> list[tuple]:
     return per_rows
 
 
-def law_lines(quick: bool, summary: Summary, data: dict, mono: dict) -> list[str]:
-    """The report's heading, its claims, and the law (Eqs. U1-U3) with its coefficients."""
+def report_title(quick: bool) -> str:
+    """The report's title."""
+    return ("One contact law from shallow to deep, one impact model without the delta_cr switch "
+            f"({'QUICK, coarse' if quick else 'full resolution'})")
+
+
+def law_sections(quick: bool, summary: Summary, data: dict, mono: dict) -> list[Section]:
+    """The report's claims (from the claim rows of `summary`), and the law (Eqs. U1-U3) with its coefficients."""
     fit = data["settings"]["small/paraboloid"]
     window_level = WINDOW_LEVELS[preset_name(quick)]
     ranges = fit["ranges"]
-    lines = [f"# One contact law from shallow to deep, one impact model without the delta_cr switch "
-             f"({'QUICK, coarse' if quick else 'full resolution'})", "",
-             "## Claims and verdicts", ""] + summary.claim_lines() + ["",
-             "## The law", "",
-             "F(delta) = F_H(delta) Phi(s), s = sqrt(R delta)/(2h1) (Hertz's contact radius over the film thickness), "
+    claims = Section("Claims and verdicts", summary.claim_lines() + [""])
+    lines = ["F(delta) = F_H(delta) Phi(s), s = sqrt(R delta)/(2h1) (Hertz's contact radius over the film thickness), "
              "F_H = 4/3 E1' R^(1/2) delta^(3/2) (Eq. U1, analytic/unified.py);",
              f"Phi(s) = (1 + sum_(i=1..{fit['numerator_degree']}) a_i s^i) / (1 + sum_(j=1..{fit['denominator_degree']}) "
              "b_j s^j) (Eq. U2); a_i, b_j = exp(theta . f) (Eq. U3), f = the features below of X_E = ln(E2/E1), "
@@ -126,15 +131,14 @@ def law_lines(quick: bool, summary: Summary, data: dict, mono: dict) -> list[str
                   f"its FEM points; below delta/2h1 = {UF.FINITE_STRAIN_WINDOWS[quick][-1] / window_level.load_steps:g} to "
                   "the small-strain points of the same case, see 'Fit against the FEM'):", "",
                   theta_table(data["settings"][setting]), ""]
-    return lines
+    return [claims, Section("The law", lines)]
 
 
-def fit_lines(data: dict, curves: dict, overlap: dict | None, gcheck: dict | None) -> list[str]:
+def fit_section(data: dict, curves: dict, overlap: dict | None, gcheck: dict | None) -> Section:
     """The fit against the FEM: statistics per law and per case, finite against small strain, the committed gamma1
     points."""
     st_rows, per_rows = _statistics_rows(data), _per_case_rows(data, curves)
-    lines = ["## Fit against the FEM", "",
-             md_table(st_rows, ["law", "cases", "FEM points", "parameters", "COD of F/F_H", "rms |F_law/F_FEM - 1|",
+    lines = [md_table(st_rows, ["law", "cases", "FEM points", "parameters", "COD of F/F_H", "rms |F_law/F_FEM - 1|",
                                 "max |F_law/F_FEM - 1|", "max at the deepest point", "worst case"]), "",
              "Per case (every FEM point of every window):", "",
              md_table(per_rows, ["law", "E2/E1", "R/2h1", "nu1", "delta/2h1", "points", "max |F_law/F_FEM - 1|",
@@ -150,10 +154,11 @@ def fit_lines(data: dict, curves: dict, overlap: dict | None, gcheck: dict | Non
                   f"values: max |error| {100 * gcheck['max_abs']:.2f} % (at E2/E1 = {gcheck['worst'][0]:.3g}, R/2h1 = "
                   f"{gcheck['worst'][1]:.3g}: FEM {gcheck['worst'][2]:.4f}, law {gcheck['worst'][3]:.4f}), rms "
                   f"{100 * gcheck['rms']:.2f} %.", ""]
-    return lines
+    return Section("Fit against the FEM", lines)
 
 
-def resolution_lines(quick: bool, res_rows: list, a_over_h_min: float, conv_rows: list, h_rows: list) -> list[str]:
+def resolution_sections(quick: bool, res_rows: list, a_over_h_min: float, conv_rows: list,
+                        h_rows: list) -> list[Section]:
     """The resolution of the static FEM, its convergence and penalty check, and the limits (Hertz as delta -> 0)."""
     window_level = WINDOW_LEVELS[preset_name(quick)]
     pen = UF.window_settings(static_case(*FIG12_STATIC_PAIR), max(UF.WINDOWS[quick]), quick, "small",
@@ -164,7 +169,7 @@ def resolution_lines(quick: bool, res_rows: list, a_over_h_min: float, conv_rows
                   f"{r['fem_at_min']:.4f}", f"{r['law_at_min']:.4f}",
                   "n/a" if not np.isfinite(r["fem_at_1e3"]) else f"{r['fem_at_1e3']:.4f}", f"{r['law_at_1e3']:.4f}",
                   f"{r['x_1pct']:.2g}") for r in h_rows]
-    return ["## Resolution", "",
+    return [Section("Resolution", [
             f"Each case is solved in depth windows (separate solves, each with its own mesh; fem.static's load steps are "
             f"uniform and its fine zone follows a_max = sqrt(2 R delta_max)); contact element h = min(a_max/"
             f"{window_level.cells_across}, 2h1/{FILM_CELLS}). Elements across the FEM contact radius a at the FIRST "
@@ -177,8 +182,8 @@ def resolution_lines(quick: bool, res_rows: list, a_over_h_min: float, conv_rows
             "strain: F at the first and the last load step of the shallowest and the deepest window, contact element "
             "a_max/" + "/".join(str(c) for c in CONVERGENCE_CELLS[quick]) + f" (penalty {pen:g} E1'/h follows h):", "",
             md_table(conv_rows, ["window", "step", "F [N] (coarse / fit / fine)", "a/h", "last change", "observed order",
-                                 "penalty x 10 (at the fit's mesh)"]), "",
-            "## Limits", "",
+                                 "penalty x 10 (at the fit's mesh)"]), ""]),
+            Section("Limits", [
             f"Hertz as delta -> 0: FEM and law at the smallest FEM depth of each case and at delta/2h1 = "
             f"{depth_text(HERTZ_CHECK_DEPTH)}; the depth below which the law is within {tol} of Hertz. The first correction is "
             "linear in s = a_H/(2h1) (in the FEM points and in the law, Phi = 1 + (a_1 - b_1) s + ...), so at "
@@ -187,11 +192,11 @@ def resolution_lines(quick: bool, res_rows: list, a_over_h_min: float, conv_rows
             f"{min(s_1pct):.2g} to {max(s_1pct):.2g}.", "",
             md_table(hertz_tab, ["E2/E1", "R/2h1", "nu1", "smallest delta/2h1", "FEM F/F_H there", "law there",
                                  f"FEM F/F_H at {depth_text(HERTZ_CHECK_DEPTH)}", f"law at {depth_text(HERTZ_CHECK_DEPTH)}",
-                                 f"law within {tol} of Hertz below delta/2h1"]), ""]
+                                 f"law within {tol} of Hertz below delta/2h1"]), ""])]
 
 
-def impact_lines(d: dict, rows: list[dict], impact_caption: str, vtext: str, vok, pl_rows: list,
-                  conv12: list) -> list[str]:
+def impact_section(d: dict, rows: list[dict], impact_caption: str, vtext: str, vok, pl_rows: list,
+                   conv12: list) -> Section:
     """The unified impact model against the FEM of Fig. 12: the table, the verdict, the plate's share of the error
     and the FEM's convergence."""
     imp_rows = [(f"{r['v0']:.4g}", f"{r['v0'] / d['vcr']:.3g}", r["regime"], f"{r['x_fem']:.4f}", f"{r['fem'] * 1e6:.4f}",
@@ -199,7 +204,7 @@ def impact_lines(d: dict, rows: list[dict], impact_caption: str, vtext: str, vok
                  f"{r['unified_zener'] * 1e6:.4f}", pct(r["err_deep_ode"], 1), pct(r["err_shallow_ode"], 1),
                  pct(r["err_unified"], 2), pct(r["err_unified_zener"], 2),
                  pct(r["err_deep"], 1), f"{r['a_fem'] / r['h']:.1f}") for r in rows]
-    return ["## The unified impact model against the FEM of Fig. 12", "",
+    return Section("The unified impact model against the FEM of Fig. 12", [
             "unified = the small-strain law on the FEM-tabulated plate (analytic.unified_plate.solve_unified_plate, "
             "docs/unified-model.md); unified-zener = the same law in Zener's Eq. (4) (analytic.unified.solve_unified, "
             "DOP853, events at d' = 0 and "
@@ -220,10 +225,10 @@ def impact_lines(d: dict, rows: list[dict], impact_caption: str, vtext: str, vok
             md_table(pl_rows, ["plate [mm]", "calibration plate [mm]", "delta/2h1", "F / F(calibration plate) - 1"]), "",
             "Convergence of the FEM (lowest speed):", "",
             convergence_table(conv12, "case", level_header(d["levels"])), "",
-            d["runs"].provenance(), ""]
+            d["runs"].provenance(), ""])
 
 
-def closing_lines(t0: float, times: tuple, fitted: dict, cres, d: dict, data: dict) -> list[str]:
+def closing_sections(t0: float, times: tuple, fitted: dict, cres, d: dict, data: dict) -> list[Section]:
     """Where the rest is, and the run times: `times` (fit, static checks, impact) of this invocation since t0, and
     the FEM solve times stored in the runs."""
     t_fit, t_checks, t_impact = times
@@ -232,15 +237,15 @@ def closing_lines(t0: float, times: tuple, fitted: dict, cres, d: dict, data: di
     static_times += [float((r.get("timings") or {}).get("total", 0.0)) for r in cres if r is not None]
     static_time, static_solves = float(np.nansum(static_times)), len(static_times)
     dynamic_time = float(sum(r.timings.get("total", 0.0) for r in d["runs"].outcome.runs() if r is not None))
-    return ["## Elsewhere", "",
+    return [Section("Elsewhere", [
             "- The error map of the four impact models over (V0, h2), and the checks on the Fig. 4 cases and along "
             "the lambda sweep: verification/studies/model_errors.py (results/model_errors/report.md); its table is "
             "what `coatimpact predict` recommends a model from (analytic/recommend.py).",
             f"- Not done: delta/2h1 = 0.6 (the law is fitted to "
-            f"{data['settings']['small/paraboloid']['ranges']['depth_ratio'][1]:g}; beyond it predict warns).", "",
-            "## Run times", "",
+            f"{data['settings']['small/paraboloid']['ranges']['depth_ratio'][1]:g}; beyond it predict warns).", ""]),
+            Section("Run times", [
             f"fit sweeps and fit {t_fit:.0f} s, static checks {t_checks:.0f} s, Fig. 12 FEM and impact models "
             f"{t_impact:.0f} s, total {wall:.0f} s (this invocation; stored runs are reused). The FEM solve times "
             f"stored in the runs (when they were computed): static {static_time:.0f} s over {static_solves} solves, "
             f"dynamic {dynamic_time:.0f} s over {len(d['points'])} runs. Static sweeps: " + "; ".join(data["runs"].values()),
-            ""]
+            ""])]

@@ -25,6 +25,7 @@ from coatimpact.meshing.sizing import (CELLS_ACROSS, FILM_CELLS, LADDERS, PAPER_
                                       contact_fields, predicted_contact)
 from coatimpact.runs.convergence import observed_order
 from coatimpact.fem.results import ImpactRun
+from coatimpact.runs.report import Report, Section, render
 from coatimpact.runs.summary import JobHeading, claim_row, figure_entry, write_findings, write_summary
 from coatimpact.runs.text import describe_impact, md_table
 from coatimpact.verification.folders import job_folder
@@ -266,17 +267,30 @@ class Summary:
         self.claims.append(claim_row(claim, where, paper, ours, verdict_, evidence, figure))
 
     def claim_lines(self) -> list[str]:
+        """The claims table (markdown), from the claim rows."""
         return [md_table([(c["claim"], c["where"], c["paper"], c["ours"], f"**{c['verdict']}**")
                           for c in self.claims], ["claim", "where", "paper", "ours", "verdict"])]
 
-    def write(self, report_lines: list[str]) -> int:
-        """Write report.md, summary.json and findings.json; return the exit code (1 if any FEM run failed)."""
+    def claims_section(self, after=("",), heading: str = "##") -> Section:
+        """The report's "Claims" section: the claims table built from the claim rows, then the lines `after`
+        (`heading`: coatimpact.runs.report.Section's)."""
+        return Section("Claims", [*self.claim_lines(), *after], heading=heading)
+
+    def failures_section(self) -> Section | None:
+        """The "FEM runs that failed" section (None if none failed)."""
+        if not self.failures:
+            return None
+        return Section("FEM runs that failed", [f"- {a}: {b}" for a, b in self.failures] + [""], heading="bold")
+
+    def write(self, report: Report) -> int:
+        """Write report.md (`report` with the failed runs first and the wall time last, rendered by
+        coatimpact.runs.report.render), summary.json and findings.json; return the exit code (1 if any FEM run
+        failed)."""
         wall = time.perf_counter() - self.t0
-        lines = list(report_lines)
-        if self.failures:
-            lines[1:1] = ["", "**FEM runs that failed:**", ""] + [f"- {a}: {b}" for a, b in self.failures]
-        lines += ["", f"Wall time of this invocation: {wall:.0f} s (preset {self.preset}).", ""]
-        (self.out / "report.md").write_text("\n".join(lines) + "\n")
+        closing = Section("Wall time", ["", f"Wall time of this invocation: {wall:.0f} s (preset {self.preset}).", ""],
+                          heading="")
+        text = render(report.placed([self.failures_section()], first=True).placed([closing]))
+        (self.out / "report.md").write_text(text)
         write_summary(self.out, JobHeading(self.study, self.title, self.command, self.preset), self.figures,
                       self.claims, self.settings, wall_time=wall, failures=self.failures, data=self.data)
         statements = [f"{c['claim']} ({c['where']}; paper: {c['paper']}): ours {c['ours']} -> **{c['verdict']}**"
@@ -284,7 +298,7 @@ class Summary:
         tag = "" if self.preset == "default" else f", {LADDERS[self.preset].label}"
         write_findings(self.out, f"{self.title}{tag} ({self.out}/report.md)", self.command, statements,
                        preset=self.preset)
-        print("\n".join(lines))
+        print(text, end="")
         if self.failures:
             print(f"{self.study}: {len(self.failures)} FEM run(s) failed:\n"
                   + "\n".join(f"- {a}: {b}" for a, b in self.failures), flush=True)

@@ -43,6 +43,7 @@ from coatimpact.verification.studies.common import (H0_RULE, levels_text, Summar
                                          add_study_arguments, convergence_table, level_header, level_points,
                                          prepared, run_points, settings_text)
 from coatimpact.runs.job import job_main
+from coatimpact.runs.report import Report, Section
 from coatimpact.runs.text import md_table, save, wrap
 from coatimpact.runs.sweep import SweepPoint
 from coatimpact.runs.summary import MEASURED, NOT_AVAILABLE, verdict
@@ -176,7 +177,16 @@ def plot(d: dict, out: Path) -> tuple[str, str]:
     return save(fig, out, "conclusion2", wrap(caption, 140)), caption
 
 
-def report(d: dict, summary: Summary) -> list[str]:
+def _point_rows(D: dict) -> list[tuple]:
+    """The rows of the points table: each plate's velocities, e, xi of the FEM and of the theory."""
+    return [(plate, f"{r['v0']:.4g}", f"{r['lam']:.4f}", f"{r.get('e', float('nan')):.5f}",
+             f"{r.get('xi', float('nan')):.5f}", f"{r['xi_theory']:.5f}",
+             f"{100 * (r.get('xi', float('nan')) / r['xi_theory'] - 1):+.1f} %", "yes" if r.get("recontact") else "no")
+            for plate in PLATES for r in D[plate]["rows"]]
+
+
+def report(d: dict, summary: Summary) -> Report:
+    """report.md of the job (its claims added to `summary` first)."""
     D = d["data"]
     for plate, other in (("coated", "bare"), ("bare", "coated")):
         p = D[plate]
@@ -208,33 +218,28 @@ def report(d: dict, summary: Summary) -> list[str]:
     summary.claim("The coated plate's exponent exceeds the bare plate's (1/3 vs 1/5)", "Conclusion (2)",
                   "1/3 > 1/5", f"difference of the FEM slopes {c['b'] - b['b']:.4f} +- {sig:.4f}",
                   verdict(c["b"] - b["b"] > 2 * sig if c["complete"] and b["complete"] else None, NOT_AVAILABLE))
-    rows = []
-    for plate in PLATES:
-        for r in D[plate]["rows"]:
-            rows.append((plate, f"{r['v0']:.4g}", f"{r['lam']:.4f}", f"{r.get('e', float('nan')):.5f}",
-                         f"{r.get('xi', float('nan')):.5f}", f"{r['xi_theory']:.5f}",
-                         f"{100 * (r.get('xi', float('nan')) / r['xi_theory'] - 1):+.1f} %",
-                         "yes" if r.get("recontact") else "no"))
-    lines = [f"# Conclusion (2): xi against V0, coated vs bare plate -- {summary.preset} preset", "",
+    rows = _point_rows(D)
+    title = f"Conclusion (2): xi against V0, coated vs bare plate -- {summary.preset} preset"
+    return Report(title, (
+        Section("Overview", [
              "Bare plate: the 1.6 mm substrate without the film (homogeneous plate material; in the FEM its top 0.1 mm is "
              "a 'film' of plate material, i.e. no interface), so the contact is Hertz's with E2'. Theory: lambda (Eq. 17) "
              "and the deep ODE (Eq. 15) for the coated plate; Zener's lambda* with the homogeneous plate's alpha, D "
              "(Eq. 5) and the shallow ODE (Eq. 10) for the bare plate.", "",
              f"FEM: level {d['main'][0]:g} h0, t_t/{d['main'][1]}, h0 = {H0_RULE} (contact_settings). "
              f"Coated at {d['vs'][0]:g} m/s: {settings_text(d['points'][0].settings, coated_case(d['vs'][0]))}. Bare at "
-             f"{d['vs'][0]:g} m/s: {settings_text(d['points'][len(d['vs'])].settings, bare_case(d['vs'][0]))}.", "",
-             "## Claims", ""] + summary.claim_lines() + ["",
+             f"{d['vs'][0]:g} m/s: {settings_text(d['points'][len(d['vs'])].settings, bare_case(d['vs'][0]))}.", ""], heading=""),
+        summary.claims_section(["",
              "sigma = sqrt(SE^2 + disc^2), disc = 2 delta / ln(V_max/V_min) with delta the last convergence change of "
              "xi at the middle velocity. 'Scaled to lambda -> 0' multiplies the FEM slope by (claimed exponent)/(theory's "
-             "slope over the range): the part of the deviation that Eq. 54's curvature explains removed.", "",
-             "## Points", "",
+             "slope over the range): the part of the deviation that Eq. 54's curvature explains removed.", ""]),
+        Section("Points", [
              md_table(rows, ["plate", "V0 [m/s]", "lambda or lambda*", "e FEM", "xi FEM", "xi theory (ODE)",
-                             "FEM vs theory", "re-contact"]), "",
-             f"## Convergence (V0 = {d['vmid']:.4g} m/s on each plate, {levels_text(d['levels'])})", "",
+                             "FEM vs theory", "re-contact"]), ""]),
+        Section(f"Convergence (V0 = {d['vmid']:.4g} m/s on each plate, {levels_text(d['levels'])})", [
              convergence_table(D["coated"]["conv_rows"] + D["bare"]["conv_rows"], "plate", level_header(d["levels"])),
-             "",
-             "## Re-contact", "", d["runs"].recontact(), "", d["runs"].provenance(), ""]
-    return lines
+             ""]),
+        Section("Re-contact", [d["runs"].recontact(), "", d["runs"].provenance(), ""])))
 
 
 def add_arguments(ap) -> None:

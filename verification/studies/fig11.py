@@ -35,6 +35,7 @@ from coatimpact.verification.studies.common import (levels_text, Summary, contac
                                          add_study_arguments, convergence_table, level_header, prepared,
                                          quiet_predict, run_points, settings_text)
 from coatimpact.runs.job import job_main
+from coatimpact.runs.report import Report, Section
 from coatimpact.runs.text import md_table, pct, rel_fraction, save, wrap
 from coatimpact.runs.sweep import SweepPoint
 from coatimpact.runs.summary import MEASURED, NOT_AVAILABLE, verdict
@@ -191,7 +192,7 @@ def _convergence_rows(d: dict) -> list[tuple]:
     return conv_rows
 
 
-def report(d: dict, summary: Summary) -> list[str]:
+def report(d: dict, summary: Summary) -> Report:
     """report.md of the job (its claims added to `summary` first)."""
     case, p, fine = d["case"], d["pred"], d["fine"]
     s_main = d["at_level"][d["main"]].settings
@@ -201,34 +202,36 @@ def report(d: dict, summary: Summary) -> list[str]:
     conv_rows = _convergence_rows(d)
     curves = d.get("curves", [])
     h0 = d["points"][0].settings.contact_size / max(d["levels"][0][0], 1)
-    lines = [f"# Fig. 11: plate deflection under a shallow impact (V0 = {V0} m/s) -- {summary.preset} preset", "",
+    title = f"Fig. 11: plate deflection under a shallow impact (V0 = {V0} m/s) -- {summary.preset} preset"
+    return Report(title, (
+        Section("Overview", [
              f"Regime: {p['regime']} (V_cr = {p['critical_velocity']:.4f} m/s by Eq. 61; delta_cr = "
              f"{p['critical_depth'] * 1e6:.3f} um, Eq. 58). Shallow model (Table 1): T* = {d['Ts'] * 1e6:.4f} us, lambda* = "
              f"{d['lam_s']:.4f}, I*_t = {d['It']:.4f} m_s V0, t*_t = {d['tt']:.4f} T*; alpha = {d['alpha']:.5g} s/kg, "
              f"D = {d['D']:.5g} N m (Eqs. 6, 7).", "",
              f"FEM: {settings_text(s_main, case)}; the mesh and time step follow the predicted contact "
              f"(h0 = a_m/{CELLS_ACROSS} = {h0 * 1e6:.3f} um, fine zone, t*_t and 2 r_R given explicitly; "
-             "verification.studies.common.contact_settings). Deflection = plate-midplane displacement at r.", "",
-             "## Claims", ""] + summary.claim_lines() + ["",
-             "## The contact and its resolution (default level)", "",
-             md_table(res_rows, ["radius", "value", "elements across"]) if res_rows else "(run failed)", "",
-             "## FEM scalars against the models (fits of Table 1; in brackets vs the FEM)", "",
+             "verification.studies.common.contact_settings). Deflection = plate-midplane displacement at r.", ""],
+                heading=""),
+        summary.claims_section(),
+        Section("The contact and its resolution (default level)", [
+             md_table(res_rows, ["radius", "value", "elements across"]) if res_rows else "(run failed)", ""]),
+        Section("FEM scalars against the models (fits of Table 1; in brackets vs the FEM)", [
              md_table(rows, ["quantity", "FEM", "shallow (Table 1)", "deep (Table 1)", "shallow ODE (Eq. 10)"])
-             if rows else "(run failed)", "",
-             "## Deflection (max |theory - FEM| / FEM peak; valley = largest drop below the running maximum)", "",
+             if rows else "(run failed)", ""]),
+        Section("Deflection (max |theory - FEM| / FEM peak; valley = largest drop below the running maximum)", [
              md_table([(f"{c['r'] * 1e3:g}", f"{c['peak']:.4f}", f"{100 * c['err50']:.1f} %",
                         f"{100 * c['err50_after']:.1f} %", f"{100 * c['err48']:.1f} %",
                         f"{c['valley_fem']:.4f}", f"{c['valley50']:.4f}") for c in curves],
                       ["r [mm]", "FEM peak", "Eq. 50 (shallow Table 1)", "Eq. 50 after the contact",
                        "Eq. 48 (FEM force)", "valley FEM", "valley Eq. 50"]), "",
              "Eq. 49 takes the force constant (I*_t/t*_t) during the contact (Medick); the column 'after the contact' "
-             "(t > t*_t) isolates the total impulse of the shallow model from that assumption.", "",
-             f"## Convergence ({levels_text(d['levels'])})", "",
+             "(t > t*_t) isolates the total impulse of the shallow model from that assumption.", ""]),
+        Section(f"Convergence ({levels_text(d['levels'])})", [
              "The contact radius is where the penalty penetration changes sign between two top-surface nodes (linear "
              "interpolation); with the penalty stiffness following h it is the least converged quantity.", "",
-             convergence_table(conv_rows, "case", level_header(d["levels"], "t*_t")), "",
-             "## Re-contact", "", d["runs"].recontact(), "", d["runs"].provenance(), ""]
-    return lines
+             convergence_table(conv_rows, "case", level_header(d["levels"], "t*_t")), ""]),
+        Section("Re-contact", [d["runs"].recontact(), "", d["runs"].provenance(), ""])))
 
 
 def add_arguments(ap) -> None:

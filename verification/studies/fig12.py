@@ -32,6 +32,7 @@ from coatimpact.verification.studies.common import (H0_RULE, levels_text, Summar
                                          add_study_arguments, convergence_table, level_header, level_points,
                                          prepared, quiet_predict, run_points, settings_text)
 from coatimpact.runs.job import job_main
+from coatimpact.runs.report import Report, Section
 from coatimpact.runs.text import md_table, pct, rel_fraction, save, wrap
 from coatimpact.runs.sweep import SweepPoint
 from coatimpact.runs.summary import MEASURED, NOT_AVAILABLE, verdict
@@ -142,7 +143,8 @@ def plot(d: dict, out: Path) -> tuple[str, str]:
     return save(fig, out, "fig12", wrap(caption, 140)), caption
 
 
-def report(d: dict, summary: Summary) -> list[str]:
+def report(d: dict, summary: Summary) -> Report:
+    """report.md of the job (its claims added to `summary` first)."""
     rows = [r for r in d["rows"] if "fem" in r]
     vcr, dcr = d["vcr"], d["dcr"]
     complete = len(rows) == len(d["rows"])
@@ -182,21 +184,23 @@ def report(d: dict, summary: Summary) -> list[str]:
     conv_rows, _ = convergence_rows(f"V0 = {d['rows'][0]['v0']:.4g}", conv, (
         ("max_depth_plate", "d_m [m]"), ("max_contact_radius", "contact radius [m]"), ("contact_duration", "t_t [s]"),
         ("restitution", "e")), d["levels"])
-    lines = [f"# Fig. 12: deep vs shallow model vs FEM -- {summary.preset} preset", "",
+    title = f"Fig. 12: deep vs shallow model vs FEM -- {summary.preset} preset"
+    return Report(title, (
+        Section("Overview", [
              f"Case: Table A1 with E1 = {FILM_MODULUS / 1e9:g} GPa, h2 = 0.3 mm. V_cr = {vcr:.5f} m/s (Eq. 61), delta_cr "
              f"= {dcr * 1e6:.4f} um (Eq. 58).", "",
              f"FEM: level {d['main'][0]:g} h0 and t_t/{d['main'][1]}, h0 = {H0_RULE} "
              "(verification.studies.common.contact_settings), outer radius "
              f"{OUTER_FACTOR} r_R; lowest speed: {settings_text(d['points'][0].settings, fig12_case(d['rows'][0]['v0']))}.",
-             "", "## Claims", ""] + summary.claim_lines() + ["",
-             "## Points (errors: (model - FEM)/FEM; Table 1 fits, and the ODEs of Eqs. 15 / 10)", "",
+             ""], heading=""),
+        summary.claims_section(),
+        Section("Points (errors: (model - FEM)/FEM; Table 1 fits, and the ODEs of Eqs. 15 / 10)", [
              md_table(table, ["V0 [m/s]", "V0/V_cr", "regime (Eq. 61)", "FEM d_m [um]", "deep [um]", "shallow [um]",
                               "deep error", "shallow error", "deep ODE error", "shallow ODE error", "better",
-                              "FEM contact radius [um] / elements"]), "",
-             f"## Convergence (lowest speed, {levels_text(d['levels'])})", "",
-             convergence_table(conv_rows, "case", level_header(d["levels"])), "",
-             "## Re-contact", "", d["runs"].recontact(), "", d["runs"].provenance(), ""]
-    return lines
+                              "FEM contact radius [um] / elements"]), ""]),
+        Section(f"Convergence (lowest speed, {levels_text(d['levels'])})", [
+             convergence_table(conv_rows, "case", level_header(d["levels"])), ""]),
+        Section("Re-contact", [d["runs"].recontact(), "", d["runs"].provenance(), ""])))
 
 
 def add_arguments(ap) -> None:

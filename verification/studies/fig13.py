@@ -32,6 +32,7 @@ from coatimpact.analytic.table_a2 import TABLE_A2
 from coatimpact.analytic.validity import GAMMA_DEPTH_RATIO, LAMBDA_RANGE, SHALLOW_LAMBDA_RANGE
 from coatimpact.verification.studies.common import Summary, add_study_arguments, out_folder, prepared
 from coatimpact.runs.job import job_main
+from coatimpact.runs.report import Report, Section
 from coatimpact.runs.text import md_table, save, wrap
 from coatimpact.runs.summary import MEASURED, NOT_AVAILABLE, NOT_CHECKABLE, verdict
 
@@ -139,7 +140,8 @@ def plot(d: dict, out: Path, fig12: dict | None) -> tuple[str, str]:
     return save(fig, out, "fig13", wrap(caption, 160)), caption
 
 
-def report(d: dict, summary: Summary, fig12: dict | None) -> list[str]:
+def report(d: dict, summary: Summary, fig12: dict | None) -> Report:
+    """report.md of the job (its claims added to `summary` first)."""
     pts = d["points"]
     a2 = [p for p in pts if p["kind"] == "A2"]
     deep_all = all(p["v0"] > p["vcr"] for p in a2)
@@ -170,14 +172,16 @@ def report(d: dict, summary: Summary, fig12: dict | None) -> list[str]:
         cross = ("Fig. 12 FEM (E1 = 6 GPa, h2 = 0.3 mm): the model errors cross at "
                  + ", ".join(f"{x:.4g} m/s" for x in fig12["crossings"]) + f" against V_cr = {fig12['critical_velocity']:.4g} m/s.")
         summary.statements.append(cross)
-    lines = [f"# Fig. 13: regime map (analytic) -- {summary.preset} preset", "",
+    title = f"Fig. 13: regime map (analytic) -- {summary.preset} preset"
+    return Report(title, (
+        Section("Overview", [
              "No FEM in this figure. The literature experiments of the paper's Fig. 13 are not drawn: their parameters "
              "are not in the paper's text. The second axis is ours (the paper's text names only V0): R/(2h1) in (a), "
-             "h2 in (b).", "", "## Claims", ""] + summary.claim_lines() + ["", cross, "",
-             "## Bounds against h2 (2h1 = 0.1 mm, R = 0.9 mm, Table A1) [m/s]", "",
+             "h2 in (b).", ""], heading=""),
+        summary.claims_section(["", cross, ""]),
+        Section("Bounds against h2 (2h1 = 0.1 mm, R = 0.9 mm, Table A1) [m/s]", [
              md_table(rows, ["h2 [mm]", "V_cr", "d_m/(2h1) = 0.4", "d_m = 2h1", "lambda = 1.3", "2h2 = 2 a_m",
-                             "lambda* = 1.0"]), ""]
-    return lines
+                             "lambda* = 1.0"]), ""])))
 
 
 def add_arguments(ap) -> None:

@@ -48,6 +48,7 @@ from coatimpact.verification.studies.common import (H0_RULE, PAPER_H0_TEXT, leve
                                                     add_study_arguments, convergence_table, level_header,
                                                     level_points, prepared, run_points, settings_text, without_film)
 from coatimpact.runs.job import job_main
+from coatimpact.runs.report import Report, Section
 from coatimpact.runs.text import md_table, pct, rel_fraction, save, wrap
 from coatimpact.verification.studies.conclusion2 import theory_lambda
 from coatimpact.runs.sweep import SweepPoint
@@ -347,8 +348,27 @@ def run_table(rows) -> str:
                             "echo 2r0/c_P / c_S / c_R [us]", "e (FEM)", "re-contact"])
 
 
-def report(d: dict, c: dict, summary: Summary) -> list[str]:
-    lines = [f"# Fig. 6: plate radius (lambda = {LAM}), (a) coated and (b) bare plate -- {summary.preset} preset", ""]
+def _plate_section(d: dict, c: dict, plate: str) -> Section:
+    """The section of one plate: its case, theory and wave radii, its FEM settings and its runs against the
+    largest radius."""
+    P, cp = d["plates"][plate], c[plate]
+    w, sp, th = P["waves"], P["speeds"], P["theory"]
+    sym = "lambda" if plate == "coated" else "lambda*"
+    return Section(f"({PANEL[plate]}) {plate} plate", [
+                  f"Case: {P['note']}. Theory: {th['name']}, {sym} = {th['lam']:.4f}, time scale "
+                  f"{th['T'] * 1e6:.4g} us, t_t = {th['t_t'] * 1e6:.4g} us "
+                  f"({'Eq. 36' if plate == 'coated' else 'Table 1, t*_t'}). Wave speeds of the plate: c_P = "
+                  f"{sp['c_P']:.0f}, c_S = {sp['c_S']:.0f}, c_R = {sp['c_R']:.0f} m/s; r_R = {w['r_R'] * 1e3:.3f} mm, "
+                  f"r_S = {w['r_S'] * 1e3:.3f} mm, r_P = {w['r_P'] * 1e3:.3f} mm (Eq. 38).", "",
+                  f"FEM: {settings_text(P['points'][0].settings, P['case'])} (outer radius set per run; the edge is "
+                  f"fixed); agreement tolerance {100 * cp['tol']:.2f} %.", "",
+                  "Runs against the largest radius:", "", run_table(cp["rows"]), ""])
+
+
+def report(d: dict, c: dict, summary: Summary) -> Report:
+    """report.md of the job (its claims and statements added to `summary` first): the claims, one section per
+    plate, the convergence."""
+    title = f"Fig. 6: plate radius (lambda = {LAM}), (a) coated and (b) bare plate -- {summary.preset} preset"
     v = {}
     for plate in PLATES:
         v[plate] = plate_claims(d, c[plate], plate, summary)
@@ -385,28 +405,17 @@ def report(d: dict, c: dict, summary: Summary) -> list[str]:
                 f"{plate.capitalize()} plate: the r0 < r_R run differs from the nearest r0 >= r_R run by "
                 f"{100 * cp['small_vs_above']:.2f} %; the three r0 >= r_R runs differ among themselves by at most "
                 f"{100 * cp['spread_above']:.3f} % (largest of d_m, t_t, e and max |delta_a - delta_b| / d_m).")
-    lines += ["## Claims", ""] + summary.claim_lines() + ["",
+    sections = [summary.claims_section(["",
               f"Agreement tolerance: {100 * AGREE_TOL:g} % (or 3 x the FEM's last convergence change of that plate, "
               "if larger) on d_m, t_t, e and on max |delta - delta_ref| / d_m over the first contact of the reference.",
-              ""] + [f"- {s}" for s in summary.statements] + [""]
-    for plate in PLATES:
-        P, cp = d["plates"][plate], c[plate]
-        w, sp, th = P["waves"], P["speeds"], P["theory"]
-        sym = "lambda" if plate == "coated" else "lambda*"
-        lines += [f"## ({PANEL[plate]}) {plate} plate", "",
-                  f"Case: {P['note']}. Theory: {th['name']}, {sym} = {th['lam']:.4f}, time scale "
-                  f"{th['T'] * 1e6:.4g} us, t_t = {th['t_t'] * 1e6:.4g} us "
-                  f"({'Eq. 36' if plate == 'coated' else 'Table 1, t*_t'}). Wave speeds of the plate: c_P = "
-                  f"{sp['c_P']:.0f}, c_S = {sp['c_S']:.0f}, c_R = {sp['c_R']:.0f} m/s; r_R = {w['r_R'] * 1e3:.3f} mm, "
-                  f"r_S = {w['r_S'] * 1e3:.3f} mm, r_P = {w['r_P'] * 1e3:.3f} mm (Eq. 38).", "",
-                  f"FEM: {settings_text(P['points'][0].settings, P['case'])} (outer radius set per run; the edge is "
-                  f"fixed); agreement tolerance {100 * cp['tol']:.2f} %.", "",
-                  "Runs against the largest radius:", "", run_table(cp["rows"]), ""]
-    lines += [f"## Convergence ({levels_text(d['levels'])}; coated h0 = {PAPER_H0_TEXT}, bare h0 = {H0_RULE})", "",
+              ""] + [f"- {s}" for s in summary.statements] + [""])]
+    sections += [_plate_section(d, c, plate) for plate in PLATES]
+    sections.append(Section(
+        f"Convergence ({levels_text(d['levels'])}; coated h0 = {PAPER_H0_TEXT}, bare h0 = {H0_RULE})", [
               convergence_table(c["coated"]["conv_rows"] + c["bare"]["conv_rows"], "case", level_header(d["levels"])),
               "",
-              d["runs"].provenance(), ""]
-    return lines
+              d["runs"].provenance(), ""]))
+    return Report(title, sections)
 
 
 def add_arguments(ap) -> None:

@@ -28,6 +28,7 @@ from coatimpact.verification.figures import Series, draw_fig8b
 from coatimpact.verification.studies.common import (Summary, convergence_rows, convergence_table, out_folder,
                                          add_study_arguments, prepared, run_points, settings_text, size_header)
 from coatimpact.runs.job import job_main
+from coatimpact.runs.report import Report, Section
 from coatimpact.fem.results import ImpactRun
 from coatimpact.runs.summary import NOT_AVAILABLE, verdict
 from coatimpact.runs.text import md_table, save, wrap
@@ -163,7 +164,8 @@ def plot(d: dict, out: Path) -> list[tuple[str, str]]:
     return [(f1, caption), (f2, caption_b)]
 
 
-def report(d: dict, summary: Summary) -> list[str]:
+def report(d: dict, summary: Summary) -> Report:
+    """report.md of the job (its claims added to `summary` first)."""
     lams, per = d["lams"], d["per"]
     err_rows, e_rows, conv_rows = [], [], []
     for lam in lams:
@@ -197,23 +199,24 @@ def report(d: dict, summary: Summary) -> list[str]:
     summary.statements.append("Sphere velocity, max |V - V_FEM|/V0 over the contact: " + "; ".join(
         f"lambda = {lam}: ODE {per[lam]['err']['ODE']:.3f}, HAM 0/1/2 "
         + "/".join(f"{per[lam]['err'][lab]:.3f}" for _, lab, _ in ORDERS) for lam in lams if "err" in per[lam]))
-    lines = [f"# Fig. 8(a): sphere velocity by FEM, ODE and HAM -- {summary.preset} preset", "",
+    title = f"Fig. 8(a): sphere velocity by FEM, ODE and HAM -- {summary.preset} preset"
+    return Report(title, (
+        Section("Overview", [
              "FEM runs: verify-fig4's (same store keys; " + d["runs"].provenance() + ")", "",
-             f"FEM settings (finest level, compared): {settings_text(d['points'][len(d['levels']) - 1].settings)}.", "",
-             "## Claims", ""] + summary.claim_lines() + ["",
+             f"FEM settings (finest level, compared): {settings_text(d['points'][len(d['levels']) - 1].settings)}.", ""], heading=""),
+        summary.claims_section(["",
              "The FEM's U is the plate-midplane deflection at the axis: besides Zener's plate deflection (a point force "
              "on an infinite plate, Eq. 46) it contains the local compression of the upper half of the plate under the "
-             "contact pressure, which Zener's model does not have.", "",
-             "## Velocity history: max |V/V0 - V_FEM/V0| over the FEM's first contact", "",
+             "contact pressure, which Zener's model does not have.", ""]),
+        Section("Velocity history: max |V/V0 - V_FEM/V0| over the FEM's first contact", [
              md_table(err_rows, ["lambda", "ODE (Eq. 45)", *[lab for _, lab, _ in ORDERS]]), "",
-             "Closest to the FEM: " + ", ".join(f"lambda = {lam}: {k}" for lam, k in best.items()) + ".", "",
-             "## Restitution e = -V(t_t)/V0 and the Fig. 8(b) comparison", "",
+             "Closest to the FEM: " + ", ".join(f"lambda = {lam}: {k}" for lam, k in best.items()) + ".", ""]),
+        Section("Restitution e = -V(t_t)/V0 and the Fig. 8(b) comparison", [
              md_table(e_rows, ["lambda", "FEM", "ODE", *[lab for _, lab, _ in ORDERS],
-                               "Fig. 8b: max |U_HAM1 - U_FEM| / U_FEM(t_t)", "at t_t"]), "",
-             "## Convergence (verify-fig4's resolutions)", "",
-             convergence_table(conv_rows, "lambda", size_header(d["levels"])), "",
-             "## Re-contact", "", d["runs"].recontact(), ""]
-    return lines
+                               "Fig. 8b: max |U_HAM1 - U_FEM| / U_FEM(t_t)", "at t_t"]), ""]),
+        Section("Convergence (verify-fig4's resolutions)", [
+             convergence_table(conv_rows, "lambda", size_header(d["levels"])), ""]),
+        Section("Re-contact", [d["runs"].recontact(), ""])))
 
 
 def add_arguments(ap) -> None:

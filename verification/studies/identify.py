@@ -41,6 +41,7 @@ from coatimpact.analytic.identify import (MAX_CONDITION, MAX_RELATIVE_HALF_WIDTH
                                           centred_start, identify)
 from coatimpact.analytic.plate import dissipation_factor
 from coatimpact.runs.job import job_main
+from coatimpact.runs.report import Report, Section
 from coatimpact.runs.summary import NOT_AVAILABLE, verdict
 from coatimpact.runs.text import md_table, pct, save, wrap
 from coatimpact.verification.studies import lambda_sweep, model_errors
@@ -384,7 +385,7 @@ def method_lines(d: dict) -> list[str]:
             f"Method (one identification of 2h1 and E1): {example or 'no identification of two unknowns was decided'}."]
 
 
-def report(d: dict, summary: Summary, caption: str) -> list[str]:
+def report(d: dict, summary: Summary, caption: str) -> Report:
     """report.md of the study (its claims added to `summary` first)."""
     claims(d, summary)
     rows = d["rows"]
@@ -397,17 +398,20 @@ def report(d: dict, summary: Summary, caption: str) -> list[str]:
         f"{max(r['runs']['d_m']['clean']['sensitivities'][0][0] for r in ok):.3g} here): recovered error / (-error/s) "
         f"has the median {np.median(ratio):.3g} over {len(ok)} points; {100 * TARGET:g} % in 2h1 needs the model's d_m "
         f"within {100 * TARGET:g} % x s." if ok else "No identification from d_m alone was decided.")
-    return ([f"# The film from a measured impact: 2h1 (and E1) identified from the dynamic FEM's d_m (and e) -- "
-             f"{summary.preset} preset, {d['model']} model", "", "## Claims", ""] + summary.claim_lines()
-            + ["", summary.statements[-1], "", "## Method", ""] + method_lines(d)
-            + ["", "## Every point", "", caption, "",
+    return Report(
+        f"The film from a measured impact: 2h1 (and E1) identified from the dynamic FEM's d_m (and e) -- "
+        f"{summary.preset} preset, {d['model']} model", (
+            summary.claims_section(["", summary.statements[-1], ""]),
+            Section("Method", method_lines(d) + [""]),
+            Section("Every point", [caption, "",
                f"Each cell: recovered/true - 1 [{100 * LEVEL:g} % interval, relative to the truth], whether the truth "
                "lies inside. "
                "`model d_m error`, `model e error`: the forward model at the TRUE film against the FEM "
                "(model/FEM - 1); "
                "`-error/s`: the 2h1 error they cause to first order.", "",
-               md_table(table_rows(rows), HEAD), "", "## Refusals", ""] + refusal_lines(rows)
-            + ["", "## The linearised interval against Monte Carlo", ""] + monte_carlo_lines(rows) + [""])
+               md_table(table_rows(rows), HEAD), ""]),
+            Section("Refusals", refusal_lines(rows) + [""]),
+            Section("The linearised interval against Monte Carlo", monte_carlo_lines(rows) + [""])))
 
 
 def add_arguments(ap) -> None:

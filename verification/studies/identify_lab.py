@@ -52,6 +52,7 @@ from coatimpact.analytic.identify import Undecidable, identify
 from coatimpact.analytic.unified import law_ranges
 from coatimpact.analytic.validation_set import frozen_set
 from coatimpact.runs.job import job_main
+from coatimpact.runs.report import Report, Section
 from coatimpact.runs.summary import NOT_AVAILABLE, verdict
 from coatimpact.runs.sweep import SweepPoint
 from coatimpact.runs.text import md_table, save, wrap
@@ -299,10 +300,11 @@ def calculix_claim(d: dict, summary: Summary) -> None:
                   verdict(cover >= COVERAGE_TARGET if rows and d["preset"] != "coarse" else None, NOT_AVAILABLE))
 
 
-def calculix_lines(d: dict) -> list[str]:
+def calculix_section(d: dict) -> Section:
+    """The identification from the CalculiX impacts of the validation corners (2h1, E1 known)."""
     c = d["calculix"]
     if c["rows"] is None:
-        return ["## CalculiX impacts", "", f"Not available: no CalculiX results at {c['path']}.", ""]
+        return Section("CalculiX impacts", [f"Not available: no CalculiX results at {c['path']}.", ""])
     out = []
     for label in dict.fromkeys(x["label"] for x in c["rows"]):
         xs = [x for x in c["rows"] if x["label"] == label]
@@ -312,11 +314,11 @@ def calculix_lines(d: dict) -> list[str]:
                     f"{100 * float(np.median([x['half_width'] for x in ok])) if ok else float('nan'):.2g} %",
                     f"{sum(x['inside'] for x in ok)} of {len(ok)}",
                     f"{100 * float(np.median([x['model_share'] for x in ok])) if ok else float('nan'):.0f} %"))
-    return ["## CalculiX impacts (2h1 from one impact, E1 known)", "",
+    return Section("CalculiX impacts (2h1 from one impact, E1 known)", [
             f"From {c['path']} (CalculiX levels {', '.join(c['levels'])}); each draw starts 2h1 off the truth by a seeded "
             f"factor within {NOMINAL_SPREAD:g}.", "",
             md_table(out, ["case", "draws", "refused", "largest |2h1 error|", "median 95 % half-width",
-                           "interval holds the truth", "median model share of var"]), ""]
+                           "interval holds the truth", "median model share of var"]), ""])
 
 
 # --- the claims ----------------------------------------------------------------------------------------------
@@ -422,29 +424,32 @@ def plot(d: dict, out: Path) -> tuple[str, str]:
     return save(fig, out, "identify_lab", wrap(caption, 130)), caption
 
 
-def report(d: dict, summary: Summary) -> list[str]:
+def report(d: dict, summary: Summary) -> Report:
+    """report.md of the study (its claims added to `summary` first)."""
     rows = d["rows"]
-    lines = [f"# {summary.title} ({d['preset']} preset)", "", *summary.claim_lines(), "",
-             "## Method", "", __doc__.split("\n\n", 2)[2].split("Reported:")[0].strip(), "",
+    sections = [summary.claims_section(heading=""),
+                Section("Method", [__doc__.split("\n\n", 2)[2].split("Reported:")[0].strip(), "",
              f"Instruments: {', '.join(f'{q} sd {100 * NOISE:g} %' for q in LAB_QUANTITIES)}; impacts designed "
              f"{', '.join(map(str, IMPACTS))}; FEM levels {', '.join(f'{m}h0/{n}' for m, n in d['levels'])}; "
              f"{DRAWS[d['preset']]} noisy draw(s) per case.", "",
-             "## Cases (draw 0)", "", md_table(case_rows(rows), HEAD), ""]
+             ]),
+                Section("Cases (draw 0)", [md_table(case_rows(rows), HEAD), ""])]
     refusals = [(r["label"], x["draw"], x["refused"]) for r in rows for x in r["draws"] if x["refused"]]
     if refusals:
-        lines += ["## Refusals", ""] + [f"- {a}, draw {b}: {c}" for a, b, c in refusals] + [""]
+        sections.append(Section("Refusals", [f"- {a}, draw {b}: {c}" for a, b, c in refusals] + [""]))
     misses = [(r["label"], u, r["draws"][0]["error"][u]) for r in counted(rows) if r["draws"][0]["refused"] is None
               for u in UNKNOWNS if abs(r["draws"][0]["error"][u]) > TARGETS[u]]
     if misses:
-        lines += ["## Outside the targets (draw 0)", ""] + [f"- {a}: {'2h1' if u == 'film_thickness' else 'E1'} "
-                                                             f"{_pct(e)}" for a, u, e in misses] + [""]
+        sections.append(Section("Outside the targets (draw 0)", [
+            f"- {a}: {'2h1' if u == 'film_thickness' else 'E1'} {_pct(e)}" for a, u, e in misses] + [""]))
     split = information_split(rows)
-    lines += split
-    summary.statements += [f"Designed drop tests, {line[2:]}" for line in split if line.startswith("- ")]
-    lines += ["## FEM convergence at the designed velocities", "",
-              md_table(convergence_rows(rows), ["case", "V0 [m/s]", "quantity", "FEM (finest)", "change", "order"]),
-              "", *calculix_lines(d), "## FEM runs", "", d["runs"].provenance(), ""]
-    return lines
+    sections.append(split)
+    summary.statements += [f"Designed drop tests, {line[2:]}" for line in split.lines if line.startswith("- ")]
+    sections += [Section("FEM convergence at the designed velocities", [
+                    md_table(convergence_rows(rows), ["case", "V0 [m/s]", "quantity", "FEM (finest)", "change",
+                                                      "order"]), ""]),
+                 calculix_section(d), Section("FEM runs", [d["runs"].provenance(), ""])]
+    return Report(f"{summary.title} ({d['preset']} preset)", sections)
 
 
 def _decided(rows: list[dict]) -> list[dict]:
@@ -455,12 +460,12 @@ def _within(rows: list[dict], unknown: str) -> int:
     return sum(abs(r["draws"][0]["error"][unknown]) <= TARGETS[unknown] for r in _decided(rows))
 
 
-def information_split(rows: list[dict]) -> list[str]:
+def information_split(rows: list[dict]) -> Section:
     """The recovery target against what the data can tell (draw 0, the counted cases): how many designs expect a
     95 % half-width wider than the target (then a recovery within the target is luck, not evidence), the recovery
     inside and outside that group, and whether each miss lies inside its own interval (a miss inside it is the
     noise and the model's error; outside it, a bias)."""
-    out = ["## The targets against the designs' expected intervals (draw 0)", ""]
+    out = []
     cases = [r for r in counted(rows) if r["design"]["refused"] is None]
     for u in UNKNOWNS:
         name = "2h1" if u == "film_thickness" else "E1"
@@ -472,7 +477,7 @@ def information_split(rows: list[dict]) -> list[str]:
                    f"{len(_decided(narrow))} decided cases where the design expects it, {_within(wide, u)} of "
                    f"{len(_decided(wide))} where it does not; {sum(r['draws'][0]['inside'][u] for r in missed)} of "
                    f"{len(missed)} misses lie inside their own interval.")
-    return out + [""]
+    return Section("The targets against the designs' expected intervals (draw 0)", out + [""])
 
 
 def convergence_rows(rows: list[dict]) -> list[tuple]:

@@ -45,6 +45,7 @@ from coatimpact.verification.studies.common import (PAPER_H0_TEXT, levels_text, 
                                          convergence_table, level_header, level_points, out_folder,
                                          add_study_arguments, prepared, peak_time, run_points, settings_text)
 from coatimpact.runs.job import job_main
+from coatimpact.runs.report import Report, Section
 from coatimpact.fem.results import ImpactRun
 from coatimpact.runs.text import md_table, pct, save, wrap
 from coatimpact.runs.sweep import SweepPoint
@@ -314,11 +315,11 @@ def unified_rows(d: dict) -> list[tuple] | None:
     return out
 
 
-def unified_section(d: dict, summary: Summary) -> list[str]:
+def unified_section(d: dict, summary: Summary) -> Section | None:
     """The unified model against this sweep's FEM, with its claim (beyond the paper)."""
     rows = unified_rows(d)
     if rows is None:
-        return []
+        return None
     tol = {"e": UNIFIED_RESTITUTION_TOLERANCE}
     worst = {sym: max(abs(e[sym]) for _, e in rows) for sym, _, _ in UNIFIED_QUANTITIES} if rows else {}
     within = sum(all(abs(e[k]) <= tol.get(k, UNIFIED_TOLERANCE) for k in e) for _, e in rows)
@@ -331,11 +332,11 @@ def unified_section(d: dict, summary: Summary) -> list[str]:
                   verdict(within == len(rows) if rows else None, NOT_AVAILABLE))
     table = [(f"{lam:.2f}", *(f"{e[k]:+.4f}" if k == "e" else f"{100 * e[k]:+.2f} %" for k, _, _ in UNIFIED_QUANTITIES))
              for lam, e in rows]
-    return [f"## The unified model against this FEM (law fitted in {d['film_model']})", "",
-            md_table(table, ["printed lambda", *(f"{k} error" for k, _, _ in UNIFIED_QUANTITIES)]), ""]
+    return Section(f"The unified model against this FEM (law fitted in {d['film_model']})", [
+            md_table(table, ["printed lambda", *(f"{k} error" for k, _, _ in UNIFIED_QUANTITIES)]), ""])
 
 
-def report(d: dict, summary: Summary) -> list[str]:
+def report(d: dict, summary: Summary) -> Report:
     """report.md of the job (its claims added to `summary` first)."""
     rows = [r for r in d["rows"] if "fem" in r]
     table = _point_rows(rows)
@@ -350,25 +351,28 @@ def report(d: dict, summary: Summary) -> list[str]:
     conv = [d["runs"][p] for p in d["conv_points"]]
     conv_rows, worst_c = convergence_rows(f"{CONVERGENCE_LAMBDA}", conv, QUANTITIES, d["levels"]) if conv else ([], 0)
     m, n = d["main"]
-    lines = [f"# lambda sweep: FEM points of Figs. 7, 10, A6, A7 -- {summary.preset} preset", "",
+    title = f"lambda sweep: FEM points of Figs. 7, 10, A6, A7 -- {summary.preset} preset"
+    sections = [
+        Section("Overview", [
              f"FEM: {settings_text(d['points'][0].settings)} (verify-fig4's settings; level {m:g} x {PAPER_H0_TEXT}, "
              f"t_t/{n}). Dimensionless as the paper: I/(m_s V0), F/(k^(1/3) m_s^(2/3) V0^(4/3)), t/T; lambda of "
-             "Eq. 17 for each case. Scalars at the first separation.", "",
-             "## Claims", ""] + summary.claim_lines() + ["",
-             "## FEM points (in brackets: vs the ODE at the same lambda)", "",
+             "Eq. 17 for each case. Scalars at the first separation.", ""], heading=""),
+        summary.claims_section(),
+        Section("FEM points (in brackets: vs the ODE at the same lambda)", [
              md_table(table, ["printed lambda", "lambda (Eq. 17)", "h2 [mm]", "V0 [m/s]", "I_t", "e", "F_m", "t_t",
                               "t_c", "eta", "re-contact"]), "",
              "Cases: " + "; ".join(f"{r['printed']:.2f}: {r['note']}" for r in d["rows"]
-                                   if "recomputed" in r["note"] or "beyond" in r["note"]) + ".", "",
-             f"## Convergence (lambda = {CONVERGENCE_LAMBDA}, {levels_text(d['levels'])}; h0 = {PAPER_H0_TEXT})", "",
-             convergence_table(conv_rows, "lambda", level_header(d["levels"])) if conv_rows else "(not run)", "",
-             *unified, "## Re-contact", "", d["runs"].recontact(), "", d["runs"].provenance(), ""]
+                                   if "recomputed" in r["note"] or "beyond" in r["note"]) + ".", ""]),
+        Section(f"Convergence (lambda = {CONVERGENCE_LAMBDA}, {levels_text(d['levels'])}; h0 = {PAPER_H0_TEXT})", [
+             convergence_table(conv_rows, "lambda", level_header(d["levels"])) if conv_rows else "(not run)", ""]),
+        unified,
+        Section("Re-contact", [d["runs"].recontact(), "", d["runs"].provenance(), ""])]
     chains = {f"{r['printed']:.2f}": r["chain"] for r in rows if "chain" in r}
     if chains:
-        chain_lines, chain_verdicts = chain.report_section(chains, settings_text(d["points"][0].settings))
-        lines += chain_lines
+        chain_section, chain_verdicts = chain.report_section(chains, settings_text(d["points"][0].settings))
+        sections.append(chain_section)
         summary.statements += chain_verdicts
-    return lines
+    return Report(title, sections)
 
 
 def add_arguments(ap) -> None:

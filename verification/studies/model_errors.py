@@ -49,6 +49,7 @@ from coatimpact.verification.studies.common import (H0_RULE, Summary, convergenc
                                                     prepared, quiet_predict, run_points, settings_text)
 from coatimpact.runs.summary import NOT_AVAILABLE, verdict
 from coatimpact.runs.job import job_main
+from coatimpact.runs.report import Report, Section
 from coatimpact.fem.results import ImpactRun
 from coatimpact.runs.text import md_table, pct
 from coatimpact.runs.sweep import SweepPoint
@@ -290,7 +291,7 @@ def film_split(case, law, at_peak: dict | None) -> tuple[str, str, str]:
     return f"{film * 1e6:.3f}", f"{part * 1e6:.3f}", pct(part / film - 1, 2)
 
 
-def miss_lines(points: list[dict], law: dict) -> list[str]:
+def miss_section(points: list[dict], law: dict) -> Section:
     """Where the unified model misses its target, and the measured split of each F_m miss: to first order,
     F_m error = n x d_m error + the error of the force at equal depth, n = d ln F / d ln delta of the law at the
     FEM's d_m (the depth-driven part and the rest, the law-and-plate relation F(d) at the peak)."""
@@ -313,8 +314,8 @@ def miss_lines(points: list[dict], law: dict) -> list[str]:
                      f"{n:.3f}", pct(n * err["max_depth"], 2), pct(err["max_force"] - n * err["max_depth"], 2),
                      *film_split(case, law_case, p.get("fem_at_peak"))))
     if not rows:
-        return ["## Where the unified model misses", "", "Nowhere: every point meets the target.", ""]
-    return ["## Where the unified model misses", "",
+        return Section(MISSES, ["Nowhere: every point meets the target.", ""])
+    return Section(MISSES, [
             f"The points beyond the target ({100 * UNIFIED_TOL:g} % in d_m, t_t, F_m; {RESTITUTION_TOL:g} in e). The "
             "F_m error split, to first order: the depth-driven part n x (d_m error), n = d ln F/d ln delta of the law at "
             "the FEM's d_m, and the rest, the error of the force at equal depth (the law and the plate's local response "
@@ -328,7 +329,7 @@ def miss_lines(points: list[dict], law: dict) -> list[str]:
             "FEM's means the film in the impact carries the force with less compression than in the static "
             "calibration, where it rests on a thick substrate. The unified model takes part of that difference as the "
             "film's thickening by the bending plate's in-plane strain (analytic.plate_response, 5), which these "
-            "columns, the law's alone, do not hold; the rest is not modelled.", ""]
+            "columns, the law's alone, do not hold; the rest is not modelled.", ""])
 
 
 #: The case of the limit checks (a Fig. 12 point) and their bounds: the rigid plate's e and d_m (velocity Verlet's
@@ -338,7 +339,7 @@ LIMIT_CASE = (0.3e-3, 3.8366)
 RIGID_TOL, ZENER_TOL = 1e-4, 5e-3
 
 
-def limit_lines(summary: Summary, law: dict) -> list[str]:
+def limit_section(summary: Summary, law: dict) -> Section:
     """The unified model's two limits, computed (claims and a table): on a rigid plate it is the law alone (e = 1, d_m
     the root of int F = m_s V0^2/2); on Kirchhoff's plate without the compliance split it is Zener's Eq. (4)."""
     from coatimpact.analytic.plate import bending_stiffness_exact, zener_alpha
@@ -363,11 +364,14 @@ def limit_lines(summary: Summary, law: dict) -> list[str]:
                   + f", e {kirchhoff.restitution - zener.restitution:+.2e}",
                   verdict(worst < ZENER_TOL and abs(kirchhoff.restitution - zener.restitution) < ZENER_TOL,
                           NOT_AVAILABLE))
-    return ["## The unified model's limits", "",
+    return Section("The unified model's limits", [
             f"At {where}: the rigid plate (plate='rigid') against the energy root of its law, and Kirchhoff's plate "
             "without the compliance split against Zener's Eq. (4) with the same alpha (Eq. 5, the exact bending "
-            "stiffness); the claims above give the numbers.", ""]
+            "stiffness); the claims above give the numbers.", ""])
 
+
+#: The names of the sections both reports have.
+MISSES, LAMBDA_SWEEP = "Where the unified model misses", "The lambda sweep and the Fig. 4 cases"
 
 #: The columns of the error tables (_error_row).
 ERROR_HEAD = ["V0/V_cr", "V0 [m/s]", "lambda (Eq. 19)", "regime", "FEM d_m [um]", *(f"{m} d_m" for m in MODELS),
@@ -384,38 +388,37 @@ def error_rows(pts: list[dict], lam: list[dict]) -> tuple[list, list]:
     return map_rows, lam_rows
 
 
-def report(d: dict, summary: Summary, map_caption: str, lam_caption: str) -> list[str]:
+def report(d: dict, summary: Summary, map_caption: str, lam_caption: str) -> Report:
     """report.md of the job (its claims added to `summary` first)."""
     pts, lam = d["table"], d["lam_rows"]
     _claims(d, summary)
-    limits = limit_lines(summary, d["law"]) + miss_lines(pts + lam, d["law"])
+    limits = limit_section(summary, d["law"]), miss_section(pts + lam, d["law"])
     head = ERROR_HEAD
     map_rows, lam_rows = error_rows(pts, lam)
     conv = [d["runs"][p] for p in d["conv_points"]]
     conv_rows, _ = convergence_rows(d["conv_points"][-1].label.rsplit(" ", 1)[0], conv, (
         ("max_depth_plate", "d_m [m]"), ("restitution", "e"), ("contact_duration", "t_t [s]")), d["levels"])
     law_prov = d["law"].get("provenance", {})
-    return [f"# The four impact models against the FEM over (V0, h2), the Fig. 4 cases and the lambda sweep "
-            f"-- {summary.preset} preset", "",
-            "## Claims", ""] + summary.claim_lines() + ["", summary.statements[-1], "",
-            *limits,
-            "## The map (Fig. 12 material, four plates)", "", map_caption, "",
+    return Report(
+        f"The four impact models against the FEM over (V0, h2), the Fig. 4 cases and the lambda sweep -- "
+        f"{summary.preset} preset", (
+            summary.claims_section(["", summary.statements[-1], ""]), *limits,
+            Section("The map (Fig. 12 material, four plates)", [map_caption, "",
             "Errors are (model - FEM)/FEM; models solved numerically: deep = Eq. (15), shallow = Eq. (10), unified = "
             f"the law of `{d['law_file']}` (code revision {law_prov.get('code_revision', 'unknown')}) on the "
             "plate's FEM-tabulated response with the film's effect and the compliance split (analytic.unified_plate; "
             "Mindlin's plate where the table does not reach), unified-zener = the same law in Zener's "
             "Eq. (4) (analytic.unified).", "",
-            md_table(map_rows, ["h2 [mm]", *head]), "",
-            "## The lambda sweep and the Fig. 4 cases", "", lam_caption, "",
-            md_table(lam_rows, ["lambda (Table A2)", *head]), "",
-            "## Convergence (thickest plate, lowest speed: the smallest contact of the map)", "",
-            convergence_table(conv_rows, "case", level_header(d["levels"])), "",
-            "## The table for `coatimpact predict`", "",
+            md_table(map_rows, ["h2 [mm]", *head]), ""]),
+            Section(LAMBDA_SWEEP, [lam_caption, "", md_table(lam_rows, ["lambda (Table A2)", *head]), ""]),
+            Section("Convergence (thickest plate, lowest speed: the smallest contact of the map)", [
+                convergence_table(conv_rows, "case", level_header(d["levels"])), ""]),
+            Section("The table for `coatimpact predict`", [
             f"`model_errors.json` ({len(pts) + len(lam)} points): descriptors (V0/V_cr, E2/E1, R/2h1, h2/2h1), the FEM "
             "d_m and e and each model's error; `predict` recommends the model with the smallest worst |d_m error| at the "
             "3 nearest points (analytic.recommend). Promoted to the package data with `--promote` (default preset, "
-            "complete runs only).", "",
-            "## Re-contact", "", d["runs"].recontact(), "", d["runs"].provenance(), ""]
+            "complete runs only).", ""]),
+            Section("Re-contact", [d["runs"].recontact(), "", d["runs"].provenance(), ""])))
 
 
 def write_table(d: dict, out: Path, preset: str, settings: str) -> Path:
@@ -466,7 +469,7 @@ def reevaluate(table_file: Path, out: Path, law_file: str | None = None) -> Path
     return path
 
 
-def reevaluated_report(table: Path, summary: Summary, law_file: str | None = None, source: str | None = None) -> list[str]:
+def reevaluated_report(table: Path, summary: Summary, law_file: str | None = None, source: str | None = None) -> Report:
     """The job's claims and report from a re-evaluated table (`reevaluate`; `source`, the table it re-evaluated):
     the FEM values are the table's (its FEM provenance stated), the models this revision's. The map's and the
     sweep's completeness are the table's: a promoted table is complete (--promote), any other is taken as it is."""
@@ -476,17 +479,20 @@ def reevaluated_report(table: Path, summary: Summary, law_file: str | None = Non
     lam = [p for p in data["points"] if p["source"] == "lambda_sweep"]
     d = dict(table=pts, lam_rows=lam, expected=len(pts), lam=dict(rows=lam))
     _claims(d, summary)
-    limits = limit_lines(summary, law) + miss_lines(pts + lam, law)
+    limits = limit_section(summary, law), miss_section(pts + lam, law)
     map_rows, lam_rows = error_rows(pts, lam)
-    return ["# The four impact models against the FEM over (V0, h2), the Fig. 4 cases and the lambda sweep -- models "
-            "re-evaluated", "",
+    return Report(
+        "The four impact models against the FEM over (V0, h2), the Fig. 4 cases and the lambda sweep -- models "
+        "re-evaluated", (
+            Section("Overview", [
             f"The FEM values are those of `{source or table}` (FEM: {prov.get('command', 'n/a')}, revision "
             f"{prov.get('code_revision', 'unknown')}, {str(prov.get('date', ''))[:10]}; preset {prov.get('preset')}; "
             f"{prov.get('fem_settings', '')}); the models are this revision's "
-            f"({prov.get('models_reevaluated', {}).get('code_revision', 'not re-evaluated')}), no FEM run.", "",
-            "## Claims", ""] + summary.claim_lines() + ["", summary.statements[-1], "", *limits,
-            "## The map", "", md_table(map_rows, ["h2 [mm]", *ERROR_HEAD]), "",
-            "## The lambda sweep and the Fig. 4 cases", "", md_table(lam_rows, ["lambda (Table A2)", *ERROR_HEAD]), ""]
+            f"({prov.get('models_reevaluated', {}).get('code_revision', 'not re-evaluated')}), no FEM run.", ""],
+                    heading=""),
+            summary.claims_section(["", summary.statements[-1], ""]), *limits,
+            Section("The map", [md_table(map_rows, ["h2 [mm]", *ERROR_HEAD]), ""]),
+            Section(LAMBDA_SWEEP, [md_table(lam_rows, ["lambda (Table A2)", *ERROR_HEAD]), ""])))
 
 
 def add_arguments(ap) -> None:
@@ -541,7 +547,7 @@ def run(args, ap) -> int:
         summary.figure(plot_lambda(d, args.out, "d_m and e errors along the lambda sweep. " + lam_caption),
                        "d_m and e errors of the four models along the lambda sweep, Fig. 4 cases circled. " + lam_caption)
     summary.settings = settings
-    lines = report(d, summary, map_caption, lam_caption)
+    doc = report(d, summary, map_caption, lam_caption)
     path = write_table(d, args.out, args.preset, settings)
     if args.promote:
         if args.preset != "default" or d["failures"] or len(d["table"]) != d["expected"]:
@@ -549,7 +555,7 @@ def run(args, ap) -> int:
             return 1
         shutil.copyfile(path, PACKAGE_TABLE)
         print(f"{NAME}: promoted {path} -> {PACKAGE_TABLE}")
-    return summary.write(lines)
+    return summary.write(doc)
 
 
 def main(argv=None) -> int:

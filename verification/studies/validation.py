@@ -35,6 +35,7 @@ from coatimpact.analytic.unified import load_law, law_path
 from coatimpact.analytic.validation_set import FROZEN_SET, frozen_set
 from coatimpact.analytic.validity import check_unified
 from coatimpact.runs.job import job_main
+from coatimpact.runs.report import Report, Section
 from coatimpact.runs.summary import NOT_AVAILABLE, verdict
 from coatimpact.runs.sweep import SweepPoint
 from coatimpact.runs.text import md_table, save, wrap
@@ -291,13 +292,13 @@ def point_lines(d: dict) -> list[str]:
 SUMMARY_HEAD = ["quantity", "points counted", "median |error|", "largest |error|", "within the unified target"]
 
 
-def split_lines(title: str, intro: str, groups: list[tuple[str, list]], targets: dict) -> list[str]:
+def split_section(title: str, intro: str, groups: list[tuple[str, list]], targets: dict) -> Section:
     """A report section: the unified model's summary (`model_summary`) over each group of points."""
-    lines = [f"## {title}", "", intro, ""]
+    lines = [intro, ""]
     for text, rows in groups:
         lines += [f"{text}, {len(rows)} points:", "", md_table(model_summary(rows, "unified", targets), SUMMARY_HEAD),
                   ""]
-    return lines
+    return Section(title, lines)
 
 
 #: The share of the points at which the unified model must meet its target in every quantity (the reduced-model
@@ -344,54 +345,56 @@ def worst_text(rows: list[dict], model: str, targets: dict) -> str:
     return "largest |error|: " + "; ".join(parts) if parts else "no point counts (FEM not converged or failed)"
 
 
-def report(d: dict, summary: Summary) -> list[str]:
+def report(d: dict, summary: Summary) -> Report:
+    """report.md of the study (its claims added to `summary` first)."""
     targets = d["frozen"]["targets"]
     ok = unified_target(d["rows"], targets)
     summary.claim(f"The unified model on the frozen validation set: {targets['statement']}", "beyond the paper",
                   "(not claimed)", worst_text(d["rows"], "unified", targets), verdict(ok, NOT_AVAILABLE))
     summary.claim(*share_claim(d["rows"], targets))
     summary.claim(*energy_claim(d["rows"]))
-    lines = [f"# Blind validation set: the impact models against the dynamic FEM -- {summary.preset} preset", "",
+    title = f"Blind validation set: the impact models against the dynamic FEM -- {summary.preset} preset"
+    sections = [Section("Overview", [
              f"The set: {FROZEN_SET.name}, frozen at {d['frozen']['frozen']['code_revision'][:12]} "
              f"({d['frozen']['frozen']['date'][:10]}) before any model was evaluated on it; targets, FEM settings and "
              "points are read from it.", "",
              f"FEM film model: {film_model(d['frozen']['fem'])}"
              + ("" if film_model(d["frozen"]["fem"]) == film_model(frozen_set()["fem"]) else
                 f" (not the frozen {film_model(frozen_set()['fem'])}: an evaluation beyond the frozen settings; the "
-                f"unified models use the law fitted in {film_model(d['frozen']['fem'])})") + ".", "",
-             "## Claims", ""] + summary.claim_lines() + [""]
+                f"unified models use the law fitted in {film_model(d['frozen']['fem'])})") + ".", ""], heading=""),
+                summary.claims_section()]
     for model in targets["models"]:
-        lines += [f"## {model}", "", md_table(model_summary(d["rows"], model, targets), SUMMARY_HEAD), ""]
+        sections.append(Section(model, [md_table(model_summary(d["rows"], model, targets), SUMMARY_HEAD), ""]))
     rows = d["rows"]
-    lines += split_lines("unified, split by the plate it ran on",
+    sections.append(split_section("unified, split by the plate it ran on",
                          "analytic.unified_plate runs on the FEM table of the bare plate where the table covers the "
                          "case (its Poisson ratios and load radii, analytic/data/plate_kernel.json), on Mindlin's plate "
                          "elsewhere:",
                          [(f"On the {plate} plate", [r for r in rows if r.get("plates", {}).get("unified") == plate])
-                          for plate in ("table", "mindlin")], targets)
+                          for plate in ("table", "mindlin")], targets))
     ratio = {e["label"]: e["case"].plate_thickness / e["case"].film_thickness for e in d["entries"]}
-    lines += split_lines("unified, split by the plate's thickness against the film's",
+    sections.append(split_section("unified, split by the plate's thickness against the film's",
                          "2h2/2h1, the plate's thickness against the film's:",
                          [(f"2h2/2h1 < {THICKNESS_SPLIT:g}", [r for r in rows if ratio[r["label"]] < THICKNESS_SPLIT]),
                           (f"2h2/2h1 >= {THICKNESS_SPLIT:g}", [r for r in rows if ratio[r["label"]] >= THICKNESS_SPLIT])],
-                         targets)
+                         targets))
     outside = [r for r in rows if r.get("unified_outside")]
-    lines += split_lines("unified, split by where its contact law was fitted",
+    sections.append(split_section("unified, split by where its contact law was fitted",
                          "analytic.validity.check_unified: E2/E1, R/(2h1), nu1 and the model's d_m/(2h1) against the "
                          "ranges of the static FEM curves the law was fitted to (analytic/data/unified_law.json).",
                          [("Inside those ranges", [r for r in rows if r.get("errors") and not r.get("unified_outside")]),
                           ("Outside (" + (", ".join(f"{r['label']}: {', '.join(r['unified_outside'])}" for r in outside)
-                                          or "none") + ")", outside)], targets)
-    lines += ["## History of changes on the set", "", "Each change to the models or the FEM, evaluated on the whole set "
+                                          or "none") + ")", outside)], targets))
+    lines = ["Each change to the models or the FEM, evaluated on the whole set "
               "after it was made (analytic/data/validation_history.json; `--record` appends this run):", ""]
     lines += history.history_lines(d["history"], QUANTITIES) + [""]
     if d.get("previous") is not None:
         lines += history.moves(d["entry"], d["previous"], QUANTITIES) + [""]
-    lines += ["## Every point", ""] + point_lines(d)
-    lines += ["", "## FEM settings per point (finest level)", "",
-              md_table([(e["label"], settings_text(e["sweep"][-1].settings, e["case"])) for e in d["entries"]],
-                       ["point", "mesh, time step, penalty"]), "", d["runs"].provenance(), ""]
-    return lines
+    sections += [Section("History of changes on the set", lines), Section("Every point", point_lines(d) + [""]),
+                 Section("FEM settings per point (finest level)", [
+                     md_table([(e["label"], settings_text(e["sweep"][-1].settings, e["case"])) for e in d["entries"]],
+                              ["point", "mesh, time step, penalty"]), "", d["runs"].provenance(), ""])]
+    return Report(title, sections)
 
 
 #: The recommender's table (analytic.recommend.DEFAULT_TABLE), written by --promote.
