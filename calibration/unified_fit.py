@@ -346,6 +346,29 @@ def finite_strain_law(finite: list, small_law: dict, quick: bool) -> dict:
     return law
 
 
+def with_unconverged(law: dict, pts, outcome) -> dict:
+    """`law` with its film model's FEM cases that did not converge: listed (`not_converged`, with the reason) and
+    left outside its nu1 range (the range ends at the largest grid nu1 below the smallest one that failed), so the
+    law is used only where its grid was solved. The law unchanged when every case converged."""
+    failed = [p for p in pts if outcome.run(p) is None]
+    if not failed:
+        return law
+    bad = min(p.case.film_poisson_ratio for p in failed)
+    below = [nu for nu in NU_LEVELS if nu < bad]
+    if not below:
+        raise RuntimeError(f"unified law: its FEM cases fail down to nu1 = {bad:g}; no range of nu1 is left")
+    reasons = dict(outcome.failures)
+    return dict(law, ranges=dict(law["ranges"], nu1=[law["ranges"]["nu1"][0], max(below)]),
+                not_converged=[dict(label=p.label, reason=reasons.get(p.label, "no result")) for p in failed])
+
+
+def promotable(sweeps: dict, data: dict) -> list:
+    """The failed FEM cases that keep this run's laws from the package data: every failure, except those a
+    finite-strain law lists as not converged and leaves outside its range (with_unconverged)."""
+    listed = {c["label"] for law in data["settings"].values() for c in law.get("not_converged", [])}
+    return [f for _, (p, o) in sweeps.items() for f in getattr(o, "failures", []) if f[0] not in listed]
+
+
 def fit_all(quick: bool, sweeps: dict) -> dict:
     """The law file: the small-strain law and one per finite-strain film model of SETTINGS (Eqs. U1-U3, each its
     own coefficients, fitted from the first's: finite_strain_law), with statistics on the fitted points (own FEM points only), on the hold-out cases (small
@@ -362,7 +385,7 @@ def fit_all(quick: bool, sweeps: dict) -> dict:
     for name in (f"{k}/{g}" for k, g in SETTINGS[1:]):
         finite = with_shallow_points(curves(*sweeps[name]), small) if name in sweeps else []
         if finite:
-            data["settings"][name] = finite_strain_law(finite, law, quick)
+            data["settings"][name] = with_unconverged(finite_strain_law(finite, law, quick), *sweeps[name])
             out["curves"][name] = finite
     for name in list(data["settings"]):
         data["settings"][name]["statistics_fit"] = {k: v for k, v in statistics(data, name, own(out["curves"][name])).items()
@@ -476,7 +499,11 @@ def run(args, ap) -> int:
         if "statistics_holdout" in law:
             h = law["statistics_holdout"]
             print(f"  hold-out ({h['cases']} cases not fitted): max {100 * h['max_abs_rel']:.3f} %")
-    failed = [f for _, (p, o) in sweeps.items() for f in getattr(o, "failures", [])]
+    failed = promotable(sweeps, data)
+    for name, law in data["settings"].items():
+        if law.get("not_converged"):
+            print(f"{name}: {len(law['not_converged'])} FEM case(s) did not converge; the law's nu1 range ends at "
+                  f"{law['ranges']['nu1'][1]:g}")
     if args.promote:
         from coatimpact.analytic.unified import DEFAULT_LAW
         if failed:

@@ -251,3 +251,21 @@ def test_promoting_some_film_models_keeps_the_others_laws():
                                          "abaqus-nlgeom/sphere": "rev new"}
     with pytest.raises(ValueError, match="load_steps"):
         merged_law(dict(old, load_steps=16), new)
+
+
+def test_a_law_whose_fem_cases_failed_is_kept_out_of_their_poisson_ratios():
+    # Built by hand: two of four cases of a finite-strain film fail at nu1 = 0.4 and 0.45; the law's nu1 range ends
+    # at the grid's 0.3, the two are listed, and only such listed failures may be promoted.
+    from types import SimpleNamespace
+    from coatimpact.calibration.unified_fit import promotable, with_unconverged
+    pts = [SimpleNamespace(label=f"case {nu}", case=SimpleNamespace(film_poisson_ratio=nu))
+           for nu in (0.0, 0.21, 0.4, 0.45)]
+    outcome = SimpleNamespace(run=lambda p: None if p.case.film_poisson_ratio >= 0.4 else object(),
+                              failures=[("case 0.4", "ConvergenceError: x"), ("case 0.45", "ConvergenceError: y")])
+    law = with_unconverged(dict(ranges=dict(nu1=[0.0, 0.45], depth_ratio=[0.0, 0.4])), pts, outcome)
+    assert law["ranges"] == dict(nu1=[0.0, 0.3], depth_ratio=[0.0, 0.4])
+    assert [c["label"] for c in law["not_converged"]] == ["case 0.4", "case 0.45"]
+    data = dict(settings={"x": law})
+    assert promotable({"x": (pts, outcome)}, data) == []
+    other = SimpleNamespace(failures=[("small case", "ConvergenceError: z")])
+    assert promotable({"x": (pts, outcome), "small": ([], other)}, data) == [("small case", "ConvergenceError: z")]
