@@ -420,8 +420,8 @@ def add_arguments(ap) -> None:
     ap.add_argument("--settings", default=None,
                     help="the film models to fit, comma separated (default all: "
                          + ", ".join(f"{k}/{g}" for k, g in SETTINGS) + "); small/paraboloid is always fitted (the "
-                         "finite-strain fits start from it); --promote then replaces those laws in the package data "
-                         "and keeps the others")
+                         "finite-strain fits start from it); --promote then replaces the laws named here in the "
+                         "package data and keeps the others")
     ap.add_argument("--promote", action="store_true",
                     help="write this run's laws to the package data analytic/data/unified_law.json (full runs)")
 
@@ -464,6 +464,15 @@ def merged_law(old: dict | None, new: dict) -> dict:
     first = [f"{k}/{g}" for k, g in SETTINGS if f"{k}/{g}" in out["settings"]]
     out["settings"] = {n: out["settings"][n] for n in first + [n for n in out["settings"] if n not in first]}
     return out
+
+
+def named_laws(data: dict, args) -> dict:
+    """The law file `data` with only the film models --settings names (all without it): what --promote replaces."""
+    if not getattr(args, "settings", None):
+        return data
+    names = {n.strip() for n in args.settings.split(",")}
+    pick = lambda d: {k: v for k, v in d.items() if k in names}        # noqa: E731
+    return dict(data, settings=pick(data["settings"]), fem_points=pick(data["fem_points"]), runs=pick(data["runs"]))
 
 
 def run_fit(args) -> tuple[dict, dict, dict]:
@@ -510,7 +519,9 @@ def run(args, ap) -> int:
             print("unified_fit: not promoting a law from an incomplete run", file=sys.stderr)
             return 1
         from coatimpact.analytic.unified import load_law
-        DEFAULT_LAW.write_text(json.dumps(merged_law(load_law(DEFAULT_LAW), data), indent=1, default=float) + "\n")
-        print(f"promoted {', '.join(data['settings'])} -> {DEFAULT_LAW}")
+        promoted = named_laws(data, args)
+        DEFAULT_LAW.write_text(json.dumps(merged_law(load_law(DEFAULT_LAW), promoted), indent=1, default=float)
+                               + "\n")
+        print(f"promoted {', '.join(promoted['settings'])} -> {DEFAULT_LAW}")
     print(f"wall time {time.perf_counter() - t0:.0f} s")
     return 1 if failed else 0

@@ -269,3 +269,13 @@ def test_a_law_whose_fem_cases_failed_is_kept_out_of_their_poisson_ratios():
     assert promotable({"x": (pts, outcome)}, data) == []
     other = SimpleNamespace(failures=[("small case", "ConvergenceError: z")])
     assert promotable({"x": (pts, outcome), "small": ([], other)}, data) == [("small case", "ConvergenceError: z")]
+
+
+def test_promote_replaces_only_the_film_models_named():
+    from types import SimpleNamespace
+    from coatimpact.calibration.unified_fit import named_laws
+    data = dict(settings={"small/paraboloid": 1, "abaqus-nlgeom/sphere": 2}, fem_points={"small/paraboloid": 1,
+                "abaqus-nlgeom/sphere": 2, "holdout": 3}, runs={"small/paraboloid": 1, "abaqus-nlgeom/sphere": 2})
+    only = named_laws(data, SimpleNamespace(settings="abaqus-nlgeom/sphere"))
+    assert only["settings"] == {"abaqus-nlgeom/sphere": 2} and set(only["fem_points"]) == {"abaqus-nlgeom/sphere"}
+    assert named_laws(data, SimpleNamespace(settings=None)) is data
