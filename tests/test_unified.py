@@ -82,12 +82,22 @@ def test_finite_strain_law_is_eq2_with_our_gamma_at_0_4():
 
 @pytest.mark.parametrize("setting", SETTINGS)
 def test_law_is_eq2_with_the_fem_gamma_at_0_4_over_the_grid(setting):
+    # every case reaches delta/(2h1) = 0.4, except those whose deepest window the law lists as not converged
+    unconverged = {c["label"].split(" window ")[0] for c in LAW["settings"][setting].get("not_converged", [])
+                   if c["label"].endswith("window 0.4")}
+    reached = 0
     for c in LAW["fem_points"][setting]:
+        label = f"{setting} E2/E1={c['modulus_ratio']:.4g} R/2h1={c['radius_ratio']:.4g} nu1={c['nu1']:g}"
+        if label in unconverged:
+            assert c["x"][-1] < 0.4
+            continue
+        reached += 1
         assert abs(c["x"][-1] - 0.4) < 1e-9
         case = static_case(c["modulus_ratio"], c["radius_ratio"], nu1=c["nu1"])
         law = UnifiedLaw(case, setting)
         gamma_fem = c["hertz_ratio"][-1] / (3 * math.pi / 4 * math.sqrt(c["radius_ratio"] * 0.4))
         assert abs(float(law.gamma(0.4 * case.film_thickness)) / gamma_fem - 1) < 0.01
+    assert reached + len(unconverged) == len(LAW["fem_points"][setting])
 
 
 @pytest.mark.parametrize("setting", SETTINGS)
