@@ -32,11 +32,12 @@ Pure numpy; imports nothing from fem/ or verification/.
 """
 from __future__ import annotations
 
-import json
 import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
+
+from .jsonable import read_json
 
 #: The quantities of the spread: relative (ccx/dolfinx - 1) for all but the restitution (ccx - dolfinx).
 QUANTITIES = ("contact_duration", "restitution", "max_depth", "max_force")
@@ -76,12 +77,9 @@ def check_spread_table(table: dict, source: str = "FEM spread table") -> dict:
 def load_spread_table(path: str | os.PathLike | None = None) -> dict | None:
     """The checked table at `spread_path(path)`, or None when there is no file."""
     p = spread_path(path)
-    if not p.exists():
+    table = read_json(p, "FEM spread table")
+    if table is None:
         return None
-    try:
-        table = json.loads(p.read_text())
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"FEM spread table {p}: not JSON ({exc})") from None
     return check_spread_table(table, f"FEM spread table {p}")
 
 

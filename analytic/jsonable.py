@@ -1,12 +1,15 @@
 """Plain JSON types from numpy values, dataclasses, paths and findings: one conversion for every JSON the project
-writes (the reduced models' results here, and the jobs' reports and records above, coatimpact.runs.text).
+writes (the reduced models' results here, and the jobs' reports and records above, coatimpact.runs.text); and one
+reader of the package's JSON tables (`read_json`).
 
 Pure numpy; imports nothing from fem/.
 """
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -35,4 +38,14 @@ def jsonable(x, keep_nonfinite: bool = False):
     return plain(x)
 
 
-__all__ = ["jsonable"]
+def read_json(path: Path, what: str) -> dict | None:
+    """The JSON at `path`, None when there is no file; ValueError naming `what` and the file when it is not JSON."""
+    if not path.exists():
+        return None
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{what} {path}: not JSON ({exc})") from None
+
+
+__all__ = ["jsonable", "read_json"]

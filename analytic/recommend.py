@@ -49,7 +49,6 @@ No table (the study has not been run and its result committed), no recommendatio
 """
 from __future__ import annotations
 
-import json
 import math
 import os
 from pathlib import Path
@@ -58,6 +57,7 @@ import numpy as np
 
 from .case import CoatedPlateCase
 from .critical import critical_velocity_eq61
+from .jsonable import read_json
 from .validity import MODELS as VALIDITY_MODELS
 
 #: The committed table of the validation study (package data: `coatimpact study validation --promote` writes it): the
@@ -118,14 +118,8 @@ def check_table(table: dict, source: str = "model-error table") -> dict:
 def load_table(path: str | os.PathLike | None = None) -> dict | None:
     """The table (JSON, checked by `check_table`), or None if the file does not exist."""
     p = table_path(path)
-    if not p.exists():
-        return None
-    try:
-        with open(p) as fh:
-            data = json.load(fh)
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{p}: not valid JSON ({exc})") from None
-    return check_table(data, str(p))
+    data = read_json(p, "model-error table")
+    return None if data is None else check_table(data, str(p))
 
 
 # --- the descriptors (Eq. R1) -------------------------------------------------------------------------------------
